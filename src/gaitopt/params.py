@@ -1,0 +1,235 @@
+"""Table I: the 13 optimised gait parameters, their ranges, defaults and sets.
+
+Every parameter has a physical range, unit and hand-tuned default. Optimisers see
+only the parameters of a :class:`ParameterSet`, each mapped linearly from its
+range to [0, 1]. Ranges follow Table II where it fits our simulated robot and are
+our own choice (documented per entry and in ``docs/robot.md``) where it does not.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One row of Table I.
+
+    Attributes:
+        name: identifier used everywhere (CLI ``--set NAME=VALUE``, configs, storage).
+        symbol: the paper's symbol.
+        unit: physical unit of ``low``, ``high`` and ``default``.
+        low, high: the range searched by the optimisers.
+        default: the hand-tuned value.
+        real_robot: starred in Table I (optimised on the real robot, Sec. IX).
+        description: what it does.
+    """
+
+    name: str
+    symbol: str
+    unit: str
+    low: float
+    high: float
+    default: float
+    real_robot: bool
+    description: str
+
+    def to_unit(self, value: float) -> float:
+        """Physical value -> [0, 1]."""
+        return (value - self.low) / (self.high - self.low)
+
+    def to_physical(self, u: float) -> float:
+        """[0, 1] -> physical value."""
+        return self.low + u * (self.high - self.low)
+
+
+PI = math.pi
+
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("psi", "ψ", "Hz", 1.0, 2.2, 1.4, True,
+              "step frequency: full gait cycles (two steps) per second"),
+    Parameter("a_swing", "a_Swing", "rad", 0.0, 0.4, 0.12, True,
+              "amplitude of the leg swing in walking direction (leg pitch)"),
+    Parameter("a_shift", "a_Shift", "rad", 0.02, 0.14, 0.07, True,
+              "amplitude of the lateral weight shift (leg roll)"),
+    Parameter("lambda_footswing", "λ_FootSwing", "1", 0.0, 0.5, 0.25, True,
+              "fraction of the leg swing balanced by the foot pitch"),
+    Parameter("lambda_footpitch", "λ_FootPitch", "rad", -0.05, 0.15, 0.05, True,
+              "constant foot pitch: general sagittal tilt of the robot"),
+    Parameter("a_footpitch", "a_FootPitch", "rad", 0.0, 0.06, 0.01, True,
+              "amplitude of the foot pitch oscillation once per step"),
+    Parameter("rho_footpitch", "ρ_FootPitch", "rad", -PI, PI, 0.0, False,
+              "phase shift of the a_FootPitch oscillation"),
+    Parameter("lambda_legspread", "λ_LegSpread", "rad", -0.05, 0.1, 0.02, False,
+              "offset of the lateral leg angle (spreads the legs)"),
+    Parameter("a_arms", "a_Arms", "rad", 0.0, 0.6, 0.2, False,
+              "amplitude of the arm swing (shoulder pitch)"),
+    Parameter("k_r", "K^r", "s", 0.0, 0.5, 0.1, True,
+              "gyro P-gain, roll: foot roll (rad) per trunk roll rate (rad/s)"),
+    Parameter("k_p", "K^p", "s", 0.0, 0.5, 0.1, True,
+              "gyro P-gain, pitch: foot pitch (rad) per trunk pitch rate (rad/s)"),
+    Parameter("phi_reset", "Φ_Reset", "rad", -0.35 * PI, 0.35 * PI, 0.0, True,
+              "nominal trunk phase at foot contact (phase reset)"),
+    Parameter("t_trans", "T_Trans", "s", 0.01, 0.3, 0.1, False,
+              "transition time over which a phase reset is faded in"),
+)
+
+PARAMETER_BY_NAME: dict[str, Parameter] = {p.name: p for p in PARAMETERS}
+
+
+def _key(name: str) -> str:
+    return name.strip().lower().replace("^", "_").replace("-", "_")
+
+
+_ALIASES: dict[str, str] = {_key(p.name): p.name for p in PARAMETERS}
+_ALIASES.update({_key(p.symbol): p.name for p in PARAMETERS if p.symbol.isascii()})
+
+
+def lookup(name: str) -> Parameter:
+    """The parameter called ``name`` (case-insensitive; ``K^r`` and ``a_Swing`` work too).
+
+    Raises:
+        KeyError: with the list of known names, if there is none such.
+    """
+    canonical = _ALIASES.get(_key(name))
+    if canonical is None:
+        known = ", ".join(p.name for p in PARAMETERS)
+        raise KeyError(f"unknown parameter {name!r}; known: {known}")
+    return PARAMETER_BY_NAME[canonical]
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """All 13 parameters of Table I in physical units (see :data:`PARAMETERS`)."""
+
+    psi: float
+    a_swing: float
+    a_shift: float
+    lambda_footswing: float
+    lambda_footpitch: float
+    a_footpitch: float
+    rho_footpitch: float
+    lambda_legspread: float
+    a_arms: float
+    k_r: float
+    k_p: float
+    phi_reset: float
+    t_trans: float
+
+    def as_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes: float) -> GaitParams:
+        return dataclasses.replace(self, **changes)
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` if any value is NaN, infinite or out of its range."""
+        for p in PARAMETERS:
+            check_value(p, getattr(self, p.name))
+
+
+def check_value(param: Parameter, value: float) -> None:
+    """Raise ``ValueError`` unless ``value`` is finite and inside ``param``'s range."""
+    if not math.isfinite(value):
+        raise ValueError(f"{param.name} must be a finite number, got {value!r}")
+    if not param.low <= value <= param.high:
+        raise ValueError(
+            f"{param.name} = {value:g} is outside its range "
+            f"[{param.low:g}, {param.high:g}] {param.unit}"
+        )
+
+
+DEFAULTS = GaitParams(**{p.name: p.default for p in PARAMETERS})
+"""The hand-tuned gait."""
+
+
+def with_overrides(base: GaitParams, overrides: Mapping[str, float]) -> GaitParams:
+    """``base`` with some values replaced by name, each checked against its range."""
+    changes: dict[str, float] = {}
+    for name, value in overrides.items():
+        param = lookup(name)
+        check_value(param, float(value))
+        changes[param.name] = float(value)
+    return base.replace(**changes)
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """The parameters an optimiser searches, in a fixed order.
+
+    Parameters not in the set keep the values of a base :class:`GaitParams`.
+    """
+
+    name: str
+    names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        for n in self.names:
+            if n not in PARAMETER_BY_NAME:
+                raise KeyError(f"parameter set {self.name!r}: unknown parameter {n!r}")
+        if len(set(self.names)) != len(self.names):
+            raise ValueError(f"parameter set {self.name!r} names a parameter twice")
+
+    @property
+    def n_dims(self) -> int:
+        return len(self.names)
+
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        return tuple(PARAMETER_BY_NAME[n] for n in self.names)
+
+    def to_physical(self, x: Iterable[float], base: GaitParams = DEFAULTS) -> GaitParams:
+        """Unit vector, shape (n_dims,), in [0, 1] -> full physical parameters.
+
+        Raises:
+            ValueError: wrong shape, NaN, or an entry outside [0, 1].
+        """
+        u = np.asarray(list(x), dtype=float)
+        if u.shape != (self.n_dims,):
+            raise ValueError(f"expected {self.n_dims} values for set {self.name!r}, got {u.shape}")
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"parameter vector contains NaN or infinity: {u.tolist()}")
+        if np.any(u < 0.0) or np.any(u > 1.0):
+            raise ValueError(f"normalised parameters must lie in [0, 1], got {u.tolist()}")
+        changes = {p.name: p.to_physical(float(ui)) for p, ui in zip(self.parameters, u)}
+        return base.replace(**changes)
+
+    def to_unit(self, params: GaitParams) -> np.ndarray:
+        """Full physical parameters -> unit vector of this set, shape (n_dims,)."""
+        return np.array([p.to_unit(getattr(params, p.name)) for p in self.parameters])
+
+    def with_added(self, name: str) -> ParameterSet:
+        return ParameterSet(f"{self.name}+{name}", (*self.names, lookup(name).name))
+
+    def without(self, name: str) -> ParameterSet:
+        removed = lookup(name).name
+        if removed not in self.names:
+            raise KeyError(f"{removed!r} is not in set {self.name!r}")
+        return ParameterSet(f"{self.name}-{removed}", tuple(n for n in self.names if n != removed))
+
+
+P1 = ParameterSet(
+    "P1",
+    ("psi", "a_swing", "a_shift", "lambda_footpitch", "k_r", "k_p", "phi_reset", "t_trans"),
+)
+"""Sec. VIII-A: the set all metaheuristics are compared on."""
+
+REAL = ParameterSet("real", tuple(p.name for p in PARAMETERS if p.real_robot))
+"""The starred parameters of Table I, optimised on the real robot (Sec. IX)."""
+
+ALL = ParameterSet("all", tuple(p.name for p in PARAMETERS))
+
+PARAMETER_SETS: dict[str, ParameterSet] = {s.name: s for s in (P1, REAL, ALL)}
+
+
+def parameter_set(name: str) -> ParameterSet:
+    """A named set: ``P1``, ``real`` or ``all`` (case-insensitive)."""
+    for key, value in PARAMETER_SETS.items():
+        if key.lower() == name.strip().lower():
+            return value
+    raise KeyError(f"unknown parameter set {name!r}; known: {', '.join(PARAMETER_SETS)}")
