@@ -1,0 +1,486 @@
+"""Named configurations, read from TOML files into frozen dataclasses.
+
+A configuration (Sec. VIII) is an optimiser with its settings, a parameter set, the
+feedback switches and trial settings, the budget, and the protocol's E, K and R.
+Each TOML file under ``configs/`` is a *group* (its file stem: ``fig2``, ``fig3``,
+``params``, ``real``): an optional ``[defaults]`` table merged into each
+``[[configuration]]`` table. Users copy a file, edit it and pass its path.
+
+Only data is read: no code runs, nothing is unpickled. Every field is checked,
+and a mistake raises :class:`ConfigError` naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from gaitopt import params as gait_params
+
+Scalar = bool | int | float | str
+Settings = tuple[tuple[str, Scalar], ...]
+
+REFERENCE_METHOD = "reference"
+"""Pseudo-method: no search, the start gait itself is re-evaluated (Fig. 2's box)."""
+
+START_CHOICES = ("hand-tuned", "random")
+
+
+class ConfigError(ValueError):
+    """A configuration file or name that cannot be used; the message says why."""
+
+
+@dataclass(frozen=True)
+class OptimizerSpec:
+    """Which optimiser, by registry name, with a preset and extra settings."""
+
+    method: str
+    preset: str | None = None
+    settings: Settings = ()
+
+    def settings_dict(self) -> dict[str, Scalar]:
+        return dict(self.settings)
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Settings of one simulated trial (``gaitopt.sim.trial.TrialSettings``).
+
+    ``extra`` holds further ``TrialSettings`` fields by name (e.g. ``time_limit_s``).
+    """
+
+    d_exp_m: float = 4.5
+    gyro_feedback: bool = True
+    phase_reset: bool = True
+    disturbances: bool = True
+    extra: Settings = ()
+
+    def settings_dict(self) -> dict[str, Scalar]:
+        base = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        base.pop("extra")
+        return {**base, **dict(self.extra)}
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """A synthetic noisy objective on [0, 1]^n_dims instead of the robot (fast tests)."""
+
+    name: str
+    n_dims: int
+    settings: Settings = ()
+
+    def settings_dict(self) -> dict[str, Scalar]:
+        return dict(self.settings)
+
+
+@dataclass(frozen=True)
+class ProtocolSpec:
+    """Sec. VIII: E episodes, the K best of each, each re-evaluated R times."""
+
+    episodes: int = 10
+    top_k: int = 10
+    reevals: int = 10
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """One learning problem, run for ``protocol.episodes`` episodes.
+
+    Attributes:
+        name: unique within its group; part of every seed.
+        description: free text.
+        optimizer: the metaheuristic and its settings.
+        budget_trials: trials per episode (1000 in the paper).
+        parameter_set: names of the searched parameters, in order.
+        parameter_set_label: how the set was written (``P1+a_footpitch``).
+        start: ``hand-tuned`` (x0 = the hand-tuned gait) or ``random``.
+        base: physical values that replace the hand-tuned ones for parameters
+            outside the set (and for the start), by name.
+        trial: the simulated trial's settings.
+        problem: a synthetic objective; when set, the robot is not used.
+        protocol: E, K, R.
+        seed: the experiment seed every trial seed derives from.
+    """
+
+    name: str
+    optimizer: OptimizerSpec
+    budget_trials: int = 1000
+    parameter_set: tuple[str, ...] = gait_params.P1.names
+    parameter_set_label: str = "P1"
+    start: str = "hand-tuned"
+    base: Settings = ()
+    trial: TrialSpec = TrialSpec()
+    problem: ProblemSpec | None = None
+    protocol: ProtocolSpec = ProtocolSpec()
+    seed: int = 0
+    description: str = ""
+
+    @property
+    def n_dims(self) -> int:
+        return self.problem.n_dims if self.problem else len(self.parameter_set)
+
+    @property
+    def is_reference(self) -> bool:
+        return self.optimizer.method == REFERENCE_METHOD
+
+    def identity(self) -> dict[str, Any]:
+        """What makes two runs the same run: everything but E and the description.
+
+        E is left out so that an experiment can be extended by more episodes.
+        """
+        spec = dataclasses.asdict(self)
+        spec.pop("description")
+        spec["protocol"].pop("episodes")
+        return json.loads(json.dumps(spec))
+
+    def identity_hash(self) -> str:
+        text = json.dumps(self.identity(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def with_overrides(
+        self,
+        *,
+        budget_trials: int | None = None,
+        episodes: int | None = None,
+        top_k: int | None = None,
+        reevals: int | None = None,
+        seed: int | None = None,
+    ) -> Configuration:
+        """A copy with the command line's options applied (None keeps a value)."""
+        protocol = dataclasses.replace(
+            self.protocol,
+            **{
+                k: v
+                for k, v in (("episodes", episodes), ("top_k", top_k), ("reevals", reevals))
+                if v is not None
+            },
+        )
+        changed = dataclasses.replace(
+            self,
+            protocol=protocol,
+            budget_trials=self.budget_trials if budget_trials is None else budget_trials,
+            seed=self.seed if seed is None else seed,
+        )
+        _check_numbers(changed, "command line")
+        return changed
+
+
+@dataclass(frozen=True)
+class Group:
+    """The configurations of one TOML file, e.g. all boxes of Fig. 3."""
+
+    name: str
+    description: str
+    configurations: tuple[Configuration, ...]
+    source: str
+
+    def get(self, name: str) -> Configuration:
+        for c in self.configurations:
+            if c.name == name:
+                return c
+        known = ", ".join(c.name for c in self.configurations)
+        raise ConfigError(f"no configuration {name!r} in {self.name}; known: {known}")
+
+
+def run_name(config: Configuration, reference: Configuration) -> str:
+    """The name a run is stored under: the configuration's, plus what differs.
+
+    ``pgrl2`` as written in its file; ``pgrl2[budget_trials=60]`` with ``--trials 60``.
+    The same command thus resumes the same run, and another one never mixes with it.
+    """
+    changes = []
+    for field in ("budget_trials", "seed"):
+        if getattr(config, field) != getattr(reference, field):
+            changes.append(f"{field}={getattr(config, field)}")
+    for field in ("top_k", "reevals"):
+        if getattr(config.protocol, field) != getattr(reference.protocol, field):
+            changes.append(f"{field}={getattr(config.protocol, field)}")
+    return f"{config.name}[{','.join(changes)}]" if changes else config.name
+
+
+# --- reading ---------------------------------------------------------------------------
+
+_TOP_KEYS = {"description", "defaults", "configuration"}
+_CONFIG_KEYS = {
+    "name",
+    "description",
+    "optimizer",
+    "budget_trials",
+    "parameters",
+    "start",
+    "base",
+    "trial",
+    "problem",
+    "protocol",
+    "seed",
+}
+_PARAMETER_KEYS = {"set", "add", "remove"}
+_OPTIMIZER_KEYS = {"method", "preset", "settings"}
+_PROBLEM_KEYS = {"name", "n_dims", "settings"}
+_PROTOCOL_KEYS = {f.name for f in dataclasses.fields(ProtocolSpec)}
+_TRIAL_FIELDS = {f.name: f for f in dataclasses.fields(TrialSpec) if f.name != "extra"}
+
+
+def builtin_dir() -> Path:
+    """The folder of the paper's configuration files."""
+    return Path(str(resources.files("gaitopt.experiments") / "configs"))
+
+
+def builtin_groups() -> dict[str, Group]:
+    """Every shipped group by name (``fig2``, ``fig3``, ``params``, ``real``)."""
+    return {p.stem: load_file(p) for p in sorted(builtin_dir().glob("*.toml"))}
+
+
+def resolve(name: str) -> Group:
+    """A group (``fig3``), a single configuration (``pgrl2``) or a TOML file path.
+
+    A single configuration comes back as a group of one. Raises ConfigError.
+    """
+    path = Path(name)
+    if name.endswith(".toml") or path.is_file():
+        return load_file(path)
+    groups = builtin_groups()
+    if name in groups:
+        return groups[name]
+    for group in groups.values():
+        for config in group.configurations:
+            if config.name == name:
+                return Group(config.name, config.description, (config,), group.source)
+    names = sorted({*groups, *(c.name for g in groups.values() for c in g.configurations)})
+    raise ConfigError(f"unknown configuration or figure {name!r}; known: {', '.join(names)}")
+
+
+def load_file(path: Path | str) -> Group:
+    """Read one TOML file into a :class:`Group`. Raises ConfigError."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such configuration file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    return parse_group(data, name=path.stem, source=str(path))
+
+
+def parse_group(data: Mapping[str, Any], *, name: str, source: str) -> Group:
+    """Build a group from parsed TOML; ``source`` names the file in messages."""
+    _no_unknown(data, _TOP_KEYS, source)
+    defaults = data.get("defaults", {})
+    _expect(defaults, dict, f"{source}: [defaults]")
+    entries = data.get("configuration", [])
+    _expect(entries, list, f"{source}: [[configuration]]")
+    if not entries:
+        raise ConfigError(f"{source}: defines no [[configuration]]")
+    configs = []
+    for i, entry in enumerate(entries):
+        _expect(entry, dict, f"{source}: configuration #{i + 1}")
+        merged = _merge(defaults, entry)
+        where = f"{source}: configuration {merged.get('name', f'#{i + 1}')!r}"
+        configs.append(parse_configuration(merged, where))
+    seen: set[str] = set()
+    for c in configs:
+        if c.name in seen:
+            raise ConfigError(f"{source}: configuration name {c.name!r} used twice")
+        seen.add(c.name)
+    description = data.get("description", "")
+    _expect(description, str, f"{source}: description")
+    return Group(name, description, tuple(configs), source)
+
+
+def parse_configuration(data: Mapping[str, Any], where: str) -> Configuration:
+    """One merged ``[[configuration]]`` table -> :class:`Configuration`."""
+    _no_unknown(data, _CONFIG_KEYS, where)
+    if "name" not in data or not isinstance(data["name"], str) or not data["name"].strip():
+        raise ConfigError(f"{where}: needs a non-empty string 'name'")
+    name = data["name"]
+    if any(ch in name for ch in "[],\n"):
+        raise ConfigError(f"{where}: name may not contain brackets, commas or newlines")
+    optimizer = _parse_optimizer(data.get("optimizer"), where)
+    problem = _parse_problem(data.get("problem"), where)
+    set_names, label = _parse_parameters(data.get("parameters", {}), where)
+    start = data.get("start", "hand-tuned")
+    if start not in START_CHOICES:
+        raise ConfigError(f"{where}: start must be one of {START_CHOICES}, got {start!r}")
+    base = _parse_base(data.get("base", {}), where)
+    config = Configuration(
+        name=name,
+        description=_typed(data, "description", str, "", where),
+        optimizer=optimizer,
+        budget_trials=_typed(data, "budget_trials", int, 1000, where),
+        parameter_set=set_names,
+        parameter_set_label=label,
+        start=start,
+        base=base,
+        trial=_parse_trial(data.get("trial", {}), where),
+        problem=problem,
+        protocol=_parse_protocol(data.get("protocol", {}), where),
+        seed=_typed(data, "seed", int, 0, where),
+    )
+    _check_numbers(config, where)
+    return config
+
+
+def _check_numbers(config: Configuration, where: str) -> None:
+    p = config.protocol
+    if config.budget_trials < 1 and not config.is_reference:
+        raise ConfigError(f"{where}: budget_trials must be >= 1, got {config.budget_trials}")
+    for label, value in (("episodes", p.episodes), ("top_k", p.top_k), ("reevals", p.reevals)):
+        if value < 1:
+            raise ConfigError(f"{where}: {label} must be >= 1, got {value}")
+    if config.seed < 0:
+        raise ConfigError(f"{where}: seed must be >= 0, got {config.seed}")
+
+
+def _parse_optimizer(table: Any, where: str) -> OptimizerSpec:
+    if table is None:
+        raise ConfigError(f"{where}: needs an [optimizer] table with a 'method'")
+    _expect(table, dict, f"{where}: optimizer")
+    _no_unknown(table, _OPTIMIZER_KEYS, f"{where}: optimizer")
+    method = table.get("method")
+    if not isinstance(method, str) or not method:
+        raise ConfigError(f"{where}: optimizer.method must be a non-empty string")
+    preset = table.get("preset")
+    if preset is not None and not isinstance(preset, str):
+        raise ConfigError(f"{where}: optimizer.preset must be a string")
+    return OptimizerSpec(
+        method, preset, _settings(table.get("settings", {}), f"{where}: optimizer.settings")
+    )
+
+
+def _parse_problem(table: Any, where: str) -> ProblemSpec | None:
+    if table is None:
+        return None
+    _expect(table, dict, f"{where}: problem")
+    _no_unknown(table, _PROBLEM_KEYS, f"{where}: problem")
+    name = table.get("name")
+    if not isinstance(name, str) or not name:
+        raise ConfigError(f"{where}: problem.name must be a non-empty string")
+    n_dims = _typed(table, "n_dims", int, 0, f"{where}: problem")
+    if n_dims < 1:
+        raise ConfigError(f"{where}: problem.n_dims must be >= 1")
+    return ProblemSpec(
+        name, n_dims, _settings(table.get("settings", {}), f"{where}: problem.settings")
+    )
+
+
+def _parse_parameters(table: Any, where: str) -> tuple[tuple[str, ...], str]:
+    _expect(table, dict, f"{where}: parameters")
+    _no_unknown(table, _PARAMETER_KEYS, f"{where}: parameters")
+    label = table.get("set", "P1")
+    try:
+        pset = gait_params.parameter_set(label)
+        for n in _str_list(table.get("add", []), f"{where}: parameters.add"):
+            pset = pset.with_added(n)
+        for n in _str_list(table.get("remove", []), f"{where}: parameters.remove"):
+            pset = pset.without(n)
+    except (KeyError, ValueError) as exc:
+        raise ConfigError(f"{where}: parameters: {exc.args[0] if exc.args else exc}") from None
+    return pset.names, pset.name
+
+
+def _parse_base(table: Any, where: str) -> Settings:
+    _expect(table, dict, f"{where}: base")
+    values: dict[str, float] = {}
+    for key, value in table.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{where}: base.{key} must be a number")
+        values[key] = float(value)
+    try:
+        params = gait_params.with_overrides(gait_params.DEFAULTS, values)
+    except (KeyError, ValueError) as exc:
+        raise ConfigError(f"{where}: base: {exc.args[0] if exc.args else exc}") from None
+    changed = {gait_params.lookup(k).name for k in values}
+    return tuple(sorted((k, getattr(params, k)) for k in changed))
+
+
+def _parse_trial(table: Any, where: str) -> TrialSpec:
+    _expect(table, dict, f"{where}: trial")
+    known: dict[str, Any] = {}
+    extra: dict[str, Scalar] = {}
+    for key, value in table.items():
+        if key in _TRIAL_FIELDS:
+            want = bool if _TRIAL_FIELDS[key].type in ("bool", bool) else float
+            if want is bool and not isinstance(value, bool):
+                raise ConfigError(f"{where}: trial.{key} must be true or false")
+            if want is float and (isinstance(value, bool) or not isinstance(value, int | float)):
+                raise ConfigError(f"{where}: trial.{key} must be a number")
+            known[key] = want(value)
+        else:
+            extra[key] = _scalar(value, f"{where}: trial.{key}")
+    spec = TrialSpec(**known, extra=tuple(sorted(extra.items())))
+    if spec.d_exp_m <= 0:
+        raise ConfigError(f"{where}: trial.d_exp_m must be > 0")
+    return spec
+
+
+def _parse_protocol(table: Any, where: str) -> ProtocolSpec:
+    _expect(table, dict, f"{where}: protocol")
+    _no_unknown(table, _PROTOCOL_KEYS, f"{where}: protocol")
+    return ProtocolSpec(
+        **{
+            k: _typed(table, k, int, getattr(ProtocolSpec(), k), f"{where}: protocol")
+            for k in _PROTOCOL_KEYS
+        }
+    )
+
+
+# --- small checks ------------------------------------------------------------------------
+
+
+def _merge(defaults: Mapping[str, Any], entry: Mapping[str, Any]) -> dict[str, Any]:
+    """``entry`` over ``defaults``; tables merge key by key, everything else replaces."""
+    merged = dict(defaults)
+    for key, value in entry.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def _no_unknown(table: Mapping[str, Any], known: set[str], where: str) -> None:
+    unknown = sorted(set(table) - known)
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown field {unknown[0]!r}; known: {', '.join(sorted(known))}"
+        )
+
+
+def _expect(value: Any, kind: type, where: str) -> None:
+    if not isinstance(value, kind):
+        raise ConfigError(f"{where}: expected a {'table' if kind is dict else kind.__name__}")
+
+
+def _typed(table: Mapping[str, Any], key: str, kind: type, default: Any, where: str) -> Any:
+    value = table.get(key, default)
+    if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
+        raise ConfigError(f"{where}: {key} must be an integer, got {value!r}")
+    if kind is str and not isinstance(value, str):
+        raise ConfigError(f"{where}: {key} must be a string, got {value!r}")
+    return value
+
+
+def _scalar(value: Any, where: str) -> Scalar:
+    if not isinstance(value, bool | int | float | str):
+        raise ConfigError(f"{where}: must be a number, a string or true/false")
+    return value
+
+
+def _settings(table: Any, where: str) -> Settings:
+    _expect(table, dict, where)
+    return tuple(sorted((k, _scalar(v, f"{where}.{k}")) for k, v in table.items()))
+
+
+def _str_list(value: Any, where: str) -> list[str]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ConfigError(f"{where}: expected a list of parameter names")
+    return value

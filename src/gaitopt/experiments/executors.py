@@ -1,0 +1,183 @@
+"""Where trials run: in this process, in a local process pool, or on a Dask cluster.
+
+Each executor takes tasks ``(key, objective, x, seed)`` and hands back
+``(key, TaskResult)`` as trials finish, in whatever order they finish. The
+engine never depends on that order (seeds are fixed in advance and results are
+told in request order), so every executor gives the same numbers.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import socket
+import time
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+DASK_CONNECT_TIMEOUT_S = 5.0
+"""How long ``--scheduler`` waits for the scheduler to answer."""
+
+
+class ExecutorError(RuntimeError):
+    """An executor cannot be started (e.g. the scheduler does not answer)."""
+
+
+@dataclass(frozen=True)
+class TaskResult:
+    """A finished trial: its outcome dict, wall time and where it ran."""
+
+    outcome: dict[str, Any]
+    duration_s: float
+    worker: str
+
+
+def run_task(objective: Any, x: Sequence[float], seed: int) -> TaskResult:
+    """Run one trial (on a worker): ``objective(x, seed)`` timed."""
+    start = time.perf_counter()
+    outcome = objective(list(x), int(seed))
+    return TaskResult(outcome, time.perf_counter() - start, f"{socket.gethostname()}:{os.getpid()}")
+
+
+class Executor(Protocol):
+    """What the engine needs from an executor."""
+
+    workers: int
+
+    def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None: ...
+
+    def wait(self) -> list[tuple[Hashable, TaskResult]]:
+        """Block until at least one task is done; return all done ones (none if idle)."""
+        ...
+
+    def pending(self) -> int: ...
+
+    def close(self) -> None: ...
+
+
+class SerialExecutor:
+    """Runs each trial in this process when :meth:`wait` is called (``--workers 1``)."""
+
+    workers = 1
+
+    def __init__(self) -> None:
+        self._queue: list[tuple[Hashable, Any, Sequence[float], int]] = []
+
+    def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None:
+        self._queue.append((key, objective, x, seed))
+
+    def wait(self) -> list[tuple[Hashable, TaskResult]]:
+        if not self._queue:
+            return []
+        key, objective, x, seed = self._queue.pop(0)
+        return [(key, run_task(objective, x, seed))]
+
+    def pending(self) -> int:
+        return len(self._queue)
+
+    def close(self) -> None:
+        self._queue.clear()
+
+
+class ProcessExecutor:
+    """A local pool of ``workers`` processes (default: every core)."""
+
+    def __init__(self, workers: int | None = None) -> None:
+        self.workers = workers or os.cpu_count() or 1
+        context = multiprocessing.get_context("forkserver")
+        self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
+        self._futures: dict[cf.Future[TaskResult], Hashable] = {}
+
+    def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None:
+        future = self._pool.submit(run_task, objective, tuple(x), seed)
+        self._futures[future] = key
+
+    def wait(self) -> list[tuple[Hashable, TaskResult]]:
+        if not self._futures:
+            return []
+        done, _ = cf.wait(self._futures, return_when=cf.FIRST_COMPLETED)
+        return [(self._futures.pop(f), f.result()) for f in done]
+
+    def pending(self) -> int:
+        return len(self._futures)
+
+    def close(self) -> None:
+        for future in self._futures:
+            future.cancel()
+        self._futures.clear()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor:
+    """Trials on a Dask distributed cluster; the driver keeps the database.
+
+    Args:
+        address: the scheduler, e.g. ``tcp://10.0.0.5:8786``; or an existing
+            ``distributed.Client`` (tests pass one for a ``LocalCluster``).
+    """
+
+    def __init__(self, address: Any, *, timeout_s: float = DASK_CONNECT_TIMEOUT_S) -> None:
+        try:
+            import distributed
+        except ImportError:
+            raise ExecutorError("--scheduler needs Dask: pip install 'gaitopt[dask]'") from None
+        self._distributed = distributed
+        if isinstance(address, distributed.Client):
+            self._client, self._owns_client = address, False
+        else:
+            try:
+                self._client = distributed.Client(address, timeout=f"{timeout_s}s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ExecutorError(
+                    f"cannot reach the Dask scheduler at {address!r} within {timeout_s:g} s "
+                    f"({type(exc).__name__}: {exc})"
+                ) from None
+            self._owns_client = True
+        self.workers = max(1, sum(self._client.nthreads().values()))
+        self._as_completed = distributed.as_completed([], with_results=False)
+        self._futures: dict[Any, Hashable] = {}
+        self._counter = 0
+
+    def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None:
+        self._counter += 1
+        # pure=False with an explicit key: re-submitted trials are never deduplicated away
+        future = self._client.submit(
+            run_task,
+            objective,
+            tuple(x),
+            seed,
+            pure=False,
+            key=f"trial-{os.getpid()}-{self._counter}",
+        )
+        self._futures[future] = key
+        self._as_completed.add(future)
+
+    def wait(self) -> list[tuple[Hashable, TaskResult]]:
+        if not self._futures:
+            return []
+        first = next(self._as_completed)
+        done = [first, *self._as_completed.next_batch(block=False)]
+        return [(self._futures.pop(f), f.result()) for f in done]
+
+    def pending(self) -> int:
+        return len(self._futures)
+
+    def close(self) -> None:
+        for future in self._futures:
+            future.cancel()
+        self._futures.clear()
+        if self._owns_client:
+            self._client.close()
+
+
+def make_executor(*, workers: int | None = None, scheduler: str | None = None) -> Executor:
+    """``--scheduler`` gives a DaskExecutor, ``--workers 1`` a serial one, else a pool."""
+    if scheduler is not None:
+        return DaskExecutor(scheduler)
+    if workers is not None and workers < 1:
+        raise ExecutorError(f"--workers must be >= 1, got {workers}")
+    if workers == 1:
+        return SerialExecutor()
+    return ProcessExecutor(workers)

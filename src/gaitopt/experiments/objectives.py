@@ -1,0 +1,144 @@
+"""Trial functions: (normalised x, seed) -> outcome dict, run on any worker.
+
+Every objective is a small frozen dataclass, picklable, whose call is a pure
+function of its fields, ``x`` and ``seed``. The outcome dict has at least
+``fitness``; the robot's also has distance, time, fall, reason and speeds
+(``gaitopt.sim.trial.TrialOutcome.as_dict``). The engine treats all objectives
+alike, so synthetic problems (fast, for tests), the simulated robot and later a
+real robot share one code path.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from gaitopt import params as gait_params
+from gaitopt.experiments.config import ConfigError, Configuration, Settings
+
+
+class Objective(Protocol):
+    """What the engine runs for one trial."""
+
+    n_dims: int
+
+    def __call__(self, x: Sequence[float], seed: int) -> dict[str, Any]: ...
+
+    def physical(self, x: Sequence[float]) -> dict[str, float] | None: ...
+
+    def check(self) -> None: ...
+
+
+@dataclass(frozen=True)
+class RobotObjective:
+    """One walking trial of the simulated robot (``gaitopt.sim.trial.run_trial``).
+
+    Attributes:
+        parameter_set: names of the parameters x holds, in order.
+        base: the full gait the other parameters keep (physical units).
+        trial: keyword arguments of ``TrialSettings``.
+    """
+
+    parameter_set: tuple[str, ...]
+    base: gait_params.GaitParams
+    trial: Settings
+
+    @property
+    def n_dims(self) -> int:
+        return len(self.parameter_set)
+
+    def gait(self, x: Sequence[float]) -> gait_params.GaitParams:
+        pset = gait_params.ParameterSet("searched", self.parameter_set)
+        return pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
+
+    def physical(self, x: Sequence[float]) -> dict[str, float]:
+        return self.gait(x).as_dict()
+
+    def settings(self) -> Any:
+        from gaitopt.sim.trial import TrialSettings
+
+        return TrialSettings(**dict(self.trial))
+
+    def check(self) -> None:
+        """Raise ConfigError if the simulator or a trial setting is missing."""
+        try:
+            import gaitopt.sim.trial  # noqa: F401
+        except ImportError as exc:
+            raise ConfigError(f"the simulated robot is not available: {exc}") from None
+        try:
+            self.settings()
+        except TypeError as exc:
+            raise ConfigError(f"trial settings: {exc}") from None
+
+    def __call__(self, x: Sequence[float], seed: int) -> dict[str, Any]:
+        from gaitopt.sim.trial import run_trial
+
+        outcome = run_trial(self.gait(x), self.settings(), int(seed))
+        return dict(outcome.as_dict())
+
+
+@dataclass(frozen=True)
+class SyntheticObjective:
+    """A noisy synthetic problem of ``gaitopt.optim.problems`` on [0, 1]^n_dims.
+
+    ``settings`` override fields of the problem's dataclass (e.g. ``noise_sd``).
+    """
+
+    name: str
+    n_dims: int
+    settings: Settings = ()
+
+    def _problem(self) -> Any:
+        from gaitopt.optim import problems
+
+        problem = problems.make_problem(self.name, self.n_dims)
+        return dataclasses.replace(problem, **dict(self.settings)) if self.settings else problem
+
+    def physical(self, x: Sequence[float]) -> None:
+        return None
+
+    def start(self) -> np.ndarray:
+        return np.asarray(self._problem().x_init, dtype=float)
+
+    def check(self) -> None:
+        try:
+            self._problem()
+        except ImportError as exc:
+            raise ConfigError(f"synthetic problems are not available: {exc}") from None
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(
+                f"problem {self.name!r}: {exc.args[0] if exc.args else exc}"
+            ) from None
+
+    def __call__(self, x: Sequence[float], seed: int) -> dict[str, Any]:
+        value = self._problem()(np.asarray(x, dtype=float), np.random.default_rng(seed))
+        return {"fitness": float(value)}
+
+
+def base_gait(config: Configuration) -> gait_params.GaitParams:
+    """The hand-tuned gait with the configuration's ``base`` values applied."""
+    return gait_params.with_overrides(gait_params.DEFAULTS, dict(config.base))
+
+
+def make_objective(config: Configuration) -> RobotObjective | SyntheticObjective:
+    """The trial function a configuration asks for."""
+    if config.problem is not None:
+        p = config.problem
+        return SyntheticObjective(p.name, p.n_dims, p.settings)
+    trial = config.trial.settings_dict()
+    return RobotObjective(config.parameter_set, base_gait(config), tuple(sorted(trial.items())))
+
+
+def start_vector(config: Configuration) -> np.ndarray | None:
+    """x0 of the search: the hand-tuned gait in [0, 1]^N, or None (the optimiser's own)."""
+    if config.start != "hand-tuned":
+        return None
+    if config.problem is not None:
+        p = config.problem
+        return np.clip(SyntheticObjective(p.name, p.n_dims, p.settings).start(), 0.0, 1.0)
+    pset = gait_params.ParameterSet("searched", config.parameter_set)
+    return np.clip(pset.to_unit(base_gait(config)), 0.0, 1.0)

@@ -1,0 +1,503 @@
+"""SQLite storage of runs, episodes, trials and re-evaluated individuals.
+
+One file holds any number of *runs* (one configuration each). Every trial is a row,
+committed on its own before its fitness is told to the optimiser, so a crash,
+Ctrl-C or ``kill -9`` loses at most trials that were still running. WAL mode lets
+``gaitopt status`` read while a run writes. Only the driver process opens the
+database; workers never see it.
+
+A file of another schema version (or not a gaitopt database at all) is refused by
+:func:`open_store` before anything is written to it.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+SCHEMA_VERSION = 1
+SEARCH = "search"
+REEVAL = "reeval"
+
+OUTCOME_COLUMNS = (
+    "fitness",
+    "distance_m",
+    "time_s",
+    "fell",
+    "reached",
+    "reason",
+    "speed_mps",
+    "top_speed_mps",
+)
+
+_SCHEMA = """
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE runs (
+    name TEXT PRIMARY KEY,
+    configuration TEXT NOT NULL,
+    source TEXT NOT NULL,
+    identity TEXT NOT NULL,
+    identity_hash TEXT NOT NULL,
+    created_utc TEXT NOT NULL
+);
+CREATE TABLE episodes (
+    run TEXT NOT NULL REFERENCES runs(name),
+    episode INTEGER NOT NULL,
+    status TEXT NOT NULL,
+    n_trials INTEGER NOT NULL,
+    best_x TEXT,
+    best_mean REAL,
+    best_samples INTEGER,
+    optimizer_state TEXT,
+    updated_utc TEXT NOT NULL,
+    PRIMARY KEY (run, episode)
+);
+CREATE TABLE trials (
+    run TEXT NOT NULL REFERENCES runs(name),
+    phase TEXT NOT NULL,
+    episode INTEGER NOT NULL,
+    trial_index INTEGER,
+    individual INTEGER,
+    repetition INTEGER,
+    x TEXT NOT NULL,
+    params TEXT,
+    seed INTEGER NOT NULL,
+    fitness REAL NOT NULL,
+    distance_m REAL,
+    time_s REAL,
+    fell INTEGER,
+    reached INTEGER,
+    reason TEXT,
+    speed_mps REAL,
+    top_speed_mps REAL,
+    outcome TEXT NOT NULL,
+    duration_s REAL NOT NULL,
+    worker TEXT NOT NULL,
+    finished_utc TEXT NOT NULL
+);
+CREATE UNIQUE INDEX trials_search ON trials (run, episode, trial_index) WHERE phase = 'search';
+CREATE UNIQUE INDEX trials_reeval ON trials (run, individual, repetition) WHERE phase = 'reeval';
+CREATE TABLE individuals (
+    run TEXT NOT NULL REFERENCES runs(name),
+    individual INTEGER NOT NULL,
+    episode INTEGER NOT NULL,
+    rank INTEGER NOT NULL,
+    x TEXT NOT NULL,
+    params TEXT,
+    episode_mean REAL NOT NULL,
+    episode_samples INTEGER NOT NULL,
+    PRIMARY KEY (run, individual)
+);
+"""
+
+
+class StoreError(RuntimeError):
+    """The database cannot be used as asked; the message says why. Nothing was written."""
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One stored trial.
+
+    Attributes:
+        phase: ``search`` (asked by the optimiser) or ``reeval`` (protocol).
+        episode: the episode (for re-evaluations: the individual's episode).
+        trial_index: position in the episode, 0..budget-1 (search only).
+        individual, repetition: which individual and which of its R trials (reeval only).
+        x: the normalised vector, shape (N,).
+        params: physical values of all gait parameters (None for synthetic problems).
+        seed: the trial's seed.
+        outcome: the trial function's dict (``fitness`` at least).
+        duration_s: wall time of the trial on its worker.
+        worker: where it ran (``host:pid``).
+    """
+
+    phase: str
+    episode: int
+    x: tuple[float, ...]
+    seed: int
+    outcome: dict[str, Any]
+    duration_s: float = 0.0
+    worker: str = ""
+    trial_index: int | None = None
+    individual: int | None = None
+    repetition: int | None = None
+    params: dict[str, float] | None = None
+
+    @property
+    def fitness(self) -> float:
+        return float(self.outcome["fitness"])
+
+
+@dataclass(frozen=True)
+class Individual:
+    """One of the K best of an episode, chosen for re-evaluation."""
+
+    individual: int
+    episode: int
+    rank: int
+    x: tuple[float, ...]
+    episode_mean: float
+    episode_samples: int
+    params: dict[str, float] | None = None
+
+
+@dataclass
+class RunInfo:
+    """What :meth:`Store.runs` reports about one run."""
+
+    name: str
+    configuration: str
+    source: str
+    identity: dict[str, Any]
+    episodes_done: int = 0
+    episodes_started: int = 0
+    search_trials: int = 0
+    reeval_trials: int = 0
+    individuals: int = 0
+    best_search_fitness: float | None = None
+    episode_trials: dict[int, int] = field(default_factory=dict)
+
+
+def _utc() -> str:
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+
+
+def _read_version(path: Path) -> int | None:
+    """Schema version of an existing file, read without writing to it."""
+    try:
+        conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    except sqlite3.Error as exc:
+        raise StoreError(f"{path}: cannot open: {exc}") from None
+    try:
+        tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if not tables:
+            return None
+        if "meta" not in tables:
+            raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
+        row = conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
+        if row is None:
+            raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
+        return int(row[0])
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path}: not an SQLite database ({exc}); left untouched") from None
+    finally:
+        conn.close()
+
+
+def open_store(path: Path | str, *, create: bool = True) -> Store:
+    """Open (or create) the database at ``path``.
+
+    Raises:
+        StoreError: the file is missing (with ``create=False``), is no gaitopt
+            database, or has another schema version. The file is not modified.
+    """
+    path = Path(path)
+    if path.exists():
+        version = _read_version(path)
+        if version is not None and version != SCHEMA_VERSION:
+            raise StoreError(
+                f"{path}: database has schema version {version}, this gaitopt uses "
+                f"{SCHEMA_VERSION}; left untouched (use another --db)"
+            )
+    elif not create:
+        raise StoreError(f"{path}: no such database")
+    else:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        conn = sqlite3.connect(path, isolation_level=None, timeout=30.0)
+        conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=NORMAL")
+        conn.execute("PRAGMA foreign_keys=ON")
+    except sqlite3.Error as exc:
+        raise StoreError(f"{path}: cannot open: {exc}") from None
+    store = Store(conn, path)
+    store._ensure_schema()
+    return store
+
+
+class Store:
+    """A connection to one database file; use :func:`open_store`."""
+
+    def __init__(self, conn: sqlite3.Connection, path: Path) -> None:
+        self._conn = conn
+        self.path = path
+
+    def close(self) -> None:
+        self._conn.close()
+
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _ensure_schema(self) -> None:
+        tables = {
+            r[0] for r in self._conn.execute("SELECT name FROM sqlite_master WHERE type='table'")
+        }
+        if "meta" in tables:
+            return
+        with self._transaction():
+            for statement in _SCHEMA.split(";"):
+                if statement.strip():
+                    self._conn.execute(statement)
+            self._conn.execute(
+                "INSERT INTO meta (key, value) VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),)
+            )
+
+    def _transaction(self) -> _Transaction:
+        return _Transaction(self._conn)
+
+    # --- runs ---------------------------------------------------------------------------
+
+    def register_run(
+        self,
+        name: str,
+        configuration: str,
+        source: str,
+        identity: dict[str, Any],
+        identity_hash: str,
+    ) -> None:
+        """Record a run, or check that a run of that name has the same configuration.
+
+        Raises:
+            StoreError: a run called ``name`` exists with another configuration.
+        """
+        row = self._conn.execute(
+            "SELECT identity, identity_hash, source FROM runs WHERE name=?", (name,)
+        ).fetchone()
+        if row is None:
+            with self._transaction():
+                self._conn.execute(
+                    "INSERT INTO runs VALUES (?, ?, ?, ?, ?, ?)",
+                    (
+                        name,
+                        configuration,
+                        source,
+                        json.dumps(identity, sort_keys=True),
+                        identity_hash,
+                        _utc(),
+                    ),
+                )
+            return
+        if row[1] != identity_hash:
+            differences = ", ".join(_differences(json.loads(row[0]), identity)) or "?"
+            raise StoreError(
+                f"{self.path}: run {name!r} was recorded with a different configuration "
+                f"(changed: {differences}); rename the configuration or use another --db"
+            )
+
+    def runs(self) -> list[RunInfo]:
+        """Every run with its counts, in the order they were created."""
+        infos = []
+        for name, configuration, source, identity in self._conn.execute(
+            "SELECT name, configuration, source, identity FROM runs ORDER BY created_utc, rowid"
+        ).fetchall():
+            info = RunInfo(name, configuration, source, json.loads(identity))
+            for (status,) in self._conn.execute(
+                "SELECT status FROM episodes WHERE run=?", (name,)
+            ):
+                info.episodes_started += 1
+                info.episodes_done += status == "done"
+            for phase, episode, count, best in self._conn.execute(
+                "SELECT phase, episode, COUNT(*), MAX(fitness) FROM trials WHERE run=? "
+                "GROUP BY phase, episode",
+                (name,),
+            ):
+                if phase == SEARCH:
+                    info.search_trials += count
+                    info.episode_trials[episode] = count
+                    if info.best_search_fitness is None or best > info.best_search_fitness:
+                        info.best_search_fitness = best
+                else:
+                    info.reeval_trials += count
+            info.individuals = self._conn.execute(
+                "SELECT COUNT(*) FROM individuals WHERE run=?", (name,)
+            ).fetchone()[0]
+            infos.append(info)
+        return infos
+
+    # --- episodes -----------------------------------------------------------------------
+
+    def episode_status(self, run: str) -> dict[int, str]:
+        return dict(self._conn.execute("SELECT episode, status FROM episodes WHERE run=?", (run,)))
+
+    def set_episode(
+        self,
+        run: str,
+        episode: int,
+        status: str,
+        n_trials: int,
+        *,
+        best_x: Sequence[float] | None = None,
+        best_mean: float | None = None,
+        best_samples: int | None = None,
+        optimizer_state: Any = None,
+        individuals: Sequence[Individual] = (),
+    ) -> None:
+        """Write an episode's state (and, when it is done, its K best) in one commit."""
+        with self._transaction():
+            self._conn.execute(
+                "INSERT OR REPLACE INTO episodes VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (
+                    run,
+                    episode,
+                    status,
+                    n_trials,
+                    None if best_x is None else json.dumps([float(v) for v in best_x]),
+                    best_mean,
+                    best_samples,
+                    None if optimizer_state is None else json.dumps(optimizer_state),
+                    _utc(),
+                ),
+            )
+            for ind in individuals:
+                self._conn.execute(
+                    "INSERT INTO individuals VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                    (
+                        run,
+                        ind.individual,
+                        ind.episode,
+                        ind.rank,
+                        json.dumps(list(ind.x)),
+                        None if ind.params is None else json.dumps(ind.params),
+                        ind.episode_mean,
+                        ind.episode_samples,
+                    ),
+                )
+
+    def episode_best(self, run: str, episode: int) -> tuple[list[float], float, int] | None:
+        row = self._conn.execute(
+            "SELECT best_x, best_mean, best_samples FROM episodes WHERE run=? AND episode=?",
+            (run, episode),
+        ).fetchone()
+        if row is None or row[0] is None:
+            return None
+        return json.loads(row[0]), row[1], row[2]
+
+    def individuals(self, run: str, episode: int | None = None) -> list[Individual]:
+        query = (
+            "SELECT individual, episode, rank, x, params, episode_mean, episode_samples "
+            "FROM individuals WHERE run=?"
+        )
+        args: tuple[Any, ...] = (run,)
+        if episode is not None:
+            query += " AND episode=?"
+            args = (run, episode)
+        return [
+            Individual(i, e, r, tuple(json.loads(x)), m, n, None if p is None else json.loads(p))
+            for i, e, r, x, p, m, n in self._conn.execute(query + " ORDER BY individual", args)
+        ]
+
+    # --- trials -------------------------------------------------------------------------
+
+    def record_trial(self, run: str, trial: TrialRecord) -> None:
+        """Store one trial and commit it."""
+        o = trial.outcome
+        values = [o.get(c) for c in OUTCOME_COLUMNS]
+        values[0] = float(o["fitness"])
+        for i in (3, 4):  # fell, reached
+            values[i] = None if values[i] is None else int(bool(values[i]))
+        with self._transaction():
+            self._conn.execute(
+                "INSERT INTO trials (run, phase, episode, trial_index, individual, repetition, x, "
+                "params, seed, " + ", ".join(OUTCOME_COLUMNS) + ", outcome, duration_s, worker, "
+                "finished_utc) VALUES (" + ", ".join("?" * 21) + ")",
+                (
+                    run,
+                    trial.phase,
+                    trial.episode,
+                    trial.trial_index,
+                    trial.individual,
+                    trial.repetition,
+                    json.dumps([float(v) for v in trial.x]),
+                    None if trial.params is None else json.dumps(trial.params),
+                    int(trial.seed),
+                    *values,
+                    json.dumps(o, sort_keys=True, default=_jsonable),
+                    trial.duration_s,
+                    trial.worker,
+                    _utc(),
+                ),
+            )
+
+    def search_trials(self, run: str, episode: int) -> dict[int, TrialRecord]:
+        """The stored trials of one episode by trial index."""
+        rows = self._conn.execute(
+            "SELECT trial_index, x, params, seed, outcome, duration_s, worker FROM trials "
+            "WHERE run=? AND phase='search' AND episode=? ORDER BY trial_index",
+            (run, episode),
+        )
+        return {
+            i: TrialRecord(
+                SEARCH,
+                episode,
+                tuple(json.loads(x)),
+                s,
+                json.loads(o),
+                d,
+                w,
+                trial_index=i,
+                params=None if p is None else json.loads(p),
+            )
+            for i, x, p, s, o, d, w in rows
+        }
+
+    def reeval_fitness(self, run: str) -> dict[tuple[int, int], float]:
+        """Fitness of the stored re-evaluations by (individual, repetition)."""
+        return {
+            (i, r): f
+            for i, r, f in self._conn.execute(
+                "SELECT individual, repetition, fitness FROM trials WHERE run=? AND phase='reeval'",
+                (run,),
+            )
+        }
+
+    def iter_trials(self) -> Iterator[dict[str, Any]]:
+        """Every stored trial as a flat dict (for export), ordered by run and position."""
+        cursor = self._conn.execute(
+            "SELECT run, phase, episode, trial_index, individual, repetition, x, params, seed, "
+            + ", ".join(OUTCOME_COLUMNS)
+            + ", duration_s, worker, finished_utc FROM trials "
+            "ORDER BY run, phase DESC, episode, trial_index, individual, repetition"
+        )
+        names = [d[0] for d in cursor.description]
+        for row in cursor:
+            yield dict(zip(names, row, strict=True))
+
+
+class _Transaction:
+    """``with`` block around BEGIN IMMEDIATE ... COMMIT (ROLLBACK on error)."""
+
+    def __init__(self, conn: sqlite3.Connection) -> None:
+        self._conn = conn
+
+    def __enter__(self) -> None:
+        self._conn.execute("BEGIN IMMEDIATE")
+
+    def __exit__(self, exc_type: object, *rest: object) -> None:
+        self._conn.execute("ROLLBACK" if exc_type else "COMMIT")
+
+
+def _jsonable(value: Any) -> Any:
+    if hasattr(value, "item"):
+        return value.item()
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    return str(value)
+
+
+def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
+    """Dotted names of the fields where two identity dicts differ."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        out: list[str] = []
+        for key in sorted(set(old) | set(new)):
+            out += _differences(old.get(key), new.get(key), f"{prefix}{key}.")
+        return out
+    return [] if old == new else [prefix.rstrip(".")]

@@ -1,0 +1,82 @@
+from __future__ import annotations
+
+import pytest
+
+from gaitopt.experiments.engine import Engine, RunPlan
+from gaitopt.experiments.executors import ProcessExecutor, SerialExecutor
+from gaitopt.experiments.store import open_store
+
+from .helpers import NoisySphere, tiny_config, tiny_factory
+
+
+def _dump(db):
+    with open_store(db) as store:
+        rows = [
+            (
+                t["run"],
+                t["phase"],
+                t["episode"],
+                t["trial_index"],
+                t["individual"],
+                t["repetition"],
+                t["x"],
+                t["seed"],
+                t["fitness"],
+            )
+            for t in store.iter_trials()
+        ]
+        inds = [store.individuals(r.name) for r in store.runs()]
+    return rows, inds
+
+
+def _play(db, executor, plans):
+    with open_store(db) as store:
+        Engine(store, executor, plans, optimizer_factory=tiny_factory).run()
+
+
+def test_protocol_counts(tmp_path):
+    config = tiny_config()
+    plan = RunPlan("tiny", config, "test", NoisySphere())
+    _play(tmp_path / "a.sqlite", SerialExecutor(), [plan])
+    rows, inds = _dump(tmp_path / "a.sqlite")
+    search = [r for r in rows if r[1] == "search"]
+    reeval = [r for r in rows if r[1] == "reeval"]
+    assert len(search) == 2 * 24
+    assert len(inds[0]) == 2 * 3
+    assert len(reeval) == 2 * 3 * 2
+    assert len({r[7] for r in rows}) == len(rows)  # all seeds distinct
+
+
+def test_resume_from_partial_store_gives_same_trials(tmp_path):
+    plans = [
+        RunPlan("tiny", tiny_config(), "test", NoisySphere()),
+        RunPlan("tiny2", tiny_config("tiny2"), "test", NoisySphere()),
+    ]
+    _play(tmp_path / "full.sqlite", SerialExecutor(), plans)
+
+    class Stop(Exception):
+        pass
+
+    class StopAfter(SerialExecutor):
+        def __init__(self, n):
+            super().__init__()
+            self.n = n
+
+        def wait(self):
+            self.n -= 1
+            if self.n < 0:
+                raise Stop
+            return super().wait()
+
+    for n in (5, 17, 20, 30):
+        with pytest.raises(Stop):
+            _play(tmp_path / "part.sqlite", StopAfter(n), plans)
+    _play(tmp_path / "part.sqlite", SerialExecutor(), plans)
+    assert _dump(tmp_path / "part.sqlite") == _dump(tmp_path / "full.sqlite")
+
+
+def test_same_results_with_one_and_two_workers(tmp_path):
+    plans = [RunPlan("tiny", tiny_config(), "test", NoisySphere())]
+    _play(tmp_path / "one.sqlite", SerialExecutor(), plans)
+    _play(tmp_path / "two.sqlite", ProcessExecutor(2), plans)
+    assert _dump(tmp_path / "one.sqlite") == _dump(tmp_path / "two.sqlite")
