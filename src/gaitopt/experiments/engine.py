@@ -203,6 +203,7 @@ class Engine:
                 plan.source,
                 plan.config.identity(),
                 plan.config.identity_hash(),
+                plan.config.protocol.episodes,
             )
 
     def run(self) -> None:

@@ -43,6 +43,7 @@ CREATE TABLE runs (
     source TEXT NOT NULL,
     identity TEXT NOT NULL,
     identity_hash TEXT NOT NULL,
+    episodes_planned INTEGER NOT NULL,
     created_utc TEXT NOT NULL
 );
 CREATE TABLE episodes (
@@ -155,6 +156,7 @@ class RunInfo:
     configuration: str
     source: str
     identity: dict[str, Any]
+    episodes_planned: int = 0
     episodes_done: int = 0
     episodes_started: int = 0
     search_trials: int = 0
@@ -263,6 +265,7 @@ class Store:
         source: str,
         identity: dict[str, Any],
         identity_hash: str,
+        episodes_planned: int,
     ) -> None:
         """Record a run, or check that a run of that name has the same configuration.
 
@@ -275,13 +278,14 @@ class Store:
         if row is None:
             with self._transaction():
                 self._conn.execute(
-                    "INSERT INTO runs VALUES (?, ?, ?, ?, ?, ?)",
+                    "INSERT INTO runs VALUES (?, ?, ?, ?, ?, ?, ?)",
                     (
                         name,
                         configuration,
                         source,
                         json.dumps(identity, sort_keys=True),
                         identity_hash,
+                        episodes_planned,
                         _utc(),
                     ),
                 )
@@ -292,17 +296,21 @@ class Store:
                 f"{self.path}: run {name!r} was recorded with a different configuration "
                 f"(changed: {differences}); rename the configuration or use another --db"
             )
+        with self._transaction():
+            self._conn.execute(
+                "UPDATE runs SET episodes_planned = MAX(episodes_planned, ?) WHERE name=?",
+                (episodes_planned, name),
+            )
 
     def runs(self) -> list[RunInfo]:
         """Every run with its counts, in the order they were created."""
         infos = []
-        for name, configuration, source, identity in self._conn.execute(
-            "SELECT name, configuration, source, identity FROM runs ORDER BY created_utc, rowid"
+        for name, configuration, source, identity, planned in self._conn.execute(
+            "SELECT name, configuration, source, identity, episodes_planned FROM runs "
+            "ORDER BY created_utc, rowid"
         ).fetchall():
-            info = RunInfo(name, configuration, source, json.loads(identity))
-            for (status,) in self._conn.execute(
-                "SELECT status FROM episodes WHERE run=?", (name,)
-            ):
+            info = RunInfo(name, configuration, source, json.loads(identity), planned)
+            for (status,) in self._conn.execute("SELECT status FROM episodes WHERE run=?", (name,)):
                 info.episodes_started += 1
                 info.episodes_done += status == "done"
             for phase, episode, count, best in self._conn.execute(

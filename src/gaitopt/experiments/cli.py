@@ -1,0 +1,410 @@
+"""Command-line wiring of the experiment engine: optimize, experiment, status, export.
+
+Argument parsing and printing only; the work is in the library. Every expected
+failure (unknown configuration, unreadable TOML, a database of another schema
+version, a scheduler that does not answer, ...) prints one line and exits 2,
+before the database is touched.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from gaitopt.experiments import config as cfg
+from gaitopt.experiments.engine import Engine, ReplayError, RunPlan, check_optimizer
+from gaitopt.experiments.executors import ExecutorError, make_executor
+from gaitopt.experiments.export import FORMATS, ExportError, export
+from gaitopt.experiments.objectives import make_objective
+from gaitopt.experiments.progress import ProgressBar
+from gaitopt.experiments.protocol import Summary
+from gaitopt.experiments.results import run_result
+from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.params import DEFAULTS, PARAMETER_BY_NAME
+
+DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
+DEFAULT_CONFIG = "pgrl2"
+"""``gaitopt optimize`` with no option: PGRL 2 on P1 from the hand-tuned gait."""
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+_EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError)
+
+
+def _fail(message: str) -> int:
+    print(f"gaitopt: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+    """Turn expected errors into one line and exit 2, Ctrl-C into exit 130."""
+
+    def run(args: argparse.Namespace) -> int:
+        try:
+            return command(args)
+        except _EXPECTED as exc:
+            return _fail(str(exc))
+        except KeyboardInterrupt:
+            print(
+                "\ngaitopt: interrupted; every finished trial is stored, "
+                "run the same command again to resume",
+                file=sys.stderr,
+            )
+            return EXIT_INTERRUPTED
+
+    return run
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
+
+
+def _add_execution(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=_positive,
+        default=None,
+        help="local worker processes (default: every core; 1 = in this process)",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run the trials on a Dask distributed scheduler, e.g. tcp://host:8786",
+    )
+    parser.add_argument(
+        "--seed",
+        type=_non_negative,
+        default=None,
+        help="experiment seed every trial seed derives from (default: the file's, 0)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def add_optimize_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``gaitopt optimize`` on the simulated robot (``--config``)."""
+    parser.add_argument(
+        "--config",
+        default=None,
+        metavar="NAME",
+        help=f"configuration name or TOML file (default: {DEFAULT_CONFIG})",
+    )
+    parser.add_argument(
+        "--trials",
+        type=_positive,
+        default=None,
+        help="trials in the episode (default: the configuration's budget)",
+    )
+    _add_execution(parser)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add optimize, experiment, status and export to the ``gaitopt`` parser."""
+    p = subparsers.add_parser(
+        "optimize",
+        help="one episode of a configuration on the simulated robot",
+        description="Run one episode of a configuration (default: PGRL 2 on P1 from the "
+        "hand-tuned gait) and print the best parameters in physical units. "
+        "Running the same command again resumes it.",
+    )
+    add_optimize_arguments(p)
+    p.set_defaults(func=optimize_command)
+
+    p = subparsers.add_parser(
+        "experiment",
+        help="the paper's protocol for a figure or a configuration",
+        description="E episodes, the K best of each, R re-evaluations of each; ends with "
+        "a summary table. NAME: a figure (fig2, fig3, params), a configuration "
+        "(pgrl2, real-robot, ...) or a TOML file. Running it again resumes it.",
+    )
+    p.add_argument("name", metavar="NAME")
+    p.add_argument("--episodes", type=_positive, default=None, help="E (default: 10)")
+    p.add_argument("--trials", type=_positive, default=None, help="trials per episode (1000)")
+    p.add_argument("--top", type=_positive, default=None, help="K best per episode (10)")
+    p.add_argument("--reevals", type=_positive, default=None, help="R re-evaluations (10)")
+    _add_execution(p)
+    p.set_defaults(func=experiment_command)
+
+    p = subparsers.add_parser("status", help="what a database holds and what would resume")
+    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=status_command)
+
+    p = subparsers.add_parser("export", help="all trials to CSV or Parquet")
+    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        default=None,
+        help="csv or parquet (default: from the suffix of --out)",
+    )
+    p.add_argument("--out", type=Path, required=True)
+    p.set_defaults(func=export_command)
+
+    p = subparsers.add_parser("configs", help="list the shipped configurations")
+    p.set_defaults(func=configs_command)
+
+
+# --- commands ----------------------------------------------------------------------------
+
+
+def _plans(
+    group: cfg.Group, args: argparse.Namespace, *, search_only: bool, overrides: dict[str, Any]
+) -> list[RunPlan]:
+    plans = []
+    for reference in group.configurations:
+        config = reference.with_overrides(**overrides)
+        objective = make_objective(config)
+        plans.append(
+            RunPlan(
+                cfg.run_name(config, reference),
+                config,
+                group.source,
+                objective,
+                search_only=search_only,
+            )
+        )
+    for plan in plans:  # everything checked before anything runs or is written
+        plan.objective.check()
+        check_optimizer(plan.config)
+    return plans
+
+
+def _execute(plans: list[RunPlan], args: argparse.Namespace, label: str) -> None:
+    executor = make_executor(workers=args.workers, scheduler=args.scheduler)
+    try:
+        store = open_store(args.db)
+    except StoreError:
+        executor.close()
+        raise
+    progress = None if args.quiet else ProgressBar(label)
+    with store:
+        try:
+            Engine(store, executor, plans, listener=progress).run()
+        finally:
+            if progress is not None:
+                progress.finish()
+
+
+@_guarded
+def optimize_command(args: argparse.Namespace) -> int:
+    """``gaitopt optimize --config NAME``: one episode, then the best parameters."""
+    group = cfg.resolve(args.config or DEFAULT_CONFIG)
+    if len(group.configurations) != 1:
+        names = ", ".join(c.name for c in group.configurations)
+        raise cfg.ConfigError(f"{group.name!r} holds several configurations; pick one: {names}")
+    overrides = {"budget_trials": args.trials, "seed": args.seed, "episodes": 1}
+    [plan] = _plans(group, args, search_only=True, overrides=overrides)
+    if plan.config.is_reference:
+        raise cfg.ConfigError(f"{plan.config.name!r} runs no search; use gaitopt experiment")
+    _execute([plan], args, plan.run)
+    with open_store(args.db) as store:
+        best = store.episode_best(plan.run, 0)
+        info = next(r for r in store.runs() if r.name == plan.run)
+    assert best is not None
+    x, mean, samples = best
+    params = plan.objective.physical(x)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "run": plan.run,
+                    "db": str(args.db),
+                    "trials": info.search_trials,
+                    "best": {"x": x, "mean_fitness": mean, "samples": samples, "params": params},
+                },
+                indent=2,
+            )
+        )
+        return 0
+    print(f"run {plan.run!r}: {info.search_trials} trials in {args.db}")
+    mean_text = "n/a" if mean is None else f"{mean:.3f}"
+    print(f"best: mean fitness {mean_text} over {samples} trials")
+    if params is None:
+        print("x = " + ", ".join(f"{v:.4f}" for v in x))
+    else:
+        print(_params_table(params, plan.config.parameter_set))
+    return 0
+
+
+@_guarded
+def experiment_command(args: argparse.Namespace) -> int:
+    """``gaitopt experiment NAME``: the protocol, then the summary table."""
+    group = cfg.resolve(args.name)
+    overrides = {
+        "budget_trials": args.trials,
+        "episodes": args.episodes,
+        "top_k": args.top,
+        "reevals": args.reevals,
+        "seed": args.seed,
+    }
+    plans = _plans(group, args, search_only=False, overrides=overrides)
+    _execute(plans, args, group.name)
+    with open_store(args.db) as store:
+        results = [run_result(store, p.run) for p in plans]
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "experiment": group.name,
+                    "db": str(args.db),
+                    "runs": [r.as_dict() for r in results],
+                },
+                indent=2,
+            )
+        )
+        return 0
+    print(f"{group.name}: {group.description}".rstrip(": "))
+    print(summary_table([(r.run, r.summary, r.best_mean) for r in results]))
+    return 0
+
+
+@_guarded
+def status_command(args: argparse.Namespace) -> int:
+    """``gaitopt status``: runs, episodes, trials, and what would resume."""
+    with open_store(args.db, create=False) as store:
+        infos = store.runs()
+    rows = []
+    for info in infos:
+        ident = info.identity
+        budget, top_k, reevals = (
+            ident["budget_trials"],
+            ident["protocol"]["top_k"],
+            ident["protocol"]["reevals"],
+        )
+        reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
+        planned_search = 0 if reference else info.episodes_planned * budget
+        planned_reeval = info.episodes_planned * top_k * reevals
+        finished = info.search_trials >= planned_search and info.reeval_trials >= planned_reeval
+        rows.append(
+            {
+                "run": info.name,
+                "configuration": info.configuration,
+                "source": info.source,
+                "episodes_planned": info.episodes_planned,
+                "episodes_done": info.episodes_done,
+                "search_trials": info.search_trials,
+                "search_planned": planned_search,
+                "reeval_trials": info.reeval_trials,
+                "reeval_planned": planned_reeval,
+                "best_search_fitness": info.best_search_fitness,
+                "state": "finished" if finished else "would resume",
+            }
+        )
+    if args.json:
+        print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
+        return 0
+    if not rows:
+        print(f"{args.db}: no runs")
+        return 0
+    header = ("run", "episodes", "search trials", "re-evaluations", "best trial", "state")
+    table = [header]
+    for r in rows:
+        best = "-" if r["best_search_fitness"] is None else f"{r['best_search_fitness']:.3f}"
+        table.append(
+            (
+                r["run"],
+                f"{r['episodes_done']}/{r['episodes_planned']}",
+                f"{r['search_trials']}/{r['search_planned']}",
+                f"{r['reeval_trials']}/{r['reeval_planned']}",
+                best,
+                r["state"],
+            )
+        )
+    print(f"{args.db}:")
+    print(_format_table(table))
+    return 0
+
+
+@_guarded
+def export_command(args: argparse.Namespace) -> int:
+    """``gaitopt export --db PATH --format csv|parquet --out FILE``."""
+    fmt = args.format or args.out.suffix.lstrip(".").lower()
+    if fmt not in FORMATS:
+        return _fail(f"cannot tell the format from {str(args.out)!r}; give --format csv|parquet")
+    with open_store(args.db, create=False) as store:
+        n = export(store, args.out, fmt)
+    print(f"{n} trials written to {args.out}", file=sys.stderr)
+    return 0
+
+
+@_guarded
+def configs_command(args: argparse.Namespace) -> int:
+    """``gaitopt configs``: every shipped group and configuration."""
+    for name, group in cfg.builtin_groups().items():
+        print(f"{name}: {group.description}")
+        for c in group.configurations:
+            print(f"  {c.name:22s} {c.description}")
+    return 0
+
+
+# --- printing ---------------------------------------------------------------------------
+
+
+def summary_table(rows: list[tuple[str, Summary | None, float | None]]) -> str:
+    """Median, quartiles and notch interval per run (notch: median +- 1.57 IQR / sqrt n)."""
+    header = ("configuration", "n", "median", "q1", "q3", "notch low", "notch high", "best ind.")
+    table: list[tuple[str, ...]] = [header]
+    for run, s, best in rows:
+        if s is None:
+            table.append((run, "0", *["-"] * 6))
+            continue
+        best_text = "-" if best is None else f"{best:.3f}"
+        table.append(
+            (
+                run,
+                str(s.n),
+                *(f"{v:.3f}" for v in (s.median, s.q1, s.q3, s.notch_low, s.notch_high)),
+                best_text,
+            )
+        )
+    return _format_table(table)
+
+
+def _params_table(params: dict[str, float], searched: tuple[str, ...]) -> str:
+    table: list[tuple[str, ...]] = [("parameter", "value", "unit", "hand-tuned", "")]
+    for name, value in params.items():
+        p = PARAMETER_BY_NAME[name]
+        mark = "searched" if name in searched else ""
+        table.append((name, f"{value:.4f}", p.unit, f"{getattr(DEFAULTS, name):.4f}", mark))
+    return _format_table(table)
+
+
+def _format_table(rows: list[tuple[str, ...]]) -> str:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = []
+    for j, r in enumerate(rows):
+        cells = [
+            c.ljust(w) if i == 0 else c.rjust(w)
+            for i, (c, w) in enumerate(zip(r, widths, strict=True))
+        ]
+        lines.append("  ".join(cells).rstrip())
+        if j == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)

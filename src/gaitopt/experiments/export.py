@@ -1,0 +1,64 @@
+"""Export of every stored trial to CSV or Parquet, for users' own analysis.
+
+One row per trial: where it sits (run, phase, episode, trial index or individual
+and repetition), its seed, its outcome, its timing, the normalised vector ``x``
+(a JSON list: runs differ in dimension) and one column per gait parameter in
+physical units (empty for synthetic problems).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from typing import Any
+
+from gaitopt.experiments.store import Store
+from gaitopt.params import PARAMETERS
+
+FORMATS = ("csv", "parquet")
+
+
+class ExportError(RuntimeError):
+    """The export cannot be written (e.g. Parquet without pyarrow)."""
+
+
+def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
+    """Column names and rows of all trials."""
+    out = []
+    for trial in store.iter_trials():
+        params = json.loads(trial.pop("params")) if trial["params"] else {}
+        for p in PARAMETERS:
+            trial[p.name] = params.get(p.name)
+        for key in ("fell", "reached"):
+            if trial[key] is not None:
+                trial[key] = bool(trial[key])
+        out.append(trial)
+    columns = list(out[0]) if out else []
+    return columns, out
+
+
+def export(store: Store, out: Path | str, fmt: str) -> int:
+    """Write all trials to ``out`` as ``fmt`` (csv or parquet); returns the row count."""
+    if fmt not in FORMATS:
+        raise ExportError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
+    out = Path(out)
+    columns, data = rows(store)
+    if fmt == "parquet":
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise ExportError(
+                "Parquet export needs pyarrow: pip install 'gaitopt[parquet]'"
+            ) from None
+        table = pa.Table.from_pylist(data) if data else pa.table({})
+        out.parent.mkdir(parents=True, exist_ok=True)
+        pq.write_table(table, out)
+        return len(data)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with out.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(data)
+    return len(data)
