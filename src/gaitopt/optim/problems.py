@@ -1,0 +1,216 @@
+"""Synthetic noisy problems on [0, 1]^N for checking optimisers without the simulator.
+
+Every problem is maximised and has two faces:
+
+- ``problem(x, rng) -> float``: one noisy trial, noise drawn from ``rng`` only;
+- ``problem.value(x) -> float``: the noise-free counterpart, the *expected* trial
+  value, used to score recommendations.
+
+``x`` has shape (N,) with entries in [0, 1]. ``problem.x_init`` is a start vector
+playing the role of the hand-tuned gait. Problems are frozen dataclasses of plain
+numbers, so they pickle into worker processes.
+
+The **cliff** problem mimics the gait fitness ``f(d, v)`` (Sec. VI): inside a ball
+of radius ``R`` around ``x_init`` the robot "walks" and a trial is
+``1 + speed(x) + noise`` (the ``v / v_max + 1`` case); outside it "falls" and a
+trial lands in the low band ``speed(x) * reach(x) * U(0, 1)`` (the
+``v/v_max * d/d_exp`` case, falling later the closer to stable). The fall
+probability rises from 0 to 1 across the ball's edge over a width ``edge``.
+The speed peaks beyond the edge, so the best expected value lies just inside the
+cliff, as fast gaits lie next to falling ones. Uniform random vectors almost all
+fall (the stable ball is about 1.6 % of the box at N = 8).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _pattern(n: int, phase: float) -> np.ndarray:
+    """A fixed, irregular vector in [-1, 1]^n (no randomness, same for every run)."""
+    return np.cos(phase + 2.3 * np.arange(n))
+
+
+def _check_x(x: np.ndarray, n_dims: int) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.shape != (n_dims,):
+        raise ValueError(f"x must have shape ({n_dims},), got {x.shape}")
+    return x
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Base of the synthetic problems: ``n_dims`` and additive Gaussian noise ``noise_sd``."""
+
+    n_dims: int
+    noise_sd: float = 0.0
+
+    name = "problem"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_dims, bool) or not isinstance(self.n_dims, int) or self.n_dims < 1:
+            raise ValueError(f"n_dims must be an integer >= 1, got {self.n_dims!r}")
+
+    @property
+    def x_init(self) -> np.ndarray:
+        """The start vector (the "hand-tuned" one), shape (N,)."""
+        return np.full(self.n_dims, 0.5)
+
+    def value(self, x: np.ndarray) -> float:
+        """Noise-free (expected) value at ``x``, shape (N,)."""
+        raise NotImplementedError
+
+    def __call__(self, x: np.ndarray, rng: np.random.Generator) -> float:
+        """One noisy trial at ``x``."""
+        v = self.value(x)
+        if self.noise_sd > 0:
+            v += self.noise_sd * float(rng.standard_normal())
+        return v
+
+
+@dataclass(frozen=True)
+class Sphere(Problem):
+    """``-sum_j (x_j - c_j)^2``, optimum 0 at c = 0.5 + 0.3 * pattern."""
+
+    name = "sphere"
+
+    @property
+    def optimum(self) -> np.ndarray:
+        return 0.5 + 0.3 * _pattern(self.n_dims, 0.4)
+
+    def value(self, x: np.ndarray) -> float:
+        x = _check_x(x, self.n_dims)
+        return -float(np.sum((x - self.optimum) ** 2))
+
+
+@dataclass(frozen=True)
+class Rosenbrock(Problem):
+    """Rosenbrock on z = 4x - 2 in [-2, 2]^N, negated; optimum 0 at x = 0.75."""
+
+    name = "rosenbrock"
+
+    def value(self, x: np.ndarray) -> float:
+        z = 4.0 * _check_x(x, self.n_dims) - 2.0
+        return -float(np.sum(100.0 * (z[1:] - z[:-1] ** 2) ** 2 + (1.0 - z[:-1]) ** 2))
+
+
+@dataclass(frozen=True)
+class Rastrigin(Problem):
+    """Rastrigin on z = 10.24 (x - c), negated; optimum 0 at c = 0.5 + 0.1 * pattern."""
+
+    name = "rastrigin"
+
+    @property
+    def optimum(self) -> np.ndarray:
+        return 0.5 + 0.1 * _pattern(self.n_dims, 1.1)
+
+    def value(self, x: np.ndarray) -> float:
+        z = 10.24 * (_check_x(x, self.n_dims) - self.optimum)
+        return -float(10.0 * self.n_dims + np.sum(z**2 - 10.0 * np.cos(2.0 * np.pi * z)))
+
+
+@dataclass(frozen=True)
+class Plateau(Problem):
+    """A Gaussian bump quantised to ``levels`` steps: flat almost everywhere.
+
+    ``floor(levels * exp(-|x - c|^2 / (2 width^2))) / levels``, maximum 1 at c.
+    """
+
+    levels: int = 10
+    width: float = 0.3
+
+    name = "plateau"
+
+    @property
+    def optimum(self) -> np.ndarray:
+        return 0.5 + 0.3 * _pattern(self.n_dims, 2.0)
+
+    def value(self, x: np.ndarray) -> float:
+        x = _check_x(x, self.n_dims)
+        bump = math.exp(-float(np.sum((x - self.optimum) ** 2)) / (2.0 * self.width**2))
+        return math.floor(self.levels * bump) / self.levels
+
+
+@dataclass(frozen=True)
+class Cliff(Problem):
+    """The fall-cliff analogue of the gait fitness (see the module docstring).
+
+    Attributes:
+        noise_sd: Gaussian noise of a walking trial.
+        radius: R, radius of the stable ball around ``x_init``.
+        edge: width of the fall-probability transition at the ball's edge.
+        peak_distance: distance of the speed peak from ``x_init``, beyond R.
+        speed_width: width of the Gaussian speed profile.
+        reach_length: how fast the reach of a falling trial shrinks outside R.
+    """
+
+    noise_sd: float = 0.05
+    radius: float = 0.5
+    edge: float = 0.03
+    peak_distance: float = 0.75
+    speed_width: float = 0.5
+    reach_length: float = 0.15
+
+    name = "cliff"
+
+    @property
+    def x_init(self) -> np.ndarray:
+        return 0.5 + 0.08 * _pattern(self.n_dims, 0.7)
+
+    @property
+    def direction(self) -> np.ndarray:
+        d = _pattern(self.n_dims, 2.9)
+        return d / np.linalg.norm(d)
+
+    def _parts(self, x: np.ndarray) -> tuple[float, float, float]:
+        """(fall probability, speed in [0, 1], reach in (0, 1]) at x."""
+        x = _check_x(x, self.n_dims)
+        r = float(np.linalg.norm(x - self.x_init))
+        peak = self.x_init + self.peak_distance * self.direction
+        speed = math.exp(-float(np.sum((x - peak) ** 2)) / (2.0 * self.speed_width**2))
+        z = (r - self.radius) / self.edge
+        p_fall = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
+        reach = math.exp(-max(0.0, r - self.radius) / self.reach_length)
+        return p_fall, speed, reach
+
+    def value(self, x: np.ndarray) -> float:
+        p_fall, speed, reach = self._parts(x)
+        return (1.0 - p_fall) * (1.0 + speed) + p_fall * speed * reach * 0.5
+
+    def __call__(self, x: np.ndarray, rng: np.random.Generator) -> float:
+        p_fall, speed, reach = self._parts(x)
+        if rng.random() < p_fall:
+            return speed * reach * float(rng.random())
+        return 1.0 + speed + self.noise_sd * float(rng.standard_normal())
+
+
+#: name -> (class, noise_sd); noise levels are about a tenth of the value range
+#: near the start vector.
+_PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
+    "cliff": (Cliff, None),
+    "plateau": (Plateau, 0.05),
+    "sphere": (Sphere, 0.0),
+    "sphere-noisy": (Sphere, 0.05),
+    "rosenbrock": (Rosenbrock, 0.0),
+    "rosenbrock-noisy": (Rosenbrock, 1.0),
+    "rastrigin": (Rastrigin, 0.0),
+    "rastrigin-noisy": (Rastrigin, 5.0),
+}
+
+
+def problem_names() -> list[str]:
+    """The names :func:`make_problem` knows."""
+    return list(_PROBLEMS)
+
+
+def make_problem(name: str, n_dims: int) -> Problem:
+    """The synthetic problem ``name`` in ``n_dims`` dimensions. Unknown name -> ValueError."""
+    if name not in _PROBLEMS:
+        raise ValueError(f"unknown problem {name!r}; known: {', '.join(_PROBLEMS)}")
+    cls, noise_sd = _PROBLEMS[name]
+    if noise_sd is None:
+        return cls(n_dims)
+    return cls(n_dims, noise_sd=noise_sd)
