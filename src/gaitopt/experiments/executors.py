@@ -11,7 +11,9 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import signal
 import socket
+import threading
 import time
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
@@ -39,6 +41,27 @@ def run_task(objective: Any, x: Sequence[float], seed: int) -> TaskResult:
     start = time.perf_counter()
     outcome = objective(list(x), int(seed))
     return TaskResult(outcome, time.perf_counter() - start, f"{socket.gethostname()}:{os.getpid()}")
+
+
+def _watch_driver(driver_pid: int, period_s: float = 0.5) -> None:
+    """Worker initializer: ignore Ctrl-C (the driver handles it), exit when the driver dies.
+
+    A driver killed with ``kill -9`` cannot shut its pool down; without this, its
+    workers would wait for work forever.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch() -> None:
+        while True:
+            time.sleep(period_s)
+            try:
+                os.kill(driver_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:
+                pass
+
+    threading.Thread(target=watch, name="watch-driver", daemon=True).start()
 
 
 class Executor(Protocol):
@@ -87,7 +110,12 @@ class ProcessExecutor:
     def __init__(self, workers: int | None = None) -> None:
         self.workers = workers or os.cpu_count() or 1
         context = multiprocessing.get_context("forkserver")
-        self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
+        self._pool = cf.ProcessPoolExecutor(
+            max_workers=self.workers,
+            mp_context=context,
+            initializer=_watch_driver,
+            initargs=(os.getpid(),),
+        )
         self._futures: dict[cf.Future[TaskResult], Hashable] = {}
 
     def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None:
@@ -129,7 +157,9 @@ class DaskExecutor:
         else:
             try:
                 self._client = distributed.Client(address, timeout=f"{timeout_s}s")
-            except (OSError, TimeoutError, ValueError) as exc:
+            except ValueError as exc:
+                raise ExecutorError(f"bad scheduler address {address!r}: {exc}") from None
+            except (OSError, TimeoutError) as exc:
                 raise ExecutorError(
                     f"cannot reach the Dask scheduler at {address!r} within {timeout_s:g} s "
                     f"({type(exc).__name__}: {exc})"

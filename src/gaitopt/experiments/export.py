@@ -18,6 +18,10 @@ from gaitopt.params import PARAMETERS
 
 FORMATS = ("csv", "parquet")
 
+_INT = ("episode", "trial_index", "individual", "repetition", "seed")
+_BOOL = ("fell", "reached")
+_STR = ("run", "phase", "x", "reason", "worker", "finished_utc")
+
 
 class ExportError(RuntimeError):
     """The export cannot be written (e.g. Parquet without pyarrow)."""
@@ -27,7 +31,8 @@ def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
     """Column names and rows of all trials."""
     out = []
     for trial in store.iter_trials():
-        params = json.loads(trial.pop("params")) if trial["params"] else {}
+        raw = trial.pop("params")
+        params = json.loads(raw) if raw else {}
         for p in PARAMETERS:
             trial[p.name] = params.get(p.name)
         for key in ("fell", "reached"):
@@ -52,7 +57,16 @@ def export(store: Store, out: Path | str, fmt: str) -> int:
             raise ExportError(
                 "Parquet export needs pyarrow: pip install 'gaitopt[parquet]'"
             ) from None
-        table = pa.Table.from_pylist(data) if data else pa.table({})
+
+        def kind(name: str) -> pa.DataType:
+            if name in _INT:
+                return pa.int64()
+            if name in _BOOL:
+                return pa.bool_()
+            return pa.string() if name in _STR else pa.float64()
+
+        schema = pa.schema([(c, kind(c)) for c in columns])
+        table = pa.Table.from_pylist(data, schema=schema)
         out.parent.mkdir(parents=True, exist_ok=True)
         pq.write_table(table, out)
         return len(data)

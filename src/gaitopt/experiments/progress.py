@@ -53,6 +53,7 @@ class ProgressBar(Listener):
         self.best_run = ""
         self._start = time.monotonic()
         self._last = 0.0
+        self._drawn = -1
 
     def started(self, total: int, stored: int) -> None:
         self.total, self.done = total, stored
@@ -70,7 +71,8 @@ class ProgressBar(Listener):
 
     def finish(self) -> None:
         """End the line (call once after the engine returns)."""
-        self._draw(force=True)
+        if self._drawn != self.done:
+            self._draw(force=True)
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()
@@ -92,6 +94,7 @@ class ProgressBar(Listener):
         if not force and now - self._last < self.interval_s:
             return
         self._last = now
+        self._drawn = self.done
         if self.tty:
             self.stream.write("\r\x1b[K" + self.line())
             self.stream.flush()

@@ -1,0 +1,95 @@
+from __future__ import annotations
+
+import pytest
+
+from gaitopt import params
+from gaitopt.experiments import config as cfg
+
+
+def test_builtin_groups_are_the_papers():
+    groups = cfg.builtin_groups()
+    assert set(groups) == {"fig2", "fig3", "params", "real"}
+    fig2 = [c.name for c in groups["fig2"].configurations]
+    assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
+    fig3 = groups["fig3"].configurations
+    assert len(fig3) == 6
+    assert sum(c.trial.phase_reset for c in fig3) == 3
+    assert {c.optimizer.preset for c in fig3} == {"pgrl", "pgrl-ss", "pgrl-ss-as"}
+    sets = {c.name: c.parameter_set for c in groups["params"].configurations}
+    assert len(sets) == 12
+    assert sets["P1"] == params.P1.names
+    for name in ("lambda_footswing", "a_footpitch", "rho_footpitch", "lambda_legspread", "a_arms"):
+        assert sets[f"P1+{name}"] == (*params.P1.names, name)
+    for name in ("a_shift", "lambda_footpitch", "k_r", "k_p", "phi_reset", "t_trans"):
+        assert name not in sets[f"P1-{name}"] and len(sets[f"P1-{name}"]) == 7
+    [real] = groups["real"].configurations
+    assert real.parameter_set == params.REAL.names and real.trial.d_exp_m == 3.0
+    assert real.optimizer.preset == "pgrl2" and real.start == "hand-tuned"
+
+
+def test_every_builtin_configuration_builds_its_optimizer():
+    from gaitopt.experiments.engine import check_optimizer
+
+    for group in cfg.builtin_groups().values():
+        for c in group.configurations:
+            check_optimizer(c)
+
+
+def test_names_are_unique_across_groups():
+    names = [c.name for g in cfg.builtin_groups().values() for c in g.configurations]
+    assert len(names) == len(set(names))
+
+
+def test_resolve_single_configuration_and_file(synthetic_toml):
+    assert [c.name for c in cfg.resolve("pgrl2").configurations] == ["pgrl2"]
+    group = cfg.resolve(str(synthetic_toml))
+    assert [c.name for c in group.configurations] == ["syn-pgrl2", "syn-pso2"]
+    assert group.configurations[0].protocol == cfg.ProtocolSpec(2, 3, 3)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "[[configuration]]\nname = 'a'\noptimizer = { method = 'pgrl' }\nbudget = 3",
+            "unknown field 'budget'",
+        ),
+        (
+            "[[configuration]]\nname = 'a'\noptimizer = { method = 'pgrl' }\nbudget_trials = 'x'",
+            "budget_trials must be an integer",
+        ),
+        (
+            "[[configuration]]\nname = 'a'\noptimizer = { method = 'pgrl' }\n"
+            "parameters = { set = 'P1', add = ['nope'] }",
+            "unknown parameter 'nope'",
+        ),
+        ("[[configuration]]\nname = 'a'", "needs an [optimizer] table"),
+        (
+            "[[configuration]]\nname = 'a'\noptimizer = { method = 'pgrl' }\n"
+            "trial = { phase_reset = 1 }",
+            "trial.phase_reset must be true or false",
+        ),
+        ("this is = = not toml", "not valid TOML"),
+        ("description = 'empty'", "defines no [[configuration]]"),
+    ],
+)
+def test_bad_files_are_refused_with_the_field(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(cfg.ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        cfg.load_file(path)
+
+
+def test_unknown_name_lists_known_ones():
+    with pytest.raises(cfg.ConfigError, match="known: .*fig3"):
+        cfg.resolve("fig4")
+
+
+def test_identity_ignores_episodes_and_run_name_shows_overrides():
+    base = cfg.resolve("pgrl2").configurations[0]
+    more = base.with_overrides(episodes=20)
+    assert more.identity_hash() == base.identity_hash()
+    short = base.with_overrides(budget_trials=60, seed=3)
+    assert short.identity_hash() != base.identity_hash()
+    assert cfg.run_name(short, base) == "pgrl2[budget_trials=60,seed=3]"
+    assert cfg.run_name(more, base) == "pgrl2"
