@@ -249,3 +249,44 @@ def test_kill_9_at_random_moments_then_resume_gives_the_uninterrupted_trials(tmp
     )
     assert final.returncode == 0, final.stderr
     assert dump(db) == expected
+
+
+def test_a_second_driver_on_the_same_database_is_refused(synthetic_toml, tmp_path, capsys):
+    db = tmp_path / "e.sqlite"
+    with open_store(db) as store, store.exclusive():
+        assert main(["experiment", str(synthetic_toml), "--db", str(db), "--workers", "1"]) == 2
+    assert "another gaitopt process" in capsys.readouterr().err
+    assert (
+        main(["experiment", str(synthetic_toml), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    )
+
+
+def test_a_failing_trial_stops_with_its_position_and_resumes(tmp_path, capsys, monkeypatch):
+    from gaitopt.optim import problems
+
+    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
+    original = problems.make_problem
+    calls = {"n": 0}
+
+    class Boom:
+        def __init__(self, inner):
+            self.inner = inner
+            self.x_init = inner.x_init
+
+        def __call__(self, x, rng):
+            calls["n"] += 1
+            if calls["n"] == 7:
+                raise FloatingPointError("simulated instability")
+            return self.inner(x, rng)
+
+    monkeypatch.setattr(problems, "make_problem", lambda name, n: Boom(original(name, n)))
+    db = tmp_path / "e.sqlite"
+    args = ["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet"]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert "episode 0, trial" in err and "simulated instability" in err
+    assert main(args) == 0
+    reference = tmp_path / "ref.sqlite"
+    monkeypatch.setattr(problems, "make_problem", original)
+    assert main([*args[:3], str(reference), *args[4:]]) == 0
+    assert dump(db) == dump(reference)

@@ -16,21 +16,22 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.engine import Engine, ReplayError, RunPlan, check_optimizer
+from gaitopt.experiments.engine import Engine, ReplayError, RunPlan, TrialError, check_optimizer
 from gaitopt.experiments.executors import ExecutorError, make_executor
 from gaitopt.experiments.export import FORMATS, ExportError, export
-from gaitopt.experiments.objectives import make_objective
+from gaitopt.experiments.objectives import base_gait, make_objective
 from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
 from gaitopt.experiments.store import StoreError, open_store
-from gaitopt.params import DEFAULTS, PARAMETER_BY_NAME
+from gaitopt.params import PARAMETER_BY_NAME, GaitParams
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_CONFIG = "pgrl2"
 """``gaitopt optimize`` with no option: PGRL 2 on P1 from the hand-tuned gait."""
 
 EXIT_USAGE = 2
+EXIT_TRIAL_FAILED = 1
 EXIT_INTERRUPTED = 130
 
 _EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError)
@@ -49,6 +50,15 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
             return command(args)
         except _EXPECTED as exc:
             return _fail(str(exc))
+        except TrialError as exc:
+            print(f"gaitopt: error: {exc}", file=sys.stderr)
+            print(exc.detail.rstrip(), file=sys.stderr)
+            print(
+                "gaitopt: the trials before it are stored; fix the cause and run the same "
+                "command again to resume",
+                file=sys.stderr,
+            )
+            return EXIT_TRIAL_FAILED
         except KeyboardInterrupt:
             print(
                 "\ngaitopt: interrupted; every finished trial is stored, "
@@ -206,8 +216,10 @@ def _execute(plans: list[RunPlan], args: argparse.Namespace, label: str) -> None
     progress = None if args.quiet else ProgressBar(label)
     with store:
         try:
-            Engine(store, executor, plans, listener=progress).run()
+            with store.exclusive():
+                Engine(store, executor, plans, listener=progress).run()
         finally:
+            executor.close()
             if progress is not None:
                 progress.finish()
 
@@ -249,7 +261,7 @@ def optimize_command(args: argparse.Namespace) -> int:
     if params is None:
         print("x = " + ", ".join(f"{v:.4f}" for v in x))
     else:
-        print(_params_table(params, plan.config.parameter_set))
+        print(_params_table(params, plan.config.parameter_set, base_gait(plan.config)))
     return 0
 
 
@@ -387,12 +399,12 @@ def summary_table(rows: list[tuple[str, Summary | None, float | None]]) -> str:
     return _format_table(table)
 
 
-def _params_table(params: dict[str, float], searched: tuple[str, ...]) -> str:
-    table: list[tuple[str, ...]] = [("parameter", "value", "unit", "hand-tuned", "")]
+def _params_table(params: dict[str, float], searched: tuple[str, ...], start: GaitParams) -> str:
+    table: list[tuple[str, ...]] = [("parameter", "value", "unit", "start", "")]
     for name, value in params.items():
         p = PARAMETER_BY_NAME[name]
         mark = "searched" if name in searched else ""
-        table.append((name, f"{value:.4f}", p.unit, f"{getattr(DEFAULTS, name):.4f}", mark))
+        table.append((name, f"{value:.4f}", p.unit, f"{getattr(start, name):.4f}", mark))
     return _format_table(table)
 
 

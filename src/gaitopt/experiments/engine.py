@@ -37,6 +37,18 @@ class ReplayError(RuntimeError):
     """Stored trials do not match what the optimiser asks for now."""
 
 
+class TrialError(RuntimeError):
+    """A trial function raised; nothing was stored for that trial.
+
+    Attributes:
+        detail: the worker's traceback.
+    """
+
+    def __init__(self, message: str, detail: str) -> None:
+        super().__init__(message)
+        self.detail = detail
+
+
 def registry_optimizer(config: Configuration, episode: int) -> Optimizer:
     """The configuration's optimiser for ``episode``, from ``gaitopt.optim.registry``."""
     from gaitopt.optim import registry
@@ -308,6 +320,16 @@ class Engine:
         p_index, phase = key[0], key[1]
         plan = self.plans[p_index]
         config = plan.config
+        if result.error is not None:
+            where = (
+                f"episode {key[2]}, trial {key[3]}"
+                if phase == SEARCH
+                else (f"individual {key[2]}, re-evaluation {key[3]}")
+            )
+            first = result.error.splitlines()[0]
+            raise TrialError(
+                f"run {plan.run!r}, {where} failed on {result.worker}: {first}", result.error
+            )
         if phase == SEARCH:
             _, _, episode, index = key
             ep = self._episodes[(p_index, episode)]

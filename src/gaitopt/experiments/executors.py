@@ -15,6 +15,7 @@ import signal
 import socket
 import threading
 import time
+import traceback
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -29,18 +30,31 @@ class ExecutorError(RuntimeError):
 
 @dataclass(frozen=True)
 class TaskResult:
-    """A finished trial: its outcome dict, wall time and where it ran."""
+    """A finished trial: its outcome dict, wall time and where it ran.
+
+    ``error`` is set (and ``outcome`` empty) when the trial function raised: the
+    exception's type, message and traceback as text, so that it crosses any
+    process boundary.
+    """
 
     outcome: dict[str, Any]
     duration_s: float
     worker: str
+    error: str | None = None
 
 
 def run_task(objective: Any, x: Sequence[float], seed: int) -> TaskResult:
-    """Run one trial (on a worker): ``objective(x, seed)`` timed."""
+    """Run one trial (on a worker): ``objective(x, seed)`` timed, never raising."""
     start = time.perf_counter()
-    outcome = objective(list(x), int(seed))
-    return TaskResult(outcome, time.perf_counter() - start, f"{socket.gethostname()}:{os.getpid()}")
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    try:
+        outcome = objective(list(x), int(seed))
+        if not isinstance(outcome, dict) or "fitness" not in outcome:
+            raise TypeError(f"a trial function must return a dict with 'fitness', got {outcome!r}")
+    except Exception as exc:  # reported by the driver with the trial's position
+        detail = "".join(traceback.format_exception(exc))
+        return TaskResult({}, time.perf_counter() - start, worker, f"{exc!r}\n{detail}")
+    return TaskResult(outcome, time.perf_counter() - start, worker)
 
 
 def _watch_driver(driver_pid: int, period_s: float = 0.5) -> None:
@@ -135,7 +149,7 @@ class ProcessExecutor:
         for future in self._futures:
             future.cancel()
         self._futures.clear()
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool.shutdown(wait=True, cancel_futures=True)  # a second call does nothing
 
 
 class DaskExecutor:
@@ -198,7 +212,7 @@ class DaskExecutor:
         for future in self._futures:
             future.cancel()
         self._futures.clear()
-        if self._owns_client:
+        if self._owns_client and self._client.status != "closed":
             self._client.close()
 
 

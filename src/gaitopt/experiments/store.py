@@ -12,7 +12,10 @@ A file of another schema version (or not a gaitopt database at all) is refused b
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Iterator, Sequence
@@ -238,6 +241,36 @@ class Store:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    @contextlib.contextmanager
+    def exclusive(self) -> Iterator[None]:
+        """Hold the database's run lock: one driver at a time writes trials.
+
+        The lock is an ``flock`` on ``PATH.lock``; the system releases it when the
+        process ends in any way, ``kill -9`` included.
+
+        Raises:
+            StoreError: another process holds it.
+        """
+        lock_path = self.path.with_name(self.path.name + ".lock")
+        with open(lock_path, "a+") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                lock.seek(0)
+                holder = lock.read().strip() or "?"
+                raise StoreError(
+                    f"{self.path}: another gaitopt process (pid {holder}) is running on this "
+                    "database; wait for it or use another --db"
+                ) from None
+            lock.seek(0)
+            lock.truncate()
+            lock.write(str(os.getpid()))
+            lock.flush()
+            try:
+                yield
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
 
     def _ensure_schema(self) -> None:
         tables = {
