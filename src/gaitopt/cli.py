@@ -1,22 +1,161 @@
-"""The ``gaitopt`` command: argument parsing only, the work is in the library."""
+"""The ``gaitopt`` command: argument parsing only, the work is in the library.
+
+Every subcommand returns an exit code: 0 on success, 2 for bad input (with a
+one-line message on stderr, never a traceback).
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
 from collections.abc import Sequence
 
+EXIT_OK = 0
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """Bad input from the user: printed as one line, exit code 2."""
+
+
+def _parse_assignments(items: Sequence[str]) -> dict[str, float]:
+    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``, each checked."""
+    from gaitopt.params import check_value, lookup
+
+    values: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise UsageError(f"--set expects NAME=VALUE, got {item!r}")
+        try:
+            param = lookup(name)
+        except KeyError as err:
+            raise UsageError(err.args[0]) from None
+        try:
+            value = float(text)
+        except ValueError:
+            raise UsageError(f"--set {param.name}: {text!r} is not a number") from None
+        try:
+            check_value(param, value)
+        except ValueError as err:
+            raise UsageError(str(err)) from None
+        values[param.name] = value
+    return values
+
+
+def _cmd_walk(args: argparse.Namespace) -> int:
+    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.sim import disturbances
+    from gaitopt.sim.trial import TrialSettings, run_trial
+
+    params = with_overrides(DEFAULTS, _parse_assignments(args.set))
+    if not (math.isfinite(args.d_exp) and args.d_exp > 0):
+        raise UsageError(f"--d-exp must be a positive number of metres, got {args.d_exp}")
+    if not (math.isfinite(args.time_limit) and args.time_limit > 0):
+        raise UsageError(
+            f"--time-limit must be a positive number of seconds, got {args.time_limit}"
+        )
+    settings = TrialSettings(
+        d_exp_m=args.d_exp,
+        time_limit_s=args.time_limit,
+        gyro_feedback=not args.no_gyro,
+        phase_reset=not args.no_phase_reset,
+        disturbances=disturbances.NONE
+        if args.no_disturbances
+        else disturbances.DisturbanceSettings(),
+    )
+    outcome = run_trial(params, settings, args.seed)
+    if args.json:
+        record = outcome.as_dict()
+        record["params"] = params.as_dict()
+        print(json.dumps(record))
+    else:
+        print(
+            f"{outcome.reason}: {outcome.distance_m:.2f} m in {outcome.time_s:.1f} s, "
+            f"average {outcome.speed_mps * 100:.1f} cm/s, "
+            f"top {outcome.top_speed_mps * 100:.1f} cm/s, "
+            f"fitness {outcome.fitness:.3f} (seed {outcome.seed}, {outcome.wall_s:.2f} s wall)"
+        )
+        if outcome.message:
+            print(outcome.message)
+    return EXIT_OK if outcome.reason != "invalid" else EXIT_USAGE
+
+
+def _cmd_params(args: argparse.Namespace) -> int:
+    from gaitopt.params import PARAMETER_SETS, PARAMETERS
+
+    rows = []
+    for p in PARAMETERS:
+        sets = [s.name for s in PARAMETER_SETS.values() if p.name in s.names]
+        rows.append(
+            {
+                "name": p.name,
+                "symbol": p.symbol,
+                "unit": p.unit,
+                "low": p.low,
+                "high": p.high,
+                "default": p.default,
+                "sets": sets,
+                "description": p.description,
+            }
+        )
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return EXIT_OK
+    print(f"{'name':18s} {'unit':4s} {'range':>18s} {'default':>8s}  sets")
+    for r in rows:
+        rng = f"[{r['low']:.3g}, {r['high']:.3g}]"
+        print(
+            f"{r['name']:18s} {r['unit']:4s} {rng:>18s} {r['default']:>8.3g}  {','.join(r['sets'])}"
+        )
+    return EXIT_OK
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="gaitopt", description=__doc__)
-    parser.add_subparsers(dest="command", required=True)
+    parser = argparse.ArgumentParser(
+        prog="gaitopt",
+        description="Stochastic optimisation of bipedal walking (Faber and Behnke).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    walk = sub.add_parser("walk", help="run one simulated walking trial and print its result")
+    walk.add_argument("--seed", type=int, default=0, help="seed of the trial's disturbances")
+    walk.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a Table I parameter in physical units (repeatable); see `gaitopt params`",
+    )
+    walk.add_argument("--no-gyro", action="store_true", help="switch the gyro feedback off")
+    walk.add_argument("--no-phase-reset", action="store_true", help="switch the phase reset off")
+    walk.add_argument(
+        "--no-disturbances", action="store_true", help="no noise, pushes or spread: deterministic"
+    )
+    walk.add_argument("--d-exp", type=float, default=4.5, help="distance to walk (m)")
+    walk.add_argument("--time-limit", type=float, default=60.0, help="trial time limit (s)")
+    walk.add_argument("--json", action="store_true", help="print one JSON object")
+    walk.set_defaults(func=_cmd_walk)
+
+    params = sub.add_parser("params", help="list the gait parameters of Table I")
+    params.add_argument("--json", action="store_true")
+    params.set_defaults(func=_cmd_params)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except UsageError as err:
+        print(f"gaitopt: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("gaitopt: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -16,7 +16,9 @@ V_MAX_MPS = 0.5
 """Speed that is never exceeded; normalises the fitness (m/s)."""
 
 
-def fitness(distance_m: float, time_s: float, d_exp_m: float, v_max_mps: float = V_MAX_MPS) -> float:
+def fitness(
+    distance_m: float, time_s: float, d_exp_m: float, v_max_mps: float = V_MAX_MPS
+) -> float:
     """Fitness of one trial that covered ``distance_m`` in ``time_s``.
 
     Args:

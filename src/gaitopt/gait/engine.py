@@ -1,0 +1,164 @@
+"""One control tick of the gait: (time, sensors) -> 19 joint targets.
+
+The engine holds the only state of the gait: the clock, the fade-in and the two
+contact detectors. Everything else is a pure function of the leg phases and the
+parameters (:mod:`.primitives`, :mod:`.kinematics`, :mod:`.feedback`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from gaitopt.gait import primitives as prim
+from gaitopt.gait.clock import Clock, leg_phase, reset_target_trunk_phase
+from gaitopt.gait.feedback import ContactDetector, ContactSettings, gyro_foot_correction
+from gaitopt.gait.kinematics import leg_to_joints
+from gaitopt.params import GaitParams
+
+LEFT, RIGHT = -1, 1
+"""The leg signs Lambda."""
+
+
+@dataclass(frozen=True)
+class EngineConstants:
+    """Gait-engine settings that are not optimised (hand-set for our robot).
+
+    Attributes:
+        stand_extension: leg extension gamma while standing and walking (knees bent).
+        a_short: extra extension that lifts the swing leg.
+        a_load: extra extension in early stance.
+        trunk_pitch_rad: trunk joint angle (positive leans the torso forwards).
+        shoulder_roll_rad: arms held away from the body.
+        elbow_rad: elbow bend (negative bends the forearm forwards).
+        shift_fade_start_s, shift_fade_s: the weight shift (and the lift) fades in
+            over this time, after standing still for the start delay.
+        swing_fade_s: then the leg swing fades in over this time.
+    """
+
+    stand_extension: float = 0.06
+    a_short: float = 0.10
+    a_load: float = 0.01
+    trunk_pitch_rad: float = 0.05
+    shoulder_roll_rad: float = 0.15
+    elbow_rad: float = -0.5
+    shift_fade_start_s: float = 0.2
+    shift_fade_s: float = 1.0
+    swing_fade_s: float = 1.0
+
+    @property
+    def swing_fade_start_s(self) -> float:
+        return self.shift_fade_start_s + self.shift_fade_s
+
+
+@dataclass(frozen=True)
+class FeedbackSwitches:
+    """Sec. V's two mechanisms, each on or off."""
+
+    gyro: bool = True
+    phase_reset: bool = True
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """One control tick's readings.
+
+    Attributes:
+        omega_roll_radps: trunk roll rate, positive tipping to the left.
+        omega_pitch_radps: trunk pitch rate, positive tipping backwards.
+        heel_force_left_n, heel_force_right_n: summed heel FSR forces (N).
+    """
+
+    omega_roll_radps: float = 0.0
+    omega_pitch_radps: float = 0.0
+    heel_force_left_n: float = 0.0
+    heel_force_right_n: float = 0.0
+
+
+@dataclass
+class GaitEngine:
+    """The clock-driven gait with gyro feedback and phase reset.
+
+    Call :meth:`tick` once per control period; it returns the joint targets in the
+    actuator order of :func:`gaitopt.sim.jupp.actuated_joint_names`.
+    """
+
+    params: GaitParams
+    constants: EngineConstants = EngineConstants()
+    feedback: FeedbackSwitches = FeedbackSwitches()
+    contact: ContactSettings = ContactSettings()
+    clock: Clock = field(default_factory=Clock)
+    time_s: float = 0.0
+    resets: list[tuple[float, int, float]] = field(default_factory=list)
+    """(time, leg sign, Delta_Reset) of every phase reset, for analysis and tests."""
+
+    def __post_init__(self) -> None:
+        self._detectors = {
+            LEFT: ContactDetector(self.contact),
+            RIGHT: ContactDetector(self.contact),
+        }
+
+    def fades(self) -> tuple[float, float]:
+        """(weight-shift fade, swing fade) in [0, 1] at the current time."""
+        c = self.constants
+        return (
+            prim.ramp(self.time_s, c.shift_fade_start_s, c.shift_fade_s),
+            prim.ramp(self.time_s, c.swing_fade_start_s, c.swing_fade_s),
+        )
+
+    def tick(self, sensors: Sensors, dt_s: float) -> list[float]:
+        """Sense, reset the phase if a heel struck, and return targets for the next period."""
+        p = self.params
+        shift_fade, swing_fade = self.fades()
+        walking = shift_fade >= 1.0
+        if self.feedback.phase_reset and walking:
+            for sign, force in (
+                (LEFT, sensors.heel_force_left_n),
+                (RIGHT, sensors.heel_force_right_n),
+            ):
+                phi = leg_phase(self.clock.phase_rad, sign)
+                if self._detectors[sign].update(force, phi):
+                    target = reset_target_trunk_phase(p.phi_reset, sign)
+                    delta = self.clock.reset(target, p.t_trans)
+                    self.resets.append((self.time_s, sign, delta))
+        targets = self._targets(sensors, shift_fade, swing_fade)
+        self.clock.advance(dt_s, p.psi)
+        self.time_s += dt_s
+        return targets
+
+    def _targets(self, sensors: Sensors, shift_fade: float, swing_fade: float) -> list[float]:
+        p, c = self.params, self.constants
+        a_swing = p.a_swing * swing_fade
+        legs: list[float] = []
+        arms: list[float] = []
+        for sign in (LEFT, RIGHT):
+            phi = leg_phase(self.clock.phase_rad, sign)
+            sw = prim.swing(phi)
+            extension = c.stand_extension + shift_fade * (
+                prim.shortening(phi, c.a_short) + prim.loading(phi, c.a_load)
+            )
+            leg_roll = shift_fade * prim.lateral_shift(phi, p.a_shift) + p.lambda_legspread
+            leg_pitch = a_swing * sw
+            foot_pitch = prim.foot_pitch(
+                phi,
+                sw,
+                a_swing,
+                p.lambda_footswing,
+                p.lambda_footpitch,
+                shift_fade * p.a_footpitch,
+                p.rho_footpitch,
+            )
+            foot_roll = 0.0
+            if self.feedback.gyro:
+                d_roll, d_pitch = gyro_foot_correction(
+                    sensors.omega_roll_radps, sensors.omega_pitch_radps, p.k_r, p.k_p, sign
+                )
+                foot_roll += d_roll
+                foot_pitch += d_pitch
+            legs.extend(
+                leg_to_joints(extension, leg_roll, leg_pitch, 0.0, foot_roll, foot_pitch, sign)
+            )
+            # shoulder pitch about +y: positive swings the arm backwards
+            shoulder_pitch = -prim.arm_swing(sw, p.a_arms * swing_fade)
+            shoulder_roll = -sign * c.shoulder_roll_rad
+            arms.extend((shoulder_pitch, shoulder_roll, c.elbow_rad))
+        return [*legs, c.trunk_pitch_rad, *arms]

@@ -1,0 +1,72 @@
+"""The two feedback mechanisms of Sec. V: gyro P-control and foot-contact sensing.
+
+Gyro signs: ``omega_roll`` is positive when the trunk tips towards the *left* and
+``omega_pitch`` positive when it tips *backwards* (the negated gyro x and y readings
+of the MJCF's IMU). With these, the paper's controllers read literally:
+
+    theta_FootGyro^r = theta_Foot^r + Lambda * K^r * omega^r
+    theta_FootGyro^p = theta_Foot^p + K^p * omega^p
+
+(foot roll outwards positive, foot pitch toes up positive). Turning a foot that
+stands on the ground against the trunk makes the ground push the trunk back: the
+correction opposes the rotation. ``tests/sim`` checks this in the simulation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from gaitopt.gait.clock import wrap_angle
+
+
+def gyro_foot_correction(
+    omega_roll_radps: float,
+    omega_pitch_radps: float,
+    k_r_s: float,
+    k_p_s: float,
+    leg_sign: int,
+) -> tuple[float, float]:
+    """(foot roll, foot pitch) corrections (rad) for one leg."""
+    return leg_sign * k_r_s * omega_roll_radps, k_p_s * omega_pitch_radps
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """How a heel strike is told from two noisy heel FSRs.
+
+    A strike needs a *rising edge with hysteresis*: the summed heel force must have
+    fallen below ``release_n`` (the foot was off the ground) and then exceed
+    ``strike_n``. It must also be *plausible*: the leg's phase within
+    ``window_rad`` of its nominal touchdown (phase 0). One strike per swing: after
+    a strike the detector re-arms only once the force falls below ``release_n``.
+    The numbers follow a feasibility study on a similar model where a plain
+    threshold gave 2.8 strikes/s for 1.7 expected.
+    """
+
+    release_n: float = 0.5
+    strike_n: float = 6.0
+    window_rad: float = 0.8
+
+
+@dataclass
+class ContactDetector:
+    """Heel-strike detection for one foot (state: armed or not)."""
+
+    settings: ContactSettings
+    armed: bool = False
+
+    def update(self, heel_force_n: float, leg_phase_rad: float) -> bool:
+        """Feed one reading; True exactly at a detected heel strike."""
+        s = self.settings
+        if heel_force_n < s.release_n:
+            self.armed = True
+            return False
+        if self.armed and heel_force_n > s.strike_n:
+            self.armed = False
+            return abs(wrap_angle(leg_phase_rad)) < s.window_rad
+        return False
+
+
+def is_finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)

@@ -1,0 +1,153 @@
+"""Seeded, physically motivated disturbances: what makes the fitness a random variable.
+
+Each trial draws one :class:`TrialDisturbances` from its seed. The sizes, and why:
+
+- Gyro noise: the ADXRS150/300's rate noise density is about 0.05 deg/s/sqrt(Hz);
+  over Jupp's ~40 Hz bandwidth that is 0.3 deg/s RMS, and a servo robot's frame
+  vibrates: we use 0.6 deg/s (0.01 rad/s) white noise per reading, then saturate.
+- FSR noise: hobby FSRs under a heel are noisy and nonlinear; 0.3 N white noise per
+  reading on each sensor (the robot weighs 22 N).
+- Servo gain spread: RC servos of one type differ in their position loop's
+  stiffness; each servo's kp is scaled by a factor uniform in [0.85, 1.15].
+- Servo zero offsets: horn calibration is good to about a spline tooth; each
+  servo's zero is off by a normal with 0.5 deg standard deviation.
+- Backlash is in the model itself (``ServoSpec.backlash_rad``), not drawn.
+- Carpet: friction coefficient uniform in [0.65, 0.95] (carpet on carbon soles);
+  contact stiffness: the contact time constant uniform in [4, 10] ms (a carpet
+  gives a little); unevenness: the floor under the trial is tilted by up to 0.6 deg
+  in a random direction (a field laid on an uneven hall floor).
+- Pushes: contact with a safety lace, cables, the air: horizontal pushes on the
+  trunk at random times (on average one every 4 s), each of a random direction,
+  uniform magnitude up to 1.5 N (7% of the robot's weight) for 0.1 s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitopt.sim.robot import SimRobot
+
+
+@dataclass(frozen=True)
+class DisturbanceSettings:
+    """Sizes of the random disturbances (see the module docstring for the reasons)."""
+
+    gyro_noise_radps: float = 0.01
+    fsr_noise_n: float = 0.3
+    servo_gain_spread: float = 0.15
+    servo_offset_std_rad: float = math.radians(0.5)
+    friction_range: tuple[float, float] = (0.65, 0.95)
+    contact_timeconst_range_s: tuple[float, float] = (0.004, 0.010)
+    floor_tilt_max_rad: float = math.radians(0.6)
+    push_rate_hz: float = 0.25
+    push_force_max_n: float = 1.5
+    push_duration_s: float = 0.1
+
+    def scaled(self, factor: float) -> DisturbanceSettings:
+        """All sizes times ``factor`` (0 switches every disturbance off)."""
+        lo_f, hi_f = self.friction_range
+        mid_f = 0.5 * (lo_f + hi_f)
+        lo_t, hi_t = self.contact_timeconst_range_s
+        mid_t = 0.5 * (lo_t + hi_t)
+        return DisturbanceSettings(
+            gyro_noise_radps=self.gyro_noise_radps * factor,
+            fsr_noise_n=self.fsr_noise_n * factor,
+            servo_gain_spread=self.servo_gain_spread * factor,
+            servo_offset_std_rad=self.servo_offset_std_rad * factor,
+            friction_range=(mid_f - (mid_f - lo_f) * factor, mid_f + (hi_f - mid_f) * factor),
+            contact_timeconst_range_s=(
+                mid_t - (mid_t - lo_t) * factor,
+                mid_t + (hi_t - mid_t) * factor,
+            ),
+            floor_tilt_max_rad=self.floor_tilt_max_rad * factor,
+            push_rate_hz=self.push_rate_hz * (1.0 if factor > 0 else 0.0),
+            push_force_max_n=self.push_force_max_n * factor,
+            push_duration_s=self.push_duration_s,
+        )
+
+
+NONE = DisturbanceSettings().scaled(0.0)
+"""No disturbances: a deterministic trial whatever the seed."""
+
+
+@dataclass(frozen=True)
+class Push:
+    """A horizontal force on the trunk: start (s), duration (s), force (N), shape (3,)."""
+
+    start_s: float
+    duration_s: float
+    force_n: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class TrialDisturbances:
+    """One trial's draw. Arrays have one entry per servo (19)."""
+
+    gain_scale: np.ndarray
+    offset_rad: np.ndarray
+    friction: float
+    contact_timeconst_s: float
+    floor_tilt_rad: float
+    floor_tilt_direction_rad: float
+    pushes: tuple[Push, ...]
+
+
+def sample(
+    settings: DisturbanceSettings, n_servos: int, duration_s: float, rng: np.random.Generator
+) -> TrialDisturbances:
+    """Draw one trial's disturbances (the noise of each reading is drawn in the loop)."""
+    s = settings
+    gain = 1.0 + rng.uniform(-s.servo_gain_spread, s.servo_gain_spread, n_servos)
+    offset = rng.normal(0.0, 1.0, n_servos) * s.servo_offset_std_rad
+    friction = float(rng.uniform(*s.friction_range))
+    timeconst = float(rng.uniform(*s.contact_timeconst_range_s))
+    tilt = float(rng.uniform(0.0, s.floor_tilt_max_rad))
+    tilt_dir = float(rng.uniform(-math.pi, math.pi))
+    pushes: list[Push] = []
+    if s.push_rate_hz > 0.0 and s.push_force_max_n > 0.0:
+        t = float(rng.exponential(1.0 / s.push_rate_hz))
+        while t < duration_s:
+            angle = rng.uniform(-math.pi, math.pi)
+            magnitude = rng.uniform(0.0, s.push_force_max_n)
+            force = (magnitude * math.cos(angle), magnitude * math.sin(angle), 0.0)
+            pushes.append(Push(t, s.push_duration_s, force))
+            t += float(rng.exponential(1.0 / s.push_rate_hz))
+    return TrialDisturbances(gain, offset, friction, timeconst, tilt, tilt_dir, tuple(pushes))
+
+
+def apply_to_model(robot: SimRobot, dist: TrialDisturbances) -> None:
+    """Set the servo gains, the floor's friction, softness and tilt for this trial."""
+    m = robot.model
+    kp = robot.nominal_gain * dist.gain_scale
+    m.actuator_gainprm[:, 0] = kp
+    m.actuator_biasprm[:, :3] = robot.nominal_bias
+    m.actuator_biasprm[:, 1] = -kp
+    m.geom_friction[:] = robot.nominal_friction
+    for g in (robot.floor_geom, *robot.sole_geoms):
+        m.geom_friction[g, 0] = dist.friction
+    m.geom_solref[robot.floor_geom, 0] = dist.contact_timeconst_s
+    half = 0.5 * dist.floor_tilt_rad
+    axis = (-math.sin(dist.floor_tilt_direction_rad), math.cos(dist.floor_tilt_direction_rad))
+    sin_half = math.sin(half)
+    m.geom_quat[robot.floor_geom] = (math.cos(half), axis[0] * sin_half, axis[1] * sin_half, 0.0)
+
+
+def reset_model(robot: SimRobot) -> None:
+    """Undo :func:`apply_to_model`: the nominal robot on a flat, level floor."""
+    m = robot.model
+    m.actuator_gainprm[:, 0] = robot.nominal_gain
+    m.actuator_biasprm[:, :3] = robot.nominal_bias
+    m.geom_friction[:] = robot.nominal_friction
+    m.geom_solref[robot.floor_geom, 0] = robot.nominal_floor_timeconst_s
+    m.geom_quat[robot.floor_geom] = (1.0, 0.0, 0.0, 0.0)
+
+
+def push_force(pushes: tuple[Push, ...], t_s: float) -> tuple[float, float, float] | None:
+    """The push acting at ``t_s``, if any."""
+    for p in pushes:
+        if p.start_s <= t_s < p.start_s + p.duration_s:
+            return p.force_n
+    return None

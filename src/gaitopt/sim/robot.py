@@ -1,0 +1,122 @@
+"""The simulated robot: MuJoCo model and data, read and driven by name.
+
+Addresses of joints, actuators and sensors are looked up once by name when the
+robot is built; the control loop then works on plain slices.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from gaitopt.gait.engine import Sensors
+from gaitopt.sim import jupp
+
+
+@dataclass(frozen=True)
+class SensorAddresses:
+    """Where each named sensor's values lie in ``MjData.sensordata``."""
+
+    gyro: slice
+    fsr_left: tuple[int, int]
+    fsr_right: tuple[int, int]
+
+
+class SimRobot:
+    """One Jupp model and its state, reusable across trials (see :meth:`reset`).
+
+    Attributes:
+        model, data: the MuJoCo model and data.
+        actuator_names: the 19 servos, in the order of the gait engine's targets.
+    """
+
+    def __init__(self, spec: jupp.JuppSpec = jupp.JuppSpec()) -> None:
+        self.spec = spec
+        self.model = mujoco.MjModel.from_xml_string(jupp.build_mjcf(spec))
+        self.data = mujoco.MjData(self.model)
+        self.actuator_names = jupp.actuated_joint_names()
+        m = self.model
+        for i, name in enumerate(self.actuator_names):
+            if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name) != i:
+                raise RuntimeError(f"actuator {name!r} is not at index {i} in the model")
+        self.joint_qpos = np.array([m.joint(n).qposadr[0] for n in self.actuator_names])
+        self.sensors = SensorAddresses(
+            gyro=self._sensor_slice(jupp.GYRO_SENSOR),
+            fsr_left=tuple(m.sensor(n).adr[0] for n in jupp.fsr_names("left")),
+            fsr_right=tuple(m.sensor(n).adr[0] for n in jupp.fsr_names("right")),
+        )
+        self.torso_id = m.body(jupp.TRUNK_BODY).id
+        self.pelvis_id = m.body(jupp.PELVIS_BODY).id
+        self.root_qpos = m.joint("root").qposadr[0]
+        self.root_dof = m.joint("root").dofadr[0]
+        self.floor_geom = m.geom("floor").id
+        self.sole_geoms = (m.geom("sole_left").id, m.geom("sole_right").id)
+        # nominal values, restored before every trial's randomisation
+        self.nominal_gain = m.actuator_gainprm[:, 0].copy()
+        self.nominal_bias = m.actuator_biasprm[:, :3].copy()
+        self.nominal_friction = m.geom_friction.copy()
+        self.nominal_floor_timeconst_s = float(m.geom_solref[self.floor_geom, 0])
+        self.mass_kg = float(np.sum(m.body_mass))
+
+    def _sensor_slice(self, name: str) -> slice:
+        s = self.model.sensor(name)
+        return slice(s.adr[0], s.adr[0] + s.dim[0])
+
+    @property
+    def control_dt_s(self) -> float:
+        return self.model.opt.timestep * jupp.PHYSICS_SUBSTEPS
+
+    def reset(self, joint_targets: list[float] | np.ndarray, ground_height_m: float = 0.0) -> None:
+        """Stand the robot still in the pose ``joint_targets`` with its soles on the ground.
+
+        The soles are placed flat at ``ground_height_m`` below the standing feet; the
+        pelvis height follows from the leg extension of the pose.
+        """
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        targets = np.asarray(joint_targets, dtype=float)
+        d.qpos[self.joint_qpos] = targets
+        d.ctrl[:] = targets
+        mujoco.mj_kinematics(m, d)
+        sole_z = min(d.site_xpos[m.site(f"sole_centre_{s}").id][2] for s in jupp.SIDES)
+        d.qpos[self.root_qpos + 2] += ground_height_m - sole_z + 1e-4
+        mujoco.mj_forward(m, d)
+
+    def read(self) -> tuple[float, float, float, float]:
+        """Noise-free (omega_roll, omega_pitch, heel force left, heel force right).
+
+        Gyro signs as :class:`gaitopt.gait.engine.Sensors`: roll positive tipping left,
+        pitch positive tipping backwards; saturation is the MJCF sensor cutoff.
+        """
+        sd = self.data.sensordata
+        g = sd[self.sensors.gyro]
+        fl = self.sensors.fsr_left
+        fr = self.sensors.fsr_right
+        return (-g[0], -g[1], sd[fl[0]] + sd[fl[1]], sd[fr[0]] + sd[fr[1]])
+
+    def sensors_now(self) -> Sensors:
+        return Sensors(*self.read())
+
+    def step(self, joint_targets: list[float] | np.ndarray) -> None:
+        """Hold ``joint_targets`` for one control period (6 physics steps)."""
+        self.data.ctrl[:] = joint_targets
+        mujoco.mj_step(self.model, self.data, nstep=jupp.PHYSICS_SUBSTEPS)
+
+    def torso_position(self) -> np.ndarray:
+        """World position of the trunk body, shape (3,), metres."""
+        return self.data.xpos[self.torso_id]
+
+    def torso_tilt_rad(self) -> float:
+        """Angle between the trunk's up axis and the world's vertical."""
+        up_z = self.data.xmat[self.torso_id][8]
+        return math.acos(min(max(up_z, -1.0), 1.0))
+
+    def is_unstable(self) -> bool:
+        """The integrator blew up (MuJoCo flags bad accelerations and resets itself)."""
+        d = self.data
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            return True
+        return not math.isfinite(d.qpos[self.root_qpos + 2])

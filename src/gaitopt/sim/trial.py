@@ -1,0 +1,265 @@
+"""One walking trial (Sec. VI, VIII): a pure function of (parameters, settings, seed).
+
+The robot starts standing, fades its gait in, and walks until its trunk is
+``d_exp`` away from where it started in the horizontal plane (any direction, as the
+paper's simulation counts), until it falls (trunk tilted more than
+``fall_tilt_rad`` or the pelvis below ``fall_height_fraction`` of its standing
+height), or until ``time_limit_s``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from gaitopt.fitness import V_MAX_MPS, fitness
+from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
+from gaitopt.params import GaitParams
+from gaitopt.sim import disturbances as dist
+from gaitopt.sim.robot import SimRobot
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """What a trial is, apart from the gait parameters and the seed.
+
+    Attributes:
+        d_exp_m: the experimental distance (4.5 m in the paper's simulation).
+        time_limit_s: a trial that has neither reached d_exp nor fallen ends here.
+        gyro_feedback, phase_reset: Sec. V's mechanisms on or off.
+        disturbances: sizes of the random disturbances; ``disturbances.NONE`` for none.
+        v_max_mps: the fitness's normalising speed.
+        fall_tilt_rad, fall_height_fraction: what counts as a fall.
+        top_speed_window_s: window over which the top (steady) speed is measured.
+        engine: the gait engine's fixed settings.
+    """
+
+    d_exp_m: float = 4.5
+    time_limit_s: float = 60.0
+    gyro_feedback: bool = True
+    phase_reset: bool = True
+    disturbances: dist.DisturbanceSettings = field(default_factory=dist.DisturbanceSettings)
+    v_max_mps: float = V_MAX_MPS
+    fall_tilt_rad: float = 1.0
+    fall_height_fraction: float = 0.6
+    top_speed_window_s: float = 2.0
+    engine: EngineConstants = field(default_factory=EngineConstants)
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    """What a trial gives.
+
+    Attributes:
+        distance_m: horizontal distance of the trunk from its start at the end.
+        time_s: simulated duration (s).
+        fell: the robot fell.
+        reached: it got d_exp away without falling.
+        reason: "reached", "fell", "timeout", "unstable" (the simulation blew up) or
+            "invalid" (bad parameters; nothing was simulated).
+        speed_mps: distance_m / time_s, the whole trial averaged, start-up included.
+        top_speed_mps: the highest average speed over any ``top_speed_window_s``.
+        fitness: Sec. VI's f(d, v).
+        seed: the trial's seed.
+        wall_s: wall-clock time the trial took (not part of the result proper).
+        message: detail for "invalid" and "unstable".
+    """
+
+    distance_m: float
+    time_s: float
+    fell: bool
+    reached: bool
+    reason: str
+    speed_mps: float
+    top_speed_mps: float
+    fitness: float
+    seed: int
+    wall_s: float = 0.0
+    message: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+_ROBOT: SimRobot | None = None
+
+
+def shared_robot() -> SimRobot:
+    """This process's robot: the model is compiled once and reused by every trial."""
+    global _ROBOT
+    if _ROBOT is None:
+        _ROBOT = SimRobot()
+    return _ROBOT
+
+
+@dataclass
+class TrialTrace:
+    """Per-tick records of a trial, for figures and tests (only when asked for).
+
+    Arrays have one row per control tick.
+    """
+
+    time_s: list[float] = field(default_factory=list)
+    trunk_phase_rad: list[float] = field(default_factory=list)
+    heel_force_n: list[tuple[float, float]] = field(default_factory=list)
+    omega_radps: list[tuple[float, float]] = field(default_factory=list)
+    torso_xyz_m: list[tuple[float, float, float]] = field(default_factory=list)
+    resets: list[tuple[float, int, float]] = field(default_factory=list)
+
+
+def run_trial(
+    params: GaitParams,
+    settings: TrialSettings = TrialSettings(),
+    seed: int = 0,
+    *,
+    trace: TrialTrace | None = None,
+    robot: SimRobot | None = None,
+) -> TrialOutcome:
+    """Simulate one trial. Never raises for bad parameters or dynamics: see ``reason``.
+
+    Args:
+        params: all 13 gait parameters in physical units.
+        settings: the trial's definition.
+        seed: seeds every random draw of the trial; same seed, same outcome, bit
+            for bit.
+        trace: if given, filled with per-tick records.
+        robot: the robot to use (default: this process's shared one).
+    """
+    wall_start = time.perf_counter()
+    try:
+        params.validate()
+    except ValueError as err:
+        return _invalid(seed, str(err))
+    robot = robot or shared_robot()
+    rng = np.random.default_rng(seed)
+    n_servos = len(robot.actuator_names)
+    draw = dist.sample(settings.disturbances, n_servos, settings.time_limit_s, rng)
+    dt = robot.control_dt_s
+    n_ticks = int(math.ceil(settings.time_limit_s / dt))
+    noise = rng.standard_normal((n_ticks, 4))
+    noise[:, :2] *= settings.disturbances.gyro_noise_radps
+    noise[:, 2:] *= settings.disturbances.fsr_noise_n * math.sqrt(2.0)  # sum of two FSRs
+    gyro_limit = robot.spec.gyro_range_radps
+
+    engine = GaitEngine(
+        params,
+        constants=settings.engine,
+        feedback=FeedbackSwitches(gyro=settings.gyro_feedback, phase_reset=settings.phase_reset),
+    )
+    dist.apply_to_model(robot, draw)
+    try:
+        first = engine.tick(Sensors(), 0.0)
+        offsets = draw.offset_rad
+        robot.reset(first)
+        start_xy = robot.torso_position()[:2].copy()
+        stand_height = float(robot.data.xpos[robot.pelvis_id][2])
+        xfrc = robot.data.xfrc_applied[robot.torso_id]
+        window_ticks = max(1, int(round(settings.top_speed_window_s / dt)))
+        history = np.empty((n_ticks + 1, 2))
+        history[0] = start_xy
+        top_speed = 0.0
+        reason = "timeout"
+        distance = 0.0
+        t = 0.0
+        ticks = 0
+        targets = first
+        for tick in range(n_ticks):
+            push = dist.push_force(draw.pushes, t)
+            if push is None:
+                xfrc[:3] = 0.0
+            else:
+                xfrc[:3] = push
+            robot.step(np.add(targets, offsets))
+            ticks = tick + 1
+            t = ticks * dt
+            if robot.is_unstable():
+                reason = "unstable"
+                break
+            roll, pitch, f_left, f_right = robot.read()
+            n = noise[tick]
+            sensors = Sensors(
+                min(max(roll + n[0], -gyro_limit), gyro_limit),
+                min(max(pitch + n[1], -gyro_limit), gyro_limit),
+                max(f_left + n[2], 0.0),
+                max(f_right + n[3], 0.0),
+            )
+            targets = engine.tick(sensors, dt)
+            xy = robot.torso_position()[:2]
+            history[ticks] = xy
+            distance = math.hypot(xy[0] - start_xy[0], xy[1] - start_xy[1])
+            if ticks >= window_ticks:
+                back = history[ticks - window_ticks]
+                moved = math.hypot(xy[0] - back[0], xy[1] - back[1])
+                top_speed = max(top_speed, moved / settings.top_speed_window_s)
+            if trace is not None:
+                trace.time_s.append(t)
+                trace.trunk_phase_rad.append(engine.clock.phase_rad)
+                trace.heel_force_n.append((sensors.heel_force_left_n, sensors.heel_force_right_n))
+                trace.omega_radps.append((sensors.omega_roll_radps, sensors.omega_pitch_radps))
+                trace.torso_xyz_m.append(tuple(robot.torso_position()))
+            if distance >= settings.d_exp_m:
+                reason = "reached"
+                break
+            if (
+                robot.torso_tilt_rad() > settings.fall_tilt_rad
+                or robot.data.xpos[robot.pelvis_id][2]
+                < settings.fall_height_fraction * stand_height
+            ):
+                reason = "fell"
+                break
+    finally:
+        robot.data.xfrc_applied[:] = 0.0
+        dist.reset_model(robot)
+    if trace is not None:
+        trace.resets = list(engine.resets)
+    if reason == "unstable":
+        return TrialOutcome(
+            distance_m=0.0,
+            time_s=t,
+            fell=True,
+            reached=False,
+            reason="unstable",
+            speed_mps=0.0,
+            top_speed_mps=0.0,
+            fitness=0.0,
+            seed=seed,
+            wall_s=time.perf_counter() - wall_start,
+            message=f"the simulation became unstable at t = {t:.2f} s",
+        )
+    time_s = max(t, dt)
+    reached = reason == "reached"
+    return TrialOutcome(
+        distance_m=distance,
+        time_s=time_s,
+        fell=reason == "fell",
+        reached=reached,
+        reason=reason,
+        speed_mps=distance / time_s,
+        top_speed_mps=top_speed,
+        fitness=fitness(distance, time_s, settings.d_exp_m, settings.v_max_mps),
+        seed=seed,
+        wall_s=time.perf_counter() - wall_start,
+    )
+
+
+def _invalid(seed: int, message: str) -> TrialOutcome:
+    return TrialOutcome(
+        distance_m=0.0,
+        time_s=0.0,
+        fell=False,
+        reached=False,
+        reason="invalid",
+        speed_mps=0.0,
+        top_speed_mps=0.0,
+        fitness=0.0,
+        seed=seed,
+        message=message,
+    )
