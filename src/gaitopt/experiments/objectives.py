@@ -59,9 +59,15 @@ class RobotObjective:
         return self.gait(x).as_dict()
 
     def settings(self) -> Any:
+        """The ``TrialSettings``; ``disturbances = false`` means ``disturbances.NONE``."""
+        from gaitopt.sim import disturbances
         from gaitopt.sim.trial import TrialSettings
 
-        return TrialSettings(**dict(self.trial))
+        values: dict[str, Any] = dict(self.trial)
+        if "disturbances" in values:
+            on = values.pop("disturbances")
+            values["disturbances"] = disturbances.DisturbanceSettings() if on else disturbances.NONE
+        return TrialSettings(**values)
 
     def check(self) -> None:
         """Raise ConfigError if the simulator or a trial setting is missing."""
