@@ -6,10 +6,13 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from gaitopt.optim import cli as optim_cli
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gaitopt", description=__doc__)
-    parser.add_subparsers(dest="command", required=True)
+    subparsers = parser.add_subparsers(dest="command", required=True)
+    optim_cli.add_parser(subparsers)
     return parser
 
 

@@ -1,0 +1,56 @@
+"""One optimiser on one synthetic problem: the unit of the CLI and of the benchmark."""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import Executor
+from typing import Any
+
+from gaitopt.optim import registry
+from gaitopt.optim.base import run
+from gaitopt.optim.problems import make_problem
+
+
+def optimize_problem(
+    problem: str,
+    *,
+    n_dims: int,
+    method: str,
+    trials: int,
+    seed: int,
+    preset: str | None = None,
+    executor: Executor | None = None,
+    **settings: Any,
+) -> dict[str, Any]:
+    """Run ``method`` on the synthetic ``problem`` for ``trials`` trials.
+
+    The optimiser and the trials' noise are both seeded from ``seed``; every method
+    starts from ``problem.x_init`` where it uses a start vector.
+
+    Returns a JSON-ready dict: ``best_x`` (the recommendation, list of N floats),
+    ``best_value`` (its noise-free value), ``mean_value`` / ``n_samples`` (the
+    optimiser's own estimate), ``trials`` (counted), ``start_value`` (noise-free
+    value of ``x_init``), ``seconds``, and the names used.
+    """
+    prob = make_problem(problem, n_dims)
+    opt = registry.create(
+        method, n_dims=n_dims, budget=trials, seed=seed, x0=prob.x_init, preset=preset, **settings
+    )
+    t0 = time.perf_counter()
+    result = run(opt, prob, trials, executor=executor, noise_seed=seed)
+    rec = result.recommendation
+    return {
+        "problem": problem,
+        "dim": n_dims,
+        "method": method,
+        "preset": preset,
+        "settings": settings,
+        "seed": seed,
+        "trials": result.n_trials,
+        "best_x": [float(v) for v in rec.x],
+        "best_value": prob.value(rec.x),
+        "mean_value": None if rec.mean_value != rec.mean_value else rec.mean_value,
+        "n_samples": rec.n_samples,
+        "start_value": prob.value(prob.x_init),
+        "seconds": time.perf_counter() - t0,
+    }
