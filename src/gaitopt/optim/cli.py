@@ -1,6 +1,7 @@
 """``gaitopt optimize``: one optimiser on a synthetic problem (argument wiring only).
 
-    gaitopt optimize --problem cliff --dim 8 --method pgrl --preset pgrl2 --trials 1000 --seed 0 --json
+    gaitopt optimize --problem cliff --dim 8 --method pgrl --preset pgrl2 \
+        --trials 1000 --seed 0 --json
 
 Without ``--problem`` the command will run on the simulated robot (the experiment
 issue); for now it says so and exits 2. Bad input gives one line on stderr and
