@@ -252,13 +252,17 @@ class PGRL(BatchOptimizer):
             return
         # phase "policy" finished (or no policy samples): the test policies
         self.z_pi = self._pi_sum / self._pi_n if self._pi_n else math.nan
-        self.offsets = self.rng.integers(-1, 2, size=(st.B, self.n_dims))
+        self.offsets = self._draw_offsets()
         self._t_sum = np.zeros(st.B)
         self._t_n = np.zeros(st.B, dtype=int)
         first = 1 if st.sequential_sampling else st.samples_per_vector
         for i in range(st.B):
             self._want(self.test_policy(i), ["t", i], first)
         self.phase = "tests"
+
+    def _draw_offsets(self) -> np.ndarray:
+        """The signs o^i_j, shape (B, N), uniform on {-1, 0, +1}."""
+        return self.rng.integers(-1, 2, size=(self.settings.B, self.n_dims))
 
     def _queue_more_samples(self) -> bool:
         """Algorithm 1: one more sample of every test policy still too close to z_pi."""

@@ -1,0 +1,118 @@
+"""PSO's rules: the velocity update by hand, the walls, the restart trigger."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitopt.optim.pso import PRESETS, PSO, PSOSettings, clip_to_box, pso_velocity, swarm_spread
+
+
+def test_velocity_by_hand():
+    v = pso_velocity(
+        np.array([[0.1, -0.2]]),
+        np.array([[0.5, 0.5]]),
+        np.array([[0.6, 0.4]]),
+        np.array([0.9, 0.1]),
+        np.array([[0.5, 0.25]]),
+        np.array([[1.0, 0.5]]),
+        w=0.3,
+        c1=1.0,
+        c2=0.5,
+    )
+    # 0.3*0.1 + 1*0.5*0.1 + 0.5*1*0.4 ; 0.3*-0.2 + 1*0.25*-0.1 + 0.5*0.5*-0.4
+    np.testing.assert_allclose(v, [[0.28, -0.185]])
+
+
+def test_clip_zeroes_velocity_at_wall():
+    x, v = clip_to_box(np.array([[1.2, 0.5, -0.1]]), np.array([[0.3, 0.2, -0.4]]))
+    np.testing.assert_array_equal(x, [[1.0, 0.5, 0.0]])
+    np.testing.assert_array_equal(v, [[0.0, 0.2, 0.0]])
+
+
+def test_spread_is_sum_of_euclidean_distances():
+    assert swarm_spread(
+        np.array([[0.0, 0.0], [0.3, 0.4], [0.6, 0.8]]), np.zeros(2)
+    ) == pytest.approx(1.5)
+
+
+def _one_iteration(opt, fitness):
+    for r in opt.ask(10_000):
+        opt.tell(r.id, fitness(r.x))
+
+
+def test_update_uses_generator_and_bests():
+    st = PSOSettings(J=4, w=0.3, c1=1.0, c2=1.0, tau=0.0)
+    opt = PSO(3, seed=7, settings=st)
+    fitness = lambda x: -float(np.sum((x - 0.3) ** 2))  # noqa: E731
+    _one_iteration(opt, fitness)
+    x_before = opt.x.copy()
+    means = np.array([fitness(x) for x in x_before])
+    rng = np.random.default_rng()
+    rng.bit_generator.state = opt.rng.bit_generator.state
+    chi1 = rng.uniform(0, 1, size=x_before.shape)
+    chi2 = rng.uniform(0, 1, size=x_before.shape)
+    opt.ask(1)  # digests the iteration and moves the swarm
+    g = x_before[np.argmax(means)]
+    v = 1.0 * chi1 * 0.0 + 1.0 * chi2 * (g - x_before)  # v0 = 0, p = x at the start
+    x_expected, v_expected = clip_to_box(x_before + v, v)
+    np.testing.assert_allclose(opt.x, x_expected)
+    np.testing.assert_allclose(opt.v, v_expected)
+    np.testing.assert_allclose(opt.p, x_before)
+    np.testing.assert_allclose(opt.p_val, means)
+    assert list(opt.p_n) == [3, 3, 3, 3]
+
+
+def test_personal_best_only_on_strictly_better_mean():
+    opt = PSO(2, seed=0, settings=PSOSettings(J=2, tau=0.0))
+    _one_iteration(opt, lambda x: 1.0)
+    p0 = opt.x.copy()
+    _one_iteration(opt, lambda x: 1.0)  # equal: not better
+    opt.ask(1)
+    np.testing.assert_allclose(opt.p, p0)
+
+
+def test_restart_trigger():
+    # tau huge: the swarm counts as converged after the first iteration
+    opt = PSO(2, seed=3, settings=PSOSettings(J=5, tau=1e9))
+    _one_iteration(opt, lambda x: float(x[0]))
+    x_old = opt.x.copy()
+    opt.ask(1)
+    assert opt.restarts == 1
+    assert not np.allclose(opt.x, x_old)
+    np.testing.assert_array_equal(opt.v, 0.0)
+    assert np.all(np.isneginf(opt.p_val))
+    # the record survives the restart
+    best_old = x_old[np.argmax(x_old[:, 0])]
+    np.testing.assert_array_equal(opt.recommend().x, best_old)
+
+
+def test_no_restart_above_threshold():
+    opt = PSO(2, seed=3, settings=PSOSettings(J=5, tau=0.0))
+    for _ in range(5):
+        _one_iteration(opt, lambda x: float(x[0]))
+    opt.ask(1)
+    assert opt.restarts == 0
+
+
+def test_restart_when_spread_below_tau():
+    st = PSOSettings(J=3, tau=0.3)
+    opt = PSO(2, seed=1, settings=st)
+    opt.ask(100)  # initialise
+    opt._pending.clear()
+    opt.x = np.array([[0.5, 0.5], [0.55, 0.5], [0.5, 0.58]])  # spread 0.05 + 0.08 from p_g
+    opt._sum, opt._n = np.array([3.0, 0.0, 0.0]), np.array([3, 3, 3])
+    opt._queue.clear()
+    opt.ask(1)
+    assert opt.restarts == 1
+
+
+def test_presets_match_paper():
+    assert (PRESETS["pso1"].J, PRESETS["pso1"].c1, PRESETS["pso1"].c2) == (10, 1.0, 1.0)
+    assert (PRESETS["pso2"].J, PRESETS["pso2"].c1, PRESETS["pso2"].c2) == (20, 0.5, 0.5)
+    assert all(p.tau == 0.3 and p.w == 0.3 for p in PRESETS.values())
+
+
+def test_batch_is_J_times_three():
+    opt = PSO(4, seed=0, settings=PRESETS["pso1"])
+    assert len(opt.ask(1000)) == 30
