@@ -13,6 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from gaitopt.experiments import cli as experiments_cli
+from gaitopt.optim import cli as optim_cli
 
 EXIT_OK = 0
 EXIT_USAGE = 2
@@ -145,6 +146,9 @@ def build_parser() -> argparse.ArgumentParser:
     params.add_argument("--json", action="store_true")
     params.set_defaults(func=_cmd_params)
 
+    # one `optimize`: synthetic problems with --problem (optim), else a configuration
+    optimize = optim_cli.add_parser(sub)
+    experiments_cli.extend_optimize(optimize)
     experiments_cli.register(sub)
     return parser
 

@@ -117,8 +117,20 @@ def _add_execution(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
-def add_optimize_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``gaitopt optimize`` on the simulated robot (``--config``)."""
+def extend_optimize(parser: argparse.ArgumentParser) -> None:
+    """Give the synthetic ``optimize`` parser (``gaitopt.optim.cli``) the robot path.
+
+    ``gaitopt optimize --problem NAME ...`` stays the synthetic command;
+    without ``--problem`` it runs one episode of a configuration (``--config``,
+    default PGRL 2 on P1 from the hand-tuned gait) on the simulated robot.
+    ``--trials`` and ``--seed`` then default to the configuration's.
+    """
+    synthetic_defaults = {k: parser.get_default(k) for k in ("trials", "seed", "method", "dim")}
+    parser.description = (parser.description or "") + (
+        "\nWithout --problem: one episode of a configuration on the simulated robot "
+        f"(--config NAME or FILE, default {DEFAULT_CONFIG}), stored in --db and resumed "
+        "by running the same command again; ends with the best parameters."
+    )
     parser.add_argument(
         "--config",
         default=None,
@@ -126,26 +138,61 @@ def add_optimize_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"configuration name or TOML file (default: {DEFAULT_CONFIG})",
     )
     parser.add_argument(
-        "--trials",
+        "--db",
+        type=Path,
+        default=DEFAULT_DB,
+        help=f"SQLite database of --config runs (default: {DEFAULT_DB})",
+    )
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
         type=_positive,
         default=None,
-        help="trials in the episode (default: the configuration's budget)",
+        help="local worker processes (default: every core; 1 = in this process)",
     )
-    _add_execution(parser)
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run the trials on a Dask distributed scheduler, e.g. tcp://host:8786",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.set_defaults(trials=None, seed=None, method=None, dim=None)
+
+    def dispatch(args: argparse.Namespace) -> int:
+        if args.problem is not None or args.list:
+            if args.config is not None:
+                return _fail("--config and --problem exclude each other")
+            for key, value in synthetic_defaults.items():
+                if getattr(args, key) is None:
+                    setattr(args, key, value)
+            from gaitopt.optim import cli as optim_cli
+
+            return optim_cli.cmd_optimize(args)
+        given = [f"--{k}" for k in ("method", "dim") if getattr(args, k) is not None]
+        given += ["--set"] if getattr(args, "settings", None) else []
+        preset = getattr(args, "preset", None)
+        given += ["--preset"] if preset is not None else []
+        if given:
+            return _fail(
+                f"{', '.join(given)} apply to --problem; a configuration sets its "
+                "optimizer in its TOML file (copy one: gaitopt configs)"
+            )
+        if args.trials is not None and args.trials < 1:
+            return _fail(f"--trials must be >= 1, got {args.trials}")
+        if args.seed is not None and args.seed < 0:
+            return _fail(f"--seed must be >= 0, got {args.seed}")
+        return optimize_command(args)
+
+    parser.set_defaults(func=dispatch)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add optimize, experiment, status and export to the ``gaitopt`` parser."""
-    p = subparsers.add_parser(
-        "optimize",
-        help="one episode of a configuration on the simulated robot",
-        description="Run one episode of a configuration (default: PGRL 2 on P1 from the "
-        "hand-tuned gait) and print the best parameters in physical units. "
-        "Running the same command again resumes it.",
-    )
-    add_optimize_arguments(p)
-    p.set_defaults(func=optimize_command)
+    """Add experiment, status, export and configs to the ``gaitopt`` parser.
 
+    ``optimize`` belongs to ``gaitopt.optim.cli``; :func:`extend_optimize` adds
+    the configuration path to it.
+    """
     p = subparsers.add_parser(
         "experiment",
         help="the paper's protocol for a figure or a configuration",
