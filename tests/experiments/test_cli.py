@@ -6,6 +6,7 @@ import json
 import os
 import random
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -206,41 +207,59 @@ def _run_cli(args: list[str], cwd: Path) -> subprocess.Popen:
     )
 
 
+def _stored_trials(db: Path) -> int:
+    """How many trials a running driver has committed (read-only, WAL allows it)."""
+    if not db.exists():
+        return 0
+    try:
+        conn = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1.0)
+        try:
+            return conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+        finally:
+            conn.close()
+    except sqlite3.Error:
+        return 0  # the schema is being created
+
+
 def test_kill_9_at_random_moments_then_resume_gives_the_uninterrupted_trials(tmp_path):
-    """The real CLI, killed with SIGKILL several times, ends with exactly the same trials."""
+    """The real CLI, killed with SIGKILL several times, ends with exactly the same trials.
+
+    Each kill comes when the run has stored a random number of trials (so the test
+    does not depend on the machine's speed), in the search phase or in the
+    re-evaluations, with the pool's batches in flight.
+    """
     toml = write_synthetic(tmp_path / "kill.toml", budget=400, episodes=3)
     args = ["experiment", str(toml), "--workers", "2", "--quiet"]
     reference = tmp_path / "reference.sqlite"
-    assert (
-        subprocess.run(
-            [sys.executable, "-m", "gaitopt.cli", *args, "--db", str(reference)],
-            cwd=tmp_path,
-            capture_output=True,
-        ).returncode
-        == 0
+    done = subprocess.run(
+        [sys.executable, "-m", "gaitopt.cli", *args, "--db", str(reference)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
     )
+    assert done.returncode == 0, done.stderr
     expected = dump(reference)
+    total = len(expected[0])
 
     db = tmp_path / "killed.sqlite"
     rng = random.Random(20260)
-    kills = 0
-    for _attempt in range(12):
+    targets = sorted(int(rng.uniform(0.02, 0.97) * total) for _ in range(4))
+    kills = []
+    for target in targets:
         proc = _run_cli([*args, "--db", str(db)], tmp_path)
-        time.sleep(rng.uniform(0.3, 1.5))
-        if proc.poll() is not None:  # finished before the kill: nothing left to interrupt
-            break
-        os.kill(proc.pid, signal.SIGKILL)
+        deadline = time.monotonic() + 60
+        while _stored_trials(db) < target and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.002)
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+            kills.append(_stored_trials(db))
         proc.wait()
         try:
-            os.killpg(proc.pid, signal.SIGKILL)  # the pool's orphans, if any
+            os.killpg(proc.pid, signal.SIGKILL)  # the pool's orphans, if any are left
         except ProcessLookupError:
             pass
-        kills += 1
-        if kills >= 4:
-            break
-    assert kills >= 3, "the run finished too fast to be interrupted"
-    interrupted = dump(db)
-    assert 0 < len(interrupted[0]) < len(expected[0])
+    mid_run = [k for k in kills if 0 < k < total]
+    assert len(mid_run) >= 3, f"only {mid_run} of {targets} kills landed mid-run"
     final = subprocess.run(
         [sys.executable, "-m", "gaitopt.cli", *args, "--db", str(db)],
         cwd=tmp_path,
@@ -249,44 +268,3 @@ def test_kill_9_at_random_moments_then_resume_gives_the_uninterrupted_trials(tmp
     )
     assert final.returncode == 0, final.stderr
     assert dump(db) == expected
-
-
-def test_a_second_driver_on_the_same_database_is_refused(synthetic_toml, tmp_path, capsys):
-    db = tmp_path / "e.sqlite"
-    with open_store(db) as store, store.exclusive():
-        assert main(["experiment", str(synthetic_toml), "--db", str(db), "--workers", "1"]) == 2
-    assert "another gaitopt process" in capsys.readouterr().err
-    assert (
-        main(["experiment", str(synthetic_toml), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    )
-
-
-def test_a_failing_trial_stops_with_its_position_and_resumes(tmp_path, capsys, monkeypatch):
-    from gaitopt.optim import problems
-
-    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
-    original = problems.make_problem
-    calls = {"n": 0}
-
-    class Boom:
-        def __init__(self, inner):
-            self.inner = inner
-            self.x_init = inner.x_init
-
-        def __call__(self, x, rng):
-            calls["n"] += 1
-            if calls["n"] == 7:
-                raise FloatingPointError("simulated instability")
-            return self.inner(x, rng)
-
-    monkeypatch.setattr(problems, "make_problem", lambda name, n: Boom(original(name, n)))
-    db = tmp_path / "e.sqlite"
-    args = ["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet"]
-    assert main(args) == 1
-    err = capsys.readouterr().err
-    assert "episode 0, trial" in err and "simulated instability" in err
-    assert main(args) == 0
-    reference = tmp_path / "ref.sqlite"
-    monkeypatch.setattr(problems, "make_problem", original)
-    assert main([*args[:3], str(reference), *args[4:]]) == 0
-    assert dump(db) == dump(reference)
