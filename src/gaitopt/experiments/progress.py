@@ -82,7 +82,8 @@ class ProgressBar(Listener):
         pct = 100.0 * self.done / self.total if self.total else 100.0
         parts = [f"[{self.label}] {self.done}/{self.total} trials ({pct:.1f}%)"]
         if self.best is not None:
-            parts.append(f"best {self.best:.3f} ({self.best_run})")
+            where = f" ({self.best_run})" if self.best_run != self.label else ""
+            parts.append(f"best {self.best:.3f}{where}")
         if self.new and elapsed > 0:
             rate = self.new / elapsed
             parts.append(f"{rate:.1f} trials/s")
