@@ -80,3 +80,24 @@ def test_same_results_with_one_and_two_workers(tmp_path):
     _play(tmp_path / "one.sqlite", SerialExecutor(), plans)
     _play(tmp_path / "two.sqlite", ProcessExecutor(2), plans)
     assert _dump(tmp_path / "one.sqlite") == _dump(tmp_path / "two.sqlite")
+
+
+def test_replay_with_a_changed_optimizer_is_refused(tmp_path):
+    from gaitopt.experiments.engine import ReplayError
+
+    from .helpers import TinyOptimizer
+
+    plans = [RunPlan("tiny", tiny_config(), "test", NoisySphere())]
+    _play(
+        tmp_path / "a.sqlite",
+        SerialExecutor(),
+        [RunPlan("tiny", tiny_config(episodes=1), "test", NoisySphere())],
+    )
+
+    def other(config, episode):
+        return TinyOptimizer(config.n_dims, 12345, config.budget_trials)
+
+    with open_store(tmp_path / "a.sqlite") as store, pytest.raises(ReplayError, match="episode"):
+        # episode 0 is done (not replayed); episode 1 is new: force a replay of episode 0
+        store._conn.execute("UPDATE episodes SET status='running'")
+        Engine(store, SerialExecutor(), plans, optimizer_factory=other).run()

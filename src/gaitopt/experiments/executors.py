@@ -16,6 +16,7 @@ import socket
 import threading
 import time
 import traceback
+import uuid
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -183,6 +184,7 @@ class DaskExecutor:
         self._as_completed = distributed.as_completed([], with_results=False)
         self._futures: dict[Any, Hashable] = {}
         self._counter = 0
+        self._prefix = f"gaitopt-trial-{uuid.uuid4().hex[:12]}"
 
     def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None:
         self._counter += 1
@@ -193,7 +195,7 @@ class DaskExecutor:
             tuple(x),
             seed,
             pure=False,
-            key=f"trial-{os.getpid()}-{self._counter}",
+            key=f"{self._prefix}-{self._counter}",
         )
         self._futures[future] = key
         self._as_completed.add(future)
