@@ -35,10 +35,10 @@ class EngineConstants:
         swing_fade_s: then the leg swing fades in over this time.
     """
 
-    stand_extension: float = 0.06
-    a_short: float = 0.10
-    a_load: float = 0.01
-    trunk_pitch_rad: float = 0.05
+    stand_extension: float = 0.10
+    a_short: float = 0.08
+    a_load: float = 0.02
+    trunk_pitch_rad: float = 0.02
     shoulder_roll_rad: float = 0.15
     elbow_rad: float = -0.5
     shift_fade_start_s: float = 0.2
@@ -88,8 +88,10 @@ class GaitEngine:
     contact: ContactSettings = ContactSettings()
     clock: Clock = field(default_factory=Clock)
     time_s: float = 0.0
+    contacts: list[tuple[float, int, float]] = field(default_factory=list)
+    """(time, leg sign, leg phase) of every detected heel strike, reset on or off."""
     resets: list[tuple[float, int, float]] = field(default_factory=list)
-    """(time, leg sign, Delta_Reset) of every phase reset, for analysis and tests."""
+    """(time, leg sign, Delta_Reset) of every phase reset."""
 
     def __post_init__(self) -> None:
         self._detectors = {
@@ -110,16 +112,18 @@ class GaitEngine:
         p = self.params
         shift_fade, swing_fade = self.fades()
         walking = shift_fade >= 1.0
-        if self.feedback.phase_reset and walking:
+        if walking:
             for sign, force in (
                 (LEFT, sensors.heel_force_left_n),
                 (RIGHT, sensors.heel_force_right_n),
             ):
                 phi = leg_phase(self.clock.phase_rad, sign)
                 if self._detectors[sign].update(force, phi):
-                    target = reset_target_trunk_phase(p.phi_reset, sign)
-                    delta = self.clock.reset(target, p.t_trans)
-                    self.resets.append((self.time_s, sign, delta))
+                    self.contacts.append((self.time_s, sign, phi))
+                    if self.feedback.phase_reset:
+                        target = reset_target_trunk_phase(p.phi_reset, sign)
+                        delta = self.clock.reset(target, p.t_trans)
+                        self.resets.append((self.time_s, sign, delta))
         targets = self._targets(sensors, shift_fade, swing_fade)
         self.clock.advance(dt_s, p.psi)
         self.time_s += dt_s

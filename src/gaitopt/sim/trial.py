@@ -112,6 +112,7 @@ class TrialTrace:
     heel_force_n: list[tuple[float, float]] = field(default_factory=list)
     omega_radps: list[tuple[float, float]] = field(default_factory=list)
     torso_xyz_m: list[tuple[float, float, float]] = field(default_factory=list)
+    contacts: list[tuple[float, int, float]] = field(default_factory=list)
     resets: list[tuple[float, int, float]] = field(default_factory=list)
 
 
@@ -219,6 +220,7 @@ def run_trial(
         robot.data.xfrc_applied[:] = 0.0
         dist.reset_model(robot)
     if trace is not None:
+        trace.contacts = list(engine.contacts)
         trace.resets = list(engine.resets)
     if reason == "unstable":
         return TrialOutcome(

@@ -1,0 +1,67 @@
+"""The command line, run as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from gaitopt.cli import main
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "gaitopt.cli", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+def test_walk_json_has_the_promised_fields():
+    result = run_cli("walk", "--json", "--seed", "2", "--d-exp", "0.5")
+    assert result.returncode == 0, result.stderr
+    record = json.loads(result.stdout)
+    for key in (
+        "distance_m",
+        "time_s",
+        "fell",
+        "reached",
+        "speed_mps",
+        "top_speed_mps",
+        "fitness",
+        "seed",
+    ):
+        assert key in record
+    assert record["seed"] == 2
+    assert record["reached"] is True
+
+
+def test_walk_set_changes_the_parameter(capsys):
+    assert main(["walk", "--json", "--d-exp", "0.3", "--set", "psi=1.8", "--set", "K^r=0.1"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["params"]["psi"] == 1.8 and record["params"]["k_r"] == 0.1
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        ["--set", "speed=1"],
+        ["--set", "psi=100"],
+        ["--set", "psi=nan"],
+        ["--set", "psi"],
+        ["--set", "psi=fast"],
+        ["--d-exp", "-1"],
+    ],
+)
+def test_walk_bad_input_is_one_line_and_exit_2(bad):
+    result = run_cli("walk", *bad)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0
+    assert "Traceback" not in result.stderr
+    assert result.stdout == ""
+
+
+def test_params_lists_all_thirteen(capsys):
+    assert main(["params", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 13
+    psi = next(r for r in rows if r["name"] == "psi")
+    assert psi["unit"] == "Hz" and "P1" in psi["sets"] and psi["low"] < psi["default"] < psi["high"]
