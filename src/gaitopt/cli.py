@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
 
@@ -83,6 +84,41 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     return EXIT_OK if outcome.reason != "invalid" else EXIT_USAGE
 
 
+def _progress_printer(label: str):
+    """A callback printing ``label: done/total`` on one stderr line."""
+
+    def show(done: int, total: int) -> None:
+        end = "\n" if done == total else ""
+        print(f"\r{label}: {done}/{total} trials", end=end, file=sys.stderr, flush=True)
+
+    return show
+
+
+def _cmd_ablation(args: argparse.Namespace) -> int:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.sim.ablation import format_table, run_ablation
+
+    if args.seeds < 1 or args.workers < 1:
+        raise UsageError("--seeds and --workers must be at least 1")
+    params = with_overrides(DEFAULTS, _parse_assignments(args.set))
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        summaries, _ = run_ablation(
+            params,
+            seeds,
+            executor=pool,
+            progress=None if args.json else _progress_printer("ablation"),
+        )
+    if args.json:
+        print(json.dumps([s.__dict__ for s in summaries]))
+    else:
+        print(f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on")
+        print(format_table(summaries))
+    return EXIT_OK
+
+
 def _cmd_params(args: argparse.Namespace) -> int:
     from gaitopt.params import PARAMETER_SETS, PARAMETERS
 
@@ -138,6 +174,18 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--time-limit", type=float, default=60.0, help="trial time limit (s)")
     walk.add_argument("--json", action="store_true", help="print one JSON object")
     walk.set_defaults(func=_cmd_walk)
+
+    ablation = sub.add_parser(
+        "ablation", help="fall rate and speed with and without each feedback, over many seeds"
+    )
+    ablation.add_argument(
+        "--seeds", type=int, default=50, help="how many seeds (trials per variant)"
+    )
+    ablation.add_argument("--first-seed", type=int, default=0)
+    ablation.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    ablation.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ablation.add_argument("--json", action="store_true")
+    ablation.set_defaults(func=_cmd_ablation)
 
     params = sub.add_parser("params", help="list the gait parameters of Table I")
     params.add_argument("--json", action="store_true")

@@ -90,3 +90,14 @@ def test_shipped_xml_is_current():
     assert shipped == jupp.build_mjcf(), (
         "regenerate: python -m gaitopt.sim.jupp > src/gaitopt/sim/jupp.xml"
     )
+
+
+def test_docs_show_the_current_spec():
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[2] / "docs" / "robot.md"
+    if not doc.exists():
+        pytest.skip("docs/ not shipped with this installation")
+    assert jupp.spec_table() in doc.read_text(), (
+        "update docs/robot.md from `python -m gaitopt.sim.jupp --table`"
+    )

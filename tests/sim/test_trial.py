@@ -59,3 +59,14 @@ def test_timeout():
     outcome = run_trial(DEFAULTS, TrialSettings(d_exp_m=100.0, time_limit_s=3.0), seed=0)
     assert outcome.reason == "timeout" and not outcome.reached and not outcome.fell
     assert outcome.time_s == pytest.approx(3.0, abs=0.02)
+
+
+def test_a_simulation_that_blows_up_ends_with_reason_unstable():
+    from gaitopt.sim.robot import SimRobot
+
+    robot = SimRobot()
+    robot.model.opt.timestep = 0.2  # a hundred times too coarse: the integration diverges
+    outcome = run_trial(DEFAULTS, SHORT, seed=0, robot=robot)
+    assert outcome.reason == "unstable"
+    assert "unstable" in outcome.message
+    assert outcome.fitness == 0.0 and not outcome.reached

@@ -13,6 +13,7 @@ gait's kinematic interface (:mod:`gaitopt.gait.kinematics`) hides these signs.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from dataclasses import dataclass
 
@@ -377,5 +378,23 @@ def build_mjcf(spec: JuppSpec = JuppSpec()) -> str:
 """
 
 
+def spec_table(spec: JuppSpec = JuppSpec()) -> str:
+    """Markdown tables of the spec's dimensions, masses and servos (for ``docs/robot.md``)."""
+    lines = ["| quantity | value |", "|---|---|"]
+    for f in dataclasses.fields(spec):
+        value = getattr(spec, f.name)
+        if isinstance(value, ServoSpec):
+            continue
+        lines.append(f"| `{f.name}` | {value:g} |")
+    lines.append(f"| total mass (kg) | {spec.total_mass_kg:.3f} |")
+    lines.append(f"| height (m) | {spec.height_m:.3f} |")
+    lines += ["", "| servo | " + " | ".join(f.name for f in dataclasses.fields(ServoSpec)) + " |"]
+    lines.append("|---" * (1 + len(dataclasses.fields(ServoSpec))) + "|")
+    for name, servo in (("legs and trunk", spec.leg_servo), ("arms", spec.arm_servo)):
+        values = " | ".join(f"{getattr(servo, f.name):g}" for f in dataclasses.fields(servo))
+        lines.append(f"| {name} | {values} |")
+    return "\n".join(lines) + "\n"
+
+
 if __name__ == "__main__":
-    sys.stdout.write(build_mjcf())
+    sys.stdout.write(spec_table() if "--table" in sys.argv[1:] else build_mjcf())

@@ -114,9 +114,18 @@ class SimRobot:
         up_z = self.data.xmat[self.torso_id][8]
         return math.acos(min(max(up_z, -1.0), 1.0))
 
+    MAX_PLAUSIBLE_SPEED_MPS = 10.0
+    """Faster than a 0.6 m robot can move, even falling (free fall from 0.6 m: 3.4 m/s)."""
+
     def is_unstable(self) -> bool:
-        """The integrator blew up (MuJoCo flags bad accelerations and resets itself)."""
+        """The integration blew up.
+
+        MuJoCo flags bad accelerations (and then resets the state itself); a
+        simulation that diverges without that shows as an implausible trunk speed.
+        """
         d = self.data
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
             return True
-        return not math.isfinite(d.qpos[self.root_qpos + 2])
+        v = d.qvel[self.root_dof : self.root_dof + 3]
+        speed_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+        return not speed_sq < self.MAX_PLAUSIBLE_SPEED_MPS**2  # NaN counts as unstable
