@@ -36,7 +36,10 @@ def _setting(text: str) -> tuple[str, Any]:
     try:
         value = json.loads(raw)
     except json.JSONDecodeError:
-        value = raw  # a bare string such as eta_unit=box
+        try:
+            value = float(raw)  # nan, inf, ...
+        except ValueError:
+            value = raw  # a bare string such as eta_unit=box
     if isinstance(value, float) and not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"{key} must be finite, got {raw}")
     return key, value
@@ -112,8 +115,10 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         )
     except MissingExtraError as exc:
         return _fail(str(exc))
-    except (ValueError, KeyError, TypeError) as exc:
-        return _fail(str(exc).strip("'\""))
+    except KeyError as exc:
+        return _fail(str(exc.args[0]) if exc.args else repr(exc))
+    except (ValueError, TypeError) as exc:
+        return _fail(str(exc))
     if args.json:
         print(json.dumps(result))
     else:
