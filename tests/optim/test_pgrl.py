@@ -87,6 +87,7 @@ def test_step_length_units():
     assert step_length(0.7, unit="eps", eps=0.015, n_dims=8) == pytest.approx(0.0105)
     assert step_length(0.7, unit="box", eps=0.015, n_dims=8) == 0.7
     assert step_length(0.5, unit="diagonal", eps=0.015, n_dims=4) == pytest.approx(1.0)
+    assert step_length(0.5, unit="eps-diagonal", eps=0.01, n_dims=4) == pytest.approx(0.01)
 
 
 def test_algorithm1_rule():
@@ -109,6 +110,7 @@ def test_sequential_sampling_counts_and_batches():
             return np.array([[1, 0], [-1, 1], [0, -1]])
 
     st = PGRLSettings(B=3, nu=0.1, M=3, policy_samples=2, eps=0.05, eta_max=1.0, eta_min=1.0)
+    assert st.eta_unit == "eps-diagonal"
     opt = FixedOffsets(2, budget=100, seed=4, settings=st)
     # batch 1: the policy, twice
     reqs = opt.ask(100)
@@ -132,7 +134,8 @@ def test_sequential_sampling_counts_and_batches():
     assert hist["test_samples"] == [1, 3, 2]
     # means: 1.5, 1.05, 1.225 -> dim0: -{1.05} 0{1.225} +{1.5} -> 0.45
     #                            dim1: -{1.225} 0{1.5} +{1.05} -> 0 group best -> 0
-    expected = np.clip(np.array([0.5, 0.5]) + 1.0 * 0.05 * np.array([1.0, 0.0]), 0, 1)
+    step = 1.0 * 0.05 * np.sqrt(2)  # eta * eps * sqrt(N)
+    expected = np.clip(np.array([0.5, 0.5]) + step * np.array([1.0, 0.0]), 0, 1)
     np.testing.assert_allclose(opt.x_pi, expected)
     assert hist["eta"] == 1.0 and hist["norm_a"] == pytest.approx(0.45)
 
@@ -153,7 +156,7 @@ def test_plain_pgrl_batch_and_step():
     means = np.array([np.mean([v for i, v in values if i == k]) for k in range(st.B)])
     a = pgrl_adjustment(offsets, means)
     opt.ask(1)  # triggers the update
-    length = 0.7 * st.eps  # fixed eta 0.7 in units of eps
+    length = 0.7 * st.eps * np.sqrt(3)  # fixed eta 0.7, unit eps * sqrt(N) (eps-diagonal)
     np.testing.assert_allclose(opt.history[0]["step"], length if np.any(a) else 0.0)
     np.testing.assert_allclose(
         opt.x_pi, np.clip(np.array([0.2, 0.5, 0.8]) + length * a / np.linalg.norm(a), 0, 1)

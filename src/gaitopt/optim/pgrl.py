@@ -15,12 +15,15 @@ One iteration (Sec. VII-A):
 
 Decisions on what the paper leaves open (also in ``docs/optimizers.md``):
 
-- **Unit of eta** (``eta_unit``): ``"eps"`` (default) reads eta as a multiple of
-  the disturbance, step length = eta * eps; ``"box"`` reads it literally, in units
-  of the unit box's side (eta = 0.7 moves 70 % of the box); ``"diagonal"`` as a
-  fraction of the box diagonal sqrt(N). The default was chosen by a measurement
-  on the synthetic cliff problem (``docs/optimizers.md``); on the gait it is still
-  to be measured.
+- **Unit of eta** (``eta_unit``): default ``"eps-diagonal"``: a step of eta = 1
+  is as long as a test policy's disturbance with every coordinate at +-eps, i.e.
+  step length = eta * eps * sqrt(N) (eta * eps per coordinate when the step is
+  spread evenly). Also selectable: ``"eps"`` (length eta * eps), ``"box"`` (the
+  literal reading, length eta in units of the box side: eta = 0.7 moves 70 % of
+  the box) and ``"diagonal"`` (length eta * sqrt(N)). The default was chosen by a
+  measurement on the synthetic cliff problem (``docs/optimizers.md``): the
+  literal reading jumps over the cliff in its first step and never improves on
+  the start; on the gait the measurement is still to do.
 - **z_pi**: the current policy is sampled ``policy_samples = 3`` times at the start
   of every iteration when sequential sampling is on; those trials count against
   the budget and are part of the evaluation counter ``s`` of the step schedule.
@@ -47,8 +50,8 @@ import numpy as np
 
 from gaitopt.optim.base import BatchOptimizer, check_positive_int, check_unit_vector
 
-EtaUnit = Literal["eps", "box", "diagonal"]
-ETA_UNITS: tuple[str, ...] = ("eps", "box", "diagonal")
+EtaUnit = Literal["eps", "eps-diagonal", "box", "diagonal"]
+ETA_UNITS: tuple[str, ...] = ("eps", "eps-diagonal", "box", "diagonal")
 
 
 @dataclass(frozen=True)
@@ -76,7 +79,7 @@ class PGRLSettings:
     eta_max: float = 0.7
     eta_min: float = 0.3
     g: int = 100
-    eta_unit: str = "eps"
+    eta_unit: str = "eps-diagonal"
     sequential_sampling: bool = True
     nu: float = 0.015
     M: int = 3
@@ -148,6 +151,8 @@ def step_length(eta: float, *, unit: str, eps: float, n_dims: int) -> float:
     """Euclidean length of one PGRL step in the unit box for step size ``eta``."""
     if unit == "eps":
         return eta * eps
+    if unit == "eps-diagonal":
+        return eta * eps * math.sqrt(n_dims)
     if unit == "box":
         return eta
     if unit == "diagonal":
