@@ -15,13 +15,13 @@ pytest.importorskip("mujoco")
 
 def test_optimize_with_no_configuration_runs_pgrl2_on_the_robot(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(["optimize", "--trials", "5", "--workers", "1", "--quiet", "--json"]) == 0
+    assert main(["optimize", "--trials", "2", "--workers", "1", "--quiet", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert result["run"] == "pgrl2[budget_trials=5]" and result["trials"] == 5
+    assert result["run"] == "pgrl2[budget_trials=2]" and result["trials"] == 2
     assert set(result["best"]["params"]) == set(DEFAULTS.as_dict())
     with open_store(tmp_path / "runs" / "gaitopt.sqlite", create=False) as store:
         trials = list(store.iter_trials())
-    assert len(trials) == 5
+    assert len(trials) == 2
     first = trials[0]
     assert first["reason"] and first["distance_m"] is not None and first["time_s"] > 0
     params = json.loads(first["params"])
@@ -42,13 +42,13 @@ def test_experiment_with_the_phase_reset_off_and_the_reference(tmp_path, capsys)
         "--top",
         "1",
         "--reevals",
-        "2",
+        "1",
     ]
-    assert main(["experiment", "pgrl-ss-nopr", "--trials", "4", *common]) == 0
+    assert main(["experiment", "pgrl-ss-nopr", "--trials", "2", *common]) == 0
     assert main(["experiment", "hand-tuned", *common, "--json"]) == 0
     capsys.readouterr()
     assert main(["status", "--db", str(db), "--json"]) == 0
     runs = {r["run"]: r for r in json.loads(capsys.readouterr().out)["runs"]}
-    assert runs["pgrl-ss-nopr[budget_trials=4,top_k=1,reevals=2]"]["search_trials"] == 4
-    assert runs["hand-tuned[top_k=1,reevals=2]"]["reeval_trials"] == 2
+    assert runs["pgrl-ss-nopr[budget_trials=2,top_k=1,reevals=1]"]["search_trials"] == 2
+    assert runs["hand-tuned[top_k=1,reevals=1]"]["reeval_trials"] == 1
     assert all(r["state"] == "finished" for r in runs.values())

@@ -80,7 +80,8 @@ def test_settings_override_reach_the_optimiser(capsys):
     [
         (["--problem", "cliff", "--method", "foo"], "unknown method 'foo'; known: pgrl"),
         (["--problem", "nope"], "unknown problem 'nope'; known: cliff"),
-        ([], "--problem is required"),
+        # without --problem, optimize runs a configuration on the robot (experiments)
+        (["--method", "pso"], "--method apply to --problem"),
         (["--problem", "cliff", "--dim", "0"], "--dim must be >= 1"),
         (["--problem", "cliff", "--trials", "0"], "--trials must be >= 1"),
         (["--problem", "cliff", "--dim", "x"], "invalid int value"),

@@ -373,7 +373,13 @@ def status_command(args: argparse.Namespace) -> int:
                 "reeval_trials": info.reeval_trials,
                 "reeval_planned": planned_reeval,
                 "best_search_fitness": info.best_search_fitness,
-                "state": "finished" if finished else "would resume",
+                "state": "finished"
+                if finished
+                else (
+                    "search done, no re-evaluations yet"
+                    if info.search_trials >= planned_search and info.reeval_trials == 0
+                    else "would resume"
+                ),
             }
         )
     if args.json:
