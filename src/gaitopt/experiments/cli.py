@@ -32,6 +32,23 @@ DEFAULT_CONFIG = "pgrl2"
 
 EXIT_USAGE = 2
 EXIT_TRIAL_FAILED = 1
+
+OPTIMIZE_DESCRIPTION = f"""One episode of one optimiser.
+
+On the simulated robot: a configuration (default {DEFAULT_CONFIG}: PGRL 2 on P1 from the
+hand-tuned gait), stored in --db and resumed by running the same command again;
+ends with the best parameters in physical units.
+
+    gaitopt optimize [--config NAME|FILE] [--trials N] [--seed S] [--db PATH]
+                     [--workers W | --scheduler ADDRESS] [--json]
+
+On a synthetic problem (nothing stored):
+
+    gaitopt optimize --problem cliff --dim 8 --method pgrl --preset pgrl2 \\
+        --trials 1000 --seed 0 --json
+
+Bad input gives one line on stderr and exit code 2.
+"""
 EXIT_INTERRUPTED = 130
 
 _EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError)
@@ -126,11 +143,7 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
     ``--trials`` and ``--seed`` then default to the configuration's.
     """
     synthetic_defaults = {k: parser.get_default(k) for k in ("trials", "seed", "method", "dim")}
-    parser.description = (parser.description or "") + (
-        "\nWithout --problem: one episode of a configuration on the simulated robot "
-        f"(--config NAME or FILE, default {DEFAULT_CONFIG}), stored in --db and resumed "
-        "by running the same command again; ends with the best parameters."
-    )
+    parser.description = OPTIMIZE_DESCRIPTION
     parser.add_argument(
         "--config",
         default=None,
