@@ -9,6 +9,7 @@ before the database is touched.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from collections.abc import Callable
@@ -16,7 +17,14 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.engine import Engine, ReplayError, RunPlan, TrialError, check_optimizer
+from gaitopt.experiments.engine import (
+    Engine,
+    ReplayError,
+    RunPlan,
+    TrialError,
+    check_optimizer,
+    resolved_settings,
+)
 from gaitopt.experiments.executors import ExecutorError, make_executor
 from gaitopt.experiments.export import FORMATS, ExportError, export
 from gaitopt.experiments.objectives import base_gait, make_objective
@@ -260,10 +268,13 @@ def _plans(
                 search_only=search_only,
             )
         )
+    checked = []
     for plan in plans:  # everything checked before anything runs or is written
         plan.objective.check()
         check_optimizer(plan.config)
-    return plans
+        resolved = resolved_settings(plan.config)
+        checked.append(dataclasses.replace(plan, resolved_settings=resolved))
+    return checked
 
 
 def _execute(plans: list[RunPlan], args: argparse.Namespace, label: str) -> None:

@@ -16,6 +16,8 @@ the trials were scheduled, interrupted or distributed.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -65,6 +67,17 @@ def registry_optimizer(config: Configuration, episode: int) -> Optimizer:
     )
 
 
+def resolved_settings(config: Configuration) -> dict[str, Any] | None:
+    """The registry's settings for the configuration's method, preset and overrides."""
+    if config.is_reference:
+        return None
+    from gaitopt.optim import registry
+
+    spec = config.optimizer
+    settings = registry.make_settings(spec.method, spec.preset, **spec.settings_dict())
+    return dataclasses.asdict(settings) if dataclasses.is_dataclass(settings) else None
+
+
 def check_optimizer(config: Configuration, factory: OptimizerFactory = registry_optimizer) -> None:
     """Build episode 0's optimiser once, so a bad method or setting fails early."""
     if config.is_reference:
@@ -88,6 +101,9 @@ class RunPlan:
         source: where it came from (a file), for ``status``.
         objective: the trial function.
         search_only: play the episodes only, no re-evaluations (``gaitopt optimize``).
+        resolved_settings: the optimiser's settings with its preset resolved
+            (``registry.make_settings``), stored with the run so that a preset whose
+            values changed in the code counts as a changed configuration.
     """
 
     run: str
@@ -95,6 +111,14 @@ class RunPlan:
     source: str
     objective: Objective
     search_only: bool = False
+    resolved_settings: dict[str, Any] | None = None
+
+    def identity(self) -> dict[str, Any]:
+        """What the store compares: the configuration's identity and resolved settings."""
+        identity = self.config.identity()
+        if self.resolved_settings is not None:
+            identity["resolved_optimizer_settings"] = _json_safe(self.resolved_settings)
+        return identity
 
     @property
     def total_trials(self) -> int:
@@ -213,8 +237,8 @@ class Engine:
                 plan.run,
                 plan.config.name,
                 plan.source,
-                plan.config.identity(),
-                plan.config.identity_hash(),
+                plan.identity(),
+                _hash(plan.identity()),
                 plan.config.protocol.episodes,
             )
 
@@ -368,6 +392,11 @@ class Engine:
             )
             self.store.record_trial(plan.run, record)
             self.listener.trial(plan, record)
+
+
+def _hash(identity: dict[str, Any]) -> str:
+    text = json.dumps(identity, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _json_safe(value: Any) -> Any:
