@@ -27,3 +27,16 @@ def test_contact_outside_the_landing_window_is_ignored():
     assert det.update(10.0, -2.0) is False  # mid swing: implausible
     det.update(0.0, 0.0)
     assert det.update(10.0, 0.5) is True
+
+
+def test_a_bouncing_heel_strikes_once_per_landing_window():
+    det = ContactDetector(ContactSettings(window_rad=0.8))
+    det.update(0.0, -0.5)
+    assert det.update(10.0, -0.4) is True
+    # the heel bounces off and lands again within the same window
+    assert det.update(0.0, -0.3) is False
+    assert det.update(10.0, -0.2) is False
+    # next step: the window is left and entered again
+    det.update(0.0, 2.0)
+    det.update(0.0, -0.6)
+    assert det.update(10.0, -0.5) is True

@@ -14,7 +14,6 @@ correction opposes the rotation. ``tests/sim`` checks this in the simulation.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from gaitopt.gait.clock import wrap_angle
@@ -38,8 +37,9 @@ class ContactSettings:
     A strike needs a *rising edge with hysteresis*: the summed heel force must have
     fallen below ``release_n`` (the foot was off the ground) and then exceed
     ``strike_n``. It must also be *plausible*: the leg's phase within
-    ``window_rad`` of its nominal touchdown (phase 0). One strike per swing: after
-    a strike the detector re-arms only once the force falls below ``release_n``.
+    ``window_rad`` of its nominal touchdown (phase 0). One strike per step: after a
+    strike the detector re-arms only once the force falls below ``release_n``, and
+    a heel that bounces within the same landing window does not strike twice.
     The numbers follow a feasibility study on a similar model where a plain
     threshold gave 2.8 strikes/s for 1.7 expected.
     """
@@ -55,18 +55,20 @@ class ContactDetector:
 
     settings: ContactSettings
     armed: bool = False
+    struck_in_window: bool = False
 
     def update(self, heel_force_n: float, leg_phase_rad: float) -> bool:
         """Feed one reading; True exactly at a detected heel strike."""
         s = self.settings
+        in_window = abs(wrap_angle(leg_phase_rad)) < s.window_rad
+        if not in_window:
+            self.struck_in_window = False
         if heel_force_n < s.release_n:
             self.armed = True
             return False
         if self.armed and heel_force_n > s.strike_n:
             self.armed = False
-            return abs(wrap_angle(leg_phase_rad)) < s.window_rad
+            if in_window and not self.struck_in_window:
+                self.struck_in_window = True
+                return True
         return False
-
-
-def is_finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
