@@ -138,7 +138,7 @@ def run_trial(
     try:
         params.validate()
     except ValueError as err:
-        return _invalid(seed, str(err))
+        return _failed(seed, "invalid", str(err))
     robot = robot or shared_robot()
     rng = np.random.default_rng(seed)
     n_servos = len(robot.actuator_names)
@@ -223,19 +223,8 @@ def run_trial(
         trace.contacts = list(engine.contacts)
         trace.resets = list(engine.resets)
     if reason == "unstable":
-        return TrialOutcome(
-            distance_m=0.0,
-            time_s=t,
-            fell=True,
-            reached=False,
-            reason="unstable",
-            speed_mps=0.0,
-            top_speed_mps=0.0,
-            fitness=0.0,
-            seed=seed,
-            wall_s=time.perf_counter() - wall_start,
-            message=f"the simulation became unstable at t = {t:.2f} s",
-        )
+        message = f"the simulation became unstable at t = {t:.2f} s"
+        return _failed(seed, "unstable", message, t, time.perf_counter() - wall_start)
     time_s = max(t, dt)
     reached = reason == "reached"
     return TrialOutcome(
@@ -252,16 +241,23 @@ def run_trial(
     )
 
 
-def _invalid(seed: int, message: str) -> TrialOutcome:
+def _failed(
+    seed: int, reason: str, message: str, time_s: float = 0.0, wall_s: float = 0.0
+) -> TrialOutcome:
+    """A trial that produced no walk: "invalid" parameters or an "unstable" simulation.
+
+    Fitness 0, like a fall at the start; an unstable simulation counts as a fall.
+    """
     return TrialOutcome(
         distance_m=0.0,
-        time_s=0.0,
-        fell=False,
+        time_s=time_s,
+        fell=reason == "unstable",
         reached=False,
-        reason="invalid",
+        reason=reason,
         speed_mps=0.0,
         top_speed_mps=0.0,
         fitness=0.0,
         seed=seed,
+        wall_s=wall_s,
         message=message,
     )
