@@ -173,3 +173,15 @@ def test_recommend_before_any_trial_is_the_start():
     assert math.isnan(rec.mean_value) and rec.n_samples == 0
     # PGRL starts from x0: the first requests are the policy itself
     assert all(np.array_equal(r.x, x0) for r in opt.ask(3))
+
+
+def test_run_resumed_with_trial_offset_equals_one_run(cliff8):
+    whole = run(make("pgrl", "pgrl2", seed=6), cliff8, 400, noise_seed=3)
+    opt = make("pgrl", "pgrl2", seed=6)
+    first = run(opt, cliff8, 150, noise_seed=3)
+    resumed = make("pgrl", "pgrl2", seed=0)
+    resumed.load_state_dict(json.loads(json.dumps(opt.state_dict())))
+    second = run(resumed, cliff8, 250, noise_seed=3, trial_offset=150)
+    assert [t.value for t in first.trials + second.trials] == [t.value for t in whole.trials]
+    assert [t.index for t in second.trials] == list(range(150, 400))
+    np.testing.assert_array_equal(second.recommendation.x, whole.recommendation.x)

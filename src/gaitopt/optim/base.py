@@ -328,7 +328,7 @@ Objective = Callable[[np.ndarray, np.random.Generator], float]
 class Trial:
     """One evaluated trial of a run: its index in the run, the request, the fitness."""
 
-    index: int
+    index: int  # position in the episode (trial_offset + position in this run)
     request_id: int
     x: np.ndarray
     value: float
@@ -375,6 +375,7 @@ def run(
     *,
     executor: Executor | None = None,
     noise_seed: int = 0,
+    trial_offset: int = 0,
     progress: Callable[[Progress], bool | None] | None = None,
 ) -> RunResult:
     """Run ``optimizer`` on ``objective`` for exactly ``budget`` trials.
@@ -389,8 +390,10 @@ def run(
         executor: evaluates each batch in parallel when given (threads,
             processes, Dask's executor); serial otherwise. The result does not
             depend on it: trial ``k`` draws its noise from
-            ``trial_seed(noise_seed, k)``.
+            ``trial_seed(noise_seed, trial_offset + k)``.
         noise_seed: seeds the trials' noise.
+        trial_offset: index of this run's first trial (when resuming a run that
+            already spent ``trial_offset`` trials, so the noise continues).
         progress: called after every batch; returning True stops the run early.
 
     Returns:
@@ -409,7 +412,7 @@ def run(
                 f"optimiser returned {len(requests)} requests for {budget - len(trials)} asked"
             )
         first = len(trials)
-        seeds = [trial_seed(noise_seed, first + k) for k in range(len(requests))]
+        seeds = [trial_seed(noise_seed, trial_offset + first + k) for k in range(len(requests))]
         if executor is None:
             values = [_evaluate(objective, r.x, s) for r, s in zip(requests, seeds, strict=True)]
         else:
@@ -420,7 +423,7 @@ def run(
             values = [f.result() for f in futures]
         for k, (request, value) in enumerate(zip(requests, values, strict=True)):
             optimizer.tell(request.id, value)
-            trials.append(Trial(first + k, request.id, request.x, value))
+            trials.append(Trial(trial_offset + first + k, request.id, request.x, value))
         if progress is not None and progress(Progress(len(trials), budget, optimizer.recommend())):
             stopped_early = len(trials) < budget
             break
