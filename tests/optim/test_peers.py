@@ -91,3 +91,15 @@ def test_unknown_nevergrad_optimizer():
     pytest.importorskip("nevergrad")
     with pytest.raises(ValueError, match="unknown nevergrad optimizer"):
         registry.create("nevergrad", n_dims=3, budget=10, seed=0, optimizer="NoSuchOpt")
+
+
+def test_core_import_does_not_load_peer_libraries():
+    import subprocess
+
+    code = (
+        "import sys, gaitopt.optim, gaitopt.cli; "
+        "peers = {'cma', 'optuna', 'nevergrad', 'torch'}; "
+        "print(sorted({m.split('.')[0] for m in sys.modules} & peers))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
