@@ -311,6 +311,7 @@ def optimize_command(args: argparse.Namespace) -> int:
         best = store.episode_best(plan.run, 0)
         info = next(r for r in store.runs() if r.name == plan.run)
     assert best is not None
+    trials = info.episode_trials.get(0, 0)
     x, mean, samples = best
     params = plan.objective.physical(x)
     if args.json:
@@ -319,14 +320,14 @@ def optimize_command(args: argparse.Namespace) -> int:
                 {
                     "run": plan.run,
                     "db": str(args.db),
-                    "trials": info.search_trials,
+                    "trials": trials,
                     "best": {"x": x, "mean_fitness": mean, "samples": samples, "params": params},
                 },
                 indent=2,
             )
         )
         return 0
-    print(f"run {plan.run!r}: {info.search_trials} trials in {args.db}")
+    print(f"run {plan.run!r}, episode 0: {trials} trials in {args.db}")
     mean_text = "n/a" if mean is None else f"{mean:.3f}"
     print(f"best: mean fitness {mean_text} over {samples} trials")
     if params is None:
