@@ -13,6 +13,9 @@ import os
 import sys
 from collections.abc import Sequence
 
+from gaitopt.experiments import cli as experiments_cli
+from gaitopt.optim import cli as optim_cli
+
 EXIT_OK = 0
 EXIT_USAGE = 2
 
@@ -190,6 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
     params = sub.add_parser("params", help="list the gait parameters of Table I")
     params.add_argument("--json", action="store_true")
     params.set_defaults(func=_cmd_params)
+
+    # one `optimize`: synthetic problems with --problem (optim), else a configuration
+    optimize = optim_cli.add_parser(sub)
+    experiments_cli.extend_optimize(optimize)
+    experiments_cli.register(sub)
     return parser
 
 
