@@ -1,27 +1,37 @@
 # Everything a fresh machine needs: `make run` (main job) and `make test`.
+# Each target creates .venv/ on first use and installs what it needs into it.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-EXTRAS ?= dev,dask,parquet
+# `make run` needs the core only; the tests also exercise the optional extras
+# (Dask, Parquet export, the peer optimisers).
+RUN_EXTRAS ?=
+TEST_EXTRAS ?= dev,dask,parquet,peers
 
 .PHONY: run test lint install clean
 
-$(BIN)/gaitopt: pyproject.toml
+$(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e ".[$(EXTRAS)]"
+
+$(VENV)/.installed-run: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q -e ".$(if $(RUN_EXTRAS),[$(RUN_EXTRAS)])"
 	touch $@
 
-install: $(BIN)/gaitopt
+$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q -e ".[$(TEST_EXTRAS)]"
+	touch $@ $(VENV)/.installed-run
+
+install: $(VENV)/.installed-run
 
 ## The main job: a short optimisation of the walk on the simulated robot.
-run: install
+run: $(VENV)/.installed-run
 	$(BIN)/gaitopt optimize --trials 60
 
-test: install
+test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest
 
-lint: install
+lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests bench
 	$(BIN)/ruff format --check src tests bench
 
