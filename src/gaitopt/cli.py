@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from gaitopt.experiments import cli as experiments_cli
+from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
 
 EXIT_OK = 0
@@ -198,6 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
     optimize = optim_cli.add_parser(sub)
     experiments_cli.extend_optimize(optimize)
     experiments_cli.register(sub)
+    lab_cli.register(sub)
     return parser
 
 

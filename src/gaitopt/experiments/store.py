@@ -289,6 +289,15 @@ class Store:
     def _transaction(self) -> _Transaction:
         return _Transaction(self._conn)
 
+    @property
+    def connection(self) -> sqlite3.Connection:
+        """The open connection, for modules with tables of their own (``gaitopt.lab``)."""
+        return self._conn
+
+    def transaction(self) -> _Transaction:
+        """``with store.transaction():`` one BEGIN IMMEDIATE ... COMMIT (ROLLBACK on error)."""
+        return _Transaction(self._conn)
+
     # --- runs ---------------------------------------------------------------------------
 
     def register_run(

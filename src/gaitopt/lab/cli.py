@@ -1,0 +1,419 @@
+"""``gaitopt robot ...``: the operator's commands and program mode.
+
+Argument parsing and printing only. Every refusal (bad values, a record that does not
+answer the pending request, a malformed track, an unknown run) is one line on stderr
+and exit code 2, and leaves the database as it was: values are checked before the
+database is opened, and the run's own checks before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+
+from gaitopt.experiments import config as cfg
+from gaitopt.experiments.cli import DEFAULT_DB
+from gaitopt.experiments.engine import ReplayError
+from gaitopt.experiments.store import StoreError, TrialRecord, open_store
+from gaitopt.lab.driver import DriverError, load_driver
+from gaitopt.lab.measurement import Measurement, RecordError, TrackedTrial, check_measurement
+from gaitopt.lab.request import TrialRequest, write_json
+from gaitopt.lab.runner import run_unattended
+from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
+from gaitopt.lab.track import TrackError, read_csv
+from gaitopt.params import PARAMETER_BY_NAME
+
+DEFAULT_CONFIG = "real"
+EXIT_USAGE = 2
+EXIT_DRIVER_FAILED = 1
+EXIT_INTERRUPTED = 130
+
+_EXPECTED = (
+    cfg.ConfigError,
+    StoreError,
+    ReplayError,
+    SessionError,
+    RecordError,
+    TrackError,
+    DriverError,
+)
+
+
+def _fail(message: str) -> int:
+    print(f"gaitopt: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+    def run(args: argparse.Namespace) -> int:
+        try:
+            check_run_name(args.name)
+            return command(args)
+        except _EXPECTED as exc:
+            return _fail(str(exc))
+        except KeyboardInterrupt:
+            print(
+                "\ngaitopt: interrupted; every recorded trial is stored, the trial in "
+                "progress is asked for again",
+                file=sys.stderr,
+            )
+            return EXIT_INTERRUPTED
+
+    return run
+
+
+def _number(kind: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number of {kind}, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"expected a finite number of {kind}, got {text!r}")
+        return value
+
+    return parse
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``gaitopt robot`` and its subcommands to the ``gaitopt`` parser."""
+    robot = subparsers.add_parser(
+        "robot",
+        help="optimise a real robot's gait: you (or a driver) run the trials",
+        description="A run on a robot, one trial at a time: start, then next / record "
+        "(or discard) until it is finished; status shows where it stands. The database "
+        "file is the whole state: interrupt anything, move the file, carry on. "
+        "See docs/real-robot.md.",
+    )
+    sub = robot.add_subparsers(dest="robot_command", required=True)
+
+    def add(name: str, help_text: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument("name", metavar="NAME", help="the run's name")
+        p.add_argument(
+            "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+        )
+        return p
+
+    p = add("start", "begin a run (again with the same settings: nothing happens)")
+    p.add_argument(
+        "--config",
+        default=DEFAULT_CONFIG,
+        help="configuration name or TOML file (default: real: the starred parameters, "
+        "d_exp = 3 m, PGRL 2 from the hand-tuned gait)",
+    )
+    p.add_argument("--trials", type=_positive_int, default=None, help="budget (default: 1000)")
+    p.add_argument("--d-exp", type=_number("metres"), default=None, help="d_exp (default: 3 m)")
+    p.add_argument("--seed", type=_non_negative_int, default=None, help="seed of the optimiser")
+    p.add_argument(
+        "--heading-deg",
+        type=_number("degrees"),
+        default=0.0,
+        help="direction of the straight walk in the tracker's frame, counter-clockwise "
+        "from its +x axis (default: 0)",
+    )
+    p.set_defaults(func=start_command)
+
+    p = add("next", "print the pending trial's parameters and write its JSON file")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="request file (default: next to --db, NAME.next.json)",
+    )
+    p.add_argument("--json", action="store_true", help="print the request file's JSON")
+    p.set_defaults(func=next_command)
+
+    p = add("record", "store the pending trial's result")
+    p.add_argument("--distance", type=_number("metres"), default=None, help="distance walked (m)")
+    p.add_argument("--time", type=_number("seconds"), default=None, help="duration (s)")
+    p.add_argument("--track", type=Path, default=None, help="tracker CSV: t, x, y rows (s, m)")
+    p.add_argument("--fell", action="store_true", help="the robot fell before d_exp")
+    p.add_argument(
+        "--trial", type=_positive_int, default=None, help="refuse unless this trial is pending"
+    )
+    p.set_defaults(func=record_command)
+
+    p = add("discard", "drop the pending trial (not the gait's fault); it is asked again")
+    p.add_argument("--why", required=True, help="the reason, kept in the log")
+    p.add_argument(
+        "--trial", type=_positive_int, default=None, help="refuse unless this trial is pending"
+    )
+    p.set_defaults(func=discard_command)
+
+    p = add("status", "progress, the best so far, and a plot of every trial (Fig. 5)")
+    p.add_argument(
+        "--plot", type=Path, default=None, help="PNG to write (default: next to --db, NAME.png)"
+    )
+    p.add_argument("--no-plot", action="store_true", help="write no plot")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=status_command)
+
+    p = add("run", "program mode: a driver runs the trials, unattended")
+    p.add_argument(
+        "--driver", required=True, help="sim (the simulated robot) or MODULE:CLASS (your driver)"
+    )
+    p.add_argument(
+        "--max-trials", type=_positive_int, default=None, help="stop after this many trials"
+    )
+    p.add_argument("--quiet", action="store_true", help="no line per trial")
+    p.set_defaults(func=run_command)
+
+
+# --- commands ----------------------------------------------------------------------------
+
+
+def _beside_db(args: argparse.Namespace, suffix: str) -> Path:
+    return args.db.with_name(f"{args.name}{suffix}")
+
+
+@_guarded
+def start_command(args: argparse.Namespace) -> int:
+    group = cfg.resolve(args.config)
+    if len(group.configurations) != 1:
+        names = ", ".join(c.name for c in group.configurations)
+        raise cfg.ConfigError(f"{group.name!r} holds several configurations; pick one: {names}")
+    config = group.configurations[0].with_overrides(budget_trials=args.trials, seed=args.seed)
+    if args.d_exp is not None:
+        if args.d_exp <= 0:
+            return _fail(f"--d-exp must be positive, got {args.d_exp:g}")
+        config = dataclasses.replace(
+            config, trial=dataclasses.replace(config.trial, d_exp_m=args.d_exp)
+        )
+    with open_store(args.db) as store, store.exclusive():
+        session, created = Session.start(store, args.name, config, LabSettings(args.heading_deg))
+        progress = session.progress()
+    verb = "started" if created else "exists (same settings)"
+    print(
+        f"run {args.name!r} {verb} in {args.db}: {config.name}, {session.budget_trials} trials, "
+        f"d_exp {session.d_exp_m:g} m, heading {session.lab.heading_deg:g} deg, "
+        f"{len(config.parameter_set)} parameters searched; {progress.recorded} recorded"
+    )
+    print(f"next: gaitopt robot next {args.name}" + _db_option(args))
+    return 0
+
+
+@_guarded
+def next_command(args: argparse.Namespace) -> int:
+    with open_store(args.db, create=False) as store, store.exclusive():
+        session = Session.open(store, args.name)
+        request = session.next()
+        progress = session.progress() if request is None else None
+    if request is None:
+        assert progress is not None
+        if args.json:
+            print(json.dumps({"finished": True, "run": args.name, "recorded": progress.recorded}))
+        else:
+            print(f"run {args.name!r} is finished: {progress.recorded} trials recorded")
+            print(_best_line(progress))
+        return 0
+    path = write_json(request, args.out or _beside_db(args, ".next.json"))
+    if args.json:
+        print(json.dumps(request.as_json(), indent=2))
+        return 0
+    print(_request_text(request, path))
+    return 0
+
+
+@_guarded
+def record_command(args: argparse.Namespace) -> int:
+    result: Measurement | TrackedTrial
+    if args.track is not None:
+        if args.distance is not None or args.time is not None:
+            return _fail("give either --track FILE or --distance M --time S, not both")
+        result = TrackedTrial(read_csv(args.track), args.fell)  # checked before the db opens
+    else:
+        if args.distance is None or args.time is None:
+            return _fail("give --distance M and --time S (or --track FILE)")
+        result = Measurement(args.distance, args.time, args.fell)
+        check_measurement(result)
+    with open_store(args.db, create=False) as store, store.exclusive():
+        session = Session.open(store, args.name)
+        record = session.record(result, trial=args.trial)
+        progress = session.progress()
+    print(_record_line(record, progress))
+    if progress.finished:
+        print(f"run {args.name!r} is finished; gaitopt robot status {args.name}" + _db_option(args))
+    return 0
+
+
+@_guarded
+def discard_command(args: argparse.Namespace) -> int:
+    with open_store(args.db, create=False) as store, store.exclusive():
+        session = Session.open(store, args.name)
+        pending = session.pending()
+        attempt = session.discard(args.why, trial=args.trial)
+    assert pending is not None
+    print(
+        f"trial {pending.trial} attempt {attempt} discarded ({' '.join(args.why.split())}); "
+        f"gaitopt robot next {args.name}{_db_option(args)} asks for it again"
+    )
+    return 0
+
+
+@_guarded
+def status_command(args: argparse.Namespace) -> int:
+    with open_store(args.db, create=False) as store:
+        session = Session.open(store, args.name)
+        progress = session.progress()
+    plot_path: Path | None = None
+    plot_note = ""
+    if not args.no_plot:
+        from gaitopt.lab.plot import PlotUnavailable, plot_fitness
+
+        try:
+            plot_path = plot_fitness(
+                progress.fitness,
+                args.plot or _beside_db(args, ".png"),
+                title=f"{args.name}: fitness of every counted trial",
+            )
+        except PlotUnavailable as exc:
+            plot_note = str(exc)
+    if args.json:
+        out = progress.as_json()
+        out["plot"] = None if plot_path is None else str(plot_path)
+        print(json.dumps(out, indent=2))
+        return 0
+    print(_status_text(progress))
+    if plot_path is not None:
+        print(f"plot: {plot_path}")
+    elif plot_note:
+        print(plot_note)
+    return 0
+
+
+@_guarded
+def run_command(args: argparse.Namespace) -> int:
+    with open_store(args.db, create=False) as store, store.exclusive():
+        session = Session.open(store, args.name)
+        worker, driver = load_driver(
+            args.driver, trial=tuple(sorted(session.config.trial.settings_dict().items()))
+        )
+        quiet = args.quiet
+
+        def trial_done(record: TrialRecord) -> None:
+            if not quiet:
+                print(_record_line(record, None), flush=True)
+
+        def discarded(trial: int, why: str) -> None:
+            if not quiet:
+                print(f"trial {trial} discarded: {why}", flush=True)
+
+        try:
+            n = run_unattended(
+                session,
+                driver,
+                worker=worker,
+                max_trials=args.max_trials,
+                on_trial=trial_done,
+                on_discard=discarded,
+            )
+        except _EXPECTED + (KeyboardInterrupt,):
+            raise
+        except Exception as exc:  # the user's driver failed: show where
+            print(f"gaitopt: error: the driver failed: {exc!r}", file=sys.stderr)
+            traceback.print_exc(file=sys.stderr)
+            print(
+                "gaitopt: the trials before it are stored and this one is still pending; "
+                "fix the cause and run the same command again",
+                file=sys.stderr,
+            )
+            return EXIT_DRIVER_FAILED
+        progress = session.progress()
+    print(f"{n} trials recorded now; {progress.recorded}/{progress.budget_trials} in all")
+    print(_best_line(progress))
+    return 0
+
+
+# --- printing ---------------------------------------------------------------------------
+
+
+def _db_option(args: argparse.Namespace) -> str:
+    return "" if args.db == DEFAULT_DB else f" --db {args.db}"
+
+
+def _request_text(request: TrialRequest, path: Path) -> str:
+    again = f" (attempt {request.attempt})" if request.attempt > 1 else ""
+    lines = [
+        f"trial {request.trial} of {request.budget_trials}{again}: walk {request.d_exp_m:g} m "
+        f"along heading {request.heading_deg:g} deg with these parameters:",
+    ]
+    searched = set(request.searched)
+    for name, value in request.params.as_dict().items():
+        p = PARAMETER_BY_NAME[name]
+        mark = "  searched" if name in searched else ""
+        lines.append(f"  {name:18s} {value:10.5f} {p.unit:4s} in [{p.low:.4g}, {p.high:.4g}]{mark}")
+    lines.append(f"written to {path}")
+    lines.append(
+        f"then: gaitopt robot record {request.run} --distance M --time S [--fell]  "
+        f"(or --track FILE.csv; or discard --why TEXT)"
+    )
+    return "\n".join(lines)
+
+
+def _record_line(record: TrialRecord, progress: Progress | None) -> str:
+    o = record.outcome
+    index = (record.trial_index or 0) + 1
+    of = "" if progress is None else f"/{progress.budget_trials}"
+    return (
+        f"trial {index}{of} recorded: {o['distance_m']:.3f} m in {o['time_s']:.2f} s, "
+        f"{o['reason']}, fitness {o['fitness']:.3f}"
+    )
+
+
+def _best_line(progress: Progress) -> str:
+    b = progress.best
+    if b is None:
+        return "best: no trial yet"
+    return (
+        f"best trial: {b.trial}, fitness {b.fitness:.3f} ({b.distance_m:.3f} m in {b.time_s:.2f} s)"
+    )
+
+
+def _status_text(progress: Progress) -> str:
+    if progress.finished:
+        state = "finished"
+    elif progress.pending_issued:
+        state = f"trial {progress.pending} issued, waiting for its record"
+    else:
+        state = f"trial {progress.pending} next (not yet issued)"
+    mean = progress.policy_mean_fitness
+    lines = [
+        f"run {progress.run!r} ({progress.configuration}, d_exp {progress.d_exp_m:g} m, "
+        f"heading {progress.heading_deg:g} deg)",
+        f"trials: {progress.recorded}/{progress.budget_trials} recorded, "
+        f"{progress.discarded} discarded; {state}",
+        _best_line(progress),
+        "current policy: "
+        + ("not yet evaluated" if mean is None else f"mean fitness {mean:.3f}")
+        + f" over {progress.policy_samples} trials",
+    ]
+    for name, value in progress.policy_params.items():
+        lines.append(f"  {name:18s} {value:10.5f} {PARAMETER_BY_NAME[name].unit}")
+    return "\n".join(lines)

@@ -1,0 +1,136 @@
+"""Program mode: the protocol a robot's driver implements, and the simulated robot.
+
+A driver runs one trial on its robot and reports what happened::
+
+    class MyRobot:
+        def run_trial(self, request: TrialRequest) -> Measurement | TrackedTrial:
+            send(request.params)        # physical units, every value inside its range
+            ...                         # walk, watch, stop
+            return Measurement(distance_m=2.1, time_s=9.8, fell=True)
+
+It may raise :class:`DiscardTrial` for a trial that ended for reasons not of the gait
+(the robot left the tracker's area); the runner logs it and asks the same trial again.
+Any other exception stops the run; the trial stays pending and nothing is lost.
+
+:class:`SimulatedRobot` is such a driver for the simulated robot: it walks the gait in
+MuJoCo and reports the trunk's positions as a tracker would.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from gaitopt.lab.measurement import Measurement, TrackedTrial
+from gaitopt.lab.request import TrialRequest
+from gaitopt.lab.track import Track, heading_vector, project
+
+
+class DiscardTrial(Exception):
+    """Raised by a driver: the trial ended for reasons not of the gait.
+
+    Attributes:
+        why: the reason, logged with the discard.
+    """
+
+    def __init__(self, why: str) -> None:
+        super().__init__(why)
+        self.why = why
+
+
+class DriverError(ValueError):
+    """A driver that cannot be loaded; the message says why."""
+
+
+@runtime_checkable
+class RobotDriver(Protocol):
+    """What the unattended runner calls, once per trial."""
+
+    def run_trial(self, request: TrialRequest) -> Measurement | TrackedTrial: ...
+
+
+@dataclass(frozen=True)
+class SimulatedRobot:
+    """The simulated robot as a driver, reporting a tracker's view of each trial.
+
+    The simulation walks until the trunk is ``overshoot`` x d_exp from the start (any
+    direction), falls, or times out; its trunk positions, taken at ``tracker_rate_hz``
+    and turned so that the robot's forward axis (world +x) points along the run's
+    heading, are the track. The run then measures the distance on the straight line
+    as for the real robot; a fall counts only if the robot did not reach d_exp on the
+    line before it.
+
+    Attributes:
+        trial: keyword arguments of ``gaitopt.sim.trial.TrialSettings`` (the
+            configuration's ``trial`` table; ``d_exp_m`` is replaced as above).
+        tracker_rate_hz: how often the "tracker" samples the trunk.
+        overshoot: how much further than d_exp the simulation runs.
+    """
+
+    trial: tuple[tuple[str, Any], ...] = ()
+    tracker_rate_hz: float = 25.0
+    overshoot: float = 1.5
+
+    def run_trial(self, request: TrialRequest) -> TrackedTrial:
+        track, fell = self.simulate(request)
+        return TrackedTrial(track, fell)
+
+    def simulate(self, request: TrialRequest) -> tuple[Track, bool]:
+        """Walk ``request.params`` with ``request.seed``: (track, fell before d_exp)."""
+        from gaitopt.experiments.objectives import RobotObjective
+        from gaitopt.sim.trial import TrialTrace, run_trial
+
+        values = dict(self.trial)
+        values["d_exp_m"] = self.overshoot * request.d_exp_m
+        settings = RobotObjective((), request.params, tuple(sorted(values.items()))).settings()
+        trace = TrialTrace()
+        outcome = run_trial(request.params, settings, request.seed, trace=trace)
+        if outcome.reason in ("invalid", "unstable") or len(trace.time_s) < 2:
+            raise RuntimeError(
+                f"simulated trial {request.trial}: {outcome.reason} {outcome.message}"
+            )
+        t = np.asarray(trace.time_s)
+        xy = np.asarray(trace.torso_xyz_m)[:, :2]
+        step = max(1, int(round(1.0 / (self.tracker_rate_hz * (t[1] - t[0])))))
+        keep = np.unique(np.r_[np.arange(0, len(t), step), len(t) - 1])
+        u = heading_vector(request.heading_deg)
+        rot = np.array([[u[0], -u[1]], [u[1], u[0]]])  # world +x -> the heading
+        xy = xy[keep] @ rot.T
+        track = Track(t[keep].copy(), xy[:, 0].copy(), xy[:, 1].copy())
+        reached = project(track, heading_deg=request.heading_deg, d_exp_m=request.d_exp_m).reached
+        return track, bool(outcome.fell and not reached)
+
+
+def load_driver(spec: str, *, trial: tuple[tuple[str, Any], ...] = ()) -> tuple[str, RobotDriver]:
+    """``sim`` (the simulated robot with ``trial`` settings) or ``MODULE:CLASS``.
+
+    ``MODULE:CLASS`` is imported (the working directory first on the path, so a
+    ``my_robot.py`` next to you works) and called with no arguments.
+
+    Returns:
+        A label for the store's ``worker`` column, and the driver.
+    """
+    if spec == "sim":
+        return "driver:sim", SimulatedRobot(trial)
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise DriverError(f"--driver must be 'sim' or MODULE:CLASS, got {spec!r}")
+    cwd = str(Path.cwd())
+    if cwd not in sys.path:
+        sys.path.insert(0, cwd)
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise DriverError(f"--driver {spec}: cannot import {module_name!r}: {exc}") from None
+    factory = getattr(module, attr, None)
+    if factory is None:
+        raise DriverError(f"--driver {spec}: {module_name!r} has no {attr!r}")
+    driver = factory()
+    if not isinstance(driver, RobotDriver):
+        raise DriverError(f"--driver {spec}: {attr} has no run_trial(request) method")
+    return f"driver:{spec}", driver

@@ -1,0 +1,128 @@
+"""One trial the run asks the robot for, and the JSON file a gait engine loads.
+
+The file (``gaitopt robot next`` writes it; :data:`FORMAT` names its version)::
+
+    {
+      "format": "gaitopt-trial/1",
+      "run": "jupp",                 the run's name
+      "trial": 1,                    1-based; the store's trial_index is trial - 1
+      "attempt": 1,                  1 + how often this trial was discarded
+      "budget_trials": 1000,
+      "d_exp_m": 3.0,                walk this far (metres) ...
+      "heading_deg": 0.0,            ... along this direction of the tracker's frame
+      "seed": 123456789,             for simulators; a real robot ignores it
+      "params": {"psi": 1.6, ...},   all 13 gait parameters of Table I, physical units
+      "units": {"psi": "Hz", ...},
+      "searched": ["psi", ...],      the ones the optimiser changes
+      "x": [0.33, ...],              the normalised vector of "searched" (for the record)
+      "issued_utc": "2026-12-12T08:00:00Z"
+    }
+
+Every value in ``params`` lies inside its range of Table I (``gaitopt params``):
+:func:`make_request` refuses to build a request otherwise.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gaitopt.params import PARAMETER_BY_NAME, PARAMETERS, GaitParams
+
+FORMAT = "gaitopt-trial/1"
+
+
+@dataclass(frozen=True)
+class TrialRequest:
+    """A trial to run: the gait in physical units and where it sits in the run."""
+
+    run: str
+    trial: int
+    attempt: int
+    budget_trials: int
+    d_exp_m: float
+    heading_deg: float
+    seed: int
+    params: GaitParams
+    searched: tuple[str, ...]
+    x: tuple[float, ...]
+    issued_utc: str
+
+    @property
+    def trial_index(self) -> int:
+        """0-based position in the run (the store's ``trial_index``)."""
+        return self.trial - 1
+
+    def as_json(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "run": self.run,
+            "trial": self.trial,
+            "attempt": self.attempt,
+            "budget_trials": self.budget_trials,
+            "d_exp_m": self.d_exp_m,
+            "heading_deg": self.heading_deg,
+            "seed": self.seed,
+            "params": self.params.as_dict(),
+            "units": {p.name: p.unit for p in PARAMETERS},
+            "searched": list(self.searched),
+            "x": list(self.x),
+            "issued_utc": self.issued_utc,
+        }
+
+
+def check_params(params: GaitParams) -> None:
+    """Raise ``ValueError`` unless every value is finite and inside its range."""
+    params.validate()
+
+
+def make_request(**fields: Any) -> TrialRequest:
+    """A :class:`TrialRequest`, its parameters checked against Table I's ranges."""
+    request = TrialRequest(**fields)
+    check_params(request.params)
+    return request
+
+
+def from_json(data: dict[str, Any]) -> TrialRequest:
+    """Read a request file's contents back. Raises ValueError for a bad file."""
+    if data.get("format") != FORMAT:
+        raise ValueError(f"not a {FORMAT} file (format: {data.get('format')!r})")
+    params = data["params"]
+    unknown = sorted(set(params) - set(PARAMETER_BY_NAME))
+    if unknown:
+        raise ValueError(f"unknown parameters {unknown}")
+    return make_request(
+        run=str(data["run"]),
+        trial=int(data["trial"]),
+        attempt=int(data["attempt"]),
+        budget_trials=int(data["budget_trials"]),
+        d_exp_m=float(data["d_exp_m"]),
+        heading_deg=float(data["heading_deg"]),
+        seed=int(data["seed"]),
+        params=GaitParams(**{k: float(v) for k, v in params.items()}),
+        searched=tuple(data["searched"]),
+        x=tuple(float(v) for v in data["x"]),
+        issued_utc=str(data["issued_utc"]),
+    )
+
+
+def write_json(request: TrialRequest, path: Path | str) -> Path:
+    """Write the request file atomically (a reader never sees half a file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(request.as_json(), indent=2) + "\n"
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    return path
+
+
+def read_json(path: Path | str) -> TrialRequest:
+    """:func:`from_json` of a file."""
+    return from_json(json.loads(Path(path).read_text(encoding="utf-8")))

@@ -1,0 +1,529 @@
+"""An optimisation run on a robot: the operator's steps on top of the experiment store.
+
+A lab run is one episode of a configuration (``real-robot`` by default: the starred
+parameters, d_exp = 3 m, PGRL 2 from the hand-tuned gait) whose trials come from a
+person or a driver instead of the simulator. Its state is the database file and
+nothing else:
+
+- the run's configuration is the store's ``runs`` row (its identity, plus a ``lab``
+  entry with the heading, which also keeps ``gaitopt experiment`` from adding
+  simulated trials to it);
+- the optimiser is rebuilt on every step from its seed and told the stored trials in
+  order (replay, as the experiment engine resumes), so the pending request is a pure
+  function of the stored trials;
+- the request handed out is committed (``lab_issued``) before its file is written;
+  a result is committed before the next request can be computed.
+
+So any step may be interrupted at any moment (``kill -9``, a power cut), and any
+machine with the file carries on: ``next`` hands out the same pending request
+again, a trial that was recorded is never asked for again, and a record is refused
+unless it answers the pending, issued request.
+
+Trials are numbered from 1 for people (``trial``); the store's ``trial_index`` is
+``trial - 1``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import re
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from gaitopt import params as gait_params
+from gaitopt.experiments import seeds
+from gaitopt.experiments.config import (
+    Configuration,
+    OptimizerSpec,
+    ProtocolSpec,
+    TrialSpec,
+)
+from gaitopt.experiments.engine import ReplayError, registry_optimizer
+from gaitopt.experiments.objectives import base_gait
+from gaitopt.experiments.protocol import top_individuals
+from gaitopt.experiments.store import SEARCH, Store, TrialRecord
+from gaitopt.fitness import V_MAX_MPS
+from gaitopt.lab import journal
+from gaitopt.lab.measurement import (
+    Measurement,
+    RecordError,
+    TrackedTrial,
+    TrialResult,
+    check_against_run,
+    from_projection,
+    outcome,
+)
+from gaitopt.lab.request import TrialRequest, make_request
+from gaitopt.lab.track import project
+from gaitopt.optim.base import Optimizer, Recommendation, Request
+
+EPISODE = 0
+RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+LAB_KEY = "lab"
+
+
+class SessionError(ValueError):
+    """A step that cannot be taken now (no such run, nothing pending, ...)."""
+
+
+def check_run_name(name: str) -> str:
+    if not RUN_NAME.fullmatch(name):
+        raise SessionError(
+            f"run name {name!r}: use 1-64 letters, digits, '.', '_' or '-', "
+            "starting with a letter or digit"
+        )
+    return name
+
+
+@dataclass(frozen=True)
+class LabSettings:
+    """What a lab run adds to its configuration.
+
+    Attributes:
+        heading_deg: direction of the ideal straight walk in the tracker's frame,
+            counter-clockwise from its +x axis (see ``gaitopt.lab.track``).
+    """
+
+    heading_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class Best:
+    """The best single trial so far."""
+
+    trial: int
+    fitness: float
+    distance_m: float | None
+    time_s: float | None
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Where a run stands (``gaitopt robot status``).
+
+    Attributes:
+        fitness: the fitness of every recorded trial, in order, shape (recorded,).
+        pending: the next trial (1-based), None when the run is finished.
+        pending_issued: it has been handed out (``next``) and awaits its record.
+        policy: the optimiser's current recommendation (its gait in physical units,
+            its mean fitness and the number of trials that mean rests on).
+    """
+
+    run: str
+    configuration: str
+    budget_trials: int
+    recorded: int
+    discarded: int
+    pending: int | None
+    pending_issued: bool
+    best: Best | None
+    policy_params: dict[str, float]
+    policy_mean_fitness: float | None
+    policy_samples: int
+    d_exp_m: float
+    heading_deg: float
+    fitness: tuple[float, ...]
+
+    @property
+    def finished(self) -> bool:
+        return self.pending is None
+
+    def as_json(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["fitness"] = list(self.fitness)
+        out["finished"] = self.finished
+        return out
+
+
+@dataclass
+class _Replay:
+    """The optimiser told every stored trial, and the request now pending."""
+
+    optimizer: Optimizer
+    records: dict[int, TrialRecord]
+    pending_index: int | None
+    pending: Request | None
+
+
+def _identity_hash(identity: dict[str, Any]) -> str:
+    text = json.dumps(identity, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _pairs(value: Any) -> tuple[tuple[str, Any], ...]:
+    return tuple((str(k), v) for k, v in value)
+
+
+def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
+    """Rebuild the configuration a run was stored with (its ``identity``, lab entry aside).
+
+    Raises:
+        SessionError: the identity does not rebuild exactly (another gaitopt wrote it).
+    """
+    ident = {k: v for k, v in identity.items() if k != LAB_KEY}
+    try:
+        opt, trial, protocol = ident["optimizer"], ident["trial"], ident["protocol"]
+        config = Configuration(
+            name=ident["name"],
+            optimizer=OptimizerSpec(opt["method"], opt["preset"], _pairs(opt["settings"])),
+            budget_trials=int(ident["budget_trials"]),
+            parameter_set=tuple(ident["parameter_set"]),
+            parameter_set_label=ident["parameter_set_label"],
+            start=ident["start"],
+            base=_pairs(ident["base"]),
+            trial=TrialSpec(
+                d_exp_m=float(trial["d_exp_m"]),
+                gyro_feedback=bool(trial["gyro_feedback"]),
+                phase_reset=bool(trial["phase_reset"]),
+                disturbances=bool(trial["disturbances"]),
+                extra=_pairs(trial["extra"]),
+            ),
+            problem=None,
+            protocol=ProtocolSpec(1, int(protocol["top_k"]), int(protocol["reevals"])),
+            seed=int(ident["seed"]),
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SessionError(f"the stored run cannot be read back ({exc!r})") from None
+    if config.identity() != ident:
+        raise SessionError("the stored run was written by another gaitopt version")
+    return config
+
+
+class Session:
+    """One lab run in an open store; use :meth:`start` or :meth:`open`.
+
+    Only one process should write at a time: the command line holds the store's
+    run lock (``Store.exclusive``) around every writing step.
+    """
+
+    def __init__(self, store: Store, run: str, config: Configuration, lab: LabSettings) -> None:
+        self.store = store
+        self.run = run
+        self.config = config
+        self.lab = lab
+        self.pset = gait_params.ParameterSet("searched", config.parameter_set)
+        self.base = base_gait(config)
+
+    # --- opening ---------------------------------------------------------------------------
+
+    @classmethod
+    def start(
+        cls, store: Store, run: str, config: Configuration, lab: LabSettings = LabSettings()
+    ) -> tuple[Session, bool]:
+        """Begin run ``run``, or find it begun with the same settings.
+
+        Returns:
+            The session, and True if the run is new.
+
+        Raises:
+            SessionError: a bad name or configuration, or a run of that name that is
+                not a robot run. StoreError: one with other settings.
+        """
+        check_run_name(run)
+        if config.problem is not None:
+            raise SessionError(f"configuration {config.name!r} is a synthetic problem, not a robot")
+        if config.is_reference:
+            raise SessionError(f"configuration {config.name!r} runs no search")
+        if not math.isfinite(lab.heading_deg):
+            raise SessionError(f"heading must be a finite angle, got {lab.heading_deg!r}")
+        existing = _run_identity(store, run)
+        if existing is not None and LAB_KEY not in existing:
+            raise SessionError(
+                f"{store.path}: run {run!r} exists and is not a robot run (gaitopt "
+                "experiment or optimize made it); choose another name"
+            )
+        config = dataclasses.replace(
+            config, protocol=dataclasses.replace(config.protocol, episodes=1)
+        )
+        identity = {**config.identity(), LAB_KEY: dataclasses.asdict(lab)}
+        journal.ensure_tables(store)
+        store.register_run(run, config.name, "gaitopt robot", identity, _identity_hash(identity), 1)
+        session = cls(store, run, config, lab)
+        session._ensure_episode()
+        return session, existing is None
+
+    @classmethod
+    def open(cls, store: Store, run: str) -> Session:
+        """The run ``run`` begun by :meth:`start`. Raises SessionError."""
+        identity = _run_identity(store, run)
+        if identity is None:
+            known = [r.name for r in store.runs() if LAB_KEY in r.identity]
+            hint = f"; robot runs here: {', '.join(known)}" if known else ""
+            raise SessionError(
+                f"{store.path}: no run {run!r} (begin it with gaitopt robot start {run}){hint}"
+            )
+        if LAB_KEY not in identity or not journal.has_tables(store):
+            raise SessionError(f"{store.path}: run {run!r} is not a robot run")
+        lab = LabSettings(**identity[LAB_KEY])
+        return cls(store, run, configuration_from_identity(identity), lab)
+
+    # --- settings ----------------------------------------------------------------------------
+
+    @property
+    def budget_trials(self) -> int:
+        return self.config.budget_trials
+
+    @property
+    def d_exp_m(self) -> float:
+        return self.config.trial.d_exp_m
+
+    @property
+    def v_max_mps(self) -> float:
+        return float(dict(self.config.trial.extra).get("v_max_mps", V_MAX_MPS))
+
+    def gait(self, x: np.ndarray | tuple[float, ...]) -> gait_params.GaitParams:
+        """The physical gait of a normalised vector, clipped into [0, 1] first."""
+        return self.pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
+
+    # --- the steps ---------------------------------------------------------------------------
+
+    def pending(self) -> TrialRequest | None:
+        """The request now pending (issued or not); None when the run is finished."""
+        state = self._replay()
+        if state.pending_index is None:
+            return None
+        return self._request(state, journal.issued(self.store, self.run, state.pending_index))
+
+    def next(self) -> TrialRequest | None:
+        """Hand out the pending request, committing it first; None when finished.
+
+        Called again before a record, it returns the same request.
+        """
+        state = self._replay()
+        if state.pending_index is None:
+            self._finish(state)
+            return None
+        index = state.pending_index
+        issued = journal.issued(self.store, self.run, index)
+        if issued is None:
+            assert state.pending is not None
+            x = tuple(float(v) for v in state.pending.x)
+            request = self._request(state, None)  # checks the ranges before anything is stored
+            issued = journal.Issued(
+                index, x, request.params.as_dict(), request.seed, time.time(), request.issued_utc
+            )
+            journal.issue(self.store, self.run, issued)
+        return self._request(state, issued)
+
+    def record(
+        self, result: TrialResult, *, trial: int | None = None, worker: str = "operator"
+    ) -> TrialRecord:
+        """Store the result of the pending, issued trial; refuse anything else.
+
+        Args:
+            result: a measurement or a tracked trial.
+            trial: the 1-based trial this result belongs to, if the caller knows
+                (a request file's ``trial``): checked against the pending one.
+            worker: who measured it (the store's ``worker`` column).
+
+        Raises:
+            RecordError, TrackError: impossible values; SessionError: nothing pending,
+            already recorded, another trial's result. Nothing is written then.
+        """
+        state = self._replay()
+        index, issued = self._pending_issued(state, trial, "record")
+        track = None
+        if isinstance(result, TrackedTrial):
+            track = result.track
+            p = project(track, heading_deg=self.lab.heading_deg, d_exp_m=self.d_exp_m)
+            measurement = from_projection(p, fell=result.fell)
+        elif isinstance(result, Measurement):
+            measurement = result
+        else:
+            raise RecordError(
+                f"a trial's result must be a Measurement or a TrackedTrial, got {result!r}"
+            )
+        check_against_run(measurement, d_exp_m=self.d_exp_m, v_max_mps=self.v_max_mps)
+        out = outcome(measurement, d_exp_m=self.d_exp_m, v_max_mps=self.v_max_mps)
+        out["source"] = "track" if track is not None else "measurement"
+        out["attempt"] = 1 + journal.discard_count(self.store, self.run, index)
+        if track is not None:
+            out["track_rows"] = track.n_rows
+            out["heading_deg"] = self.lab.heading_deg
+            journal.save_track(self.store, self.run, index, track, self.lab.heading_deg)
+        record = TrialRecord(
+            SEARCH,
+            EPISODE,
+            issued.x,
+            issued.seed,
+            out,
+            max(0.0, time.time() - issued.issued_unix_s),
+            worker,
+            trial_index=index,
+            params=issued.params,
+        )
+        self.store.record_trial(self.run, record)  # committed before anything else is asked
+        if index + 1 == self.budget_trials:
+            self._finish(self._replay())
+        return record
+
+    def discard(self, why: str, *, trial: int | None = None) -> int:
+        """Drop the pending, issued trial's attempt with a reason; it will be issued again.
+
+        Returns the attempt number that was discarded (1 for the first).
+        """
+        why = " ".join(why.split())
+        if not why:
+            raise SessionError("say why the trial is discarded (--why TEXT)")
+        state = self._replay()
+        index, _ = self._pending_issued(state, trial, "discard")
+        return journal.add_discard(self.store, self.run, index, why)
+
+    def progress(self) -> Progress:
+        """Counts, the best trial, the optimiser's recommendation and every fitness."""
+        state = self._replay()
+        records = [state.records[i] for i in sorted(state.records)]
+        best = None
+        if records:
+            top = max(records, key=lambda r: (r.fitness, -(r.trial_index or 0)))
+            best = Best(
+                (top.trial_index or 0) + 1,
+                top.fitness,
+                top.outcome.get("distance_m"),
+                top.outcome.get("time_s"),
+            )
+        rec: Recommendation = state.optimizer.recommend()
+        mean = float(rec.mean_value)
+        issued = state.pending_index is not None and (
+            journal.issued(self.store, self.run, state.pending_index) is not None
+        )
+        return Progress(
+            run=self.run,
+            configuration=self.config.name,
+            budget_trials=self.budget_trials,
+            recorded=len(records),
+            discarded=len(journal.discards(self.store, self.run)),
+            pending=None if state.pending_index is None else state.pending_index + 1,
+            pending_issued=issued,
+            best=best,
+            policy_params=self.gait(rec.x).as_dict(),
+            policy_mean_fitness=mean if math.isfinite(mean) else None,
+            policy_samples=int(rec.n_samples),
+            d_exp_m=self.d_exp_m,
+            heading_deg=self.lab.heading_deg,
+            fitness=tuple(r.fitness for r in records),
+        )
+
+    # --- internals ---------------------------------------------------------------------------
+
+    def _pending_issued(
+        self, state: _Replay, trial: int | None, verb: str
+    ) -> tuple[int, journal.Issued]:
+        """The pending trial's index and issued row, or the reason there is none."""
+        if state.pending_index is None:
+            raise SessionError(
+                f"run {self.run!r} is finished: all {self.budget_trials} trials are recorded"
+            )
+        index = state.pending_index
+        if trial is not None and trial != index + 1:
+            if 1 <= trial <= index:
+                raise SessionError(
+                    f"trial {trial} is already recorded; the pending trial is {index + 1}"
+                )
+            raise SessionError(f"trial {trial} is not pending; the pending trial is {index + 1}")
+        issued = journal.issued(self.store, self.run, index)
+        if issued is None:
+            last = journal.last_issued_index(self.store, self.run)
+            if last is not None and last < index:
+                raise SessionError(
+                    f"trial {last + 1} is already recorded; nothing to {verb} until "
+                    f"gaitopt robot next {self.run} issues trial {index + 1}"
+                )
+            raise SessionError(
+                f"no trial is pending: run gaitopt robot next {self.run} first, then run "
+                f"the trial it gives"
+            )
+        if not np.array_equal(np.asarray(issued.x), np.asarray(state.pending.x, dtype=float)):
+            raise ReplayError(
+                f"run {self.run!r}, trial {index + 1}: the optimiser now asks for another vector "
+                "than the one issued (its code or settings changed since)"
+            )
+        return index, issued
+
+    def _request(self, state: _Replay, issued: journal.Issued | None) -> TrialRequest:
+        assert state.pending_index is not None and state.pending is not None
+        index = state.pending_index
+        params = self.gait(state.pending.x)
+        return make_request(
+            run=self.run,
+            trial=index + 1,
+            attempt=1 + journal.discard_count(self.store, self.run, index),
+            budget_trials=self.budget_trials,
+            d_exp_m=self.d_exp_m,
+            heading_deg=self.lab.heading_deg,
+            seed=seeds.trial_seed(self.config.seed, self.config.name, EPISODE, index),
+            params=params,
+            searched=self.config.parameter_set,
+            x=tuple(float(v) for v in state.pending.x),
+            issued_utc=journal.utc_now() if issued is None else issued.issued_utc,
+        )
+
+    def _replay(self) -> _Replay:
+        """Rebuild the optimiser and tell it the stored trials, batch by batch in order."""
+        optimizer = registry_optimizer(self.config, EPISODE)
+        records = self.store.search_trials(self.run, EPISODE)
+        budget = self.budget_trials
+        told = 0
+        while told < budget:
+            batch = optimizer.ask(budget - told)
+            if not batch or len(batch) > budget - told:
+                raise RuntimeError(
+                    f"the optimiser asked for {len(batch)} trials, {budget - told} left"
+                )
+            for i, request in enumerate(batch):
+                index = told + i
+                stored = records.get(index)
+                if stored is None:
+                    later = [k for k in records if k > index]
+                    if later:
+                        raise ReplayError(
+                            f"run {self.run!r}: trial {later[0] + 1} is stored but trial "
+                            f"{index + 1} is not"
+                        )
+                    return _Replay(optimizer, records, index, request)
+                if not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
+                    raise ReplayError(
+                        f"run {self.run!r}, trial {index + 1}: the optimiser now asks for "
+                        "another vector than the stored trial's (its code or settings "
+                        "changed since); use another --db"
+                    )
+            for i, request in enumerate(batch):
+                optimizer.tell(request.id, records[told + i].fitness)
+            told += len(batch)
+        return _Replay(optimizer, records, None, None)
+
+    def _ensure_episode(self) -> None:
+        if EPISODE not in self.store.episode_status(self.run):
+            self.store.set_episode(self.run, EPISODE, "running", 0)
+
+    def _finish(self, state: _Replay) -> None:
+        """Mark the episode done with its best and its K best (once; idempotent)."""
+        if self.store.episode_status(self.run).get(EPISODE) == "done":
+            return
+        best = state.optimizer.recommend()
+        mean = float(best.mean_value)
+        chosen = [
+            dataclasses.replace(ind, params=self.gait(ind.x).as_dict())
+            for ind in top_individuals(EPISODE, state.records.values(), self.config.protocol.top_k)
+        ]
+        self.store.set_episode(
+            self.run,
+            EPISODE,
+            "done",
+            len(state.records),
+            best_x=[float(v) for v in best.x],
+            best_mean=mean if math.isfinite(mean) else None,
+            best_samples=int(best.n_samples),
+            individuals=chosen,
+        )
+
+
+def _run_identity(store: Store, run: str) -> dict[str, Any] | None:
+    row = store.connection.execute("SELECT identity FROM runs WHERE name=?", (run,)).fetchone()
+    return None if row is None else json.loads(row[0])
