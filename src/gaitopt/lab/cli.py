@@ -81,6 +81,13 @@ def _number(kind: str) -> Callable[[str], float]:
     return parse
 
 
+def _value(text: str, option: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise RecordError(f"{option}: {text!r} is not a number") from None
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -151,8 +158,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=next_command)
 
     p = add("record", "store the pending trial's result")
-    p.add_argument("--distance", type=_number("metres"), default=None, help="distance walked (m)")
-    p.add_argument("--time", type=_number("seconds"), default=None, help="duration (s)")
+    p.add_argument("--distance", default=None, metavar="M", help="distance walked (m)")
+    p.add_argument("--time", default=None, metavar="S", help="duration of the trial (s)")
     p.add_argument("--track", type=Path, default=None, help="tracker CSV: t, x, y rows (s, m)")
     p.add_argument("--fell", action="store_true", help="the robot fell before d_exp")
     p.add_argument(
@@ -251,8 +258,10 @@ def record_command(args: argparse.Namespace) -> int:
     else:
         if args.distance is None or args.time is None:
             return _fail("give --distance M and --time S (or --track FILE)")
-        result = Measurement(args.distance, args.time, args.fell)
-        check_measurement(result)
+        result = Measurement(
+            _value(args.distance, "--distance"), _value(args.time, "--time"), args.fell
+        )
+        check_measurement(result)  # negative, NaN, zero time: refused before the db opens
     with open_store(args.db, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         record = session.record(result, trial=args.trial)

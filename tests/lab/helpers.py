@@ -1,0 +1,44 @@
+"""The simulated robot as the operator's robot: request file in, tracker CSV out."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+from gaitopt.experiments import config as cfg
+from gaitopt.lab.driver import SimulatedRobot
+from gaitopt.lab.request import read_json
+from gaitopt.lab.track import write_csv
+
+TRIALS = 6
+D_EXP_M = 0.5
+
+
+def real_robot_trial_settings() -> tuple[tuple[str, object], ...]:
+    """The ``trial`` table of the shipped real-robot configuration (what ``--driver sim`` uses)."""
+    config = cfg.resolve("real").configurations[0]
+    return tuple(sorted(config.trial.settings_dict().items()))
+
+
+def simulate_to_csv(request_file: Path, csv_file: Path) -> bool:
+    """Walk the requested gait on the simulated robot; write its tracker CSV; return fell."""
+    robot = SimulatedRobot(real_robot_trial_settings())
+    track, fell = robot.simulate(read_json(request_file))
+    write_csv(track, csv_file)
+    return fell
+
+
+def stored_trials(db: Path, run: str) -> list[tuple]:
+    """(trial_index, x, seed, fitness, distance_m, time_s, fell) of every trial, in order."""
+    with sqlite3.connect(db) as conn:
+        return conn.execute(
+            "SELECT trial_index, x, seed, fitness, distance_m, time_s, fell FROM trials "
+            "WHERE run=? ORDER BY trial_index",
+            (run,),
+        ).fetchall()
+
+
+def dump(db: Path) -> list[str]:
+    """Every row of every table, as SQL (the database's content, not its bytes)."""
+    with sqlite3.connect(db) as conn:
+        return list(conn.iterdump())

@@ -1,0 +1,182 @@
+"""The operator session on the store: requests, records, discards, refusals, ranges."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gaitopt.experiments import config as cfg
+from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.lab import journal
+from gaitopt.lab.measurement import Measurement, RecordError
+from gaitopt.lab.request import make_request
+from gaitopt.lab.session import (
+    LabSettings,
+    Session,
+    SessionError,
+    configuration_from_identity,
+)
+from gaitopt.params import PARAMETERS
+
+REAL = cfg.resolve("real").configurations[0]
+
+
+def small(config: cfg.Configuration = REAL, budget: int = 4) -> cfg.Configuration:
+    config = config.with_overrides(budget_trials=budget)
+    return dataclasses.replace(config, trial=dataclasses.replace(config.trial, d_exp_m=0.5))
+
+
+@pytest.fixture
+def store(tmp_path):
+    with open_store(tmp_path / "lab.sqlite") as s:
+        yield s
+
+
+@pytest.fixture
+def session(store):
+    return Session.start(store, "jupp", small())[0]
+
+
+def test_real_configuration_is_the_papers():
+    assert REAL.optimizer.method == "pgrl" and REAL.optimizer.preset == "pgrl2"
+    assert REAL.trial.d_exp_m == 3.0 and REAL.start == "hand-tuned"
+    assert REAL.parameter_set == tuple(p.name for p in PARAMETERS if p.real_robot)
+
+
+def test_first_request_is_the_hand_tuned_gait(session):
+    request = session.next()
+    assert request.trial == 1 and request.attempt == 1
+    start = session.base
+    for name in REAL.parameter_set:
+        assert getattr(request.params, name) == pytest.approx(getattr(start, name))
+
+
+def test_next_again_repeats_the_request_and_issues_nothing_new(session, store):
+    first = session.next()
+    again = session.next()
+    assert again == first
+    assert journal.last_issued_index(store, "jupp") == 0
+    assert store.connection.execute("SELECT COUNT(*) FROM lab_issued").fetchone()[0] == 1
+
+
+def test_record_needs_an_issued_request_and_takes_it_once(session, store):
+    with pytest.raises(SessionError, match="no trial is pending"):
+        session.record(Measurement(0.4, 5.0, fell=True))
+    session.next()
+    with pytest.raises(SessionError, match="trial 2 is not pending"):
+        session.record(Measurement(0.4, 5.0), trial=2)
+    record = session.record(Measurement(0.4, 5.0, fell=True), trial=1)
+    assert record.trial_index == 0 and record.outcome["reason"] == "fell"
+    with pytest.raises(SessionError, match="trial 1 is already recorded"):
+        session.record(Measurement(0.4, 5.0))
+    with pytest.raises(SessionError, match="trial 1 is already recorded"):
+        session.record(Measurement(0.4, 5.0), trial=1)
+    assert len(store.search_trials("jupp", 0)) == 1
+
+
+@pytest.mark.parametrize(
+    ("measurement", "message"),
+    [
+        (Measurement(-0.1, 5.0), "cannot be negative"),
+        (Measurement(0.3, 0.0), "must be positive"),
+        (Measurement(0.3, float("nan")), "finite"),
+        (Measurement(float("inf"), 3.0), "finite"),
+        (Measurement(0.5, 0.5), "faster than v_max"),
+        (Measurement(0.6, 5.0, fell=True), "cannot have fallen"),
+    ],
+)
+def test_impossible_values_are_refused_and_nothing_stored(session, store, measurement, message):
+    session.next()
+    with pytest.raises(RecordError, match=message):
+        session.record(measurement)
+    assert store.search_trials("jupp", 0) == {}
+
+
+def test_discard_logs_and_asks_the_same_trial_again(session, store):
+    first = session.next()
+    assert session.discard("left the tracker's area") == 1
+    again = session.next()
+    assert (again.trial, again.attempt, again.params) == (first.trial, 2, first.params)
+    record = session.record(Measurement(0.5, 5.0))
+    assert record.outcome["attempt"] == 2
+    [d] = journal.discards(store, "jupp")
+    assert (d.trial_index, d.attempt, d.why) == (0, 1, "left the tracker's area")
+    assert session.progress().discarded == 1 and session.progress().recorded == 1
+    with pytest.raises(SessionError, match="say why"):
+        session.discard("  ")
+
+
+def test_a_finished_run_issues_nothing_and_stores_its_best(session, store):
+    values = [(0.5, 5.0), (0.3, 4.0), (0.5, 4.5), (0.2, 3.0)]
+    for distance, time in values:
+        session.next()
+        session.record(Measurement(distance, time))
+    assert session.next() is None
+    assert store.episode_status("jupp") == {0: "done"}
+    assert store.episode_best("jupp", 0) is not None
+    assert store.individuals("jupp")
+    progress = session.progress()
+    assert progress.finished and progress.best.trial == 3
+    with pytest.raises(SessionError, match="finished"):
+        session.record(Measurement(0.5, 5.0))
+
+
+def test_start_again_with_the_same_settings_continues_and_other_settings_are_refused(store):
+    session, created = Session.start(store, "jupp", small())
+    session.next()
+    session.record(Measurement(0.5, 5.0))
+    again, created_again = Session.start(store, "jupp", small())
+    assert created and not created_again
+    assert again.progress().recorded == 1
+    with pytest.raises(StoreError, match="budget_trials"):
+        Session.start(store, "jupp", small(budget=5))
+    with pytest.raises(StoreError, match="heading_deg"):
+        Session.start(store, "jupp", small(), LabSettings(heading_deg=90.0))
+
+
+def test_lab_and_simulation_runs_do_not_mix(store):
+    config = small()
+    store.register_run("sim", config.name, "x", config.identity(), config.identity_hash(), 1)
+    with pytest.raises(SessionError, match="not a robot run"):
+        Session.start(store, "sim", config)
+    with pytest.raises(SessionError, match="not a robot run"):
+        Session.open(store, "sim")
+    Session.start(store, "jupp", config)
+    with pytest.raises(StoreError, match="changed: lab"):  # what gaitopt experiment would do
+        store.register_run("jupp", config.name, "x", config.identity(), config.identity_hash(), 1)
+
+
+def test_bad_names_and_unknown_runs(store):
+    with pytest.raises(SessionError, match="run name"):
+        Session.start(store, "../etc", small())
+    with pytest.raises(SessionError, match="no run 'ghost'"):
+        Session.open(store, "ghost")
+
+
+@pytest.mark.parametrize(
+    "config", [c for g in cfg.builtin_groups().values() for c in g.configurations if not c.problem]
+)
+def test_the_stored_identity_rebuilds_the_configuration(config):
+    config = dataclasses.replace(config, protocol=dataclasses.replace(config.protocol, episodes=1))
+    identity = {**config.identity(), "lab": {"heading_deg": 0.0}}
+    assert configuration_from_identity(identity) == dataclasses.replace(config, description="")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1e3, 1e3, allow_nan=False), min_size=9, max_size=9))
+def test_parameters_sent_never_leave_their_ranges(x):
+    session = Session(None, "jupp", small(), LabSettings())  # gait() needs no store
+    params = session.gait(np.array(x))
+    for p in PARAMETERS:
+        assert p.low <= getattr(params, p.name) <= p.high
+
+
+def test_a_request_outside_the_ranges_cannot_be_built(session):
+    good = session.next()
+    bad = good.params.replace(a_swing=0.3)
+    with pytest.raises(ValueError, match="a_swing"):
+        make_request(**{**dataclasses.asdict(good), "params": bad})
