@@ -1,0 +1,229 @@
+"""gaitopt robot: an operator session against the simulated robot, refusals, kill -9."""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gaitopt.cli import main
+from tests.lab.helpers import D_EXP_M, TRIALS, dump, simulate_to_csv, stored_trials
+
+
+def robot(*argv: str | Path) -> int:
+    return main(["robot", *(str(a) for a in argv)])
+
+
+def start(db: Path, name: str = "jupp") -> None:
+    assert robot("start", name, "--db", db, "--trials", TRIALS, "--d-exp", D_EXP_M) == 0
+
+
+def test_operator_session_with_tracker_csvs_equals_program_mode(tmp_path, capsys):
+    """A script plays the operator: next, walk the simulated robot, record its track."""
+    db = tmp_path / "operator.sqlite"
+    start(db)
+    request_file = tmp_path / "next.json"
+    discarded = False
+    while True:
+        assert robot("next", "jupp", "--db", db, "--out", request_file) == 0
+        out = capsys.readouterr().out
+        if "finished" in out:
+            break
+        request = json.loads(request_file.read_text())
+        assert f"trial {request['trial']} of {TRIALS}" in out
+        if request["trial"] == 3 and not discarded:  # the robot left the tracker's area
+            assert robot("discard", "jupp", "--db", db, "--why", "left the area") == 0
+            discarded = True
+            continue
+        csv_file = tmp_path / f"trial{request['trial']}.csv"
+        fell = simulate_to_csv(request_file, csv_file)
+        argv = ["record", "jupp", "--db", db, "--track", csv_file, "--trial", request["trial"]]
+        assert robot(*argv, *(["--fell"] if fell else [])) == 0
+    assert request["attempt"] == 2 if request["trial"] == 3 else True
+
+    assert robot("status", "jupp", "--db", db, "--json", "--plot", tmp_path / "fig5.png") == 0
+    status = json.loads(capsys.readouterr().out)
+    assert status["finished"] and status["recorded"] == TRIALS and status["discarded"] == 1
+    pytest.importorskip("matplotlib")
+    assert (tmp_path / "fig5.png").read_bytes()[:4] == b"\x89PNG"
+
+    # program mode, unattended, on the simulated robot: the very same trials
+    program = tmp_path / "program.sqlite"
+    start(program)
+    assert robot("run", "jupp", "--db", program, "--driver", "sim", "--quiet") == 0
+    assert stored_trials(program, "jupp") == stored_trials(db, "jupp")
+    assert len(stored_trials(db, "jupp")) == TRIALS
+
+
+@pytest.fixture
+def issued_run(tmp_path, capsys):
+    """A run with trial 1 recorded and trial 2 issued."""
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    assert robot("next", "jupp", "--db", db) == 0
+    assert robot("record", "jupp", "--db", db, "--distance", "0.5", "--time", "5") == 0
+    assert robot("next", "jupp", "--db", db) == 0
+    capsys.readouterr()
+    return db
+
+
+def _csv(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "track.csv"
+    path.write_text(text)
+    return path
+
+
+BAD_RECORDS = [
+    (["--distance", "-0.2", "--time", "5"], "cannot be negative"),
+    (["--distance", "0.3", "--time", "0"], "must be positive"),
+    (["--distance", "0.3", "--time", "nan"], "finite"),
+    (["--distance", "abc", "--time", "3"], "'abc' is not a number"),
+    (["--distance", "30", "--time", "5"], "faster than v_max"),
+    (["--distance", "0.5", "--time", "5", "--fell"], "cannot have fallen"),
+    (["--distance", "0.3"], "give --distance M and --time S"),
+    (["--distance", "0.3", "--time", "5", "--trial", "1"], "trial 1 is already recorded"),
+    (["--distance", "0.3", "--time", "5", "--trial", "7"], "trial 7 is not pending"),
+    (["--track", "{tmp}/missing.csv"], "no such file"),
+    (["--track", "CSV:0,0,0\n1,0.1,0\n0.5,0.2,0\n"], "line 3: time goes backwards"),
+    (["--track", "CSV:t,x,y\n0,0,0\n1,0.1\n"], "line 3: expected t, x, y"),
+    (["--track", "CSV:0,0,0\n1,x,0\n"], "line 2: t, x and y must be numbers"),
+    (["--track", "CSV:0,0,0\n9,0.6,0\n", "--fell"], "the track reaches d_exp"),
+]
+
+
+@pytest.mark.parametrize(("extra", "message"), BAD_RECORDS)
+def test_bad_records_are_one_line_exit_2_and_leave_the_db_untouched(
+    issued_run, tmp_path, capsys, extra, message
+):
+    args = []
+    for a in extra:
+        if a.startswith("CSV:"):
+            a = str(_csv(tmp_path, a[4:]))
+        args.append(a.replace("{tmp}", str(tmp_path)))
+    before = dump(issued_run)
+    assert robot("record", "jupp", "--db", issued_run, *args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("gaitopt: error: ") and message in err, err
+    assert dump(issued_run) == before
+
+
+def test_recorded_twice_no_pending_and_unknown_runs_are_refused(tmp_path, capsys):
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    capsys.readouterr()
+    cases = [
+        (["record", "jupp", "--distance", "0.4", "--time", "5"], "no trial is pending"),
+        (["discard", "jupp", "--why", "x"], "no trial is pending"),
+        (["next", "ghost"], "no run 'ghost'"),
+        (["status", "ghost"], "no run 'ghost'"),
+        (["start", "bad/name"], "run name"),
+        (["run", "jupp", "--driver", "nomodule"], "--driver must be 'sim' or MODULE:CLASS"),
+        (["run", "jupp", "--driver", "no_such_module_xyz:Robot"], "cannot import"),
+    ]
+    for argv, message in cases:
+        before = dump(db)
+        assert robot(*argv, "--db", db) == 2, argv
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err, (argv, err)
+        assert dump(db) == before
+    assert robot("next", "jupp", "--db", db) == 0
+    assert robot("record", "jupp", "--db", db, "--distance", "0.4", "--time", "5") == 0
+    capsys.readouterr()
+    assert robot("record", "jupp", "--db", db, "--distance", "0.4", "--time", "5") == 2
+    assert "trial 1 is already recorded" in capsys.readouterr().err
+    assert robot("next", "jupp", "--db", tmp_path / "absent.sqlite") == 2
+    assert not (tmp_path / "absent.sqlite").exists()
+
+
+# --- kill -9 --------------------------------------------------------------------------
+
+
+def _cli(args: list[str], cwd: Path, kill_after_s: float | None) -> int | None:
+    """Run the real CLI; kill it with SIGKILL after ``kill_after_s`` (None: never).
+
+    Returns its exit code, or None if it was killed before it ended.
+    """
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gaitopt.cli", *args],
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    if kill_after_s is None:
+        return proc.wait(timeout=60)
+    try:
+        return proc.wait(timeout=kill_after_s)
+    except subprocess.TimeoutExpired:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        return None
+
+
+def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothing(tmp_path, capsys):
+    """The operator's commands, killed at random moments, end with the uninterrupted trials.
+
+    The script does what an operator would after a crash: it asks ``next`` again and
+    runs whatever trial it is given. A killed ``record`` may or may not have stored
+    its trial; ``next`` tells which, and the trial is never stored twice.
+    """
+    reference = tmp_path / "reference.sqlite"
+    start(reference)
+    assert robot("run", "jupp", "--db", reference, "--driver", "sim", "--quiet") == 0
+    capsys.readouterr()
+
+    db = tmp_path / "killed.sqlite"
+    rng = random.Random(6)
+    request_file = tmp_path / "next.json"
+    args = ["--db", str(db)]
+    kills = landed = 0
+    started = time.monotonic()
+
+    # a command's time, measured here: kills fall in its second half, where it works
+    # on the database (the first is mostly Python's imports)
+    t0 = time.monotonic()
+    assert (
+        _cli(["robot", "status", "jupp", "--db", str(reference), "--no-plot"], tmp_path, None) == 0
+    )
+    typical_s = time.monotonic() - t0
+
+    def maybe_killed(argv: list[str]) -> int | None:
+        nonlocal kills, landed
+        delay = rng.uniform(0.4, 1.05) * typical_s if rng.random() < 0.6 else None
+        rc = _cli(argv, tmp_path, delay)
+        kills += delay is not None
+        landed += rc is None
+        return rc
+
+    while (
+        maybe_killed(
+            ["robot", "start", "jupp", *args, "--trials", str(TRIALS), "--d-exp", str(D_EXP_M)]
+        )
+        is None
+    ):
+        pass
+    while time.monotonic() - started < 120:
+        request_file.unlink(missing_ok=True)
+        if maybe_killed(["robot", "next", "jupp", *args, "--out", str(request_file)]) is None:
+            continue
+        if not request_file.exists():  # finished: next wrote no request
+            break
+        request = json.loads(request_file.read_text())
+        csv_file = tmp_path / "track.csv"
+        fell = simulate_to_csv(request_file, csv_file)
+        argv = ["robot", "record", "jupp", *args, "--track", str(csv_file)]
+        argv += ["--trial", str(request["trial"])] + (["--fell"] if fell else [])
+        maybe_killed(argv)  # killed or not: ask next again
+
+    assert stored_trials(db, "jupp") == stored_trials(reference, "jupp")
+    assert len(stored_trials(db, "jupp")) == TRIALS
+    assert landed >= 3, f"only {landed} of {kills} kills landed while a command ran"
+    assert _cli(["robot", "next", "jupp", *args], tmp_path, None) == 0  # finished, still fine
