@@ -12,6 +12,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import sys
 import traceback
 from collections.abc import Callable
@@ -57,6 +58,10 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
             return command(args)
         except _EXPECTED as exc:
             return _fail(str(exc))
+        except BrokenPipeError:  # `gaitopt robot next jupp | head`: the step is committed
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            return 0
         except KeyboardInterrupt:
             print(
                 "\ngaitopt: interrupted; every recorded trial is stored, the trial in "
