@@ -14,6 +14,9 @@ from pathlib import Path
 import pytest
 
 from gaitopt.cli import main
+from gaitopt.experiments.store import open_store
+from gaitopt.lab import journal
+from gaitopt.lab.track import format_csv
 from tests.lab.helpers import D_EXP_M, TRIALS, dump, simulate_to_csv, stored_trials
 
 
@@ -60,6 +63,9 @@ def test_operator_session_with_tracker_csvs_equals_program_mode(tmp_path, capsys
     assert robot("run", "jupp", "--db", program, "--driver", "sim", "--quiet") == 0
     assert stored_trials(program, "jupp") == stored_trials(db, "jupp")
     assert len(stored_trials(db, "jupp")) == TRIALS
+    with open_store(db, create=False) as store:  # the tracks are kept, exactly
+        kept = journal.load_track(store, "jupp", TRIALS - 1)
+    assert format_csv(kept) == csv_file.read_text()
 
 
 @pytest.fixture

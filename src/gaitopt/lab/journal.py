@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass
-from typing import Any
 
 from gaitopt.experiments.store import Store
 from gaitopt.lab.track import Track
@@ -191,7 +190,3 @@ def load_track(store: Store, run: str, trial_index: int) -> Track | None:
         return None
     t, x, y = (np.array(json.loads(a), dtype=float) for a in row)
     return Track(t, x, y)
-
-
-def as_rows(items: list[Any]) -> list[dict[str, Any]]:
-    return [item.__dict__ for item in items]

@@ -46,7 +46,7 @@ def plot_fitness(fitness: Sequence[float], path: Path | str, *, title: str) -> P
     ax.set_ylabel("fitness")
     ax.set_title(title)
     ax.set_xlim(0, max(values.size, 1) + 1)
-    ax.legend(loc="lower right", fontsize="small")
+    ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
