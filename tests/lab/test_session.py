@@ -132,9 +132,9 @@ def test_start_again_with_the_same_settings_continues_and_other_settings_are_ref
     again, created_again = Session.start(store, "jupp", small())
     assert created and not created_again
     assert again.progress().recorded == 1
-    with pytest.raises(StoreError, match="budget_trials"):
+    with pytest.raises(SessionError, match="other settings .changed: budget_trials"):
         Session.start(store, "jupp", small(budget=5))
-    with pytest.raises(StoreError, match="heading_deg"):
+    with pytest.raises(SessionError, match="lab.heading_deg"):
         Session.start(store, "jupp", small(), LabSettings(heading_deg=90.0))
 
 

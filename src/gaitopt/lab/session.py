@@ -242,6 +242,12 @@ class Session:
             config, protocol=dataclasses.replace(config.protocol, episodes=1)
         )
         identity = {**config.identity(), LAB_KEY: dataclasses.asdict(lab)}
+        if existing is not None and existing != identity:
+            changed = ", ".join(_differences(existing, identity)) or "?"
+            raise SessionError(
+                f"{store.path}: run {run!r} was started with other settings (changed: "
+                f"{changed}); give the same options, or start a run of another name"
+            )
         journal.ensure_tables(store)
         store.register_run(run, config.name, "gaitopt robot", identity, _identity_hash(identity), 1)
         session = cls(store, run, config, lab)
@@ -522,6 +528,16 @@ class Session:
             best_samples=int(best.n_samples),
             individuals=chosen,
         )
+
+
+def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
+    """Dotted names of the fields where two identities differ."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        out: list[str] = []
+        for key in sorted(set(old) | set(new)):
+            out += _differences(old.get(key), new.get(key), f"{prefix}{key}.")
+        return out
+    return [] if old == new else [prefix.rstrip(".")]
 
 
 def _run_identity(store: Store, run: str) -> dict[str, Any] | None:
