@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -180,3 +181,16 @@ def test_a_request_outside_the_ranges_cannot_be_built(session):
     bad = good.params.replace(a_swing=0.3)
     with pytest.raises(ValueError, match="a_swing"):
         make_request(**{**dataclasses.asdict(good), "params": bad})
+
+
+def test_a_preset_whose_values_changed_in_the_code_is_refused(store):
+    Session.start(store, "jupp", small())
+    (text,) = store.connection.execute("SELECT identity FROM runs WHERE name='jupp'").fetchone()
+    identity = json.loads(text)
+    identity["resolved_optimizer_settings"]["eta_max"] = 0.9  # as if the code said 0.9 then
+    with store.transaction():
+        store.connection.execute(
+            "UPDATE runs SET identity=? WHERE name='jupp'", (json.dumps(identity),)
+        )
+    with pytest.raises(SessionError, match="preset 'pgrl2' has other values .*settings.eta_max"):
+        Session.open(store, "jupp")

@@ -44,7 +44,7 @@ from gaitopt.experiments.config import (
     ProtocolSpec,
     TrialSpec,
 )
-from gaitopt.experiments.engine import ReplayError, registry_optimizer
+from gaitopt.experiments.engine import ReplayError, registry_optimizer, resolved_settings
 from gaitopt.experiments.objectives import base_gait
 from gaitopt.experiments.protocol import top_individuals
 from gaitopt.experiments.store import SEARCH, Store, TrialRecord
@@ -66,6 +66,8 @@ from gaitopt.optim.base import Optimizer, Recommendation, Request
 EPISODE = 0
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
 LAB_KEY = "lab"
+RESOLVED_KEY = "resolved_optimizer_settings"
+"""As the experiment engine: the preset's values are stored, a changed preset is refused."""
 
 
 class SessionError(ValueError):
@@ -151,6 +153,15 @@ class _Replay:
     pending: Request | None
 
 
+def _identity(config: Configuration, lab: LabSettings) -> dict[str, Any]:
+    """What the store keeps and compares: the engine's run identity plus the lab's settings."""
+    identity = config.identity()
+    resolved = resolved_settings(config)
+    if resolved is not None:  # as stored: JSON values (tuples become lists)
+        identity[RESOLVED_KEY] = json.loads(json.dumps(resolved))
+    return {**identity, LAB_KEY: dataclasses.asdict(lab)}
+
+
 def _identity_hash(identity: dict[str, Any]) -> str:
     text = json.dumps(identity, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
@@ -166,7 +177,7 @@ def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
     Raises:
         SessionError: the identity does not rebuild exactly (another gaitopt wrote it).
     """
-    ident = {k: v for k, v in identity.items() if k != LAB_KEY}
+    ident = {k: v for k, v in identity.items() if k not in (LAB_KEY, RESOLVED_KEY)}
     try:
         opt, trial, protocol = ident["optimizer"], ident["trial"], ident["protocol"]
         config = Configuration(
@@ -241,7 +252,7 @@ class Session:
         config = dataclasses.replace(
             config, protocol=dataclasses.replace(config.protocol, episodes=1)
         )
-        identity = {**config.identity(), LAB_KEY: dataclasses.asdict(lab)}
+        identity = _identity(config, lab)
         if existing is not None and existing != identity:
             changed = ", ".join(_differences(existing, identity)) or "?"
             raise SessionError(
@@ -267,7 +278,16 @@ class Session:
         if LAB_KEY not in identity or not journal.has_tables(store):
             raise SessionError(f"{store.path}: run {run!r} is not a robot run")
         lab = LabSettings(**identity[LAB_KEY])
-        return cls(store, run, configuration_from_identity(identity), lab)
+        config = configuration_from_identity(identity)
+        if RESOLVED_KEY in identity and _identity(config, lab) != identity:
+            raise SessionError(
+                f"{store.path}: run {run!r}: the optimiser's preset "
+                f"{config.optimizer.preset!r} has other values in this gaitopt than when "
+                "the run began (changed: "
+                + ", ".join(_differences(identity, _identity(config, lab)))
+                + "); continue it with the gaitopt it began with"
+            )
+        return cls(store, run, config, lab)
 
     # --- settings ----------------------------------------------------------------------------
 
