@@ -195,20 +195,22 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
     rng = random.Random(6)
     request_file = tmp_path / "next.json"
     args = ["--db", str(db)]
-    kills = landed = 0
+    kills = landed = stored_then_killed = 0
     started = time.monotonic()
 
-    # a command's time, measured here: kills fall in its second half, where it works
-    # on the database (the first is mostly Python's imports)
-    t0 = time.monotonic()
-    assert (
-        _cli(["robot", "status", "jupp", "--db", str(reference), "--no-plot"], tmp_path, None) == 0
-    )
-    typical_s = time.monotonic() - t0
+    # a command's time, measured here: kills fall from its first third (Python's
+    # imports) to its end (where it works on the database)
+    timings = []
+    for _ in range(2):  # the shorter of two: a kill too late would miss the command
+        t0 = time.monotonic()
+        status = ["robot", "status", "jupp", "--db", str(reference), "--no-plot"]
+        assert _cli(status, tmp_path, None) == 0
+        timings.append(time.monotonic() - t0)
+    typical_s = min(timings)
 
     def maybe_killed(argv: list[str]) -> int | None:
         nonlocal kills, landed
-        delay = rng.uniform(0.4, 1.05) * typical_s if rng.random() < 0.6 else None
+        delay = rng.uniform(0.3, 1.0) * typical_s if rng.random() < 0.45 else None
         rc = _cli(argv, tmp_path, delay)
         kills += delay is not None
         landed += rc is None
@@ -232,9 +234,16 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
         fell = simulate_to_csv(request_file, csv_file)
         argv = ["robot", "record", "jupp", *args, "--track", str(csv_file)]
         argv += ["--trial", str(request["trial"])] + (["--fell"] if fell else [])
-        maybe_killed(argv)  # killed or not: ask next again
+        before = len(stored_trials(db, "jupp"))
+        if maybe_killed(argv) is None and len(stored_trials(db, "jupp")) > before:
+            stored_then_killed += 1  # killed after its commit: next must not repeat it
+        # killed or not: ask next again
 
     assert stored_trials(db, "jupp") == stored_trials(reference, "jupp")
     assert len(stored_trials(db, "jupp")) == TRIALS
     assert landed >= 3, f"only {landed} of {kills} kills landed while a command ran"
+    print(
+        f"{kills} kills, {landed} while a command ran, {stored_then_killed} of them a record "
+        f"after its commit; a command takes {typical_s:.2f} s"
+    )
     assert _cli(["robot", "next", "jupp", *args], tmp_path, None) == 0  # finished, still fine
