@@ -233,8 +233,8 @@ class Session:
             The session, and True if the run is new.
 
         Raises:
-            SessionError: a bad name or configuration, or a run of that name that is
-                not a robot run. StoreError: one with other settings.
+            SessionError: a bad name or configuration, a run of that name that is
+                not a robot run, or one begun with other settings.
         """
         check_run_name(run)
         if config.problem is not None:
@@ -304,8 +304,15 @@ class Session:
         return float(dict(self.config.trial.extra).get("v_max_mps", V_MAX_MPS))
 
     def gait(self, x: np.ndarray | tuple[float, ...]) -> gait_params.GaitParams:
-        """The physical gait of a normalised vector, clipped into [0, 1] first."""
-        return self.pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
+        """The physical gait of a normalised vector, clipped into [0, 1] first.
+
+        Each value is also clamped into its range, so that rounding in the linear
+        map can never put it a hair outside (the robot gets only values in range).
+        """
+        gait = self.pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
+        return gait.replace(
+            **{p.name: min(max(getattr(gait, p.name), p.low), p.high) for p in self.pset.parameters}
+        )
 
     # --- the steps ---------------------------------------------------------------------------
 
