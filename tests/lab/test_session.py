@@ -194,3 +194,30 @@ def test_a_preset_whose_values_changed_in_the_code_is_refused(store):
         )
     with pytest.raises(SessionError, match="preset 'pgrl2' has other values .*settings.eta_max"):
         Session.open(store, "jupp")
+
+
+def test_the_file_is_the_whole_state_copy_it_mid_run_and_carry_on(tmp_path):
+    """Half a run on one machine, the file copied, the rest on another: one run."""
+    results = [(0.5, 5.0), (0.2, 4.0), (0.5, 4.5), (0.4, 3.0), (0.5, 6.0)]
+
+    def play(session: Session, values) -> None:
+        for distance, time_s in values:
+            session.next()
+            session.record(Measurement(distance, time_s))
+
+    with open_store(tmp_path / "one.sqlite") as store:
+        play(Session.start(store, "jupp", small(budget=5))[0], results)
+        whole = [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()]
+    first = tmp_path / "first" / "lab.sqlite"
+    with open_store(first) as store:
+        session = Session.start(store, "jupp", small(budget=5))[0]
+        play(session, results[:2])
+        session.next()  # issued, then the machine is switched off
+    other = tmp_path / "other" / "lab.sqlite"
+    other.parent.mkdir()
+    other.write_bytes(first.read_bytes())  # closed: the WAL is checkpointed into the file
+    with open_store(other, create=False) as store:
+        session = Session.open(store, "jupp")
+        assert session.next().trial == 3
+        play(session, results[2:])
+        assert [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()] == whole
