@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 # `make run` needs the core only; the tests also exercise the optional extras
 # (Dask, Parquet export, the peer optimisers).
 RUN_EXTRAS ?=
-TEST_EXTRAS ?= dev,dask,parquet,peers
+TEST_EXTRAS ?= dev,dask,parquet,peers,plot
 
 .PHONY: run test lint install clean
 
