@@ -18,7 +18,7 @@ trial lands in the low band ``speed(x) * reach(x) * U(0, 1)`` (the
 probability rises from 0 to 1 across the ball's edge over a width ``edge``.
 The speed peaks beyond the edge, so the best expected value lies just inside the
 cliff, as fast gaits lie next to falling ones. Uniform random vectors almost all
-fall (the stable ball is about 1.6 % of the box at N = 8).
+fall (about 1 % of them walk at N = 8).
 """
 
 from __future__ import annotations
