@@ -3,9 +3,9 @@
     gaitopt optimize --problem cliff --dim 8 --method pgrl --preset pgrl2 \
         --trials 1000 --seed 0 --json
 
-Without ``--problem`` the command will run on the simulated robot (the experiment
-issue); for now it says so and exits 2. Bad input gives one line on stderr and
-exit code 2.
+Without ``--problem`` the same command runs a configuration on the simulated robot
+(:mod:`gaitopt.experiments.cli` extends this parser). Bad input gives one line on
+stderr and exit code 2.
 """
 
 from __future__ import annotations
