@@ -49,7 +49,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     """Register ``optimize`` on the top-level ``gaitopt`` subparsers."""
     p = subparsers.add_parser(
         "optimize",
-        help="run one optimiser (on a synthetic problem for now)",
+        help="one optimisation episode: on the simulated robot, or on a synthetic --problem",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
