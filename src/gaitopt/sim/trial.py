@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -123,6 +124,7 @@ def run_trial(
     *,
     trace: TrialTrace | None = None,
     robot: SimRobot | None = None,
+    on_tick: Callable[[SimRobot, float], None] | None = None,
 ) -> TrialOutcome:
     """Simulate one trial. Never raises for bad parameters or dynamics: see ``reason``.
 
@@ -133,6 +135,9 @@ def run_trial(
             for bit.
         trace: if given, filled with per-tick records.
         robot: the robot to use (default: this process's shared one).
+        on_tick: if given, called as ``on_tick(robot, t_s)`` after every control tick
+            (after the physics steps and the sensor read, before the end checks), e.g.
+            to render a video frame; it must not change the robot's state.
     """
     wall_start = time.perf_counter()
     try:
@@ -206,6 +211,8 @@ def run_trial(
                 trace.heel_force_n.append((sensors.heel_force_left_n, sensors.heel_force_right_n))
                 trace.omega_radps.append((sensors.omega_roll_radps, sensors.omega_pitch_radps))
                 trace.torso_xyz_m.append(tuple(robot.torso_position()))
+            if on_tick is not None:
+                on_tick(robot, t)
             if distance >= settings.d_exp_m:
                 reason = "reached"
                 break

@@ -1,0 +1,444 @@
+"""What the report draws, read from the experiment store: runs grouped into experiments.
+
+An *experiment* is every run whose configuration came from one TOML file (its
+``source``): ``fig2``, ``fig3``, ``params``, ``real`` or a user's own file. Runs are
+ordered as the file lists them (the paper's order) and labelled as the paper does
+(:mod:`gaitopt.report.labels`). Nothing here draws; matplotlib is never imported.
+"""
+
+from __future__ import annotations
+
+import calendar
+import json
+import time
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitopt import params as gait_params
+from gaitopt.experiments import config as cfg
+from gaitopt.experiments.results import RunResult, run_result
+from gaitopt.experiments.store import REEVAL, SEARCH, Store
+from gaitopt.report.labels import label_for
+
+
+@dataclass(frozen=True)
+class SearchPoint:
+    """One search trial of an episode, as Fig. 5 draws it."""
+
+    trial_index: int
+    fitness: float
+    fell: bool
+    x: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class StoredTrial:
+    """One stored re-evaluation (enough to replay it: params and seed)."""
+
+    individual: int
+    repetition: int
+    seed: int
+    fitness: float
+    params: dict[str, float] | None
+
+
+@dataclass(frozen=True)
+class RunData:
+    """One run as the report needs it.
+
+    Attributes:
+        name: the run's name in the store (``pgrl-pr[budget_trials=20]``).
+        configuration: the configuration's own name (``pgrl-pr``).
+        label: how the paper labels it (``PR``).
+        identity: the configuration as stored (``Configuration.identity()``).
+        episodes_planned, episodes_done: of the protocol's E.
+        search: per episode, its search trials in trial order.
+        reevals: every re-evaluation, by (individual, repetition).
+        result: the protocol's summary and best individual.
+        first_utc, last_utc: when its first and last trial finished (ISO 8601, UTC;
+            None: no trials yet).
+        first_trial_s: how long that first trial took.
+        trial_seconds: wall time of all its trials added up, on whatever worker.
+    """
+
+    name: str
+    configuration: str
+    label: str
+    identity: dict[str, Any]
+    episodes_planned: int
+    episodes_done: int
+    search: dict[int, tuple[SearchPoint, ...]]
+    reevals: tuple[StoredTrial, ...]
+    result: RunResult
+    first_utc: str | None
+    last_utc: str | None
+    first_trial_s: float
+    trial_seconds: float
+
+    @property
+    def reeval_fitness(self) -> list[float]:
+        """The E*K*R values of the box plot."""
+        return [t.fitness for t in self.reevals]
+
+    @property
+    def n_search(self) -> int:
+        return sum(len(v) for v in self.search.values())
+
+    @property
+    def is_robot(self) -> bool:
+        return self.identity.get("problem") is None
+
+    @property
+    def elapsed_s(self) -> float | None:
+        """From the start of its first trial to the end of its last (wall clock).
+
+        Pauses between an interruption and the resume are included.
+        """
+        if self.first_utc is None or self.last_utc is None:
+            return None
+        return _epoch(self.last_utc) - _epoch(self.first_utc) + self.first_trial_s
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """The runs of one configuration file, in the file's order."""
+
+    name: str
+    description: str
+    source: str
+    runs: tuple[RunData, ...]
+
+    def run(self, name: str) -> RunData:
+        for r in self.runs:
+            if r.name == name:
+                return r
+        raise KeyError(f"no run {name!r} in {self.name}; known: {', '.join(self.names)}")
+
+    @property
+    def names(self) -> list[str]:
+        return [r.name for r in self.runs]
+
+    def best_run(self) -> RunData | None:
+        """The robot run whose best individual has the highest re-evaluated mean."""
+        scored = [r for r in self.runs if r.is_robot and r.result.best is not None and r.reevals]
+        if not scored:
+            return None
+        return max(scored, key=lambda r: r.result.best_mean or 0.0)
+
+
+def _epoch(utc: str) -> float:
+    return float(calendar.timegm(time.strptime(utc, "%Y-%m-%dT%H:%M:%SZ")))
+
+
+def _group_of(source: str) -> tuple[str, str, list[str]]:
+    """(name, description, configuration names in order) of a configuration file."""
+    name = Path(source).stem
+    try:
+        group = cfg.load_file(source)
+    except cfg.ConfigError:
+        builtin = cfg.builtin_groups().get(name)
+        if builtin is None:
+            return name, "", []
+        group = builtin
+    return name, group.description, [c.name for c in group.configurations]
+
+
+def load_experiments(store: Store) -> list[Experiment]:
+    """Every experiment in ``store`` with all its runs, in the order they were created."""
+    rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for row in store.iter_trials():
+        rows[row["run"]].append(row)
+    by_source: dict[str, list[RunData]] = defaultdict(list)
+    for info in store.runs():
+        by_source[info.source].append(_run_data(store, info, rows.get(info.name, [])))
+    experiments = []
+    for source, runs in by_source.items():
+        name, description, order = _group_of(source)
+
+        def position(run: RunData, order: list[str] = order) -> tuple[int, str]:
+            if run.configuration in order:
+                return order.index(run.configuration), run.name
+            return len(order), run.name
+
+        experiments.append(Experiment(name, description, source, tuple(sorted(runs, key=position))))
+    return _unique_names(experiments)
+
+
+def _unique_names(experiments: list[Experiment]) -> list[Experiment]:
+    """Two files of the same stem (``a/fig3.toml``, ``b/fig3.toml``) get ``fig3``, ``fig3-2``."""
+    seen: dict[str, int] = {}
+    out = []
+    for e in experiments:
+        seen[e.name] = seen.get(e.name, 0) + 1
+        name = e.name if seen[e.name] == 1 else f"{e.name}-{seen[e.name]}"
+        out.append(Experiment(name, e.description, e.source, e.runs))
+    return out
+
+
+def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
+    search: dict[int, list[SearchPoint]] = defaultdict(list)
+    reevals: list[StoredTrial] = []
+    for r in rows:
+        if r["phase"] == SEARCH:
+            search[r["episode"]].append(
+                SearchPoint(
+                    int(r["trial_index"]),
+                    float(r["fitness"]),
+                    bool(r["fell"]) or r["reason"] == "unstable",
+                    tuple(json.loads(r["x"])),
+                )
+            )
+        elif r["phase"] == REEVAL:
+            reevals.append(
+                StoredTrial(
+                    int(r["individual"]),
+                    int(r["repetition"]),
+                    int(r["seed"]),
+                    float(r["fitness"]),
+                    None if r["params"] is None else json.loads(r["params"]),
+                )
+            )
+    finished = sorted(rows, key=lambda r: r["finished_utc"])
+    identity = info.identity
+    configuration = identity.get("name", info.configuration)
+    return RunData(
+        name=info.name,
+        configuration=configuration,
+        label=label_for(configuration),
+        identity=identity,
+        episodes_planned=info.episodes_planned,
+        episodes_done=info.episodes_done,
+        search={e: tuple(sorted(v, key=lambda p: p.trial_index)) for e, v in search.items()},
+        reevals=tuple(sorted(reevals, key=lambda t: (t.individual, t.repetition))),
+        result=run_result(store, info.name),
+        first_utc=finished[0]["finished_utc"] if finished else None,
+        last_utc=finished[-1]["finished_utc"] if finished else None,
+        first_trial_s=float(finished[0]["duration_s"]) if finished else 0.0,
+        trial_seconds=float(sum(r["duration_s"] for r in rows)),
+    )
+
+
+# --- Fig. 5: fitness over an episode -------------------------------------------------------
+
+
+def running_best(points: Sequence[SearchPoint]) -> np.ndarray:
+    """Best mean fitness of any vector tried so far, after each trial; shape (n,).
+
+    A vector tried several times (PGRL's sequential sampling, random search's three
+    trials) counts with the mean of its trials so far: the protocol's own ranking.
+    """
+    sums: dict[tuple[float, ...], list[float]] = {}
+    best = -np.inf
+    out = np.empty(len(points))
+    for i, p in enumerate(points):
+        acc = sums.setdefault(p.x, [0.0, 0.0])
+        acc[0] += p.fitness
+        acc[1] += 1.0
+        # a vector's mean can fall below the old best; recompute only when needed
+        mean = acc[0] / acc[1]
+        best = max(best, mean) if mean >= best else max(s / n for s, n in sums.values())
+        out[i] = best
+    return out
+
+
+def individual_reevals(run: RunData, individual: int) -> list[float]:
+    return [t.fitness for t in run.reevals if t.individual == individual]
+
+
+def episode_best_individual(run: RunData, episode: int) -> tuple[int, list[float]] | None:
+    """The episode's re-evaluated individual with the best mean, with its values."""
+    best: tuple[int, list[float]] | None = None
+    for ind in {t.individual for t in run.reevals}:
+        values = individual_reevals(run, ind)
+        if _episode_of(run, ind) != episode or not values:
+            continue
+        if best is None or np.mean(values) > np.mean(best[1]):
+            best = (ind, values)
+    return best
+
+
+def _episode_of(run: RunData, individual: int) -> int:
+    top_k = int(run.identity["protocol"]["top_k"])
+    return individual // top_k  # Individual numbers are episode * K + rank
+
+
+# --- Table II: initial and final values ----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ParameterRow:
+    """One row of Table II."""
+
+    name: str
+    symbol: str
+    unit: str
+    low: float
+    high: float
+    initial: float
+    final: float
+    searched: bool
+
+
+def base_gait(identity: dict[str, Any]) -> gait_params.GaitParams:
+    """The gait a run starts from: the hand-tuned one with the configuration's ``base``."""
+    return gait_params.with_overrides(gait_params.DEFAULTS, dict(identity.get("base") or []))
+
+
+def parameter_table(identity: dict[str, Any], final: dict[str, float]) -> list[ParameterRow]:
+    """Table II for a run: every parameter's range, start and final value (physical units).
+
+    The searched parameters come first, in the set's order, then the fixed ones.
+    """
+    start = base_gait(identity)
+    searched = list(identity.get("parameter_set") or [])
+    names = searched + [p.name for p in gait_params.PARAMETERS if p.name not in searched]
+    rows = []
+    for name in names:
+        p = gait_params.PARAMETER_BY_NAME[name]
+        rows.append(
+            ParameterRow(
+                name,
+                p.symbol,
+                p.unit,
+                p.low,
+                p.high,
+                float(getattr(start, name)),
+                float(final.get(name, getattr(start, name))),
+                name in searched,
+            )
+        )
+    return rows
+
+
+# --- replaying a stored gait ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StoredGait:
+    """A gait from the store, with what is needed to replay one of its trials exactly.
+
+    Attributes:
+        run, episode, individual: where it comes from (individual None: an episode's
+            search best without re-evaluations).
+        params: all 13 parameters, physical units.
+        trial: the run's trial settings (``TrialSpec`` as stored).
+        seed: the seed of the stored trial to replay.
+        stored_fitness: that trial's stored fitness (None if none was stored).
+        mean_fitness: mean over the individual's re-evaluations (or episode trials).
+        samples: how many trials that mean rests on.
+    """
+
+    run: str
+    episode: int
+    individual: int | None
+    params: dict[str, float]
+    trial: dict[str, Any]
+    seed: int
+    stored_fitness: float | None
+    mean_fitness: float | None
+    samples: int
+
+    def trial_settings(self) -> Any:
+        """The ``TrialSettings`` the run's trials used."""
+        from gaitopt.experiments.objectives import RobotObjective
+
+        spec = dict(self.trial)
+        extra = spec.pop("extra", [])
+        values = {**spec, **dict(extra)}
+        return RobotObjective((), gait_params.DEFAULTS, tuple(sorted(values.items()))).settings()
+
+
+class GaitLookupError(LookupError):
+    """The asked-for gait is not in the store; the message says what is."""
+
+
+def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGait:
+    """The best gait of ``run`` (or of one of its episodes), ready to replay.
+
+    The best is the re-evaluated individual with the highest mean; the replayed trial
+    is its re-evaluation whose fitness is nearest that mean (a typical trial, not
+    its luckiest). An episode without re-evaluations yet gives its search best.
+
+    Raises:
+        GaitLookupError: no such run, a synthetic run, or nothing stored yet.
+    """
+    infos = {i.name: i for i in store.runs()}
+    if run not in infos:
+        known = ", ".join(infos) or "none"
+        raise GaitLookupError(f"{store.path}: no run {run!r}; runs: {known}")
+    info = infos[run]
+    identity = info.identity
+    if identity.get("problem") is not None:
+        raise GaitLookupError(f"run {run!r} is a synthetic problem, not a gait")
+    rows = [r for r in store.iter_trials() if r["run"] == run]
+    data = _run_data(store, info, rows)
+    candidates = [
+        (ind, vals)
+        for ind in sorted({t.individual for t in data.reevals})
+        if (vals := individual_reevals(data, ind))
+        and (episode is None or _episode_of(data, ind) == episode)
+    ]
+    if candidates:
+        individual, values = max(candidates, key=lambda c: float(np.mean(c[1])))
+        mean = float(np.mean(values))
+        trials = [t for t in data.reevals if t.individual == individual]
+        typical = min(trials, key=lambda t: (abs(t.fitness - mean), t.repetition))
+        params = typical.params or _physical(identity, _individual_x(store, run, individual))
+        return StoredGait(
+            run,
+            _episode_of(data, individual),
+            individual,
+            params,
+            identity["trial"],
+            typical.seed,
+            typical.fitness,
+            mean,
+            len(values),
+        )
+    episodes = sorted(data.search) if episode is None else [episode]
+    for e in episodes:
+        best = store.episode_best(run, e)
+        if best is None:
+            continue
+        x, mean, samples = best
+        first = next(
+            (
+                r
+                for r in rows
+                if r["phase"] == SEARCH
+                and r["episode"] == e
+                and tuple(json.loads(r["x"])) == tuple(x)
+            ),
+            None,
+        )
+        return StoredGait(
+            run,
+            e,
+            None,
+            _physical(identity, x),
+            identity["trial"],
+            int(first["seed"]) if first else 0,
+            float(first["fitness"]) if first else None,
+            mean,
+            samples or 0,
+        )
+    where = f"episode {episode} of run {run!r}" if episode is not None else f"run {run!r}"
+    raise GaitLookupError(f"{where} has no finished trials in {store.path} yet")
+
+
+def _individual_x(store: Store, run: str, individual: int) -> tuple[float, ...]:
+    for ind in store.individuals(run):
+        if ind.individual == individual:
+            return ind.x
+    raise GaitLookupError(f"run {run!r} has no individual {individual}")
+
+
+def _physical(identity: dict[str, Any], x: Sequence[float]) -> dict[str, float]:
+    pset = gait_params.ParameterSet("searched", tuple(identity["parameter_set"]))
+    unit = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+    return pset.to_physical(unit, base_gait(identity)).as_dict()

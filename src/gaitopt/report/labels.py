@@ -1,0 +1,47 @@
+"""How the paper labels each shipped configuration on its figures' axes.
+
+Fig. 2 names the metaheuristics; Fig. 3 names phase resetting (PR), sequential
+sampling (SS) and the adaptive step size (AS); Sec. VIII-C's sets are P1 with one
+parameter added or removed, written with the paper's symbols. A configuration of a
+user's own file keeps its name.
+"""
+
+from __future__ import annotations
+
+from gaitopt.params import PARAMETER_BY_NAME
+
+PAPER_LABELS: dict[str, str] = {
+    # Fig. 2
+    "random": "Random",
+    "pgrl": "PGRL",
+    "pgrl1": "PGRL 1",
+    "pgrl2": "PGRL 2",
+    "pso1": "PSO 1",
+    "pso2": "PSO 2",
+    "hand-tuned": "hand-tuned",
+    # Fig. 3
+    "pgrl-pr": "PR",
+    "pgrl-nopr": "no PR",
+    "pgrl-ss-pr": "SS, PR",
+    "pgrl-ss-nopr": "SS, no PR",
+    "pgrl-ss-as-pr": "SS, AS, PR",
+    "pgrl-ss-as-nopr": "SS, AS, no PR",
+    # Sec. IX
+    "real-robot": "PGRL 2, real set",
+}
+
+
+def label_for(configuration: str) -> str:
+    """The axis label of a configuration (``P1+a_footpitch`` -> ``P1 + a_FootPitch``)."""
+    if configuration in PAPER_LABELS:
+        return PAPER_LABELS[configuration]
+    for sign, word in (("+", "+"), ("-", "−")):
+        head, sep, tail = configuration.partition(sign)
+        if sep and head == "P1" and tail in PARAMETER_BY_NAME:
+            return f"P1 {word} {PARAMETER_BY_NAME[tail].symbol}"
+    return configuration
+
+
+def is_reference(configuration: str) -> bool:
+    """The box the others are compared against: P1 in Sec. VIII-C."""
+    return configuration == "P1"

@@ -1,0 +1,140 @@
+"""Pairwise comparison of configurations: Mann-Whitney U with effect sizes.
+
+"A beats B" becomes numbers: U, a two-sided p-value (normal approximation with tie
+and continuity correction, Holm-adjusted over all pairs of one figure) and two
+effect sizes that do not depend on the sample size,
+
+- ``p_a_beats_b`` = P(a > b) + P(a = b) / 2 for one draw of each (the common-language
+  effect size, U_A / (n_A n_B)): 0.5 is no difference, 1.0 is A always better;
+- ``rank_biserial`` = 2 p_a_beats_b - 1 in [-1, 1].
+
+Pure numpy and ``math``; no SciPy needed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class UTest:
+    """One two-sided Mann-Whitney U test of sample A against sample B.
+
+    Attributes:
+        a, b: the names of the two samples.
+        n_a, n_b: their sizes.
+        u_a: U statistic of A (pairs with a > b, ties counted half).
+        z: standardised U_A (continuity-corrected; 0 where all values tie).
+        p_value: two-sided p from the normal approximation.
+        p_holm: p adjusted by Holm's step-down method over the family tested with it.
+        p_a_beats_b: U_A / (n_A n_B), the probability that a draw of A exceeds one of B.
+        rank_biserial: 2 * p_a_beats_b - 1.
+        median_a, median_b: the two medians.
+    """
+
+    a: str
+    b: str
+    n_a: int
+    n_b: int
+    u_a: float
+    z: float
+    p_value: float
+    p_holm: float
+    p_a_beats_b: float
+    rank_biserial: float
+    median_a: float
+    median_b: float
+
+
+def _ranks(values: np.ndarray) -> tuple[np.ndarray, float]:
+    """Mid-ranks (1-based) of ``values``, shape (n,), and the tie term sum(t^3 - t)."""
+    order = np.argsort(values, kind="mergesort")
+    sorted_values = values[order]
+    ranks = np.empty(values.size)
+    tie_term = 0.0
+    i = 0
+    while i < values.size:
+        j = i
+        while j + 1 < values.size and sorted_values[j + 1] == sorted_values[i]:
+            j += 1
+        ranks[order[i : j + 1]] = (i + j) / 2.0 + 1.0  # mid-rank of the tied block
+        t = j - i + 1
+        tie_term += t**3 - t
+        i = j + 1
+    return ranks, tie_term
+
+
+def mann_whitney_u(
+    a: Sequence[float], b: Sequence[float], *, name_a: str = "A", name_b: str = "B"
+) -> UTest:
+    """Two-sided Mann-Whitney U test of ``a`` against ``b``.
+
+    Raises:
+        ValueError: a sample is empty or holds a value that is not finite.
+    """
+    x = np.asarray(a, dtype=float)
+    y = np.asarray(b, dtype=float)
+    if x.size == 0 or y.size == 0:
+        raise ValueError(f"U test of {name_a} against {name_b}: both samples need values")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError(f"U test of {name_a} against {name_b}: values must be finite")
+    n_a, n_b = x.size, y.size
+    n = n_a + n_b
+    ranks, tie_term = _ranks(np.concatenate([x, y]))
+    u_a = float(ranks[:n_a].sum() - n_a * (n_a + 1) / 2.0)  # U_A = R_A - n_A (n_A + 1) / 2
+    mean_u = n_a * n_b / 2.0
+    # variance of U under H0, corrected for ties
+    var_u = n_a * n_b / 12.0 * ((n + 1) - tie_term / (n * (n - 1))) if n > 1 else 0.0
+    if var_u > 0.0:
+        distance = max(abs(u_a - mean_u) - 0.5, 0.0)  # continuity correction
+        z = math.copysign(distance / math.sqrt(var_u), u_a - mean_u)
+        p = min(1.0, math.erfc(abs(z) / math.sqrt(2.0)))  # two-sided: 2 (1 - Phi(|z|))
+    else:
+        z, p = 0.0, 1.0
+    p_beats = u_a / (n_a * n_b)
+    return UTest(
+        a=name_a,
+        b=name_b,
+        n_a=n_a,
+        n_b=n_b,
+        u_a=u_a,
+        z=z,
+        p_value=p,
+        p_holm=p,
+        p_a_beats_b=p_beats,
+        rank_biserial=2.0 * p_beats - 1.0,
+        median_a=float(np.median(x)),
+        median_b=float(np.median(y)),
+    )
+
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Holm's step-down adjustment of a family of p-values, in the given order."""
+    m = len(p_values)
+    order = sorted(range(m), key=lambda i: p_values[i])
+    adjusted = [0.0] * m
+    running = 0.0
+    for k, i in enumerate(order):
+        running = max(running, min(1.0, (m - k) * p_values[i]))  # monotone step-down
+        adjusted[i] = running
+    return adjusted
+
+
+def pairwise(samples: Mapping[str, Sequence[float]]) -> list[UTest]:
+    """U tests of every pair of non-empty samples, in the mapping's order, Holm-adjusted.
+
+    For samples ``{A, B, C}`` the pairs are (A, B), (A, C), (B, C).
+    """
+    names = [name for name, values in samples.items() if len(values) > 0]
+    tests = [
+        mann_whitney_u(samples[a], samples[b], name_a=a, name_b=b)
+        for a, b in itertools.combinations(names, 2)
+    ]
+    adjusted = holm([t.p_value for t in tests])
+    return [dataclasses.replace(t, p_holm=p) for t, p in zip(tests, adjusted, strict=True)]
