@@ -12,9 +12,15 @@ import math
 import os
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.optim import cli as optim_cli
+from gaitopt.report import cli as report_cli
+
+if TYPE_CHECKING:
+    from gaitopt.params import GaitParams
+    from gaitopt.sim.trial import TrialSettings
 
 EXIT_OK = 0
 EXIT_USAGE = 2
@@ -49,10 +55,11 @@ def _parse_assignments(items: Sequence[str]) -> dict[str, float]:
     return values
 
 
-def _cmd_walk(args: argparse.Namespace) -> int:
+def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
+    """The gait and trial settings that ``gaitopt walk``'s options describe."""
     from gaitopt.params import DEFAULTS, with_overrides
     from gaitopt.sim import disturbances
-    from gaitopt.sim.trial import TrialSettings, run_trial
+    from gaitopt.sim.trial import TrialSettings
 
     params = with_overrides(DEFAULTS, _parse_assignments(args.set))
     if not (math.isfinite(args.d_exp) and args.d_exp > 0):
@@ -70,6 +77,13 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         if args.no_disturbances
         else disturbances.DisturbanceSettings(),
     )
+    return params, settings
+
+
+def _cmd_walk(args: argparse.Namespace) -> int:
+    from gaitopt.sim.trial import run_trial
+
+    params, settings = walk_inputs(args)
     outcome = run_trial(params, settings, args.seed)
     if args.json:
         record = outcome.as_dict()
@@ -177,6 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--time-limit", type=float, default=60.0, help="trial time limit (s)")
     walk.add_argument("--json", action="store_true", help="print one JSON object")
     walk.set_defaults(func=_cmd_walk)
+    report_cli.extend_walk(walk)  # --video, --viewer, --db/--run
 
     ablation = sub.add_parser(
         "ablation", help="fall rate and speed with and without each feedback, over many seeds"
@@ -198,6 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     optimize = optim_cli.add_parser(sub)
     experiments_cli.extend_optimize(optimize)
     experiments_cli.register(sub)
+    report_cli.register(sub)
     return parser
 
 

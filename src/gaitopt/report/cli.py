@@ -1,0 +1,248 @@
+"""Command-line wiring of the report: ``gaitopt report`` and ``walk``'s video options.
+
+``gaitopt walk --video FILE.mp4`` films the trial offscreen; ``--viewer`` shows it
+in MuJoCo's window; ``--db PATH --run NAME [--episode E]`` walks the best gait of
+a stored run (or of one episode) with the run's own trial settings and the seed of
+one of its stored trials, so the replay is that trial. Argument parsing only; the
+work is in the library. Bad input: one line on stderr, exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
+DEFAULT_OUT = Path("report")
+EXIT_USAGE = 2
+
+
+def _fail(message: str) -> int:
+    print(f"gaitopt: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def _size(text: str) -> tuple[int, int]:
+    width, sep, height = text.lower().partition("x")
+    try:
+        if not sep:
+            raise ValueError
+        return int(width), int(height)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT, e.g. 640x360, got {text!r}"
+        ) from None
+
+
+def _add_video_options(parser: argparse.ArgumentParser, *, default_seconds: float | None) -> None:
+    parser.add_argument(
+        "--size", type=_size, default=(640, 360), metavar="WxH", help="frame size (640x360)"
+    )
+    parser.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    what = "the whole trial" if default_seconds is None else f"{default_seconds:g}"
+    parser.add_argument(
+        "--video-seconds",
+        type=float,
+        default=default_seconds,
+        metavar="S",
+        help=f"film (and simulate) at most S seconds; 0 = the whole trial (default: {what})",
+    )
+
+
+def _video_settings(args: argparse.Namespace, title: str) -> Any:
+    from gaitopt.report.video import VideoSettings
+
+    seconds = args.video_seconds
+    if seconds is not None and (not math.isfinite(seconds) or seconds < 0):
+        raise ValueError(f"--video-seconds must be >= 0, got {seconds}")
+    video = VideoSettings(
+        width_px=args.size[0],
+        height_px=args.size[1],
+        fps=args.fps,
+        max_seconds=None if not seconds else seconds,
+        title=title,
+    )
+    video.check()
+    return video
+
+
+def extend_walk(parser: argparse.ArgumentParser) -> None:
+    """Give ``gaitopt walk`` its video, viewer and stored-gait options."""
+    plain: Callable[[argparse.Namespace], int] = parser.get_default("func")
+    parser.add_argument(
+        "--video", type=Path, metavar="FILE.mp4", help="film the trial offscreen to an MP4 file"
+    )
+    parser.add_argument(
+        "--viewer", action="store_true", help="show the trial in MuJoCo's interactive viewer"
+    )
+    _add_video_options(parser, default_seconds=None)
+    parser.add_argument(
+        "--db", type=Path, default=None, help=f"with --run: the database ({DEFAULT_DB})"
+    )
+    parser.add_argument(
+        "--run", default=None, metavar="NAME", help="walk the best gait of this stored run"
+    )
+    parser.add_argument(
+        "--episode", type=int, default=None, help="with --run: the best of this episode"
+    )
+    defaults = {k: parser.get_default(k) for k in ("d_exp", "time_limit", "seed")}
+
+    def walk(args: argparse.Namespace) -> int:
+        if args.video is not None and args.viewer:
+            return _fail("--video and --viewer exclude each other")
+        if args.run is None and (args.db is not None or args.episode is not None):
+            return _fail("--db and --episode need --run NAME")
+        if args.video is None and not args.viewer and args.run is None:
+            return plain(args)
+        if args.video is not None:
+            from gaitopt.report.video import select_headless_gl
+
+            select_headless_gl()  # before anything imports mujoco
+        return _walk(args, defaults)
+
+    parser.set_defaults(func=walk)
+
+
+def _walk(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
+    from gaitopt import cli as main_cli
+    from gaitopt.report.video import VideoError
+
+    if args.run is not None:
+        changed = [
+            flag
+            for flag, on in (
+                ("--set", bool(args.set)),
+                ("--no-gyro", args.no_gyro),
+                ("--no-phase-reset", args.no_phase_reset),
+                ("--no-disturbances", args.no_disturbances),
+                ("--d-exp", args.d_exp != defaults["d_exp"]),
+                ("--time-limit", args.time_limit != defaults["time_limit"]),
+            )
+            if on
+        ]
+        if changed:
+            return _fail(
+                f"{', '.join(changed)}: --run replays the stored gait with its run's own "
+                "settings; leave them out (or walk without --run)"
+            )
+        params, settings, seed, title = _stored(args, defaults)
+        if params is None:
+            return EXIT_USAGE
+    else:
+        params, settings = main_cli.walk_inputs(args)
+        seed = args.seed
+        title = f"gaitopt walk, seed {seed}"
+    try:
+        if args.viewer:
+            from gaitopt.report.video import show_trial
+
+            outcome = show_trial(params, settings, seed)
+            frames = None
+        elif args.video is not None:
+            from gaitopt.report.video import render_trial
+
+            made = render_trial(
+                params, settings, seed, args.video, video=_video_settings(args, title)
+            )
+            outcome, frames = made.outcome, made.frames
+        else:
+            from gaitopt.sim.trial import run_trial
+
+            outcome, frames = run_trial(params, settings, seed), None
+    except (ValueError, VideoError) as exc:
+        return _fail(str(exc))
+    except KeyboardInterrupt:
+        print("gaitopt: viewer closed", file=sys.stderr)
+        return 0
+    print(
+        f"{outcome.reason}: {outcome.distance_m:.2f} m in {outcome.time_s:.1f} s, "
+        f"average {outcome.speed_mps * 100:.1f} cm/s, fitness {outcome.fitness:.3f} "
+        f"(seed {seed})"
+    )
+    if frames is not None:
+        w, h = args.size
+        print(f"video: {args.video} ({frames} frames, {w}x{h} at {args.fps:g} fps)")
+    return 0
+
+
+def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, Any, int, str]:
+    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.params import GaitParams
+    from gaitopt.report.data import GaitLookupError, stored_gait
+
+    db = args.db or DEFAULT_DB
+    try:
+        with open_store(db, create=False) as store:
+            gait = stored_gait(store, args.run, args.episode)
+    except (StoreError, GaitLookupError) as exc:
+        _fail(str(exc.args[0] if exc.args else exc))
+        return None, None, 0, ""
+    seed = gait.seed if args.seed == defaults["seed"] else args.seed
+    where = f"episode {gait.episode}" + (
+        f", individual {gait.individual}" if gait.individual is not None else ""
+    )
+    stored = "" if gait.stored_fitness is None else f" (stored fitness {gait.stored_fitness:.3f})"
+    print(f"{args.run}: best of {where}, seed {seed}{stored}", file=sys.stderr)
+    return GaitParams(**gait.params), gait.trial_settings(), seed, f"{args.run}, {where}"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``gaitopt report`` to the ``gaitopt`` parser."""
+    p = subparsers.add_parser(
+        "report",
+        help="one self-contained HTML page per stored experiment, with figures and a video",
+        description="For every experiment in --db: notched box plots with pairwise "
+        "Mann-Whitney U tests, Fig. 5 for every run, the best gait as a video with "
+        "Table II and Fig. 1, the configurations and how long it took. Writes "
+        "OUT/<experiment>.html (images and video embedded), the PNGs and MP4 in "
+        "OUT/<experiment>/, and OUT/index.html. Run it again after more trials to update.",
+    )
+    p.add_argument("--db", type=Path, default=DEFAULT_DB, help=f"database ({DEFAULT_DB})")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"folder ({DEFAULT_OUT})")
+    p.add_argument("--no-video", action="store_true", help="no video of the best gait")
+    p.add_argument(
+        "--link", action="store_true", help="link images and video instead of embedding them"
+    )
+    _add_video_options(p, default_seconds=15.0)
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=report_command)
+
+
+def report_command(args: argparse.Namespace) -> int:
+    """``gaitopt report``: write the pages, print where they are."""
+    from gaitopt.report.video import select_headless_gl
+
+    if not args.no_video:
+        select_headless_gl()  # before anything imports mujoco
+    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.report.html import ReportSettings, write_report
+    from gaitopt.report.video import VideoError
+
+    try:
+        video = None if args.no_video else _video_settings(args, "")
+    except ValueError as exc:
+        return _fail(str(exc))
+    settings = ReportSettings(video=video, embed=not args.link)
+
+    def progress(message: str) -> None:
+        if not args.quiet:
+            print(f"report: {message}", file=sys.stderr, flush=True)
+
+    try:
+        with open_store(args.db, create=False) as store:
+            pages = write_report(store, args.out, settings=settings, progress=progress)
+    except StoreError as exc:
+        return _fail(str(exc))
+    except VideoError as exc:
+        return _fail(f"{exc} (or use --no-video)")
+    except ImportError as exc:
+        return _fail(f"the report needs its extra: pip install 'gaitopt[report]' ({exc})")
+    if not pages:
+        print(f"{args.db}: no experiments stored yet; wrote {args.out / 'index.html'}")
+    for page in pages:
+        print(page.path)
+    return 0

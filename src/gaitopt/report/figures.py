@@ -1,0 +1,294 @@
+"""The paper's figures as PNG files, each drawn from stored or simulated trials.
+
+- :func:`box_plot`: Fig. 2 / Fig. 3 / Sec. VIII-C, one notched box per configuration
+  over its E*K*R re-evaluated fitness values (notch: median +- 1.57 IQR / sqrt n,
+  as ``gaitopt.experiments.protocol.summarize``), every value drawn as a dot.
+- :func:`evolution_plot`: Fig. 5, the fitness of every trial of a run's episodes,
+  falls marked, with the running best and the re-evaluated best.
+- :func:`phase_reset_plot`: Fig. 1, the trunk phase with and without the reset.
+
+matplotlib is imported inside each function, through its object-oriented API only
+(no pyplot, no global state), so drawing works without a display.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitopt.params import PARAMETERS
+from gaitopt.report.data import (
+    Experiment,
+    RunData,
+    episode_best_individual,
+    running_best,
+)
+from gaitopt.report.labels import is_reference
+from gaitopt.report.phase import PhaseResetTraces, largest_reset
+
+DPI = 110
+_GREEK = {"ψ": r"\psi", "λ": r"\lambda", "ρ": r"\rho", "Φ": r"\Phi"}
+_SYMBOLS = {p.symbol for p in PARAMETERS}
+_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+
+
+def mathtext(symbol: str) -> str:
+    """A Table I symbol as matplotlib mathtext: ``λ_FootSwing`` -> ``$\\lambda_{...}$``."""
+    head, sep, tail = symbol.partition("_")
+    base = "".join(_GREEK.get(ch, ch) for ch in head)
+    if sep:
+        return f"${base}_{{\\mathrm{{{tail}}}}}$"
+    return f"${base}$"
+
+
+def axis_label(label: str) -> str:
+    """A label with its parameter symbol in mathtext: ``P1 + λ_FootSwing`` -> ``P1 + $...$``."""
+    head, _, last = label.rpartition(" ")
+    if head in ("P1 +", "P1 −") and last in _SYMBOLS:
+        return f"{head} {mathtext(last)}"
+    return label
+
+
+def _marker(sign: int) -> str:
+    return "^" if sign < 0 else "v"  # LEFT = -1 (gaitopt.gait.engine)
+
+
+def _leg_colour(sign: int) -> str:
+    return "#d62728" if sign < 0 else "#1f77b4"
+
+
+def _figure(width_in: float, height_in: float) -> Any:
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width_in, height_in), dpi=DPI, layout="constrained")
+
+
+def _save(fig: Any, path: Path | str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = None) -> Path:
+    """Notched box plots of the re-evaluated fitness, one per run, in the paper's order.
+
+    Runs without re-evaluations yet get an empty slot labelled "(none yet)". A
+    reference run (P1 in Sec. VIII-C) is drawn grey, and its median and notch run
+    across the plot so that the added and removed sets read against it.
+    """
+    runs = list(experiment.runs)
+    fig = _figure(max(5.0, 1.0 + 0.9 * len(runs)), 4.2)
+    ax = fig.add_subplot()
+    data = [np.asarray(r.reeval_fitness, dtype=float) for r in runs]
+    positions = [i + 1 for i, d in enumerate(data) if d.size]
+    filled = [d for d in data if d.size]
+    if filled:
+        boxes = ax.boxplot(
+            filled,
+            positions=positions,
+            notch=True,
+            widths=0.55,
+            patch_artist=True,
+            showfliers=False,
+            medianprops={"color": "black", "linewidth": 1.5},
+        )
+        for patch, pos in zip(boxes["boxes"], positions, strict=True):
+            run = runs[pos - 1]
+            colour = "#bbbbbb" if is_reference(run.configuration) else _box_colour(run)
+            patch.set_facecolor(colour)
+            patch.set_alpha(0.75)
+        rng = np.random.default_rng(0)  # fixed jitter: the same picture every time
+        for pos, d in zip(positions, filled, strict=True):
+            ax.plot(
+                pos + rng.uniform(-0.12, 0.12, d.size),
+                d,
+                ".",
+                color="black",
+                alpha=0.45,
+                markersize=3,
+            )
+    for i, run in enumerate(runs):
+        if is_reference(run.configuration) and data[i].size:
+            s = np.percentile(data[i], [25, 50, 75])
+            half = 1.57 * (s[2] - s[0]) / math.sqrt(data[i].size)
+            ax.axhspan(s[1] - half, s[1] + half, color="#999999", alpha=0.15, zorder=0)
+            ax.axhline(s[1], color="#666666", linestyle="--", linewidth=1, zorder=0)
+    labels = [
+        axis_label(r.label) + f"\nn = {d.size}" if d.size else axis_label(r.label) + "\n(none yet)"
+        for r, d in zip(runs, data, strict=True)
+    ]
+    ax.set_xticks(range(1, len(runs) + 1), labels, fontsize=8)
+    ax.set_xlim(0.4, len(runs) + 0.6)
+    ax.set_ylabel("fitness f(d, v) of the re-evaluations")
+    if filled and min(d.min() for d in filled) < 1.0 < max(d.max() for d in filled):
+        # f > 1 exactly for the trials without a fall (Sec. VI)
+        ax.axhline(1.0, color="#cc4444", linewidth=0.8, linestyle=":")
+        ax.text(0.45, 1.0, " no fall above", color="#cc4444", fontsize=7, va="bottom")
+    ax.grid(axis="y", alpha=0.3)
+    ax.set_title(title or experiment.description or experiment.name, fontsize=9)
+    return _save(fig, path)
+
+
+def _box_colour(run: RunData) -> str:
+    name = run.configuration
+    if name.startswith("P1+"):
+        return "#7fbf7f"  # a parameter added
+    if name.startswith("P1-"):
+        return "#e8a07f"  # a parameter removed
+    trial = run.identity.get("trial", {})
+    return "#7fa7d8" if trial.get("phase_reset", True) else "#f0c27f"
+
+
+def evolution_plot(run: RunData, path: Path | str) -> Path:
+    """Fig. 5 for one run: every search trial's fitness over its episode.
+
+    Fall-free trials are filled dots, falls are crosses; the line is the running
+    best (best mean of any vector so far); the diamond with its bar at the end is
+    the re-evaluated mean (min to max) of the episode's best individual.
+    """
+    fig = _figure(7.0, 3.8)
+    ax = fig.add_subplot()
+    episodes = sorted(run.search)
+    for k, episode in enumerate(episodes):
+        colour = _COLOURS[k % len(_COLOURS)]
+        points = run.search[episode]
+        idx = np.array([p.trial_index for p in points])
+        fit = np.array([p.fitness for p in points])
+        fell = np.array([p.fell for p in points])
+        ax.plot(idx[~fell], fit[~fell], "o", color=colour, markersize=2.5, alpha=0.6)
+        ax.plot(idx[fell], fit[fell], "x", color=colour, markersize=3.5, alpha=0.6)
+        ax.step(
+            idx,
+            running_best(points),
+            where="post",
+            color=colour,
+            linewidth=1.4,
+            label=f"episode {episode}",
+        )
+        best = episode_best_individual(run, episode)
+        if best is not None:
+            _, values = best
+            mean = float(np.mean(values))
+            x_end = idx.max() + 0.02 * max(1, idx.max())
+            ax.errorbar(
+                [x_end],
+                [mean],
+                yerr=[[mean - min(values)], [max(values) - mean]],
+                fmt="D",
+                color=colour,
+                markersize=5,
+                capsize=3,
+                markeredgecolor="black",
+            )
+    ax.plot([], [], "o", color="grey", markersize=3, label="trial, no fall")
+    ax.plot([], [], "x", color="grey", markersize=4, label="trial, fell")
+    ax.plot([], [], "D", color="grey", markeredgecolor="black", label="best, re-evaluated")
+    ax.set_xlabel("trial of the episode")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_ylabel("fitness f(d, v)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right", ncols=2)
+    ax.set_title(f"{axis_label(run.label)} ({run.name}): fitness during the search", fontsize=9)
+    return _save(fig, path)
+
+
+def phase_reset_plot(traces: PhaseResetTraces, path: Path | str, *, window_s: float = 3.0) -> Path:
+    """Fig. 1 from two real trials: the trunk phase with the reset and without.
+
+    Top: the trunk phase over ``window_s`` after the first contact, contacts marked
+    (triangles: left foot up, right foot down). Middle: the phase's offset from the
+    free-running clock, which each reset moves by Delta over T_Trans. Bottom: the
+    largest reset of the window close up as Fig. 1 draws it: phi_Old, phi_Target =
+    phi_Old + Delta and phi_Trunk fading linearly from one to the other.
+    """
+    on, off = traces.with_reset, traces.without_reset
+    fig = _figure(7.5, 8.0)
+    top, middle, bottom = fig.subplots(3, 1)
+    first = on.contacts[0][0] if on.contacts else (on.time_s[0] if on.time_s.size else 0.0)
+    lo, hi = first - 0.3, first + window_s
+    for trace, style, name in ((on, "-", "with phase reset"), (off, "--", "without")):
+        keep = (trace.time_s >= lo) & (trace.time_s <= hi)
+        wrapped = trace.phase_rad[keep].copy()
+        jumps = np.flatnonzero(np.abs(np.diff(wrapped)) > math.pi) + 1
+        shown = np.insert(wrapped, jumps, np.nan)  # no vertical lines at the wrap
+        times = np.insert(trace.time_s[keep], jumps, np.nan)
+        top.plot(times, shown / math.pi, style, linewidth=1.2, label=name)
+        middle.plot(
+            trace.time_s[keep], trace.offset_rad[keep] / math.pi, style, linewidth=1.2, label=name
+        )
+    for t, sign, _ in on.contacts:
+        if lo <= t <= hi:
+            for ax in (top, middle):
+                ax.axvline(t, color="#888888", linewidth=0.6, alpha=0.6)
+            top.plot([t], [1.1], _marker(sign), color=_leg_colour(sign), markersize=5)
+    for t, sign, _ in off.contacts:
+        if lo <= t <= hi:
+            top.plot([t], [-1.1], _marker(sign), color="#999999", markersize=4)
+    top.set_ylabel(r"$\phi_\mathrm{Trunk}$ / $\pi$")
+    top.set_ylim(-1.15, 1.15)
+    top.set_title(
+        f"trunk phase, seed {traces.seed}: foot contacts with the reset at the top "
+        "(▲ left, ▼ right), without it at the bottom",
+        fontsize=8,
+    )
+    top.legend(fontsize=7, loc="upper center", ncols=2, framealpha=0.9)
+    middle.set_ylabel(r"$\phi_\mathrm{Trunk} - 2\pi\psi t$ / $\pi$")
+    middle.set_xlabel("time (s)")
+    middle.set_title(
+        "offset from the free-running clock: each reset adds Δ over T_Trans", fontsize=8
+    )
+    for ax in (top, middle):
+        ax.set_xlim(lo, hi)
+        ax.grid(alpha=0.3)
+    _zoom(bottom, traces, lo, hi)
+    return _save(fig, path)
+
+
+def _zoom(ax: Any, traces: PhaseResetTraces, start_s: float, end_s: float) -> None:
+    on = traces.with_reset
+    reset = largest_reset(on, start_s, end_s)
+    if reset is None:
+        ax.text(0.5, 0.5, "no phase reset in this trial", ha="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        return
+    t_fc, _, delta = reset
+    t_trans = traces.t_trans_s
+    lo, hi = t_fc - 0.08, t_fc + t_trans + 0.08
+    keep = (on.time_s >= lo) & (on.time_s <= hi)
+    t = on.time_s[keep]
+    phase = np.unwrap(on.phase_rad[keep])
+    before = t <= t_fc
+    if not np.any(before):
+        ax.set_axis_off()
+        return
+    anchor_t, anchor_phase = t[before][-1], phase[before][-1]
+    old = anchor_phase + 2.0 * math.pi * traces.psi_hz * (t - anchor_t)
+    ax.plot(t, old / math.pi, "--", color="#555555", label=r"$\phi_\mathrm{Old}$ (no reset)")
+    ax.plot(
+        t[t >= t_fc],
+        (old[t >= t_fc] + delta) / math.pi,
+        ":",
+        color="#2ca02c",
+        linewidth=1.6,
+        label=r"$\phi_\mathrm{Target} = \phi_\mathrm{Old} + \Delta_\mathrm{Reset}$",
+    )
+    ax.plot(t, phase / math.pi, "-", color="#1f77b4", linewidth=1.6, label=r"$\phi_\mathrm{Trunk}$")
+    ax.axvline(t_fc, color="#d62728", linewidth=0.8)
+    ax.axvline(t_fc + t_trans, color="#d62728", linewidth=0.8, linestyle="--")
+    ax.text(t_fc, ax.get_ylim()[1], r" $t_\mathrm{FootContact}$", fontsize=7, va="top")
+    ax.text(t_fc + t_trans, ax.get_ylim()[0], r" $+T_\mathrm{Trans}$", fontsize=7, va="bottom")
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(r"unwrapped phase / $\pi$")
+    ax.set_title(
+        f"one reset close up (as Fig. 1): Δ = {delta / math.pi:+.3f}π, T_Trans = {t_trans:.3f} s",
+        fontsize=8,
+    )
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
