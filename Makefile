@@ -2,7 +2,7 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-EXTRAS ?= dev,dask,parquet
+EXTRAS ?= dev,dask,parquet,report
 
 .PHONY: run test lint install clean
 

@@ -345,12 +345,17 @@ class StoredGait:
 
     def trial_settings(self) -> Any:
         """The ``TrialSettings`` the run's trials used."""
-        from gaitopt.experiments.objectives import RobotObjective
+        return trial_settings(self.trial)
 
-        spec = dict(self.trial)
-        extra = spec.pop("extra", [])
-        values = {**spec, **dict(extra)}
-        return RobotObjective((), gait_params.DEFAULTS, tuple(sorted(values.items()))).settings()
+
+def trial_settings(trial: dict[str, Any]) -> Any:
+    """``TrialSettings`` from a run's stored trial spec (``identity["trial"]``)."""
+    from gaitopt.experiments.objectives import RobotObjective
+
+    spec = dict(trial)
+    extra = spec.pop("extra", [])
+    values = {**spec, **dict(extra)}
+    return RobotObjective((), gait_params.DEFAULTS, tuple(sorted(values.items()))).settings()
 
 
 class GaitLookupError(LookupError):

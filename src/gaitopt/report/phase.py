@@ -71,15 +71,17 @@ def phase_reset_traces(
 
     Args:
         params: ``GaitParams`` (physical units).
-        settings: ``TrialSettings``; its ``phase_reset`` and time limit are replaced.
+        settings: ``TrialSettings``; its ``phase_reset``, time limit and d_exp are
+            replaced (the trials run ``duration_s`` unless the robot falls).
         seed: the seed of both trials.
         duration_s: simulated time of each.
     """
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise ValueError(f"duration must be a positive number of seconds, got {duration_s}")
-    limit = min(duration_s, settings.time_limit_s)
-    on = dataclasses.replace(settings, phase_reset=True, time_limit_s=limit)
-    off = dataclasses.replace(settings, phase_reset=False, time_limit_s=limit)
+    # the whole duration is walked: a short d_exp does not end the trace early
+    common = {"time_limit_s": duration_s, "d_exp_m": max(settings.d_exp_m, 1000.0)}
+    on = dataclasses.replace(settings, phase_reset=True, **common)
+    off = dataclasses.replace(settings, phase_reset=False, **common)
     return PhaseResetTraces(
         _trace(params, on, seed),
         _trace(params, off, seed),

@@ -1,0 +1,90 @@
+"""What the report reads from a real (tiny) experiment, and the figures drawn from it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitopt.experiments.store import open_store
+from gaitopt.params import GaitParams
+from gaitopt.report import data
+from gaitopt.report.labels import label_for
+from tests.report.conftest import need_module
+
+
+@pytest.fixture(scope="module")
+def experiment(tiny_db):
+    with open_store(tiny_db, create=False) as store:
+        [experiment] = data.load_experiments(store)
+    return experiment
+
+
+def test_runs_come_in_the_files_order_with_their_data(experiment):
+    assert experiment.name == "tiny"
+    assert [r.configuration for r in experiment.runs] == ["pgrl-pr", "pgrl-nopr"]
+    for run in experiment.runs:
+        assert run.n_search == 4
+        assert len(run.reevals) == 2 * 2  # K * R
+        assert run.elapsed_s is not None and run.elapsed_s >= 0
+        assert run.trial_seconds > 0
+
+
+def test_labels_follow_the_paper():
+    assert label_for("pgrl-ss-as-nopr") == "SS, AS, no PR"
+    assert label_for("pgrl2") == "PGRL 2"
+    assert label_for("P1+a_footpitch") == "P1 + a_FootPitch"
+    assert label_for("P1-t_trans") == "P1 − T_Trans"
+    assert label_for("my-own") == "my-own"
+
+
+def test_running_best_is_the_best_mean_so_far():
+    def point(i, x, f):
+        return data.SearchPoint(i, f, False, (x,))
+
+    # vector 0.1: 1.0 then 0.2 (mean 0.6); vector 0.2: 0.8
+    points = [point(0, 0.1, 1.0), point(1, 0.2, 0.8), point(2, 0.1, 0.2)]
+    assert data.running_best(points).tolist() == pytest.approx([1.0, 1.0, 0.8])
+
+
+def test_the_stored_best_gait_replays_its_stored_trial_exactly(tiny_db):
+    from gaitopt.sim.trial import run_trial
+
+    with open_store(tiny_db, create=False) as store:
+        gait = data.stored_gait(store, "pgrl-pr")
+        by_episode = data.stored_gait(store, "pgrl-pr", episode=0)
+        with pytest.raises(data.GaitLookupError, match="no run"):
+            data.stored_gait(store, "nope")
+    assert by_episode == gait  # one episode: its best is the run's best
+    assert gait.individual is not None and gait.samples == 2
+    outcome = run_trial(GaitParams(**gait.params), gait.trial_settings(), gait.seed)
+    assert outcome.fitness == gait.stored_fitness
+
+
+def test_table_ii_puts_the_searched_parameters_first(experiment):
+    run = experiment.runs[0]
+    rows = data.parameter_table(run.identity, run.result.best.params)
+    searched = [r.name for r in rows if r.searched]
+    assert searched == list(run.identity["parameter_set"])
+    assert len(rows) == 13
+    assert all(r.low <= r.final <= r.high for r in rows)
+
+
+def test_figures_are_drawn_from_the_store(experiment, tmp_path):
+    need_module("matplotlib")
+    from PIL import Image
+
+    from gaitopt.report import figures, phase
+
+    box = figures.box_plot(experiment, tmp_path / "box.png")
+    evo = figures.evolution_plot(experiment.runs[0], tmp_path / "evo.png")
+    run = experiment.runs[0]
+    params = GaitParams(**run.result.best.params)
+    settings = data.trial_settings(run.identity["trial"])
+    traces = phase.phase_reset_traces(params, settings, seed=1, duration_s=4.0)
+    assert traces.with_reset.resets and not traces.without_reset.resets
+    assert traces.without_reset.contacts
+    assert np.allclose(traces.without_reset.offset_rad, 0.0, atol=1e-6)  # free-running clock
+    fig1 = figures.phase_reset_plot(traces, tmp_path / "fig1.png")
+    for path in (box, evo, fig1):
+        pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
+        assert pixels.shape[0] > 200 and pixels.std() > 10  # not blank

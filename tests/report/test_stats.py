@@ -1,0 +1,61 @@
+"""The U test against hand-worked cases (and SciPy where it is installed)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gaitopt.report.stats import holm, mann_whitney_u, pairwise
+
+
+def test_u_counts_the_pairs_a_wins_with_ties_half():
+    # pairs (a, b): 3>1, 3>2, 3=3 (half), 5>1, 5>2, 5>3 -> U_A = 5.5 of 6
+    t = mann_whitney_u([3.0, 5.0], [1.0, 2.0, 3.0])
+    assert t.u_a == 5.5
+    assert t.p_a_beats_b == pytest.approx(5.5 / 6)
+    assert t.rank_biserial == pytest.approx(2 * 5.5 / 6 - 1)
+
+
+def test_separated_samples_are_significant_and_symmetric():
+    a = np.linspace(1.2, 1.3, 20)
+    b = np.linspace(0.2, 0.3, 20)
+    ab, ba = mann_whitney_u(a, b), mann_whitney_u(b, a)
+    assert ab.p_a_beats_b == 1.0 and ba.p_a_beats_b == 0.0
+    assert ab.p_value < 1e-6 and ab.p_value == pytest.approx(ba.p_value)
+    assert ab.z == pytest.approx(-ba.z)
+
+
+def test_identical_samples_give_p_one():
+    t = mann_whitney_u([1.0, 1.0, 1.0], [1.0, 1.0])
+    assert t.z == 0.0 and t.p_value == 1.0 and t.p_a_beats_b == 0.5
+
+
+def test_matches_scipy_with_ties():
+    scipy_stats = pytest.importorskip("scipy.stats")
+    rng = np.random.default_rng(3)
+    a = np.round(rng.normal(1.0, 0.2, 17), 1)  # rounded: many ties
+    b = np.round(rng.normal(1.1, 0.2, 23), 1)
+    ours = mann_whitney_u(a, b)
+    ref = scipy_stats.mannwhitneyu(a, b, alternative="two-sided", method="asymptotic")
+    assert ours.u_a == pytest.approx(ref.statistic)
+    assert ours.p_value == pytest.approx(ref.pvalue, rel=1e-9)
+
+
+def test_bad_samples_are_refused():
+    with pytest.raises(ValueError, match="both samples"):
+        mann_whitney_u([], [1.0])
+    with pytest.raises(ValueError, match="finite"):
+        mann_whitney_u([math.nan], [1.0])
+
+
+def test_holm_is_step_down_and_monotone():
+    assert holm([0.01, 0.04, 0.03]) == pytest.approx([0.03, 0.06, 0.06])
+    assert holm([]) == []
+
+
+def test_pairwise_skips_empty_samples_and_adjusts():
+    tests = pairwise({"A": [1.0, 2.0, 3.0], "B": [], "C": [4.0, 5.0, 6.0], "D": [0.0, 0.5]})
+    assert [(t.a, t.b) for t in tests] == [("A", "C"), ("A", "D"), ("C", "D")]
+    assert all(t.p_holm >= t.p_value for t in tests)
