@@ -28,12 +28,17 @@ from gaitopt.report.labels import label_for
 
 @dataclass(frozen=True)
 class SearchPoint:
-    """One search trial of an episode, as Fig. 5 draws it."""
+    """One search trial of an episode, as Fig. 5 draws it.
+
+    ``reason`` is the trial's end: "reached", "fell", "timeout", "unstable" (counted
+    as a fall) or "" (a synthetic problem: no such thing).
+    """
 
     trial_index: int
     fitness: float
     fell: bool
     x: tuple[float, ...]
+    reason: str = ""
 
 
 @dataclass(frozen=True)
@@ -191,6 +196,7 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
                     float(r["fitness"]),
                     bool(r["fell"]) or r["reason"] == "unstable",
                     tuple(json.loads(r["x"])),
+                    r["reason"] or "",
                 )
             )
         elif r["phase"] == REEVAL:

@@ -146,7 +146,8 @@ def _box_colour(run: RunData) -> str:
 def evolution_plot(run: RunData, path: Path | str) -> Path:
     """Fig. 5 for one run: every search trial's fitness over its episode.
 
-    Fall-free trials are filled dots, falls are crosses; the line is the running
+    Trials that reached d_exp are dots, falls crosses, trials that ran out of time
+    before d_exp open squares; the line is the running
     best (best mean of any vector so far); the diamond with its bar at the end is
     the re-evaluated mean (min to max) of the episode's best individual.
     """
@@ -159,8 +160,11 @@ def evolution_plot(run: RunData, path: Path | str) -> Path:
         idx = np.array([p.trial_index for p in points])
         fit = np.array([p.fitness for p in points])
         fell = np.array([p.fell for p in points])
-        ax.plot(idx[~fell], fit[~fell], "o", color=colour, markersize=2.5, alpha=0.6)
-        ax.plot(idx[fell], fit[fell], "x", color=colour, markersize=3.5, alpha=0.6)
+        late = np.array([p.reason == "timeout" for p in points])
+        walked = ~fell & ~late
+        ax.plot(idx[walked], fit[walked], "o", color=colour, markersize=2.5, alpha=0.6)
+        ax.plot(idx[fell], fit[fell], "x", color=colour, markersize=4, alpha=0.8)
+        ax.plot(idx[late], fit[late], "s", mfc="none", color=colour, markersize=4, alpha=0.8)
         ax.step(
             idx,
             running_best(points),
@@ -184,8 +188,9 @@ def evolution_plot(run: RunData, path: Path | str) -> Path:
                 capsize=3,
                 markeredgecolor="black",
             )
-    ax.plot([], [], "o", color="grey", markersize=3, label="trial, no fall")
-    ax.plot([], [], "x", color="grey", markersize=4, label="trial, fell")
+    ax.plot([], [], "o", color="grey", markersize=3, label="reached d_exp")
+    ax.plot([], [], "x", color="grey", markersize=4, label="fell")
+    ax.plot([], [], "s", mfc="none", color="grey", markersize=4, label="time limit before d_exp")
     ax.plot([], [], "D", color="grey", markeredgecolor="black", label="best, re-evaluated")
     ax.set_xlabel("trial of the episode")
     from matplotlib.ticker import MaxNLocator
@@ -193,7 +198,7 @@ def evolution_plot(run: RunData, path: Path | str) -> Path:
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("fitness f(d, v)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right", ncols=2)
+    fig.legend(fontsize=7, loc="outside lower center", ncols=len(episodes) + 4)
     ax.set_title(f"{axis_label(run.label)} ({run.name}): fitness during the search", fontsize=9)
     return _save(fig, path)
 
@@ -271,8 +276,8 @@ def _zoom(ax: Any, traces: PhaseResetTraces, start_s: float, end_s: float) -> No
     old = anchor_phase + 2.0 * math.pi * traces.psi_hz * (t - anchor_t)
     ax.plot(t, old / math.pi, "--", color="#555555", label=r"$\phi_\mathrm{Old}$ (no reset)")
     ax.plot(
-        t[t >= t_fc],
-        (old[t >= t_fc] + delta) / math.pi,
+        t[t >= anchor_t],
+        (old[t >= anchor_t] + delta) / math.pi,
         ":",
         color="#2ca02c",
         linewidth=1.6,
@@ -287,7 +292,8 @@ def _zoom(ax: Any, traces: PhaseResetTraces, start_s: float, end_s: float) -> No
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"unwrapped phase / $\pi$")
     ax.set_title(
-        f"one reset close up (as Fig. 1): Δ = {delta / math.pi:+.3f}π, T_Trans = {t_trans:.3f} s",
+        f"the largest reset above, close up (as Fig. 1): Δ = {delta / math.pi:+.3f}π, "
+        f"T_Trans = {t_trans:.3f} s",
         fontsize=8,
     )
     ax.legend(fontsize=7, loc="upper left")

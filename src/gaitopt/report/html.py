@@ -462,9 +462,10 @@ def write_page(
     body.append(best_html)
     body.append("<h2>Fitness during the search (Fig. 5)</h2>")
     body.append(
-        '<p class="note">Every search trial of every episode: dots without a fall, crosses '
-        "for falls; the line is the running best (best mean of any vector tried so far); the "
-        "diamond is the episode's best individual re-evaluated (mean, bar from min to max).</p>"
+        '<p class="note">Every search trial of every episode: dots for trials that reached '
+        "d_exp, crosses for falls, open squares for trials that ran out of time; the line is "
+        "the running best (best mean of any vector tried so far); the diamond is the episode's "
+        "best individual re-evaluated (mean, bar from min to max).</p>"
     )
     for r in experiment.runs:
         if not r.search:
