@@ -3,6 +3,7 @@
 # - offscreen OpenGL for MuJoCo's renderer: EGL (MUJOCO_GL=egl, the default without a
 #   display) through Mesa's software rasteriser, OSMesa (MUJOCO_GL=osmesa) as the other;
 # - headless Chromium, which the report test opens the page in;
+# - Xvfb, a virtual display for the test of `gaitopt walk --viewer`;
 # - a font for the figures (matplotlib falls back to its own otherwise).
 # Video encoding needs nothing here: the imageio-ffmpeg wheel ships its ffmpeg.
 # Run as root; idempotent.
@@ -11,4 +12,4 @@ export DEBIAN_FRONTEND=noninteractive
 apt-get update -q
 apt-get install -y -q --no-install-recommends \
     libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libosmesa6 \
-    chromium fonts-dejavu-core
+    chromium fonts-dejavu-core xvfb xauth

@@ -88,3 +88,43 @@ def test_figures_are_drawn_from_the_store(experiment, tmp_path):
     for path in (box, evo, fig1):
         pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
         assert pixels.shape[0] > 200 and pixels.std() > 10  # not blank
+
+
+PARAMS_TOML = """
+description = "Sec. VIII-C's shape on a synthetic problem"
+[defaults]
+budget_trials = 12
+problem = { name = "cliff", n_dims = 4 }
+optimizer = { method = "pgrl", preset = "pgrl2" }
+protocol = { episodes = 1, top_k = 2, reevals = 2 }
+[[configuration]]
+name = "P1-t_trans"
+problem = { name = "cliff", n_dims = 3 }
+[[configuration]]
+name = "P1"
+[[configuration]]
+name = "P1+a_footpitch"
+problem = { name = "cliff", n_dims = 5 }
+"""
+
+
+def test_a_parameter_experiment_reports_against_p1_without_a_robot(tmp_path, capsys):
+    need_module("matplotlib")
+    from gaitopt.cli import main
+
+    config = tmp_path / "sets.toml"
+    config.write_text(PARAMS_TOML)
+    db = tmp_path / "sets.sqlite"
+    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    with open_store(db, create=False) as store:
+        [experiment] = data.load_experiments(store)
+    # the file's order, the paper's labels; a synthetic run has no gait to film
+    assert [r.label for r in experiment.runs] == ["P1 − T_Trans", "P1", "P1 + a_FootPitch"]
+    assert experiment.best_run() is None
+    capsys.readouterr()
+    assert main(["report", "--db", str(db), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    page = tmp_path / "out" / "sets.html"
+    assert capsys.readouterr().out.strip() == str(page)
+    text = page.read_text()
+    assert "No re-evaluated individual of the simulated robot" in text
+    assert text.count("<img ") == 1 + 3  # the box plot and Fig. 5 of each run

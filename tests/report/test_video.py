@@ -83,3 +83,23 @@ def test_bad_video_and_viewer_requests_exit_2_with_one_line(tiny_db, tmp_path):
         gaitopt_command("walk", "--viewer"), capture_output=True, text=True, timeout=60, env=env
     )
     assert "needs a display" in viewer.stderr
+
+
+def test_viewer_runs_the_trial_on_a_virtual_display():
+    import shutil
+
+    from tests.report.conftest import need
+
+    xvfb = shutil.which("xvfb-run")
+    need("xvfb-run", xvfb is not None)
+    env = {k: v for k, v in headless_env().items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    result = subprocess.run(
+        [xvfb, "-a", "-s", "-screen 0 1280x720x24"]
+        + gaitopt_command("walk", "--viewer", "--d-exp", "0.3", "--time-limit", "6"),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.startswith("reached: 0.30 m")

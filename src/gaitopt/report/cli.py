@@ -10,6 +10,7 @@ work is in the library. Bad input: one line on stderr, exit 2.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from collections.abc import Callable
@@ -158,6 +159,13 @@ def _walk(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
     except KeyboardInterrupt:
         print("gaitopt: viewer closed", file=sys.stderr)
         return 0
+    if args.json:
+        record = outcome.as_dict()
+        record["params"] = params.as_dict()
+        if frames is not None:
+            record["video"] = {"path": str(args.video), "frames": frames, "fps": args.fps}
+        print(json.dumps(record))
+        return 0
     print(
         f"{outcome.reason}: {outcome.distance_m:.2f} m in {outcome.time_s:.1f} s, "
         f"average {outcome.speed_mps * 100:.1f} cm/s, fitness {outcome.fitness:.3f} "
@@ -165,7 +173,10 @@ def _walk(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
     )
     if frames is not None:
         w, h = args.size
-        print(f"video: {args.video} ({frames} frames, {w}x{h} at {args.fps:g} fps)")
+        cut = ""
+        if args.video_seconds and args.video_seconds < settings.time_limit_s:
+            cut = f"; the trial was cut at {args.video_seconds:g} s by --video-seconds"
+        print(f"video: {args.video} ({frames} frames, {w}x{h} at {args.fps:g} fps{cut})")
     return 0
 
 
