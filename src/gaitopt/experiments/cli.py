@@ -9,6 +9,7 @@ before the database is touched.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from collections.abc import Callable
@@ -16,7 +17,14 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.engine import Engine, ReplayError, RunPlan, TrialError, check_optimizer
+from gaitopt.experiments.engine import (
+    Engine,
+    ReplayError,
+    RunPlan,
+    TrialError,
+    check_optimizer,
+    resolved_settings,
+)
 from gaitopt.experiments.executors import ExecutorError, make_executor
 from gaitopt.experiments.export import FORMATS, ExportError, export
 from gaitopt.experiments.objectives import base_gait, make_objective
@@ -260,10 +268,13 @@ def _plans(
                 search_only=search_only,
             )
         )
+    checked = []
     for plan in plans:  # everything checked before anything runs or is written
         plan.objective.check()
         check_optimizer(plan.config)
-    return plans
+        resolved = resolved_settings(plan.config)
+        checked.append(dataclasses.replace(plan, resolved_settings=resolved))
+    return checked
 
 
 def _execute(plans: list[RunPlan], args: argparse.Namespace, label: str) -> None:
@@ -300,6 +311,7 @@ def optimize_command(args: argparse.Namespace) -> int:
         best = store.episode_best(plan.run, 0)
         info = next(r for r in store.runs() if r.name == plan.run)
     assert best is not None
+    trials = info.episode_trials.get(0, 0)
     x, mean, samples = best
     params = plan.objective.physical(x)
     if args.json:
@@ -308,14 +320,14 @@ def optimize_command(args: argparse.Namespace) -> int:
                 {
                     "run": plan.run,
                     "db": str(args.db),
-                    "trials": info.search_trials,
+                    "trials": trials,
                     "best": {"x": x, "mean_fitness": mean, "samples": samples, "params": params},
                 },
                 indent=2,
             )
         )
         return 0
-    print(f"run {plan.run!r}: {info.search_trials} trials in {args.db}")
+    print(f"run {plan.run!r}, episode 0: {trials} trials in {args.db}")
     mean_text = "n/a" if mean is None else f"{mean:.3f}"
     print(f"best: mean fitness {mean_text} over {samples} trials")
     if params is None:
