@@ -337,6 +337,7 @@ def _best_section(
 ) -> tuple[str, Path | None]:
     from gaitopt.params import GaitParams
     from gaitopt.report import figures, phase
+    from gaitopt.sim.trial import run_trial
 
     best = experiment.best_run()
     if best is None:
@@ -347,13 +348,23 @@ def _best_section(
     gait = rdata.stored_gait(store, best.name)
     params = GaitParams(**gait.params)
     trial_settings = gait.trial_settings()
+    progress(f"{experiment.name}: replaying the best gait's stored trial")
+    replayed = run_trial(params, trial_settings, gait.seed).fitness
+    if replayed == gait.stored_fitness:
+        replay = f"replayed now it gives the same fitness, {_num(replayed)}, to the bit"
+    else:
+        replay = (
+            f'<span class="sig">replayed now it gives {_num(replayed, 4)} instead of '
+            f"{_num(gait.stored_fitness, 4)}: the simulation or gait code has changed since "
+            "this run was stored</span>, so the video shows today's code"
+        )
     parts = [
         "<h2>Best gait</h2>",
         f"<p>Of <b>{_e(best.label)}</b> (<code>{_e(best.name)}</code>): individual "
         f"{gait.individual} from episode {gait.episode}, mean fitness "
         f"<b>{_num(gait.mean_fitness)}</b> over {gait.samples} re-evaluations. Shown: its "
         f"re-evaluation with seed {gait.seed} (stored fitness {_num(gait.stored_fitness)}, "
-        "the one nearest the mean), replayed exactly.</p>",
+        f"the one nearest the mean); {replay}.</p>",
     ]
     video_path = None
     if settings.video is not None:
