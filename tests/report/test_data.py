@@ -46,6 +46,21 @@ def test_running_best_is_the_best_mean_so_far():
     assert data.running_best(points).tolist() == pytest.approx([1.0, 1.0, 0.8])
 
 
+def test_running_best_matches_brute_force_on_repeated_vectors():
+    rng = np.random.default_rng(5)
+    xs = rng.integers(0, 4, 60)  # 4 vectors tried again and again, as sequential sampling does
+    points = [
+        data.SearchPoint(i, float(rng.normal()), False, (float(x),)) for i, x in enumerate(xs)
+    ]
+    brute = []
+    for i in range(len(points)):
+        seen: dict[tuple[float, ...], list[float]] = {}
+        for p in points[: i + 1]:
+            seen.setdefault(p.x, []).append(p.fitness)
+        brute.append(max(np.mean(v) for v in seen.values()))
+    assert data.running_best(points).tolist() == pytest.approx(brute)
+
+
 def test_the_stored_best_gait_replays_its_stored_trial_exactly(tiny_db):
     from gaitopt.sim.trial import run_trial
 

@@ -238,16 +238,18 @@ def running_best(points: Sequence[SearchPoint]) -> np.ndarray:
     A vector tried several times (PGRL's sequential sampling, random search's three
     trials) counts with the mean of its trials so far: the protocol's own ranking.
     """
-    sums: dict[tuple[float, ...], list[float]] = {}
-    best = -np.inf
+    means: dict[tuple[float, ...], tuple[float, int]] = {}  # x -> (sum, count)
     out = np.empty(len(points))
+    best = -np.inf
     for i, p in enumerate(points):
-        acc = sums.setdefault(p.x, [0.0, 0.0])
-        acc[0] += p.fitness
-        acc[1] += 1.0
-        # a vector's mean can fall below the old best; recompute only when needed
-        mean = acc[0] / acc[1]
-        best = max(best, mean) if mean >= best else max(s / n for s, n in sums.values())
+        total, count = means.get(p.x, (0.0, 0))
+        was_best = count > 0 and total / count == best
+        means[p.x] = (total + p.fitness, count + 1)
+        mean = (total + p.fitness) / (count + 1)
+        if mean >= best:
+            best = mean
+        elif was_best:  # the leader's mean fell: look for the new leader
+            best = max(s / n for s, n in means.values())
         out[i] = best
     return out
 

@@ -388,8 +388,9 @@ def _best_section(
             if vs.max_seconds is None
             else f"its first {vs.max_seconds:g} s of simulated time"
         )
-        src = _data_uri(video_path, "video/mp4") if settings.embed else video_path.name
-        if not settings.embed:
+        if settings.embed:
+            src = _data_uri(video_path, "video/mp4")
+        else:
             src = video_path.relative_to(page_dir).as_posix()
         parts.append(
             f'<p><video controls muted loop preload="metadata" width="{vs.width_px}" '
