@@ -318,9 +318,15 @@ def _configs_section(experiment: rdata.Experiment) -> str:
 # --- the page ------------------------------------------------------------------------------
 
 
-def _video_name(gait: rdata.StoredGait, video: VideoSettings) -> str:
+def _video_name(gait: rdata.StoredGait, video: VideoSettings, replayed_fitness: float) -> str:
     key = json.dumps(
-        {"params": gait.params, "trial": gait.trial, "seed": gait.seed, "video": repr(video)},
+        {
+            "params": gait.params,
+            "trial": gait.trial,
+            "seed": gait.seed,
+            "video": repr(video),
+            "replayed": replayed_fitness,
+        },
         sort_keys=True,
     )
     return f"best-{hashlib.sha256(key.encode()).hexdigest()[:12]}.mp4"
@@ -368,42 +374,21 @@ def _best_section(
     ]
     video_path = None
     if settings.video is not None:
-        from gaitopt.report import video as rvideo
-
-        vs = settings.video
-        if not vs.title:
-            vs = _replace(
-                vs, title=f"{experiment.name}: best gait ({best.label}), seed {gait.seed}"
-            )
-        video_path = folder / _video_name(gait, vs)
-        strip = video_path.with_suffix(".png")
-        if not (video_path.is_file() and strip.is_file()):
-            progress(f"{experiment.name}: filming the best gait")
-            made = rvideo.render_trial(params, trial_settings, gait.seed, video_path, video=vs)
-            rvideo.save_stills(made.stills, strip)
-            _write_outcome(video_path.with_suffix(".json"), made.outcome)
-        outcome = _read_outcome(video_path.with_suffix(".json"))
-        length = (
-            "the whole trial"
-            if vs.max_seconds is None
-            else f"its first {vs.max_seconds:g} s of simulated time"
+        title = f"{experiment.name}: best gait ({best.label}), seed {gait.seed}"
+        video_html, video_path, strip = _video_html(
+            gait,
+            params,
+            trial_settings,
+            replayed,
+            title,
+            folder,
+            page_dir,
+            video=settings.video,
+            embed=settings.embed,
+            progress=progress,
         )
-        if settings.embed:
-            src = _data_uri(video_path, "video/mp4")
-        else:
-            src = video_path.relative_to(page_dir).as_posix()
-        parts.append(
-            f'<p><video controls muted loop preload="metadata" width="{vs.width_px}" '
-            f'src="{src}"></video></p>'
-            f'<p class="note">{vs.width_px}×{vs.height_px} at {vs.fps:g} fps, {length}, real '
-            "time; the camera follows the trunk; white lines every "
-            f"{vs.marks_every_m:g} m from the start, red at d_exp. "
-            f"Replayed: {_e(outcome.get('reason', '?'))} after {_num(outcome.get('time_s'), 1)} s, "
-            f"{_num(outcome.get('distance_m'), 2)} m. "
-            f"File: <code>{_e(video_path.name)}</code>.</p>"
-        )
+        parts.append(video_html)
         images.append(strip)
-        parts.append(_img(strip, "frames of the video", settings.embed, page_dir))
     parts.append(_parameter_section(gait, best.identity))
     progress(f"{experiment.name}: Fig. 1 from the best gait")
     traces = phase.phase_reset_traces(
@@ -425,10 +410,59 @@ def _best_section(
     return "".join(parts), video_path
 
 
-def _replace(video: VideoSettings, **changes: Any) -> VideoSettings:
+def _video_html(
+    gait: rdata.StoredGait,
+    params: Any,
+    trial_settings: Any,
+    replayed_fitness: float,
+    title: str,
+    folder: Path,
+    page_dir: Path,
+    *,
+    video: VideoSettings,
+    embed: bool,
+    progress: Progress,
+) -> tuple[str, Path, Path]:
+    """The video of the best gait, its filmstrip and caption; filmed only when new.
+
+    The file name hashes the gait, seed, video settings and today's replayed fitness,
+    so a changed simulation films again instead of showing an old video.
+    """
     import dataclasses
 
-    return dataclasses.replace(video, **changes)
+    from gaitopt.report import video as rvideo
+
+    vs = video
+    if not vs.title:
+        vs = dataclasses.replace(vs, title=title)
+    video_path = folder / _video_name(gait, vs, replayed_fitness)
+    strip = video_path.with_suffix(".png")
+    if not (video_path.is_file() and strip.is_file()):
+        progress("filming the best gait")
+        made = rvideo.render_trial(params, trial_settings, gait.seed, video_path, video=vs)
+        rvideo.save_stills(made.stills, strip)
+        _write_outcome(video_path.with_suffix(".json"), made.outcome)
+    outcome = _read_outcome(video_path.with_suffix(".json"))
+    length = (
+        "the whole trial"
+        if vs.max_seconds is None
+        else f"its first {vs.max_seconds:g} s of simulated time"
+    )
+    if embed:
+        src = _data_uri(video_path, "video/mp4")
+    else:
+        src = video_path.relative_to(page_dir).as_posix()
+    caption = (
+        f'<p><video controls muted loop preload="metadata" width="{vs.width_px}" '
+        f'src="{src}"></video></p>'
+        f'<p class="note">{vs.width_px}×{vs.height_px} at {vs.fps:g} fps, {length}, real '
+        "time; the camera follows the trunk; white lines every "
+        f"{vs.marks_every_m:g} m from the start, red at d_exp. "
+        f"Filmed: {_e(outcome.get('reason', '?'))} after {_num(outcome.get('time_s'), 1)} s, "
+        f"{_num(outcome.get('distance_m'), 2)} m. "
+        f"File: <code>{_e(video_path.name)}</code>.</p>"
+    )
+    return caption + _img(strip, "frames of the video", embed, page_dir), video_path, strip
 
 
 def _write_outcome(path: Path, outcome: Any) -> None:
