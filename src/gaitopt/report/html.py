@@ -362,7 +362,7 @@ def _best_section(
         replay = (
             f'<span class="sig">replayed now it gives {_num(replayed, 4)} instead of '
             f"{_num(gait.stored_fitness, 4)}: the simulation or gait code has changed since "
-            "this run was stored</span>, so the video shows today's code"
+            "this run was stored</span>; the video and Fig. 1 below are today's code"
         )
     parts = [
         "<h2>Best gait</h2>",
