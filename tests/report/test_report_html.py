@@ -86,7 +86,10 @@ def test_report_page_loads_every_image_and_is_not_blank(tiny_db, tmp_path):
     assert n_img == 1 + 1 + 1 + 2  # box plot, filmstrip, Fig. 1, Fig. 5 of both runs
     assert 'src="data:image/png;base64,' in text and "data:video/mp4;base64," in text
     pngs = sorted(p.name for p in (out / "tiny").glob("*.png"))
-    assert "boxplot.png" in pngs and "fig1-phase-reset.png" in pngs and len(pngs) == n_img
+    posters = [p for p in pngs if p.endswith("-poster.png")]
+    assert "boxplot.png" in pngs and "fig1-phase-reset.png" in pngs
+    assert len(posters) == 1 and len(pngs) == n_img + 1  # and the video's poster frame
+    assert 'poster="data:image/png;base64,' in text
 
     probe = tmp_path / "probe.html"
     probe.write_text(text.replace("</body>", _COUNT_IMAGES + "</body>"))

@@ -437,10 +437,13 @@ def _video_html(
         vs = dataclasses.replace(vs, title=title)
     video_path = folder / _video_name(gait, vs, replayed_fitness)
     strip = video_path.with_suffix(".png")
-    if not (video_path.is_file() and strip.is_file()):
+    poster = video_path.with_name(video_path.stem + "-poster.png")
+    if not (video_path.is_file() and strip.is_file() and poster.is_file()):
         progress("filming the best gait")
         made = rvideo.render_trial(params, trial_settings, gait.seed, video_path, video=vs)
         rvideo.save_stills(made.stills, strip)
+        middle = len(made.stills) // 2
+        rvideo.save_stills(made.stills[middle : middle + 1], poster)  # shown before it plays
         _write_outcome(video_path.with_suffix(".json"), made.outcome)
     outcome = _read_outcome(video_path.with_suffix(".json"))
     length = (
@@ -449,12 +452,13 @@ def _video_html(
         else f"its first {vs.max_seconds:g} s of simulated time"
     )
     if embed:
-        src = _data_uri(video_path, "video/mp4")
+        src, poster_src = _data_uri(video_path, "video/mp4"), _data_uri(poster, "image/png")
     else:
         src = video_path.relative_to(page_dir).as_posix()
+        poster_src = poster.relative_to(page_dir).as_posix()
     caption = (
         f'<p><video controls muted loop preload="metadata" width="{vs.width_px}" '
-        f'src="{src}"></video></p>'
+        f'poster="{poster_src}" src="{src}"></video></p>'
         f'<p class="note">{vs.width_px}×{vs.height_px} at {vs.fps:g} fps, {length}, real '
         "time; the camera follows the trunk; white lines every "
         f"{vs.marks_every_m:g} m from the start, red at d_exp. "
