@@ -189,8 +189,8 @@ class _Filmer:
         self.look_xy: np.ndarray | None = None
         self.last_t = 0.0
         self.history: deque[tuple[float, float, float]] = deque()  # (t, x, y), last second
-        self.first_frame: np.ndarray | None = None
         self.kept: list[tuple[float, np.ndarray]] = []
+        self.stride = 1
 
     def __call__(self, robot: Any, t_s: float) -> None:
         xy = robot.torso_position()[:2].copy()
@@ -227,10 +227,13 @@ class _Filmer:
         ]
         frame = self.overlay.draw(rgb, lines)
         self.writer.send(np.ascontiguousarray(frame))
+        # keep every stride-th frame for the stills, at most 64, evenly over the clip
+        if self.frames % self.stride == 0:
+            self.kept.append((t_s, frame))
+            if len(self.kept) > 64:
+                self.kept = self.kept[::2]
+                self.stride *= 2
         self.frames += 1
-        self.kept.append((t_s, frame))
-        if len(self.kept) > 64:  # keep a spread of frames for stills, not the whole clip
-            self.kept = self.kept[::2]
 
     def _floor_marks(self, scene: Any) -> None:
         """Thin lines across the path every ``marks_every_m`` and a red one at d_exp."""
