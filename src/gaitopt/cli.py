@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from gaitopt.experiments import cli as experiments_cli
+from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
 from gaitopt.report import cli as report_cli
 
@@ -213,6 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
     optimize = optim_cli.add_parser(sub)
     experiments_cli.extend_optimize(optimize)
     experiments_cli.register(sub)
+    lab_cli.register(sub)
     report_cli.register(sub)
     return parser
 
