@@ -4,9 +4,9 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 # `make run` needs the core only; the tests also exercise the optional extras
-# (Dask, Parquet export, the peer optimisers).
+# (Dask, Parquet export, the peer optimisers, the report's figures and video).
 RUN_EXTRAS ?=
-TEST_EXTRAS ?= dev,dask,parquet,peers,plot
+TEST_EXTRAS ?= dev,dask,parquet,peers,plot,report
 
 .PHONY: run test lint install clean
 
