@@ -16,6 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from gaitopt.argtypes import non_negative_int, positive_int
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -95,26 +96,6 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
     return run
 
 
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
-
-
-def _non_negative(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
-    return value
-
-
 def _add_execution(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
@@ -122,7 +103,7 @@ def _add_execution(parser: argparse.ArgumentParser) -> None:
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
         "--workers",
-        type=_positive,
+        type=positive_int,
         default=None,
         help="local worker processes (default: every core; 1 = in this process)",
     )
@@ -134,7 +115,7 @@ def _add_execution(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--seed",
-        type=_non_negative,
+        type=non_negative_int,
         default=None,
         help="experiment seed every trial seed derives from (default: the file's, 0)",
     )
@@ -167,7 +148,7 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
         "--workers",
-        type=_positive,
+        type=positive_int,
         default=None,
         help="local worker processes (default: every core; 1 = in this process)",
     )
@@ -222,10 +203,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(pgrl2, real-robot, ...) or a TOML file. Running it again resumes it.",
     )
     p.add_argument("name", metavar="NAME")
-    p.add_argument("--episodes", type=_positive, default=None, help="E (default: 10)")
-    p.add_argument("--trials", type=_positive, default=None, help="trials per episode (1000)")
-    p.add_argument("--top", type=_positive, default=None, help="K best per episode (10)")
-    p.add_argument("--reevals", type=_positive, default=None, help="R re-evaluations (10)")
+    p.add_argument("--episodes", type=positive_int, default=None, help="E (default: 10)")
+    p.add_argument("--trials", type=positive_int, default=None, help="trials per episode (1000)")
+    p.add_argument("--top", type=positive_int, default=None, help="K best per episode (10)")
+    p.add_argument("--reevals", type=positive_int, default=None, help="R re-evaluations (10)")
     _add_execution(p)
     p.set_defaults(func=experiment_command)
 

@@ -18,6 +18,7 @@ import traceback
 from collections.abc import Callable
 from pathlib import Path
 
+from gaitopt.argtypes import non_negative_int, positive_int
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
@@ -93,26 +94,6 @@ def _value(text: str, option: str) -> float:
         raise RecordError(f"{option}: {text!r} is not a number") from None
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
-
-
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
-    return value
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``gaitopt robot`` and its subcommands to the ``gaitopt`` parser."""
     robot = subparsers.add_parser(
@@ -140,9 +121,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="configuration name or TOML file (default: real: the starred parameters, "
         "d_exp = 3 m, PGRL 2 from the hand-tuned gait)",
     )
-    p.add_argument("--trials", type=_positive_int, default=None, help="budget (default: 1000)")
+    p.add_argument("--trials", type=positive_int, default=None, help="budget (default: 1000)")
     p.add_argument("--d-exp", type=_number("metres"), default=None, help="d_exp (default: 3 m)")
-    p.add_argument("--seed", type=_non_negative_int, default=None, help="seed of the optimiser")
+    p.add_argument("--seed", type=non_negative_int, default=None, help="seed of the optimiser")
     p.add_argument(
         "--heading-deg",
         type=_number("degrees"),
@@ -168,14 +149,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--track", type=Path, default=None, help="tracker CSV: t, x, y rows (s, m)")
     p.add_argument("--fell", action="store_true", help="the robot fell before d_exp")
     p.add_argument(
-        "--trial", type=_positive_int, default=None, help="refuse unless this trial is pending"
+        "--trial", type=positive_int, default=None, help="refuse unless this trial is pending"
     )
     p.set_defaults(func=record_command)
 
     p = add("discard", "drop the pending trial (not the gait's fault); it is asked again")
     p.add_argument("--why", required=True, help="the reason, kept in the log")
     p.add_argument(
-        "--trial", type=_positive_int, default=None, help="refuse unless this trial is pending"
+        "--trial", type=positive_int, default=None, help="refuse unless this trial is pending"
     )
     p.set_defaults(func=discard_command)
 
@@ -192,7 +173,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--driver", required=True, help="sim (the simulated robot) or MODULE:CLASS (your driver)"
     )
     p.add_argument(
-        "--max-trials", type=_positive_int, default=None, help="stop after this many trials"
+        "--max-trials", type=positive_int, default=None, help="stop after this many trials"
     )
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=run_command)
