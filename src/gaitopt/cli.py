@@ -122,6 +122,20 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from gaitopt import bench
+
+    if args.episode_trials < 0:
+        raise UsageError(f"--episode-trials must be >= 0, got {args.episode_trials}")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.parallel_trials < 1 or args.repeats < 1:
+        raise UsageError("--parallel-trials and --repeats must be at least 1")
+    if not (math.isfinite(args.sim_seconds) and args.sim_seconds > 0):
+        raise UsageError(f"--sim-seconds must be positive, got {args.sim_seconds}")
+    return bench.main_args(args)
+
+
 def _cmd_params(args: argparse.Namespace) -> int:
     from gaitopt.params import PARAMETER_SETS, PARAMETERS
 
@@ -193,6 +207,32 @@ def build_parser() -> argparse.ArgumentParser:
     params = sub.add_parser("params", help="list the gait parameters of Table I")
     params.add_argument("--json", action="store_true")
     params.set_defaults(func=_cmd_params)
+
+    bench = sub.add_parser(
+        "bench",
+        help="what a simulated trial costs on this machine (docs/BENCHMARKS.md)",
+        description="Physics and trial throughput, parallel efficiency, worker memory, "
+        "trial time against d_exp, and a PGRL 2 episode on P1 end to end.",
+    )
+    bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.add_argument(
+        "--episode-trials",
+        type=int,
+        default=1000,
+        metavar="N",
+        help="trials of the timed episode (default 1000, the paper's; 0 skips it)",
+    )
+    bench.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: every core)"
+    )
+    bench.add_argument(
+        "--parallel-trials", type=int, default=8, help="batch size of the parallel measurement"
+    )
+    bench.add_argument(
+        "--sim-seconds", type=float, default=10.0, help="simulated time of a throughput run"
+    )
+    bench.add_argument("--repeats", type=int, default=3, help="best of this many runs")
+    bench.set_defaults(func=_cmd_bench)
 
     # one `optimize`: synthetic problems with --problem (optim), else a configuration
     optimize = optim_cli.add_parser(sub)

@@ -151,3 +151,23 @@ def push_force(pushes: tuple[Push, ...], t_s: float) -> tuple[float, float, floa
         if p.start_s <= t_s < p.start_s + p.duration_s:
             return p.force_n
     return None
+
+
+def push_schedule(
+    pushes: tuple[Push, ...], tick_s: float, n_ticks: int
+) -> dict[int, tuple[float, float, float]]:
+    """``{tick: force}`` for the ticks ``k`` in ``range(n_ticks)`` that a push acts at.
+
+    Exactly what :func:`push_force` gives at ``t = k * tick_s`` (it is called for
+    every tick near a push, so rounding at a push's edges is the same), computed
+    once per trial instead of once per tick. Ticks not in the dict have no push.
+    """
+    schedule: dict[int, tuple[float, float, float]] = {}
+    for p in pushes:
+        first = max(0, math.floor(p.start_s / tick_s) - 1)
+        last = min(n_ticks - 1, math.ceil((p.start_s + p.duration_s) / tick_s) + 1)
+        for k in range(first, last + 1):
+            force = push_force(pushes, k * tick_s)
+            if force is not None:
+                schedule[k] = force
+    return schedule

@@ -60,6 +60,15 @@ class SimRobot:
         self.nominal_friction = m.geom_friction.copy()
         self.nominal_floor_timeconst_s = float(m.geom_solref[self.floor_geom, 0])
         self.mass_kg = float(np.sum(m.body_mass))
+        # Views into ``data`` and plain indices for the per-tick reads (``data`` lives as
+        # long as the robot, so the views stay valid): no lookups, slices or numpy
+        # scalars in the control loop.
+        d = self.data
+        self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        self._root_linvel = d.qvel[self.root_dof : self.root_dof + 3]
+        self._torso_xpos = d.xpos[self.torso_id]
+        self._torso_xmat = d.xmat[self.torso_id]
+        self._gyro_x = self.sensors.gyro.start
 
     def _sensor_slice(self, name: str) -> slice:
         s = self.model.sensor(name)
@@ -91,11 +100,11 @@ class SimRobot:
         Gyro signs as :class:`gaitopt.gait.engine.Sensors`: roll positive tipping left,
         pitch positive tipping backwards; saturation is the MJCF sensor cutoff.
         """
-        sd = self.data.sensordata
-        g = sd[self.sensors.gyro]
+        sd = self.data.sensordata.tolist()  # Python floats: cheaper than numpy scalars
+        g = self._gyro_x
         fl = self.sensors.fsr_left
         fr = self.sensors.fsr_right
-        return (-g[0], -g[1], sd[fl[0]] + sd[fl[1]], sd[fr[0]] + sd[fr[1]])
+        return (-sd[g], -sd[g + 1], sd[fl[0]] + sd[fl[1]], sd[fr[0]] + sd[fr[1]])
 
     def sensors_now(self) -> Sensors:
         return Sensors(*self.read())
@@ -107,11 +116,11 @@ class SimRobot:
 
     def torso_position(self) -> np.ndarray:
         """World position of the trunk body, shape (3,), metres."""
-        return self.data.xpos[self.torso_id]
+        return self._torso_xpos
 
     def torso_tilt_rad(self) -> float:
         """Angle between the trunk's up axis and the world's vertical."""
-        up_z = self.data.xmat[self.torso_id][8]
+        up_z = self._torso_xmat[8]
         return math.acos(min(max(up_z, -1.0), 1.0))
 
     MAX_PLAUSIBLE_SPEED_MPS = 10.0
@@ -123,9 +132,8 @@ class SimRobot:
         MuJoCo flags bad accelerations (and then resets the state itself); a
         simulation that diverges without that shows as an implausible trunk speed.
         """
-        d = self.data
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        if self._badqacc.number > 0:
             return True
-        v = d.qvel[self.root_dof : self.root_dof + 3]
-        speed_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+        vx, vy, vz = self._root_linvel.tolist()
+        speed_sq = vx * vx + vy * vy + vz * vz
         return not speed_sq < self.MAX_PLAUSIBLE_SPEED_MPS**2  # NaN counts as unstable

@@ -160,60 +160,60 @@ def run_trial(
         first = engine.tick(Sensors(), 0.0)
         offsets = draw.offset_rad
         robot.reset(first)
-        start_xy = robot.torso_position()[:2].copy()
-        stand_height = float(robot.data.xpos[robot.pelvis_id][2])
+        # Everything the loop needs, looked up once: per-tick Python work is a few
+        # microseconds against hundreds of MuJoCo's (docs/BENCHMARKS.md).
+        pushes = dist.push_schedule(draw.pushes, dt, n_ticks)
+        noise_rows = noise.tolist()
+        torso_xpos = robot.torso_position()
+        start_x, start_y = torso_xpos[:2].tolist()
+        pelvis_xpos = robot.data.xpos[robot.pelvis_id]
+        stand_height = float(pelvis_xpos[2])
+        fall_height = settings.fall_height_fraction * stand_height
+        fall_tilt = settings.fall_tilt_rad
+        d_exp = settings.d_exp_m
         xfrc = robot.data.xfrc_applied[robot.torso_id]
-        window_ticks = max(1, int(round(settings.top_speed_window_s / dt)))
-        history = np.empty((n_ticks + 1, 2))
-        history[0] = start_xy
-        top_speed = 0.0
+        ctrl = np.empty(n_servos)
+        xs, ys = [start_x], [start_y]  # the trunk's path, for the top speed
+        push = None
         reason = "timeout"
         distance = 0.0
         t = 0.0
         ticks = 0
         targets = first
         for tick in range(n_ticks):
-            push = dist.push_force(draw.pushes, t)
-            if push is None:
-                xfrc[:3] = 0.0
-            else:
-                xfrc[:3] = push
-            robot.step(np.add(targets, offsets))
+            force = pushes.get(tick)
+            if force is not push:  # xfrc_applied keeps its value between ticks
+                xfrc[:3] = 0.0 if force is None else force
+                push = force
+            robot.step(np.add(targets, offsets, out=ctrl))
             ticks = tick + 1
             t = ticks * dt
             if robot.is_unstable():
                 reason = "unstable"
                 break
             roll, pitch, f_left, f_right = robot.read()
-            n = noise[tick]
+            n0, n1, n2, n3 = noise_rows[tick]
             sensors = Sensors(
-                min(max(roll + n[0], -gyro_limit), gyro_limit),
-                min(max(pitch + n[1], -gyro_limit), gyro_limit),
-                max(f_left + n[2], 0.0),
-                max(f_right + n[3], 0.0),
+                min(max(roll + n0, -gyro_limit), gyro_limit),
+                min(max(pitch + n1, -gyro_limit), gyro_limit),
+                max(f_left + n2, 0.0),
+                max(f_right + n3, 0.0),
             )
             targets = engine.tick(sensors, dt)
-            xy = robot.torso_position()[:2]
-            history[ticks] = xy
-            distance = math.hypot(xy[0] - start_xy[0], xy[1] - start_xy[1])
-            if ticks >= window_ticks:
-                back = history[ticks - window_ticks]
-                moved = math.hypot(xy[0] - back[0], xy[1] - back[1])
-                top_speed = max(top_speed, moved / settings.top_speed_window_s)
+            x, y, z = torso_xpos.tolist()
+            xs.append(x)
+            ys.append(y)
+            distance = math.hypot(x - start_x, y - start_y)
             if trace is not None:
                 trace.time_s.append(t)
                 trace.trunk_phase_rad.append(engine.clock.phase_rad)
                 trace.heel_force_n.append((sensors.heel_force_left_n, sensors.heel_force_right_n))
                 trace.omega_radps.append((sensors.omega_roll_radps, sensors.omega_pitch_radps))
-                trace.torso_xyz_m.append(tuple(robot.torso_position()))
-            if distance >= settings.d_exp_m:
+                trace.torso_xyz_m.append((x, y, z))
+            if distance >= d_exp:
                 reason = "reached"
                 break
-            if (
-                robot.torso_tilt_rad() > settings.fall_tilt_rad
-                or robot.data.xpos[robot.pelvis_id][2]
-                < settings.fall_height_fraction * stand_height
-            ):
+            if robot.torso_tilt_rad() > fall_tilt or pelvis_xpos[2] < fall_height:
                 reason = "fell"
                 break
     finally:
@@ -238,6 +238,7 @@ def run_trial(
         )
     time_s = max(t, dt)
     reached = reason == "reached"
+    window_ticks = max(1, int(round(settings.top_speed_window_s / dt)))
     return TrialOutcome(
         distance_m=distance,
         time_s=time_s,
@@ -245,11 +246,35 @@ def run_trial(
         reached=reached,
         reason=reason,
         speed_mps=distance / time_s,
-        top_speed_mps=top_speed,
+        top_speed_mps=top_speed(xs, ys, window_ticks, settings.top_speed_window_s),
         fitness=fitness(distance, time_s, settings.d_exp_m, settings.v_max_mps),
         seed=seed,
         wall_s=time.perf_counter() - wall_start,
     )
+
+
+def top_speed(xs: list[float], ys: list[float], window_ticks: int, window_s: float) -> float:
+    """The highest average speed over ``window_ticks`` ticks of the path ``(xs, ys)``.
+
+    ``max_k hypot(p_k - p_{k-w}) / window_s`` over ``k >= w`` (0 for a shorter
+    path), bit for bit what a running maximum with ``math.hypot`` inside the loop
+    gives: numpy finds the few ticks whose squared distance is within 1e-9 of the
+    largest, and ``math.hypot`` decides between them. NaNs are ignored, as
+    Python's ``max`` ignores them in a running maximum.
+    """
+    if len(xs) <= window_ticks:
+        return 0.0
+    x, y = np.asarray(xs), np.asarray(ys)
+    dx = x[window_ticks:] - x[:-window_ticks]
+    dy = y[window_ticks:] - y[:-window_ticks]
+    sq = dx * dx + dy * dy
+    finite = ~np.isnan(sq)
+    if not finite.any():
+        return 0.0
+    peak = sq[finite].max()
+    candidates = np.flatnonzero(finite & (sq >= peak * (1.0 - 1e-9)))
+    moved = max(math.hypot(dx[i], dy[i]) for i in candidates)
+    return max(0.0, moved / window_s)
 
 
 def _invalid(seed: int, message: str) -> TrialOutcome:
