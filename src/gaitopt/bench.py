@@ -22,6 +22,7 @@ trials of each configuration's start gait, in this process, nothing stored.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import resource
@@ -203,16 +204,22 @@ class MeasuredObjective:
         return outcome
 
 
-def episode_like_batch(n_trials: int, seed: int = 0) -> tuple[Any, list[list[float]]]:
+def episode_like_batch(
+    n_trials: int, seed: int = 0, *, d_exp_m: float | None = None
+) -> tuple[Any, list[list[float]]]:
     """PGRL 2's objective on P1 and ``n_trials`` vectors near the hand-tuned start.
 
     Perturbations of +-0.05 in [0, 1]^N, like an episode's first batches: some walk
-    the 4.5 m, some fall early, as in an episode.
+    the 4.5 m, some fall early, as in an episode. ``d_exp_m`` overrides the
+    configuration's distance (shorter trials for quick runs).
     """
     from gaitopt.experiments import config as cfg
     from gaitopt.experiments.objectives import make_objective, start_vector
 
     [config] = cfg.resolve("pgrl2").configurations
+    if d_exp_m is not None:
+        trial = dataclasses.replace(config.trial, d_exp_m=d_exp_m)
+        config = dataclasses.replace(config, trial=trial)
     objective = make_objective(config)
     x0 = start_vector(config)
     assert x0 is not None
@@ -259,13 +266,15 @@ def run_batch(objective: Any, xs: Sequence[Sequence[float]], workers: int) -> di
     }
 
 
-def parallel(n_trials: int, max_workers: int, repeats: int = 1) -> dict[str, Any]:
+def parallel(
+    n_trials: int, max_workers: int, repeats: int = 1, *, d_exp_m: float | None = None
+) -> dict[str, Any]:
     """Trials per second for 1..max_workers workers on the same batch; the efficiency.
 
     The batch is the same for every worker count (same vectors, same seeds), so
     the results must agree; the trials per second are the best of ``repeats``.
     """
-    objective, xs = episode_like_batch(n_trials)
+    objective, xs = episode_like_batch(n_trials, d_exp_m=d_exp_m)
     rows: dict[int, dict[str, Any]] = {}
     for _ in range(repeats):
         for workers in range(1, max_workers + 1):
@@ -382,8 +391,9 @@ def _calibration_key(objective: Any) -> Any:
 
 
 def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list[PlanEstimate]:
-    """Time ``calibration_trials`` trials of each plan's start gait in this process.
+    """Time ``calibration_trials`` trials of each plan's start gait in this process (CPU s).
 
+    A configuration that starts at random is calibrated on one random vector.
     Configurations with the same base gait and trial settings share one calibration.
     Nothing is stored and no worker is started. An optimised gait walks faster than
     the start gait (shorter trials) and a falling one stops early: the estimate is
@@ -396,14 +406,16 @@ def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list
     for plan in plans:
         objective = plan.objective
         x0 = start_vector(plan.config)
-        x = x0.tolist() if x0 is not None else [0.5] * objective.n_dims
+        if x0 is None:  # a random start: a random vector, as the search begins
+            x0 = np.random.default_rng(0).uniform(0.0, 1.0, objective.n_dims)
+        x = x0.tolist()
         key = (_calibration_key(objective), tuple(x))
         if key not in cache:
             walls, sims = [], []
             for seed in range(calibration_trials):
-                start = time.perf_counter()
+                start = cpu_clock()
                 outcome = objective(x, seed)
-                walls.append(time.perf_counter() - start)
+                walls.append(cpu_clock() - start)
                 sims.append(float(outcome.get("time_s", 0.0)))
             cache[key] = (float(np.mean(walls)), float(np.mean(sims)))
         trial_s, sim_s = cache[key]
@@ -426,11 +438,11 @@ def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
     lines.append(
         f"total: {total} trials, {total_core_s / 3600:.2f} core-hours; "
         f"about {_duration(wall)} with {parallel_trials} worker(s) "
-        f"on {cores} core(s), at ideal parallel efficiency"
+        f"on {cores} core(s) at ideal parallel efficiency"
     )
     lines.append(
-        "(from calibration trials of each start gait in this process; trials already "
-        "stored in the database are not subtracted; nothing was run or stored)"
+        "(CPU time of calibration trials of each start gait, in this process; trials "
+        "already stored in the database are not subtracted; nothing was stored)"
     )
     return "\n".join(lines)
 
@@ -454,6 +466,7 @@ def run_all(
     workers: int | None = None,
     episode_trials: int | None = EPISODE_TRIALS,
     distances_m: Sequence[float] = (1.0, 2.0, 4.5),
+    parallel_d_exp_m: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Every figure of ``gaitopt bench``; ``episode_trials=None`` skips the episode."""
@@ -473,7 +486,7 @@ def run_all(
     say("throughput (physics, trial, replay)")
     result.update(throughput(sim_seconds, repeats))
     say(f"parallel: {parallel_trials} trials on 1..{workers} workers")
-    par = parallel(parallel_trials, workers)
+    par = parallel(parallel_trials, workers, d_exp_m=parallel_d_exp_m)
     result["parallel_efficiency"] = par["parallel_efficiency"]
     result["peak_rss_mb"] = par["peak_rss_mb"]
     result["parallel"] = par
@@ -535,15 +548,34 @@ def format_result(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+QUICK = {
+    "sim_seconds": 2.0,
+    "repeats": 1,
+    "parallel_trials": 2,
+    "episode_trials": 4,
+    "distances_m": (0.3, 0.6),
+    "parallel_d_exp_m": 0.5,
+}
+"""``gaitopt bench --quick``: every code path on tiny sizes (a smoke test, not figures)."""
+
+
 def main_args(args: Any) -> int:
     """``gaitopt bench``: run everything, print text or JSON."""
-    episode_trials = None if args.episode_trials == 0 else args.episode_trials
+    sizes: dict[str, Any] = {
+        "sim_seconds": args.sim_seconds,
+        "repeats": args.repeats,
+        "parallel_trials": args.parallel_trials,
+        "episode_trials": args.episode_trials,
+    }
+    if args.quick:
+        sizes = dict(QUICK)
+        if args.episode_trials != EPISODE_TRIALS:
+            sizes["episode_trials"] = args.episode_trials
+    if sizes["episode_trials"] == 0:
+        sizes["episode_trials"] = None
     result = run_all(
-        sim_seconds=args.sim_seconds,
-        repeats=args.repeats,
-        parallel_trials=args.parallel_trials,
+        **sizes,
         workers=args.workers,
-        episode_trials=episode_trials,
         progress=None if args.json else lambda msg: print(f"bench: {msg}", file=sys.stderr),
     )
     if args.json:

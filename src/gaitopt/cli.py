@@ -232,6 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--sim-seconds", type=float, default=10.0, help="simulated time of a throughput run"
     )
     bench.add_argument("--repeats", type=int, default=3, help="best of this many runs")
+    bench.add_argument(
+        "--quick", action="store_true", help="tiny sizes: checks that it runs, not figures"
+    )
     bench.set_defaults(func=_cmd_bench)
 
     # one `optimize`: synthetic problems with --problem (optim), else a configuration

@@ -205,6 +205,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--trials", type=_positive, default=None, help="trials per episode (1000)")
     p.add_argument("--top", type=_positive, default=None, help="K best per episode (10)")
     p.add_argument("--reevals", type=_positive, default=None, help="R re-evaluations (10)")
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="print the estimated time (from calibration trials) and stop: nothing is "
+        "run on workers, nothing is written",
+    )
     _add_execution(p)
     p.set_defaults(func=experiment_command)
 
@@ -324,6 +330,8 @@ def experiment_command(args: argparse.Namespace) -> int:
         "seed": args.seed,
     }
     plans = _plans(group, args, search_only=False, overrides=overrides)
+    if args.dry_run:
+        return _dry_run(group, plans, args)
     _execute(plans, args, group.name)
     with open_store(args.db) as store:
         results = [run_result(store, p.run) for p in plans]
@@ -341,6 +349,44 @@ def experiment_command(args: argparse.Namespace) -> int:
         return 0
     print(f"{group.name}: {group.description}".rstrip(": "))
     print(summary_table([(r.run, r.summary, r.best_mean) for r in results]))
+    return 0
+
+
+def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -> int:
+    """Estimate the experiment's time from calibration trials; touch no database."""
+    import os
+
+    from gaitopt import bench
+
+    estimates = bench.estimate_plans(plans)
+    workers = args.workers or os.cpu_count() or 1
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "experiment": group.name,
+                    "dry_run": True,
+                    "workers": workers,
+                    "runs": [
+                        {
+                            "run": e.run,
+                            "trials": e.trials,
+                            "trial_s": e.trial_s,
+                            "sim_s": e.sim_s,
+                            "core_s": e.core_s,
+                        }
+                        for e in estimates
+                    ],
+                    "core_s": sum(e.core_s for e in estimates),
+                },
+                indent=2,
+            )
+        )
+        return 0
+    print(f"{group.name}: dry run, nothing started")
+    print(bench.format_estimate(estimates, workers))
+    if args.scheduler is not None:
+        print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0
 
 

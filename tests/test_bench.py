@@ -1,0 +1,58 @@
+"""``gaitopt bench`` and its measurements: they run and they measure the right thing.
+
+No timings are asserted (the machine may be loaded); only that the figures exist,
+that the replay is the trial's physics and that worker counts agree on results.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from gaitopt import bench
+from gaitopt.cli import main
+from gaitopt.sim import disturbances
+from gaitopt.sim.trial import TrialSettings, shared_robot
+
+
+def test_the_replay_is_the_trial_physics_bit_for_bit():
+    pushes = disturbances.DisturbanceSettings(push_rate_hz=5.0)
+    settings = TrialSettings(d_exp_m=100.0, time_limit_s=1.5, disturbances=pushes)
+    records = bench.record_trial(settings, seed=4)
+    trial_qpos = shared_robot().data.qpos.copy()
+    assert any(push.any() for _, push in records)  # the pushes are replayed too
+    wall, replay_qpos = bench.replay(records, settings, seed=4)
+    assert wall > 0
+    assert np.array_equal(trial_qpos, replay_qpos)
+
+
+def test_parallel_batches_agree_across_worker_counts():
+    result = bench.parallel(2, 2, d_exp_m=0.3)
+    rows = result["by_workers"]
+    assert [r["workers"] for r in rows] == [1, 2]
+    assert rows[0]["efficiency"] == 1.0
+    assert 0 < result["peak_rss_mb"] < 10_000
+    assert rows[0]["sim_s"] == rows[1]["sim_s"]
+
+
+def test_bench_quick_prints_every_headline_figure(capsys):
+    assert main(["bench", "--quick", "--json", "--workers", "1", "--episode-trials", "2"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    for key in (
+        "physics_steps_per_s",
+        "trial_steps_per_s",
+        "ratio",
+        "parallel_efficiency",
+        "peak_rss_mb",
+        "episode_wall_s",
+    ):
+        assert key in result, key
+    assert result["episode"]["trials"] == 2
+    assert result["d_exp_growth"]["trials"]
+    assert result["machine"]["cpus"] >= 1
+
+
+def test_bench_rejects_bad_sizes(capsys):
+    assert main(["bench", "--episode-trials", "-1"]) == 2
+    assert "episode-trials" in capsys.readouterr().err
