@@ -271,6 +271,9 @@ def parallel(
 ) -> dict[str, Any]:
     """Trials per second for 1..max_workers workers on the same batch; the efficiency.
 
+    ``parallel_efficiency`` is that of as many workers as cores (or ``max_workers``
+    if fewer); more workers than cores show what oversubscription costs.
+
     The batch is the same for every worker count (same vectors, same seeds), so
     the results must agree; the trials per second are the best of ``repeats``.
     """
@@ -290,6 +293,7 @@ def parallel(
     fitness = {w: r.pop("fitness") for w, r in rows.items()}
     if len({tuple(f) for f in fitness.values()}) != 1:
         raise RuntimeError("different worker counts gave different results")
+    cores = min(max_workers, os.cpu_count() or 1)
     one = rows[1]["trials_per_s"]
     for workers, row in rows.items():
         row["efficiency"] = round(row["trials_per_s"] / one / workers, 3)
@@ -300,7 +304,8 @@ def parallel(
     return {
         "trials": n_trials,
         "by_workers": [rows[w] for w in sorted(rows)],
-        "parallel_efficiency": rows[max_workers]["efficiency"],
+        "parallel_efficiency": rows[cores]["efficiency"],
+        "parallel_efficiency_workers": cores,
         "peak_rss_mb": max(r["peak_rss_mb"] for r in rows.values()),
     }
 
@@ -467,6 +472,8 @@ def run_all(
     episode_trials: int | None = EPISODE_TRIALS,
     distances_m: Sequence[float] = (1.0, 2.0, 4.5),
     parallel_d_exp_m: float | None = None,
+    max_parallel: int | None = None,
+    episode_serial: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Every figure of ``gaitopt bench``; ``episode_trials=None`` skips the episode."""
@@ -485,8 +492,9 @@ def run_all(
     }
     say("throughput (physics, trial, replay)")
     result.update(throughput(sim_seconds, repeats))
-    say(f"parallel: {parallel_trials} trials on 1..{workers} workers")
-    par = parallel(parallel_trials, workers, d_exp_m=parallel_d_exp_m)
+    sweep = max_parallel or workers
+    say(f"parallel: {parallel_trials} trials on 1..{sweep} workers")
+    par = parallel(parallel_trials, sweep, d_exp_m=parallel_d_exp_m)
     result["parallel_efficiency"] = par["parallel_efficiency"]
     result["peak_rss_mb"] = par["peak_rss_mb"]
     result["parallel"] = par
@@ -497,6 +505,14 @@ def run_all(
         episode = episode_wall_s(episode_trials, workers)
         result["episode_wall_s"] = episode["wall_s"]
         result["episode"] = episode
+        if episode_serial and workers > 1:
+            say(f"episode again on 1 worker, {episode_trials} trials")
+            serial = episode_wall_s(episode_trials, 1)
+            result["episode_serial"] = serial
+            # same trials (same seeds, same optimiser), so wall times compare directly
+            result["episode_parallel_efficiency"] = round(
+                serial["wall_s"] / episode["wall_s"] / min(workers, os.cpu_count() or 1), 3
+            )
     result["machine"]["load_average_end"] = [round(x, 2) for x in os.getloadavg()]
     result["driver_peak_rss_mb"] = round(
         resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1
@@ -513,6 +529,7 @@ SUMMARY_KEYS = (
     "parallel_efficiency",
     "peak_rss_mb",
     "episode_wall_s",
+    "episode_parallel_efficiency",
 )
 
 
@@ -545,6 +562,9 @@ def format_result(result: dict[str, Any]) -> str:
             f"episode: {e['trials']} trials on {e['workers']} workers in {e['wall_s']} s "
             f"({e['per_trial_s']} s/trial; 1000 trials ~ {e['extrapolated_1000_trials_s']} s)"
         )
+    if "episode_serial" in result:
+        e = result["episode_serial"]
+        lines.append(f"episode on 1 worker: {e['wall_s']} s")
     return "\n".join(lines)
 
 
@@ -576,6 +596,8 @@ def main_args(args: Any) -> int:
     result = run_all(
         **sizes,
         workers=args.workers,
+        max_parallel=args.max_parallel,
+        episode_serial=args.episode_serial,
         progress=None if args.json else lambda msg: print(f"bench: {msg}", file=sys.stderr),
     )
     if args.json:

@@ -129,6 +129,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise UsageError(f"--episode-trials must be >= 0, got {args.episode_trials}")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.max_parallel is not None and args.max_parallel < 1:
+        raise UsageError(f"--max-parallel must be >= 1, got {args.max_parallel}")
     if args.parallel_trials < 1 or args.repeats < 1:
         raise UsageError("--parallel-trials and --repeats must be at least 1")
     if not (math.isfinite(args.sim_seconds) and args.sim_seconds > 0):
@@ -229,9 +231,22 @@ def build_parser() -> argparse.ArgumentParser:
         "--parallel-trials", type=int, default=8, help="batch size of the parallel measurement"
     )
     bench.add_argument(
+        "--max-parallel",
+        type=int,
+        default=None,
+        metavar="W",
+        help="measure the batch on 1..W workers (default: --workers); W > cores shows "
+        "oversubscription",
+    )
+    bench.add_argument(
         "--sim-seconds", type=float, default=10.0, help="simulated time of a throughput run"
     )
     bench.add_argument("--repeats", type=int, default=3, help="best of this many runs")
+    bench.add_argument(
+        "--episode-serial",
+        action="store_true",
+        help="also run the episode on one worker: the episode's own parallel efficiency",
+    )
     bench.add_argument(
         "--quick", action="store_true", help="tiny sizes: checks that it runs, not figures"
     )
