@@ -49,6 +49,7 @@ def test_bench_quick_prints_every_headline_figure(capsys):
     ):
         assert key in result, key
     assert result["episode"]["trials"] == 2
+    assert set(result["episode"]["schedule_bound_efficiency"]) == {"2", "4", "8"}
     assert result["d_exp_growth"]["trials"]
     assert result["machine"]["cpus"] >= 1
 
@@ -56,3 +57,20 @@ def test_bench_quick_prints_every_headline_figure(capsys):
 def test_bench_rejects_bad_sizes(capsys):
     assert main(["bench", "--episode-trials", "-1"]) == 2
     assert "episode-trials" in capsys.readouterr().err
+
+
+def test_makespan_waits_for_each_batch():
+    # two batches: [3, 1] then [2]; on 2 workers: max(3, 1) + 2
+    assert bench.makespan([3.0, 1.0, 2.0], [2, 1], 2) == 5.0
+    assert bench.makespan([3.0, 1.0, 2.0], [2, 1], 1) == 6.0
+    # one batch of three on two workers: greedy puts the third on the first free one
+    assert bench.makespan([1.0, 1.0, 1.0], [3], 2) == 2.0
+
+
+def test_episode_batches_cover_the_budget():
+    from gaitopt.experiments import config as cfg
+
+    [reference] = cfg.resolve("pgrl2").configurations
+    config = reference.with_overrides(budget_trials=50, episodes=1)
+    sizes = bench.episode_batches(config, [1.0 + 0.01 * k for k in range(50)])
+    assert sum(sizes) == 50 and min(sizes) >= 1

@@ -198,7 +198,9 @@ class MeasuredObjective:
         return int(self.objective.n_dims)
 
     def __call__(self, x: Sequence[float], seed: int) -> dict[str, Any]:
+        start = cpu_clock()
         outcome = self.objective(x, seed)
+        outcome["worker_cpu_s"] = cpu_clock() - start
         outcome["worker_maxrss_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         outcome["worker_pid"] = os.getpid()
         return outcome
@@ -261,6 +263,7 @@ def run_batch(objective: Any, xs: Sequence[Sequence[float]], workers: int) -> di
         "wall_s": wall,
         "trials_per_s": len(xs) / wall,
         "sim_s": sum(o["time_s"] for o in outcomes),
+        "cpu_s_per_trial": sum(o["worker_cpu_s"] for o in outcomes) / len(outcomes),
         "peak_rss_mb": max(o["worker_maxrss_kb"] for o in outcomes) / 1024.0,
         "fitness": sorted((i, o["fitness"]) for (i, _), o in zip(results, outcomes, strict=True)),
     }
@@ -295,8 +298,13 @@ def parallel(
         raise RuntimeError("different worker counts gave different results")
     cores = min(max_workers, os.cpu_count() or 1)
     one = rows[1]["trials_per_s"]
+    one_cpu = rows[1]["cpu_s_per_trial"]
     for workers, row in rows.items():
         row["efficiency"] = round(row["trials_per_s"] / one / workers, 3)
+        # what W processes side by side cost each other (caches, memory bandwidth),
+        # whatever else holds the cores: the efficiency of a quiet machine, at best
+        row["cpu_efficiency"] = round(one_cpu / row["cpu_s_per_trial"], 3)
+        row["cpu_s_per_trial"] = round(row["cpu_s_per_trial"], 3)
         row["wall_s"] = round(row["wall_s"], 2)
         row["trials_per_s"] = round(row["trials_per_s"], 3)
         row["sim_s"] = round(row["sim_s"], 1)
@@ -306,6 +314,7 @@ def parallel(
         "by_workers": [rows[w] for w in sorted(rows)],
         "parallel_efficiency": rows[cores]["efficiency"],
         "parallel_efficiency_workers": cores,
+        "cpu_efficiency": rows[cores]["cpu_efficiency"],
         "peak_rss_mb": max(r["peak_rss_mb"] for r in rows.values()),
     }
 
@@ -314,9 +323,9 @@ def parallel(
 
 
 def d_exp_growth(distances_m: Sequence[float], seeds: Sequence[int] = (0, 1)) -> dict[str, Any]:
-    """Wall and simulated time of the default gait's trials against ``d_exp``.
+    """CPU, wall and simulated time of the default gait's trials against ``d_exp``.
 
-    Also a least-squares line ``wall_s = a + b * d_exp_m`` over the trials that
+    Also a least-squares line ``cpu_s = a + b * d_exp_m`` over the trials that
     reached d_exp, for predicting other distances.
     """
     from gaitopt.params import DEFAULTS
@@ -326,22 +335,25 @@ def d_exp_growth(distances_m: Sequence[float], seeds: Sequence[int] = (0, 1)) ->
     for d in distances_m:
         settings = TrialSettings(d_exp_m=d, time_limit_s=max(60.0, 30.0 * d))
         for seed in seeds:
+            start = cpu_clock()
             outcome = run_trial(DEFAULTS, settings, seed)
+            cpu = cpu_clock() - start
             rows.append(
                 {
                     "d_exp_m": d,
                     "seed": seed,
                     "reason": outcome.reason,
                     "sim_s": round(outcome.time_s, 2),
+                    "cpu_s": round(cpu, 3),
                     "wall_s": round(outcome.wall_s, 3),
-                    "realtime_factor": round(outcome.time_s / outcome.wall_s, 1),
+                    "realtime_factor": round(outcome.time_s / cpu, 1),
                 }
             )
     reached = [r for r in rows if r["reason"] == "reached"]
     fit = None
     if len({r["d_exp_m"] for r in reached}) >= 2:
-        b, a = np.polyfit([r["d_exp_m"] for r in reached], [r["wall_s"] for r in reached], 1)
-        fit = {"wall_s_at_0_m": round(float(a), 3), "wall_s_per_m": round(float(b), 3)}
+        b, a = np.polyfit([r["d_exp_m"] for r in reached], [r["cpu_s"] for r in reached], 1)
+        fit = {"cpu_s_at_0_m": round(float(a), 3), "cpu_s_per_m": round(float(b), 3)}
     return {"trials": rows, "fit": fit}
 
 
@@ -363,7 +375,9 @@ def episode_wall_s(n_trials: int, workers: int | None = None) -> dict[str, Any]:
         if done.returncode != 0:
             raise RuntimeError(f"the episode failed (exit {done.returncode}): {done.stderr}")
         result = json.loads(done.stdout)
+        bound = episode_schedule_bound(db, result["run"], n_trials)
     return {
+        "schedule_bound_efficiency": bound,
         "trials": n_trials,
         "workers": workers or os.cpu_count() or 1,
         "wall_s": round(wall, 1),
@@ -371,6 +385,58 @@ def episode_wall_s(n_trials: int, workers: int | None = None) -> dict[str, Any]:
         "extrapolated_1000_trials_s": round(wall * EPISODE_TRIALS / n_trials, 1),
         "best_mean_fitness": result["best"]["mean_fitness"],
     }
+
+
+def episode_batches(config: Any, fitness: Sequence[float]) -> list[int]:
+    """The batch sizes the episode's optimiser asked for, told ``fitness`` in order."""
+    from gaitopt.experiments.engine import registry_optimizer
+
+    optimizer = registry_optimizer(config, 0)
+    sizes: list[int] = []
+    told = 0
+    while told < len(fitness):
+        requests = optimizer.ask(len(fitness) - told)
+        for k, request in enumerate(requests):
+            optimizer.tell(request.id, fitness[told + k])
+        sizes.append(len(requests))
+        told += len(requests)
+    return sizes
+
+
+def makespan(durations: Sequence[float], batches: Sequence[int], workers: int) -> float:
+    """Wall time of batches run one after another, each greedily on ``workers`` workers."""
+    total, start = 0.0, 0
+    for size in batches:
+        free = [0.0] * workers
+        for d in durations[start : start + size]:
+            free[free.index(min(free))] += d
+        total += max(free)
+        start += size
+    return total
+
+
+def episode_schedule_bound(
+    db: Path, run: str, n_trials: int, workers: Sequence[int] = (2, 4, 8)
+) -> dict[int, float]:
+    """The best parallel efficiency an episode's batches allow, per worker count.
+
+    The optimiser waits for each batch (PGRL 2 asks for 1 to 10 trials at a time),
+    so W workers idle while a batch has fewer than W trials left. With the stored
+    trial durations and the optimiser's own batch sizes this is sum(durations) /
+    (W * makespan): what a quiet machine with W free cores would reach at most.
+    """
+    from gaitopt.experiments import config as cfg
+    from gaitopt.experiments.store import open_store
+
+    [reference] = cfg.resolve("pgrl2").configurations
+    config = reference.with_overrides(budget_trials=n_trials, episodes=1)
+    with open_store(db, create=False) as store:
+        records = store.search_trials(run, 0)
+    ordered = [records[i] for i in sorted(records)]
+    durations = [r.duration_s for r in ordered]
+    batches = episode_batches(config, [float(r.outcome["fitness"]) for r in ordered])
+    total = sum(durations)
+    return {w: round(total / (w * makespan(durations, batches, w)), 3) for w in workers}
 
 
 # --- the dry run's estimate -----------------------------------------------------------
@@ -496,6 +562,7 @@ def run_all(
     say(f"parallel: {parallel_trials} trials on 1..{sweep} workers")
     par = parallel(parallel_trials, sweep, d_exp_m=parallel_d_exp_m)
     result["parallel_efficiency"] = par["parallel_efficiency"]
+    result["cpu_efficiency"] = par["cpu_efficiency"]
     result["peak_rss_mb"] = par["peak_rss_mb"]
     result["parallel"] = par
     say(f"cost growth against d_exp {list(distances_m)}")
@@ -527,6 +594,7 @@ SUMMARY_KEYS = (
     "replay_steps_per_s",
     "replay_ratio",
     "parallel_efficiency",
+    "cpu_efficiency",
     "peak_rss_mb",
     "episode_wall_s",
     "episode_parallel_efficiency",
@@ -545,22 +613,30 @@ def format_result(result: dict[str, Any]) -> str:
     for row in result["parallel"]["by_workers"]:
         lines.append(
             f"  {row['workers']} workers: {row['trials_per_s']:.3f} trials/s, "
-            f"efficiency {row['efficiency']:.3f}, peak RSS {row['peak_rss_mb']:.0f} MB"
+            f"efficiency {row['efficiency']:.3f}, CPU s/trial {row['cpu_s_per_trial']:.3f} "
+            f"(cpu efficiency {row['cpu_efficiency']:.3f}), peak RSS {row['peak_rss_mb']:.0f} MB"
         )
     lines.append("trial time against d_exp (default gait):")
     for row in result["d_exp_growth"]["trials"]:
         lines.append(
             f"  d_exp {row['d_exp_m']:4.1f} m seed {row['seed']}: {row['reason']:8s} "
-            f"{row['sim_s']:6.1f} s simulated in {row['wall_s']:6.2f} s"
+            f"{row['sim_s']:6.1f} s simulated in {row['cpu_s']:6.2f} s CPU "
+            f"({row['wall_s']:.2f} s wall)"
         )
     fit = result["d_exp_growth"]["fit"]
     if fit:
-        lines.append(f"  wall_s = {fit['wall_s_at_0_m']} + {fit['wall_s_per_m']} * d_exp_m")
+        lines.append(f"  cpu_s = {fit['cpu_s_at_0_m']} + {fit['cpu_s_per_m']} * d_exp_m")
     if "episode" in result:
         e = result["episode"]
         lines.append(
             f"episode: {e['trials']} trials on {e['workers']} workers in {e['wall_s']} s "
             f"({e['per_trial_s']} s/trial; 1000 trials ~ {e['extrapolated_1000_trials_s']} s)"
+        )
+    if "episode" in result:
+        bound = result["episode"]["schedule_bound_efficiency"]
+        lines.append(
+            "episode's batches allow at most this efficiency: "
+            + ", ".join(f"{w} workers {v}" for w, v in bound.items())
         )
     if "episode_serial" in result:
         e = result["episode_serial"]
