@@ -457,18 +457,20 @@ class PlanEstimate:
 
 
 def _calibration_key(objective: Any) -> Any:
-    base, trial = getattr(objective, "base", None), getattr(objective, "trial", None)
-    return (type(objective).__name__, base, trial) if base is not None else objective
+    trial = getattr(objective, "trial", None)
+    return (type(objective).__name__, trial) if trial is not None else objective
 
 
 def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list[PlanEstimate]:
     """Time ``calibration_trials`` trials of each plan's start gait in this process (CPU s).
 
-    A configuration that starts at random is calibrated on one random vector.
-    Configurations with the same base gait and trial settings share one calibration.
-    Nothing is stored and no worker is started. An optimised gait walks faster than
-    the start gait (shorter trials) and a falling one stops early: the estimate is
-    that of the start gait's trials.
+    Every configuration is calibrated on the hand-tuned gait (a walking gait), also
+    one whose search starts at random: a random gait falls within a second, the
+    gaits the search then finds walk. Configurations with the same gait and trial
+    settings share one calibration. Nothing is stored and no worker is started. An
+    optimised gait walks faster than the start gait (shorter trials) and a falling
+    one stops early: the estimate is that of trials as long as the start gait's,
+    an upper bound for most searches.
     """
     from gaitopt.experiments.objectives import start_vector
 
@@ -476,11 +478,14 @@ def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list
     out = []
     for plan in plans:
         objective = plan.objective
-        x0 = start_vector(plan.config)
-        if x0 is None:  # a random start: a random vector, as the search begins
-            x0 = np.random.default_rng(0).uniform(0.0, 1.0, objective.n_dims)
+        # the hand-tuned start gait even for a search that starts at random: a random
+        # gait falls within a second, the walking gaits the search finds do not
+        x0 = start_vector(dataclasses.replace(plan.config, start="hand-tuned"))
+        if x0 is None:
+            x0 = np.full(objective.n_dims, 0.5)
         x = x0.tolist()
-        key = (_calibration_key(objective), tuple(x))
+        # the start is the base gait itself (up to rounding): one calibration per base
+        key = (_calibration_key(objective), getattr(objective, "base", None) or tuple(x))
         if key not in cache:
             walls, sims = [], []
             for seed in range(calibration_trials):
@@ -512,8 +517,9 @@ def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
         f"on {cores} core(s) at ideal parallel efficiency"
     )
     lines.append(
-        "(CPU time of calibration trials of each start gait, in this process; trials "
-        "already stored in the database are not subtracted; nothing was stored)"
+        "(CPU time of calibration trials of the hand-tuned gait, in this process: "
+        "trials as long as a walking gait's; falls are cheaper; trials already stored "
+        "in the database are not subtracted; nothing was stored)"
     )
     return "\n".join(lines)
 
