@@ -356,9 +356,9 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
     """Estimate the experiment's time from calibration trials; touch no database."""
     import os
 
-    from gaitopt import bench
+    from gaitopt.experiments import estimate
 
-    estimates = bench.estimate_plans(plans)
+    estimates = estimate.estimate_plans(plans)
     workers = args.workers or os.cpu_count() or 1
     if args.json:
         print(
@@ -384,7 +384,7 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
         )
         return 0
     print(f"{group.name}: dry run, nothing started")
-    print(bench.format_estimate(estimates, workers))
+    print(estimate.format_estimate(estimates, workers))
     if args.scheduler is not None:
         print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0

@@ -1,0 +1,148 @@
+"""Physics, trial and replay rates on one core, interleaved, in CPU time.
+
+- ``physics_steps_per_s``: ``mj_step`` on the standing robot with constant targets;
+- ``trial_steps_per_s``: physics steps per second inside ``run_trial`` (gait engine,
+  feedback, noise, pushes, bookkeeping), and ``ratio`` = trial / physics;
+- ``replay_steps_per_s``: ``mj_step`` alone replaying the trial's own controls and
+  pushes tick by tick (the same walking physics, bit for bit, with no Python in the
+  loop), and ``replay_ratio`` = trial / replay.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from gaitopt.bench.clock import cpu_clock
+from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+
+
+def physics_steps_per_s(sim_seconds: float) -> float:
+    """``mj_step`` on the standing robot, targets held constant (no Python in the loop)."""
+    import mujoco
+
+    from gaitopt.gait.engine import EngineConstants, GaitEngine, Sensors
+    from gaitopt.params import DEFAULTS
+    from gaitopt.sim import jupp
+
+    robot = shared_robot()
+    standing = GaitEngine(DEFAULTS, EngineConstants()).tick(Sensors(), 0.0)
+    robot.reset(standing)
+    m, d = robot.model, robot.data
+    n_ticks = int(sim_seconds / robot.control_dt_s)
+    start = cpu_clock()
+    for _ in range(n_ticks):
+        mujoco.mj_step(m, d, nstep=jupp.PHYSICS_SUBSTEPS)
+    return n_ticks * jupp.PHYSICS_SUBSTEPS / (cpu_clock() - start)
+
+
+def _long_trial(sim_seconds: float) -> TrialSettings:
+    # a far away goal: the trial runs for exactly sim_seconds unless the robot falls
+    return TrialSettings(d_exp_m=1000.0, time_limit_s=sim_seconds)
+
+
+def trial_steps_per_s(sim_seconds: float, seed: int = 0) -> tuple[float, str]:
+    """Physics steps per wall-clock second inside one ``run_trial`` of the default gait."""
+    from gaitopt.params import DEFAULTS
+
+    robot = shared_robot()
+    start = cpu_clock()
+    outcome = run_trial(DEFAULTS, _long_trial(sim_seconds), seed)
+    wall = cpu_clock() - start
+    return outcome.time_s / robot.model.opt.timestep / wall, outcome.reason
+
+
+def record_trial(settings: TrialSettings, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Run one trial of the default gait, recording (ctrl, trunk push) before each tick."""
+    from gaitopt.params import DEFAULTS
+
+    robot = shared_robot()
+    xfrc = robot.data.xfrc_applied[robot.torso_id]
+    records: list[tuple[np.ndarray, np.ndarray]] = []
+    original = robot.step
+
+    def recording_step(targets: Any) -> None:
+        records.append((np.array(targets, dtype=float), xfrc.copy()))
+        original(targets)
+
+    robot.step = recording_step  # type: ignore[method-assign]
+    try:
+        run_trial(DEFAULTS, settings, seed)
+    finally:
+        del robot.step
+    return records
+
+
+def replay(
+    records: Sequence[tuple[np.ndarray, np.ndarray]], settings: TrialSettings, seed: int = 0
+) -> tuple[float, np.ndarray]:
+    """``mj_step`` alone through recorded ticks: (wall time, final qpos).
+
+    Starts as the trial did (same disturbed model, same standing pose), so it is
+    the same physics bit for bit, without the gait in the loop.
+    """
+    import mujoco
+
+    from gaitopt.gait.engine import FeedbackSwitches, GaitEngine, Sensors
+    from gaitopt.params import DEFAULTS
+    from gaitopt.sim import disturbances, jupp
+
+    robot = shared_robot()
+    xfrc = robot.data.xfrc_applied[robot.torso_id]
+    draw = disturbances.sample(
+        settings.disturbances, robot.model.nu, settings.time_limit_s, np.random.default_rng(seed)
+    )
+    engine = GaitEngine(
+        DEFAULTS,
+        constants=settings.engine,
+        feedback=FeedbackSwitches(settings.gyro_feedback, settings.phase_reset),
+    )
+    disturbances.apply_to_model(robot, draw)
+    try:
+        robot.reset(engine.tick(Sensors(), 0.0))
+        m, d = robot.model, robot.data
+        start = cpu_clock()
+        for ctrl, push in records:
+            d.ctrl[:] = ctrl
+            xfrc[:] = push
+            mujoco.mj_step(m, d, nstep=jupp.PHYSICS_SUBSTEPS)
+        wall = cpu_clock() - start
+        qpos = d.qpos.copy()
+    finally:
+        robot.data.xfrc_applied[:] = 0.0
+        disturbances.reset_model(robot)
+    return wall, qpos
+
+
+def replay_wall_s(settings: TrialSettings, seed: int = 0) -> float:
+    """Wall time of ``mj_step`` alone replaying the default gait's trial (see :func:`replay`)."""
+    return replay(record_trial(settings, seed), settings, seed)[0]
+
+
+def throughput(sim_seconds: float = 10.0, repeats: int = 3) -> dict[str, Any]:
+    """Physics, trial and replay rates, interleaved, best of ``repeats``."""
+    robot = shared_robot()  # compile once, outside the timing
+    dt = robot.model.opt.timestep
+    raw = trial = replay = 0.0
+    reason = ""
+    settings = _long_trial(sim_seconds)
+    for _ in range(repeats):
+        raw = max(raw, physics_steps_per_s(sim_seconds))
+        rate, reason = trial_steps_per_s(sim_seconds)
+        trial = max(trial, rate)
+        steps = round(sim_seconds / dt) if reason == "timeout" else None
+        wall = replay_wall_s(settings)
+        if steps is not None:
+            replay = max(replay, steps / wall)
+    return {
+        "physics_steps_per_s": round(raw),
+        "trial_steps_per_s": round(trial),
+        "ratio": round(trial / raw, 3),
+        "replay_steps_per_s": round(replay) if replay else None,
+        "replay_ratio": round(trial / replay, 3) if replay else None,
+        "physics_realtime_factor": round(raw * dt, 1),
+        "trial_realtime_factor": round(trial * dt, 1),
+        "trial_end": reason,
+    }
