@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -109,6 +110,19 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
 
 
 def _walk(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
+    rc = _walk_and_report(args, defaults)
+    video = sys.modules.get("gaitopt.report.video")  # imported only if the viewer was asked for
+    if args.viewer and video is not None and video.VIEWER_OPENED:
+        # MuJoCo's passive viewer can crash while its GLFW window is torn down at
+        # interpreter exit (google-deepmind/mujoco#790): the trial is over and
+        # reported, so leave without that teardown.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
+    return rc
+
+
+def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
     from gaitopt import cli as main_cli
     from gaitopt.report.video import VideoError
 

@@ -341,6 +341,10 @@ def save_stills(stills: tuple[np.ndarray, ...], path: Path | str) -> Path:
     return path
 
 
+VIEWER_OPENED = False
+"""True once MuJoCo's viewer window has opened in this process."""
+
+
 def show_trial(params: Any, settings: Any, seed: int, *, real_time: bool = True) -> Any:
     """Run one trial in MuJoCo's interactive (passive) viewer; returns its outcome.
 
@@ -369,6 +373,8 @@ def show_trial(params: Any, settings: Any, seed: int, *, real_time: bool = True)
         handle = mujoco.viewer.launch_passive(robot.model, robot.data)
     except Exception as exc:  # a window that cannot open, for any reason
         raise VideoError(f"cannot open MuJoCo's viewer: {exc}") from None
+    global VIEWER_OPENED
+    VIEWER_OPENED = True
     wall_start = time.perf_counter()
 
     def sync(_robot: Any, t_s: float) -> None:
