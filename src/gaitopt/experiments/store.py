@@ -333,7 +333,7 @@ class Store:
                 )
             return
         if row[1] != identity_hash:
-            differences = ", ".join(_differences(json.loads(row[0]), identity)) or "?"
+            differences = ", ".join(identity_differences(json.loads(row[0]), identity)) or "?"
             raise StoreError(
                 f"{self.path}: run {name!r} was recorded with a different configuration "
                 f"(changed: {differences}); rename the configuration or use another --db"
@@ -543,11 +543,11 @@ def _jsonable(value: Any) -> Any:
     return str(value)
 
 
-def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
+def identity_differences(old: Any, new: Any, prefix: str = "") -> list[str]:
     """Dotted names of the fields where two identity dicts differ."""
     if isinstance(old, dict) and isinstance(new, dict):
         out: list[str] = []
         for key in sorted(set(old) | set(new)):
-            out += _differences(old.get(key), new.get(key), f"{prefix}{key}.")
+            out += identity_differences(old.get(key), new.get(key), f"{prefix}{key}.")
         return out
     return [] if old == new else [prefix.rstrip(".")]

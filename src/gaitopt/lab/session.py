@@ -47,7 +47,7 @@ from gaitopt.experiments.config import (
 from gaitopt.experiments.engine import ReplayError, registry_optimizer, resolved_settings
 from gaitopt.experiments.objectives import base_gait
 from gaitopt.experiments.protocol import top_individuals
-from gaitopt.experiments.store import SEARCH, Store, TrialRecord
+from gaitopt.experiments.store import SEARCH, Store, TrialRecord, identity_differences
 from gaitopt.fitness import V_MAX_MPS
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import (
@@ -254,7 +254,7 @@ class Session:
         )
         identity = _identity(config, lab)
         if existing is not None and existing != identity:
-            changed = ", ".join(_differences(existing, identity)) or "?"
+            changed = ", ".join(identity_differences(existing, identity)) or "?"
             raise SessionError(
                 f"{store.path}: run {run!r} was started with other settings (changed: "
                 f"{changed}); give the same options, or start a run of another name"
@@ -284,7 +284,7 @@ class Session:
                 f"{store.path}: run {run!r}: the optimiser's preset "
                 f"{config.optimizer.preset!r} has other values in this gaitopt than when "
                 "the run began (changed: "
-                + ", ".join(_differences(identity, _identity(config, lab)))
+                + ", ".join(identity_differences(identity, _identity(config, lab)))
                 + "); continue it with the gaitopt it began with"
             )
         return cls(store, run, config, lab)
@@ -555,16 +555,6 @@ class Session:
             best_samples=int(best.n_samples),
             individuals=chosen,
         )
-
-
-def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
-    """Dotted names of the fields where two identities differ."""
-    if isinstance(old, dict) and isinstance(new, dict):
-        out: list[str] = []
-        for key in sorted(set(old) | set(new)):
-            out += _differences(old.get(key), new.get(key), f"{prefix}{key}.")
-        return out
-    return [] if old == new else [prefix.rstrip(".")]
 
 
 def _run_identity(store: Store, run: str) -> dict[str, Any] | None:
