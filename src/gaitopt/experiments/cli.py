@@ -96,10 +96,8 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
     return run
 
 
-def _add_execution(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
-    )
+def _add_workers_or_scheduler(parser: argparse.ArgumentParser) -> None:
+    """``--workers W`` or ``--scheduler ADDRESS``, not both."""
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
         "--workers",
@@ -113,6 +111,13 @@ def _add_execution(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="run the trials on a Dask distributed scheduler, e.g. tcp://host:8786",
     )
+
+
+def _add_execution(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
+    _add_workers_or_scheduler(parser)
     parser.add_argument(
         "--seed",
         type=non_negative_int,
@@ -145,19 +150,7 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_DB,
         help=f"SQLite database of --config runs (default: {DEFAULT_DB})",
     )
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument(
-        "--workers",
-        type=positive_int,
-        default=None,
-        help="local worker processes (default: every core; 1 = in this process)",
-    )
-    where.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        default=None,
-        help="run the trials on a Dask distributed scheduler, e.g. tcp://host:8786",
-    )
+    _add_workers_or_scheduler(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     parser.set_defaults(trials=None, seed=None, method=None, dim=None)
 
