@@ -1,8 +1,22 @@
-"""argparse ``type=`` converters shared by the subcommands: bad values become usage errors."""
+"""What the subcommands share: argparse ``type=`` converters and the one-line usage error.
+
+Bad input to any ``gaitopt`` command is one line on stderr and exit code
+:data:`EXIT_USAGE`, never a traceback.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
+
+EXIT_USAGE = 2
+"""Exit code for bad input."""
+
+
+def fail(message: str, prog: str = "gaitopt") -> int:
+    """Print ``prog: error: message`` on stderr; returns :data:`EXIT_USAGE`."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
 
 
 def positive_int(text: str) -> int:

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from gaitopt.argtypes import EXIT_USAGE
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
@@ -24,7 +25,6 @@ if TYPE_CHECKING:
     from gaitopt.sim.trial import TrialSettings
 
 EXIT_OK = 0
-EXIT_USAGE = 2
 
 
 class UsageError(Exception):

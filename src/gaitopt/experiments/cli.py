@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt.argtypes import non_negative_int, positive_int
+from gaitopt.argtypes import fail, non_negative_int, positive_int
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -39,7 +39,6 @@ DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_CONFIG = "pgrl2"
 """``gaitopt optimize`` with no option: PGRL 2 on P1 from the hand-tuned gait."""
 
-EXIT_USAGE = 2
 EXIT_TRIAL_FAILED = 1
 
 OPTIMIZE_DESCRIPTION = f"""One episode of one optimiser.
@@ -63,11 +62,6 @@ EXIT_INTERRUPTED = 130
 _EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError)
 
 
-def _fail(message: str) -> int:
-    print(f"gaitopt: error: {message}", file=sys.stderr)
-    return EXIT_USAGE
-
-
 def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
     """Turn expected errors into one line and exit 2, Ctrl-C into exit 130."""
 
@@ -75,7 +69,7 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
         try:
             return command(args)
         except _EXPECTED as exc:
-            return _fail(str(exc))
+            return fail(str(exc))
         except TrialError as exc:
             print(f"gaitopt: error: {exc}", file=sys.stderr)
             print(exc.detail.rstrip(), file=sys.stderr)
@@ -157,7 +151,7 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
     def dispatch(args: argparse.Namespace) -> int:
         if args.problem is not None or args.list:
             if args.config is not None:
-                return _fail("--config and --problem exclude each other")
+                return fail("--config and --problem exclude each other")
             for key, value in synthetic_defaults.items():
                 if getattr(args, key) is None:
                     setattr(args, key, value)
@@ -169,14 +163,14 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
         preset = getattr(args, "preset", None)
         given += ["--preset"] if preset is not None else []
         if given:
-            return _fail(
+            return fail(
                 f"{', '.join(given)} apply to --problem; a configuration sets its "
                 "optimizer in its TOML file (copy one: gaitopt configs)"
             )
         if args.trials is not None and args.trials < 1:
-            return _fail(f"--trials must be >= 1, got {args.trials}")
+            return fail(f"--trials must be >= 1, got {args.trials}")
         if args.seed is not None and args.seed < 0:
-            return _fail(f"--seed must be >= 0, got {args.seed}")
+            return fail(f"--seed must be >= 0, got {args.seed}")
         return optimize_command(args)
 
     parser.set_defaults(func=dispatch)
@@ -457,7 +451,7 @@ def export_command(args: argparse.Namespace) -> int:
     """``gaitopt export --db PATH --format csv|parquet --out FILE``."""
     fmt = args.format or args.out.suffix.lstrip(".").lower()
     if fmt not in FORMATS:
-        return _fail(f"cannot tell the format from {str(args.out)!r}; give --format csv|parquet")
+        return fail(f"cannot tell the format from {str(args.out)!r}; give --format csv|parquet")
     with open_store(args.db, create=False) as store:
         n = export(store, args.out, fmt)
     print(f"{n} trials written to {args.out}", file=sys.stderr)

@@ -18,7 +18,7 @@ import traceback
 from collections.abc import Callable
 from pathlib import Path
 
-from gaitopt.argtypes import non_negative_int, positive_int
+from gaitopt.argtypes import fail, non_negative_int, positive_int
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
@@ -32,7 +32,6 @@ from gaitopt.lab.track import TrackError, read_csv
 from gaitopt.params import PARAMETER_BY_NAME
 
 DEFAULT_CONFIG = "real"
-EXIT_USAGE = 2
 EXIT_DRIVER_FAILED = 1
 EXIT_INTERRUPTED = 130
 
@@ -47,18 +46,13 @@ _EXPECTED = (
 )
 
 
-def _fail(message: str) -> int:
-    print(f"gaitopt: error: {message}", file=sys.stderr)
-    return EXIT_USAGE
-
-
 def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
     def run(args: argparse.Namespace) -> int:
         try:
             check_run_name(args.name)
             return command(args)
         except _EXPECTED as exc:
-            return _fail(str(exc))
+            return fail(str(exc))
         except BrokenPipeError:  # `gaitopt robot next jupp | head`: the step is committed
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())
@@ -195,7 +189,7 @@ def start_command(args: argparse.Namespace) -> int:
     config = group.configurations[0].with_overrides(budget_trials=args.trials, seed=args.seed)
     if args.d_exp is not None:
         if args.d_exp <= 0:
-            return _fail(f"--d-exp must be positive, got {args.d_exp:g}")
+            return fail(f"--d-exp must be positive, got {args.d_exp:g}")
         config = dataclasses.replace(
             config, trial=dataclasses.replace(config.trial, d_exp_m=args.d_exp)
         )
@@ -239,11 +233,11 @@ def record_command(args: argparse.Namespace) -> int:
     result: Measurement | TrackedTrial
     if args.track is not None:
         if args.distance is not None or args.time is not None:
-            return _fail("give either --track FILE or --distance M --time S, not both")
+            return fail("give either --track FILE or --distance M --time S, not both")
         result = TrackedTrial(read_csv(args.track), args.fell)  # checked before the db opens
     else:
         if args.distance is None or args.time is None:
-            return _fail("give --distance M and --time S (or --track FILE)")
+            return fail("give --distance M and --time S (or --track FILE)")
         result = Measurement(
             _value(args.distance, "--distance"), _value(args.time, "--time"), args.fell
         )

@@ -13,15 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 import types
 from typing import Any, NoReturn
 
+from gaitopt.argtypes import EXIT_USAGE, fail
 from gaitopt.optim import registry
 from gaitopt.optim.peers import MissingExtraError
 from gaitopt.optim.problems import problem_names
-
-EXIT_USAGE = 2
 
 
 def _one_line_error(parser: argparse.ArgumentParser, message: str) -> NoReturn:
@@ -76,8 +74,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 
 def _fail(message: str) -> int:
-    print(f"gaitopt optimize: error: {message}", file=sys.stderr)
-    return EXIT_USAGE
+    return fail(message, prog="gaitopt optimize")
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:

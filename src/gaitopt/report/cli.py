@@ -18,14 +18,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from gaitopt.argtypes import EXIT_USAGE, fail
+
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
-EXIT_USAGE = 2
-
-
-def _fail(message: str) -> int:
-    print(f"gaitopt: error: {message}", file=sys.stderr)
-    return EXIT_USAGE
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -95,9 +91,9 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
 
     def walk(args: argparse.Namespace) -> int:
         if args.video is not None and args.viewer:
-            return _fail("--video and --viewer exclude each other")
+            return fail("--video and --viewer exclude each other")
         if args.run is None and (args.db is not None or args.episode is not None):
-            return _fail("--db and --episode need --run NAME")
+            return fail("--db and --episode need --run NAME")
         if args.video is None and not args.viewer and args.run is None:
             return plain(args)
         if args.video is not None:
@@ -140,7 +136,7 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
             if on
         ]
         if changed:
-            return _fail(
+            return fail(
                 f"{', '.join(changed)}: --run replays the stored gait with its run's own "
                 "settings; leave them out (or walk without --run)"
             )
@@ -169,7 +165,7 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
 
             outcome, frames = run_trial(params, settings, seed), None
     except (ValueError, VideoError) as exc:
-        return _fail(str(exc))
+        return fail(str(exc))
     except KeyboardInterrupt:
         print("gaitopt: viewer closed", file=sys.stderr)
         return 0
@@ -204,7 +200,7 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
         with open_store(db, create=False) as store:
             gait = stored_gait(store, args.run, args.episode)
     except (StoreError, GaitLookupError) as exc:
-        _fail(str(exc.args[0] if exc.args else exc))
+        fail(str(exc.args[0] if exc.args else exc))
         return None, None, 0, ""
     seed = gait.seed if args.seed == defaults["seed"] else args.seed
     where = f"episode {gait.episode}" + (
@@ -250,7 +246,7 @@ def report_command(args: argparse.Namespace) -> int:
     try:
         video = None if args.no_video else _video_settings(args, "")
     except ValueError as exc:
-        return _fail(str(exc))
+        return fail(str(exc))
     settings = ReportSettings(video=video, embed=not args.link)
 
     def progress(message: str) -> None:
@@ -261,11 +257,11 @@ def report_command(args: argparse.Namespace) -> int:
         with open_store(args.db, create=False) as store:
             pages = write_report(store, args.out, settings=settings, progress=progress)
     except StoreError as exc:
-        return _fail(str(exc))
+        return fail(str(exc))
     except VideoError as exc:
-        return _fail(f"{exc} (or use --no-video)")
+        return fail(f"{exc} (or use --no-video)")
     except ImportError as exc:
-        return _fail(f"the report needs its extra: pip install 'gaitopt[report]' ({exc})")
+        return fail(f"the report needs its extra: pip install 'gaitopt[report]' ({exc})")
     if not pages:
         print(f"{args.db}: no experiments stored yet; wrote {args.out / 'index.html'}")
     for page in pages:
