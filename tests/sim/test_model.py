@@ -101,3 +101,32 @@ def test_docs_show_the_current_spec():
     assert jupp.spec_table() in doc.read_text(), (
         "update docs/robot.md from `python -m gaitopt.sim.jupp --table`"
     )
+
+
+def test_constraint_islands_off_changes_no_result():
+    """The model switches MuJoCo's constraint islands off: one robot is one island, and
+    finding it every step only costs time (docs/BENCHMARKS.md). With islands on, the
+    same trials (a walk, a fall) give bit-identical outcomes."""
+    import dataclasses
+
+    from gaitopt.params import DEFAULTS
+    from gaitopt.sim.trial import TrialSettings, run_trial
+
+    island = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+    robot = SimRobot()
+    assert robot.model.opt.disableflags & island
+    falling = DEFAULTS.replace(a_swing=0.2, psi=2.4)
+    cases = [(DEFAULTS, 0, 8.0), (falling, 1, 8.0)]
+
+    def outcomes() -> list[dict]:
+        out = []
+        for params, seed, limit_s in cases:
+            o = run_trial(params, TrialSettings(time_limit_s=limit_s), seed, robot=robot)
+            out.append({k: v for k, v in dataclasses.asdict(o).items() if k != "wall_s"})
+        return out
+
+    off = outcomes()
+    robot.model.opt.disableflags &= ~island
+    on = outcomes()
+    assert [o["reason"] for o in off] == ["timeout", "fell"]
+    assert on == off
