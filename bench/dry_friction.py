@@ -1,0 +1,125 @@
+"""What the servos' dry friction costs, and what removing it would change (tried, not kept).
+
+    python bench/dry_friction.py [--sim-seconds 5] [--repeats 6] [--seeds 50] [--workers 2]
+
+The model gives every servo joint MuJoCo's ``frictionloss`` (gearbox dry friction,
+0.02 N m legs and trunk, 0.01 N m arms: docs/robot.md). Each is one more constraint
+row the solver has to settle every step, and walking makes those rows switch between
+stick and slip. This script measures, in one run:
+
+- in this process, CPU time, interleaved, best of ``--repeats``: the standing
+  robot's physics rate, the closed-loop trial's rate and their ratio, and the mean
+  Newton iterations per physics step of a trial, with the model as it is and with
+  every ``dof_frictionloss`` set to 0;
+- the feedback ablation (``gaitopt ablation``, the same seeds) on both models, in
+  worker processes whose robot gets the same change.
+
+It prints one JSON object. Nothing here changes the shipped model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from gaitopt import bench
+from gaitopt.params import DEFAULTS
+from gaitopt.sim.ablation import run_ablation
+from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+
+
+def set_dry_friction(on: bool) -> None:
+    """This process's robot with its servos' dry friction as shipped, or none."""
+    robot = shared_robot()
+    nominal = getattr(robot, "_bench_nominal_frictionloss", None)
+    if nominal is None:
+        nominal = robot.model.dof_frictionloss.copy()
+        robot._bench_nominal_frictionloss = nominal  # type: ignore[attr-defined]
+    robot.model.dof_frictionloss[:] = nominal if on else 0.0
+
+
+def _without_dry_friction() -> None:
+    set_dry_friction(False)
+
+
+def solver_iterations(sim_seconds: float, seed: int = 0) -> float:
+    """Mean Newton iterations per physics step in a trial of the default gait."""
+    robot = shared_robot()
+    m, d = robot.model, robot.data
+    counts: list[int] = []
+
+    def counting_step(targets: Any) -> None:
+        d.ctrl[:] = targets
+        for _ in range(6):
+            mujoco.mj_step(m, d)
+            counts.append(int(d.solver_niter[0]))
+
+    robot.step = counting_step  # type: ignore[method-assign]
+    try:
+        run_trial(DEFAULTS, TrialSettings(d_exp_m=1000.0, time_limit_s=sim_seconds), seed)
+    finally:
+        del robot.step
+    return float(np.mean(counts))
+
+
+def rates(sim_seconds: float, repeats: int) -> dict[str, dict[str, float]]:
+    out = {name: {"physics_steps_per_s": 0.0, "trial_steps_per_s": 0.0} for name in MODELS}
+    for _ in range(repeats):
+        for name, on in MODELS.items():
+            set_dry_friction(on)
+            r = out[name]
+            r["physics_steps_per_s"] = max(
+                r["physics_steps_per_s"], bench.physics_steps_per_s(sim_seconds)
+            )
+            r["trial_steps_per_s"] = max(
+                r["trial_steps_per_s"], bench.trial_steps_per_s(sim_seconds)[0]
+            )
+    for name, on in MODELS.items():
+        set_dry_friction(on)
+        r = out[name]
+        r["ratio"] = round(r["trial_steps_per_s"] / r["physics_steps_per_s"], 3)
+        r["newton_iterations_per_step"] = round(solver_iterations(2 * sim_seconds), 2)
+        r["physics_steps_per_s"] = round(r["physics_steps_per_s"])
+        r["trial_steps_per_s"] = round(r["trial_steps_per_s"])
+    set_dry_friction(True)
+    return out
+
+
+def ablation(seeds: int, workers: int) -> dict[str, list[dict[str, Any]]]:
+    out = {}
+    for name, on in MODELS.items():
+        init = None if on else _without_dry_friction
+        with ProcessPoolExecutor(max_workers=workers, initializer=init) as pool:
+            summaries, _ = run_ablation(DEFAULTS, range(seeds), executor=pool)
+        out[name] = [dataclasses.asdict(s) for s in summaries]
+    return out
+
+
+MODELS = {"as shipped": True, "no dry friction": False}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sim-seconds", type=float, default=5.0)
+    parser.add_argument("--repeats", type=int, default=6)
+    parser.add_argument("--seeds", type=int, default=50)
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    args = parser.parse_args()
+    result: dict[str, Any] = {"load_average_start": [round(x, 2) for x in os.getloadavg()]}
+    result["rates"] = rates(args.sim_seconds, args.repeats)
+    if args.seeds > 0:
+        result["ablation"] = ablation(args.seeds, args.workers)
+    result["load_average_end"] = [round(x, 2) for x in os.getloadavg()]
+    result["mujoco"] = mujoco.__version__
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
