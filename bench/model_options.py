@@ -1,18 +1,21 @@
-"""What the servos' dry friction costs, and what removing it would change (tried, not kept).
+"""Two model options against the model as shipped: constraint islands and dry friction.
 
-    python bench/dry_friction.py [--sim-seconds 5] [--repeats 6] [--seeds 50] [--workers 2]
+    python bench/model_options.py [--sim-seconds 5] [--repeats 6] [--seeds 50] [--workers 2]
 
-The model gives every servo joint MuJoCo's ``frictionloss`` (gearbox dry friction,
-0.02 N m legs and trunk, 0.01 N m arms: docs/robot.md). Each is one more constraint
-row the solver has to settle every step, and walking makes those rows switch between
-stick and slip. This script measures, in one run:
+- "islands on": MuJoCo's constraint islands, which the shipped model switches off
+  (the robot is one island; trials are bit-identical either way, a test checks it):
+  the model before issue 7's change, for the before/after figure.
+- "no dry friction": every servo joint's ``frictionloss`` set to 0 (gearbox dry
+  friction, 0.02 N m legs and trunk, 0.01 N m arms: docs/robot.md). Each is one
+  more constraint row the solver has to settle every step, and walking makes those
+  rows switch between stick and slip. Tried, not kept: it changes the robot.
 
+Measured in one run:
 - in this process, CPU time, interleaved, best of ``--repeats``: the standing
-  robot's physics rate, the closed-loop trial's rate and their ratio, and the mean
-  Newton iterations per physics step of a trial, with the model as it is and with
-  every ``dof_frictionloss`` set to 0;
-- the feedback ablation (``gaitopt ablation``, the same seeds) on both models, in
-  worker processes whose robot gets the same change.
+  robot's physics rate, the closed-loop trial's rate, their ratio, and the mean
+  Newton iterations per physics step of a trial, for each model;
+- the feedback ablation (``gaitopt ablation``, the same seeds) with and without dry
+  friction, in worker processes whose robot gets the same change.
 
 It prints one JSON object. Nothing here changes the shipped model.
 """
@@ -34,19 +37,22 @@ from gaitopt.params import DEFAULTS
 from gaitopt.sim.ablation import run_ablation
 from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
 
+ISLAND = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+_SHIPPED: dict[str, Any] = {}
 
-def set_dry_friction(on: bool) -> None:
-    """This process's robot with its servos' dry friction as shipped, or none."""
-    robot = shared_robot()
-    nominal = getattr(robot, "_bench_nominal_frictionloss", None)
-    if nominal is None:
-        nominal = robot.model.dof_frictionloss.copy()
-        robot._bench_nominal_frictionloss = nominal  # type: ignore[attr-defined]
-    robot.model.dof_frictionloss[:] = nominal if on else 0.0
+
+def set_model(name: str) -> None:
+    """This process's robot as shipped, or with one option of :data:`MODELS` changed."""
+    m = shared_robot().model
+    if not _SHIPPED:
+        _SHIPPED.update(frictionloss=m.dof_frictionloss.copy(), disableflags=m.opt.disableflags)
+    m.dof_frictionloss[:] = 0.0 if name == "no dry friction" else _SHIPPED["frictionloss"]
+    flags = _SHIPPED["disableflags"]
+    m.opt.disableflags = flags & ~ISLAND if name == "islands on" else flags
 
 
 def _without_dry_friction() -> None:
-    set_dry_friction(False)
+    set_model("no dry friction")
 
 
 def solver_iterations(sim_seconds: float, seed: int = 0) -> float:
@@ -71,9 +77,10 @@ def solver_iterations(sim_seconds: float, seed: int = 0) -> float:
 
 def rates(sim_seconds: float, repeats: int) -> dict[str, dict[str, float]]:
     out = {name: {"physics_steps_per_s": 0.0, "trial_steps_per_s": 0.0} for name in MODELS}
+    bench.trial_steps_per_s(1.0)  # untimed: first-call costs (imports, caches) stay out
     for _ in range(repeats):
-        for name, on in MODELS.items():
-            set_dry_friction(on)
+        for name in MODELS:
+            set_model(name)
             r = out[name]
             r["physics_steps_per_s"] = max(
                 r["physics_steps_per_s"], bench.physics_steps_per_s(sim_seconds)
@@ -81,28 +88,28 @@ def rates(sim_seconds: float, repeats: int) -> dict[str, dict[str, float]]:
             r["trial_steps_per_s"] = max(
                 r["trial_steps_per_s"], bench.trial_steps_per_s(sim_seconds)[0]
             )
-    for name, on in MODELS.items():
-        set_dry_friction(on)
+    for name in MODELS:
+        set_model(name)
         r = out[name]
         r["ratio"] = round(r["trial_steps_per_s"] / r["physics_steps_per_s"], 3)
         r["newton_iterations_per_step"] = round(solver_iterations(2 * sim_seconds), 2)
         r["physics_steps_per_s"] = round(r["physics_steps_per_s"])
         r["trial_steps_per_s"] = round(r["trial_steps_per_s"])
-    set_dry_friction(True)
+    set_model("as shipped")
     return out
 
 
 def ablation(seeds: int, workers: int) -> dict[str, list[dict[str, Any]]]:
     out = {}
-    for name, on in MODELS.items():
-        init = None if on else _without_dry_friction
+    for name in ("as shipped", "no dry friction"):
+        init = None if name == "as shipped" else _without_dry_friction
         with ProcessPoolExecutor(max_workers=workers, initializer=init) as pool:
             summaries, _ = run_ablation(DEFAULTS, range(seeds), executor=pool)
         out[name] = [dataclasses.asdict(s) for s in summaries]
     return out
 
 
-MODELS = {"as shipped": True, "no dry friction": False}
+MODELS = ("as shipped", "islands on", "no dry friction")
 
 
 def main() -> None:
