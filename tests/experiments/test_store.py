@@ -62,3 +62,49 @@ def test_trials_round_trip(tmp_path):
         assert got.x == x and got.outcome == outcome and got.seed == 42
         with pytest.raises(sqlite3.IntegrityError):
             store.record_trial("r", TrialRecord("search", 0, x, 42, outcome, trial_index=0))
+
+
+def _files(folder):
+    return {p.name: _digest(p) for p in sorted(folder.iterdir())}
+
+
+def test_read_only_store_reads_and_refuses_every_write(tmp_path):
+    db = tmp_path / "a.sqlite"
+    with open_store(db) as store:
+        store.register_run("r", "r", "test", {"x": 1}, "h", 1)
+        store.record_trial(
+            "r", TrialRecord("search", 0, (0.5,), 1, {"fitness": 1.0}, trial_index=0)
+        )
+    before = _files(tmp_path)
+    with open_store(db, read_only=True) as store:
+        assert [(r.name, r.search_trials) for r in store.runs()] == [("r", 1)]
+        assert store.check_run("r", {"x": 1}, "h") and not store.check_run("s", {}, "h")
+        with pytest.raises(StoreError, match=r"changed: x"):
+            store.check_run("r", {"x": 2}, "h2")
+        with pytest.raises(sqlite3.OperationalError):
+            store.register_run("s", "s", "test", {}, "h", 1)
+    assert _files(tmp_path) == before  # nothing written, no -wal or -shm left beside it
+
+
+def test_read_only_store_is_never_created_and_reads_an_empty_file_as_empty(tmp_path):
+    with pytest.raises(StoreError, match="no such database"):
+        open_store(tmp_path / "none.sqlite", read_only=True)
+    assert list(tmp_path.iterdir()) == []
+    empty = tmp_path / "empty.sqlite"
+    empty.touch()
+    with open_store(empty, read_only=True) as store:
+        assert store.runs() == []
+    assert empty.read_bytes() == b""
+
+
+def test_read_only_store_sees_the_trials_of_a_run_in_progress(tmp_path):
+    """Committed trials still in the WAL (a run writing, or killed) are counted."""
+    db = tmp_path / "a.sqlite"
+    with open_store(db) as writer:
+        writer.register_run("r", "r", "test", {}, "h", 1)
+        for i in range(3):
+            record = TrialRecord("search", 0, (0.5,), i, {"fitness": 1.0}, trial_index=i)
+            writer.record_trial("r", record)
+        assert (tmp_path / "a.sqlite-wal").exists()
+        with open_store(db, read_only=True) as reader:
+            assert reader.runs()[0].search_trials == 3

@@ -120,6 +120,10 @@ class RunPlan:
             identity["resolved_optimizer_settings"] = _json_safe(self.resolved_settings)
         return identity
 
+    def identity_hash(self) -> str:
+        """The hash the store keeps of :meth:`identity` (a changed one is refused)."""
+        return _hash(self.identity())
+
     @property
     def total_trials(self) -> int:
         p, c = self.config.protocol, self.config
@@ -238,7 +242,7 @@ class Engine:
                 plan.config.name,
                 plan.source,
                 plan.identity(),
-                _hash(plan.identity()),
+                plan.identity_hash(),
                 plan.config.protocol.episodes,
             )
 

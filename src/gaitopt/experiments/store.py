@@ -173,10 +173,25 @@ def _utc() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
 
+def _connect_read_only(path: Path) -> sqlite3.Connection:
+    """A connection that can neither write ``path`` nor leave files beside it.
+
+    Without a ``-wal`` (or ``-journal``) file beside it every commit is in the file
+    itself, and ``immutable`` reads it without creating the ``-wal`` and ``-shm``
+    files a plain read-only reader of a WAL database leaves behind. With one (a run
+    in progress, or one that was killed) the reader must see it, so it reads as
+    WAL readers do.
+    """
+    uri = path.resolve().as_uri() + "?mode=ro"
+    if not any(path.with_name(path.name + s).exists() for s in ("-wal", "-journal")):
+        uri += "&immutable=1"
+    return sqlite3.connect(uri, uri=True, isolation_level=None)
+
+
 def _read_version(path: Path) -> int | None:
     """Schema version of an existing file, read without writing to it."""
     try:
-        conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        conn = _connect_read_only(path)
     except sqlite3.Error as exc:
         raise StoreError(f"{path}: cannot open: {exc}") from None
     try:
@@ -195,14 +210,20 @@ def _read_version(path: Path) -> int | None:
         conn.close()
 
 
-def open_store(path: Path | str, *, create: bool = True) -> Store:
+def open_store(path: Path | str, *, create: bool = True, read_only: bool = False) -> Store:
     """Open (or create) the database at ``path``.
 
+    With ``read_only`` the file must exist and nothing is ever written to it or
+    created beside it (``gaitopt experiment --dry-run``); a file without tables yet
+    reads as an empty database, as a run would start it.
+
     Raises:
-        StoreError: the file is missing (with ``create=False``), is no gaitopt
-            database, or has another schema version. The file is not modified.
+        StoreError: the file is missing (with ``create=False`` or ``read_only``), is
+            no gaitopt database, or has another schema version. The file is not
+            modified.
     """
     path = Path(path)
+    version = None
     if path.exists():
         version = _read_version(path)
         if version is not None and version != SCHEMA_VERSION:
@@ -210,10 +231,12 @@ def open_store(path: Path | str, *, create: bool = True) -> Store:
                 f"{path}: database has schema version {version}, this gaitopt uses "
                 f"{SCHEMA_VERSION}; left untouched (use another --db)"
             )
-    elif not create:
+    elif read_only or not create:
         raise StoreError(f"{path}: no such database")
     else:
         path.parent.mkdir(parents=True, exist_ok=True)
+    if read_only:
+        return _open_read_only(path, empty=version is None)
     try:
         conn = sqlite3.connect(path, isolation_level=None, timeout=30.0)
         conn.execute("PRAGMA journal_mode=WAL")
@@ -223,6 +246,23 @@ def open_store(path: Path | str, *, create: bool = True) -> Store:
         raise StoreError(f"{path}: cannot open: {exc}") from None
     store = Store(conn, path)
     store._ensure_schema()
+    return store
+
+
+def _open_read_only(path: Path, *, empty: bool) -> Store:
+    """A store on ``path`` that refuses every write (``PRAGMA query_only``).
+
+    ``empty``: the file has no tables yet; its store is an empty one in memory.
+    """
+    try:
+        if empty:
+            store = Store(sqlite3.connect(":memory:", isolation_level=None), path)
+            store._ensure_schema()
+        else:
+            store = Store(_connect_read_only(path), path)
+        store.connection.execute("PRAGMA query_only=ON")
+    except sqlite3.Error as exc:
+        raise StoreError(f"{path}: cannot open: {exc}") from None
     return store
 
 
@@ -314,10 +354,7 @@ class Store:
         Raises:
             StoreError: a run called ``name`` exists with another configuration.
         """
-        row = self._conn.execute(
-            "SELECT identity, identity_hash, source FROM runs WHERE name=?", (name,)
-        ).fetchone()
-        if row is None:
+        if not self.check_run(name, identity, identity_hash):
             with self._transaction():
                 self._conn.execute(
                     "INSERT INTO runs VALUES (?, ?, ?, ?, ?, ?, ?)",
@@ -332,17 +369,31 @@ class Store:
                     ),
                 )
             return
+        with self._transaction():
+            self._conn.execute(
+                "UPDATE runs SET episodes_planned = MAX(episodes_planned, ?) WHERE name=?",
+                (episodes_planned, name),
+            )
+
+    def check_run(self, name: str, identity: dict[str, Any], identity_hash: str) -> bool:
+        """Whether a run called ``name`` is stored; reads only.
+
+        Raises:
+            StoreError: it is, with another configuration (the message names the
+                changed fields).
+        """
+        row = self._conn.execute(
+            "SELECT identity, identity_hash FROM runs WHERE name=?", (name,)
+        ).fetchone()
+        if row is None:
+            return False
         if row[1] != identity_hash:
             differences = ", ".join(identity_differences(json.loads(row[0]), identity)) or "?"
             raise StoreError(
                 f"{self.path}: run {name!r} was recorded with a different configuration "
                 f"(changed: {differences}); rename the configuration or use another --db"
             )
-        with self._transaction():
-            self._conn.execute(
-                "UPDATE runs SET episodes_planned = MAX(episodes_planned, ?) WHERE name=?",
-                (episodes_planned, name),
-            )
+        return True
 
     def runs(self) -> list[RunInfo]:
         """Every run with its counts, in the order they were created."""
