@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import json
+import sqlite3
+from pathlib import Path
 
 import pytest
 
 from gaitopt.cli import main
 from gaitopt.experiments import cli as experiments_cli
+from gaitopt.experiments.engine import Listener
+
+from .conftest import write_synthetic
 
 
 @pytest.fixture
@@ -48,3 +53,141 @@ def test_dry_run_of_the_robot_counts_the_protocol(tmp_path, capsys, nothing_may_
 def test_dry_run_still_checks_the_configuration(tmp_path, capsys):
     assert main(["experiment", "no-such-config", "--db", str(tmp_path / "x"), "--dry-run"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def _run(toml: Path, db: Path, *extra: str) -> None:
+    args = ["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet", *extra]
+    assert main(args) == 0
+
+
+def _dry_run(toml: Path, db: Path, capsys, *extra: str) -> dict:
+    capsys.readouterr()
+    assert main(["experiment", str(toml), "--db", str(db), "--dry-run", "--json", *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def _no_executor(*args, **kwargs):
+    raise AssertionError("a dry run started an executor")
+
+
+@pytest.fixture(autouse=True)
+def no_executor_in_a_dry_run(monkeypatch):
+    """While a dry run runs, starting an executor fails the test (the real runs may)."""
+    dry_run = experiments_cli._dry_run
+
+    def guarded(*args):
+        with pytest.MonkeyPatch.context() as m:
+            m.setattr(experiments_cli, "make_executor", _no_executor)
+            return dry_run(*args)
+
+    monkeypatch.setattr(experiments_cli, "_dry_run", guarded)
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    """Every file of ``folder`` with its bytes (a -wal or -shm file left behind shows)."""
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}
+
+
+def test_dry_run_of_a_partly_stored_experiment_estimates_what_is_left(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "s.toml", budget=60, episodes=2)  # 60 + 3 * 3 per episode
+    db = tmp_path / "runs" / "e.sqlite"
+    fresh = _dry_run(toml, db, capsys)
+    assert not db.parent.exists()
+    _run(toml, db, "--episodes", "1")  # interrupted after its first episode, in effect
+    before = _files(db.parent)
+    partial = _dry_run(toml, db, capsys)
+    assert _files(db.parent) == before  # byte-identical, and nothing created beside it
+    assert fresh["db_exists"] is False and partial["db_exists"] is True
+    for f, p in zip(fresh["runs"], partial["runs"], strict=True):
+        assert f["trials"] == p["trials"] == 2 * 60 + 2 * 3 * 3
+        assert f["stored"] == 0 and f["left"] == f["trials"]
+        assert p["stored"] == 60 + 3 * 3 and p["left"] == p["trials"] - p["stored"]
+        assert p["left_core_s"] == pytest.approx(p["left"] * p["trial_s"])
+    assert partial["left_core_s"] < partial["core_s"]
+
+    capsys.readouterr()
+    assert main(["experiment", str(toml), "--db", str(db), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "138 trials stored" in out and "total: 276 trials" in out and "left: 138 trials" in out
+    assert _files(db.parent) == before
+
+
+def test_dry_run_after_an_interrupted_run_subtracts_exactly_the_stored_trials(
+    tmp_path, capsys, monkeypatch
+):
+    toml = write_synthetic(tmp_path / "s.toml", budget=60, episodes=2)
+    db = tmp_path / "e.sqlite"
+
+    class CtrlC(Listener):  # Ctrl-C once 25 trials are stored
+        def __init__(self, label: str) -> None:
+            self.stored = 0
+
+        def trial(self, plan, record) -> None:
+            self.stored += 1
+            if self.stored == 25:
+                raise KeyboardInterrupt
+
+        def finish(self) -> None:
+            pass
+
+    with monkeypatch.context() as m:
+        m.setattr(experiments_cli, "ProgressBar", CtrlC)
+        args = ["experiment", str(toml), "--db", str(db), "--workers", "1"]
+        assert main(args) == 130
+    result = _dry_run(toml, db, capsys)
+    assert sum(r["stored"] for r in result["runs"]) == 25
+    assert sum(r["left"] for r in result["runs"]) == 2 * (2 * 60 + 2 * 3 * 3) - 25
+
+
+def test_dry_run_of_a_finished_experiment_has_nothing_left(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
+    db = tmp_path / "e.sqlite"
+    _run(toml, db)
+    before = _files(tmp_path)
+    result = _dry_run(toml, db, capsys)
+    assert [r["left"] for r in result["runs"]] == [0, 0]
+    assert [r["stored"] for r in result["runs"]] == [30 + 3 * 3] * 2
+    assert result["left_core_s"] == 0 and result["core_s"] > 0
+    fewer = _dry_run(toml, db, capsys, "--reevals", "2")  # another run name: nothing stored
+    assert [r["stored"] for r in fewer["runs"]] == [0, 0]
+    assert _files(tmp_path) == before
+
+
+def test_dry_run_refuses_a_changed_configuration_as_the_run_does(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
+    db = tmp_path / "e.sqlite"
+    _run(toml, db)
+    toml.write_text(toml.read_text().replace('preset = "pgrl2"', 'preset = "pgrl1"'))
+    before = _files(tmp_path)
+    capsys.readouterr()
+    assert main(["experiment", str(toml), "--db", str(db), "--dry-run"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "different configuration" in err and "optimizer.preset" in err
+    assert _files(tmp_path) == before
+
+
+def _other_schema(path: Path) -> None:
+    conn = sqlite3.connect(path)
+    conn.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)")
+    conn.execute("INSERT INTO meta VALUES ('schema_version', '999')")
+    conn.commit()
+    conn.close()
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: p.write_text("not a database\n" * 20), "not an SQLite database"),
+        (_other_schema, "schema version 999"),
+    ],
+)
+def test_dry_run_refuses_a_database_the_run_refuses(tmp_path, capsys, make, message):
+    toml = write_synthetic(tmp_path / "s.toml")
+    db = tmp_path / "e.sqlite"
+    make(db)
+    before = _files(tmp_path)
+    assert main(["experiment", str(toml), "--db", str(db), "--dry-run"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and "Traceback" not in err
+    assert _files(tmp_path) == before

@@ -197,8 +197,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--dry-run",
         action="store_true",
-        help="print the estimated time (from calibration trials) and stop: nothing is "
-        "run on workers, nothing is written",
+        help="print the estimated time (from calibration trials), in all and left after "
+        "the trials --db already holds, and stop: nothing is run on workers, nothing is "
+        "written",
     )
     _add_execution(p)
     p.set_defaults(func=experiment_command)
@@ -346,12 +347,17 @@ def experiment_command(args: argparse.Namespace) -> int:
 
 
 def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -> int:
-    """Estimate the experiment's time from calibration trials; touch no database."""
+    """Estimate the experiment's time, in all and left, from calibration trials; write nothing.
+
+    An existing database is opened read-only: the trials it holds are subtracted, and
+    a run it holds with another configuration is refused as the run would refuse it.
+    """
     import os
 
     from gaitopt.experiments import estimate
 
-    estimates = estimate.estimate_plans(plans)
+    stored = _stored_trials(plans, args.db)
+    estimates = estimate.estimate_plans(plans, stored=stored)
     workers = args.workers or os.cpu_count() or 1
     if args.json:
         print(
@@ -359,28 +365,50 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
                 {
                     "experiment": group.name,
                     "dry_run": True,
+                    "db": str(args.db),
+                    "db_exists": stored is not None,
                     "workers": workers,
                     "runs": [
                         {
                             "run": e.run,
                             "trials": e.trials,
+                            "stored": e.stored,
+                            "left": e.left,
                             "trial_s": e.trial_s,
                             "sim_s": e.sim_s,
                             "core_s": e.core_s,
+                            "left_core_s": e.left_core_s,
                         }
                         for e in estimates
                     ],
                     "core_s": sum(e.core_s for e in estimates),
+                    "left_core_s": sum(e.left_core_s for e in estimates),
                 },
                 indent=2,
             )
         )
         return 0
-    print(f"{group.name}: dry run, nothing started")
+    held = "no database yet" if stored is None else f"{sum(stored)} trials stored"
+    print(f"{group.name}: dry run, nothing started ({args.db}: {held})")
     print(estimate.format_estimate(estimates, workers))
     if args.scheduler is not None:
         print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0
+
+
+def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
+    """Per plan, its trials already in ``db``, read-only; None: there is no database.
+
+    A run stored with another configuration raises StoreError, as ``Engine.register``.
+    """
+    from gaitopt.experiments import estimate
+
+    if not db.exists():
+        return None
+    with open_store(db, read_only=True) as store:
+        for plan in plans:
+            store.check_run(plan.run, plan.identity(), plan.identity_hash())
+        return [estimate.stored_trials(store, plan) for plan in plans]
 
 
 @_guarded

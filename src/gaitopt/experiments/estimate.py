@@ -1,7 +1,8 @@
 """``gaitopt experiment --dry-run``: what an experiment would cost, before it starts.
 
-Calibration trials in this process, CPU time; no database is opened and no
-worker is started.
+Calibration trials in this process, CPU time; no worker is started. The trials a
+database already holds (an interrupted run, resumed) are counted as the engine
+would reuse them, from a store opened read-only, and subtracted.
 """
 
 from __future__ import annotations
@@ -10,25 +11,77 @@ import dataclasses
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gaitopt.bench.clock import cpu_clock
 
+if TYPE_CHECKING:
+    from gaitopt.experiments.engine import RunPlan
+    from gaitopt.experiments.store import Store
+
 
 @dataclass(frozen=True)
 class PlanEstimate:
-    """What one run would cost: trials left to run and the seconds of one trial."""
+    """What one run costs: all its trials, those already stored, and one trial's seconds.
+
+    Attributes:
+        trials: every trial of the run's protocol (search and re-evaluations).
+        trial_s: CPU seconds of one calibration trial.
+        sim_s: simulated seconds of one calibration trial.
+        stored: how many of ``trials`` the database already holds.
+    """
 
     run: str
     trials: int
     trial_s: float
     sim_s: float
+    stored: int = 0
+
+    @property
+    def left(self) -> int:
+        """Trials still to run."""
+        return max(0, self.trials - self.stored)
 
     @property
     def core_s(self) -> float:
+        """CPU seconds of all the run's trials."""
         return self.trials * self.trial_s
+
+    @property
+    def left_core_s(self) -> float:
+        """CPU seconds of the trials still to run."""
+        return self.left * self.trial_s
+
+
+def stored_trials(store: Store, plan: RunPlan) -> int:
+    """How many of ``plan``'s trials ``store`` holds: those a run would not run again.
+
+    Counted as the engine resumes: the search trials of episodes 0..E-1, and the
+    re-evaluations 0..R-1 of the K best of each finished episode (for the reference,
+    0..E*K*R-1 of the hand-tuned gait). Episodes stored beyond E are not counted.
+    Reads only.
+    """
+    info = next((r for r in store.runs() if r.name == plan.run), None)
+    if info is None:
+        return 0
+    config, p = plan.config, plan.config.protocol
+    if config.is_reference:
+        search, episodes, repetitions = 0, 1, p.episodes * p.top_k * p.reevals
+    else:
+        search = sum(n for e, n in info.episode_trials.items() if e < p.episodes)
+        episodes, repetitions = p.episodes, p.reevals
+    if plan.search_only:
+        return search
+    done = store.reeval_fitness(plan.run)
+    reevals = sum(
+        (ind.individual, rep) in done
+        for ind in store.individuals(plan.run)
+        if ind.episode < episodes
+        for rep in range(repetitions)
+    )
+    return search + reevals
 
 
 def _calibration_key(objective: Any) -> Any:
@@ -36,8 +89,13 @@ def _calibration_key(objective: Any) -> Any:
     return (type(objective).__name__, trial) if trial is not None else objective
 
 
-def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list[PlanEstimate]:
+def estimate_plans(
+    plans: Sequence[Any], *, stored: Sequence[int] | None = None, calibration_trials: int = 2
+) -> list[PlanEstimate]:
     """Time ``calibration_trials`` trials of each plan's start gait in this process (CPU s).
+
+    ``stored``: per plan, its trials already stored (:func:`stored_trials`); None,
+    nothing stored.
 
     Every configuration is calibrated on the hand-tuned gait (a walking gait), also
     one whose search starts at random: a random gait falls within a second, the
@@ -51,7 +109,7 @@ def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list
 
     cache: dict[Any, tuple[float, float]] = {}
     out = []
-    for plan in plans:
+    for plan, n_stored in zip(plans, stored or [0] * len(plans), strict=True):
         objective = plan.objective
         # the hand-tuned start gait even for a search that starts at random: a random
         # gait falls within a second, the walking gaits the search finds do not
@@ -70,31 +128,40 @@ def estimate_plans(plans: Sequence[Any], *, calibration_trials: int = 2) -> list
                 sims.append(float(outcome.get("time_s", 0.0)))
             cache[key] = (float(np.mean(walls)), float(np.mean(sims)))
         trial_s, sim_s = cache[key]
-        out.append(PlanEstimate(plan.run, plan.total_trials, trial_s, sim_s))
+        out.append(PlanEstimate(plan.run, plan.total_trials, trial_s, sim_s, n_stored))
     return out
 
 
 def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
-    """The dry run's table and total, for ``workers`` parallel processes."""
+    """The dry run's table, its total and what is left, for ``workers`` parallel processes."""
     cores = os.cpu_count() or 1
     parallel_trials = max(1, min(workers, cores))
-    lines = [f"{'run':28s} {'trials':>8s} {'s/trial':>8s} {'sim s':>7s} {'core-h':>8s}"]
+    lines = [
+        f"{'run':28s} {'trials':>8s} {'stored':>8s} {'left':>8s} {'s/trial':>8s} "
+        f"{'sim s':>7s} {'core-h left':>11s}"
+    ]
     for e in estimates:
         lines.append(
-            f"{e.run:28s} {e.trials:8d} {e.trial_s:8.3f} {e.sim_s:7.1f} {e.core_s / 3600:8.2f}"
+            f"{e.run:28s} {e.trials:8d} {e.stored:8d} {e.left:8d} {e.trial_s:8.3f} "
+            f"{e.sim_s:7.1f} {e.left_core_s / 3600:11.2f}"
         )
-    total_core_s = sum(e.core_s for e in estimates)
+    where = f"with {parallel_trials} worker(s) on {cores} core(s) at ideal parallel efficiency"
     total = sum(e.trials for e in estimates)
-    wall = total_core_s / parallel_trials
+    total_core_s = sum(e.core_s for e in estimates)
     lines.append(
         f"total: {total} trials, {total_core_s / 3600:.2f} core-hours; "
-        f"about {_duration(wall)} with {parallel_trials} worker(s) "
-        f"on {cores} core(s) at ideal parallel efficiency"
+        f"about {_duration(total_core_s / parallel_trials)} {where}"
+    )
+    left = sum(e.left for e in estimates)
+    left_core_s = sum(e.left_core_s for e in estimates)
+    lines.append(
+        f"left: {left} trials, {left_core_s / 3600:.2f} core-hours; "
+        f"about {_duration(left_core_s / parallel_trials)}"
     )
     lines.append(
         "(CPU time of calibration trials of the hand-tuned gait, in this process: "
-        "trials as long as a walking gait's; falls are cheaper; trials already stored "
-        "in the database are not subtracted; nothing was stored)"
+        "trials as long as a walking gait's; falls are cheaper; the trials already "
+        "stored in the database are not run again; nothing was written)"
     )
     return "\n".join(lines)
 
