@@ -153,6 +153,34 @@ def test_recorded_twice_no_pending_and_unknown_runs_are_refused(tmp_path, capsys
     assert not (tmp_path / "absent.sqlite").exists()
 
 
+def _record_by_hand(db: Path, n: int) -> None:
+    for _ in range(n):
+        assert robot("next", "jupp", "--db", db) == 0
+        assert robot("record", "jupp", "--db", db, "--distance", "0.4", "--time", "5") == 0
+
+
+def test_gaitopt_status_shows_no_reevaluations_for_a_robot_run(tmp_path, capsys):
+    """The robot mode never re-evaluates: not planned, and no reason to be unfinished."""
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    _record_by_hand(db, 2)
+    capsys.readouterr()
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    [row] = json.loads(capsys.readouterr().out)["runs"]
+    assert row["search_trials"] == 2 and row["search_planned"] == TRIALS
+    assert row["reeval_trials"] == 0 and row["reeval_planned"] is None
+    assert row["state"] == "in progress (gaitopt robot)"
+
+    _record_by_hand(db, TRIALS - 2)
+    capsys.readouterr()
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    [row] = json.loads(capsys.readouterr().out)["runs"]
+    assert row["reeval_planned"] is None and row["state"] == "finished"
+    assert main(["status", "--db", str(db)]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("jupp"))
+    assert line.split() == ["jupp", "1/1", f"{TRIALS}/{TRIALS}", "-", line.split()[4], "finished"]
+
+
 # --- kill -9 --------------------------------------------------------------------------
 
 

@@ -32,7 +32,7 @@ from gaitopt.experiments.objectives import base_gait, make_objective
 from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
-from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.experiments.store import RunInfo, StoreError, open_store
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
@@ -411,44 +411,51 @@ def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
         return [estimate.stored_trials(store, plan) for plan in plans]
 
 
+def _status_row(info: RunInfo) -> dict[str, Any]:
+    """One run of ``gaitopt status``: stored and planned trials, and its state.
+
+    A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``
+    is None and it is finished when its search is.
+    """
+    ident = info.identity
+    budget, top_k, reevals = (
+        ident["budget_trials"],
+        ident["protocol"]["top_k"],
+        ident["protocol"]["reevals"],
+    )
+    reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
+    robot = cfg.LAB_KEY in ident
+    planned_search = 0 if reference else info.episodes_planned * budget
+    planned_reeval = None if robot else info.episodes_planned * top_k * reevals
+    search_done = info.search_trials >= planned_search
+    if search_done and (planned_reeval is None or info.reeval_trials >= planned_reeval):
+        state = "finished"
+    elif robot:
+        state = "in progress (gaitopt robot)"
+    elif search_done and info.reeval_trials == 0:
+        state = "search done, no re-evaluations yet"
+    else:
+        state = "would resume"
+    return {
+        "run": info.name,
+        "configuration": info.configuration,
+        "source": info.source,
+        "episodes_planned": info.episodes_planned,
+        "episodes_done": info.episodes_done,
+        "search_trials": info.search_trials,
+        "search_planned": planned_search,
+        "reeval_trials": info.reeval_trials,
+        "reeval_planned": planned_reeval,
+        "best_search_fitness": info.best_search_fitness,
+        "state": state,
+    }
+
+
 @_guarded
 def status_command(args: argparse.Namespace) -> int:
     """``gaitopt status``: runs, episodes, trials, and what would resume."""
     with open_store(args.db, create=False) as store:
-        infos = store.runs()
-    rows = []
-    for info in infos:
-        ident = info.identity
-        budget, top_k, reevals = (
-            ident["budget_trials"],
-            ident["protocol"]["top_k"],
-            ident["protocol"]["reevals"],
-        )
-        reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
-        planned_search = 0 if reference else info.episodes_planned * budget
-        planned_reeval = info.episodes_planned * top_k * reevals
-        finished = info.search_trials >= planned_search and info.reeval_trials >= planned_reeval
-        rows.append(
-            {
-                "run": info.name,
-                "configuration": info.configuration,
-                "source": info.source,
-                "episodes_planned": info.episodes_planned,
-                "episodes_done": info.episodes_done,
-                "search_trials": info.search_trials,
-                "search_planned": planned_search,
-                "reeval_trials": info.reeval_trials,
-                "reeval_planned": planned_reeval,
-                "best_search_fitness": info.best_search_fitness,
-                "state": "finished"
-                if finished
-                else (
-                    "search done, no re-evaluations yet"
-                    if info.search_trials >= planned_search and info.reeval_trials == 0
-                    else "would resume"
-                ),
-            }
-        )
+        rows = [_status_row(info) for info in store.runs()]
     if args.json:
         print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
         return 0
@@ -459,12 +466,15 @@ def status_command(args: argparse.Namespace) -> int:
     table = [header]
     for r in rows:
         best = "-" if r["best_search_fitness"] is None else f"{r['best_search_fitness']:.3f}"
+        reevals = (
+            "-" if r["reeval_planned"] is None else f"{r['reeval_trials']}/{r['reeval_planned']}"
+        )
         table.append(
             (
                 r["run"],
                 f"{r['episodes_done']}/{r['episodes_planned']}",
                 f"{r['search_trials']}/{r['search_planned']}",
-                f"{r['reeval_trials']}/{r['reeval_planned']}",
+                reevals,
                 best,
                 r["state"],
             )

@@ -30,6 +30,13 @@ Settings = tuple[tuple[str, Scalar], ...]
 REFERENCE_METHOD = "reference"
 """Pseudo-method: no search, the start gait itself is re-evaluated (Fig. 2's box)."""
 
+LAB_KEY = "lab"
+"""The identity entry of a run on a real robot (``gaitopt.lab``, its lab settings).
+
+Such a run is one episode of search trials; it is never re-evaluated, whatever its
+protocol's K and R.
+"""
+
 START_CHOICES = ("hand-tuned", "random")
 
 

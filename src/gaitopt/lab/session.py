@@ -39,6 +39,7 @@ import numpy as np
 from gaitopt import params as gait_params
 from gaitopt.experiments import seeds
 from gaitopt.experiments.config import (
+    LAB_KEY,
     Configuration,
     OptimizerSpec,
     ProtocolSpec,
@@ -65,7 +66,6 @@ from gaitopt.optim.base import Optimizer, Recommendation, Request
 
 EPISODE = 0
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
-LAB_KEY = "lab"
 RESOLVED_KEY = "resolved_optimizer_settings"
 """As the experiment engine: the preset's values are stored, a changed preset is refused."""
 
