@@ -31,7 +31,8 @@ class SearchPoint:
     """One search trial of an episode, as Fig. 5 draws it.
 
     ``reason`` is the trial's end: "reached", "fell", "timeout", "unstable" (counted
-    as a fall) or "" (a synthetic problem: no such thing).
+    as a fall), "stopped" (a robot run: short of d_exp, no fall) or "" (a synthetic
+    problem: no such thing).
     """
 
     trial_index: int

@@ -33,6 +33,8 @@ DPI = 110
 _GREEK = {"ψ": r"\psi", "λ": r"\lambda", "ρ": r"\rho", "Φ": r"\Phi"}
 _SYMBOLS = {p.symbol for p in PARAMETERS}
 _COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+_SHORT = ("timeout", "stopped")
+"""Ends short of d_exp without a fall: the simulator's time limit, a robot stopped."""
 
 
 def mathtext(symbol: str) -> str:
@@ -143,13 +145,17 @@ def _box_colour(run: RunData) -> str:
     return "#7fa7d8" if trial.get("phase_reset", True) else "#f0c27f"
 
 
-def evolution_plot(run: RunData, path: Path | str) -> Path:
+def evolution_plot(run: RunData, path: Path | str, *, first_trial: int = 0) -> Path:
     """Fig. 5 for one run: every search trial's fitness over its episode.
 
-    Trials that reached d_exp are dots, falls crosses, trials that ran out of time
-    before d_exp open squares; the line is the running
-    best (best mean of any vector so far); the diamond with its bar at the end is
-    the re-evaluated mean (min to max) of the episode's best individual.
+    Trials that reached d_exp are dots, falls crosses, trials that ended short of
+    d_exp without a fall (time limit; a robot stopped) open squares; the line is the
+    running best (best mean of any vector so far); the diamond with its bar at the
+    end is the re-evaluated mean (min to max) of the episode's best individual.
+
+    Args:
+        first_trial: the number the axis gives the first trial (1 for a robot run,
+            whose trials ``gaitopt robot`` numbers from 1).
     """
     fig = _figure(7.0, 3.8)
     ax = fig.add_subplot()
@@ -157,10 +163,10 @@ def evolution_plot(run: RunData, path: Path | str) -> Path:
     for k, episode in enumerate(episodes):
         colour = _COLOURS[k % len(_COLOURS)]
         points = run.search[episode]
-        idx = np.array([p.trial_index for p in points])
+        idx = np.array([p.trial_index + first_trial for p in points])
         fit = np.array([p.fitness for p in points])
         fell = np.array([p.fell for p in points])
-        late = np.array([p.reason == "timeout" for p in points])
+        late = np.array([p.reason in _SHORT for p in points])
         walked = ~fell & ~late
         ax.plot(idx[walked], fit[walked], "o", color=colour, markersize=2.5, alpha=0.6)
         ax.plot(idx[fell], fit[fell], "x", color=colour, markersize=4, alpha=0.8)
@@ -190,15 +196,16 @@ def evolution_plot(run: RunData, path: Path | str) -> Path:
             )
     ax.plot([], [], "o", color="grey", markersize=3, label="reached d_exp")
     ax.plot([], [], "x", color="grey", markersize=4, label="fell")
-    ax.plot([], [], "s", mfc="none", color="grey", markersize=4, label="time limit before d_exp")
-    ax.plot([], [], "D", color="grey", markeredgecolor="black", label="best, re-evaluated")
+    ax.plot([], [], "s", mfc="none", color="grey", markersize=4, label="short of d_exp, no fall")
+    if run.reevals:
+        ax.plot([], [], "D", color="grey", markeredgecolor="black", label="best, re-evaluated")
     ax.set_xlabel("trial of the episode")
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("fitness f(d, v)")
     ax.grid(alpha=0.3)
-    fig.legend(fontsize=7, loc="outside lower center", ncols=len(episodes) + 4)
+    fig.legend(fontsize=7, loc="outside lower center", ncols=len(episodes) + 3 + bool(run.reevals))
     ax.set_title(f"{axis_label(run.label)} ({run.name}): fitness during the search", fontsize=9)
     return _save(fig, path)
 

@@ -513,7 +513,8 @@ def write_page(
     body.append("<h2>Fitness during the search (Fig. 5)</h2>")
     body.append(
         '<p class="note">Every search trial of every episode: dots for trials that reached '
-        "d_exp, crosses for falls, open squares for trials that ran out of time; the line is "
+        "d_exp, crosses for falls, open squares for trials that ended short of d_exp without "
+        "a fall (the time limit; a robot stopped); the line is "
         "the running best (best mean of any vector tried so far); the diamond is the episode's "
         "best individual re-evaluated (mean, bar from min to max).</p>"
     )
