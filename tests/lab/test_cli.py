@@ -6,6 +6,7 @@ import json
 import os
 import random
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -55,7 +56,7 @@ def test_operator_session_with_tracker_csvs_equals_program_mode(tmp_path, capsys
     status = json.loads(capsys.readouterr().out)
     assert status["finished"] and status["recorded"] == TRIALS and status["discarded"] == 1
     pytest.importorskip("matplotlib")
-    assert (tmp_path / "fig5.png").read_bytes()[:4] == b"\x89PNG"
+    assert png_size(tmp_path / "fig5.png") == FIG5_PX
 
     # program mode, unattended, on the simulated robot: the very same trials
     program = tmp_path / "program.sqlite"
@@ -179,6 +180,56 @@ def test_gaitopt_status_shows_no_reevaluations_for_a_robot_run(tmp_path, capsys)
     assert main(["status", "--db", str(db)]) == 0
     line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("jupp"))
     assert line.split() == ["jupp", "1/1", f"{TRIALS}/{TRIALS}", "-", line.split()[4], "finished"]
+
+
+FIG5_PX = (770, 418)
+"""``gaitopt.report.figures.evolution_plot``: 7.0 x 3.8 in at 110 dpi."""
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    """(width, height) in pixels of a PNG file; fails unless it is one."""
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", path
+    return struct.unpack(">II", data[16:24])
+
+
+def test_robot_status_plot_is_the_reports_fig5_and_follows_the_trials(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    from gaitopt.report import data, figures
+
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    _record_by_hand(db, 2)
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db) == 0
+    png = tmp_path / "jupp.png"  # beside the database by default
+    assert f"plot: {png}" in capsys.readouterr().out
+    assert png_size(png) == FIG5_PX
+    with open_store(db, create=False) as store:
+        report_png = figures.evolution_plot(
+            data.load_run(store, "jupp"), tmp_path / "report.png", first_trial=1
+        )
+    assert report_png.read_bytes() == png.read_bytes()  # drawn by the report's code
+
+    two_trials = png.read_bytes()
+    _record_by_hand(db, 1)
+    assert robot("status", "jupp", "--db", db) == 0
+    assert png_size(png) == FIG5_PX and png.read_bytes() != two_trials
+
+
+def test_robot_status_without_matplotlib_says_so_and_writes_no_plot(tmp_path, capsys, monkeypatch):
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    _record_by_hand(db, 1)
+    for module in ("matplotlib", "matplotlib.figure"):
+        monkeypatch.setitem(sys.modules, module, None)  # import fails, as if not installed
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db) == 0
+    out = capsys.readouterr().out
+    assert "no plot: matplotlib is not installed" in out and "pip install 'gaitopt[plot]'" in out
+    assert robot("status", "jupp", "--db", db, "--json") == 0
+    assert json.loads(capsys.readouterr().out)["plot"] is None
+    assert not (tmp_path / "jupp.png").exists()
 
 
 # --- kill -9 --------------------------------------------------------------------------

@@ -560,13 +560,19 @@ class Store:
             )
         }
 
-    def iter_trials(self) -> Iterator[dict[str, Any]]:
-        """Every stored trial as a flat dict (for export), ordered by run and position."""
+    def iter_trials(self, run: str | None = None) -> Iterator[dict[str, Any]]:
+        """Every stored trial as a flat dict (for export), ordered by run and position.
+
+        ``run``: that run's trials only.
+        """
+        where, args = ("", ()) if run is None else ("WHERE run=? ", (run,))
         cursor = self._conn.execute(
             "SELECT run, phase, episode, trial_index, individual, repetition, x, params, seed, "
             + ", ".join(OUTCOME_COLUMNS)
             + ", duration_s, worker, finished_utc FROM trials "
-            "ORDER BY run, phase DESC, episode, trial_index, individual, repetition"
+            + where
+            + "ORDER BY run, phase DESC, episode, trial_index, individual, repetition",
+            args,
         )
         names = [d[0] for d in cursor.description]
         for row in cursor:

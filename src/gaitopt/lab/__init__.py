@@ -9,7 +9,8 @@
 - :mod:`~gaitopt.lab.session`: start / next / record / discard / status of one run.
 - :mod:`~gaitopt.lab.driver`: the :class:`RobotDriver` protocol and the simulated robot.
 - :mod:`~gaitopt.lab.runner`: the unattended loop over a driver.
-- :mod:`~gaitopt.lab.plot`: Fig. 5 (matplotlib, imported there only).
+- :mod:`~gaitopt.lab.plot`: Fig. 5, drawn by ``gaitopt.report.figures`` (matplotlib,
+  imported there only).
 """
 
 from gaitopt.lab.driver import DiscardTrial, RobotDriver, SimulatedRobot, load_driver

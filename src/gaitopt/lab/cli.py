@@ -268,22 +268,18 @@ def discard_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def status_command(args: argparse.Namespace) -> int:
+    plot_path: Path | None = None
+    plot_note = ""
     with open_store(args.db, create=False) as store:
         session = Session.open(store, args.name)
         progress = session.progress()
-    plot_path: Path | None = None
-    plot_note = ""
-    if not args.no_plot:
-        from gaitopt.lab.plot import PlotUnavailable, plot_fitness
+        if not args.no_plot:
+            from gaitopt.lab.plot import PlotUnavailable, plot_run
 
-        try:
-            plot_path = plot_fitness(
-                progress.fitness,
-                args.plot or _beside_db(args, ".png"),
-                title=f"{args.name}: fitness of every counted trial",
-            )
-        except PlotUnavailable as exc:
-            plot_note = str(exc)
+            try:
+                plot_path = plot_run(store, args.name, args.plot or _beside_db(args, ".png"))
+            except PlotUnavailable as exc:
+                plot_note = str(exc)
     if args.json:
         out = progress.as_json()
         out["plot"] = None if plot_path is None else str(plot_path)

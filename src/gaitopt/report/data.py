@@ -175,6 +175,18 @@ def load_experiments(store: Store) -> list[Experiment]:
     return _unique_names(experiments)
 
 
+def load_run(store: Store, run: str) -> RunData:
+    """One run of ``store`` as the report draws it (``gaitopt robot status``'s Fig. 5).
+
+    Raises:
+        KeyError: no run ``run`` in ``store``.
+    """
+    info = next((i for i in store.runs() if i.name == run), None)
+    if info is None:
+        raise KeyError(f"{store.path}: no run {run!r}")
+    return _run_data(store, info, list(store.iter_trials(run)))
+
+
 def _unique_names(experiments: list[Experiment]) -> list[Experiment]:
     """Two files of the same stem (``a/fig3.toml``, ``b/fig3.toml``) get ``fig3``, ``fig3-2``."""
     seen: dict[str, int] = {}
