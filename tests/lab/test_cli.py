@@ -6,6 +6,7 @@ import json
 import os
 import random
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -55,7 +56,7 @@ def test_operator_session_with_tracker_csvs_equals_program_mode(tmp_path, capsys
     status = json.loads(capsys.readouterr().out)
     assert status["finished"] and status["recorded"] == TRIALS and status["discarded"] == 1
     pytest.importorskip("matplotlib")
-    assert (tmp_path / "fig5.png").read_bytes()[:4] == b"\x89PNG"
+    assert png_size(tmp_path / "fig5.png") == FIG5_PX
 
     # program mode, unattended, on the simulated robot: the very same trials
     program = tmp_path / "program.sqlite"
@@ -151,6 +152,84 @@ def test_recorded_twice_no_pending_and_unknown_runs_are_refused(tmp_path, capsys
     assert "trial 1 is already recorded" in capsys.readouterr().err
     assert robot("next", "jupp", "--db", tmp_path / "absent.sqlite") == 2
     assert not (tmp_path / "absent.sqlite").exists()
+
+
+def _record_by_hand(db: Path, n: int) -> None:
+    for _ in range(n):
+        assert robot("next", "jupp", "--db", db) == 0
+        assert robot("record", "jupp", "--db", db, "--distance", "0.4", "--time", "5") == 0
+
+
+def test_gaitopt_status_shows_no_reevaluations_for_a_robot_run(tmp_path, capsys):
+    """The robot mode never re-evaluates: not planned, and no reason to be unfinished."""
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    _record_by_hand(db, 2)
+    capsys.readouterr()
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    [row] = json.loads(capsys.readouterr().out)["runs"]
+    assert row["search_trials"] == 2 and row["search_planned"] == TRIALS
+    assert row["reeval_trials"] == 0 and row["reeval_planned"] is None
+    assert row["state"] == "in progress (gaitopt robot)"
+
+    _record_by_hand(db, TRIALS - 2)
+    capsys.readouterr()
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    [row] = json.loads(capsys.readouterr().out)["runs"]
+    assert row["reeval_planned"] is None and row["state"] == "finished"
+    assert main(["status", "--db", str(db)]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("jupp"))
+    assert line.split() == ["jupp", "1/1", f"{TRIALS}/{TRIALS}", "-", line.split()[4], "finished"]
+
+
+FIG5_PX = (770, 418)
+"""``gaitopt.report.figures.evolution_plot``: 7.0 x 3.8 in at 110 dpi."""
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    """(width, height) in pixels of a PNG file; fails unless it is one."""
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", path
+    return struct.unpack(">II", data[16:24])
+
+
+def test_robot_status_plot_is_the_reports_fig5_and_follows_the_trials(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    from gaitopt.report import data, figures
+
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    _record_by_hand(db, 2)
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db) == 0
+    png = tmp_path / "jupp.png"  # beside the database by default
+    assert f"plot: {png}" in capsys.readouterr().out
+    assert png_size(png) == FIG5_PX
+    with open_store(db, create=False) as store:
+        report_png = figures.evolution_plot(
+            data.load_run(store, "jupp"), tmp_path / "report.png", first_trial=1
+        )
+    assert report_png.read_bytes() == png.read_bytes()  # drawn by the report's code
+
+    two_trials = png.read_bytes()
+    _record_by_hand(db, 1)
+    assert robot("status", "jupp", "--db", db) == 0
+    assert png_size(png) == FIG5_PX and png.read_bytes() != two_trials
+
+
+def test_robot_status_without_matplotlib_says_so_and_writes_no_plot(tmp_path, capsys, monkeypatch):
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    _record_by_hand(db, 1)
+    for module in ("matplotlib", "matplotlib.figure"):
+        monkeypatch.setitem(sys.modules, module, None)  # import fails, as if not installed
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db) == 0
+    out = capsys.readouterr().out
+    assert "no plot: matplotlib is not installed" in out and "pip install 'gaitopt[plot]'" in out
+    assert robot("status", "jupp", "--db", db, "--json") == 0
+    assert json.loads(capsys.readouterr().out)["plot"] is None
+    assert not (tmp_path / "jupp.png").exists()
 
 
 # --- kill -9 --------------------------------------------------------------------------

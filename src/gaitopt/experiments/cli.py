@@ -32,7 +32,7 @@ from gaitopt.experiments.objectives import base_gait, make_objective
 from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
-from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.experiments.store import RunInfo, StoreError, open_store
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
@@ -197,8 +197,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--dry-run",
         action="store_true",
-        help="print the estimated time (from calibration trials) and stop: nothing is "
-        "run on workers, nothing is written",
+        help="print the estimated time (from calibration trials), in all and left after "
+        "the trials --db already holds, and stop: nothing is run on workers, nothing is "
+        "written",
     )
     _add_execution(p)
     p.set_defaults(func=experiment_command)
@@ -346,12 +347,17 @@ def experiment_command(args: argparse.Namespace) -> int:
 
 
 def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -> int:
-    """Estimate the experiment's time from calibration trials; touch no database."""
+    """Estimate the experiment's time, in all and left, from calibration trials; write nothing.
+
+    An existing database is opened read-only: the trials it holds are subtracted, and
+    a run it holds with another configuration is refused as the run would refuse it.
+    """
     import os
 
     from gaitopt.experiments import estimate
 
-    estimates = estimate.estimate_plans(plans)
+    stored = _stored_trials(plans, args.db)
+    estimates = estimate.estimate_plans(plans, stored=stored)
     workers = args.workers or os.cpu_count() or 1
     if args.json:
         print(
@@ -359,68 +365,97 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
                 {
                     "experiment": group.name,
                     "dry_run": True,
+                    "db": str(args.db),
+                    "db_exists": stored is not None,
                     "workers": workers,
                     "runs": [
                         {
                             "run": e.run,
                             "trials": e.trials,
+                            "stored": e.stored,
+                            "left": e.left,
                             "trial_s": e.trial_s,
                             "sim_s": e.sim_s,
                             "core_s": e.core_s,
+                            "left_core_s": e.left_core_s,
                         }
                         for e in estimates
                     ],
                     "core_s": sum(e.core_s for e in estimates),
+                    "left_core_s": sum(e.left_core_s for e in estimates),
                 },
                 indent=2,
             )
         )
         return 0
-    print(f"{group.name}: dry run, nothing started")
+    held = "no database yet" if stored is None else f"{sum(stored)} trials stored"
+    print(f"{group.name}: dry run, nothing started ({args.db}: {held})")
     print(estimate.format_estimate(estimates, workers))
     if args.scheduler is not None:
         print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0
 
 
+def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
+    """Per plan, its trials already in ``db``, read-only; None: there is no database.
+
+    A run stored with another configuration raises StoreError, as ``Engine.register``.
+    """
+    from gaitopt.experiments import estimate
+
+    if not db.exists():
+        return None
+    with open_store(db, read_only=True) as store:
+        for plan in plans:
+            store.check_run(plan.run, plan.identity(), plan.identity_hash())
+        return [estimate.stored_trials(store, plan) for plan in plans]
+
+
+def _status_row(info: RunInfo) -> dict[str, Any]:
+    """One run of ``gaitopt status``: stored and planned trials, and its state.
+
+    A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``
+    is None and it is finished when its search is.
+    """
+    ident = info.identity
+    budget, top_k, reevals = (
+        ident["budget_trials"],
+        ident["protocol"]["top_k"],
+        ident["protocol"]["reevals"],
+    )
+    reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
+    robot = cfg.LAB_KEY in ident
+    planned_search = 0 if reference else info.episodes_planned * budget
+    planned_reeval = None if robot else info.episodes_planned * top_k * reevals
+    search_done = info.search_trials >= planned_search
+    if search_done and (planned_reeval is None or info.reeval_trials >= planned_reeval):
+        state = "finished"
+    elif robot:
+        state = "in progress (gaitopt robot)"
+    elif search_done and info.reeval_trials == 0:
+        state = "search done, no re-evaluations yet"
+    else:
+        state = "would resume"
+    return {
+        "run": info.name,
+        "configuration": info.configuration,
+        "source": info.source,
+        "episodes_planned": info.episodes_planned,
+        "episodes_done": info.episodes_done,
+        "search_trials": info.search_trials,
+        "search_planned": planned_search,
+        "reeval_trials": info.reeval_trials,
+        "reeval_planned": planned_reeval,
+        "best_search_fitness": info.best_search_fitness,
+        "state": state,
+    }
+
+
 @_guarded
 def status_command(args: argparse.Namespace) -> int:
     """``gaitopt status``: runs, episodes, trials, and what would resume."""
     with open_store(args.db, create=False) as store:
-        infos = store.runs()
-    rows = []
-    for info in infos:
-        ident = info.identity
-        budget, top_k, reevals = (
-            ident["budget_trials"],
-            ident["protocol"]["top_k"],
-            ident["protocol"]["reevals"],
-        )
-        reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
-        planned_search = 0 if reference else info.episodes_planned * budget
-        planned_reeval = info.episodes_planned * top_k * reevals
-        finished = info.search_trials >= planned_search and info.reeval_trials >= planned_reeval
-        rows.append(
-            {
-                "run": info.name,
-                "configuration": info.configuration,
-                "source": info.source,
-                "episodes_planned": info.episodes_planned,
-                "episodes_done": info.episodes_done,
-                "search_trials": info.search_trials,
-                "search_planned": planned_search,
-                "reeval_trials": info.reeval_trials,
-                "reeval_planned": planned_reeval,
-                "best_search_fitness": info.best_search_fitness,
-                "state": "finished"
-                if finished
-                else (
-                    "search done, no re-evaluations yet"
-                    if info.search_trials >= planned_search and info.reeval_trials == 0
-                    else "would resume"
-                ),
-            }
-        )
+        rows = [_status_row(info) for info in store.runs()]
     if args.json:
         print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
         return 0
@@ -431,12 +466,15 @@ def status_command(args: argparse.Namespace) -> int:
     table = [header]
     for r in rows:
         best = "-" if r["best_search_fitness"] is None else f"{r['best_search_fitness']:.3f}"
+        reevals = (
+            "-" if r["reeval_planned"] is None else f"{r['reeval_trials']}/{r['reeval_planned']}"
+        )
         table.append(
             (
                 r["run"],
                 f"{r['episodes_done']}/{r['episodes_planned']}",
                 f"{r['search_trials']}/{r['search_planned']}",
-                f"{r['reeval_trials']}/{r['reeval_planned']}",
+                reevals,
                 best,
                 r["state"],
             )

@@ -31,7 +31,8 @@ class SearchPoint:
     """One search trial of an episode, as Fig. 5 draws it.
 
     ``reason`` is the trial's end: "reached", "fell", "timeout", "unstable" (counted
-    as a fall) or "" (a synthetic problem: no such thing).
+    as a fall), "stopped" (a robot run: short of d_exp, no fall) or "" (a synthetic
+    problem: no such thing).
     """
 
     trial_index: int
@@ -172,6 +173,18 @@ def load_experiments(store: Store) -> list[Experiment]:
 
         experiments.append(Experiment(name, description, source, tuple(sorted(runs, key=position))))
     return _unique_names(experiments)
+
+
+def load_run(store: Store, run: str) -> RunData:
+    """One run of ``store`` as the report draws it (``gaitopt robot status``'s Fig. 5).
+
+    Raises:
+        KeyError: no run ``run`` in ``store``.
+    """
+    info = next((i for i in store.runs() if i.name == run), None)
+    if info is None:
+        raise KeyError(f"{store.path}: no run {run!r}")
+    return _run_data(store, info, list(store.iter_trials(run)))
 
 
 def _unique_names(experiments: list[Experiment]) -> list[Experiment]:
