@@ -65,3 +65,17 @@ def test_params_lists_all_thirteen(capsys):
     assert len(rows) == 13
     psi = next(r for r in rows if r["name"] == "psi")
     assert psi["unit"] == "Hz" and "P1" in psi["sets"] and psi["low"] < psi["default"] < psi["high"]
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback():
+    """`gaitopt params --json | true`: the pipe is closed before gaitopt writes."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gaitopt.cli", "params", "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    proc.stdout.close()  # the reader is gone before the interpreter has started
+    stderr = proc.stderr.read().decode()
+    proc.wait(timeout=60)
+    assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
+    assert proc.returncode == 141

@@ -281,13 +281,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return code
     except UsageError as err:
         print(f"gaitopt: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("gaitopt: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # `gaitopt status --json | head`: the reader left. Stored results are
+        # committed as they come; send the rest of the output nowhere, and exit as a
+        # process stopped by SIGPIPE does (no traceback at interpreter exit either).
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+
+
+EXIT_BROKEN_PIPE = 141
+"""128 + SIGPIPE: what the shell reports for a process a closed pipe stopped."""
 
 
 if __name__ == "__main__":
