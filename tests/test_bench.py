@@ -36,6 +36,15 @@ def test_parallel_batches_agree_across_worker_counts():
     assert rows[0]["sim_s"] == rows[1]["sim_s"]
 
 
+def test_machine_ceiling_runs_every_process_count():
+    result = bench.machine_ceiling(2, sim_seconds=0.5)
+    rows = result["by_workers"]
+    assert [r["workers"] for r in rows] == [1, 2]
+    assert rows[0]["efficiency"] == 1.0
+    # two processes on however many cores: each gets at most about one core's worth
+    assert 0 < rows[1]["sim_s_per_wall_s"] and 0 < rows[1]["efficiency"] < 1.5
+
+
 def test_bench_quick_prints_every_headline_figure(capsys):
     assert main(["bench", "--quick", "--json", "--workers", "1", "--episode-trials", "2"]) == 0
     result = json.loads(capsys.readouterr().out)
@@ -44,6 +53,7 @@ def test_bench_quick_prints_every_headline_figure(capsys):
         "trial_steps_per_s",
         "ratio",
         "parallel_efficiency",
+        "machine_parallel_efficiency",
         "peak_rss_mb",
         "episode_wall_s",
     ):

@@ -244,7 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--workers", type=int, default=None, help="worker processes (default: every core)"
     )
     bench.add_argument(
-        "--parallel-trials", type=int, default=8, help="batch size of the parallel measurement"
+        "--parallel-trials", type=int, default=16, help="batch size of the parallel measurement"
     )
     bench.add_argument(
         "--max-parallel",
@@ -257,7 +257,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--sim-seconds", type=float, default=10.0, help="simulated time of a throughput run"
     )
-    bench.add_argument("--repeats", type=int, default=3, help="best of this many runs")
+    bench.add_argument(
+        "--repeats",
+        type=int,
+        default=3,
+        help="best of this many runs (throughput and the parallel batch)",
+    )
     bench.add_argument(
         "--episode-serial",
         action="store_true",

@@ -24,7 +24,13 @@ from gaitopt.bench.episode import (
     episode_wall_s,
     makespan,
 )
-from gaitopt.bench.parallel import MeasuredObjective, episode_like_batch, parallel, run_batch
+from gaitopt.bench.parallel import (
+    MeasuredObjective,
+    episode_like_batch,
+    machine_ceiling,
+    parallel,
+    run_batch,
+)
 from gaitopt.bench.report import QUICK, format_result, main_args, run_all
 from gaitopt.bench.throughput import (
     physics_steps_per_s,
@@ -48,6 +54,7 @@ __all__ = [
     "format_result",
     "main_args",
     "makespan",
+    "machine_ceiling",
     "parallel",
     "physics_steps_per_s",
     "record_trial",

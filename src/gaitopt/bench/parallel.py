@@ -145,3 +145,49 @@ def parallel(
         "cpu_efficiency": rows[cores]["cpu_efficiency"],
         "peak_rss_mb": max(r["peak_rss_mb"] for r in rows.values()),
     }
+
+
+def _standing_rate(args: tuple[Any, float]) -> float:
+    """In a worker: wait for the others, then ``mj_step`` the standing robot (steps per wall s)."""
+    from gaitopt.bench.throughput import physics_steps_per_s
+
+    barrier, sim_seconds = args
+    physics_steps_per_s(0.5)  # compile the model and warm up before the start
+    barrier.wait()
+    start = time.perf_counter()
+    physics_steps_per_s(sim_seconds)
+    return sim_seconds / (time.perf_counter() - start)
+
+
+def machine_ceiling(
+    max_workers: int, sim_seconds: float = 20.0, repeats: int = 1
+) -> dict[str, Any]:
+    """What W processes running nothing but MuJoCo get from this machine, W = 1..max_workers.
+
+    Each process steps the standing robot for ``sim_seconds`` (no gaitopt code, no
+    communication: they share nothing but the machine), all starting together; the
+    efficiency is the mean per-process rate with W processes over the rate of one.
+    It is the ceiling of any parallel efficiency measured here: where it is below 1,
+    the cores slow each other down (shared caches, memory bandwidth, or a virtual
+    machine's cores sharing physical ones), whatever the code does. Best of
+    ``repeats``.
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    rates: dict[int, float] = {}
+    for _ in range(repeats):
+        for workers in range(1, max_workers + 1):
+            with ctx.Manager() as manager:
+                barrier = manager.Barrier(workers)
+                with ctx.Pool(workers) as pool:
+                    per_process = pool.map(_standing_rate, [(barrier, sim_seconds)] * workers)
+            rates[workers] = max(rates.get(workers, 0.0), float(np.mean(per_process)))
+    one = rates[1]
+    return {
+        "sim_seconds": sim_seconds,
+        "by_workers": [
+            {"workers": w, "sim_s_per_wall_s": round(r, 1), "efficiency": round(r / one, 3)}
+            for w, r in sorted(rates.items())
+        ],
+    }

@@ -11,7 +11,7 @@ from typing import Any
 
 from gaitopt.bench.clock import EPISODE_TRIALS
 from gaitopt.bench.episode import d_exp_growth, episode_wall_s
-from gaitopt.bench.parallel import parallel
+from gaitopt.bench.parallel import machine_ceiling, parallel
 from gaitopt.bench.throughput import throughput
 from gaitopt.sim.trial import shared_robot
 
@@ -20,7 +20,7 @@ def run_all(
     *,
     sim_seconds: float = 10.0,
     repeats: int = 3,
-    parallel_trials: int = 8,
+    parallel_trials: int = 16,
     workers: int | None = None,
     episode_trials: int | None = EPISODE_TRIALS,
     distances_m: Sequence[float] = (1.0, 2.0, 4.5),
@@ -47,11 +47,19 @@ def run_all(
     result.update(throughput(sim_seconds, repeats))
     sweep = max_parallel or workers
     say(f"parallel: {parallel_trials} trials on 1..{sweep} workers")
-    par = parallel(parallel_trials, sweep, d_exp_m=parallel_d_exp_m)
+    par = parallel(parallel_trials, sweep, repeats, d_exp_m=parallel_d_exp_m)
     result["parallel_efficiency"] = par["parallel_efficiency"]
     result["cpu_efficiency"] = par["cpu_efficiency"]
     result["peak_rss_mb"] = par["peak_rss_mb"]
     result["parallel"] = par
+    say(f"machine ceiling: MuJoCo alone in 1..{sweep} processes")
+    ceiling = machine_ceiling(sweep, sim_seconds=2 * sim_seconds, repeats=repeats)
+    result["machine_parallel_efficiency"] = next(
+        r["efficiency"]
+        for r in ceiling["by_workers"]
+        if r["workers"] == par["parallel_efficiency_workers"]
+    )
+    result["machine_ceiling"] = ceiling
     say(f"cost growth against d_exp {list(distances_m)}")
     result["d_exp_growth"] = d_exp_growth(distances_m)
     if episode_trials is not None:
@@ -81,6 +89,7 @@ SUMMARY_KEYS = (
     "replay_steps_per_s",
     "replay_ratio",
     "parallel_efficiency",
+    "machine_parallel_efficiency",
     "cpu_efficiency",
     "peak_rss_mb",
     "episode_wall_s",
@@ -90,7 +99,7 @@ SUMMARY_KEYS = (
 
 def format_result(result: dict[str, Any]) -> str:
     """The headline figures, then the tables, as plain text."""
-    lines = [f"{k:22s} {result[k]}" for k in SUMMARY_KEYS if k in result]
+    lines = [f"{k:28s} {result[k]}" for k in SUMMARY_KEYS if k in result]
     m = result["machine"]
     lines.append(
         f"machine: {m['cpus']} cpus, load average {m['load_average_start']} -> "
@@ -102,6 +111,12 @@ def format_result(result: dict[str, Any]) -> str:
             f"  {row['workers']} workers: {row['trials_per_s']:.3f} trials/s, "
             f"efficiency {row['efficiency']:.3f}, CPU s/trial {row['cpu_s_per_trial']:.3f} "
             f"(cpu efficiency {row['cpu_efficiency']:.3f}), peak RSS {row['peak_rss_mb']:.0f} MB"
+        )
+    lines.append("MuJoCo alone in W processes at once (the machine's ceiling):")
+    for row in result["machine_ceiling"]["by_workers"]:
+        lines.append(
+            f"  {row['workers']} processes: {row['sim_s_per_wall_s']} simulated s per wall s "
+            f"each, efficiency {row['efficiency']:.3f}"
         )
     lines.append("trial time against d_exp (default gait):")
     for row in result["d_exp_growth"]["trials"]:

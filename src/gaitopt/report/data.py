@@ -401,7 +401,7 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
     identity = info.identity
     if identity.get("problem") is not None:
         raise GaitLookupError(f"run {run!r} is a synthetic problem, not a gait")
-    rows = [r for r in store.iter_trials() if r["run"] == run]
+    rows = list(store.iter_trials(run))
     data = _run_data(store, info, rows)
     candidates = [
         (ind, vals)
