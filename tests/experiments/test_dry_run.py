@@ -191,3 +191,16 @@ def test_dry_run_refuses_a_database_the_run_refuses(tmp_path, capsys, make, mess
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err and "Traceback" not in err
     assert _files(tmp_path) == before
+
+
+def test_dry_run_table_stays_aligned_with_long_run_names():
+    from gaitopt.experiments.estimate import PlanEstimate, format_estimate
+
+    rows = [
+        PlanEstimate("pgrl-pr", 1075, 0.7, 33.6),
+        PlanEstimate("pgrl-ss-as-nopr[budget_trials=200,top_k=5,reevals=3]", 1075, 0.9, 39.0, 5),
+    ]
+    header, *lines = format_estimate(rows, workers=2).splitlines()[:3]
+    end = header.index("trials") + len("trials")
+    for line in lines:
+        assert line[end - 4 : end] == "1075", line

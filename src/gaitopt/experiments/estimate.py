@@ -136,13 +136,14 @@ def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
     """The dry run's table, its total and what is left, for ``workers`` parallel processes."""
     cores = os.cpu_count() or 1
     parallel_trials = max(1, min(workers, cores))
+    width = max([28, *(len(e.run) for e in estimates)])  # overridden runs have long names
     lines = [
-        f"{'run':28s} {'trials':>8s} {'stored':>8s} {'left':>8s} {'s/trial':>8s} "
+        f"{'run':{width}s} {'trials':>8s} {'stored':>8s} {'left':>8s} {'s/trial':>8s} "
         f"{'sim s':>7s} {'core-h left':>11s}"
     ]
     for e in estimates:
         lines.append(
-            f"{e.run:28s} {e.trials:8d} {e.stored:8d} {e.left:8d} {e.trial_s:8.3f} "
+            f"{e.run:{width}s} {e.trials:8d} {e.stored:8d} {e.left:8d} {e.trial_s:8.3f} "
             f"{e.sim_s:7.1f} {e.left_core_s / 3600:11.2f}"
         )
     where = f"with {parallel_trials} worker(s) on {cores} core(s) at ideal parallel efficiency"
