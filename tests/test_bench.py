@@ -34,6 +34,8 @@ def test_parallel_batches_agree_across_worker_counts():
     assert rows[0]["efficiency"] == 1.0
     assert 0 < result["peak_rss_mb"] < 10_000
     assert rows[0]["sim_s"] == rows[1]["sim_s"]
+    assert rows[0]["schedule_bound_efficiency"] == 1.0
+    assert 0.5 <= rows[1]["schedule_bound_efficiency"] <= 1.0  # 2 trials on 2 workers
 
 
 def test_machine_ceiling_runs_every_process_count():

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from gaitopt.bench.clock import cpu_clock
+from gaitopt.bench.episode import makespan
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,7 @@ def run_batch(objective: Any, xs: Sequence[Sequence[float]], workers: int) -> di
     if errors:
         raise RuntimeError(f"a benchmark trial failed: {errors[0]}")
     outcomes = [r.outcome for _, r in results]
+    by_index = {key: o for (key, _), o in zip(results, outcomes, strict=True)}
     return {
         "workers": workers,
         "trials": len(xs),
@@ -92,6 +94,7 @@ def run_batch(objective: Any, xs: Sequence[Sequence[float]], workers: int) -> di
         "trials_per_s": len(xs) / wall,
         "sim_s": sum(o["time_s"] for o in outcomes),
         "cpu_s_per_trial": sum(o["worker_cpu_s"] for o in outcomes) / len(outcomes),
+        "cpu_s": [by_index[i]["worker_cpu_s"] for i in range(len(xs))],  # in submission order
         "peak_rss_mb": max(o["worker_maxrss_kb"] for o in outcomes) / 1024.0,
         "fitness": sorted((i, o["fitness"]) for (i, _), o in zip(results, outcomes, strict=True)),
     }
@@ -122,6 +125,11 @@ def parallel(
                     }
             rows[workers] = row
     fitness = {w: r.pop("fitness") for w, r in rows.items()}
+    # what the batch's trial lengths allow: the one-worker CPU times dealt out in
+    # order to whichever worker is free (as the executor does), on ideal cores
+    durations = rows[1]["cpu_s"]
+    for row in rows.values():
+        del row["cpu_s"]
     if len({tuple(f) for f in fitness.values()}) != 1:
         raise RuntimeError("different worker counts gave different results")
     cores = min(max_workers, os.cpu_count() or 1)
@@ -132,6 +140,9 @@ def parallel(
         # what W processes side by side cost each other (caches, memory bandwidth),
         # whatever else holds the cores: the efficiency of a quiet machine, at best
         row["cpu_efficiency"] = round(one_cpu / row["cpu_s_per_trial"], 3)
+        row["schedule_bound_efficiency"] = round(
+            sum(durations) / (workers * makespan(durations, [len(durations)], workers)), 3
+        )
         row["cpu_s_per_trial"] = round(row["cpu_s_per_trial"], 3)
         row["wall_s"] = round(row["wall_s"], 2)
         row["trials_per_s"] = round(row["trials_per_s"], 3)
@@ -143,6 +154,7 @@ def parallel(
         "parallel_efficiency": rows[cores]["efficiency"],
         "parallel_efficiency_workers": cores,
         "cpu_efficiency": rows[cores]["cpu_efficiency"],
+        "schedule_bound_efficiency": rows[cores]["schedule_bound_efficiency"],
         "peak_rss_mb": max(r["peak_rss_mb"] for r in rows.values()),
     }
 

@@ -110,7 +110,8 @@ def format_result(result: dict[str, Any]) -> str:
         lines.append(
             f"  {row['workers']} workers: {row['trials_per_s']:.3f} trials/s, "
             f"efficiency {row['efficiency']:.3f}, CPU s/trial {row['cpu_s_per_trial']:.3f} "
-            f"(cpu efficiency {row['cpu_efficiency']:.3f}), peak RSS {row['peak_rss_mb']:.0f} MB"
+            f"(cpu efficiency {row['cpu_efficiency']:.3f}), peak RSS {row['peak_rss_mb']:.0f} MB, "
+            f"the batch's trial lengths allow {row['schedule_bound_efficiency']:.3f}"
         )
     lines.append("MuJoCo alone in W processes at once (the machine's ceiling):")
     for row in result["machine_ceiling"]["by_workers"]:
