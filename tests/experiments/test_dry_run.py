@@ -204,3 +204,12 @@ def test_dry_run_table_stays_aligned_with_long_run_names():
     end = header.index("trials") + len("trials")
     for line in lines:
         assert line[end - 4 : end] == "1075", line
+
+
+def test_calibration_takes_the_best_rate_not_a_slow_first_trial():
+    from gaitopt.experiments.estimate import calibrated_trial_s
+
+    # the first trial paid 3 s for compiling the model; both simulated 10 s and 20 s
+    assert calibrated_trial_s([3.5, 0.4], [10.0, 20.0]) == pytest.approx(0.02 * 15.0)
+    # nothing simulated (a trial refused at once): the mean CPU time
+    assert calibrated_trial_s([0.01, 0.03], [0.0, 0.0]) == pytest.approx(0.02)

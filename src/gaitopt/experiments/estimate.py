@@ -126,10 +126,24 @@ def estimate_plans(
                 outcome = objective(x, seed)
                 walls.append(cpu_clock() - start)
                 sims.append(float(outcome.get("time_s", 0.0)))
-            cache[key] = (float(np.mean(walls)), float(np.mean(sims)))
+            cache[key] = calibrated_trial_s(walls, sims), float(np.mean(sims))
         trial_s, sim_s = cache[key]
         out.append(PlanEstimate(plan.run, plan.total_trials, trial_s, sim_s, n_stored))
     return out
+
+
+def calibrated_trial_s(cpu_s: Sequence[float], sim_s: Sequence[float]) -> float:
+    """CPU seconds of a trial as long as the calibration trials' mean (s).
+
+    The best rate (CPU s per simulated second) counts, as in the benchmarks: a
+    calibration trial that paid for the model's compilation or ran in a slow
+    moment of the machine does not inflate the estimate. Trials that simulated
+    nothing fall back to their mean CPU time.
+    """
+    rates = [c / s for c, s in zip(cpu_s, sim_s, strict=True) if s > 0]
+    if not rates:
+        return float(np.mean(cpu_s))
+    return min(rates) * float(np.mean(sim_s))
 
 
 def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
