@@ -143,3 +143,26 @@ def test_a_parameter_experiment_reports_against_p1_without_a_robot(tmp_path, cap
     text = page.read_text()
     assert "No re-evaluated individual of the simulated robot" in text
     assert text.count("<img ") == 1 + 3  # the box plot and Fig. 5 of each run
+
+
+def test_episode_medians_group_the_reevaluations_by_episode(experiment):
+    import dataclasses
+
+    run = experiment.runs[0]
+    assert data.episode_medians(run) == [float(np.median(run.reeval_fitness))]  # E = 1
+    # K = 2: individuals 0, 1 are episode 0 and 2, 3 episode 1 (R = 2 each)
+    values = [1.0, 2.0, 3.0, 10.0, 5.0, 6.0, 7.0, 8.0]
+    trials = tuple(
+        data.StoredTrial(individual=i // 2, repetition=i % 2, seed=i, fitness=f, params=None)
+        for i, f in enumerate(values)
+    )
+    two = dataclasses.replace(run, reevals=trials)
+    assert data.episode_medians(two) == [2.5, 6.5]
+    # the reference: one gait, its repetitions cut into groups of K * R = 4
+    identity = {**run.identity, "optimizer": {**run.identity["optimizer"], "method": "reference"}}
+    reference = tuple(
+        data.StoredTrial(individual=0, repetition=i, seed=i, fitness=f, params=None)
+        for i, f in enumerate(values)
+    )
+    ref = dataclasses.replace(run, identity=identity, reevals=reference)
+    assert data.episode_medians(ref) == [2.5, 6.5]

@@ -80,7 +80,15 @@ def test_report_page_loads_every_image_and_is_not_blank(tiny_db, tmp_path):
     assert result.stdout.strip().splitlines() == [str(page)]
     text = page.read_text()
     assert "gives the same fitness" in text  # the stored trial replays to the bit
-    for needed in ("Pairwise comparison", "Table II", "Fig. 1", "Fig. 5", "<video", "pgrl-nopr"):
+    for needed in (
+        "Pairwise comparison",
+        "Episodes as the unit",
+        "Table II",
+        "Fig. 1",
+        "Fig. 5",
+        "<video",
+        "pgrl-nopr",
+    ):
         assert needed in text
     n_img = text.count("<img ")
     assert n_img == 1 + 1 + 1 + 2  # box plot, filmstrip, Fig. 1, Fig. 5 of both runs

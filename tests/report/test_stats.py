@@ -59,3 +59,31 @@ def test_pairwise_skips_empty_samples_and_adjusts():
     tests = pairwise({"A": [1.0, 2.0, 3.0], "B": [], "C": [4.0, 5.0, 6.0], "D": [0.0, 0.5]})
     assert [(t.a, t.b) for t in tests] == [("A", "C"), ("A", "D"), ("C", "D")]
     assert all(t.p_holm >= t.p_value for t in tests)
+
+
+def test_exact_p_matches_brute_force_over_every_split():
+    import itertools
+
+    from gaitopt.report.stats import exact_p_value
+
+    rng = np.random.default_rng(3)
+    for n_a, n_b in [(3, 4), (5, 5), (2, 6)]:
+        values = rng.permutation(n_a + n_b).astype(float)  # no ties
+        a, b = values[:n_a], values[n_a:]
+        u = mann_whitney_u(a, b).u_a
+        mean = n_a * n_b / 2
+        splits = list(itertools.combinations(range(n_a + n_b), n_a))
+        extreme = 0
+        for idx in splits:
+            rest = [i for i in range(n_a + n_b) if i not in idx]
+            u_split = sum(values[i] > values[j] for i in idx for j in rest)
+            extreme += abs(u_split - mean) >= abs(u - mean)
+        assert exact_p_value(u, n_a, n_b) == pytest.approx(extreme / len(splits))
+
+
+def test_exact_tests_for_few_episodes_and_the_normal_approximation_otherwise():
+    a, b = [5.0, 6.0, 7.0, 8.0, 9.0], [0.0, 1.0, 2.0, 3.0, 4.0]
+    assert mann_whitney_u(a, b, exact=True).p_value == pytest.approx(2 / 252)
+    assert mann_whitney_u(a, b).p_value > 2 / 252  # the approximation is not exact here
+    tied = [5.0, 5.0, 7.0, 8.0, 9.0]  # ties: the exact recurrence does not apply
+    assert mann_whitney_u(tied, b, exact=True).p_value == mann_whitney_u(tied, b).p_value

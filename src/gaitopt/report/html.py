@@ -218,43 +218,25 @@ def _box_section(experiment: rdata.Experiment, image: str) -> str:
     samples = {r.label: r.reeval_fitness for r in experiment.runs}
     tests = stats.pairwise(samples)
     if tests:
-        test_rows = [
-            [
-                _e(t.a),
-                _e(t.b),
-                f"{t.n_a} / {t.n_b}",
-                _num(t.median_a) + " / " + _num(t.median_b),
-                _num(t.u_a, 1),
-                _num(t.z, 2),
-                _p(t.p_value),
-                _p(t.p_holm, mark=True),
-                _num(t.p_a_beats_b, 2),
-                _num(t.rank_biserial, 2),
-            ]
-            for t in tests
-        ]
-        test_table = _table(
-            [
-                "A",
-                "B",
-                "n A / B",
-                "median A / B",
-                "U_A",
-                "z",
-                "p",
-                "p (Holm)",
-                "P(A > B)",
-                "rank-biserial r",
-            ],
-            test_rows,
-            left=2,
-        ) + (
+        test_table = _tests_table(tests, "n A / B") + (
             '<p class="note">Two-sided Mann-Whitney U tests of the re-evaluated fitness, '
             "normal approximation with tie and continuity correction; p (Holm): adjusted over "
             "all pairs of this figure, bold where below 0.05. P(A &gt; B): the probability that "
             "a re-evaluation of A beats one of B (ties half), 0.5 = no difference; "
-            "r = 2 P(A &gt; B) − 1. With few values per box (small E, K, R) no difference can be "
-            "significant.</p>"
+            "r = 2 P(A &gt; B) − 1. These count every re-evaluation as independent; the "
+            "K·R of one episode come from one search, so with few episodes the next table "
+            "is the fairer one.</p>"
+        )
+        episodes = {r.label: rdata.episode_medians(r) for r in experiment.runs}
+        episode_tests = stats.pairwise(episodes, exact=True)
+        test_table += (
+            "<h3>Episodes as the unit</h3>"
+            + _tests_table(episode_tests, "episodes A / B")
+            + '<p class="note">The same tests on one value per episode, its median '
+            "re-evaluated fitness (the hand-tuned reference: groups of K·R repetitions); "
+            "exact p where nothing ties. With E episodes per configuration the smallest "
+            "possible two-sided p is 2 / C(2E, E) (0.0079 for E = 5), before Holm's "
+            "adjustment.</p>"
         )
     else:
         test_table = '<p class="note">Pairwise tests need two configurations with values.</p>'
@@ -268,6 +250,27 @@ def _box_section(experiment: rdata.Experiment, image: str) -> str:
         + "<h3>Pairwise comparison</h3>"
         + test_table
     )
+
+
+def _tests_table(tests: list[stats.UTest], sizes: str) -> str:
+    """The pairwise U tests as a table; ``sizes``: the header of the sample sizes."""
+    rows = [
+        [
+            _e(t.a),
+            _e(t.b),
+            f"{t.n_a} / {t.n_b}",
+            _num(t.median_a) + " / " + _num(t.median_b),
+            _num(t.u_a, 1),
+            _num(t.z, 2),
+            _p(t.p_value),
+            _p(t.p_holm, mark=True),
+            _num(t.p_a_beats_b, 2),
+            _num(t.rank_biserial, 2),
+        ]
+        for t in tests
+    ]
+    header = ["A", "B", sizes, "median A / B", "U_A", "z", "p", "p (Holm)", "P(A > B)"]
+    return _table([*header, "rank-biserial r"], rows, left=2)
 
 
 def _p(value: float, mark: bool = False) -> str:

@@ -1,8 +1,9 @@
 """Pairwise comparison of configurations: Mann-Whitney U with effect sizes.
 
 "A beats B" becomes numbers: U, a two-sided p-value (normal approximation with tie
-and continuity correction, Holm-adjusted over all pairs of one figure) and two
-effect sizes that do not depend on the sample size,
+and continuity correction, or exact for small samples without ties;
+Holm-adjusted over all pairs of one figure) and two effect sizes that do not
+depend on the sample size,
 
 - ``p_a_beats_b`` = P(a > b) + P(a = b) / 2 for one draw of each (the common-language
   effect size, U_A / (n_A n_B)): 0.5 is no difference, 1.0 is A always better;
@@ -70,10 +71,46 @@ def _ranks(values: np.ndarray) -> tuple[np.ndarray, float]:
     return ranks, tie_term
 
 
+def exact_p_value(u_a: float, n_a: int, n_b: int) -> float:
+    """Two-sided exact p of U_A = ``u_a`` for samples of ``n_a`` and ``n_b`` without ties.
+
+    P(|U - n_a n_b / 2| >= |u_a - n_a n_b / 2|) under H0, every split of the ranks
+    equally likely; the distribution by the recurrence
+    N(n, m, u) = N(n - 1, m, u - m) + N(n, m - 1, u).
+    """
+    # counts[m][u]: arrangements of the current n values of A among m values of B
+    counts = [[1] + [0] * (n_a * n_b) for _ in range(n_b + 1)]  # n = 0: U = 0 only
+    for _ in range(n_a):
+        new = [[0] * (n_a * n_b + 1) for _ in range(n_b + 1)]
+        new[0] = counts[0][:]  # no B values: U stays 0
+        for m in range(1, n_b + 1):
+            for u in range(n_a * n_b + 1):
+                # the largest value is A's (it beats all m values of B) or B's
+                new[m][u] = (counts[m][u - m] if u >= m else 0) + new[m - 1][u]
+        counts = new
+    dist = np.asarray(counts[n_b], dtype=float)
+    dist /= dist.sum()
+    mean = n_a * n_b / 2.0
+    u = np.arange(dist.size)
+    return float(min(1.0, dist[np.abs(u - mean) >= abs(u_a - mean) - 1e-9].sum()))
+
+
+EXACT_MAX_PAIRS = 400
+"""Exact p where n_A * n_B is at most this and nothing ties (E up to 20 episodes)."""
+
+
 def mann_whitney_u(
-    a: Sequence[float], b: Sequence[float], *, name_a: str = "A", name_b: str = "B"
+    a: Sequence[float],
+    b: Sequence[float],
+    *,
+    name_a: str = "A",
+    name_b: str = "B",
+    exact: bool = False,
 ) -> UTest:
     """Two-sided Mann-Whitney U test of ``a`` against ``b``.
+
+    ``exact``: the exact p where the samples are small (:data:`EXACT_MAX_PAIRS`)
+    and no value ties; otherwise, and by default, the normal approximation.
 
     Raises:
         ValueError: a sample is empty or holds a value that is not finite.
@@ -97,6 +134,8 @@ def mann_whitney_u(
         p = min(1.0, math.erfc(abs(z) / math.sqrt(2.0)))  # two-sided: 2 (1 - Phi(|z|))
     else:
         z, p = 0.0, 1.0
+    if exact and tie_term == 0.0 and n_a * n_b <= EXACT_MAX_PAIRS:
+        p = exact_p_value(u_a, n_a, n_b)
     p_beats = u_a / (n_a * n_b)
     return UTest(
         a=name_a,
@@ -126,14 +165,15 @@ def holm(p_values: Sequence[float]) -> list[float]:
     return adjusted
 
 
-def pairwise(samples: Mapping[str, Sequence[float]]) -> list[UTest]:
+def pairwise(samples: Mapping[str, Sequence[float]], *, exact: bool = False) -> list[UTest]:
     """U tests of every pair of non-empty samples, in the mapping's order, Holm-adjusted.
 
-    For samples ``{A, B, C}`` the pairs are (A, B), (A, C), (B, C).
+    For samples ``{A, B, C}`` the pairs are (A, B), (A, C), (B, C). ``exact``: as
+    :func:`mann_whitney_u`.
     """
     names = [name for name, values in samples.items() if len(values) > 0]
     tests = [
-        mann_whitney_u(samples[a], samples[b], name_a=a, name_b=b)
+        mann_whitney_u(samples[a], samples[b], name_a=a, name_b=b, exact=exact)
         for a, b in itertools.combinations(names, 2)
     ]
     adjusted = holm([t.p_value for t in tests])
