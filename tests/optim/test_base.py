@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import zlib
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -68,14 +69,16 @@ def test_same_seed_same_requests_other_seed_differs(method, preset, cliff8, driv
 @pytest.mark.parametrize(("method", "preset"), OURS)
 def test_save_json_restore_continue(method, preset, cliff8, drive):
     """Interrupted at a random point (maybe mid-batch), saved to JSON, restored: same run."""
-    rng = np.random.default_rng(hash(method + str(preset)) % 2**32)
+    # a fixed seed per case (str hash() differs per process: PYTHONHASHSEED)
+    rng = np.random.default_rng(zlib.crc32(f"{method}-{preset}".encode()))
     whole = drive(make(method, preset, seed=11), cliff8, 600, sizes=np.random.default_rng(2))
     for _ in range(3):
         cut = int(rng.integers(1, 599))
         opt = make(method, preset, seed=11)
         first = drive(opt, cliff8, cut, sizes=np.random.default_rng(2))
         # leave a batch half told, to save with pending requests
-        pending = opt.ask(int(rng.integers(1, 20)))
+        # within the 600 trials compared (cut <= 598 leaves at least 2)
+        pending = opt.ask(int(rng.integers(1, min(20, 600 - cut + 1))))
         told = pending[: len(pending) // 2]
         log = list(first)
         k = cut
