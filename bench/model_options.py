@@ -30,12 +30,11 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import mujoco
-import numpy as np
 
 from gaitopt import bench
 from gaitopt.params import DEFAULTS
 from gaitopt.sim.ablation import run_ablation
-from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+from gaitopt.sim.trial import shared_robot
 
 ISLAND = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
 _SHIPPED: dict[str, Any] = {}
@@ -55,26 +54,6 @@ def _without_dry_friction() -> None:
     set_model("no dry friction")
 
 
-def solver_iterations(sim_seconds: float, seed: int = 0) -> float:
-    """Mean Newton iterations per physics step in a trial of the default gait."""
-    robot = shared_robot()
-    m, d = robot.model, robot.data
-    counts: list[int] = []
-
-    def counting_step(targets: Any) -> None:
-        d.ctrl[:] = targets
-        for _ in range(6):
-            mujoco.mj_step(m, d)
-            counts.append(int(d.solver_niter[0]))
-
-    robot.step = counting_step  # type: ignore[method-assign]
-    try:
-        run_trial(DEFAULTS, TrialSettings(d_exp_m=1000.0, time_limit_s=sim_seconds), seed)
-    finally:
-        del robot.step
-    return float(np.mean(counts))
-
-
 def rates(sim_seconds: float, repeats: int) -> dict[str, dict[str, float]]:
     out = {name: {"physics_steps_per_s": 0.0, "trial_steps_per_s": 0.0} for name in MODELS}
     bench.trial_steps_per_s(1.0)  # untimed: first-call costs (imports, caches) stay out
@@ -92,7 +71,9 @@ def rates(sim_seconds: float, repeats: int) -> dict[str, dict[str, float]]:
         set_model(name)
         r = out[name]
         r["ratio"] = round(r["trial_steps_per_s"] / r["physics_steps_per_s"], 3)
-        r["newton_iterations_per_step"] = round(solver_iterations(2 * sim_seconds), 2)
+        r["newton_iterations_per_step"] = round(
+            bench.solver_iterations_per_step(2 * sim_seconds), 2
+        )
         r["physics_steps_per_s"] = round(r["physics_steps_per_s"])
         r["trial_steps_per_s"] = round(r["trial_steps_per_s"])
     set_model("as shipped")

@@ -19,7 +19,6 @@ import os
 from typing import Any
 
 import mujoco
-import numpy as np
 
 from gaitopt import bench
 from gaitopt.params import DEFAULTS
@@ -49,26 +48,6 @@ def use(name: str) -> None:
         _SHIPPED.update({f: getattr(opt, f) for f in _FIELDS})
     for field, value in {**_SHIPPED, **SETTINGS[name]}.items():
         setattr(opt, field, value)
-
-
-def iterations(sim_seconds: float = 10.0, seed: int = 0) -> float:
-    """Mean solver iterations per physics step in a trial of the default gait."""
-    robot = shared_robot()
-    m, d = robot.model, robot.data
-    counts: list[int] = []
-
-    def counting_step(targets: Any) -> None:
-        d.ctrl[:] = targets
-        for _ in range(6):
-            mujoco.mj_step(m, d)
-            counts.append(int(d.solver_niter[0]))
-
-    robot.step = counting_step  # type: ignore[method-assign]
-    try:
-        run_trial(DEFAULTS, TrialSettings(d_exp_m=1000.0, time_limit_s=sim_seconds), seed)
-    finally:
-        del robot.step
-    return float(np.mean(counts))
 
 
 def walk(seeds: int) -> list[str]:
@@ -102,7 +81,7 @@ def main() -> None:
             "physics_steps_per_s": round(physics),
             "trial_steps_per_s": round(trial),
             "ratio": round(trial / physics, 3),
-            "iterations_per_step": round(iterations(), 2),
+            "iterations_per_step": round(bench.solver_iterations_per_step(), 2),
             "walk_to_4_5_m": walk(args.walk_seeds),
         }
     use("as shipped")

@@ -86,3 +86,11 @@ def test_episode_batches_cover_the_budget():
     config = reference.with_overrides(budget_trials=50, episodes=1)
     sizes = bench.episode_batches(config, [1.0 + 0.01 * k for k in range(50)])
     assert sum(sizes) == 50 and min(sizes) >= 1
+
+
+def test_solver_iterations_are_counted_per_physics_step():
+    from gaitopt.sim.trial import shared_robot
+
+    iterations = bench.solver_iterations_per_step(1.0)
+    assert 1.0 <= iterations <= shared_robot().model.opt.iterations
+    assert "counting" not in repr(shared_robot().step)  # the robot's own step is back

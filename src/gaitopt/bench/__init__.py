@@ -37,6 +37,7 @@ from gaitopt.bench.throughput import (
     record_trial,
     replay,
     replay_wall_s,
+    solver_iterations_per_step,
     throughput,
     trial_steps_per_s,
 )
@@ -60,6 +61,7 @@ __all__ = [
     "record_trial",
     "replay",
     "replay_wall_s",
+    "solver_iterations_per_step",
     "run_all",
     "run_batch",
     "throughput",

@@ -75,6 +75,36 @@ def record_trial(settings: TrialSettings, seed: int = 0) -> list[tuple[np.ndarra
     return records
 
 
+def solver_iterations_per_step(sim_seconds: float = 10.0, seed: int = 0) -> float:
+    """Mean constraint-solver iterations per physics step in a trial of the default gait.
+
+    The trial runs as usual, its ticks stepped one physics step at a time to read
+    ``MjData.solver_niter`` after each (the same physics: ``mj_step`` with
+    ``nstep=6`` is six single steps).
+    """
+    import mujoco
+
+    from gaitopt.params import DEFAULTS
+    from gaitopt.sim import jupp
+
+    robot = shared_robot()
+    m, d = robot.model, robot.data
+    counts: list[int] = []
+
+    def counting_step(targets: Any) -> None:
+        d.ctrl[:] = targets
+        for _ in range(jupp.PHYSICS_SUBSTEPS):
+            mujoco.mj_step(m, d)
+            counts.append(int(d.solver_niter[0]))
+
+    robot.step = counting_step  # type: ignore[method-assign]
+    try:
+        run_trial(DEFAULTS, _long_trial(sim_seconds), seed)
+    finally:
+        del robot.step
+    return float(np.mean(counts))
+
+
 def replay(
     records: Sequence[tuple[np.ndarray, np.ndarray]], settings: TrialSettings, seed: int = 0
 ) -> tuple[float, np.ndarray]:
