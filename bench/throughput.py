@@ -1,6 +1,7 @@
 """Throughput of one simulated trial against MuJoCo's raw stepping on the same model.
 
     python bench/throughput.py [--sim-seconds 10] [--repeats 3]
+    python bench/throughput.py --steps   # constraint rows and solver iterations per step
 
 A thin wrapper of :func:`gaitopt.bench.throughput` (``gaitopt bench`` prints the same
 figures and more). Prints, measured in this one run on this machine, in CPU time of
@@ -33,7 +34,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sim-seconds", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument(
+        "--steps",
+        action="store_true",
+        help="instead: per physics step, what the solver works on, standing and walking",
+    )
     args = parser.parse_args()
+    if args.steps:
+        stats = {
+            "standing": bench.step_stats(args.sim_seconds, walking=False),
+            "walking": bench.step_stats(args.sim_seconds),
+        }
+        print(json.dumps(stats, indent=2))
+        return
     result = bench.throughput(args.sim_seconds, args.repeats)
     result["timestep_s"] = shared_robot().model.opt.timestep
     result["mujoco"] = mujoco.__version__

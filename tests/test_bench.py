@@ -94,3 +94,11 @@ def test_solver_iterations_are_counted_per_physics_step():
     iterations = bench.solver_iterations_per_step(1.0)
     assert 1.0 <= iterations <= shared_robot().model.opt.iterations
     assert "counting" not in repr(shared_robot().step)  # the robot's own step is back
+
+
+def test_step_stats_see_the_walking_solver_work_harder_than_the_standing_one():
+    standing = bench.step_stats(1.0, walking=False)
+    walking = bench.step_stats(1.0)
+    assert standing["friction_rows"] == walking["friction_rows"] == 19  # one per servo
+    assert standing["contacts"] > walking["contacts"]  # two flat soles against one-ish
+    assert standing["iterations"] < walking["iterations"]

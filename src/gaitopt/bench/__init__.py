@@ -38,6 +38,7 @@ from gaitopt.bench.throughput import (
     replay,
     replay_wall_s,
     solver_iterations_per_step,
+    step_stats,
     throughput,
     trial_steps_per_s,
 )
@@ -62,6 +63,7 @@ __all__ = [
     "replay",
     "replay_wall_s",
     "solver_iterations_per_step",
+    "step_stats",
     "run_all",
     "run_batch",
     "throughput",

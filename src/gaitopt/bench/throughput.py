@@ -75,34 +75,64 @@ def record_trial(settings: TrialSettings, seed: int = 0) -> list[tuple[np.ndarra
     return records
 
 
-def solver_iterations_per_step(sim_seconds: float = 10.0, seed: int = 0) -> float:
-    """Mean constraint-solver iterations per physics step in a trial of the default gait.
+def step_stats(
+    sim_seconds: float = 10.0, seed: int = 0, *, walking: bool = True
+) -> dict[str, float]:
+    """Per physics step, means of what the constraint solver works on and how long.
 
-    The trial runs as usual, its ticks stepped one physics step at a time to read
-    ``MjData.solver_niter`` after each (the same physics: ``mj_step`` with
-    ``nstep=6`` is six single steps).
+    ``walking``: a trial of the default gait, its ticks stepped one physics step at
+    a time (the same physics: ``mj_step`` with ``nstep=6`` is six single steps);
+    otherwise the standing robot with constant targets, as
+    :func:`physics_steps_per_s`. Keys: ``iterations`` (``solver_niter``),
+    ``constraint_rows`` (``nefc``), ``contacts`` (``ncon``), ``limit_rows`` (joint
+    limits: the backlash stops) and ``friction_rows`` (the servos' dry friction).
     """
     import mujoco
 
+    from gaitopt.gait.engine import EngineConstants, GaitEngine, Sensors
     from gaitopt.params import DEFAULTS
     from gaitopt.sim import jupp
 
     robot = shared_robot()
     m, d = robot.model, robot.data
-    counts: list[int] = []
+    limit = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)
+    friction = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+    rows: list[tuple[int, int, int, int, int]] = []
 
     def counting_step(targets: Any) -> None:
         d.ctrl[:] = targets
         for _ in range(jupp.PHYSICS_SUBSTEPS):
             mujoco.mj_step(m, d)
-            counts.append(int(d.solver_niter[0]))
+            types = d.efc_type[: d.nefc]
+            rows.append(
+                (
+                    int(d.solver_niter[0]),
+                    d.nefc,
+                    d.ncon,
+                    int(np.count_nonzero(types == limit)),
+                    int(np.count_nonzero(types == friction)),
+                )
+            )
 
-    robot.step = counting_step  # type: ignore[method-assign]
-    try:
-        run_trial(DEFAULTS, _long_trial(sim_seconds), seed)
-    finally:
-        del robot.step
-    return float(np.mean(counts))
+    if walking:
+        robot.step = counting_step  # type: ignore[method-assign]
+        try:
+            run_trial(DEFAULTS, _long_trial(sim_seconds), seed)
+        finally:
+            del robot.step
+    else:
+        standing = GaitEngine(DEFAULTS, EngineConstants()).tick(Sensors(), 0.0)
+        robot.reset(standing)
+        for _ in range(int(sim_seconds / robot.control_dt_s)):
+            counting_step(standing)
+    means = np.mean(np.asarray(rows, dtype=float), axis=0)
+    keys = ("iterations", "constraint_rows", "contacts", "limit_rows", "friction_rows")
+    return {k: round(float(v), 2) for k, v in zip(keys, means, strict=True)}
+
+
+def solver_iterations_per_step(sim_seconds: float = 10.0, seed: int = 0) -> float:
+    """Mean constraint-solver iterations per physics step in a trial of the default gait."""
+    return step_stats(sim_seconds, seed)["iterations"]
 
 
 def replay(
