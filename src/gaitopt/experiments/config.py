@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt import params as gait_params
+from gaitopt import space as declared
 
 Scalar = bool | int | float | str
 Settings = tuple[tuple[str, Scalar], ...]
@@ -38,6 +39,11 @@ protocol's K and R.
 """
 
 START_CHOICES = ("hand-tuned", "random")
+DECLARED_START_CHOICES = ("defaults", "random")
+"""A declared space starts from its declared defaults (or the optimiser's own start)."""
+
+DECLARED_LABEL = "declared"
+"""``parameter_set_label`` of a configuration with ``[[configuration.parameter]]`` tables."""
 
 
 class ConfigError(ValueError):
@@ -107,9 +113,13 @@ class Configuration:
         budget_trials: trials per episode (1000 in the paper).
         parameter_set: names of the searched parameters, in order.
         parameter_set_label: how the set was written (``P1+a_footpitch``).
-        start: ``hand-tuned`` (x0 = the hand-tuned gait) or ``random``.
+        start: ``hand-tuned`` (x0 = the hand-tuned gait) or ``random``; with a
+            declared space ``defaults`` (x0 = the declared defaults) or ``random``.
         base: physical values that replace the hand-tuned ones for parameters
             outside the set (and for the start), by name.
+        space: the parameters declared in the file (``[[configuration.parameter]]``)
+            instead of a set of Table I; ``parameter_set`` then names its searched
+            ones. None: the paper's gait.
         trial: the simulated trial's settings.
         problem: a synthetic objective; when set, the robot is not used.
         protocol: E, K, R.
@@ -128,6 +138,7 @@ class Configuration:
     protocol: ProtocolSpec = ProtocolSpec()
     seed: int = 0
     description: str = ""
+    space: declared.ParameterSpace | None = None
 
     @property
     def n_dims(self) -> int:
@@ -140,10 +151,14 @@ class Configuration:
     def identity(self) -> dict[str, Any]:
         """What makes two runs the same run: everything but E and the description.
 
-        E is left out so that an experiment can be extended by more episodes.
+        E is left out so that an experiment can be extended by more episodes. The
+        declared space is in it when there is one (and absent otherwise, so that runs
+        stored before spaces could be declared keep their identity).
         """
         spec = dataclasses.asdict(self)
         spec.pop("description")
+        if spec["space"] is None:
+            spec.pop("space")
         spec["protocol"].pop("episodes")
         return json.loads(json.dumps(spec))
 
@@ -227,7 +242,9 @@ _CONFIG_KEYS = {
     "problem",
     "protocol",
     "seed",
+    "parameter",
 }
+_DECLARED_KEYS = {f.name for f in dataclasses.fields(declared.DeclaredParameter)}
 _PARAMETER_KEYS = {"set", "add", "remove"}
 _OPTIMIZER_KEYS = {"method", "preset", "settings"}
 _PROBLEM_KEYS = {"name", "n_dims", "settings"}
@@ -313,11 +330,28 @@ def parse_configuration(data: Mapping[str, Any], where: str) -> Configuration:
         raise ConfigError(f"{where}: name may not contain brackets, commas or newlines")
     optimizer = _parse_optimizer(data.get("optimizer"), where)
     problem = _parse_problem(data.get("problem"), where)
-    set_names, label = _parse_parameters(data.get("parameters", {}), where)
-    start = data.get("start", "hand-tuned")
-    if start not in START_CHOICES:
-        raise ConfigError(f"{where}: start must be one of {START_CHOICES}, got {start!r}")
-    base = _parse_base(data.get("base", {}), where)
+    space = None
+    if "parameter" in data:
+        if problem is not None:
+            raise ConfigError(f"{where}: parameter: a synthetic problem has no parameters")
+        space = _parse_space(data, where)
+        set_names, label, base = space.searched, DECLARED_LABEL, ()
+        start = data.get("start", "defaults")
+        if start not in DECLARED_START_CHOICES:
+            raise ConfigError(
+                f"{where}: start must be one of {DECLARED_START_CHOICES} with declared "
+                f"parameters, got {start!r}"
+            )
+    else:
+        set_names, label = _parse_parameters(data.get("parameters", {}), where)
+        start = data.get("start", "hand-tuned")
+        if start not in START_CHOICES:
+            hint = " ('defaults' needs [[configuration.parameter]] tables)"
+            raise ConfigError(
+                f"{where}: start must be one of {START_CHOICES}, got {start!r}"
+                + (hint if start == "defaults" else "")
+            )
+        base = _parse_base(data.get("base", {}), where)
     config = Configuration(
         name=name,
         description=_typed(data, "description", str, "", where),
@@ -331,6 +365,7 @@ def parse_configuration(data: Mapping[str, Any], where: str) -> Configuration:
         problem=problem,
         protocol=_parse_protocol(data.get("protocol", {}), where),
         seed=_typed(data, "seed", int, 0, where),
+        space=space,
     )
     _check_numbers(config, where)
     return config
@@ -392,6 +427,48 @@ def _parse_parameters(table: Any, where: str) -> tuple[tuple[str, ...], str]:
     except (KeyError, ValueError) as exc:
         raise ConfigError(f"{where}: parameters: {exc.args[0] if exc.args else exc}") from None
     return pset.names, pset.name
+
+
+def _parse_space(data: Mapping[str, Any], where: str) -> declared.ParameterSpace:
+    """The ``[[configuration.parameter]]`` tables -> a checked :class:`ParameterSpace`."""
+    for other in ("parameters", "base"):
+        if other in data:
+            raise ConfigError(
+                f"{where}: {other}: give either [[configuration.parameter]] tables or "
+                f"'{other}' (a set of the paper's gait), not both"
+            )
+    tables = data["parameter"]
+    if not isinstance(tables, list) or not tables:
+        raise ConfigError(f"{where}: parameter: expected [[configuration.parameter]] tables")
+    parameters = []
+    for i, table in enumerate(tables):
+        label = f"{where}: parameter #{i + 1}"
+        _expect(table, dict, label)
+        if isinstance(table.get("name"), str):
+            label = f"{where}: parameter {table['name']!r}"
+        _no_unknown(table, _DECLARED_KEYS, label)
+        missing = [k for k in ("name", "unit", "low", "high") if k not in table]
+        if "default" not in table and "fixed" not in table:
+            missing.append("default")
+        if missing:
+            raise ConfigError(f"{label}: needs {', '.join(missing)}")
+        values: dict[str, Any] = {"name": table["name"], "unit": table["unit"]}
+        for key in ("low", "high", "default", "fixed"):
+            value = table.get(key, table.get("fixed") if key == "default" else None)
+            if value is not None:
+                if isinstance(value, bool) or not isinstance(value, int | float):
+                    raise ConfigError(f"{label}: {key} must be a number, got {value!r}")
+                value = float(value)
+            values[key] = value
+        values["log"] = table.get("log", False)
+        try:
+            parameters.append(declared.DeclaredParameter(**values))
+        except ValueError as exc:
+            raise ConfigError(f"{label}: {exc}") from None
+    try:
+        return declared.ParameterSpace(tuple(parameters))
+    except ValueError as exc:
+        raise ConfigError(f"{where}: parameter: {exc}") from None
 
 
 def _parse_base(table: Any, where: str) -> Settings:

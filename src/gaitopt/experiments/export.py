@@ -3,7 +3,9 @@
 One row per trial: where it sits (run, phase, episode, trial index or individual
 and repetition), its seed, its outcome, its timing, the normalised vector ``x``
 (a JSON list: runs differ in dimension) and one column per gait parameter in
-physical units (empty for synthetic problems).
+physical units (empty for synthetic problems). Runs with parameters of their own
+(``[[configuration.parameter]]``) add a column per declared name after Table I's,
+in the order first met; other runs leave those empty.
 """
 
 from __future__ import annotations
@@ -30,15 +32,19 @@ class ExportError(RuntimeError):
 def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
     """Column names and rows of all trials."""
     out = []
+    names = {p.name: None for p in PARAMETERS}  # an ordered set: Table I, then declared
     for trial in store.iter_trials():
         raw = trial.pop("params")
         params = json.loads(raw) if raw else {}
-        for p in PARAMETERS:
-            trial[p.name] = params.get(p.name)
+        names.update(dict.fromkeys(params))
+        trial["params"] = params
         for key in ("fell", "reached"):
             if trial[key] is not None:
                 trial[key] = bool(trial[key])
         out.append(trial)
+    for trial in out:
+        params = trial.pop("params")
+        trial.update({name: params.get(name) for name in names})
     columns = list(out[0]) if out else []
     return columns, out
 

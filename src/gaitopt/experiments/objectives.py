@@ -19,6 +19,7 @@ import numpy as np
 
 from gaitopt import params as gait_params
 from gaitopt.experiments.config import ConfigError, Configuration, Settings
+from gaitopt.space import ParameterSpace
 
 
 class Objective(Protocol):
@@ -41,17 +42,22 @@ class RobotObjective:
         parameter_set: names of the parameters x holds, in order.
         base: the full gait the other parameters keep (physical units).
         trial: keyword arguments of ``TrialSettings``.
+        space: a declared space of Table I's parameters (its own ranges, log scales
+            and fixed values) that maps x instead of Table I's ranges; None: Table I.
     """
 
     parameter_set: tuple[str, ...]
     base: gait_params.GaitParams
     trial: Settings
+    space: ParameterSpace | None = None
 
     @property
     def n_dims(self) -> int:
         return len(self.parameter_set)
 
     def gait(self, x: Sequence[float]) -> gait_params.GaitParams:
+        if self.space is not None:
+            return self.space.gait(self.space.values(x), self.base)
         pset = gait_params.ParameterSet("searched", self.parameter_set)
         return pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
 
@@ -126,21 +132,59 @@ class SyntheticObjective:
 
 
 def base_gait(config: Configuration) -> gait_params.GaitParams:
-    """The hand-tuned gait with the configuration's ``base`` values applied."""
+    """The hand-tuned gait with the configuration's ``base`` values applied.
+
+    With a declared space (walkable by the simulated robot), the hand-tuned gait with
+    the declared defaults and fixed values: the start of the search.
+    """
+    if config.space is not None:
+        space = walkable_space(config)
+        defaults = {p.name: p.default if p.searched else p.fixed for p in space.parameters}
+        return gait_params.DEFAULTS.replace(**defaults)
     return gait_params.with_overrides(gait_params.DEFAULTS, dict(config.base))
 
 
+def walkable_space(config: Configuration) -> ParameterSpace:
+    """The configuration's declared space, if the simulated robot can walk it.
+
+    Raises:
+        ConfigError: it declares parameters that are not those of the paper's gait
+            (or not in its units and ranges); only the team's own robot runs them.
+    """
+    assert config.space is not None
+    why = config.space.not_walkable()
+    if why is not None:
+        raise ConfigError(
+            f"configuration {config.name!r}: the simulated robot walks only the paper's "
+            f"gait, and {why}; run this configuration on your robot (gaitopt robot start "
+            "NAME --config FILE, docs/real-robot.md)"
+        )
+    return config.space
+
+
 def make_objective(config: Configuration) -> RobotObjective | SyntheticObjective:
-    """The trial function a configuration asks for."""
+    """The trial function a configuration asks for.
+
+    Raises:
+        ConfigError: a declared space the simulated robot cannot walk.
+    """
     if config.problem is not None:
         p = config.problem
         return SyntheticObjective(p.name, p.n_dims, p.settings)
-    trial = config.trial.settings_dict()
-    return RobotObjective(config.parameter_set, base_gait(config), tuple(sorted(trial.items())))
+    trial = tuple(sorted(config.trial.settings_dict().items()))
+    if config.space is not None:
+        space = walkable_space(config)
+        return RobotObjective(space.searched, gait_params.DEFAULTS, trial, space)
+    return RobotObjective(config.parameter_set, base_gait(config), trial)
 
 
 def start_vector(config: Configuration) -> np.ndarray | None:
-    """x0 of the search: the hand-tuned gait in [0, 1]^N, or None (the optimiser's own)."""
+    """x0 of the search: the hand-tuned gait in [0, 1]^N, or None (the optimiser's own).
+
+    With a declared space: its declared defaults (``start = "defaults"``).
+    """
+    if config.space is not None:
+        return config.space.start() if config.start == "defaults" else None
     if config.start != "hand-tuned":
         return None
     if config.problem is not None:

@@ -601,10 +601,25 @@ def _jsonable(value: Any) -> Any:
 
 
 def identity_differences(old: Any, new: Any, prefix: str = "") -> list[str]:
-    """Dotted names of the fields where two identity dicts differ."""
+    """Dotted names of the fields where two identity dicts differ.
+
+    Lists of tables of equal length (a declared space's parameters) are compared entry
+    by entry, each named by its ``name``: ``space.parameters.foot_rise.high``.
+    """
     if isinstance(old, dict) and isinstance(new, dict):
         out: list[str] = []
         for key in sorted(set(old) | set(new)):
             out += identity_differences(old.get(key), new.get(key), f"{prefix}{key}.")
+        return out
+    if (
+        isinstance(old, list)
+        and isinstance(new, list)
+        and len(old) == len(new)
+        and all(isinstance(v, dict) for v in old + new)
+    ):
+        out = []
+        for i, (a, b) in enumerate(zip(old, new, strict=True)):
+            label = a.get("name") if a.get("name") == b.get("name") else None
+            out += identity_differences(a, b, f"{prefix}{label or i + 1}.")
         return out
     return [] if old == new else [prefix.rstrip(".")]

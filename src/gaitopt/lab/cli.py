@@ -29,7 +29,6 @@ from gaitopt.lab.request import TrialRequest, write_json
 from gaitopt.lab.runner import run_unattended
 from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
 from gaitopt.lab.track import TrackError, read_csv
-from gaitopt.params import PARAMETER_BY_NAME
 
 DEFAULT_CONFIG = "real"
 EXIT_DRIVER_FAILED = 1
@@ -298,7 +297,9 @@ def run_command(args: argparse.Namespace) -> int:
     with open_store(args.db, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         worker, driver = load_driver(
-            args.driver, trial=tuple(sorted(session.config.trial.settings_dict().items()))
+            args.driver,
+            trial=tuple(sorted(session.config.trial.settings_dict().items())),
+            space=session.space,
         )
         quiet = args.quiet
 
@@ -350,10 +351,13 @@ def _request_text(request: TrialRequest, path: Path) -> str:
         f"along heading {request.heading_deg:g} deg with these parameters:",
     ]
     searched = set(request.searched)
+    units = request.units()
     for name, value in request.params.as_dict().items():
-        p = PARAMETER_BY_NAME[name]
+        low, high = request.value_range(name)
         mark = "  searched" if name in searched else ""
-        lines.append(f"  {name:18s} {value:10.5f} {p.unit:4s} in [{p.low:.4g}, {p.high:.4g}]{mark}")
+        lines.append(
+            f"  {name:18s} {value:10.5f} {units[name]:4s} in [{low:.4g}, {high:.4g}]{mark}"
+        )
     lines.append(f"written to {path}")
     lines.append(
         f"then: gaitopt robot record {request.run} --distance M --time S [--fell]  "
@@ -400,5 +404,5 @@ def _status_text(progress: Progress) -> str:
         + f" over {progress.policy_samples} trials",
     ]
     for name, value in progress.policy_params.items():
-        lines.append(f"  {name:18s} {value:10.5f} {PARAMETER_BY_NAME[name].unit}")
+        lines.append(f"  {name:18s} {value:10.5f} {progress.policy_units[name]}")
     return "\n".join(lines)

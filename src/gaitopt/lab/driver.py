@@ -29,6 +29,8 @@ import numpy as np
 from gaitopt.lab.measurement import Measurement, TrackedTrial
 from gaitopt.lab.request import TrialRequest
 from gaitopt.lab.track import Track, heading_vector, project
+from gaitopt.params import DEFAULTS, GaitParams
+from gaitopt.space import ParameterSpace
 
 
 class DiscardTrial(Exception):
@@ -85,11 +87,12 @@ class SimulatedRobot:
         from gaitopt.experiments.objectives import RobotObjective
         from gaitopt.sim.trial import TrialTrace, run_trial
 
+        gait = walkable_gait(request)
         values = dict(self.trial)
         values["d_exp_m"] = self.overshoot * request.d_exp_m
-        settings = RobotObjective((), request.params, tuple(sorted(values.items()))).settings()
+        settings = RobotObjective((), gait, tuple(sorted(values.items()))).settings()
         trace = TrialTrace()
-        outcome = run_trial(request.params, settings, request.seed, trace=trace)
+        outcome = run_trial(gait, settings, request.seed, trace=trace)
         if outcome.reason in ("invalid", "unstable") or len(trace.time_s) < 2:
             raise RuntimeError(
                 f"simulated trial {request.trial}: {outcome.reason} {outcome.message}"
@@ -106,16 +109,45 @@ class SimulatedRobot:
         return track, bool(outcome.fell and not reached)
 
 
-def load_driver(spec: str, *, trial: tuple[tuple[str, Any], ...] = ()) -> tuple[str, RobotDriver]:
+def walkable_gait(request: TrialRequest) -> GaitParams:
+    """The request's gait for the simulated robot: the paper's 13 parameters.
+
+    A declared space of Table I's parameters is put into the hand-tuned gait.
+
+    Raises:
+        ValueError: a declared space the simulated robot cannot walk.
+    """
+    if isinstance(request.params, GaitParams):
+        return request.params
+    assert request.space is not None
+    return request.space.gait(request.params, DEFAULTS)
+
+
+def load_driver(
+    spec: str,
+    *,
+    trial: tuple[tuple[str, Any], ...] = (),
+    space: ParameterSpace | None = None,
+) -> tuple[str, RobotDriver]:
     """``sim`` (the simulated robot with ``trial`` settings) or ``MODULE:CLASS``.
 
     ``MODULE:CLASS`` is imported (the working directory first on the path, so a
     ``my_robot.py`` next to you works) and called with no arguments.
 
+    Args:
+        space: the run's declared space, if any: ``sim`` refuses one it cannot walk.
+
     Returns:
         A label for the store's ``worker`` column, and the driver.
     """
     if spec == "sim":
+        why = None if space is None else space.not_walkable()
+        if why is not None:
+            raise DriverError(
+                f"--driver sim walks only the paper's gait, and {why}; run this run "
+                "with a driver of your own (--driver MODULE:CLASS) or in operator mode "
+                "(docs/real-robot.md, 'Your own walk engine')"
+            )
         return "driver:sim", SimulatedRobot(trial)
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:

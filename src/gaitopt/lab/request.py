@@ -20,10 +20,17 @@ The file (``gaitopt robot next`` writes it; :data:`FORMAT` names its version)::
 
 Every value in ``params`` lies inside its range of Table I (``gaitopt params``):
 :func:`make_request` refuses to build a request otherwise.
+
+A run with its own declared parameters (``[[configuration.parameter]]``,
+:mod:`gaitopt.space`) sends those instead: ``params`` and ``units`` hold the declared
+names (fixed ones too), each value inside its declared range, and a further entry
+``"space"`` the declaration itself (``name``, ``unit``, ``low``, ``high``,
+``default``, ``log``, ``fixed`` of each parameter).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from dataclasses import dataclass
@@ -31,13 +38,18 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.params import PARAMETER_BY_NAME, PARAMETERS, GaitParams
+from gaitopt.space import ParameterSpace, Values, space_from_json
 
 FORMAT = "gaitopt-trial/1"
 
 
 @dataclass(frozen=True)
 class TrialRequest:
-    """A trial to run: the gait in physical units and where it sits in the run."""
+    """A trial to run: the gait in physical units and where it sits in the run.
+
+    ``params`` is the paper's gait (a ``GaitParams``) or, with a declared ``space``,
+    its values (``Values``); both give every value by name with ``as_dict()``.
+    """
 
     run: str
     trial: int
@@ -46,10 +58,22 @@ class TrialRequest:
     d_exp_m: float
     heading_deg: float
     seed: int
-    params: GaitParams
+    params: GaitParams | Values
     searched: tuple[str, ...]
     x: tuple[float, ...]
     issued_utc: str
+    space: ParameterSpace | None = None
+
+    def units(self) -> dict[str, str]:
+        """The unit of every value of ``params``, by name."""
+        if self.space is not None:
+            return self.space.units()
+        return {p.name: p.unit for p in PARAMETERS}
+
+    def value_range(self, name: str) -> tuple[float, float]:
+        """(low, high) of parameter ``name``, in its unit."""
+        p = self.space.parameter(name) if self.space is not None else PARAMETER_BY_NAME[name]
+        return p.low, p.high
 
     @property
     def trial_index(self) -> int:
@@ -57,7 +81,7 @@ class TrialRequest:
         return self.trial - 1
 
     def as_json(self) -> dict[str, Any]:
-        return {
+        out = {
             "format": FORMAT,
             "run": self.run,
             "trial": self.trial,
@@ -67,22 +91,33 @@ class TrialRequest:
             "heading_deg": self.heading_deg,
             "seed": self.seed,
             "params": self.params.as_dict(),
-            "units": {p.name: p.unit for p in PARAMETERS},
+            "units": self.units(),
             "searched": list(self.searched),
             "x": list(self.x),
             "issued_utc": self.issued_utc,
         }
+        if self.space is not None:
+            out["space"] = dataclasses.asdict(self.space)["parameters"]
+        return out
 
 
-def check_params(params: GaitParams) -> None:
-    """Raise ``ValueError`` unless every value is finite and inside its range."""
-    params.validate()
+def check_params(params: GaitParams | Values, space: ParameterSpace | None = None) -> None:
+    """Raise ``ValueError`` unless every value is finite and inside its range.
+
+    The ranges are Table I's, or the declared ``space``'s.
+    """
+    if space is not None:
+        space.check_values(params.as_dict())
+    elif isinstance(params, GaitParams):
+        params.validate()
+    else:
+        raise ValueError("a request of the paper's gait needs its 13 parameters")
 
 
 def make_request(**fields: Any) -> TrialRequest:
-    """A :class:`TrialRequest`, its parameters checked against Table I's ranges."""
+    """A :class:`TrialRequest`, its parameters checked against their ranges."""
     request = TrialRequest(**fields)
-    check_params(request.params)
+    check_params(request.params, request.space)
     return request
 
 
@@ -91,9 +126,16 @@ def from_json(data: dict[str, Any]) -> TrialRequest:
     if data.get("format") != FORMAT:
         raise ValueError(f"not a {FORMAT} file (format: {data.get('format')!r})")
     params = data["params"]
-    unknown = sorted(set(params) - set(PARAMETER_BY_NAME))
-    if unknown:
-        raise ValueError(f"unknown parameters {unknown}")
+    space = None
+    values: GaitParams | Values
+    if "space" in data:
+        space = space_from_json({"parameters": data["space"]})
+        values = Values(tuple((name, float(params[name])) for name in space.names))
+    else:
+        unknown = sorted(set(params) - set(PARAMETER_BY_NAME))
+        if unknown:
+            raise ValueError(f"unknown parameters {unknown}")
+        values = GaitParams(**{k: float(v) for k, v in params.items()})
     return make_request(
         run=str(data["run"]),
         trial=int(data["trial"]),
@@ -102,10 +144,11 @@ def from_json(data: dict[str, Any]) -> TrialRequest:
         d_exp_m=float(data["d_exp_m"]),
         heading_deg=float(data["heading_deg"]),
         seed=int(data["seed"]),
-        params=GaitParams(**{k: float(v) for k, v in params.items()}),
+        params=values,
         searched=tuple(data["searched"]),
         x=tuple(float(v) for v in data["x"]),
         issued_utc=str(data["issued_utc"]),
+        space=space,
     )
 
 

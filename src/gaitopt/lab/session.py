@@ -21,6 +21,10 @@ unless it answers the pending, issued request.
 
 Trials are numbered from 1 for people (``trial``); the store's ``trial_index`` is
 ``trial - 1``.
+
+A configuration may declare its own parameters (``[[configuration.parameter]]``,
+:mod:`gaitopt.space`): the run then asks for those, by name, in their ranges, for
+the team's own walk engine; the declaration is part of the run's identity.
 """
 
 from __future__ import annotations
@@ -63,6 +67,7 @@ from gaitopt.lab.measurement import (
 from gaitopt.lab.request import TrialRequest, make_request
 from gaitopt.lab.track import project
 from gaitopt.optim.base import Optimizer, Recommendation, Request
+from gaitopt.space import ParameterSpace, Values, space_from_json
 
 EPISODE = 0
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -115,6 +120,7 @@ class Progress:
         pending_issued: it has been handed out (``next``) and awaits its record.
         policy: the optimiser's current recommendation (its gait in physical units,
             its mean fitness and the number of trials that mean rests on).
+        policy_units: the unit of each of ``policy_params``.
     """
 
     run: str
@@ -126,6 +132,7 @@ class Progress:
     pending_issued: bool
     best: Best | None
     policy_params: dict[str, float]
+    policy_units: dict[str, str]
     policy_mean_fitness: float | None
     policy_samples: int
     d_exp_m: float
@@ -180,6 +187,7 @@ def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
     ident = {k: v for k, v in identity.items() if k not in (LAB_KEY, RESOLVED_KEY)}
     try:
         opt, trial, protocol = ident["optimizer"], ident["trial"], ident["protocol"]
+        space = None if "space" not in ident else space_from_json(ident["space"])
         config = Configuration(
             name=ident["name"],
             optimizer=OptimizerSpec(opt["method"], opt["preset"], _pairs(opt["settings"])),
@@ -198,6 +206,7 @@ def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
             problem=None,
             protocol=ProtocolSpec(1, int(protocol["top_k"]), int(protocol["reevals"])),
             seed=int(ident["seed"]),
+            space=space,
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise SessionError(f"the stored run cannot be read back ({exc!r})") from None
@@ -218,8 +227,10 @@ class Session:
         self.run = run
         self.config = config
         self.lab = lab
-        self.pset = gait_params.ParameterSet("searched", config.parameter_set)
-        self.base = base_gait(config)
+        self.space: ParameterSpace | None = config.space
+        if self.space is None:
+            self.pset = gait_params.ParameterSet("searched", config.parameter_set)
+            self.base = base_gait(config)
 
     # --- opening ---------------------------------------------------------------------------
 
@@ -303,12 +314,15 @@ class Session:
     def v_max_mps(self) -> float:
         return float(dict(self.config.trial.extra).get("v_max_mps", V_MAX_MPS))
 
-    def gait(self, x: np.ndarray | tuple[float, ...]) -> gait_params.GaitParams:
+    def gait(self, x: np.ndarray | tuple[float, ...]) -> gait_params.GaitParams | Values:
         """The physical gait of a normalised vector, clipped into [0, 1] first.
 
         Each value is also clamped into its range, so that rounding in the linear
         map can never put it a hair outside (the robot gets only values in range).
+        With a declared space: its values by name (fixed ones too).
         """
+        if self.space is not None:
+            return self.space.values(x)
         gait = self.pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
         return gait.replace(
             **{p.name: min(max(getattr(gait, p.name), p.low), p.high) for p in self.pset.parameters}
@@ -436,6 +450,11 @@ class Session:
             pending_issued=issued,
             best=best,
             policy_params=self.gait(rec.x).as_dict(),
+            policy_units=(
+                self.space.units()
+                if self.space is not None
+                else {p.name: p.unit for p in gait_params.PARAMETERS}
+            ),
             policy_mean_fitness=mean if math.isfinite(mean) else None,
             policy_samples=int(rec.n_samples),
             d_exp_m=self.d_exp_m,
@@ -495,6 +514,7 @@ class Session:
             searched=self.config.parameter_set,
             x=tuple(float(v) for v in state.pending.x),
             issued_utc=journal.utc_now() if issued is None else issued.issued_utc,
+            space=self.space,
         )
 
     def _replay(self) -> _Replay:

@@ -24,6 +24,7 @@ from gaitopt.experiments import config as cfg
 from gaitopt.experiments.results import RunResult, run_result
 from gaitopt.experiments.store import REEVAL, SEARCH, Store
 from gaitopt.report.labels import label_for
+from gaitopt.space import space_from_json
 
 
 @dataclass(frozen=True)
@@ -324,15 +325,39 @@ class ParameterRow:
 
 
 def base_gait(identity: dict[str, Any]) -> gait_params.GaitParams:
-    """The gait a run starts from: the hand-tuned one with the configuration's ``base``."""
+    """The gait a run starts from: the hand-tuned one with the configuration's ``base``.
+
+    A run of a declared space of Table I's parameters starts from the hand-tuned gait
+    with the declared defaults and fixed values.
+    """
+    if identity.get("space") is not None:
+        space = space_from_json(identity["space"])
+        defaults = {p.name: p.default if p.searched else p.fixed for p in space.parameters}
+        return gait_params.DEFAULTS.replace(**defaults)
     return gait_params.with_overrides(gait_params.DEFAULTS, dict(identity.get("base") or []))
 
 
 def parameter_table(identity: dict[str, Any], final: dict[str, float]) -> list[ParameterRow]:
     """Table II for a run: every parameter's range, start and final value (physical units).
 
-    The searched parameters come first, in the set's order, then the fixed ones.
+    The searched parameters come first, in the set's order, then the fixed ones. A
+    declared space gives its own parameters, ranges and defaults (its names as symbols).
     """
+    if identity.get("space") is not None:
+        space = space_from_json(identity["space"])
+        return [
+            ParameterRow(
+                p.name,
+                p.name,
+                p.unit,
+                p.low,
+                p.high,
+                float(p.default if p.searched else p.fixed),
+                float(final.get(p.name, p.default if p.searched else p.fixed)),
+                p.searched,
+            )
+            for p in space.parameters
+        ]
     start = base_gait(identity)
     searched = list(identity.get("parameter_set") or [])
     names = searched + [p.name for p in gait_params.PARAMETERS if p.name not in searched]
@@ -483,6 +508,12 @@ def _individual_x(store: Store, run: str, individual: int) -> tuple[float, ...]:
 
 
 def _physical(identity: dict[str, Any], x: Sequence[float]) -> dict[str, float]:
+    if identity.get("space") is not None:
+        space = space_from_json(identity["space"])
+        values = space.values(x)
+        if space.not_walkable() is not None:
+            return values.as_dict()
+        return space.gait(values, base_gait(identity)).as_dict()
     pset = gait_params.ParameterSet("searched", tuple(identity["parameter_set"]))
     unit = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
     return pset.to_physical(unit, base_gait(identity)).as_dict()
