@@ -84,15 +84,13 @@ class DeclaredParameter:
     def to_unit(self, value: float) -> float:
         """Physical value -> [0, 1] (linear, or in log(value) for a log parameter)."""
         if self.log:
-            return (math.log(value) - math.log(self.low)) / (
-                math.log(self.high) - math.log(self.low)
-            )
+            return math.log(value / self.low) / math.log(self.high / self.low)
         return (value - self.low) / (self.high - self.low)
 
     def to_physical(self, u: float) -> float:
         """[0, 1] -> physical value, clamped into [low, high] against rounding."""
         if self.log:
-            value = math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
+            value = self.low * (self.high / self.low) ** u
         else:
             value = self.low + u * (self.high - self.low)
         return min(max(value, self.low), self.high)

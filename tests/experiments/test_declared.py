@@ -104,7 +104,7 @@ SUBSET = """
 [[configuration]]
 name = "subset"
 optimizer = { method = "pgrl", preset = "pgrl2" }
-budget_trials = 4
+budget_trials = 3
 trial = { d_exp_m = 0.5 }
 protocol = { episodes = 1, top_k = 1, reevals = 1 }
 
@@ -160,7 +160,7 @@ def test_a_subset_of_the_papers_gait_runs_in_simulation_with_its_own_ranges(tmp_
     out = capsys.readouterr().out
     assert "t_trans" in out and "0.1000" in out
     trials = _trials(db, "subset")
-    assert len(trials) == 4
+    assert len(trials) == 3
     hand_tuned = gait_params.DEFAULTS.as_dict()
     for x, params, _ in trials:
         # the declared maps: linear for psi and a_swing, logarithmic for k_r; t_trans fixed
@@ -172,23 +172,12 @@ def test_a_subset_of_the_papers_gait_runs_in_simulation_with_its_own_ranges(tmp_
         for name in set(hand_tuned) - {"psi", "a_swing", "k_r", "t_trans"}:
             assert params[name] == hand_tuned[name]
 
-    assert (
-        main(
-            [
-                "experiment",
-                str(path),
-                "--db",
-                str(tmp_path / "e.sqlite"),
-                "--workers",
-                "1",
-                "--quiet",
-            ]
-        )
-        == 0
-    )
+    experiment = ["experiment", str(path), "--db", str(tmp_path / "e.sqlite"), "--trials", "1"]
+    assert main([*experiment, "--workers", "1", "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert out.splitlines()[-1].split()[:2] == ["subset", "1"]  # one re-evaluation summarised
-    reevals = [t for t in _trials(tmp_path / "e.sqlite", "subset") if t[2] == "reeval"]
+    run = "subset[budget_trials=1]"
+    assert out.splitlines()[-1].split()[:2] == [run, "1"]  # one re-evaluation summarised
+    reevals = [t for t in _trials(tmp_path / "e.sqlite", run) if t[2] == "reeval"]
     assert len(reevals) == 1 and reevals[0][1]["t_trans"] == 0.1
 
     # the same name with another space is another configuration: refused

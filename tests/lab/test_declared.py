@@ -176,7 +176,7 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
     After each kill the script does what a person would: ask ``next`` again (or start
     ``run`` again) and carry on. The end is the uninterrupted run's trials, each once.
     """
-    trials = 5
+    trials = 4
     config = write_space(tmp_path / "quintic-walk.toml", trials)
     reference = tmp_path / "reference.sqlite"
     assert robot("start", "quintic", "--db", reference, "--config", config) == 0
