@@ -66,7 +66,7 @@ def main() -> None:
         for k in range(n_ticks):
             for b, (m, d) in enumerate(zip(models, datas, strict=True)):
                 d.ctrl[:] = ctrl[b, k]
-                mujoco.mj_step(m, d, nstep=jupp.PHYSICS_SUBSTEPS)
+                mujoco.mj_step(m, d, nstep=jupp.PHYSICS_STEPS_PER_TICK)
         return time.perf_counter() - start
 
     def lockstep(threads: int) -> float:
@@ -79,7 +79,7 @@ def main() -> None:
                     models,
                     datas,
                     state,
-                    np.repeat(ctrl[:, k : k + 1], jupp.PHYSICS_SUBSTEPS, axis=1),
+                    np.repeat(ctrl[:, k : k + 1], jupp.PHYSICS_STEPS_PER_TICK, axis=1),
                 )
                 state = out[:, -1, :]
         return time.perf_counter() - start
@@ -89,7 +89,7 @@ def main() -> None:
         best["plain"] = min(best["plain"], plain())
         best["rollout_1_thread"] = min(best["rollout_1_thread"], lockstep(1))
         best["rollout_2_threads"] = min(best["rollout_2_threads"], lockstep(2))
-    steps = args.batch * n_ticks * jupp.PHYSICS_SUBSTEPS
+    steps = args.batch * n_ticks * jupp.PHYSICS_STEPS_PER_TICK
     result = {k + "_steps_per_s": round(steps / v) for k, v in best.items()}
     result |= {
         "speedup_1_thread": round(best["plain"] / best["rollout_1_thread"], 3),

@@ -58,8 +58,14 @@ def test_bench_quick_prints_every_headline_figure(capsys):
         "machine_parallel_efficiency",
         "peak_rss_mb",
         "episode_wall_s",
+        "trial_cpu_s_per_sim_s",
+        "default_trial_cpu_s",
     ):
         assert key in result, key
+    from gaitopt.sim import jupp
+
+    assert result["timestep_s"] == jupp.physics_timestep_s()  # the default model is measured
+    assert result["default_trial_cpu_s"] > 0 and result["trial_cpu_s_per_sim_s"] > 0
     assert result["episode"]["trials"] == 2
     assert set(result["episode"]["schedule_bound_efficiency"]) == {"2", "4", "8"}
     assert result["d_exp_growth"]["trials"]

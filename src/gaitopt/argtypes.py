@@ -38,3 +38,17 @@ def positive_int(text: str) -> int:
 def non_negative_int(text: str) -> int:
     """An integer >= 0."""
     return _int_at_least(text, 0, "an integer >= 0")
+
+
+def physics_steps_per_tick(text: str) -> int:
+    """Physics steps per 83 Hz control tick: an integer in [1, 24] (3: 4.016 ms)."""
+    from gaitopt.sim import jupp
+
+    value = _int_at_least(text, 1, "a whole number of physics steps per tick, at least 1")
+    if value > jupp.MAX_PHYSICS_STEPS_PER_TICK:
+        raise argparse.ArgumentTypeError(
+            f"expected at most {jupp.MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick "
+            f"(a {1000 * jupp.physics_timestep_s(jupp.MAX_PHYSICS_STEPS_PER_TICK):.2f} ms "
+            f"timestep), got {value}"
+        )
+    return value

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from gaitopt.argtypes import EXIT_USAGE
+from gaitopt.argtypes import EXIT_USAGE, physics_steps_per_tick
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
@@ -77,6 +77,7 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
         disturbances=disturbances.NONE
         if args.no_disturbances
         else disturbances.DisturbanceSettings(),
+        physics_steps_per_tick=args.physics_steps_per_tick,
     )
     return params, settings
 
@@ -116,7 +117,9 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
     from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.sim import jupp
     from gaitopt.sim.ablation import format_table, run_ablation
+    from gaitopt.sim.trial import TrialSettings
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
@@ -126,13 +129,18 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
         summaries, _ = run_ablation(
             params,
             seeds,
+            settings=TrialSettings(physics_steps_per_tick=args.physics_steps_per_tick),
             executor=pool,
             progress=None if args.json else _progress_printer("ablation"),
         )
     if args.json:
         print(json.dumps([s.__dict__ for s in summaries]))
     else:
-        print(f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on")
+        timestep_ms = 1000 * jupp.physics_timestep_s(args.physics_steps_per_tick)
+        print(
+            f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on, "
+            f"physics timestep {timestep_ms:.3f} ms"
+        )
         print(format_table(summaries))
     return EXIT_OK
 
@@ -183,6 +191,22 @@ def _cmd_params(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _add_physics_option(parser: argparse.ArgumentParser) -> None:
+    from gaitopt.sim import jupp
+
+    default = jupp.PHYSICS_STEPS_PER_TICK
+    parser.add_argument(
+        "--physics-steps-per-tick",
+        type=physics_steps_per_tick,
+        default=default,
+        metavar="N",
+        help=f"MuJoCo steps per 83 Hz control tick (default {default}: a "
+        f"{1000 * jupp.physics_timestep_s(default):.3f} ms timestep; 6 gives the "
+        f"{1000 * jupp.physics_timestep_s(jupp.LEGACY_PHYSICS_STEPS_PER_TICK):.3f} ms "
+        "model of runs stored before gaitopt chose it, docs/robot.md)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="gaitopt",
@@ -207,6 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--d-exp", type=float, default=4.5, help="distance to walk (m)")
     walk.add_argument("--time-limit", type=float, default=60.0, help="trial time limit (s)")
     walk.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_physics_option(walk)
     walk.set_defaults(func=_cmd_walk)
     report_cli.extend_walk(walk)  # --video, --viewer, --db/--run
 
@@ -220,6 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
     ablation.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     ablation.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ablation.add_argument("--json", action="store_true")
+    _add_physics_option(ablation)
     ablation.set_defaults(func=_cmd_ablation)
 
     params = sub.add_parser("params", help="list the gait parameters of Table I")

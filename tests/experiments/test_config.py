@@ -69,6 +69,14 @@ def test_resolve_single_configuration_and_file(synthetic_toml):
             "trial = { phase_reset = 1 }",
             "trial.phase_reset must be true or false",
         ),
+        *(
+            (
+                "[[configuration]]\nname = 'a'\noptimizer = { method = 'pgrl' }\n"
+                f"trial = {{ physics_steps_per_tick = {bad} }}",
+                "trial.physics_steps_per_tick must be a whole number of physics steps",
+            )
+            for bad in ("0", "25", "2.5", "true", "'3'", "nan")
+        ),
         ("this is = = not toml", "not valid TOML"),
         ("description = 'empty'", "defines no [[configuration]]"),
     ],
@@ -93,3 +101,46 @@ def test_identity_ignores_episodes_and_run_name_shows_overrides():
     assert short.identity_hash() != base.identity_hash()
     assert cfg.run_name(short, base) == "pgrl2[budget_trials=60,seed=3]"
     assert cfg.run_name(more, base) == "pgrl2"
+
+
+def test_physics_model_is_part_of_a_simulated_runs_identity_only():
+    """A configuration's timestep is in its run identity, so a stored run never
+    silently changes model; a synthetic problem and a robot run simulate nothing."""
+    import dataclasses
+
+    from gaitopt.sim import jupp
+
+    base = cfg.resolve("pgrl2").configurations[0]
+    assert base.trial.physics_steps_per_tick == jupp.PHYSICS_STEPS_PER_TICK
+    assert base.identity()["trial"]["physics_steps_per_tick"] == jupp.PHYSICS_STEPS_PER_TICK
+    legacy = dataclasses.replace(
+        base, trial=dataclasses.replace(base.trial, physics_steps_per_tick=6)
+    )
+    assert legacy.identity_hash() != base.identity_hash()
+    synthetic = dataclasses.replace(base, problem=cfg.ProblemSpec("sphere", 3))
+    assert "physics_steps_per_tick" not in synthetic.identity()["trial"]
+
+
+def test_a_toml_file_chooses_the_physics_model(tmp_path):
+    path = tmp_path / "fine.toml"
+    path.write_text(
+        "[[configuration]]\nname = 'fine'\noptimizer = { method = 'pgrl' }\n"
+        "trial = { physics_steps_per_tick = 6 }\n"
+    )
+    [c] = cfg.load_file(path).configurations
+    assert c.trial.physics_steps_per_tick == 6
+    assert c.trial.settings_dict()["physics_steps_per_tick"] == 6
+
+
+def test_identities_stored_before_the_setting_are_read_as_the_2ms_model():
+    base = cfg.resolve("pgrl2").configurations[0].identity()
+    old = {
+        **base,
+        "trial": {k: v for k, v in base["trial"].items() if k != "physics_steps_per_tick"},
+    }
+    assert cfg.upgrade_identity(old)["trial"]["physics_steps_per_tick"] == 6
+    assert cfg.upgrade_identity(base) == base
+    robot_run = {**old, cfg.LAB_KEY: {"tracker": "manual"}}
+    assert cfg.upgrade_identity(robot_run) == robot_run
+    synthetic = {**old, "problem": {"name": "sphere", "n_dims": 3, "settings": []}}
+    assert cfg.upgrade_identity(synthetic) == synthetic

@@ -108,3 +108,41 @@ def test_read_only_store_sees_the_trials_of_a_run_in_progress(tmp_path):
         assert (tmp_path / "a.sqlite-wal").exists()
         with open_store(db, read_only=True) as reader:
             assert reader.runs()[0].search_trials == 3
+
+
+def _old_and_new_identities():
+    """A robot configuration's identity as gaitopt wrote it before the physics model
+    was a setting (no ``trial.physics_steps_per_tick``), and as it writes it now."""
+    import dataclasses
+    import json
+
+    from gaitopt.experiments import config as cfg
+
+    base = cfg.resolve("pgrl2").configurations[0]
+    legacy = dataclasses.replace(
+        base, trial=dataclasses.replace(base.trial, physics_steps_per_tick=6)
+    )
+    old = legacy.identity()
+    del old["trial"]["physics_steps_per_tick"]
+    old_hash = hashlib.sha256(
+        json.dumps(old, sort_keys=True, separators=(",", ":")).encode()
+    ).hexdigest()
+    return old, old_hash, base, legacy
+
+
+def test_a_run_stored_under_the_2ms_model_is_never_mixed_with_the_new_default(tmp_path):
+    from gaitopt.report.data import trial_settings
+
+    old, old_hash, default, legacy = _old_and_new_identities()
+    with open_store(tmp_path / "a.sqlite") as store:
+        store.register_run("pgrl2", "pgrl2", "fig2", old, old_hash, 10)
+        [info] = store.runs()
+        assert info.identity["trial"]["physics_steps_per_tick"] == 6
+        assert trial_settings(info.identity["trial"]).physics_steps_per_tick == 6
+        with pytest.raises(StoreError) as refused:
+            store.check_run("pgrl2", default.identity(), default.identity_hash())
+        message = str(refused.value)
+        assert "changed: trial.physics_steps_per_tick" in message
+        assert "set trial.physics_steps_per_tick = 6" in message
+        # asked for with its own model, the old run continues
+        assert store.check_run("pgrl2", legacy.identity(), legacy.identity_hash())

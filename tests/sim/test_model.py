@@ -47,7 +47,8 @@ def test_servo_torque_speed_line():
 
 def test_control_rate_and_timestep(robot):
     assert robot.control_dt_s == pytest.approx(1 / 83.0)
-    assert robot.model.opt.timestep == pytest.approx(1 / 83.0 / 6)
+    assert robot.model.opt.timestep == pytest.approx(1 / 83.0 / jupp.PHYSICS_STEPS_PER_TICK)
+    assert robot.model.opt.timestep == jupp.physics_timestep_s()
 
 
 def test_gyro_saturates_at_the_adxrs_range(robot):

@@ -83,6 +83,9 @@ def run_all(
 
 
 SUMMARY_KEYS = (
+    "timestep_s",
+    "trial_cpu_s_per_sim_s",
+    "default_trial_cpu_s",
     "physics_steps_per_s",
     "trial_steps_per_s",
     "ratio",
@@ -97,9 +100,19 @@ SUMMARY_KEYS = (
 )
 
 
+REPLAY_RATIO_TARGET = 0.9
+"""The trial loop's target: a trial runs at >= 0.9 of MuJoCo replaying its motion."""
+
+
 def format_result(result: dict[str, Any]) -> str:
     """The headline figures, then the tables, as plain text."""
     lines = [f"{k:28s} {result[k]}" for k in SUMMARY_KEYS if k in result]
+    if result.get("replay_ratio") is not None:
+        met = "met" if result["replay_ratio"] >= REPLAY_RATIO_TARGET else "NOT met"
+        lines.append(
+            f"the trial loop: trial / replay {result['replay_ratio']} against the target "
+            f"{REPLAY_RATIO_TARGET} ({met})"
+        )
     m = result["machine"]
     lines.append(
         f"machine: {m['cpus']} cpus, load average {m['load_average_start']} -> "

@@ -5,7 +5,16 @@
   feedback, noise, pushes, bookkeeping), and ``ratio`` = trial / physics;
 - ``replay_steps_per_s``: ``mj_step`` alone replaying the trial's own controls and
   pushes tick by tick (the same walking physics, bit for bit, with no Python in the
-  loop), and ``replay_ratio`` = trial / replay.
+  loop), and ``replay_ratio`` = trial / replay: what the trial loop adds to the
+  physics (target >= 0.9);
+- what a trial costs: ``trial_cpu_s_per_sim_s`` (CPU seconds per simulated second of
+  walking) and ``default_trial_cpu_s`` (one 4.5 m trial of the hand-tuned gait,
+  seed 0, start to finish), at the model's timestep ``timestep_s``.
+
+Walking physics costs more per step than standing physics (the solver's contacts,
+backlash stops and dry friction change every step), so ``ratio`` = trial / standing
+physics says how much walking costs, not how good the loop is: the replay is the
+yardstick of the loop.
 """
 
 from __future__ import annotations
@@ -25,7 +34,6 @@ def physics_steps_per_s(sim_seconds: float) -> float:
 
     from gaitopt.gait.engine import EngineConstants, GaitEngine, Sensors
     from gaitopt.params import DEFAULTS
-    from gaitopt.sim import jupp
 
     robot = shared_robot()
     standing = GaitEngine(DEFAULTS, EngineConstants()).tick(Sensors(), 0.0)
@@ -34,8 +42,8 @@ def physics_steps_per_s(sim_seconds: float) -> float:
     n_ticks = int(sim_seconds / robot.control_dt_s)
     start = cpu_clock()
     for _ in range(n_ticks):
-        mujoco.mj_step(m, d, nstep=jupp.PHYSICS_SUBSTEPS)
-    return n_ticks * jupp.PHYSICS_SUBSTEPS / (cpu_clock() - start)
+        mujoco.mj_step(m, d, nstep=robot.steps_per_tick)
+    return n_ticks * robot.steps_per_tick / (cpu_clock() - start)
 
 
 def _long_trial(sim_seconds: float) -> TrialSettings:
@@ -91,7 +99,6 @@ def step_stats(
 
     from gaitopt.gait.engine import EngineConstants, GaitEngine, Sensors
     from gaitopt.params import DEFAULTS
-    from gaitopt.sim import jupp
 
     robot = shared_robot()
     m, d = robot.model, robot.data
@@ -101,7 +108,7 @@ def step_stats(
 
     def counting_step(targets: Any) -> None:
         d.ctrl[:] = targets
-        for _ in range(jupp.PHYSICS_SUBSTEPS):
+        for _ in range(robot.steps_per_tick):
             mujoco.mj_step(m, d)
             types = d.efc_type[: d.nefc]
             rows.append(
@@ -147,7 +154,7 @@ def replay(
 
     from gaitopt.gait.engine import FeedbackSwitches, GaitEngine, Sensors
     from gaitopt.params import DEFAULTS
-    from gaitopt.sim import disturbances, jupp
+    from gaitopt.sim import disturbances
 
     robot = shared_robot()
     xfrc = robot.data.xfrc_applied[robot.torso_id]
@@ -167,7 +174,7 @@ def replay(
         for ctrl, push in records:
             d.ctrl[:] = ctrl
             xfrc[:] = push
-            mujoco.mj_step(m, d, nstep=jupp.PHYSICS_SUBSTEPS)
+            mujoco.mj_step(m, d, nstep=robot.steps_per_tick)
         wall = cpu_clock() - start
         qpos = d.qpos.copy()
     finally:
@@ -181,14 +188,28 @@ def replay_wall_s(settings: TrialSettings, seed: int = 0) -> float:
     return replay(record_trial(settings, seed), settings, seed)[0]
 
 
+def default_trial_cpu_s(settings: TrialSettings = TrialSettings(), seed: int = 0) -> float:
+    """CPU seconds of one whole trial of the hand-tuned gait (4.5 m by default)."""
+    from gaitopt.params import DEFAULTS
+
+    start = cpu_clock()
+    run_trial(DEFAULTS, settings, seed)
+    return cpu_clock() - start
+
+
 def throughput(sim_seconds: float = 10.0, repeats: int = 3) -> dict[str, Any]:
-    """Physics, trial and replay rates, interleaved, best of ``repeats``."""
+    """Physics, trial and replay rates and a default trial's cost, interleaved, best of
+    ``repeats``."""
     robot = shared_robot()  # compile once, outside the timing
+    run_trial_settings = TrialSettings()
+    robot.set_steps_per_tick(run_trial_settings.physics_steps_per_tick)
     dt = robot.model.opt.timestep
     raw = trial = replay = 0.0
+    one_trial = float("inf")
     reason = ""
     settings = _long_trial(sim_seconds)
     for _ in range(repeats):
+        one_trial = min(one_trial, default_trial_cpu_s(run_trial_settings))
         raw = max(raw, physics_steps_per_s(sim_seconds))
         rate, reason = trial_steps_per_s(sim_seconds)
         trial = max(trial, rate)
@@ -197,6 +218,9 @@ def throughput(sim_seconds: float = 10.0, repeats: int = 3) -> dict[str, Any]:
         if steps is not None:
             replay = max(replay, steps / wall)
     return {
+        "timestep_s": dt,
+        "trial_cpu_s_per_sim_s": round(1.0 / (trial * dt), 5),
+        "default_trial_cpu_s": round(one_trial, 3),
         "physics_steps_per_s": round(raw),
         "trial_steps_per_s": round(trial),
         "ratio": round(trial / raw, 3),

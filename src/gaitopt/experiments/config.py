@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt import params as gait_params
+from gaitopt.sim import jupp
 
 Scalar = bool | int | float | str
 Settings = tuple[tuple[str, Scalar], ...]
@@ -38,6 +39,9 @@ protocol's K and R.
 """
 
 START_CHOICES = ("hand-tuned", "random")
+
+PHYSICS_KEY = "physics_steps_per_tick"
+"""The trial setting that chooses the simulation's timestep (``TrialSpec``)."""
 
 
 class ConfigError(ValueError):
@@ -60,6 +64,8 @@ class OptimizerSpec:
 class TrialSpec:
     """Settings of one simulated trial (``gaitopt.sim.trial.TrialSettings``).
 
+    ``physics_steps_per_tick`` is the simulation's model (3: a 4.016 ms timestep; 6:
+    the 2.008 ms model of runs stored before the setting existed, docs/robot.md).
     ``extra`` holds further ``TrialSettings`` fields by name (e.g. ``time_limit_s``).
     """
 
@@ -67,6 +73,7 @@ class TrialSpec:
     gyro_feedback: bool = True
     phase_reset: bool = True
     disturbances: bool = True
+    physics_steps_per_tick: int = jupp.PHYSICS_STEPS_PER_TICK
     extra: Settings = ()
 
     def settings_dict(self) -> dict[str, Scalar]:
@@ -140,11 +147,15 @@ class Configuration:
     def identity(self) -> dict[str, Any]:
         """What makes two runs the same run: everything but E and the description.
 
-        E is left out so that an experiment can be extended by more episodes.
+        E is left out so that an experiment can be extended by more episodes; the
+        physics model (``trial.physics_steps_per_tick``) is left out of a synthetic
+        problem's run, which simulates nothing.
         """
         spec = dataclasses.asdict(self)
         spec.pop("description")
         spec["protocol"].pop("episodes")
+        if self.problem is not None:
+            spec["trial"].pop(PHYSICS_KEY)
         return json.loads(json.dumps(spec))
 
     def identity_hash(self) -> str:
@@ -409,12 +420,44 @@ def _parse_base(table: Any, where: str) -> Settings:
     return tuple(sorted((k, getattr(params, k)) for k in changed))
 
 
+def upgrade_identity(identity: dict[str, Any]) -> dict[str, Any]:
+    """A stored run identity as this gaitopt reads it.
+
+    Runs stored before ``trial.physics_steps_per_tick`` existed were simulated with
+    ``jupp.LEGACY_PHYSICS_STEPS_PER_TICK`` (6) steps per tick, a 2.008 ms timestep:
+    their identity gains that value, so that they are replayed and resumed with
+    their own model and never mixed with trials of today's default. Robot runs
+    (``lab``) and synthetic problems simulate nothing and are returned unchanged.
+    """
+    trial = identity.get("trial")
+    if (
+        LAB_KEY in identity
+        or identity.get("problem") is not None
+        or not isinstance(trial, dict)
+        or PHYSICS_KEY in trial
+    ):
+        return identity
+    return {**identity, "trial": {**trial, PHYSICS_KEY: jupp.LEGACY_PHYSICS_STEPS_PER_TICK}}
+
+
+def _parse_steps_per_tick(value: Any, where: str) -> int:
+    top = jupp.MAX_PHYSICS_STEPS_PER_TICK
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= top:
+        raise ConfigError(
+            f"{where}: trial.{PHYSICS_KEY} must be a whole number of physics steps per "
+            f"control tick in [1, {top}] (3: 4.016 ms, 6: 2.008 ms), got {value!r}"
+        )
+    return value
+
+
 def _parse_trial(table: Any, where: str) -> TrialSpec:
     _expect(table, dict, f"{where}: trial")
     known: dict[str, Any] = {}
     extra: dict[str, Scalar] = {}
     for key, value in table.items():
-        if key in _TRIAL_FIELDS:
+        if key == PHYSICS_KEY:
+            known[key] = _parse_steps_per_tick(value, where)
+        elif key in _TRIAL_FIELDS:
             want = bool if _TRIAL_FIELDS[key].type in ("bool", bool) else float
             if want is bool and not isinstance(value, bool):
                 raise ConfigError(f"{where}: trial.{key} must be true or false")

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from gaitopt.experiments.config import PHYSICS_KEY, upgrade_identity
+
 SCHEMA_VERSION = 1
 SEARCH = "search"
 REEVAL = "reeval"
@@ -387,11 +389,13 @@ class Store:
         ).fetchone()
         if row is None:
             return False
-        if row[1] != identity_hash:
-            differences = ", ".join(identity_differences(json.loads(row[0]), identity)) or "?"
+        stored = upgrade_identity(json.loads(row[0]))
+        differences = identity_differences(stored, identity)
+        if row[1] != identity_hash and differences:
             raise StoreError(
                 f"{self.path}: run {name!r} was recorded with a different configuration "
-                f"(changed: {differences}); rename the configuration or use another --db"
+                f"(changed: {', '.join(differences)}){_model_hint(stored, identity)}; "
+                "rename the configuration or use another --db"
             )
         return True
 
@@ -402,7 +406,9 @@ class Store:
             "SELECT name, configuration, source, identity, episodes_planned FROM runs "
             "ORDER BY created_utc, rowid"
         ).fetchall():
-            info = RunInfo(name, configuration, source, json.loads(identity), planned)
+            info = RunInfo(
+                name, configuration, source, upgrade_identity(json.loads(identity)), planned
+            )
             for (status,) in self._conn.execute("SELECT status FROM episodes WHERE run=?", (name,)):
                 info.episodes_started += 1
                 info.episodes_done += status == "done"
@@ -598,6 +604,17 @@ def _jsonable(value: Any) -> Any:
     if hasattr(value, "tolist"):
         return value.tolist()
     return str(value)
+
+
+def _model_hint(stored: dict[str, Any], new: dict[str, Any]) -> str:
+    """What to say when only the physics model differs: how to resume the old run."""
+    old_steps = stored.get("trial", {}).get(PHYSICS_KEY)
+    if old_steps is None or old_steps == new.get("trial", {}).get(PHYSICS_KEY):
+        return ""
+    return (
+        f" (its trials were simulated with {PHYSICS_KEY} = {old_steps}; to continue it, "
+        f"set trial.{PHYSICS_KEY} = {old_steps} in its configuration)"
+    )
 
 
 def identity_differences(old: Any, new: Any, prefix: str = "") -> list[str]:

@@ -40,6 +40,7 @@ from gaitopt import params as gait_params
 from gaitopt.experiments import seeds
 from gaitopt.experiments.config import (
     LAB_KEY,
+    PHYSICS_KEY,
     Configuration,
     OptimizerSpec,
     ProtocolSpec,
@@ -153,9 +154,22 @@ class _Replay:
     pending: Request | None
 
 
-def _identity(config: Configuration, lab: LabSettings) -> dict[str, Any]:
-    """What the store keeps and compares: the engine's run identity plus the lab's settings."""
+def _robot_identity(config: Configuration) -> dict[str, Any]:
+    """The configuration's identity on a real robot, which has no simulation timestep.
+
+    ``trial.physics_steps_per_tick`` is left out (as in every robot run stored before
+    it existed), so that changing the simulation's default never refuses a robot run.
+    """
     identity = config.identity()
+    identity["trial"].pop(PHYSICS_KEY, None)
+    return identity
+
+
+def _identity(config: Configuration, lab: LabSettings) -> dict[str, Any]:
+    """What the store keeps and compares: the engine's run identity plus the lab's settings.
+
+    """
+    identity = _robot_identity(config)
     resolved = resolved_settings(config)
     if resolved is not None:  # as stored: JSON values (tuples become lists)
         identity[RESOLVED_KEY] = json.loads(json.dumps(resolved))
@@ -178,6 +192,8 @@ def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
         SessionError: the identity does not rebuild exactly (another gaitopt wrote it).
     """
     ident = {k: v for k, v in identity.items() if k not in (LAB_KEY, RESOLVED_KEY)}
+    if isinstance(ident.get("trial"), dict):  # a robot simulates nothing: no timestep
+        ident["trial"] = {k: v for k, v in ident["trial"].items() if k != PHYSICS_KEY}
     try:
         opt, trial, protocol = ident["optimizer"], ident["trial"], ident["protocol"]
         config = Configuration(
@@ -201,7 +217,7 @@ def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise SessionError(f"the stored run cannot be read back ({exc!r})") from None
-    if config.identity() != ident:
+    if _robot_identity(config) != ident:
         raise SessionError("the stored run was written by another gaitopt version")
     return config
 

@@ -87,7 +87,9 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--episode", type=int, default=None, help="with --run: the best of this episode"
     )
-    defaults = {k: parser.get_default(k) for k in ("d_exp", "time_limit", "seed")}
+    defaults = {
+        k: parser.get_default(k) for k in ("d_exp", "time_limit", "seed", "physics_steps_per_tick")
+    }
 
     def walk(args: argparse.Namespace) -> int:
         if args.video is not None and args.viewer:
@@ -132,6 +134,10 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
                 ("--no-disturbances", args.no_disturbances),
                 ("--d-exp", args.d_exp != defaults["d_exp"]),
                 ("--time-limit", args.time_limit != defaults["time_limit"]),
+                (
+                    "--physics-steps-per-tick",
+                    args.physics_steps_per_tick != defaults["physics_steps_per_tick"],
+                ),
             )
             if on
         ]

@@ -33,9 +33,13 @@ class SimRobot:
         actuator_names: the 19 servos, in the order of the gait engine's targets.
     """
 
-    def __init__(self, spec: jupp.JuppSpec = jupp.JuppSpec()) -> None:
+    def __init__(
+        self,
+        spec: jupp.JuppSpec = jupp.JuppSpec(),
+        steps_per_tick: int = jupp.PHYSICS_STEPS_PER_TICK,
+    ) -> None:
         self.spec = spec
-        self.model = mujoco.MjModel.from_xml_string(jupp.build_mjcf(spec))
+        self.model = mujoco.MjModel.from_xml_string(jupp.build_mjcf(spec, steps_per_tick))
         self.data = mujoco.MjData(self.model)
         self.actuator_names = jupp.actuated_joint_names()
         m = self.model
@@ -69,14 +73,32 @@ class SimRobot:
         self._torso_xpos = d.xpos[self.torso_id]
         self._torso_xmat = d.xmat[self.torso_id]
         self._gyro_x = self.sensors.gyro.start
+        self.steps_per_tick = steps_per_tick
+        self.set_steps_per_tick(steps_per_tick)
 
     def _sensor_slice(self, name: str) -> slice:
         s = self.model.sensor(name)
         return slice(s.adr[0], s.adr[0] + s.dim[0])
 
+    def set_steps_per_tick(self, steps_per_tick: int) -> None:
+        """Simulate ``steps_per_tick`` physics steps per control tick from now on.
+
+        The timestep becomes ``jupp.physics_timestep_s(steps_per_tick)``; nothing else
+        of the compiled model depends on it, so this is the model compiled with that
+        timestep, step for step (a test checks it).
+        """
+        top = jupp.MAX_PHYSICS_STEPS_PER_TICK
+        if isinstance(steps_per_tick, bool) or not isinstance(steps_per_tick, int | np.integer):
+            raise ValueError(f"physics_steps_per_tick must be an integer, not {steps_per_tick!r}")
+        if not 1 <= steps_per_tick <= top:
+            raise ValueError(f"physics_steps_per_tick must be in [1, {top}], not {steps_per_tick}")
+        self.steps_per_tick = int(steps_per_tick)
+        self.model.opt.timestep = jupp.physics_timestep_s(self.steps_per_tick)
+
     @property
     def control_dt_s(self) -> float:
-        return self.model.opt.timestep * jupp.PHYSICS_SUBSTEPS
+        """The control period (s): one 83 Hz tick, ``steps_per_tick`` physics steps."""
+        return self.model.opt.timestep * self.steps_per_tick
 
     def reset(self, joint_targets: list[float] | np.ndarray, ground_height_m: float = 0.0) -> None:
         """Stand the robot still in the pose ``joint_targets`` with its soles on the ground.
@@ -110,9 +132,9 @@ class SimRobot:
         return Sensors(*self.read())
 
     def step(self, joint_targets: list[float] | np.ndarray) -> None:
-        """Hold ``joint_targets`` for one control period (6 physics steps)."""
+        """Hold ``joint_targets`` for one control period (``steps_per_tick`` physics steps)."""
         self.data.ctrl[:] = joint_targets
-        mujoco.mj_step(self.model, self.data, nstep=jupp.PHYSICS_SUBSTEPS)
+        mujoco.mj_step(self.model, self.data, nstep=self.steps_per_tick)
 
     def torso_position(self) -> np.ndarray:
         """World position of the trunk body, shape (3,), metres."""

@@ -22,6 +22,7 @@ from gaitopt.fitness import V_MAX_MPS, fitness
 from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
 from gaitopt.params import GaitParams
 from gaitopt.sim import disturbances as dist
+from gaitopt.sim import jupp
 from gaitopt.sim.robot import SimRobot
 
 
@@ -38,6 +39,9 @@ class TrialSettings:
         fall_tilt_rad, fall_height_fraction: what counts as a fall.
         top_speed_window_s: window over which the top (steady) speed is measured.
         engine: the gait engine's fixed settings.
+        physics_steps_per_tick: MuJoCo steps per 83 Hz control tick (3: a 4.016 ms
+            timestep; 6 gives the 2.008 ms model of runs stored before this setting
+            existed). See docs/robot.md for how the default was chosen.
     """
 
     d_exp_m: float = 4.5
@@ -50,6 +54,7 @@ class TrialSettings:
     fall_height_fraction: float = 0.6
     top_speed_window_s: float = 2.0
     engine: EngineConstants = field(default_factory=EngineConstants)
+    physics_steps_per_tick: int = jupp.PHYSICS_STEPS_PER_TICK
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -145,6 +150,10 @@ def run_trial(
     except ValueError as err:
         return _failed(seed, "invalid", str(err))
     robot = robot or shared_robot()
+    try:
+        robot.set_steps_per_tick(settings.physics_steps_per_tick)
+    except (TypeError, ValueError) as err:
+        return _failed(seed, "invalid", str(err))
     rng = np.random.default_rng(seed)
     n_servos = len(robot.actuator_names)
     draw = dist.sample(settings.disturbances, n_servos, settings.time_limit_s, rng)
