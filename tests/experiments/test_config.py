@@ -144,3 +144,11 @@ def test_identities_stored_before_the_setting_are_read_as_the_2ms_model():
     assert cfg.upgrade_identity(robot_run) == robot_run
     synthetic = {**old, "problem": {"name": "sphere", "n_dims": 3, "settings": []}}
     assert cfg.upgrade_identity(synthetic) == synthetic
+
+
+def test_the_command_line_chooses_the_physics_model_as_another_run():
+    base = cfg.resolve("pgrl2").configurations[0]
+    legacy = base.with_overrides(physics_steps_per_tick=6)
+    assert legacy.trial.physics_steps_per_tick == 6
+    assert cfg.run_name(legacy, base) == "pgrl2[physics_steps_per_tick=6]"
+    assert cfg.run_name(base.with_overrides(physics_steps_per_tick=3), base) == "pgrl2"

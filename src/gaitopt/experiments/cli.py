@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt.argtypes import fail, non_negative_int, positive_int
+from gaitopt.argtypes import fail, non_negative_int, physics_steps_per_tick, positive_int
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -120,6 +120,19 @@ def _add_execution(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    _add_physics(parser)
+
+
+def _add_physics(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--physics-steps-per-tick",
+        type=physics_steps_per_tick,
+        default=None,
+        metavar="N",
+        help="the simulation's model: MuJoCo steps per 83 Hz tick (default: the "
+        "configuration's, 3 = 4.016 ms; 6 = the 2.008 ms model of older runs); "
+        "another value is another run",
+    )
 
 
 def extend_optimize(parser: argparse.ArgumentParser) -> None:
@@ -146,6 +159,7 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
     )
     _add_workers_or_scheduler(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    _add_physics(parser)
     parser.set_defaults(trials=None, seed=None, method=None, dim=None)
 
     def dispatch(args: argparse.Namespace) -> int:
@@ -277,7 +291,12 @@ def optimize_command(args: argparse.Namespace) -> int:
     if len(group.configurations) != 1:
         names = ", ".join(c.name for c in group.configurations)
         raise cfg.ConfigError(f"{group.name!r} holds several configurations; pick one: {names}")
-    overrides = {"budget_trials": args.trials, "seed": args.seed, "episodes": 1}
+    overrides = {
+        "budget_trials": args.trials,
+        "seed": args.seed,
+        "episodes": 1,
+        "physics_steps_per_tick": args.physics_steps_per_tick,
+    }
     [plan] = _plans(group, args, search_only=True, overrides=overrides)
     if plan.config.is_reference:
         raise cfg.ConfigError(f"{plan.config.name!r} runs no search; use gaitopt experiment")
@@ -322,6 +341,7 @@ def experiment_command(args: argparse.Namespace) -> int:
         "top_k": args.top,
         "reevals": args.reevals,
         "seed": args.seed,
+        "physics_steps_per_tick": args.physics_steps_per_tick,
     }
     plans = _plans(group, args, search_only=False, overrides=overrides)
     if args.dry_run:

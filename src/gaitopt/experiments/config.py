@@ -170,6 +170,7 @@ class Configuration:
         top_k: int | None = None,
         reevals: int | None = None,
         seed: int | None = None,
+        physics_steps_per_tick: int | None = None,
     ) -> Configuration:
         """A copy with the command line's options applied (None keeps a value)."""
         protocol = dataclasses.replace(
@@ -186,6 +187,9 @@ class Configuration:
             budget_trials=self.budget_trials if budget_trials is None else budget_trials,
             seed=self.seed if seed is None else seed,
         )
+        if physics_steps_per_tick is not None and self.problem is None:
+            trial = dataclasses.replace(self.trial, physics_steps_per_tick=physics_steps_per_tick)
+            changed = dataclasses.replace(changed, trial=trial)
         _check_numbers(changed, "command line")
         return changed
 
@@ -220,6 +224,9 @@ def run_name(config: Configuration, reference: Configuration) -> str:
     for field in ("top_k", "reevals"):
         if getattr(config.protocol, field) != getattr(reference.protocol, field):
             changes.append(f"{field}={getattr(config.protocol, field)}")
+    steps = config.trial.physics_steps_per_tick
+    if steps != reference.trial.physics_steps_per_tick:
+        changes.append(f"{PHYSICS_KEY}={steps}")
     return f"{config.name}[{','.join(changes)}]" if changes else config.name
 
 

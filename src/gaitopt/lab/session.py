@@ -166,9 +166,7 @@ def _robot_identity(config: Configuration) -> dict[str, Any]:
 
 
 def _identity(config: Configuration, lab: LabSettings) -> dict[str, Any]:
-    """What the store keeps and compares: the engine's run identity plus the lab's settings.
-
-    """
+    """What the store keeps and compares: the engine's run identity plus the lab's settings."""
     identity = _robot_identity(config)
     resolved = resolved_settings(config)
     if resolved is not None:  # as stored: JSON values (tuples become lists)
