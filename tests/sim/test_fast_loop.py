@@ -73,9 +73,8 @@ def test_same_trace_bit_for_bit():
 
 
 def test_unstable_and_invalid_as_the_reference():
-    robot = SimRobot()
-    robot.model.opt.timestep = 0.2  # the integration diverges
-    settings = TrialSettings(d_exp_m=1.0, time_limit_s=5.0)
+    robot = DivergingRobot()
+    settings = TrialSettings(d_exp_m=1.0, time_limit_s=5.0, physics_steps_per_tick=6)
     fast = run_trial(DEFAULTS, settings, 0, robot=robot)
     plain = reference_run_trial(DEFAULTS, settings, 0, robot=robot)
     assert fast.reason == "unstable"
@@ -115,3 +114,12 @@ def test_top_speed_is_the_running_maximum():
     assert top_speed(xs, ys, 100, 1.2) == _running_max(xs, ys, 100, 1.2)
     xs[200] = math.nan
     assert top_speed(xs, ys, 100, 1.2) == _running_max(xs, ys, 100, 1.2)
+
+
+class DivergingRobot(SimRobot):
+    """A robot whose timestep, whatever a trial asks for, is 0.2 s: a hundred times too
+    coarse, so the integration diverges."""
+
+    def set_steps_per_tick(self, steps_per_tick: int) -> None:
+        super().set_steps_per_tick(steps_per_tick)
+        self.model.opt.timestep = 0.2

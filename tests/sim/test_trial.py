@@ -1,5 +1,6 @@
 """One trial: determinism, outcome fields, bad parameters, a short real walk."""
 
+import dataclasses
 import math
 
 import pytest
@@ -7,6 +8,7 @@ import pytest
 from gaitopt.fitness import fitness
 from gaitopt.params import DEFAULTS
 from gaitopt.sim import disturbances
+from gaitopt.sim.robot import SimRobot
 from gaitopt.sim.trial import TrialSettings, run_trial
 
 SHORT = TrialSettings(d_exp_m=1.0, time_limit_s=15.0)
@@ -62,11 +64,19 @@ def test_timeout():
 
 
 def test_a_simulation_that_blows_up_ends_with_reason_unstable():
-    from gaitopt.sim.robot import SimRobot
 
-    robot = SimRobot()
-    robot.model.opt.timestep = 0.2  # a hundred times too coarse: the integration diverges
-    outcome = run_trial(DEFAULTS, SHORT, seed=0, robot=robot)
+    robot = DivergingRobot()
+    six_steps = dataclasses.replace(SHORT, physics_steps_per_tick=6)  # 1.2 s per tick
+    outcome = run_trial(DEFAULTS, six_steps, seed=0, robot=robot)
     assert outcome.reason == "unstable"
     assert "unstable" in outcome.message
     assert outcome.fitness == 0.0 and not outcome.reached
+
+
+class DivergingRobot(SimRobot):
+    """A robot whose timestep, whatever a trial asks for, is 0.2 s: a hundred times too
+    coarse, so the integration diverges."""
+
+    def set_steps_per_tick(self, steps_per_tick: int) -> None:
+        super().set_steps_per_tick(steps_per_tick)
+        self.model.opt.timestep = 0.2
