@@ -26,18 +26,24 @@ from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
 
 SETTINGS: dict[str, dict[str, Any]] = {
     "as shipped": {},
+    "tolerance 1e-6": {"tolerance": 1e-6},
     "tolerance 1e-5": {"tolerance": 1e-5},
     "tolerance 1e-4": {"tolerance": 1e-4},
     "tolerance 1e-3": {"tolerance": 1e-3},
     "dense Jacobian": {"jacobian": int(mujoco.mjtJacobian.mjJAC_DENSE)},
     "sparse Jacobian": {"jacobian": int(mujoco.mjtJacobian.mjJAC_SPARSE)},
+    "sparse Jacobian, tolerance 1e-5": {
+        "jacobian": int(mujoco.mjtJacobian.mjJAC_SPARSE),
+        "tolerance": 1e-5,
+    },
+    "at most 10 line-search iterations": {"ls_iterations": 10},
     "CG solver": {"solver": int(mujoco.mjtSolver.mjSOL_CG)},
     "PGS solver": {"solver": int(mujoco.mjtSolver.mjSOL_PGS)},
     "at most 2 iterations": {"iterations": 2},
     "elliptic cone": {"cone": int(mujoco.mjtCone.mjCONE_ELLIPTIC)},
     "Euler integrator": {"integrator": int(mujoco.mjtIntegrator.mjINT_EULER)},
 }
-_FIELDS = ("tolerance", "jacobian", "solver", "iterations", "cone", "integrator")
+_FIELDS = ("tolerance", "jacobian", "solver", "iterations", "ls_iterations", "cone", "integrator")
 _SHIPPED: dict[str, Any] = {}
 
 

@@ -16,6 +16,12 @@ against the reference's 6 (2.008 ms, the model before issue 11). Measured:
   absolute difference, falls, time-outs, ``unstable`` counts, exact McNemar tests of
   the paired falls and time-outs, and the verdict of
   :func:`gaitopt.bench.fidelity.is_faithful`.
+- ``means``: the gaits found by search again, each at 5 seeds per model, so that the
+  gait's own effect shows through the noise: the mean over seeds A under the
+  candidate against the reference's mean over other seeds B, next to the
+  reference's own mean over seeds A against it (both predict an independent
+  measurement of the reference's landscape; a faithful candidate predicts it as
+  well as the reference itself does). Needs ``landscape`` first (its gaits).
 - ``ablation``: the 50-seed feedback ablation (``gaitopt ablation --seeds 50``) at
   each model.
 - ``cost``: in this one process, models interleaved, best of ``--repeats``: CPU
@@ -197,6 +203,70 @@ def landscape_table(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+MEAN_SEEDS = 5
+
+
+def means(
+    reference: int, candidates: list[int], landscape_data: dict[str, Any], pool: ProcessPoolExecutor
+) -> dict[str, Any]:
+    """Per found gait, the mean fitness over ``MEAN_SEEDS`` seeds of each model."""
+    found = [
+        x
+        for x, kind in zip(landscape_data["gaits"], landscape_data["kinds"], strict=True)
+        if kind == "found by search"
+    ]
+    seeds_a = [[20_000 + 100 * i + k for k in range(MEAN_SEEDS)] for i in range(len(found))]
+    seeds_b = [[s + ALT_SEED_OFFSET for s in row] for row in seeds_a]
+    models = [
+        ("reference, seeds A", reference, seeds_a),
+        ("reference, seeds B", reference, seeds_b),
+    ]
+    models += [(f"{c} steps, seeds A", c, seeds_a) for c in candidates]
+    out: dict[str, Any] = {"gaits": found, "models": {}}
+    for name, steps, seeds in models:
+        jobs = [(x, steps, seed) for x, row in zip(found, seeds, strict=True) for seed in row]
+        results = list(pool.map(trial, jobs, chunksize=2))
+        fitness = np.array([r["fitness"] for r in results]).reshape(len(found), MEAN_SEEDS)
+        out["models"][name] = {"steps": steps, "mean_fitness": fitness.mean(axis=1).tolist()}
+    return out
+
+
+def means_table(data: dict[str, Any], resamples: int = 4000) -> str:
+    """Correlations with the reference's mean over seeds B, and for each candidate a
+    bootstrap 95 % interval (gaits resampled, fixed generator) of its Pearson minus the
+    reference's own."""
+    target = np.asarray(data["models"]["reference, seeds B"]["mean_fitness"])
+    own = np.asarray(data["models"]["reference, seeds A"]["mean_fitness"])
+    rng = np.random.default_rng(GAIT_SEED + 2)
+    picks = rng.integers(0, len(target), (resamples, len(target)))
+    lines = [
+        f"| mean of {MEAN_SEEDS} seeds A, found gaits | against the 2.008 ms model's mean of "
+        f"{MEAN_SEEDS} other seeds B: Pearson | Spearman | mean fitness "
+        "| Pearson minus the reference's own, 95 % bootstrap interval |",
+        "|---|---|---|---|---|",
+    ]
+    for name, row in data["models"].items():
+        if name == "reference, seeds B":
+            continue
+        m = np.asarray(row["mean_fitness"])
+        label = f"{1000 * jupp.physics_timestep_s(row['steps']):.3f} ms"
+        interval = ""
+        if name.startswith("reference"):
+            label += " (the reference itself)"
+        else:
+            diffs = [
+                fidelity.pearson(m[i], target[i]) - fidelity.pearson(own[i], target[i])
+                for i in picks
+            ]
+            low, high = np.percentile(diffs, [2.5, 97.5])
+            interval = f"{low:+.2f} to {high:+.2f}"
+        lines.append(
+            f"| {label} | {fidelity.pearson(m, target):.3f} | {fidelity.spearman(m, target):.3f} "
+            f"| {float(np.mean(m)):.3f} | {interval} |"
+        )
+    return "\n".join(lines)
+
+
 def ablation(reference: int, candidates: list[int], pool: ProcessPoolExecutor) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for steps in [reference, *candidates]:
@@ -277,23 +347,33 @@ def main() -> None:
     parser.add_argument(
         "--part",
         nargs="+",
-        choices=("landscape", "ablation", "cost"),
+        choices=("landscape", "means", "ablation", "cost"),
         default=["landscape", "ablation", "cost"],
     )
     parser.add_argument("--out", type=Path, default=Path("docs/data/timestep_fidelity.json"))
+    parser.add_argument(
+        "--print-only", action="store_true", help="print the tables of --out, run nothing"
+    )
     args = parser.parse_args()
+    if args.print_only:
+        args.part = []
     result: dict[str, Any] = json.loads(args.out.read_text()) if args.out.exists() else {}
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         if "landscape" in args.part:
             result["landscape"] = landscape(args.reference, args.candidates, pool)
+        if "means" in args.part:
+            result["means"] = means(args.reference, args.candidates, result["landscape"], pool)
         if "ablation" in args.part:
             result["ablation"] = ablation(args.reference, args.candidates, pool)
     if "cost" in args.part:
         result["cost"] = cost(args.reference, args.candidates, args.repeats)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    if args.part:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(result, indent=1) + "\n")
     if "landscape" in result:
         print(landscape_table(result["landscape"]), end="\n\n")
+    if "means" in result:
+        print(means_table(result["means"]), end="\n\n")
     if "ablation" in result:
         print(ablation_table(result["ablation"]), end="\n\n")
     if "cost" in result:
