@@ -15,7 +15,8 @@ Each trial draws one :class:`TrialDisturbances` from its seed. The sizes, and wh
 - Carpet: friction coefficient uniform in [0.65, 0.95] (carpet on carbon soles);
   contact stiffness: the contact time constant uniform in [4, 10] ms (a carpet
   gives a little); unevenness: the floor under the trial is tilted by up to 0.6 deg
-  in a random direction (a field laid on an uneven hall floor).
+  in a random direction (a field laid on an uneven hall floor), simulated as gravity
+  tilted against a level floor (see :func:`apply_to_model`).
 - Pushes: contact with a safety lace, cables, the air: horizontal pushes on the
   trunk at random times (on average one every 4 s), each of a random direction,
   uniform magnitude up to 1.5 N (7% of the robot's weight) for 0.1 s.
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitopt.sim.jupp import LEGACY_PHYSICS_STEPS_PER_TICK
 from gaitopt.sim.robot import SimRobot
 
 
@@ -119,7 +121,17 @@ def sample(
 
 
 def apply_to_model(robot: SimRobot, dist: TrialDisturbances) -> None:
-    """Set the servo gains, the floor's friction, softness and tilt for this trial."""
+    """Set the servo gains, the floor's friction, softness and tilt for this trial.
+
+    The tilt: MuJoCo computes the pose of a world-body geom such as the floor once,
+    when the model is compiled, so a floor rotated at run time does not move in the
+    physics. A tilted floor under vertical gravity is a level floor under tilted
+    gravity, so the gravity vector is turned instead, by the drawn tilt about the
+    drawn horizontal axis (the world x-y plane stays the floor's, 0.6 deg from
+    horizontal at most). The legacy model (``jupp.LEGACY_PHYSICS_STEPS_PER_TICK``
+    steps per tick, runs stored before issue 11) keeps its rotated floor geom, which
+    MuJoCo ignored: its trials stay bit-identical to those stored, without a tilt.
+    """
     m = robot.model
     kp = robot.nominal_gain * dist.gain_scale
     m.actuator_gainprm[:, 0] = kp
@@ -129,10 +141,30 @@ def apply_to_model(robot: SimRobot, dist: TrialDisturbances) -> None:
     for g in (robot.floor_geom, *robot.sole_geoms):
         m.geom_friction[g, 0] = dist.friction
     m.geom_solref[robot.floor_geom, 0] = dist.contact_timeconst_s
-    half = 0.5 * dist.floor_tilt_rad
     axis = (-math.sin(dist.floor_tilt_direction_rad), math.cos(dist.floor_tilt_direction_rad))
-    sin_half = math.sin(half)
-    m.geom_quat[robot.floor_geom] = (math.cos(half), axis[0] * sin_half, axis[1] * sin_half, 0.0)
+    if robot.steps_per_tick == LEGACY_PHYSICS_STEPS_PER_TICK:
+        half = 0.5 * dist.floor_tilt_rad
+        sin_half = math.sin(half)
+        m.geom_quat[robot.floor_geom] = (
+            math.cos(half),
+            axis[0] * sin_half,
+            axis[1] * sin_half,
+            0.0,
+        )
+        return
+    m.opt.gravity[:] = tilted_gravity(robot.nominal_gravity, dist.floor_tilt_rad, axis)
+
+
+def tilted_gravity(
+    gravity: np.ndarray, tilt_rad: float, axis: tuple[float, float]
+) -> tuple[float, float, float]:
+    """Gravity (m/s^2, shape (3,), pointing down) in the frame of a floor tilted by
+    ``tilt_rad`` about the horizontal unit ``axis`` (x, y): rotated by ``-tilt_rad``
+    about it (Rodrigues' formula; the axis is perpendicular to vertical gravity)."""
+    g = -float(gravity[2])
+    s, c = math.sin(tilt_rad), math.cos(tilt_rad)
+    ax, ay = axis
+    return (ay * g * s, -ax * g * s, -g * c)
 
 
 def reset_model(robot: SimRobot) -> None:
@@ -143,6 +175,7 @@ def reset_model(robot: SimRobot) -> None:
     m.geom_friction[:] = robot.nominal_friction
     m.geom_solref[robot.floor_geom, 0] = robot.nominal_floor_timeconst_s
     m.geom_quat[robot.floor_geom] = (1.0, 0.0, 0.0, 0.0)
+    m.opt.gravity[:] = robot.nominal_gravity
 
 
 def push_force(pushes: tuple[Push, ...], t_s: float) -> tuple[float, float, float] | None:

@@ -63,6 +63,7 @@ class SimRobot:
         self.nominal_bias = m.actuator_biasprm[:, :3].copy()
         self.nominal_friction = m.geom_friction.copy()
         self.nominal_floor_timeconst_s = float(m.geom_solref[self.floor_geom, 0])
+        self.nominal_gravity = m.opt.gravity.copy()
         self.mass_kg = float(np.sum(m.body_mass))
         # Views into ``data`` and plain indices for the per-tick reads (``data`` lives as
         # long as the robot, so the views stay valid): no lookups, slices or numpy
