@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 
 import numpy as np
@@ -9,44 +10,68 @@ import numpy as np
 from tests.report.conftest import gaitopt_command, headless_env, need_module
 
 
-def test_walk_video_renders_frames_that_change(tmp_path):
-    need_module("imageio_ffmpeg")
+def _frames(path, width, height):
     import imageio_ffmpeg
 
-    out = tmp_path / "walk.mp4"
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = reader.__next__()
+    assert meta["size"] == (width, height)
+    return [np.frombuffer(f, dtype=np.uint8).reshape(height, width, 3) for f in reader]
+
+
+def _walk_json(*args):
     result = subprocess.run(
-        gaitopt_command(
-            "walk",
-            "--video",
-            str(out),
-            "--video-seconds",
-            "2",
-            "--size",
-            "160x96",
-            "--fps",
-            "10",
-            "--no-disturbances",
-        ),
+        gaitopt_command("walk", "--json", *args),
         capture_output=True,
         text=True,
         timeout=120,
         env=headless_env(),
     )
     assert result.returncode == 0, result.stderr
-    printed = int(result.stdout.split("video: ")[1].split("(")[1].split(" frames")[0])
-    assert printed in (20, 21)  # one frame every 0.1 s of the 2 s, both ends included
-    reader = imageio_ffmpeg.read_frames(str(out))
-    meta = reader.__next__()
-    assert meta["size"] == (160, 96)
-    frames = [np.frombuffer(f, dtype=np.uint8).reshape(96, 160, 3) for f in reader]
-    assert len(frames) == printed
+    return json.loads(result.stdout)
+
+
+def test_walk_video_walks_then_closes_on_the_outcome(tmp_path):
+    """The frames change while the robot walks; the last ones say how the trial ended;
+    filming does not change the trial."""
+    need_module("imageio_ffmpeg")
+    from gaitopt.report.video import VideoSettings, _Overlay, outcome_lines
+    from gaitopt.sim.trial import TrialOutcome
+
+    out = tmp_path / "walk.mp4"
+    trial = ("--d-exp", "0.12", "--time-limit", "6", "--no-disturbances")
+    filmed = _walk_json(
+        "--video", str(out), "--size", "320x180", "--fps", "10", "--set", "psi=1.7", *trial
+    )
+    plain = _walk_json("--set", "psi=1.7", *trial)
+    for key in ("reason", "distance_m", "time_s", "fitness"):
+        assert filmed[key] == plain[key], key  # the film is of the very trial
+    assert filmed["reason"] == "reached"
+    frames = _frames(out, 320, 180)
+    walked = int(filmed["time_s"] * 10 + 1e-9) + 1  # a frame every 0.1 s, both ends
+    after = 1 + round(VideoSettings().after_end_s * 10)  # the end itself, then 1 s more
+    assert len(frames) == filmed["video"]["frames"]
+    assert len(frames) in (walked + after, walked + after + 1)
     assert all(f.std() > 5 for f in frames)  # not blank
-    # the robot moves and the overlay's clock runs: consecutive frames differ
     changes = [
-        np.abs(a.astype(int) - b).mean() for a, b in zip(frames[:-1], frames[1:], strict=True)
+        np.abs(a.astype(int) - b).mean()
+        for a, b in zip(frames[: walked - 1], frames[1:walked], strict=True)
     ]
-    assert min(changes) > 0.05
-    assert np.abs(frames[0].astype(int) - frames[-1]).mean() > 1.0
+    assert min(changes) > 0.05  # the robot moves and the clock runs
+    # the banner's white letters, drawn as the film draws them, lie bright in the last
+    # frame and not in one of the walk
+    outcome = TrialOutcome(**{k: v for k, v in filmed.items() if k not in ("params", "video")})
+    lines = outcome_lines(outcome, d_exp_m=0.12, cut=False)
+    assert lines[0].startswith("REACHED") and f"{outcome.fitness:.3f}" in lines[1]
+    expected = _Overlay(180).draw(np.zeros((180, 320, 3), dtype=np.uint8), [], banner=lines)
+    letters = expected.min(axis=2) > 250
+    assert letters.sum() > 200
+
+    def lit(frame):
+        return float((frame.min(axis=2)[letters] > 200).mean())
+
+    assert lit(frames[-1]) > 0.8
+    assert lit(frames[walked // 2]) < 0.3
 
 
 def test_walk_of_a_stored_run_replays_it(tiny_db):

@@ -36,11 +36,21 @@ def _size(text: str) -> tuple[int, int]:
         ) from None
 
 
-def _add_video_options(parser: argparse.ArgumentParser, *, default_seconds: float | None) -> None:
+def _add_video_options(
+    parser: argparse.ArgumentParser,
+    *,
+    default_seconds: float | None,
+    size: tuple[int, int] = (640, 360),
+    fps: float = 30.0,
+) -> None:
     parser.add_argument(
-        "--size", type=_size, default=(640, 360), metavar="WxH", help="frame size (640x360)"
+        "--size",
+        type=_size,
+        default=size,
+        metavar="WxH",
+        help=f"frame size ({size[0]}x{size[1]})",
     )
-    parser.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    parser.add_argument("--fps", type=float, default=fps, help=f"frames per second ({fps:g})")
     what = "the whole trial" if default_seconds is None else f"{default_seconds:g}"
     parser.add_argument(
         "--video-seconds",
@@ -146,7 +156,7 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
     else:
         params, settings = main_cli.walk_inputs(args)
         seed = args.seed
-        title = f"gaitopt walk, seed {seed}"
+        title = walk_title(params, settings, seed)
     try:
         if args.viewer:
             from gaitopt.report.video import show_trial
@@ -190,10 +200,37 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
     return 0
 
 
+def walk_title(params: Any, settings: Any, seed: int) -> str:
+    """The film's title for ``gaitopt walk``: the gait as changed by ``--set`` and the
+    switches that differ from a default trial, and the seed."""
+    from gaitopt.params import DEFAULTS
+    from gaitopt.sim.trial import TrialSettings
+
+    default = TrialSettings()
+    changed = [
+        f"{name}={value:g}"
+        for name, value in params.as_dict().items()
+        if value != getattr(DEFAULTS, name)
+    ]
+    gait = "hand-tuned gait" + (" with " + ", ".join(changed) if changed else "")
+    switches = [
+        text
+        for text, on in (
+            ("no gyro feedback", not settings.gyro_feedback),
+            ("no phase reset", not settings.phase_reset),
+            ("no disturbances", settings.disturbances != default.disturbances),
+            (f"d_exp {settings.d_exp_m:g} m", settings.d_exp_m != default.d_exp_m),
+        )
+        if on
+    ]
+    return ", ".join([f"gaitopt walk: {gait}", *switches, f"seed {seed}"])
+
+
 def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, Any, int, str]:
     from gaitopt.experiments.store import StoreError, open_store
     from gaitopt.params import GaitParams
     from gaitopt.report.data import GaitLookupError, stored_gait
+    from gaitopt.report.labels import shown_number
 
     db = args.db or DEFAULT_DB
     try:
@@ -203,12 +240,17 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
         fail(str(exc.args[0] if exc.args else exc))
         return None, None, 0, ""
     seed = gait.seed if args.seed == defaults["seed"] else args.seed
-    where = f"episode {gait.episode}" + (
-        f", individual {gait.individual}" if gait.individual is not None else ""
+    where = f"episode {shown_number(gait.episode)}" + (
+        f", individual {shown_number(gait.individual)}" if gait.individual is not None else ""
     )
     stored = "" if gait.stored_fitness is None else f" (stored fitness {gait.stored_fitness:.3f})"
     print(f"{args.run}: best of {where}, seed {seed}{stored}", file=sys.stderr)
-    return GaitParams(**gait.params), gait.trial_settings(), seed, f"{args.run}, {where}"
+    return (
+        GaitParams(**gait.params),
+        gait.trial_settings(),
+        seed,
+        f"{args.run}, {where}, seed {seed}",
+    )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -228,7 +270,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--link", action="store_true", help="link images and video instead of embedding them"
     )
-    _add_video_options(p, default_seconds=15.0)
+    _add_video_options(p, default_seconds=None, size=(480, 270), fps=15.0)
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=report_command)
 

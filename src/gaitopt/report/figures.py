@@ -1,10 +1,12 @@
 """The paper's figures as PNG files, each drawn from stored or simulated trials.
 
-- :func:`box_plot`: Fig. 2 / Fig. 3 / Sec. VIII-C, one notched box per configuration
-  over its E*K*R re-evaluated fitness values (notch: median +- 1.57 IQR / sqrt n,
-  as ``gaitopt.experiments.protocol.summarize``), every value drawn as a dot.
+- :func:`box_plot`: Fig. 2 / Fig. 3 / Sec. VIII-C, one box per configuration over
+  its E*K*R re-evaluated fitness values, notched (median +- 1.57 IQR / sqrt n, as
+  ``gaitopt.experiments.protocol.summarize``) only where the notch lies inside the
+  box (:func:`notch_fits`), every value drawn as a dot, a legend for the colours.
 - :func:`evolution_plot`: Fig. 5, the fitness of every trial of a run's episodes,
-  falls marked, with the running best and the re-evaluated best.
+  falls marked, with the running best and the re-evaluated best, on a y range that
+  can be shared by all runs of an experiment (:func:`fitness_limits`).
 - :func:`phase_reset_plot`: Fig. 1, the trunk phase with and without the reset.
 
 matplotlib is imported inside each function, through its object-oriented API only
@@ -14,6 +16,7 @@ matplotlib is imported inside each function, through its object-oriented API onl
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +33,9 @@ from gaitopt.report.labels import is_reference
 from gaitopt.report.phase import PhaseResetTraces, largest_reset
 
 DPI = 110
+"""Dots per inch the figures are laid out at (text sizes are in points of that)."""
+SAVE_DPI = 2 * DPI
+"""Dots per inch they are saved at: sharp on a high-density screen shown at ``DPI``."""
 _GREEK = {"ψ": r"\psi", "λ": r"\lambda", "ρ": r"\rho", "Φ": r"\Phi"}
 _SYMBOLS = {p.symbol for p in PARAMETERS}
 _COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
@@ -71,65 +77,110 @@ def _figure(width_in: float, height_in: float) -> Any:
 def _save(fig: Any, path: Path | str) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=SAVE_DPI)
     return path
 
 
-def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = None) -> Path:
-    """Notched box plots of the re-evaluated fitness, one per run, in the paper's order.
+def notch_fits(values: Any) -> bool:
+    """Whether the notch (median +- 1.57 IQR / sqrt n) lies inside the box (q1 to q3).
 
-    Runs without re-evaluations yet get an empty slot labelled "(none yet)". A
-    reference run (P1 in Sec. VIII-C) is drawn grey, and its median and notch run
-    across the plot so that the added and removed sets read against it.
+    Where it does not (a handful of values), it folds out past the quartiles into
+    horns and says nothing a box does not; such boxes are drawn without a notch.
     """
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return False
+    q1, median, q3 = np.percentile(v, [25, 50, 75])
+    half = 1.57 * (q3 - q1) / math.sqrt(v.size)
+    return bool(q3 > q1 and median - half >= q1 and median + half <= q3)
+
+
+_LEGEND = {
+    "#7fa7d8": "phase reset",
+    "#f0c27f": "no phase reset",
+    "#bbbbbb": "P1 (reference)",
+    "#7fbf7f": "P1 with a parameter added",
+    "#e8a07f": "P1 with a parameter removed",
+}
+
+
+def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = None) -> Path:
+    """Box plots of the re-evaluated fitness, one per run, in the paper's order.
+
+    Boxes are notched where :func:`notch_fits` (the tick label says "no notch"
+    otherwise); every value is a dot in front of its box. Runs without
+    re-evaluations yet get an empty slot labelled "(none yet)". A reference run
+    (P1 in Sec. VIII-C) is drawn grey, and its median (and notch, where it fits)
+    run across the plot so that the added and removed sets read against it.
+    """
+    from matplotlib.patches import Patch
+
     runs = list(experiment.runs)
     fig = _figure(max(5.0, 1.0 + 0.9 * len(runs)), 4.2)
     ax = fig.add_subplot()
     data = [np.asarray(r.reeval_fitness, dtype=float) for r in runs]
-    positions = [i + 1 for i, d in enumerate(data) if d.size]
-    filled = [d for d in data if d.size]
-    if filled:
+    colours = ["#bbbbbb" if is_reference(r.configuration) else _box_colour(r) for r in runs]
+    fits = [notch_fits(d) for d in data]
+    for notched in (True, False):
+        chosen = [i for i, d in enumerate(data) if d.size and fits[i] == notched]
+        if not chosen:
+            continue
         boxes = ax.boxplot(
-            filled,
-            positions=positions,
-            notch=True,
+            [data[i] for i in chosen],
+            positions=[i + 1 for i in chosen],
+            notch=notched,
             widths=0.55,
             patch_artist=True,
             showfliers=False,
-            medianprops={"color": "black", "linewidth": 1.5},
+            medianprops={"color": "black", "linewidth": 1.5, "zorder": 2},
         )
-        for patch, pos in zip(boxes["boxes"], positions, strict=True):
-            run = runs[pos - 1]
-            colour = "#bbbbbb" if is_reference(run.configuration) else _box_colour(run)
-            patch.set_facecolor(colour)
+        for patch, i in zip(boxes["boxes"], chosen, strict=True):
+            patch.set_facecolor(colours[i])
             patch.set_alpha(0.75)
-        rng = np.random.default_rng(0)  # fixed jitter: the same picture every time
-        for pos, d in zip(positions, filled, strict=True):
+    rng = np.random.default_rng(0)  # fixed jitter: the same picture every time
+    for i, d in enumerate(data):
+        if d.size:
             ax.plot(
-                pos + rng.uniform(-0.12, 0.12, d.size),
+                i + 1 + rng.uniform(-0.15, 0.15, d.size),
                 d,
-                ".",
+                "o",
                 color="black",
-                alpha=0.45,
-                markersize=3,
+                markeredgecolor="white",
+                markeredgewidth=0.6,
+                alpha=0.8,
+                markersize=4.5 if d.size <= 50 else 3.0,
+                zorder=3,
             )
     for i, run in enumerate(runs):
         if is_reference(run.configuration) and data[i].size:
             s = np.percentile(data[i], [25, 50, 75])
-            half = 1.57 * (s[2] - s[0]) / math.sqrt(data[i].size)
-            ax.axhspan(s[1] - half, s[1] + half, color="#999999", alpha=0.15, zorder=0)
+            if fits[i]:
+                half = 1.57 * (s[2] - s[0]) / math.sqrt(data[i].size)
+                ax.axhspan(s[1] - half, s[1] + half, color="#999999", alpha=0.15, zorder=0)
             ax.axhline(s[1], color="#666666", linestyle="--", linewidth=1, zorder=0)
-    labels = [
-        axis_label(r.label) + f"\nn = {d.size}" if d.size else axis_label(r.label) + "\n(none yet)"
-        for r, d in zip(runs, data, strict=True)
-    ]
+    labels = []
+    for r, d, fit in zip(runs, data, fits, strict=True):
+        text = axis_label(r.label)
+        if not d.size:
+            labels.append(text + "\n(none yet)")
+            continue
+        labels.append(text + f"\nn = {d.size}" + ("" if fit else "\nno notch"))
     ax.set_xticks(range(1, len(runs) + 1), labels, fontsize=8)
     ax.set_xlim(0.4, len(runs) + 0.6)
     ax.set_ylabel("fitness f(d, v) of the re-evaluations")
+    filled = [d for d in data if d.size]
     if filled and min(d.min() for d in filled) < 1.0 < max(d.max() for d in filled):
         # f > 1 exactly for the trials without a fall (Sec. VI)
         ax.axhline(1.0, color="#cc4444", linewidth=0.8, linestyle=":")
         ax.text(0.45, 1.0, " no fall above", color="#cc4444", fontsize=7, va="bottom")
+    used = [c for c in dict.fromkeys(c for c, d in zip(colours, data, strict=True) if d.size)]
+    if len(used) > 1 or (used and used[0] in ("#7fa7d8", "#f0c27f")):
+        ax.legend(
+            handles=[Patch(facecolor=c, alpha=0.75, label=_LEGEND[c]) for c in used],
+            fontsize=7,
+            loc="best",
+            framealpha=0.9,
+        )
     ax.grid(axis="y", alpha=0.3)
     ax.set_title(title or experiment.description or experiment.name, fontsize=9)
     return _save(fig, path)
@@ -145,21 +196,64 @@ def _box_colour(run: RunData) -> str:
     return "#7fa7d8" if trial.get("phase_reset", True) else "#f0c27f"
 
 
-def evolution_plot(run: RunData, path: Path | str, *, first_trial: int = 0) -> Path:
+def fitness_limits(runs: Sequence[RunData]) -> tuple[float, float]:
+    """One y range for Fig. 5 of every run in ``runs``: all search trials and
+    re-evaluations, clipped to 3 IQR beyond the quartiles (the rest are outliers,
+    drawn at the edge), with a margin."""
+    values = np.array(
+        [p.fitness for r in runs for pts in r.search.values() for p in pts]
+        + [v for r in runs for v in r.reeval_fitness],
+        dtype=float,
+    )
+    values = values[np.isfinite(values)]
+    if not values.size:
+        return 0.0, 1.0
+    q1, q3 = np.percentile(values, [25, 75])
+    iqr = q3 - q1
+    lo = max(float(values.min()), q1 - 3.0 * iqr)
+    hi = min(float(values.max()), q3 + 3.0 * iqr)
+    if hi <= lo:
+        lo, hi = lo - 0.5, hi + 0.5
+    margin = 0.04 * (hi - lo)
+    return lo - margin, hi + margin
+
+
+def running_best_falls(run: RunData) -> bool:
+    """Whether the running best of any episode of ``run`` ever falls."""
+    return any(bool(np.any(np.diff(running_best(pts)) < 0)) for pts in run.search.values())
+
+
+def evolution_plot(
+    run: RunData,
+    path: Path | str,
+    *,
+    first_trial: int = 1,
+    limits: tuple[float, float] | None = None,
+) -> Path:
     """Fig. 5 for one run: every search trial's fitness over its episode.
 
     Trials that reached d_exp are dots, falls crosses, trials that ended short of
     d_exp without a fall (time limit; a robot stopped) open squares; the line is the
     running best (best mean of any vector so far); the diamond with its bar at the
-    end is the re-evaluated mean (min to max) of the episode's best individual.
+    end is the re-evaluated mean (min to max) of the episode's best individual. The
+    legend lists only the kinds of point that occur.
 
     Args:
-        first_trial: the number the axis gives the first trial (1 for a robot run,
-            whose trials ``gaitopt robot`` numbers from 1).
+        first_trial: the number the axis gives the first trial (stored indices count
+            from 0; what a person reads, from 1).
+        limits: the y range (e.g. :func:`fitness_limits` of all runs of an
+            experiment); values outside it are drawn at its edge as open triangles.
+            None: the run's own range.
     """
+    from matplotlib.ticker import MaxNLocator
+
+    from gaitopt.report.labels import shown_number
+
     fig = _figure(7.0, 3.8)
     ax = fig.add_subplot()
     episodes = sorted(run.search)
+    lo, hi = limits if limits is not None else (-math.inf, math.inf)
+    occurs = {"walked": False, "fell": False, "late": False, "clipped": False}
     for k, episode in enumerate(episodes):
         colour = _COLOURS[k % len(_COLOURS)]
         points = run.search[episode]
@@ -168,44 +262,66 @@ def evolution_plot(run: RunData, path: Path | str, *, first_trial: int = 0) -> P
         fell = np.array([p.fell for p in points])
         late = np.array([p.reason in _SHORT for p in points])
         walked = ~fell & ~late
-        ax.plot(idx[walked], fit[walked], "o", color=colour, markersize=2.5, alpha=0.6)
-        ax.plot(idx[fell], fit[fell], "x", color=colour, markersize=4, alpha=0.8)
-        ax.plot(idx[late], fit[late], "s", mfc="none", color=colour, markersize=4, alpha=0.8)
+        shown = np.clip(fit, lo, hi)
+        inside = fit == shown
+        for key, mask, style in (
+            ("walked", walked, {"marker": "o", "markersize": 2.5, "alpha": 0.6}),
+            ("fell", fell, {"marker": "x", "markersize": 4, "alpha": 0.8}),
+            ("late", late, {"marker": "s", "mfc": "none", "markersize": 4, "alpha": 0.8}),
+        ):
+            keep = mask & inside
+            occurs[key] |= bool(np.any(mask))
+            ax.plot(idx[keep], fit[keep], linestyle="none", color=colour, **style)
+        for edge, marker in ((lo, "v"), (hi, "^")):
+            out = ~inside & (shown == edge)
+            if np.any(out):
+                occurs["clipped"] = True
+                ax.plot(idx[out], shown[out], marker, mfc="none", color=colour, markersize=5)
         ax.step(
             idx,
-            running_best(points),
+            np.clip(running_best(points), lo, hi),
             where="post",
             color=colour,
             linewidth=1.4,
-            label=f"episode {episode}",
+            label=f"episode {shown_number(episode)}",
         )
         best = episode_best_individual(run, episode)
         if best is not None:
             _, values = best
-            mean = float(np.mean(values))
+            mean = float(np.clip(np.mean(values), lo, hi))
             x_end = idx.max() + 0.02 * max(1, idx.max())
             ax.errorbar(
                 [x_end],
                 [mean],
-                yerr=[[mean - min(values)], [max(values) - mean]],
+                yerr=[
+                    [max(0.0, mean - max(min(values), lo))],
+                    [max(0.0, min(max(values), hi) - mean)],
+                ],
                 fmt="D",
                 color=colour,
                 markersize=5,
                 capsize=3,
                 markeredgecolor="black",
             )
-    ax.plot([], [], "o", color="grey", markersize=3, label="reached d_exp")
-    ax.plot([], [], "x", color="grey", markersize=4, label="fell")
-    ax.plot([], [], "s", mfc="none", color="grey", markersize=4, label="short of d_exp, no fall")
+    entries = [
+        ("walked", {"marker": "o", "markersize": 3}, "reached d_exp"),
+        ("fell", {"marker": "x", "markersize": 4}, "fell"),
+        ("late", {"marker": "s", "mfc": "none", "markersize": 4}, "short of d_exp, no fall"),
+        ("clipped", {"marker": "v", "mfc": "none", "markersize": 5}, "outside the axis (clipped)"),
+    ]
+    for key, style, label in entries:
+        if occurs[key]:
+            ax.plot([], [], linestyle="none", color="grey", label=label, **style)
     if run.reevals:
         ax.plot([], [], "D", color="grey", markeredgecolor="black", label="best, re-evaluated")
-    ax.set_xlabel("trial of the episode")
-    from matplotlib.ticker import MaxNLocator
-
+    if limits is not None:
+        ax.set_ylim(*limits)
+    ax.set_xlabel(f"trial of the episode (from {first_trial})")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("fitness f(d, v)")
     ax.grid(alpha=0.3)
-    fig.legend(fontsize=7, loc="outside lower center", ncols=len(episodes) + 3 + bool(run.reevals))
+    n_entries = len(episodes) + sum(occurs.values()) + bool(run.reevals)
+    fig.legend(fontsize=7, loc="outside lower center", ncols=min(n_entries, 6))
     ax.set_title(f"{axis_label(run.label)} ({run.name}): fitness during the search", fontsize=9)
     return _save(fig, path)
 
@@ -220,10 +336,9 @@ def phase_reset_plot(traces: PhaseResetTraces, path: Path | str, *, window_s: fl
     phi_Old + Delta and phi_Trunk fading linearly from one to the other.
     """
     on, off = traces.with_reset, traces.without_reset
-    fig = _figure(7.5, 8.0)
+    fig = _figure(7.5, 8.4)
     top, middle, bottom = fig.subplots(3, 1)
-    first = on.contacts[0][0] if on.contacts else (on.time_s[0] if on.time_s.size else 0.0)
-    lo, hi = first - 0.3, first + window_s
+    lo, hi = phase_window(traces, window_s)
     for trace, style, name in ((on, "-", "with phase reset"), (off, "--", "without")):
         keep = (trace.time_s >= lo) & (trace.time_s <= hi)
         wrapped = trace.phase_rad[keep].copy()
@@ -238,20 +353,22 @@ def phase_reset_plot(traces: PhaseResetTraces, path: Path | str, *, window_s: fl
         if lo <= t <= hi:
             for ax in (top, middle):
                 ax.axvline(t, color="#888888", linewidth=0.6, alpha=0.6)
-            top.plot([t], [1.1], _marker(sign), color=_leg_colour(sign), markersize=5)
+            top.plot([t], [1.12], _marker(sign), color=_leg_colour(sign), markersize=5)
     for t, sign, _ in off.contacts:
         if lo <= t <= hi:
-            top.plot([t], [-1.1], _marker(sign), color="#999999", markersize=4)
-    top.set_ylabel(r"$\phi_\mathrm{Trunk}$ / $\pi$")
-    top.set_ylim(-1.15, 1.15)
+            top.plot([t], [-1.12], _marker(sign), color="#999999", markersize=4)
+    top.set_ylabel(r"$\phi_\mathrm{Trunk}\,/\,\pi$")
+    top.set_ylim(-1.2, 1.2)
     top.set_title(
         f"trunk phase, seed {traces.seed}: foot contacts with the reset at the top "
         "(▲ left, ▼ right), without it at the bottom",
         fontsize=8,
     )
-    top.legend(fontsize=7, loc="upper center", ncols=2, framealpha=0.9)
-    middle.set_ylabel(r"$\phi_\mathrm{Trunk} - 2\pi\psi t$ / $\pi$")
+    middle.set_ylabel(r"$(\phi_\mathrm{Trunk} - 2\pi\psi t)\,/\,\pi$")
     middle.set_xlabel("time (s)")
+    # the line styles of both panels, where the offset (which starts at 0) leaves room
+    # and no contact marker is hidden
+    middle.legend(fontsize=7, loc="upper left", framealpha=0.9)
     middle.set_title(
         "offset from the free-running clock: each reset adds Δ over T_Trans", fontsize=8
     )
@@ -260,6 +377,16 @@ def phase_reset_plot(traces: PhaseResetTraces, path: Path | str, *, window_s: fl
         ax.grid(alpha=0.3)
     _zoom(bottom, traces, lo, hi)
     return _save(fig, path)
+
+
+def phase_window(traces: PhaseResetTraces, window_s: float = 3.0) -> tuple[float, float]:
+    """The time span (s) the top two panels of Fig. 1 show: from 0.3 s before the
+    first contact to ``window_s`` after it, cut where the traces end."""
+    on = traces.with_reset
+    first = on.contacts[0][0] if on.contacts else (on.time_s[0] if on.time_s.size else 0.0)
+    ends = [t.time_s[-1] for t in (on, traces.without_reset) if t.time_s.size]
+    end = max(ends) if ends else first + window_s
+    return max(0.0, first - 0.3), min(first + window_s, end)
 
 
 def _zoom(ax: Any, traces: PhaseResetTraces, start_s: float, end_s: float) -> None:
@@ -293,8 +420,17 @@ def _zoom(ax: Any, traces: PhaseResetTraces, start_s: float, end_s: float) -> No
     ax.plot(t, phase / math.pi, "-", color="#1f77b4", linewidth=1.6, label=r"$\phi_\mathrm{Trunk}$")
     ax.axvline(t_fc, color="#d62728", linewidth=0.8)
     ax.axvline(t_fc + t_trans, color="#d62728", linewidth=0.8, linestyle="--")
-    ax.text(t_fc, ax.get_ylim()[1], r" $t_\mathrm{FootContact}$", fontsize=7, va="top")
-    ax.text(t_fc + t_trans, ax.get_ylim()[0], r" $+T_\mathrm{Trans}$", fontsize=7, va="bottom")
+    label = {"fontsize": 9, "bbox": {"facecolor": "white", "edgecolor": "none", "alpha": 0.8}}
+    bottom_y = ax.get_ylim()[0]
+    ax.text(t_fc, bottom_y, r" $t_\mathrm{FootContact}$", va="bottom", **label)
+    ax.text(
+        t_fc + t_trans,
+        bottom_y,
+        r"$t_\mathrm{FootContact} + T_\mathrm{Trans}$ ",
+        va="bottom",
+        ha="right",
+        **label,
+    )
     ax.set_xlim(lo, hi)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"unwrapped phase / $\pi$")
@@ -303,5 +439,5 @@ def _zoom(ax: Any, traces: PhaseResetTraces, start_s: float, end_s: float) -> No
         f"T_Trans = {t_trans:.3f} s",
         fontsize=8,
     )
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=8, loc="upper left", framealpha=0.9)
     ax.grid(alpha=0.3)

@@ -32,6 +32,7 @@ from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.store import Store
 from gaitopt.report import data as rdata
 from gaitopt.report import stats
+from gaitopt.report.labels import shown_number
 from gaitopt.report.video import VideoSettings
 
 Progress = Callable[[str], None]
@@ -42,12 +43,14 @@ class ReportSettings:
     """What ``gaitopt report`` makes.
 
     Attributes:
-        video: how the best gait is filmed; None: no video.
+        video: how the best gait is filmed (by default the whole trial, at a size and
+            rate that keep the filming to about a second per simulated second on
+            software OpenGL); None: no video.
         phase_seconds: simulated seconds of the two Fig. 1 trials.
         embed: embed images and video in the page (data URIs) rather than link them.
     """
 
-    video: VideoSettings | None = VideoSettings(max_seconds=15.0)
+    video: VideoSettings | None = VideoSettings(width_px=480, height_px=270, fps=15.0)
     phase_seconds: float = 8.0
     embed: bool = True
 
@@ -116,9 +119,21 @@ def _data_uri(path: Path, mime: str) -> str:
     return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
 
 
-def _img(path: Path, alt: str, embed: bool, page_dir: Path) -> str:
+def _png_size(path: Path) -> tuple[int, int]:
+    """(width, height) in pixels of a PNG file, from its header."""
+    import struct
+
+    head = path.read_bytes()[:24]
+    return struct.unpack(">II", head[16:24]) if head[12:16] == b"IHDR" else (0, 0)
+
+
+def _img(path: Path, alt: str, embed: bool, page_dir: Path, *, scale: float = 1.0) -> str:
+    """An image; ``scale`` < 1 shows it at that fraction of its pixels (the figures are
+    saved at twice their layout resolution, so they stay sharp on high-density screens)."""
     src = _data_uri(path, "image/png") if embed else path.relative_to(page_dir).as_posix()
-    return f'<p><img src="{src}" alt="{_e(alt)}"></p>'
+    width = _png_size(path)[0]
+    size = f' width="{round(width * scale)}"' if width and scale != 1.0 else ""
+    return f'<p><img src="{src}" alt="{_e(alt)}"{size}></p>'
 
 
 def _slug(name: str) -> str:
@@ -181,12 +196,17 @@ def _runs_section(experiment: rdata.Experiment) -> str:
 
 
 def _box_section(experiment: rdata.Experiment, image: str) -> str:
+    from gaitopt.report.figures import notch_fits
+
     rows = []
+    no_notch = []
     for r in experiment.runs:
         s = summarize(r.reeval_fitness)
         if s is None:
             rows.append([_e(r.label), "0"] + ["–"] * 7)
             continue
+        if not notch_fits(r.reeval_fitness):
+            no_notch.append(f"{_e(r.label)} (n = {s.n})")
         falls = sum(1 for v in r.reeval_fitness if v < 1.0)
         rows.append(
             [
@@ -215,41 +235,103 @@ def _box_section(experiment: rdata.Experiment, image: str) -> str:
         ],
         rows,
     )
-    samples = {r.label: r.reeval_fitness for r in experiment.runs}
-    tests = stats.pairwise(samples)
-    if tests:
-        test_table = _tests_table(tests, "n A / B") + (
-            '<p class="note">Two-sided Mann-Whitney U tests of the re-evaluated fitness, '
-            "normal approximation with tie and continuity correction; p (Holm): adjusted over "
-            "all pairs of this figure, bold where below 0.05. P(A &gt; B): the probability that "
-            "a re-evaluation of A beats one of B (ties half), 0.5 = no difference; "
-            "r = 2 P(A &gt; B) − 1. These count every re-evaluation as independent; the "
-            "K·R of one episode come from one search, so with few episodes the next table "
-            "is the fairer one.</p>"
-        )
-        episodes = {r.label: rdata.episode_medians(r) for r in experiment.runs}
-        episode_tests = stats.pairwise(episodes, exact=True)
-        test_table += (
-            "<h3>Episodes as the unit</h3>"
-            + _tests_table(episode_tests, "episodes A / B")
-            + '<p class="note">The same tests on one value per episode, its median '
-            "re-evaluated fitness (the hand-tuned reference: groups of K·R repetitions); "
-            "exact p where nothing ties. With E episodes per configuration the smallest "
-            "possible two-sided p is 2 / C(2E, E) (0.0079 for E = 5), before Holm's "
-            "adjustment.</p>"
+    box_note = (
+        "One box per configuration over its E·K·R re-evaluations: median, quartiles, "
+        "whiskers at 1.5 IQR, every value a dot; colours as the legend says. Notch: "
+        "median ± 1.57 IQR / √n (boxes whose notches do not overlap differ at about the "
+        "5 % level), drawn only where it lies inside the box. "
+    )
+    if no_notch:
+        box_note += (
+            "Drawn without a notch, as it would reach past the quartiles (few values or "
+            f"a narrow box) and say nothing the box does not: {', '.join(no_notch)}; "
+            "the table gives it all the same."
         )
     else:
-        test_table = '<p class="note">Pairwise tests need two configurations with values.</p>'
+        box_note += "Every box here has its notch."
     return (
         "<h2>Re-evaluated fitness (box plots)</h2>"
         + image
-        + '<p class="note">One notched box per configuration over its E·K·R re-evaluations '
-        "(notch: median ± 1.57 IQR / √n; boxes whose notches do not overlap differ at about "
-        "the 5 % level); whiskers at 1.5 IQR; every value is a dot.</p>"
+        + f'<p class="note">{box_note}</p>'
         + summary
         + "<h3>Pairwise comparison</h3>"
-        + test_table
+        + _tests_section(experiment)
     )
+
+
+MIN_EPISODES_FOR_TEST = 2
+"""The episode-level U test is shown only between configurations with this many."""
+
+
+def _smallest_p(n_a: int, n_b: int) -> float:
+    """The smallest two-sided exact p of a U test of ``n_a`` against ``n_b`` values."""
+    return min(1.0, 2.0 / math.comb(n_a + n_b, n_a))
+
+
+def _tests_section(experiment: rdata.Experiment) -> str:
+    """The U tests on re-evaluations, then on episodes where there are enough of them.
+
+    Every note is computed from the values tested: the sizes, the smallest p the
+    episode counts allow, which configurations were left out and why.
+    """
+    samples = {r.label: r.reeval_fitness for r in experiment.runs}
+    tests = stats.pairwise(samples)
+    if not tests:
+        return '<p class="note">Pairwise tests need two configurations with values.</p>'
+    episodes = {r.label: rdata.episode_medians(r) for r in experiment.runs if r.reevals}
+    enough = {k: v for k, v in episodes.items() if len(v) >= MIN_EPISODES_FOR_TEST}
+    few = [f"{_e(k)} ({len(v)})" for k, v in episodes.items() if len(v) < MIN_EPISODES_FOR_TEST]
+    shown_episodes = len(enough) >= 2
+    independence = (
+        "These count every re-evaluation as independent, but the K·R of one episode come "
+        "from one search: "
+        + (
+            "the next table, one value per episode, is the fairer test."
+            if shown_episodes
+            else "with one episode per configuration they compare two searches, not two methods."
+        )
+    )
+    parts = [
+        _tests_table(tests, "n A / B"),
+        '<p class="note">Two-sided Mann-Whitney U tests of the re-evaluated fitness, '
+        "normal approximation with tie and continuity correction; p (Holm): adjusted over "
+        f"the {len(tests)} pair{'s' if len(tests) != 1 else ''} of this figure, bold where "
+        "below 0.05. P(A &gt; B): the probability that a re-evaluation of A beats one of B "
+        f"(ties half), 0.5 = no difference; r = 2 P(A &gt; B) − 1. {independence}</p>",
+        "<h3>Episodes as the unit</h3>",
+    ]
+    if not shown_episodes:
+        parts.append(
+            '<p class="note">Not shown: the test with the episode as the unit needs at '
+            f"least {MIN_EPISODES_FOR_TEST} episodes with re-evaluations in each of two "
+            f"configurations, and here there are: {', '.join(few)}. Run more episodes "
+            "(<code>gaitopt experiment ... --episodes N</code>) and report again.</p>"
+        )
+        return "".join(parts)
+    episode_tests = stats.pairwise(enough, exact=True)
+    sizes = sorted({len(v) for v in enough.values()})
+    floor = min(_smallest_p(t.n_a, t.n_b) for t in episode_tests)
+    each = (
+        f"E = {sizes[0]} episodes in each configuration"
+        if len(sizes) == 1
+        else f"{sizes[0]} to {sizes[-1]} episodes per configuration"
+    )
+    reach = f" (smallest for any pair here: {floor:.2g}" + (
+        "; no pair can reach p &lt; 0.05)" if floor >= 0.05 else ")"
+    )
+    left_out = (
+        f" Left out, with fewer than {MIN_EPISODES_FOR_TEST} episodes: {', '.join(few)}."
+        if few
+        else ""
+    )
+    parts += [
+        _tests_table(episode_tests, "episodes A / B"),
+        '<p class="note">The same tests on one value per episode, its median '
+        "re-evaluated fitness (the hand-tuned reference: groups of K·R repetitions); "
+        f"exact p where nothing ties. With {each} the smallest possible two-sided p is "
+        f"2 / C(n_A + n_B, n_A) before Holm's adjustment{reach}.{left_out}</p>",
+    ]
+    return "".join(parts)
 
 
 def _tests_table(tests: list[stats.UTest], sizes: str) -> str:
@@ -370,14 +452,18 @@ def _best_section(
     parts = [
         "<h2>Best gait</h2>",
         f"<p>Of <b>{_e(best.label)}</b> (<code>{_e(best.name)}</code>): individual "
-        f"{gait.individual} from episode {gait.episode}, mean fitness "
+        f"{shown_number(gait.individual)} from episode {shown_number(gait.episode)}, "
+        "mean fitness "
         f"<b>{_num(gait.mean_fitness)}</b> over {gait.samples} re-evaluations. Shown: its "
         f"re-evaluation with seed {gait.seed} (stored fitness {_num(gait.stored_fitness)}, "
         f"the one nearest the mean); {replay}.</p>",
     ]
     video_path = None
     if settings.video is not None:
-        title = f"{experiment.name}: best gait ({best.label}), seed {gait.seed}"
+        title = (
+            f"{experiment.name}: best gait of {best.label}, episode "
+            f"{shown_number(gait.episode)}, seed {gait.seed}"
+        )
         video_html, video_path, strip = _video_html(
             gait,
             params,
@@ -399,18 +485,43 @@ def _best_section(
     )
     fig1 = figures.phase_reset_plot(traces, folder / "fig1-phase-reset.png")
     images.append(fig1)
-    n_resets = len(traces.with_reset.resets)
-    deltas = np.array([abs(r[2]) for r in traces.with_reset.resets])
     parts.append(
         "<h3>Phase resetting (Fig. 1)</h3>"
-        + _img(fig1, "trunk phase with and without phase resetting", settings.embed, page_dir)
-        + f'<p class="note">The best gait, seed {gait.seed}, simulated twice for '
-        f"{settings.phase_seconds:g} s: with the phase reset ({n_resets} resets, median |Δ| "
-        f"{_num(float(np.median(deltas)) / math.pi if n_resets else None)}π) and without it "
-        f"(the same gait; {len(traces.without_reset.contacts)} contacts detected, none "
-        "reset).</p>"
+        + _img(
+            fig1,
+            "trunk phase with and without phase resetting",
+            settings.embed,
+            page_dir,
+            scale=0.5,
+        )
+        + f'<p class="note">{_fig1_note(traces, gait.seed, settings.phase_seconds)}</p>'
     )
     return "".join(parts), video_path
+
+
+def _fig1_note(traces: Any, seed: int, seconds: float) -> str:
+    """Fig. 1's caption, from the traces it draws: what was simulated and what is shown."""
+    from gaitopt.report.figures import phase_window
+
+    on, off = traces.with_reset, traces.without_reset
+    n_resets = len(on.resets)
+    deltas = np.array([abs(r[2]) for r in on.resets])
+    lo, hi = phase_window(traces)
+
+    def ended(trace: Any) -> str:
+        outcome = trace.outcome
+        if outcome.reason == "fell":
+            return f"fell after {outcome.time_s:.1f} s"
+        return f"walked the {outcome.time_s:.1f} s"
+
+    return (
+        f"The best gait, seed {seed}, simulated twice for up to {seconds:g} s: with the "
+        f"phase reset (it {ended(on)}; {n_resets} resets, median |Δ| "
+        f"{_num(float(np.median(deltas)) / math.pi if n_resets else None)}π) and without "
+        f"it (it {ended(off)}; {len(off.contacts)} contacts detected, none reset). The top "
+        f"two panels show t = {lo:.2f} to {hi:.2f} s of that, from just before the first "
+        "contact; the bottom one the largest reset within them, close up."
+    )
 
 
 def _video_html(
@@ -441,14 +552,16 @@ def _video_html(
     video_path = folder / _video_name(gait, vs, replayed_fitness)
     strip = video_path.with_suffix(".png")
     poster = video_path.with_name(video_path.stem + "-poster.png")
-    if not (video_path.is_file() and strip.is_file() and poster.is_file()):
+    record = video_path.with_suffix(".json")
+    if not (video_path.is_file() and strip.is_file() and poster.is_file() and record.is_file()):
         progress("filming the best gait")
         made = rvideo.render_trial(params, trial_settings, gait.seed, video_path, video=vs)
         rvideo.save_stills(made.stills, strip)
-        middle = len(made.stills) // 2
-        rvideo.save_stills(made.stills[middle : middle + 1], poster)  # shown before it plays
-        _write_outcome(video_path.with_suffix(".json"), made.outcome)
-    outcome = _read_outcome(video_path.with_suffix(".json"))
+        if made.poster is not None:
+            rvideo.save_stills([made.poster], poster)  # shown before it plays
+        _write_record(record, made)
+    filmed = _read_record(record)
+    outcome = filmed.get("outcome", {})
     length = (
         "the whole trial"
         if vs.max_seconds is None
@@ -459,28 +572,102 @@ def _video_html(
     else:
         src = video_path.relative_to(page_dir).as_posix()
         poster_src = poster.relative_to(page_dir).as_posix()
+    from gaitopt.gait.feedback import ContactSettings
+
+    ending = (
+        "the film's length cut the trial"
+        if filmed.get("cut")
+        else f"{_e(outcome.get('reason', '?'))} after {_num(outcome.get('time_s'), 1)} s, "
+        f"{_num(outcome.get('distance_m'), 2)} m, fitness {_num(outcome.get('fitness'))}"
+    )
     caption = (
-        f'<p><video controls muted loop preload="metadata" width="{vs.width_px}" '
+        f'<p><video controls muted preload="metadata" width="{vs.width_px}" '
         f'poster="{poster_src}" src="{src}"></video></p>'
-        f'<p class="note">{vs.width_px}×{vs.height_px} at {vs.fps:g} fps, {length}, real '
-        "time; the camera follows the trunk; white lines every "
-        f"{vs.marks_every_m:g} m from the start, red at d_exp. "
-        f"Filmed: {_e(outcome.get('reason', '?'))} after {_num(outcome.get('time_s'), 1)} s, "
-        f"{_num(outcome.get('distance_m'), 2)} m. "
+        f'<p class="note">{vs.width_px}×{vs.height_px} at {vs.fps:g} fps, {length} in real '
+        f"time and {vs.after_end_s:g} s after its end, whose last frames say the outcome "
+        f"(here: {ending}). The {_e(vs.view.removeprefix('camera: '))} camera follows the "
+        f"trunk; on the floor, checkered in {vs.floor_square_m * 100:g} cm squares: rings "
+        f"every {vs.marks_every_m:g} m around the start, the red one at d_exp (the trial "
+        "ends at that distance from the start, in any direction), the trunk's path in "
+        "orange. A sole turns yellow while its heel FSRs read more than "
+        f"{ContactSettings().strike_n:g} N (a heel strike to the gait engine). "
         f"File: <code>{_e(video_path.name)}</code>.</p>"
     )
-    return caption + _img(strip, "frames of the video", embed, page_dir), video_path, strip
+    cycle = filmed.get("cycle_s")
+    stills = filmed.get("stills", [])
+    if cycle:
+        strip_note = (
+            f"One gait cycle, from the left heel strike at {cycle[0]:.2f} s to the next at "
+            f"{cycle[1]:.2f} s (the cycle nearest the middle of the trial), in "
+            f"{len(stills)} side views at equal steps; each says what the heel FSRs read."
+        )
+    else:
+        strip_note = (
+            f"{len(stills)} side views spread over the trial (it has no full gait cycle: "
+            "fewer than two left heel strikes)."
+        )
+    strip_html = _img(strip, "the gait's phases: frames of one cycle", embed, page_dir)
+    return (
+        caption + strip_html + f'<p class="note">{strip_note}</p>',
+        video_path,
+        strip,
+    )
 
 
-def _write_outcome(path: Path, outcome: Any) -> None:
-    path.write_text(json.dumps(outcome.as_dict(), sort_keys=True), encoding="utf-8")
+def _write_record(path: Path, made: Any) -> None:
+    """What the film showed, beside it: reused while the film is."""
+    record = {
+        "outcome": made.outcome.as_dict(),
+        "cut": made.cut,
+        "cycle_s": list(made.cycle_s) if made.cycle_s else None,
+        "stills": [[st.time_s, st.contact] for st in made.stills],
+    }
+    path.write_text(json.dumps(record, sort_keys=True), encoding="utf-8")
 
 
-def _read_outcome(path: Path) -> dict[str, Any]:
+def _read_record(path: Path) -> dict[str, Any]:
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return {}
+
+
+def _fig5_note(runs: list[rdata.RunData], limits: tuple[float, float]) -> str:
+    """Fig. 5's caption, from the runs drawn: what is clipped, where the line falls."""
+    from gaitopt.report import figures
+
+    lo, hi = limits
+    values = [p.fitness for r in runs for pts in r.search.values() for p in pts] + [
+        v for r in runs for v in r.reeval_fitness
+    ]
+    clipped = sum(1 for v in values if not lo <= v <= hi)
+    falling = [_e(r.label) for r in runs if figures.running_best_falls(r)]
+    note = (
+        "Every search trial of every episode, trials numbered from 1: dots for trials that "
+        "reached d_exp, crosses for falls, open squares for trials that ended short of "
+        "d_exp without a fall (the time limit; a robot stopped); the line is the running "
+        "best, the best mean fitness of any vector tried so far; the diamond is the "
+        "episode's best individual re-evaluated (mean, bar from min to max). All runs share "
+        f"one y axis, {lo:.2f} to {hi:.2f}"
+    )
+    note += (
+        f"; {clipped} value{'s' if clipped != 1 else ''} outside it (beyond 3 IQR of all "
+        "values) drawn at its edge as open triangles. "
+        if clipped
+        else ", which holds every value. "
+    )
+    note += (
+        "The running best can fall: a vector that is tried again (sequential sampling; "
+        "random search's repeats) counts with the mean of all its trials, so when the "
+        "leader scores lower on a repeat its mean drops, and the line with it, to the new "
+        "best mean. "
+    )
+    note += (
+        f"It falls in: {', '.join(falling)}."
+        if falling
+        else "In these runs it never does (no leader was tried again for less)."
+    )
+    return note
 
 
 def write_page(
@@ -501,33 +688,32 @@ def write_page(
     progress(f"{experiment.name}: box plots")
     box = figures.box_plot(experiment, folder / "boxplot.png")
     images.append(box)
-    box_html = _img(box, "box plots of the re-evaluated fitness", settings.embed, out_dir)
+    box_html = _img(
+        box, "box plots of the re-evaluated fitness", settings.embed, out_dir, scale=0.5
+    )
     body = [
         f"<h1>{_e(experiment.name)}</h1>",
         f"<p>{_e(experiment.description)}</p>" if experiment.description else "",
         f'<p class="note">Database <code>{_e(store.path)}</code>; written '
         f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())} by "
-        "<code>gaitopt report</code>. Run it again after more trials to update this page.</p>",
+        f"<code>gaitopt report</code>; {len(experiment.runs)} runs, {_when(experiment.runs)}. "
+        "Run it again after more trials to update this page.</p>",
         _runs_section(experiment),
         _box_section(experiment, box_html),
     ]
     best_html, video = _best_section(experiment, store, folder, out_dir, settings, images, progress)
     body.append(best_html)
     body.append("<h2>Fitness during the search (Fig. 5)</h2>")
-    body.append(
-        '<p class="note">Every search trial of every episode: dots for trials that reached '
-        "d_exp, crosses for falls, open squares for trials that ended short of d_exp without "
-        "a fall (the time limit; a robot stopped); the line is "
-        "the running best (best mean of any vector tried so far); the diamond is the episode's "
-        "best individual re-evaluated (mean, bar from min to max).</p>"
-    )
-    for r in experiment.runs:
-        if not r.search:
-            continue
+    searched = [r for r in experiment.runs if r.search]
+    limits = figures.fitness_limits(searched)
+    body.append(f'<p class="note">{_fig5_note(searched, limits)}</p>')
+    for r in searched:
         progress(f"{experiment.name}: Fig. 5 of {r.name}")
-        evo = figures.evolution_plot(r, folder / f"fig5-{_slug(r.name)}.png")
+        evo = figures.evolution_plot(r, folder / f"fig5-{_slug(r.name)}.png", limits=limits)
         images.append(evo)
-        body.append(_img(evo, f"fitness during the search of {r.name}", settings.embed, out_dir))
+        body.append(
+            _img(evo, f"fitness during the search of {r.name}", settings.embed, out_dir, scale=0.5)
+        )
     body.append(_configs_section(experiment))
     page = out_dir / f"{slug}.html"
     page.write_text(
@@ -549,16 +735,59 @@ def write_report(
     """One page per experiment in ``store``, and ``index.html`` linking them."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    pages = [
-        write_page(e, store, out, settings=settings, progress=progress)
-        for e in rdata.load_experiments(store)
+    experiments = rdata.load_experiments(store)
+    pages = [write_page(e, store, out, settings=settings, progress=progress) for e in experiments]
+    (out / "index.html").write_text(_index_html(store, experiments, pages), encoding="utf-8")
+    return pages
+
+
+def _when(runs: tuple[rdata.RunData, ...]) -> str:
+    """From the first trial to the last of some runs, UTC; "no trials yet" without any."""
+    first = min((r.first_utc for r in runs if r.first_utc), default=None)
+    last = max((r.last_utc for r in runs if r.last_utc), default=None)
+    if first is None or last is None:
+        return "no trials yet"
+    first, last = first.replace("T", " ").rstrip("Z"), last.replace("T", " ").rstrip("Z")
+    return f"trials from {first} to {last} UTC"
+
+
+def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[Page]) -> str:
+    """The index: every experiment with its title, when it ran, and its runs."""
+    parts = [
+        "<h1>gaitopt report</h1>",
+        f'<p class="note">Database <code>{_e(store.path)}</code>; written '
+        f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}.</p>",
     ]
-    links = "".join(f'<li><a href="{_e(p.path.name)}">{_e(p.experiment)}</a></li>' for p in pages)
-    (out / "index.html").write_text(
+    if not pages:
+        parts.append("<p>No experiments stored yet.</p>")
+    for e, page in zip(experiments, pages, strict=True):
+        done = sum(r.episodes_done for r in e.runs)
+        planned = sum(r.episodes_planned for r in e.runs)
+        rows = [
+            [
+                _e(r.label),
+                f"<code>{_e(r.name)}</code>",
+                f"{r.episodes_done}/{r.episodes_planned}",
+                str(r.n_search),
+                str(len(r.reevals)),
+                _num(r.result.best_mean),
+            ]
+            for r in e.runs
+        ]
+        parts.append(
+            f'<h2><a href="{_e(page.path.name)}">{_e(e.name)}</a></h2>'
+            + (f"<p>{_e(e.description)}</p>" if e.description else "")
+            + f'<p class="note">{len(e.runs)} run{"s" if len(e.runs) != 1 else ""}, '
+            f"{done}/{planned} episodes done, {_when(e.runs)}; from "
+            f"<code>{_e(e.source)}</code>.</p>"
+            + _table(
+                ["configuration", "run", "episodes", "search trials", "re-evaluations", "best"],
+                rows,
+                left=2,
+            )
+        )
+    return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>gaitopt report</title><style>{_CSS}</style></head><body>"
-        f'<h1>gaitopt report</h1><p class="note">{_e(store.path)}</p>'
-        f"<ul>{links or '<li>no experiments stored yet</li>'}</ul></body></html>\n",
-        encoding="utf-8",
+        f"{''.join(parts)}</body></html>\n"
     )
-    return pages

@@ -45,3 +45,9 @@ def label_for(configuration: str) -> str:
 def is_reference(configuration: str) -> bool:
     """The box the others are compared against: P1 in Sec. VIII-C."""
     return configuration == "P1"
+
+
+def shown_number(index: int) -> int:
+    """The number a person reads for a stored index: episodes, trials and individuals
+    are stored from 0 and shown from 1 (episode 0 is "episode 1")."""
+    return index + 1
