@@ -182,8 +182,8 @@ def test_gaitopt_status_shows_no_reevaluations_for_a_robot_run(tmp_path, capsys)
     assert line.split() == ["jupp", "1/1", f"{TRIALS}/{TRIALS}", "-", line.split()[4], "finished"]
 
 
-FIG5_PX = (770, 418)
-"""``gaitopt.report.figures.evolution_plot``: 7.0 x 3.8 in at 110 dpi."""
+FIG5_PX = (1540, 836)
+"""``gaitopt.report.figures.evolution_plot``: 7.0 x 3.8 in saved at 220 dpi."""
 
 
 def png_size(path: Path) -> tuple[int, int]:

@@ -70,6 +70,58 @@ def _report(db: Path, out: Path) -> subprocess.CompletedProcess:
     )
 
 
+def _notes_match_the_data(page_text: str, db: Path) -> None:
+    """The page's notes say what its data are: E, the notches, the running best."""
+    import math
+
+    from gaitopt.experiments.store import open_store
+    from gaitopt.report import data, figures
+
+    with open_store(db, create=False) as store:
+        [experiment] = data.load_experiments(store)
+    runs = experiment.runs
+    # notches: a box is listed as drawn without one exactly when its notch leaves the box
+    no_notch = (
+        page_text.split("Drawn without a notch")[1].split("</p>")[0]
+        if ("Drawn without a notch" in page_text)
+        else ""
+    )
+    for r in runs:
+        listed = f"{r.label} (n = {len(r.reeval_fitness)})" in no_notch
+        assert listed == (not figures.notch_fits(r.reeval_fitness)), r.label
+    # the episode-level test: shown only with >= 2 episodes per configuration
+    episodes = {len(data.episode_medians(r)) for r in runs}
+    if min(episodes) < 2:
+        assert "Not shown: the test with the episode as the unit needs at least 2" in page_text
+        assert "episodes A / B" not in page_text
+        assert "the fairer test" not in page_text
+    else:
+        [e] = episodes
+        assert "episodes A / B" in page_text
+        assert f"E = {e} episodes in each configuration" in page_text
+        floor = 2 / math.comb(2 * e, e)
+        assert f"smallest for any pair here: {floor:.2g}" in page_text
+        assert ("no pair can reach p" in page_text) == (floor >= 0.05)
+    assert "E = 5" not in page_text or episodes == {5}
+    # Fig. 5: where the running best falls, computed from the trials drawn
+    falling = [r.label for r in runs if figures.running_best_falls(r)]
+    if falling:
+        assert f"It falls in: {', '.join(falling)}." in page_text
+    else:
+        assert "In these runs it never does" in page_text
+    # numbering from 1 for what a person reads
+    assert "from episode 0" not in page_text and ">episode 0<" not in page_text
+
+
+def _dom(page: Path, tmp_path: Path) -> str:
+    """The page as headless Chromium parsed it, once it has loaded."""
+    probe = tmp_path / f"probe-{page.stem}.html"
+    probe.write_text(page.read_text().replace("</body>", _COUNT_IMAGES + "</body>"))
+    dom = _chromium(probe, "--dump-dom")
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    return dom.stdout
+
+
 def test_report_page_loads_every_image_and_is_not_blank(tiny_db, tmp_path):
     need_module("matplotlib")
     need_module("imageio_ffmpeg")
@@ -99,12 +151,13 @@ def test_report_page_loads_every_image_and_is_not_blank(tiny_db, tmp_path):
     assert len(posters) == 1 and len(pngs) == n_img + 1  # and the video's poster frame
     assert 'poster="data:image/png;base64,' in text
 
-    probe = tmp_path / "probe.html"
-    probe.write_text(text.replace("</body>", _COUNT_IMAGES + "</body>"))
-    dom = _chromium(probe, "--dump-dom")
-    assert dom.returncode == 0, dom.stderr[-2000:]
-    title = re.search(r"<title>(.*?)</title>", dom.stdout)
-    assert title is not None and title.group(1) == f"images {n_img}/{n_img}", dom.stdout[:300]
+    dom = _dom(page, tmp_path)
+    title = re.search(r"<title>(.*?)</title>", dom)
+    assert title is not None and title.group(1) == f"images {n_img}/{n_img}", dom[:300]
+    _notes_match_the_data(dom, tiny_db)  # one episode per configuration
+    index = (out / "index.html").read_text()
+    assert 'href="tiny.html"' in index and "PGRL with and without the phase reset" in index
+    assert "2 runs, 2/2 episodes done, trials from 20" in index  # the runs and their dates
 
     shot = tmp_path / "shot.png"
     taken = _chromium(page, f"--screenshot={shot}", "--window-size=1280,2400", "--hide-scrollbars")
@@ -150,3 +203,6 @@ def test_report_is_updated_after_more_trials(tiny_db, tmp_path):
     assert _report(db, out).returncode == 0
     after = (out / "tiny.html").read_text()
     assert "<td>2/2</td><td>8</td><td>8/8</td>" in after
+    need_module("imageio_ffmpeg")
+    chromium()
+    _notes_match_the_data(_dom(out / "tiny.html", tmp_path), db)  # now two episodes each

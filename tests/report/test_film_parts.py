@@ -1,0 +1,113 @@
+"""The pure parts of the film and the report's notes: no OpenGL, no encoder."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from gaitopt.report import video
+from gaitopt.report.labels import shown_number
+from gaitopt.sim.trial import TrialOutcome, TrialSettings
+
+STRIKES = [(1.0, -1, 0.0), (1.3, 1, 0.0), (1.6, -1, 0.0), (1.9, 1, 0.0), (2.2, -1, 0.0)]
+
+
+def test_the_filmstrip_takes_the_cycle_nearest_the_middle():
+    assert video.gait_cycle(STRIKES, end_s=3.0) == (1.0, 1.6)
+    assert video.gait_cycle(STRIKES, end_s=4.0) == (1.6, 2.2)
+    assert video.gait_cycle([(1.0, -1, 0.0), (1.3, 1, 0.0)], end_s=3.0) is None
+    times = video.still_times((1.0, 1.6), end_s=3.0, count=3)
+    assert times == pytest.approx([1.0, 1.2, 1.4])  # the next strike is the next cycle's
+    assert video.still_times(None, end_s=3.0, count=4) == pytest.approx([0.0, 1.0, 2.0, 3.0])
+
+
+def _outcome(reason: str, **kw: float) -> TrialOutcome:
+    base = dict(distance_m=1.234, time_s=12.34, fell=reason == "fell", reached=False)
+    base.update(kw)
+    return TrialOutcome(
+        reason=reason, speed_mps=0.1, top_speed_mps=0.1, fitness=0.567, seed=0, **base
+    )
+
+
+def test_the_closing_text_says_how_the_trial_ended():
+    reached = video.outcome_lines(_outcome("reached", distance_m=4.5), d_exp_m=4.5, cut=False)
+    assert reached == ["REACHED d_exp = 4.5 m in 12.3 s", "fitness f = 0.567"]
+    fell = video.outcome_lines(_outcome("fell"), d_exp_m=4.5, cut=False)
+    assert fell[0] == "FELL after 12.3 s, 1.23 m from the start"
+    timeout = video.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=False)
+    assert timeout[0].startswith("TIME LIMIT")
+    cut = video.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=True)
+    assert cut[0].startswith("FILM CUT") and "no fitness" in cut[1]  # not the trial's own
+
+
+def test_contact_is_what_the_heel_fsrs_read():
+    assert video.contact_state(7.0, 0.0, 6.0) == "left foot down"
+    assert video.contact_state(0.0, 7.0, 6.0) == "right foot down"
+    assert video.contact_state(7.0, 7.0, 6.0) == "both feet down"
+    assert video.contact_state(5.0, 5.0, 6.0) == "both feet up"
+
+
+def test_the_rings_are_one_closed_mesh_at_their_radii():
+    verts, faces = video.ring_mesh([0.5, 4.5], half_width_m=0.01)
+    radius = np.hypot(verts[:, 0], verts[:, 1])
+    near = np.minimum(np.abs(radius - 0.5), np.abs(radius - 4.5))
+    assert np.all(near <= 0.01 + 1e-12)
+    assert faces.min() == 0 and faces.max() == len(verts) - 1
+    edges = Counter(
+        tuple(sorted((int(a), int(b))))
+        for f in faces
+        for a, b in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0]))
+    )
+    assert set(edges.values()) == {2}  # every edge between two faces: closed, no holes
+
+
+def test_video_settings_refuse_what_cannot_be_filmed():
+    for bad in ({"strip_width_px": 15}, {"after_end_s": -1.0}, {"floor_square_m": 0.0}):
+        with pytest.raises(ValueError):
+            dataclasses.replace(video.VideoSettings(), **bad).check()
+    assert "turning with the robot" in video.VideoSettings().view
+    assert "fixed azimuth" in video.VideoSettings(follow_heading=False).view
+
+
+def test_walk_title_names_what_set_changed():
+    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.report.cli import walk_title
+
+    assert walk_title(DEFAULTS, TrialSettings(), 0) == "gaitopt walk: hand-tuned gait, seed 0"
+    changed = with_overrides(DEFAULTS, {"psi": 1.8})
+    title = walk_title(changed, TrialSettings(phase_reset=False), 3)
+    assert title == "gaitopt walk: hand-tuned gait with psi=1.8, no phase reset, seed 3"
+
+
+def test_notches_only_inside_the_box_and_one_fig5_axis():
+    pytest.importorskip("matplotlib")
+    from gaitopt.report import figures, html
+
+    assert not figures.notch_fits([1.0, 1.1, 1.2, 1.3])  # n = 4: the notch leaves the box
+    many = np.random.default_rng(0).normal(1.2, 0.05, 400)
+    assert figures.notch_fits(many)
+    assert html._smallest_p(3, 3) == pytest.approx(0.1)
+    assert html._smallest_p(5, 5) == pytest.approx(2 / math.comb(10, 5))
+    assert shown_number(0) == 1
+
+
+def test_fig5_shares_one_y_range_that_clips_only_outliers():
+    from types import SimpleNamespace
+
+    from gaitopt.report import figures
+    from gaitopt.report.data import SearchPoint
+
+    def run(values, reevals=()):
+        points = tuple(SearchPoint(i, v, v < 1.0, (float(i),)) for i, v in enumerate(values))
+        return SimpleNamespace(search={0: points}, reeval_fitness=list(reevals))
+
+    typical = np.linspace(1.1, 1.3, 20)
+    a, b = run(typical), run(list(typical) + [-50.0], reevals=[1.25])
+    lo, hi = figures.fitness_limits([a, b])
+    assert lo < 1.1 and hi > 1.3  # every typical value inside, with a margin
+    assert lo > -50.0  # the outlier is clipped (drawn at the edge)
+    assert figures.fitness_limits([a]) == figures.fitness_limits([run(typical)])
