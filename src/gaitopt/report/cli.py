@@ -196,7 +196,11 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
         cut = ""
         if args.video_seconds and args.video_seconds < settings.time_limit_s:
             cut = f"; the trial was cut at {args.video_seconds:g} s by --video-seconds"
-        print(f"video: {args.video} ({frames} frames, {w}x{h} at {args.fps:g} fps{cut})")
+        after = _video_settings(args, "").after_end_s
+        print(
+            f"video: {args.video} ({frames} frames, {w}x{h} at {args.fps:g} fps, the last "
+            f"{after:g} s after the trial's end{cut})"
+        )
     return 0
 
 
