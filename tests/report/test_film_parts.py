@@ -81,6 +81,8 @@ def test_walk_title_names_what_set_changed():
     changed = with_overrides(DEFAULTS, {"psi": 1.8})
     title = walk_title(changed, TrialSettings(phase_reset=False), 3)
     assert title == "gaitopt walk: hand-tuned gait with psi=1.8, no phase reset, seed 3"
+    finer = walk_title(DEFAULTS, TrialSettings(physics_steps_per_tick=6), 0)
+    assert "physics timestep 2.008 ms" in finer
 
 
 def test_notches_only_inside_the_box_and_one_fig5_axis():

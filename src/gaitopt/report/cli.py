@@ -214,9 +214,11 @@ def walk_title(params: Any, settings: Any, seed: int) -> str:
     """The film's title for ``gaitopt walk``: the gait as changed by ``--set`` and the
     switches that differ from a default trial, and the seed."""
     from gaitopt.params import DEFAULTS
+    from gaitopt.sim.jupp import physics_timestep_s
     from gaitopt.sim.trial import TrialSettings
 
     default = TrialSettings()
+    steps = settings.physics_steps_per_tick
     changed = [
         f"{name}={value:g}"
         for name, value in params.as_dict().items()
@@ -230,6 +232,10 @@ def walk_title(params: Any, settings: Any, seed: int) -> str:
             ("no phase reset", not settings.phase_reset),
             ("no disturbances", settings.disturbances != default.disturbances),
             (f"d_exp {settings.d_exp_m:g} m", settings.d_exp_m != default.d_exp_m),
+            (
+                f"physics timestep {1000 * physics_timestep_s(steps):.3f} ms",
+                steps != default.physics_steps_per_tick,
+            ),
         )
         if on
     ]
