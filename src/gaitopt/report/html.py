@@ -585,8 +585,9 @@ def _video_html(
         f'poster="{poster_src}" src="{src}"></video></p>'
         f'<p class="note">{vs.width_px}×{vs.height_px} at {vs.fps:g} fps, {length} in real '
         f"time and {vs.after_end_s:g} s after its end, whose last frames say the outcome "
-        f"(here: {ending}). The {_e(vs.view.removeprefix('camera: '))} camera follows the "
-        f"trunk; on the floor, checkered in {vs.floor_square_m * 100:g} cm squares: rings "
+        f"(here: {ending}). The camera follows the trunk "
+        f"({_e(vs.view.removeprefix('camera: '))}); on the floor, checkered in "
+        f"{vs.floor_square_m * 100:g} cm squares: rings "
         f"every {vs.marks_every_m:g} m around the start, the red one at d_exp (the trial "
         "ends at that distance from the start, in any direction), the trunk's path in "
         "orange. A sole turns yellow while its heel FSRs read more than "
