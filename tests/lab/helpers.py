@@ -30,12 +30,19 @@ def simulate_to_csv(request_file: Path, csv_file: Path) -> bool:
 
 def stored_trials(db: Path, run: str) -> list[tuple]:
     """(trial_index, x, seed, fitness, distance_m, time_s, fell) of every trial, in order."""
-    with sqlite3.connect(db) as conn:
-        return conn.execute(
-            "SELECT trial_index, x, seed, fitness, distance_m, time_s, fell FROM trials "
-            "WHERE run=? ORDER BY trial_index",
-            (run,),
-        ).fetchall()
+    # a killed command's lock (or its half-made schema, killed in `robot start`) may
+    # still be there when the test reads: wait for the lock, read no table as no trials
+    with sqlite3.connect(db, timeout=60) as conn:
+        try:
+            return conn.execute(
+                "SELECT trial_index, x, seed, fitness, distance_m, time_s, fell FROM trials "
+                "WHERE run=? ORDER BY trial_index",
+                (run,),
+            ).fetchall()
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return []
+            raise
 
 
 def dump(db: Path) -> list[str]:
