@@ -23,6 +23,9 @@ OURS = [
     ("pso", "pso1"),
     ("pso", "pso2"),
     ("random", None),
+    ("race-cma", "race-cma"),
+    ("race-cma", "race-cma-plain"),
+    ("race-cma", "race-cma-norace"),
 ]
 
 
@@ -40,12 +43,19 @@ def test_budget_ends_exactly(method, preset, cliff8):
     assert [t.index for t in result.trials] == list(range(1000))
     rec = result.recommendation
     assert rec.x.shape == (8,) and np.all((rec.x >= 0) & (rec.x <= 1))
-    assert rec.n_samples >= 3 and math.isfinite(rec.mean_value)
+    # without its final race, race-cma's means have one trial each
+    least = 1 if preset == "race-cma-norace" else 3
+    assert rec.n_samples >= least and math.isfinite(rec.mean_value)
 
 
 @pytest.mark.parametrize("budget", [1, 7, 31, 999])
 def test_odd_budgets(budget, cliff8):
-    for method, preset in [("pgrl", "pgrl2"), ("pso", "pso1"), ("pgrl", "pgrl")]:
+    for method, preset in [
+        ("pgrl", "pgrl2"),
+        ("pso", "pso1"),
+        ("pgrl", "pgrl"),
+        ("race-cma", None),
+    ]:
         assert run(make(method, preset), cliff8, budget).n_trials == budget
 
 

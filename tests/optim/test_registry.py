@@ -14,6 +14,7 @@ def test_methods_and_presets_listed():
     assert registry.methods() == [
         "pgrl",
         "pso",
+        "race-cma",
         "random",
         "cmaes",
         "optuna-tpe",

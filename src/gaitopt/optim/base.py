@@ -53,13 +53,17 @@ class Recommendation:
 
     Attributes:
         x: shape (N,), in [0, 1].
-        mean_value: mean fitness of the trials of ``x`` (NaN if never evaluated).
+        mean_value: mean fitness of the trials of ``x`` (NaN if never evaluated);
+            for ``race-cma`` its fall-aware estimate of the expected fitness.
         n_samples: how many trials that mean rests on.
+        std_error: standard error of ``mean_value`` (NaN where the optimiser does
+            not estimate one).
     """
 
     x: np.ndarray
     mean_value: float
     n_samples: int
+    std_error: float = math.nan
 
 
 @runtime_checkable

@@ -8,6 +8,7 @@ Methods and their presets (``presets()``):
 pgrl       pgrl (plain Kohl & Stone), pgrl-ss, pgrl-as, pgrl-ss-as, pgrl1,
            pgrl2 (default)
 pso        pso1, pso2 (default)
+race-cma   race-cma (default), race-cma-plain (no fall model), race-cma-norace
 random     -
 cmaes      - (peers extra)
 optuna-tpe - (peers extra)
@@ -29,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.optim import peers, pgrl, pso, random_search
+from gaitopt.optim import peers, pgrl, pso, race_cma, random_search
 from gaitopt.optim.base import Optimizer, check_positive_int, check_unit_vector
 
 
@@ -49,6 +50,12 @@ def _build_pgrl(n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: 
 
 def _build_pso(n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: Any) -> Optimizer:
     return pso.PSO(n_dims, seed=seed, settings=st)
+
+
+def _build_race_cma(
+    n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: Any
+) -> Optimizer:
+    return race_cma.RaceCMA(n_dims, budget=budget, seed=seed, x0=x0, settings=st)
 
 
 def _build_random(n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: Any) -> Optimizer:
@@ -78,6 +85,14 @@ _METHODS: dict[str, _Method] = {
         _build_pso,
         False,
         "particle swarm with restart (Kennedy & Eberhart; Sec. VII-B)",
+    ),
+    "race-cma": _Method(
+        race_cma.RaceCMASettings,
+        race_cma.PRESETS,
+        race_cma.DEFAULT_PRESET,
+        _build_race_cma,
+        True,
+        "gaitopt's own: CMA-ES from x0, fall-aware estimates, a final race (noise-aware)",
     ),
     "random": _Method(
         random_search.RandomSearchSettings,

@@ -1,0 +1,479 @@
+"""RACE-CMA: gaitopt's own optimiser for a few hundred noisy trials from a good start.
+
+A CMA-ES search distribution started at the hand-tuned vector, a fall-aware
+estimate of every point worth recommending, and a final race that spends the end
+of the budget on telling the best candidates apart (the paper's sequential
+sampling moved to where it pays: the choice of the recommendation). The method,
+with the reason for every choice, is in ``docs/optimizers.md``; in short:
+
+Search (generation g, population lambda, one batch of lambda + 1 trials)::
+
+    y_k = B D z_k,  z_k ~ N(0, I)             k = 1 .. lambda
+    x_k = reflect(m + sigma y_k) into [0, 1]^N, one trial each
+    m   evaluated once more (the incumbent's track record)
+    rank the x_k by their trial; CMA-ES update of m, sigma, C (Hansen 2016)
+    restart (population x 2, from the best estimate) when sigma collapses
+
+Final race (the last ``race_fraction`` of the budget), successive halving over
+``race_size`` candidates (the start x0, the average of the last half of the
+means, the best estimated means), one batch of equal samples per round, the
+worse half dropped after each round by the fall-aware estimate
+(:mod:`gaitopt.optim.fall_model`).
+
+Recommendation: the tracked vector (means, x0, the average) of highest estimate,
+with its standard error and fall probability.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from gaitopt.optim import fall_model
+from gaitopt.optim.base import (
+    BatchOptimizer,
+    Recommendation,
+    check_positive_int,
+    check_unit_vector,
+)
+
+
+@dataclass(frozen=True)
+class RaceCMASettings:
+    """Attributes:
+    sigma0: initial step size (units of the box): local around a good start.
+    popsize: lambda; None = 4 + floor(3 ln N), CMA-ES's default.
+    race_fraction: share of the budget spent on the final race, in [0, 1).
+    race_size: candidates entering the race (>= 2).
+    fall_below: trial values below it are falls (the paper's f < 1: d_exp not
+        reached); None = no fall model, plain means.
+    sigma_max: upper bound on sigma (units of the box).
+    restart_sigma: restart when sigma * max(D) falls below it.
+    fall_window_generations: generations of candidates the fall model is fitted to.
+    """
+
+    sigma0: float = 0.05
+    popsize: int | None = None
+    race_fraction: float = 0.2
+    race_size: int = 5
+    fall_below: float | None = 1.0
+    sigma_max: float = 0.5
+    restart_sigma: float = 1e-3
+    fall_window_generations: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("sigma0", "sigma_max", "restart_sigma"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise ValueError(f"{name} must be a finite number, got {v!r}")
+            if v <= 0:
+                raise ValueError(f"{name} must be > 0, got {v}")
+        if self.popsize is not None:
+            check_positive_int(self.popsize, "popsize")
+            if self.popsize < 2:
+                raise ValueError(f"popsize must be >= 2, got {self.popsize}")
+        f = self.race_fraction
+        if isinstance(f, bool) or not isinstance(f, int | float) or not 0.0 <= f < 1.0:
+            raise ValueError(f"race_fraction must be a number in [0, 1), got {f!r}")
+        check_positive_int(self.race_size, "race_size")
+        check_positive_int(self.fall_window_generations, "fall_window_generations")
+        if self.race_size < 2:
+            raise ValueError(f"race_size must be >= 2, got {self.race_size}")
+        fb = self.fall_below
+        if fb is not None and (
+            isinstance(fb, bool) or not isinstance(fb, int | float) or not math.isfinite(fb)
+        ):
+            raise ValueError(f"fall_below must be a finite number or None, got {fb!r}")
+
+
+PRESETS: dict[str, RaceCMASettings] = {
+    "race-cma": RaceCMASettings(),
+    "race-cma-plain": RaceCMASettings(fall_below=None),
+    "race-cma-norace": RaceCMASettings(race_fraction=0.0),
+}
+DEFAULT_PRESET = "race-cma"
+
+
+# ------------------------------------------------------------------ the maths
+
+
+@dataclass(frozen=True)
+class CMAParams:
+    """CMA-ES's default constants for N dimensions and population lambda (Hansen 2016)."""
+
+    lam: int
+    mu: int
+    weights: np.ndarray  # shape (mu,), positive, sum 1
+    mu_eff: float
+    c_sigma: float
+    d_sigma: float
+    c_c: float
+    c_1: float
+    c_mu: float
+    chi_n: float  # E|N(0, I)|
+
+
+def cma_params(n: int, lam: int) -> CMAParams:
+    """The standard strategy parameters for dimension ``n`` and population ``lam``."""
+    mu = lam // 2
+    w = math.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
+    w = w / w.sum()
+    mu_eff = 1.0 / float(np.sum(w**2))
+    c_sigma = (mu_eff + 2.0) / (n + mu_eff + 5.0)
+    d_sigma = 1.0 + 2.0 * max(0.0, math.sqrt((mu_eff - 1.0) / (n + 1.0)) - 1.0) + c_sigma
+    c_c = (4.0 + mu_eff / n) / (n + 4.0 + 2.0 * mu_eff / n)
+    c_1 = 2.0 / ((n + 1.3) ** 2 + mu_eff)
+    c_mu = min(1.0 - c_1, 2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((n + 2.0) ** 2 + mu_eff))
+    chi_n = math.sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n))
+    return CMAParams(lam, mu, w, mu_eff, c_sigma, d_sigma, c_c, c_1, c_mu, chi_n)
+
+
+def reflect(x: np.ndarray) -> np.ndarray:
+    """Fold any real vector into [0, 1]^N by mirroring at the walls (period 2)."""
+    t = np.mod(x, 2.0)
+    return np.where(t > 1.0, 2.0 - t, t)
+
+
+@dataclass
+class Distribution:
+    """The CMA-ES state: mean m (N,), step sigma, covariance C (N, N), paths (N,)."""
+
+    m: np.ndarray
+    sigma: float
+    C: np.ndarray
+    p_sigma: np.ndarray
+    p_c: np.ndarray
+    generation: int = 0
+
+    @classmethod
+    def start(cls, m: np.ndarray, sigma: float) -> Distribution:
+        n = m.size
+        return cls(m.copy(), float(sigma), np.eye(n), np.zeros(n), np.zeros(n))
+
+    def factor(self) -> tuple[np.ndarray, np.ndarray]:
+        """(B, D): C = B diag(D^2) B^T, B orthonormal (N, N), D (N,) > 0."""
+        C = (self.C + self.C.T) / 2.0
+        eigval, B = np.linalg.eigh(C)
+        return B, np.sqrt(np.maximum(eigval, 1e-20))
+
+    def sample(self, rng: np.random.Generator, lam: int) -> np.ndarray:
+        """lambda candidates, shape (lambda, N), reflected into the box."""
+        B, D = self.factor()
+        z = rng.standard_normal((lam, self.m.size))
+        return reflect(self.m + self.sigma * (z * D) @ B.T)
+
+    def update(self, xs: np.ndarray, values: np.ndarray, p: CMAParams, sigma_max: float) -> None:
+        """One CMA-ES generation from candidates ``xs`` (lambda, N) and their ``values``.
+
+        Higher is better. The steps are taken from the reflected candidates, so a
+        wall shortens them (the distribution learns where the box ends).
+        """
+        n = self.m.size
+        order = np.argsort(-values, kind="stable")[: p.mu]
+        y = (xs[order] - self.m) / self.sigma  # (mu, N)
+        y_w = p.weights @ y
+        B, D = self.factor()
+        c_inv_sqrt_y = B @ ((B.T @ y_w) / D)
+        self.m = self.m + self.sigma * y_w
+        self.p_sigma = (1.0 - p.c_sigma) * self.p_sigma + math.sqrt(
+            p.c_sigma * (2.0 - p.c_sigma) * p.mu_eff
+        ) * c_inv_sqrt_y
+        self.generation += 1
+        norm_ps = float(np.linalg.norm(self.p_sigma))
+        h_sigma = (
+            norm_ps / math.sqrt(1.0 - (1.0 - p.c_sigma) ** (2 * self.generation))
+            < (1.4 + 2.0 / (n + 1.0)) * p.chi_n
+        )
+        self.p_c = (1.0 - p.c_c) * self.p_c + h_sigma * math.sqrt(
+            p.c_c * (2.0 - p.c_c) * p.mu_eff
+        ) * y_w
+        rank_mu = (y.T * p.weights) @ y
+        delta = (1.0 - h_sigma) * p.c_c * (2.0 - p.c_c)
+        self.C = (
+            (1.0 - p.c_1 - p.c_mu + p.c_1 * delta) * self.C
+            + p.c_1 * np.outer(self.p_c, self.p_c)
+            + p.c_mu * rank_mu
+        )
+        self.sigma = min(
+            sigma_max, self.sigma * math.exp(p.c_sigma / p.d_sigma * (norm_ps / p.chi_n - 1.0))
+        )
+
+    def spread(self) -> float:
+        """sigma * max(D): the largest standard deviation of the search distribution."""
+        return self.sigma * float(self.factor()[1].max())
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "m": self.m.tolist(),
+            "sigma": self.sigma,
+            "C": self.C.tolist(),
+            "p_sigma": self.p_sigma.tolist(),
+            "p_c": self.p_c.tolist(),
+            "generation": self.generation,
+        }
+
+    @classmethod
+    def from_json(cls, s: dict[str, Any]) -> Distribution:
+        return cls(
+            np.asarray(s["m"], dtype=float),
+            float(s["sigma"]),
+            np.asarray(s["C"], dtype=float),
+            np.asarray(s["p_sigma"], dtype=float),
+            np.asarray(s["p_c"], dtype=float),
+            int(s["generation"]),
+        )
+
+
+def race_rounds(n_candidates: int) -> int:
+    """Rounds of successive halving that bring ``n_candidates`` down to one."""
+    return max(1, math.ceil(math.log2(n_candidates)))
+
+
+# --------------------------------------------------------------- the optimiser
+
+
+class RaceCMA(BatchOptimizer):
+    """See the module docstring. Trials keyed ``["c", k]`` (candidate k of the
+    generation) or ``["t", i]`` (tracked vector i: x0, means, race entries)."""
+
+    kind = "race-cma"
+
+    def __init__(
+        self,
+        n_dims: int,
+        *,
+        budget: int,
+        seed: int,
+        x0: np.ndarray | None = None,
+        settings: RaceCMASettings | None = None,
+    ) -> None:
+        super().__init__(n_dims, seed=seed)
+        self.settings = settings or RaceCMASettings()
+        self.budget = check_positive_int(budget, "budget")
+        x0 = check_unit_vector(x0, self.n_dims)
+        self.x0 = x0 if x0 is not None else np.full(self.n_dims, 0.5)
+        default_lam = 4 + int(3 * math.log(self.n_dims))
+        self.lam = max(2, self.settings.popsize or default_lam)
+        self.dist = Distribution.start(self.x0, self.settings.sigma0)
+        self.restarts = 0
+        self.tracked_x: list[np.ndarray] = []
+        self.tracked_values: list[list[float]] = []
+        self.mean_ids: list[int] = []  # tracked ids of the means since the last restart
+        self.all_values: list[float] = []
+        self.recent: list[tuple[np.ndarray, float]] = []  # the last trials, for the fall model
+        self.candidates = np.zeros((0, self.n_dims))
+        self.candidate_values: list[float | None] = []
+        self.phase = "search"
+        self.race: list[int] = []  # tracked ids still in the race
+        self.race_round = 0
+        self.race_total = 0  # trials the race may spend
+        self.race_start_told = 0
+
+    # -- tracked vectors and their estimates -----------------------------------------
+
+    def _track(self, x: np.ndarray) -> int:
+        x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+        for i, t in enumerate(self.tracked_x):
+            if np.array_equal(t, x):
+                return i
+        self.tracked_x.append(x)
+        self.tracked_values.append([])
+        return len(self.tracked_x) - 1
+
+    def _pooled(self) -> fall_model.Pooled:
+        return fall_model.pool(self.tracked_values, self.settings.fall_below, self.all_values)
+
+    def estimates(self) -> list[fall_model.Estimate]:
+        """The fall-aware estimate of every tracked vector, in tracked order."""
+        pooled = self._pooled()
+        fb = self.settings.fall_below
+        return [fall_model.estimate(v, fb, pooled) for v in self.tracked_values]
+
+    # -- the state machine -------------------------------------------------------------
+
+    def _record(self, key: Any, value: float) -> None:
+        kind, idx = key
+        self.all_values.append(value)
+        if kind == "c":
+            self.candidate_values[int(idx)] = value
+            self.recent.append((self.candidates[int(idx)].copy(), value))
+            self.recent = self.recent[-self.settings.fall_window_generations * self.lam :]
+        else:
+            self.tracked_values[int(idx)].append(value)
+
+    def _advance(self) -> None:
+        if self.phase == "search" and self.candidate_values:
+            self._finish_generation()
+        left = self.budget - self.n_told
+        race_total = int(round(self.settings.race_fraction * self.budget))
+        if self.phase == "search" and (race_total == 0 or left >= race_total + self.lam + 1):
+            self._start_generation()
+            return
+        if self.phase == "search":
+            self._start_race(left)
+        self._race_round()
+
+    def _start_generation(self) -> None:
+        self.candidates = self.dist.sample(self.rng, self.lam)
+        self.candidate_values = [None] * self.lam
+        for k, x in enumerate(self.candidates):
+            self._want(x, ["c", k])
+        mean_id = self._track(self.dist.m)
+        self.mean_ids.append(mean_id)
+        self._want(self.tracked_x[mean_id], ["t", mean_id])
+
+    def utilities(self, values: np.ndarray) -> np.ndarray:
+        """What the candidates are ranked by: their expected fitness given one trial.
+
+        Without a fall model (or before the window holds walks and falls) the trial
+        itself. Otherwise a logistic fall model p(x) is fitted to the recent
+        trials and, with mu_W, mu_F the window's mean walk and fall,
+        u = (1 - p) y + p mu_F for a walk, u = (1 - p) mu_W + p y for a fall.
+        """
+        fb = self.settings.fall_below
+        if fb is None or not self.recent:
+            return values
+        xs = np.asarray([x for x, _ in self.recent])
+        ys = np.asarray([y for _, y in self.recent])
+        fell = (ys < fb).astype(float)
+        if fell.min() == fell.max():
+            return values
+        mu_w = float(ys[fell == 0].mean())
+        mu_f = float(ys[fell == 1].mean())
+        scale = self.dist.sigma
+        coef = fall_model.fit_fall_logit((xs - self.dist.m) / scale, fell)
+        p = fall_model.fall_probability(coef, (self.candidates - self.dist.m) / scale)
+        walked = values >= fb
+        return np.where(walked, (1 - p) * values + p * mu_f, (1 - p) * mu_w + p * values)
+
+    def _finish_generation(self) -> None:
+        values = self.utilities(np.asarray(self.candidate_values, dtype=float))
+        self.dist.update(
+            self.candidates, values, cma_params(self.n_dims, self.lam), self.settings.sigma_max
+        )
+        self.candidates = np.zeros((0, self.n_dims))
+        self.candidate_values = []
+        if self.dist.spread() < self.settings.restart_sigma:
+            self._restart()
+
+    def _restart(self) -> None:
+        """IPOP: double the population, start again from the best estimate."""
+        m = self.recommend().x
+        self.restarts += 1
+        self.lam *= 2
+        self.dist = Distribution.start(m, self.settings.sigma0)
+        self.mean_ids = []
+
+    def _tail_average(self) -> np.ndarray:
+        """Mean of the last half of this restart's means (noise averages out along them)."""
+        ids = self.mean_ids[len(self.mean_ids) // 2 :]
+        if not ids:
+            return self.x0.copy()
+        return np.mean([self.tracked_x[i] for i in ids], axis=0)
+
+    def _start_race(self, left: int) -> None:
+        self.phase = "race"
+        self.race_total = left
+        self.race_start_told = self.n_told
+        entries = [self._track(self.x0), self._track(self._tail_average())]
+        ests = self.estimates()
+        by_value = sorted(
+            (i for i in range(len(ests)) if ests[i].n_samples),
+            key=lambda i: (-ests[i].value, i),
+        )
+        for i in by_value:
+            if len(entries) >= self.settings.race_size:
+                break
+            if i not in entries:
+                entries.append(i)
+        self.race = list(dict.fromkeys(entries))
+        self.race_round = 0
+
+    def _race_round(self) -> None:
+        """One round: equal samples for every entrant, then keep the better half."""
+        if self.race_round > 0 and len(self.race) > 1:
+            ests = self.estimates()
+            ranked = sorted(self.race, key=lambda i: (-ests[i].value, i))
+            self.race = ranked[: math.ceil(len(ranked) / 2)]
+        rounds_left = race_rounds(len(self.race))
+        spent = self.n_told - self.race_start_told
+        left = self.race_total - spent
+        if left <= 0:  # past the budget (a caller asking for more): keep sampling the best
+            left = len(self.race)
+        per_round = left if len(self.race) == 1 else math.ceil(left / rounds_left)
+        each = max(1, per_round // len(self.race))
+        for i in self.race:
+            self._want(self.tracked_x[i], ["t", i], each)
+        self.race_round += 1
+
+    # -- protocol extras -----------------------------------------------------------------
+
+    def recommend(self) -> Recommendation:
+        """The best estimate among the race's survivors once it has begun; before, among
+        tracked vectors with >= ``min_recommend_samples`` trials (all, if none has).
+
+        Comes with its standard error; ``estimates()`` adds the fall probability.
+        """
+        ests = self.estimates()
+        if self.phase == "race":
+            ids = list(self.race)
+        else:
+            ids = [i for i, e in enumerate(ests) if e.n_samples >= self.min_recommend_samples]
+            ids = ids or [i for i, e in enumerate(ests) if e.n_samples]
+        if not ids:
+            return Recommendation(self.x0.copy(), math.nan, 0)
+        best = max(ids, key=lambda i: (ests[i].value, -i))
+        e = ests[best]
+        return Recommendation(self.tracked_x[best].copy(), e.value, e.n_samples, e.std_error)
+
+    def _fallback_x(self) -> np.ndarray:
+        return self.x0.copy()
+
+    def _algo_state(self) -> dict[str, Any]:
+        return {
+            "settings": asdict(self.settings),
+            "budget": self.budget,
+            "x0": self.x0.tolist(),
+            "lam": self.lam,
+            "dist": self.dist.to_json(),
+            "restarts": self.restarts,
+            "tracked_x": [x.tolist() for x in self.tracked_x],
+            "tracked_values": [list(v) for v in self.tracked_values],
+            "mean_ids": list(self.mean_ids),
+            "all_values": list(self.all_values),
+            "recent": [[x.tolist(), y] for x, y in self.recent],
+            "candidates": self.candidates.tolist(),
+            "candidate_values": list(self.candidate_values),
+            "phase": self.phase,
+            "race": list(self.race),
+            "race_round": self.race_round,
+            "race_total": self.race_total,
+            "race_start_told": self.race_start_told,
+        }
+
+    def _load_algo_state(self, s: dict[str, Any]) -> None:
+        settings = dict(s["settings"])
+        if settings != asdict(self.settings):
+            raise ValueError(
+                f"state has settings {settings}, optimiser has {asdict(self.settings)}"
+            )
+        self.budget = int(s["budget"])
+        self.x0 = np.asarray(s["x0"], dtype=float)
+        self.lam = int(s["lam"])
+        self.dist = Distribution.from_json(s["dist"])
+        self.restarts = int(s["restarts"])
+        self.tracked_x = [np.asarray(x, dtype=float) for x in s["tracked_x"]]
+        self.tracked_values = [[float(v) for v in vs] for vs in s["tracked_values"]]
+        self.mean_ids = [int(i) for i in s["mean_ids"]]
+        self.all_values = [float(v) for v in s["all_values"]]
+        self.recent = [(np.asarray(x, dtype=float), float(y)) for x, y in s["recent"]]
+        self.candidates = np.asarray(s["candidates"], dtype=float).reshape(-1, self.n_dims)
+        self.candidate_values = [None if v is None else float(v) for v in s["candidate_values"]]
+        self.phase = str(s["phase"])
+        self.race = [int(i) for i in s["race"]]
+        self.race_round = int(s["race_round"])
+        self.race_total = int(s["race_total"])
+        self.race_start_told = int(s["race_start_told"])
