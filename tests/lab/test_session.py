@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitopt.experiments import config as cfg
+from gaitopt.experiments.engine import registry_optimizer
 from gaitopt.experiments.store import StoreError, open_store
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import Measurement, RecordError
@@ -221,3 +222,66 @@ def test_the_file_is_the_whole_state_copy_it_mid_run_and_carry_on(tmp_path):
         assert session.next().trial == 3
         play(session, results[2:])
         assert [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()] == whole
+
+
+RACE_CMA_TOML = """
+description = "the real-robot setting with gaitopt's own optimiser"
+
+[[configuration]]
+name = "real-race-cma"
+description = "starred parameters, d_exp = 3 m, race-cma from the hand-tuned gait"
+optimizer = { method = "race-cma" }
+budget_trials = 1000
+parameters = { set = "real" }
+start = "hand-tuned"
+trial = { d_exp_m = 3.0, gyro_feedback = true, phase_reset = true, disturbances = true }
+protocol = { episodes = 1, top_k = 10, reevals = 10 }
+"""
+
+
+def test_race_cma_in_robot_mode_survives_a_crash_in_the_middle_of_a_batch(tmp_path):
+    """A configuration names ``optimizer = { method = "race-cma" }``; the machine dies
+    with a trial of a batch issued and others of the same batch recorded; the copied
+    file carries on to the same run as one without a crash."""
+    (tmp_path / "race.toml").write_text(RACE_CMA_TOML)
+    config = small(cfg.resolve(str(tmp_path / "race.toml")).configurations[0], budget=30)
+    assert config.optimizer.method == "race-cma"
+    rng = np.random.default_rng(4)
+    # walks of 0.5 m (d_exp here) in 2.5 to 6 s, and falls after 0.1 to 0.4 m
+    results = [
+        (0.5, float(rng.uniform(2.5, 6.0)), False)
+        if rng.random() < 0.7
+        else (float(rng.uniform(0.1, 0.4)), float(rng.uniform(2.0, 5.0)), True)
+        for _ in range(30)
+    ]
+
+    def play(session: Session, values) -> None:
+        for distance, time_s, fell in values:
+            session.next()
+            session.record(Measurement(distance, time_s, fell=fell))
+
+    with open_store(tmp_path / "one.sqlite") as store:
+        session = Session.start(store, "jupp", config)[0]
+        play(session, results)
+        whole = [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()]
+        assert session.next() is None and session.progress().finished
+    batch = len(registry_optimizer(config, 0).ask(1000))  # the first generation's size
+    assert 5 < batch < 30  # the crash below falls inside the first batch, the run past it
+    crash_at = batch // 2
+    first = tmp_path / "first" / "lab.sqlite"
+    first.parent.mkdir()
+    with open_store(first) as store:
+        session = Session.start(store, "jupp", config)[0]
+        play(session, results[:crash_at])
+        issued = session.next()  # issued, then the machine is switched off
+    other = tmp_path / "other" / "lab.sqlite"
+    other.parent.mkdir()
+    other.write_bytes(first.read_bytes())
+    with open_store(other, create=False) as store:
+        session = Session.open(store, "jupp")
+        again = session.next()
+        assert again.trial == crash_at + 1 and again.params == issued.params
+        play(session, results[crash_at:])  # next() again hands out the issued trial
+        assert [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()] == whole
+        best = store.episode_best("jupp", 0)
+    assert best is not None

@@ -1,0 +1,146 @@
+"""race-cma: the fall model, the CMA-ES core, the race and its recommendation."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from gaitopt.optim import fall_model, registry
+from gaitopt.optim.base import run
+from gaitopt.optim.problems import make_problem
+from gaitopt.optim.race_cma import RaceCMA, RaceCMASettings, reflect
+
+FALL = 1.0  # the paper's fitness: below 1, d_exp was not reached
+
+
+def pooled(sd_walk=0.05, sd_fall=0.2, mean_fall=0.3):
+    return fall_model.Pooled(sd_walk, sd_fall, mean_fall)
+
+
+# --- the fall model ------------------------------------------------------------------
+
+
+def test_before_any_fall_the_estimate_is_the_plain_mean():
+    values = [1.5, 1.6, 1.7]
+    p = fall_model.pool([values], FALL, values)
+    assert math.isnan(p.mean_fall)
+    e = fall_model.estimate(values, FALL, p)
+    assert e.value == pytest.approx(1.6) and e.n_samples == 3
+    assert e.std_error == pytest.approx(0.1 / math.sqrt(3))
+
+
+def test_one_fall_weighs_as_a_fall_with_jeffreys_probability():
+    e = fall_model.estimate([1.6, 1.6, 1.6, 0.1], FALL, pooled())
+    p = 1.5 / 5.0
+    assert e.p_fall == pytest.approx(p)
+    assert e.value == pytest.approx((1 - p) * 1.6 + p * 0.1)
+    assert e.value < np.mean([1.6, 1.6, 1.6, 0.1])  # the fall share is not 1/4 but 3/10
+
+
+def test_walks_without_falls_still_carry_the_risk_seen_elsewhere():
+    few = fall_model.estimate([1.6] * 2, FALL, pooled())
+    many = fall_model.estimate([1.6] * 40, FALL, pooled())
+    assert few.value < many.value < 1.6  # three walks do not prove a gait never falls
+    assert many.std_error < few.std_error
+    assert few.value == pytest.approx((1 - 0.5 / 3) * 1.6 + 0.5 / 3 * 0.3)
+
+
+def test_a_fitness_entirely_below_the_threshold_is_the_plain_mean():
+    values = [-0.3, -0.1, -0.2]
+    e = fall_model.estimate(values, FALL, fall_model.pool([values], FALL, values))
+    assert e.value == pytest.approx(-0.2)
+
+
+def test_pooled_spreads_are_within_vector():
+    per_vector = [[1.0, 1.2], [1.5, 1.7], [0.1, 0.5]]  # walks differ by 0.2, falls by 0.4
+    p = fall_model.pool(per_vector, FALL, [v for vs in per_vector for v in vs])
+    assert p.sd_walk == pytest.approx(math.sqrt((0.02 + 0.02) / 2))
+    assert p.sd_fall == pytest.approx(math.sqrt(0.08))
+    assert p.mean_fall == pytest.approx(0.3)
+
+
+def test_logistic_fall_model_finds_the_edge():
+    rng = np.random.default_rng(0)
+    z = rng.standard_normal((60, 4))
+    fell = (z[:, 0] + 0.3 * rng.standard_normal(60) > 0.5).astype(float)
+    coef = fall_model.fit_fall_logit(z, fell)
+    assert coef[1] > 3 * np.max(np.abs(coef[2:]))
+    at = np.zeros((2, 4))
+    at[:, 0] = [-2.0, 2.0]
+    low, high = fall_model.fall_probability(coef, at)
+    assert low < 0.1 and high > 0.9
+
+
+# --- the optimiser ---------------------------------------------------------------------
+
+
+def test_reflect_folds_into_the_box():
+    x = np.array([0.3, 1.2, -0.3, 2.5, -1.6])
+    np.testing.assert_allclose(reflect(x), [0.3, 0.8, 0.3, 0.5, 0.4])
+
+
+def test_cma_core_converges_on_the_noise_free_sphere():
+    sphere = make_problem("sphere", 8)
+    opt = registry.create("race-cma", n_dims=8, budget=800, seed=0, x0=sphere.x_init)
+    rec = run(opt, sphere, 800).recommendation
+    assert sphere.value(sphere.x_init) < -0.3 and sphere.value(rec.x) > -1e-3
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_on_the_cliff_it_improves_on_the_start_and_knows_how_sure(seed, cliff8):
+    opt = registry.create("race-cma", n_dims=8, budget=300, seed=seed, x0=cliff8.x_init)
+    result = run(opt, cliff8, 300, noise_seed=seed)
+    rec = result.recommendation
+    assert cliff8.value(rec.x) > cliff8.value(cliff8.x_init) + 0.1
+    # the race gives the winner many trials; its estimate is within 3 standard errors
+    assert rec.n_samples >= 10 and 0 < rec.std_error < 0.1
+    assert abs(rec.mean_value - cliff8.value(rec.x)) < 3 * rec.std_error + 0.02
+
+
+def test_when_everything_else_falls_the_start_is_recommended():
+    """The start is always in the race: a team never gets a gait worse than its own."""
+    x0 = np.full(4, 0.5)
+
+    def objective(x: np.ndarray, rng: np.random.Generator) -> float:
+        if np.array_equal(x, x0):
+            return 1.3 + 0.05 * float(rng.standard_normal())
+        return 0.2 * float(rng.random())  # every other gait falls
+
+    opt = RaceCMA(4, budget=200, seed=0, x0=x0)
+    rec = run(opt, objective, 200).recommendation
+    assert np.array_equal(rec.x, x0) and rec.n_samples >= 10
+    assert 1.0 < rec.mean_value < 1.4
+
+
+def test_race_spends_its_share_on_the_entrants(cliff8):
+    opt = RaceCMA(8, budget=500, seed=3, x0=cliff8.x_init)
+    run(opt, cliff8, 500)
+    assert opt.phase == "race" and len(opt.race) <= 2  # the last round decides between two
+    race_trials = 500 - opt.race_start_told
+    assert 100 <= race_trials < 100 + opt.lam + 1
+
+
+def test_bad_settings_are_refused():
+    for bad in (
+        {"sigma0": 0.0},
+        {"race_size": 1},
+        {"race_fraction": 1.0},
+        {"fall_below": float("nan")},
+        {"popsize": 1},
+    ):
+        with pytest.raises(ValueError):
+            RaceCMASettings(**bad)
+    with pytest.raises(ValueError, match="unknown setting"):
+        registry.create("race-cma", n_dims=2, budget=10, seed=0, step=1)
+
+
+def test_state_of_other_settings_is_refused(cliff8, drive):
+    opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
+    drive(opt, cliff8, 20)
+    state = json.loads(json.dumps(opt.state_dict()))
+    other = RaceCMA(8, budget=100, seed=0, settings=RaceCMASettings(sigma0=0.2))
+    with pytest.raises(ValueError, match="settings"):
+        other.load_state_dict(state)
