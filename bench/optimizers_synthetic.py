@@ -4,10 +4,16 @@ Every configuration runs ``--trials`` trials on each synthetic problem for seeds
 0 .. ``--seeds``-1, in this one process (serial: the machine is shared). A
 configuration is ``METHOD[:PRESET][,KEY=VALUE...]``, e.g. ``pgrl:pgrl2,eta_unit=box``.
 
-    python bench/optimizers_synthetic.py --out runs/bench.json --markdown
+    python bench/optimizers_synthetic.py --out runs/bench.jsonl
 
 Prints one markdown table: rows = configurations, columns = problems, cells =
-median [25 %, 75 %] of the noise-free value of the final recommendation.
+median [25 %, 75 %] of the noise-free value of the final recommendation, and a
+first row with the noise-free value of the start vector.
+
+    python bench/optimizers_synthetic.py --table runs/a.jsonl runs/b.jsonl
+
+prints the same table from the JSON lines of earlier runs (one table per trial
+budget found in them) without running anything.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ DEFAULT_CONFIGS = [
     "nevergrad",
     "optuna-tpe",
     "optuna-gp",
+    "race-cma",
 ]
 
 
@@ -53,26 +60,77 @@ def parse_config(text: str) -> tuple[str, str | None, dict[str, object]]:
     return method, preset or None, settings
 
 
+def format_table(records: list[dict], problems: list[str] | None = None) -> str:
+    """The markdown table of the JSON-line ``records`` of one trial budget.
+
+    Rows in the order configurations first appear; a problem column only where
+    ``problems`` names it (default: every problem in the records, in order).
+    """
+    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
+    configs = list(dict.fromkeys(r["config"] for r in records))
+    values: dict[tuple[str, str], list[float]] = {}
+    seconds: dict[str, list[float]] = {}
+    start: dict[str, float] = {}
+    for r in records:
+        values.setdefault((r["config"], r["problem"]), []).append(r["best_value"])
+        seconds.setdefault(r["config"], []).append(r["seconds"])
+        start[r["problem"]] = r["start_value"]
+    trials = ", ".join(str(t) for t in sorted({r["trials"] for r in records}))
+    dims = ", ".join(str(d) for d in sorted({r["dim"] for r in records}))
+    seeds = sorted({r["seed"] for r in records})
+    lines = [
+        f"N = {dims}, {trials} trials, seeds "
+        f"{seeds[0]}..{seeds[-1]} ({len(seeds)}); median [25 %, 75 %] of the noise-free "
+        "value of the recommendation\n",
+        "| configuration | " + " | ".join(problems) + " | s/run |",
+        "|---" * (len(problems) + 2) + "|",
+        "| start vector x_init (noise-free) | "
+        + " | ".join(f"{start[p]:.3g}" if p in start else "-" for p in problems)
+        + " | - |",
+    ]
+    for config in configs:
+        cells = []
+        for problem in problems:
+            v = values.get((config, problem))
+            if not v:
+                cells.append("not run")
+                continue
+            q25, q50, q75 = np.percentile(v, [25, 50, 75])
+            cells.append(f"{q50:.3g} [{q25:.3g}, {q75:.3g}]")
+        lines.append(
+            f"| {config} | " + " | ".join(cells) + f" | {float(np.mean(seconds[config])):.2g} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--problems", nargs="+", default=problem_names())
+    ap.add_argument("--problems", nargs="+", default=None, help="default: all")
     ap.add_argument("--configs", nargs="+", default=DEFAULT_CONFIGS)
     ap.add_argument("--dim", type=int, default=8)
     ap.add_argument("--trials", type=int, default=1000)
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--out", type=Path, help="write every run's result here (JSON lines)")
+    ap.add_argument(
+        "--table", type=Path, nargs="+", help="only print the tables of these JSON-line files"
+    )
     args = ap.parse_args(argv)
 
-    rows: dict[str, dict[str, list[float]]] = {}
-    seconds: dict[str, float] = {}
+    if args.table:
+        records = [json.loads(line) for f in args.table for line in f.read_text().splitlines()]
+        for trials in sorted({r["trials"] for r in records}):
+            print(format_table([r for r in records if r["trials"] == trials], args.problems))
+            print()
+        return 0
+
+    problems = args.problems or problem_names()
+    records = []
     out = args.out.open("a") if args.out else None
     for config in args.configs:
         method, preset, settings = parse_config(config)
-        rows[config] = {}
-        seconds[config] = 0.0
-        for problem in args.problems:
+        for problem in problems:
             values = []
             for seed in range(args.seeds):
                 res = optimize_problem(
@@ -86,30 +144,16 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 assert res["trials"] == args.trials, res
                 values.append(res["best_value"])
-                seconds[config] += res["seconds"]
+                records.append({"config": config, **res})
                 if out:
-                    out.write(json.dumps({"config": config, **res}) + "\n")
+                    out.write(json.dumps(records[-1]) + "\n")
                     out.flush()
-            rows[config][problem] = values
             print(
                 f"# {time.strftime('%H:%M:%S')} {config} {problem}: median {np.median(values):.4g}",
                 file=sys.stderr,
                 flush=True,
             )
-
-    print(
-        f"N = {args.dim}, {args.trials} trials, seeds 0..{args.seeds - 1}; "
-        "median [25 %, 75 %] of the noise-free value of the recommendation\n"
-    )
-    print("| configuration | " + " | ".join(args.problems) + " | s/run |")
-    print("|---" * (len(args.problems) + 2) + "|")
-    for config, per_problem in rows.items():
-        cells = []
-        for problem in args.problems:
-            q25, q50, q75 = np.percentile(per_problem[problem], [25, 50, 75])
-            cells.append(f"{q50:.3g} [{q25:.3g}, {q75:.3g}]")
-        per_run = seconds[config] / (args.seeds * len(args.problems))
-        print(f"| {config} | " + " | ".join(cells) + f" | {per_run:.2g} |")
+    print(format_table(records, problems))
     return 0
 
 

@@ -101,3 +101,52 @@ def test_replay_with_a_changed_optimizer_is_refused(tmp_path):
         # episode 0 is done (not replayed); episode 1 is new: force a replay of episode 0
         store._conn.execute("UPDATE episodes SET status='running'")
         Engine(store, SerialExecutor(), plans, optimizer_factory=other).run()
+
+
+RACE_CMA_TOML = """
+description = "race-cma on the synthetic cliff"
+
+[[configuration]]
+name = "syn-race-cma"
+optimizer = { method = "race-cma" }
+budget_trials = 50
+problem = { name = "cliff", n_dims = 4 }
+protocol = { episodes = 1, top_k = 3, reevals = 2 }
+"""
+
+
+def test_race_cma_stopped_anywhere_resumes_to_the_uninterrupted_run(tmp_path):
+    """The engine replays race-cma from the store (stops fall inside its batches)."""
+    from gaitopt.experiments import config as cfg
+    from gaitopt.experiments.objectives import make_objective
+
+    (tmp_path / "race.toml").write_text(RACE_CMA_TOML)
+    [config] = cfg.resolve(str(tmp_path / "race.toml")).configurations
+    plans = [RunPlan("race", config, "test", make_objective(config))]
+
+    def play(db, executor):
+        with open_store(db) as store:
+            Engine(store, executor, plans).run()
+
+    class Stop(Exception):
+        pass
+
+    class StopAfter(SerialExecutor):
+        def __init__(self, n):
+            super().__init__()
+            self.n = n
+
+        def wait(self):
+            self.n -= 1
+            if self.n < 0:
+                raise Stop
+            return super().wait()
+
+    play(tmp_path / "full.sqlite", SerialExecutor())
+    for n in (3, 5, 9, 7):  # a generation of race-cma at N = 4 is 9 trials: stops mid-batch
+        with pytest.raises(Stop):
+            play(tmp_path / "part.sqlite", StopAfter(n))
+    play(tmp_path / "part.sqlite", SerialExecutor())
+    full = _dump(tmp_path / "full.sqlite")
+    assert _dump(tmp_path / "part.sqlite") == full
+    assert len([r for r in full[0] if r[1] == "search"]) == 50

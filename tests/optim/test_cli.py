@@ -125,3 +125,12 @@ def test_console_script_smoke():
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["trials"] == 30
+
+
+def test_race_cma_from_the_command_line_reports_how_sure_it_is(capsys):
+    argv = ["optimize", "--problem", "cliff", "--method", "race-cma", "--trials", "200"]
+    assert main([*argv, "--seed", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["trials"] == 200 and out["best_value"] > out["start_value"]
+    assert out["n_samples"] >= 10 and 0 < out["std_error"] < 0.1
+    assert abs(out["mean_value"] - out["best_value"]) < 3 * out["std_error"] + 0.02

@@ -28,9 +28,10 @@ def optimize_problem(
     starts from ``problem.x_init`` where it uses a start vector.
 
     Returns a JSON-ready dict: ``best_x`` (the recommendation, list of N floats),
-    ``best_value`` (its noise-free value), ``mean_value`` / ``n_samples`` (the
-    optimiser's own estimate), ``trials`` (counted), ``start_value`` (noise-free
-    value of ``x_init``), ``seconds``, and the names used.
+    ``best_value`` (its noise-free value), ``mean_value`` / ``n_samples`` /
+    ``std_error`` (the optimiser's own estimate; std_error None where it gives
+    none), ``trials`` (counted), ``start_value`` (noise-free value of
+    ``x_init``), ``seconds``, and the names used.
     """
     prob = make_problem(problem, n_dims)
     opt = registry.create(
@@ -51,6 +52,7 @@ def optimize_problem(
         "best_value": prob.value(rec.x),
         "mean_value": None if rec.mean_value != rec.mean_value else rec.mean_value,
         "n_samples": rec.n_samples,
+        "std_error": None if rec.std_error != rec.std_error else rec.std_error,
         "start_value": prob.value(prob.x_init),
         "seconds": time.perf_counter() - t0,
     }
