@@ -144,3 +144,10 @@ def test_state_of_other_settings_is_refused(cliff8, drive):
     other = RaceCMA(8, budget=100, seed=0, settings=RaceCMASettings(sigma0=0.2))
     with pytest.raises(ValueError, match="settings"):
         other.load_state_dict(state)
+
+
+def test_the_first_trial_is_the_start_and_a_generation_is_one_batch(cliff8):
+    opt = RaceCMA(8, budget=200, seed=0, x0=cliff8.x_init)
+    batch = opt.ask(1000)
+    assert np.array_equal(batch[0].x, cliff8.x_init)
+    assert len(batch) == opt.lam + 1 == 4 + int(3 * math.log(8)) + 1

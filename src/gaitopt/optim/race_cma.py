@@ -317,13 +317,14 @@ class RaceCMA(BatchOptimizer):
         self._race_round()
 
     def _start_generation(self) -> None:
+        """The mean first (the very first trial is the start gait), then lambda candidates."""
+        mean_id = self._track(self.dist.m)
+        self.mean_ids.append(mean_id)
+        self._want(self.tracked_x[mean_id], ["t", mean_id])
         self.candidates = self.dist.sample(self.rng, self.lam)
         self.candidate_values = [None] * self.lam
         for k, x in enumerate(self.candidates):
             self._want(x, ["c", k])
-        mean_id = self._track(self.dist.m)
-        self.mean_ids.append(mean_id)
-        self._want(self.tracked_x[mean_id], ["t", mean_id])
 
     def utilities(self, values: np.ndarray) -> np.ndarray:
         """What the candidates are ranked by: their expected fitness given one trial.
