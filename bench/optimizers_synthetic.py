@@ -1,8 +1,9 @@
 """The table of issue 3: median noise-free value of each optimiser's recommendation.
 
-Every configuration runs ``--trials`` trials on each synthetic problem for seeds
-0 .. ``--seeds``-1, in this one process (serial: the machine is shared). A
-configuration is ``METHOD[:PRESET][,KEY=VALUE...]``, e.g. ``pgrl:pgrl2,eta_unit=box``.
+Every configuration runs ``--trials`` trials on each synthetic problem for
+``--seeds`` seeds from ``--first-seed`` (default 0 .. 19; tuning used 100 ..), in
+this one process (serial: the machine is shared). A configuration is
+``METHOD[:PRESET][,KEY=VALUE...]``, e.g. ``pgrl:pgrl2,eta_unit=box``.
 
     python bench/optimizers_synthetic.py --out runs/bench.jsonl
 
@@ -111,7 +112,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--configs", nargs="+", default=DEFAULT_CONFIGS)
     ap.add_argument("--dim", type=int, default=8)
     ap.add_argument("--trials", type=int, default=1000)
-    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--seeds", type=int, default=20, help="how many seeds")
+    ap.add_argument(
+        "--first-seed", type=int, default=0, help="seeds FIRST .. FIRST+SEEDS-1 (tuning: 100)"
+    )
     ap.add_argument("--out", type=Path, help="write every run's result here (JSON lines)")
     ap.add_argument(
         "--table", type=Path, nargs="+", help="only print the tables of these JSON-line files"
@@ -132,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         method, preset, settings = parse_config(config)
         for problem in problems:
             values = []
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 res = optimize_problem(
                     problem,
                     n_dims=args.dim,
