@@ -7,6 +7,7 @@ Public API::
     result = run(opt, make_problem("cliff", 8), 1000)
 
 Modules: ``base`` (protocol, run loop), ``pgrl``, ``pso``, ``random_search``,
+``race_cma`` (gaitopt's own) with ``fall_model``,
 ``peers`` (optional extra ``[peers]``), ``problems``, ``registry``, ``evaluate``,
 ``cli`` (the ``gaitopt optimize`` subcommand).
 """
