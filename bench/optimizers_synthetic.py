@@ -104,6 +104,40 @@ def format_table(records: list[dict], problems: list[str] | None = None) -> str:
     return "\n".join(lines)
 
 
+def format_trust_table(records: list[dict], problems: list[str] | None = None) -> str:
+    """How far each recommendation's own estimate lies from its noise-free value.
+
+    Cells: median of (estimate - noise-free value) over the seeds (positive: the
+    optimiser promises more than the vector gives) and, after ``n``, the median
+    number of trials the estimate rests on; ``k/20 never run`` counts the
+    recommendations with no trial of their own (no estimate at all).
+    """
+    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
+    configs = list(dict.fromkeys(r["config"] for r in records))
+    lines = [
+        "| configuration | " + " | ".join(problems) + " |",
+        "|---" * (len(problems) + 1) + "|",
+    ]
+    for config in configs:
+        cells = []
+        for problem in problems:
+            runs = [r for r in records if r["config"] == config and r["problem"] == problem]
+            if not runs:
+                cells.append("not run")
+                continue
+            known = [r for r in runs if r["mean_value"] is not None and r["n_samples"] > 0]
+            never = len(runs) - len(known)
+            if not known:
+                cells.append(f"{never}/{len(runs)} never run")
+                continue
+            err = np.median([r["mean_value"] - r["best_value"] for r in known])
+            n = np.median([r["n_samples"] for r in known])
+            cell = f"{err:+.2g}, n {n:.0f}"
+            cells.append(cell + (f", {never}/{len(runs)} never run" if never else ""))
+        lines.append(f"| {config} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -125,7 +159,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.table:
         records = [json.loads(line) for f in args.table for line in f.read_text().splitlines()]
         for trials in sorted({r["trials"] for r in records}):
-            print(format_table([r for r in records if r["trials"] == trials], args.problems))
+            of_budget = [r for r in records if r["trials"] == trials]
+            print(format_table(of_budget, args.problems))
+            print(f"\nEstimate minus noise-free value of the recommendation, {trials} trials:\n")
+            print(format_trust_table(of_budget, args.problems))
             print()
         return 0
 
