@@ -8,11 +8,12 @@ with the reason for every choice, is in ``docs/optimizers.md``; in short:
 
 Search (generation g, population lambda, one batch of lambda + 1 trials)::
 
+    m   evaluated once, first (the incumbent's track record; trial 1 is x0)
     y_k = B D z_k,  z_k ~ N(0, I)             k = 1 .. lambda
     x_k = reflect(m + sigma y_k) into [0, 1]^N, one trial each
-    m   evaluated once more (the incumbent's track record)
-    rank the x_k by their trial; CMA-ES update of m, sigma, C (Hansen 2016)
-    restart (population x 2, from the best estimate) when sigma collapses
+    rank the x_k by their trial's expected fitness under a logistic fall model;
+    CMA-ES update of m, sigma, C (Hansen 2016)
+    restart (population x 2, from the recommendation) when sigma collapses
 
 Final race (the last ``race_fraction`` of the budget), successive halving over
 ``race_size`` candidates (the start x0, the average of the last half of the
