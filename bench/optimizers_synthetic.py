@@ -138,6 +138,33 @@ def format_trust_table(records: list[dict], problems: list[str] | None = None) -
     return "\n".join(lines)
 
 
+def format_protocol_table(records: list[dict], problems: list[str] | None = None) -> str:
+    """The recommendation against what the paper's protocol would re-evaluate.
+
+    Cells: median noise-free value of the recommendation / median noise-free value
+    of the K = 10 distinct vectors of best plain mean (``top_k_values``), over the
+    seeds; "-" where the records predate ``top_k_values``.
+    """
+    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
+    configs = list(dict.fromkeys(r["config"] for r in records))
+    lines = [
+        "| configuration | " + " | ".join(problems) + " |",
+        "|---" * (len(problems) + 1) + "|",
+    ]
+    for config in configs:
+        cells = []
+        for problem in problems:
+            runs = [r for r in records if r["config"] == config and r["problem"] == problem]
+            if not runs or any("top_k_values" not in r for r in runs):
+                cells.append("-")
+                continue
+            rec = np.median([r["best_value"] for r in runs])
+            top = np.median([v for r in runs for v in r["top_k_values"]])
+            cells.append(f"{rec:.3g} / {top:.3g}")
+        lines.append(f"| {config} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -163,6 +190,11 @@ def main(argv: list[str] | None = None) -> int:
             print(format_table(of_budget, args.problems))
             print(f"\nEstimate minus noise-free value of the recommendation, {trials} trials:\n")
             print(format_trust_table(of_budget, args.problems))
+            if all("top_k_values" in r for r in of_budget):
+                print(
+                    f"\nRecommendation / the paper's protocol's top 10 by mean, {trials} trials:\n"
+                )
+                print(format_protocol_table(of_budget, args.problems))
             print()
         return 0
 

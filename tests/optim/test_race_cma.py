@@ -151,3 +151,20 @@ def test_the_first_trial_is_the_start_and_a_generation_is_one_batch(cliff8):
     batch = opt.ask(1000)
     assert np.array_equal(batch[0].x, cliff8.x_init)
     assert len(batch) == opt.lam + 1 == 4 + int(3 * math.log(8)) + 1
+
+
+def test_top_by_mean_makes_the_protocols_choice():
+    """The benchmark's stand-in for the paper's protocol picks what the protocol picks."""
+    from types import SimpleNamespace
+
+    from gaitopt.experiments.protocol import candidates
+    from gaitopt.optim.evaluate import top_by_mean
+
+    rng = np.random.default_rng(0)
+    pool = [tuple(rng.random(3).round(3)) for _ in range(12)]
+    trials = [(np.array(pool[int(rng.integers(12))]), float(rng.integers(0, 4))) for _ in range(40)]
+    records = [
+        SimpleNamespace(x=list(x), fitness=v, trial_index=i) for i, (x, v) in enumerate(trials)
+    ]
+    expected = [tuple(c.x) for c in candidates(records)[:5]]
+    assert [tuple(x) for x in top_by_mean(trials, 5)] == expected

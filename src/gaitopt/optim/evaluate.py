@@ -6,9 +6,28 @@ import time
 from concurrent.futures import Executor
 from typing import Any
 
+import numpy as np
+
 from gaitopt.optim import registry
 from gaitopt.optim.base import run
 from gaitopt.optim.problems import make_problem
+
+TOP_K = 10
+"""K of the paper's protocol: the K best distinct vectors of an episode are re-evaluated."""
+
+
+def top_by_mean(trials: list[tuple[np.ndarray, float]], k: int) -> list[np.ndarray]:
+    """The ``k`` distinct vectors of highest plain mean over their trials (shape (N,) each).
+
+    The choice the paper's protocol makes (``gaitopt.experiments.protocol``): ties by
+    more samples, then by the earlier first trial.
+    """
+    groups: dict[bytes, tuple[np.ndarray, list[float], int]] = {}
+    for i, (x, v) in enumerate(trials):
+        key = np.asarray(x, dtype=float).tobytes()
+        groups.setdefault(key, (np.asarray(x, dtype=float), [], i))[1].append(v)
+    ranked = sorted(groups.values(), key=lambda g: (-float(np.mean(g[1])), -len(g[1]), g[2]))
+    return [x for x, _, _ in ranked[:k]]
 
 
 def optimize_problem(
@@ -31,7 +50,9 @@ def optimize_problem(
     ``best_value`` (its noise-free value), ``mean_value`` / ``n_samples`` /
     ``std_error`` (the optimiser's own estimate; std_error None where it gives
     none), ``trials`` (counted), ``start_value`` (noise-free value of
-    ``x_init``), ``seconds``, and the names used.
+    ``x_init``), ``top_k_values`` (noise-free values of the ``TOP_K`` vectors the
+    paper's protocol would re-evaluate, :func:`top_by_mean`), ``seconds``, and
+    the names used.
     """
     prob = make_problem(problem, n_dims)
     opt = registry.create(
@@ -40,6 +61,7 @@ def optimize_problem(
     t0 = time.perf_counter()
     result = run(opt, prob, trials, executor=executor, noise_seed=seed)
     rec = result.recommendation
+    top = top_by_mean([(t.x, t.value) for t in result.trials], TOP_K)
     return {
         "problem": problem,
         "dim": n_dims,
@@ -54,5 +76,6 @@ def optimize_problem(
         "n_samples": rec.n_samples,
         "std_error": None if rec.std_error != rec.std_error else rec.std_error,
         "start_value": prob.value(prob.x_init),
+        "top_k_values": [prob.value(x) for x in top],
         "seconds": time.perf_counter() - t0,
     }
