@@ -1,13 +1,19 @@
 """What the subcommands share: argparse ``type=`` converters and the one-line usage error.
 
 Bad input to any ``gaitopt`` command is one line on stderr and exit code
-:data:`EXIT_USAGE`, never a traceback.
+:data:`EXIT_USAGE`, never a traceback. Every number an option takes is checked
+against its range of :mod:`gaitopt.limits` by :func:`ranged`, and the message names
+the range.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from typing import NoReturn
+
+from gaitopt import limits
 
 EXIT_USAGE = 2
 """Exit code for bad input."""
@@ -17,6 +23,40 @@ def fail(message: str, prog: str = "gaitopt") -> int:
     """Print ``prog: error: message`` on stderr; returns :data:`EXIT_USAGE`."""
     print(f"{prog}: error: {message}", file=sys.stderr)
     return EXIT_USAGE
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line (no usage dump), exit code 2.
+
+    Subparsers made with ``add_subparsers`` are of the same class.
+    """
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+def ranged(allowed: limits.Range) -> Callable[[str], float]:
+    """An argparse ``type=``: the text as a number (int if ``allowed.integer``) in range.
+
+    The converter carries the range as ``.range`` (the bad-input tests read it).
+    """
+
+    def convert(text: str) -> float:
+        try:
+            value = int(text) if allowed.integer else float(text)
+        except ValueError:
+            kind = "a whole number" if allowed.integer else "a number"
+            raise argparse.ArgumentTypeError(
+                f"expected {kind} in {allowed.text()}, got {text!r}"
+            ) from None
+        why = allowed.problem(value)
+        if why is not None:
+            raise argparse.ArgumentTypeError(why)
+        return value
+
+    convert.range = allowed  # type: ignore[attr-defined]
+    convert.__name__ = "number"  # argparse names the converter in "invalid number value"
+    return convert
 
 
 def _int_at_least(text: str, minimum: int, expected: str) -> int:
@@ -38,3 +78,7 @@ def positive_int(text: str) -> int:
 def non_negative_int(text: str) -> int:
     """An integer >= 0."""
     return _int_at_least(text, 0, "an integer >= 0")
+
+
+seed = ranged(limits.SEED)
+"""``--seed``: an integer in [0, 2^63 - 1]."""

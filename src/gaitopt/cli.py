@@ -10,11 +10,14 @@ import argparse
 import json
 import math
 import os
+import sqlite3
 import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from gaitopt.argtypes import EXIT_USAGE
+from gaitopt import limits
+from gaitopt.argtypes import EXIT_USAGE, OneLineParser, ranged
+from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
@@ -63,12 +66,13 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
     from gaitopt.sim.trial import TrialSettings
 
     params = with_overrides(DEFAULTS, _parse_assignments(args.set))
-    if not (math.isfinite(args.d_exp) and args.d_exp > 0):
-        raise UsageError(f"--d-exp must be a positive number of metres, got {args.d_exp}")
-    if not (math.isfinite(args.time_limit) and args.time_limit > 0):
-        raise UsageError(
-            f"--time-limit must be a positive number of seconds, got {args.time_limit}"
-        )
+    for option, value, allowed in (
+        ("--d-exp", args.d_exp, limits.D_EXP_M),
+        ("--time-limit", args.time_limit, limits.TIME_LIMIT_S),
+    ):
+        why = allowed.problem(value)
+        if why is not None:
+            raise UsageError(f"{option} {why}")
     settings = TrialSettings(
         d_exp_m=args.d_exp,
         time_limit_s=args.time_limit,
@@ -81,11 +85,54 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
     return params, settings
 
 
+PROGRESS_AFTER_WALL_S = 3.0
+"""A trial that has taken this much wall time shows its progress on stderr."""
+
+
+class TrialProgress:
+    """``on_tick`` of a trial: after :data:`PROGRESS_AFTER_WALL_S` of wall time, one
+    stderr line ``walk: 12.0 of at most 60 s simulated`` kept up to date (twice a
+    second); :meth:`finish` ends it. A short trial prints nothing.
+    """
+
+    def __init__(self, time_limit_s: float, label: str = "walk") -> None:
+        import time
+
+        self._clock = time.perf_counter
+        self._start = self._clock()
+        self._next = self._start + PROGRESS_AFTER_WALL_S
+        self._limit = time_limit_s
+        self._label = label
+        self._shown = False
+
+    def __call__(self, robot: object, t_s: float) -> None:
+        now = self._clock()
+        if now < self._next:
+            return
+        self._next = now + 0.5
+        self._shown = True
+        print(
+            f"\r{self._label}: {t_s:.1f} of at most {self._limit:g} s simulated "
+            f"({now - self._start:.0f} s wall)",
+            end="",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def finish(self) -> None:
+        if self._shown:
+            print(file=sys.stderr, flush=True)
+
+
 def _cmd_walk(args: argparse.Namespace) -> int:
     from gaitopt.sim.trial import run_trial
 
     params, settings = walk_inputs(args)
-    outcome = run_trial(params, settings, args.seed)
+    progress = TrialProgress(settings.time_limit_s)
+    try:
+        outcome = run_trial(params, settings, args.seed, on_tick=progress)
+    finally:
+        progress.finish()
     if args.json:
         record = outcome.as_dict()
         record["params"] = params.as_dict()
@@ -184,14 +231,14 @@ def _cmd_params(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="gaitopt",
         description="Stochastic optimisation of bipedal walking (Faber and Behnke).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
     walk = sub.add_parser("walk", help="run one simulated walking trial and print its result")
-    walk.add_argument("--seed", type=int, default=0, help="seed of the trial's disturbances")
+    walk.add_argument("--seed", type=seed_type, default=0, help="seed of the trial's disturbances")
     walk.add_argument(
         "--set",
         action="append",
@@ -204,8 +251,15 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument(
         "--no-disturbances", action="store_true", help="no noise, pushes or spread: deterministic"
     )
-    walk.add_argument("--d-exp", type=float, default=4.5, help="distance to walk (m)")
-    walk.add_argument("--time-limit", type=float, default=60.0, help="trial time limit (s)")
+    walk.add_argument(
+        "--d-exp", type=ranged(limits.D_EXP_M), default=4.5, help="distance to walk (m)"
+    )
+    walk.add_argument(
+        "--time-limit",
+        type=ranged(limits.TIME_LIMIT_S),
+        default=60.0,
+        help="trial time limit (s), at most 600",
+    )
     walk.add_argument("--json", action="store_true", help="print one JSON object")
     walk.set_defaults(func=_cmd_walk)
     report_cli.extend_walk(walk)  # --video, --viewer, --db/--run
@@ -214,11 +268,11 @@ def build_parser() -> argparse.ArgumentParser:
         "ablation", help="fall rate and speed with and without each feedback, over many seeds"
     )
     ablation.add_argument(
-        "--seeds", type=int, default=50, help="how many seeds (trials per variant)"
+        "--seeds", type=ranged(limits.SEEDS), default=50, help="how many seeds (trials per variant)"
     )
-    ablation.add_argument("--first-seed", type=int, default=0)
+    ablation.add_argument("--first-seed", type=seed_type, default=0)
     ablation.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
-    ablation.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ablation.add_argument("--workers", type=ranged(limits.WORKERS), default=os.cpu_count() or 1)
     ablation.add_argument("--json", action="store_true")
     ablation.set_defaults(func=_cmd_ablation)
 
@@ -235,31 +289,40 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument(
         "--episode-trials",
-        type=int,
+        type=ranged(limits.EPISODE_TRIALS),
         default=1000,
         metavar="N",
         help="trials of the timed episode (default 1000, the paper's; 0 skips it)",
     )
     bench.add_argument(
-        "--workers", type=int, default=None, help="worker processes (default: every core)"
+        "--workers",
+        type=ranged(limits.WORKERS),
+        default=None,
+        help="worker processes (default: every core)",
     )
     bench.add_argument(
-        "--parallel-trials", type=int, default=16, help="batch size of the parallel measurement"
+        "--parallel-trials",
+        type=ranged(limits.TRIALS),
+        default=16,
+        help="batch size of the parallel measurement",
     )
     bench.add_argument(
         "--max-parallel",
-        type=int,
+        type=ranged(limits.WORKERS),
         default=None,
         metavar="W",
         help="measure the batch on 1..W workers (default: --workers); W > cores shows "
         "oversubscription",
     )
     bench.add_argument(
-        "--sim-seconds", type=float, default=10.0, help="simulated time of a throughput run"
+        "--sim-seconds",
+        type=ranged(limits.SIM_SECONDS),
+        default=10.0,
+        help="simulated time of a throughput run",
     )
     bench.add_argument(
         "--repeats",
-        type=int,
+        type=ranged(limits.REPEATS),
         default=3,
         help="best of this many runs (throughput and the parallel batch)",
     )
@@ -291,6 +354,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return code
     except UsageError as err:
         print(f"gaitopt: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except sqlite3.DatabaseError as err:  # a damaged database SQLite's quick_check passed
+        db = getattr(args, "db", None)
+        print(f"gaitopt: error: {db}: damaged database ({err}); left untouched", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("gaitopt: interrupted", file=sys.stderr)

@@ -87,7 +87,8 @@ def test_record_needs_an_issued_request_and_takes_it_once(session, store):
         (Measurement(0.3, float("nan")), "finite"),
         (Measurement(float("inf"), 3.0), "finite"),
         (Measurement(0.5, 0.5), "faster than v_max"),
-        (Measurement(0.6, 5.0, fell=True), "cannot have fallen"),
+        (Measurement(0.5, 5.0, fell=True), "cannot have fallen"),
+        (Measurement(0.6, 5.0), "beyond this run's d_exp"),
     ],
 )
 def test_impossible_values_are_refused_and_nothing_stored(session, store, measurement, message):

@@ -7,7 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from gaitopt.lab.track import Track, TrackError, format_csv, parse_csv, project
+from gaitopt.lab.track import (
+    MAX_CSV_BYTES,
+    Track,
+    TrackError,
+    format_csv,
+    parse_csv,
+    project,
+    read_csv,
+)
 
 
 def track(rows: list[tuple[float, float, float]]) -> Track:
@@ -82,7 +90,10 @@ def test_csv_with_header_comments_and_extra_columns():
     [
         ("0,0,0\n1,0.1,0\n0.5,0.2,0\n", "line 3: time goes backwards"),
         ("0,0,0\n0,0.1,0\n", "line 2: time goes backwards or stands still"),
-        ("0,0,0\n1,0.1\n", "line 2: expected t, x, y"),
+        ("0,0,0\n1,0.1\n", "line 2: expected 3 columns"),
+        ("t,x\n0,0\n1,0.1\n", "line 1: the header 't,x' has no column 'y'"),
+        ("time,x,y\n0,0,0\n1,0.1,0\n", "has no column 't'"),
+        ("y,t,x\n0,0\n", "line 2: expected 3 columns"),
         ("t,x,y\n0,0,0\n1,abc,0\n", "line 3: t, x and y must be numbers"),
         ("0,0,0\n1,nan,0\n", "must be finite"),
         ("t,x,y\n0,0,0\n", "at least two rows"),
@@ -99,3 +110,24 @@ def test_track_arrays_are_checked_too():
         Track(np.array([0.0, 1.0, 0.5]), np.zeros(3), np.zeros(3))
     with pytest.raises(TrackError, match="one length"):
         Track(np.array([0.0, 1.0]), np.zeros(3), np.zeros(3))
+
+
+def test_columns_are_found_by_their_header_names_in_any_order():
+    plain = parse_csv("t,x,y\n0,0,0\n1,0.2,0.01\n2,0.5,-0.02\n")
+    shuffled = parse_csv("# tracker 3\nY, quality ,T,X\n0,9,0,0\n0.01,9,1,0.2\n-0.02,8,2,0.5\n")
+    for a, b in zip(
+        (plain.time_s, plain.x_m, plain.y_m),
+        (shuffled.time_s, shuffled.x_m, shuffled.y_m),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_device_or_a_huge_file_is_refused_unread(tmp_path):
+    with pytest.raises(TrackError, match="not a regular file"):
+        read_csv("/dev/zero")
+    big = tmp_path / "big.csv"
+    with open(big, "wb") as f:
+        f.truncate(MAX_CSV_BYTES + 1)  # sparse: nothing is written
+    with pytest.raises(TrackError, match="too large for a track"):
+        read_csv(big)

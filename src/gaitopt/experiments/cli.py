@@ -11,12 +11,15 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sqlite3
 import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt.argtypes import fail, non_negative_int, positive_int
+from gaitopt import limits
+from gaitopt.argtypes import fail, ranged
+from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -33,6 +36,7 @@ from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
 from gaitopt.experiments.store import RunInfo, StoreError, open_store
+from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
@@ -59,7 +63,7 @@ Bad input gives one line on stderr and exit code 2.
 """
 EXIT_INTERRUPTED = 130
 
-_EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError)
+_EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError, OutputError)
 
 
 def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
@@ -70,6 +74,8 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
             return command(args)
         except _EXPECTED as exc:
             return fail(str(exc))
+        except sqlite3.DatabaseError as exc:  # damage quick_check did not see
+            return fail(f"{getattr(args, 'db', '')}: damaged database ({exc}); left untouched")
         except TrialError as exc:
             print(f"gaitopt: error: {exc}", file=sys.stderr)
             print(exc.detail.rstrip(), file=sys.stderr)
@@ -95,7 +101,7 @@ def _add_workers_or_scheduler(parser: argparse.ArgumentParser) -> None:
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
         "--workers",
-        type=positive_int,
+        type=ranged(limits.WORKERS),
         default=None,
         help="local worker processes (default: every core; 1 = in this process)",
     )
@@ -114,7 +120,7 @@ def _add_execution(parser: argparse.ArgumentParser) -> None:
     _add_workers_or_scheduler(parser)
     parser.add_argument(
         "--seed",
-        type=non_negative_int,
+        type=seed_type,
         default=None,
         help="experiment seed every trial seed derives from (default: the file's, 0)",
     )
@@ -167,10 +173,6 @@ def extend_optimize(parser: argparse.ArgumentParser) -> None:
                 f"{', '.join(given)} apply to --problem; a configuration sets its "
                 "optimizer in its TOML file (copy one: gaitopt configs)"
             )
-        if args.trials is not None and args.trials < 1:
-            return fail(f"--trials must be >= 1, got {args.trials}")
-        if args.seed is not None and args.seed < 0:
-            return fail(f"--seed must be >= 0, got {args.seed}")
         return optimize_command(args)
 
     parser.set_defaults(func=dispatch)
@@ -190,10 +192,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(pgrl2, real-robot, ...) or a TOML file. Running it again resumes it.",
     )
     p.add_argument("name", metavar="NAME")
-    p.add_argument("--episodes", type=positive_int, default=None, help="E (default: 10)")
-    p.add_argument("--trials", type=positive_int, default=None, help="trials per episode (1000)")
-    p.add_argument("--top", type=positive_int, default=None, help="K best per episode (10)")
-    p.add_argument("--reevals", type=positive_int, default=None, help="R re-evaluations (10)")
+    p.add_argument("--episodes", type=ranged(limits.EPISODES), default=None, help="E (default: 10)")
+    p.add_argument(
+        "--trials", type=ranged(limits.TRIALS), default=None, help="trials per episode (1000)"
+    )
+    p.add_argument("--top", type=ranged(limits.TOP_K), default=None, help="K best per episode (10)")
+    p.add_argument(
+        "--reevals", type=ranged(limits.REEVALS), default=None, help="R re-evaluations (10)"
+    )
     p.add_argument(
         "--dry-run",
         action="store_true",
@@ -273,7 +279,7 @@ def _execute(plans: list[RunPlan], args: argparse.Namespace, label: str) -> None
 @_guarded
 def optimize_command(args: argparse.Namespace) -> int:
     """``gaitopt optimize --config NAME``: one episode, then the best parameters."""
-    group = cfg.resolve(args.config or DEFAULT_CONFIG)
+    group = cfg.resolve(DEFAULT_CONFIG if args.config is None else args.config)
     if len(group.configurations) != 1:
         names = ", ".join(c.name for c in group.configurations)
         raise cfg.ConfigError(f"{group.name!r} holds several configurations; pick one: {names}")
@@ -454,7 +460,7 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
 @_guarded
 def status_command(args: argparse.Namespace) -> int:
     """``gaitopt status``: runs, episodes, trials, and what would resume."""
-    with open_store(args.db, create=False) as store:
+    with open_store(args.db, read_only=True) as store:
         rows = [_status_row(info) for info in store.runs()]
     if args.json:
         print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
@@ -490,8 +496,9 @@ def export_command(args: argparse.Namespace) -> int:
     fmt = args.format or args.out.suffix.lstrip(".").lower()
     if fmt not in FORMATS:
         return fail(f"cannot tell the format from {str(args.out)!r}; give --format csv|parquet")
-    with open_store(args.db, create=False) as store:
-        n = export(store, args.out, fmt)
+    out = check_file(args.out, option="--out", suffixes=(f".{fmt}",))
+    with open_store(args.db, read_only=True) as store:
+        n = export(store, out, fmt)
     print(f"{n} trials written to {args.out}", file=sys.stderr)
     return 0
 

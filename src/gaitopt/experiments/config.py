@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -22,6 +23,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from gaitopt import limits
 from gaitopt import params as gait_params
 
 Scalar = bool | int | float | str
@@ -250,6 +252,8 @@ def resolve(name: str) -> Group:
 
     A single configuration comes back as a group of one. Raises ConfigError.
     """
+    if not name.strip():
+        raise ConfigError("give a configuration name or a TOML file, got ''")
     path = Path(name)
     if name.endswith(".toml") or path.is_file():
         return load_file(path)
@@ -264,9 +268,20 @@ def resolve(name: str) -> Group:
     raise ConfigError(f"unknown configuration or figure {name!r}; known: {', '.join(names)}")
 
 
+MAX_CONFIG_BYTES = 1 << 20
+"""A configuration file is small text; anything larger is refused unread."""
+
+
 def load_file(path: Path | str) -> Group:
     """Read one TOML file into a :class:`Group`. Raises ConfigError."""
     path = Path(path)
+    if path.exists() and not path.is_file():
+        raise ConfigError(f"{path}: not a regular file, so not a configuration file")
+    if path.is_file() and path.stat().st_size > MAX_CONFIG_BYTES:
+        raise ConfigError(
+            f"{path}: {path.stat().st_size} bytes, too large for a configuration file "
+            f"(at most {MAX_CONFIG_BYTES})"
+        )
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -337,14 +352,20 @@ def parse_configuration(data: Mapping[str, Any], where: str) -> Configuration:
 
 
 def _check_numbers(config: Configuration, where: str) -> None:
+    """Every count and the seed inside its range of ``gaitopt.limits``."""
     p = config.protocol
-    if config.budget_trials < 1 and not config.is_reference:
-        raise ConfigError(f"{where}: budget_trials must be >= 1, got {config.budget_trials}")
-    for label, value in (("episodes", p.episodes), ("top_k", p.top_k), ("reevals", p.reevals)):
-        if value < 1:
-            raise ConfigError(f"{where}: {label} must be >= 1, got {value}")
-    if config.seed < 0:
-        raise ConfigError(f"{where}: seed must be >= 0, got {config.seed}")
+    checks = [
+        ("episodes", p.episodes, limits.EPISODES),
+        ("top_k", p.top_k, limits.TOP_K),
+        ("reevals", p.reevals, limits.REEVALS),
+        ("seed", config.seed, limits.SEED),
+    ]
+    if not config.is_reference:
+        checks.insert(0, ("budget_trials", config.budget_trials, limits.TRIALS))
+    for label, value, allowed in checks:
+        why = allowed.problem(value)
+        if why is not None:
+            raise ConfigError(f"{where}: {label} {why}")
 
 
 def _parse_optimizer(table: Any, where: str) -> OptimizerSpec:
@@ -372,8 +393,9 @@ def _parse_problem(table: Any, where: str) -> ProblemSpec | None:
     if not isinstance(name, str) or not name:
         raise ConfigError(f"{where}: problem.name must be a non-empty string")
     n_dims = _typed(table, "n_dims", int, 0, f"{where}: problem")
-    if n_dims < 1:
-        raise ConfigError(f"{where}: problem.n_dims must be >= 1")
+    why = limits.DIMENSIONS.problem(n_dims)
+    if why is not None:
+        raise ConfigError(f"{where}: problem.n_dims {why}")
     return ProblemSpec(
         name, n_dims, _settings(table.get("settings", {}), f"{where}: problem.settings")
     )
@@ -424,9 +446,30 @@ def _parse_trial(table: Any, where: str) -> TrialSpec:
         else:
             extra[key] = _scalar(value, f"{where}: trial.{key}")
     spec = TrialSpec(**known, extra=tuple(sorted(extra.items())))
-    if spec.d_exp_m <= 0:
-        raise ConfigError(f"{where}: trial.d_exp_m must be > 0")
+    check_trial_ranges(spec.settings_dict(), f"{where}: trial")
     return spec
+
+
+TRIAL_RANGES = {
+    "d_exp_m": limits.D_EXP_M,
+    "time_limit_s": limits.TIME_LIMIT_S,
+    "physics_steps_per_tick": limits.PHYSICS_STEPS_PER_TICK,
+}
+"""Trial settings with a range of their own; every other number must be finite."""
+
+
+def check_trial_ranges(settings: Mapping[str, Scalar], where: str) -> None:
+    """Raise ConfigError for a trial setting outside its range (NaN and inf included)."""
+    for key, value in settings.items():
+        allowed = TRIAL_RANGES.get(key)
+        if allowed is not None:
+            why = allowed.problem(value)
+        elif isinstance(value, float) and not math.isfinite(value):
+            why = f"must be a finite number, got {value!r}"
+        else:
+            why = None
+        if why is not None:
+            raise ConfigError(f"{where}.{key} {why}")
 
 
 def _parse_protocol(table: Any, where: str) -> ProtocolSpec:

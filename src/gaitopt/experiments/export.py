@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments.store import Store
+from gaitopt.outputs import atomic_write
 from gaitopt.params import PARAMETERS
 
 FORMATS = ("csv", "parquet")
@@ -44,7 +45,11 @@ def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
 
 
 def export(store: Store, out: Path | str, fmt: str) -> int:
-    """Write all trials to ``out`` as ``fmt`` (csv or parquet); returns the row count."""
+    """Write all trials to ``out`` as ``fmt`` (csv or parquet); returns the row count.
+
+    The file appears whole or not at all (written beside it, then renamed); its
+    folder must exist.
+    """
     if fmt not in FORMATS:
         raise ExportError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
     out = Path(out)
@@ -67,11 +72,10 @@ def export(store: Store, out: Path | str, fmt: str) -> int:
 
         schema = pa.schema([(c, kind(c)) for c in columns])
         table = pa.Table.from_pylist(data, schema=schema)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(table, out)
+        with atomic_write(out) as tmp:
+            pq.write_table(table, tmp)
         return len(data)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with out.open("w", newline="", encoding="utf-8") as f:
+    with atomic_write(out) as tmp, tmp.open("w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=columns)
         writer.writeheader()
         writer.writerows(data)

@@ -198,6 +198,7 @@ def _read_version(path: Path) -> int | None:
         tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         if not tables:
             return None
+        _check_intact(conn, path)
         if "meta" not in tables:
             raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
         row = conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
@@ -210,12 +211,36 @@ def _read_version(path: Path) -> int | None:
         conn.close()
 
 
+QUICK_CHECK_MAX_BYTES = 1 << 30
+"""Files up to this size get SQLite's ``quick_check`` when opened (it reads the whole file)."""
+
+
+def _check_intact(conn: sqlite3.Connection, path: Path) -> None:
+    """Raise StoreError unless SQLite's own ``quick_check`` finds the file intact.
+
+    Skipped for files over :data:`QUICK_CHECK_MAX_BYTES`, where it is not cheap.
+    """
+    if path.stat().st_size > QUICK_CHECK_MAX_BYTES:
+        return
+    rows = [r[0] for r in conn.execute("PRAGMA quick_check(3)")]
+    if rows != ["ok"]:
+        detail = "; ".join(str(r) for r in rows)
+        raise StoreError(
+            f"{path}: damaged database (SQLite's quick_check: {detail}); left untouched "
+            "(restore a copy, or use another --db)"
+        )
+
+
 def open_store(path: Path | str, *, create: bool = True, read_only: bool = False) -> Store:
     """Open (or create) the database at ``path``.
 
+    An existing file must be a regular file holding a gaitopt database (or nothing
+    yet: an empty file) that SQLite's ``quick_check`` finds intact.
+
     With ``read_only`` the file must exist and nothing is ever written to it or
-    created beside it (``gaitopt experiment --dry-run``); a file without tables yet
-    reads as an empty database, as a run would start it.
+    created beside it (``status``, ``export``, ``report``, ``walk --run``, ``robot
+    status``, ``experiment --dry-run``); a file without tables yet reads as an empty
+    database, as a run would start it, and a file the user may only read works.
 
     Raises:
         StoreError: the file is missing (with ``create=False`` or ``read_only``), is
@@ -224,6 +249,8 @@ def open_store(path: Path | str, *, create: bool = True, read_only: bool = False
     """
     path = Path(path)
     version = None
+    if path.exists() and not path.is_file():
+        raise StoreError(f"{path}: not a regular file, so not a gaitopt database; left untouched")
     if path.exists():
         version = _read_version(path)
         if version is not None and version != SCHEMA_VERSION:

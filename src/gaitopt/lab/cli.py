@@ -11,14 +11,16 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import os
+import sqlite3
 import sys
 import traceback
 from collections.abc import Callable
 from pathlib import Path
 
-from gaitopt.argtypes import fail, non_negative_int, positive_int
+from gaitopt import limits
+from gaitopt.argtypes import fail, ranged
+from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
@@ -29,6 +31,7 @@ from gaitopt.lab.request import TrialRequest, write_json
 from gaitopt.lab.runner import run_unattended
 from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
 from gaitopt.lab.track import TrackError, read_csv
+from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME
 
 DEFAULT_CONFIG = "real"
@@ -43,6 +46,7 @@ _EXPECTED = (
     RecordError,
     TrackError,
     DriverError,
+    OutputError,
 )
 
 
@@ -53,6 +57,8 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
             return command(args)
         except _EXPECTED as exc:
             return fail(str(exc))
+        except sqlite3.DatabaseError as exc:  # damage quick_check did not see
+            return fail(f"{args.db}: damaged database ({exc}); left untouched")
         except BrokenPipeError:  # `gaitopt robot next jupp | head`: the step is committed
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())
@@ -66,19 +72,6 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
             return EXIT_INTERRUPTED
 
     return run
-
-
-def _number(kind: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number of {kind}, got {text!r}") from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"expected a finite number of {kind}, got {text!r}")
-        return value
-
-    return parse
 
 
 def _value(text: str, option: str) -> float:
@@ -115,12 +108,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="configuration name or TOML file (default: real: the starred parameters, "
         "d_exp = 3 m, PGRL 2 from the hand-tuned gait)",
     )
-    p.add_argument("--trials", type=positive_int, default=None, help="budget (default: 1000)")
-    p.add_argument("--d-exp", type=_number("metres"), default=None, help="d_exp (default: 3 m)")
-    p.add_argument("--seed", type=non_negative_int, default=None, help="seed of the optimiser")
+    p.add_argument(
+        "--trials", type=ranged(limits.TRIALS), default=None, help="budget (default: 1000)"
+    )
+    p.add_argument(
+        "--d-exp", type=ranged(limits.D_EXP_M), default=None, help="d_exp (default: 3 m)"
+    )
+    p.add_argument("--seed", type=seed_type, default=None, help="seed of the optimiser")
     p.add_argument(
         "--heading-deg",
-        type=_number("degrees"),
+        type=ranged(limits.HEADING_DEG),
         default=0.0,
         help="direction of the straight walk in the tracker's frame, counter-clockwise "
         "from its +x axis (default: 0)",
@@ -143,16 +140,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--track", type=Path, default=None, help="tracker CSV: t, x, y rows (s, m)")
     p.add_argument("--fell", action="store_true", help="the robot fell before d_exp")
     p.add_argument(
-        "--trial", type=positive_int, default=None, help="refuse unless this trial is pending"
+        "--trial",
+        type=ranged(limits.TRIALS),
+        default=None,
+        help="refuse unless this trial is pending",
     )
     p.set_defaults(func=record_command)
 
     p = add("discard", "drop the pending trial (not the gait's fault); it is asked again")
     p.add_argument("--why", required=True, help="the reason, kept in the log")
     p.add_argument(
-        "--trial", type=positive_int, default=None, help="refuse unless this trial is pending"
+        "--trial",
+        type=ranged(limits.TRIALS),
+        default=None,
+        help="refuse unless this trial is pending",
     )
     p.set_defaults(func=discard_command)
+
+    p = add(
+        "void",
+        "take back a recorded trial found wrong afterwards (a typing error): it is logged "
+        "with the reason, the optimiser is rebuilt without it, and it is asked again",
+    )
+    p.add_argument(
+        "--trial", type=ranged(limits.TRIALS), required=True, help="the recorded trial (from 1)"
+    )
+    p.add_argument("--why", required=True, help="the reason, kept in the log")
+    p.add_argument(
+        "--and-later",
+        action="store_true",
+        help="also void the trials chosen after it (they depend on its fitness)",
+    )
+    p.set_defaults(func=void_command)
 
     p = add("status", "progress, the best so far, and a plot of every trial (Fig. 5)")
     p.add_argument(
@@ -167,7 +186,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--driver", required=True, help="sim (the simulated robot) or MODULE:CLASS (your driver)"
     )
     p.add_argument(
-        "--max-trials", type=positive_int, default=None, help="stop after this many trials"
+        "--max-trials",
+        type=ranged(limits.TRIALS),
+        default=None,
+        help="stop after this many trials",
     )
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=run_command)
@@ -188,8 +210,6 @@ def start_command(args: argparse.Namespace) -> int:
         raise cfg.ConfigError(f"{group.name!r} holds several configurations; pick one: {names}")
     config = group.configurations[0].with_overrides(budget_trials=args.trials, seed=args.seed)
     if args.d_exp is not None:
-        if args.d_exp <= 0:
-            return fail(f"--d-exp must be positive, got {args.d_exp:g}")
         config = dataclasses.replace(
             config, trial=dataclasses.replace(config.trial, d_exp_m=args.d_exp)
         )
@@ -208,6 +228,9 @@ def start_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def next_command(args: argparse.Namespace) -> int:
+    out = check_file(
+        args.out or _beside_db(args, ".next.json"), option="--out", suffixes=(".json",)
+    )  # before anything is stored
     with open_store(args.db, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         request = session.next()
@@ -220,7 +243,7 @@ def next_command(args: argparse.Namespace) -> int:
             print(f"run {args.name!r} is finished: {progress.recorded} trials recorded")
             print(_best_line(progress))
         return 0
-    path = write_json(request, args.out or _beside_db(args, ".next.json"))
+    path = write_json(request, out)
     if args.json:
         print(json.dumps(request.as_json(), indent=2))
         return 0
@@ -267,17 +290,40 @@ def discard_command(args: argparse.Namespace) -> int:
 
 
 @_guarded
+def void_command(args: argparse.Namespace) -> int:
+    with open_store(args.db, create=False) as store, store.exclusive():
+        session = Session.open(store, args.name)
+        voided = session.void(args.trial, args.why, and_later=args.and_later)
+        pending = session.progress().pending
+    listed = ", ".join(str(t) for t in voided)
+    print(
+        f"trial{'s' if len(voided) > 1 else ''} {listed} voided ({' '.join(args.why.split())}); "
+        f"the optimiser is rebuilt without {'them' if len(voided) > 1 else 'it'}; "
+        f"gaitopt robot next {args.name}{_db_option(args)} asks for trial {pending}"
+    )
+    return 0
+
+
+@_guarded
 def status_command(args: argparse.Namespace) -> int:
     plot_path: Path | None = None
     plot_note = ""
-    with open_store(args.db, create=False) as store:
+    plot_to = None
+    if args.plot is not None and not args.no_plot:
+        plot_to = check_file(args.plot, option="--plot", suffixes=(".png",))
+    elif not args.no_plot:
+        try:
+            plot_to = check_file(_beside_db(args, ".png"), option="plot", suffixes=(".png",))
+        except OutputError as exc:  # a folder the user may only read: status without plot
+            plot_note = f"no plot: {exc} (give --plot FILE.png)"
+    with open_store(args.db, read_only=True) as store:
         session = Session.open(store, args.name)
         progress = session.progress()
-        if not args.no_plot:
+        if plot_to is not None:
             from gaitopt.lab.plot import PlotUnavailable, plot_run
 
             try:
-                plot_path = plot_run(store, args.name, args.plot or _beside_db(args, ".png"))
+                plot_path = plot_run(store, args.name, plot_to)
             except PlotUnavailable as exc:
                 plot_note = str(exc)
     if args.json:
@@ -393,7 +439,9 @@ def _status_text(progress: Progress) -> str:
         f"run {progress.run!r} ({progress.configuration}, d_exp {progress.d_exp_m:g} m, "
         f"heading {progress.heading_deg:g} deg)",
         f"trials: {progress.recorded}/{progress.budget_trials} recorded, "
-        f"{progress.discarded} discarded; {state}",
+        f"{progress.discarded} discarded"
+        + (f", {progress.voided} voided" if progress.voided else "")
+        + f"; {state}",
         _best_line(progress),
         "current policy: "
         + ("not yet evaluated" if mean is None else f"mean fitness {mean:.3f}")

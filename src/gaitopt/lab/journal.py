@@ -10,9 +10,14 @@ Next to them the lab keeps, in the same file:
   are logged, not told to the optimiser, and the same request is issued again.
 - ``lab_tracks``: the tracker's rows of each recorded trial (JSON arrays), the raw
   evidence behind its distance and time.
+- ``lab_voids``: recorded trials taken back with a reason (``gaitopt robot void``):
+  the whole trial row, its issued request and its track, as JSON, so nothing is
+  lost; the trial itself leaves ``trials`` (and ``lab_issued``, ``lab_tracks``), so
+  the optimiser, rebuilt by replay, never hears of it and the trial is issued again.
 
 The tables are created on demand with ``CREATE TABLE IF NOT EXISTS`` by
-``gaitopt robot start``; they only add to schema version 1, whose readers ignore them.
+``gaitopt robot start`` (``lab_voids`` by the first ``void``); they only add to
+schema version 1, whose readers ignore them.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass
+from typing import Any
 
 from gaitopt.experiments.store import Store
 from gaitopt.lab.track import Track
@@ -51,6 +57,17 @@ CREATE TABLE IF NOT EXISTS lab_tracks (
     x_m TEXT NOT NULL,
     y_m TEXT NOT NULL,
     PRIMARY KEY (run, trial_index)
+);
+CREATE TABLE IF NOT EXISTS lab_voids (
+    run TEXT NOT NULL REFERENCES runs(name),
+    trial_index INTEGER NOT NULL,
+    void INTEGER NOT NULL,
+    why TEXT NOT NULL,
+    voided_utc TEXT NOT NULL,
+    trial TEXT NOT NULL,
+    issued TEXT,
+    track TEXT,
+    PRIMARY KEY (run, trial_index, void)
 )
 """
 
@@ -81,16 +98,21 @@ def utc_now() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
 
-def has_tables(store: Store) -> bool:
+def _has_table(store: Store, name: str) -> bool:
     row = store.connection.execute(
-        "SELECT COUNT(*) FROM sqlite_master WHERE type='table' AND name='lab_issued'"
+        "SELECT COUNT(*) FROM sqlite_master WHERE type='table' AND name=?", (name,)
     ).fetchone()
     return bool(row[0])
 
 
+def has_tables(store: Store) -> bool:
+    """Whether the file holds robot runs (``lab_issued``, made by ``robot start``)."""
+    return _has_table(store, "lab_issued")
+
+
 def ensure_tables(store: Store) -> None:
-    """Create the lab's tables if the file has none yet (one commit)."""
-    if has_tables(store):
+    """Create the lab's tables the file lacks (one commit; nothing if it has all)."""
+    if all(_has_table(store, t) for t in ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")):
         return
     with store.transaction():
         for statement in _SCHEMA.split(";"):
@@ -190,3 +212,104 @@ def load_track(store: Store, run: str, trial_index: int) -> Track | None:
         return None
     t, x, y = (np.array(json.loads(a), dtype=float) for a in row)
     return Track(t, x, y)
+
+
+# --- voids ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Void:
+    """A recorded trial taken back (its ``void``-th time), with the reason and the trial."""
+
+    trial_index: int
+    void: int
+    why: str
+    voided_utc: str
+    trial: dict[str, Any]
+
+
+def void_count(store: Store, run: str, trial_index: int) -> int:
+    """How often trial ``trial_index`` was voided (0 in a file without ``lab_voids``)."""
+    if not _has_table(store, "lab_voids"):
+        return 0
+    (count,) = store.connection.execute(
+        "SELECT COUNT(*) FROM lab_voids WHERE run=? AND trial_index=?", (run, trial_index)
+    ).fetchone()
+    return int(count)
+
+
+def voids(store: Store, run: str) -> list[Void]:
+    """Every void of ``run``, in trial order."""
+    if not _has_table(store, "lab_voids"):
+        return []
+    return [
+        Void(i, n, why, utc, json.loads(trial))
+        for i, n, why, utc, trial in store.connection.execute(
+            "SELECT trial_index, void, why, voided_utc, trial FROM lab_voids WHERE run=? "
+            "ORDER BY trial_index, void",
+            (run,),
+        )
+    ]
+
+
+def _row(store: Store, query: str, args: tuple[Any, ...]) -> dict[str, Any] | None:
+    cursor = store.connection.execute(query, args)
+    row = cursor.fetchone()
+    if row is None:
+        return None
+    return dict(zip([d[0] for d in cursor.description], row, strict=True))
+
+
+def void_trials(store: Store, run: str, episode: int, reasons: dict[int, str]) -> None:
+    """Take the recorded trials ``reasons`` names (index -> why) back, in one commit.
+
+    Each trial's row, issued request and track move into ``lab_voids``; if its
+    episode was done, it is open again (its K best are chosen again when it ends).
+    """
+    ensure_tables(store)
+    conn = store.connection
+    with store.transaction():
+        for index, why in sorted(reasons.items()):
+            where = (run, episode, index)
+            trial = _row(
+                store,
+                "SELECT * FROM trials WHERE run=? AND phase='search' AND episode=? "
+                "AND trial_index=?",
+                where,
+            )
+            if trial is None:
+                raise ValueError(f"trial index {index} of run {run!r} is not recorded")
+            issued_row = _row(
+                store, "SELECT * FROM lab_issued WHERE run=? AND trial_index=?", (run, index)
+            )
+            track_row = _row(
+                store, "SELECT * FROM lab_tracks WHERE run=? AND trial_index=?", (run, index)
+            )
+            (count,) = conn.execute(
+                "SELECT COUNT(*) FROM lab_voids WHERE run=? AND trial_index=?", (run, index)
+            ).fetchone()
+            conn.execute(
+                "INSERT INTO lab_voids VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                (
+                    run,
+                    index,
+                    count + 1,
+                    why,
+                    utc_now(),
+                    json.dumps(trial),
+                    None if issued_row is None else json.dumps(issued_row),
+                    None if track_row is None else json.dumps(track_row),
+                ),
+            )
+            conn.execute(
+                "DELETE FROM trials WHERE run=? AND phase='search' AND episode=? AND trial_index=?",
+                where,
+            )
+            conn.execute("DELETE FROM lab_issued WHERE run=? AND trial_index=?", (run, index))
+            conn.execute("DELETE FROM lab_tracks WHERE run=? AND trial_index=?", (run, index))
+        conn.execute(
+            "UPDATE episodes SET status='running', best_x=NULL, best_mean=NULL, "
+            "best_samples=NULL WHERE run=? AND episode=? AND status='done'",
+            (run, episode),
+        )
+        conn.execute("DELETE FROM individuals WHERE run=? AND episode=?", (run, episode))

@@ -17,8 +17,12 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from gaitopt import limits
 from gaitopt.fitness import fitness
 from gaitopt.lab.track import Projection, Track
+
+DISTANCE_TOLERANCE = 1e-9
+"""A recorded distance may exceed d_exp by this fraction (rounding), no more."""
 
 
 class RecordError(ValueError):
@@ -70,11 +74,19 @@ def check_measurement(m: Measurement) -> None:
         raise RecordError(f"the distance cannot be negative, got {m.distance_m:g} m")
     if m.time_s <= 0.0:
         raise RecordError(f"the time must be positive, got {m.time_s:g} s")
+    why = limits.MEASURED_TIME_S.problem(m.time_s)
+    if why is not None:
+        raise RecordError(f"the time of a trial {why} (seconds)")
 
 
 def check_against_run(m: Measurement, *, d_exp_m: float, v_max_mps: float) -> None:
     """Raise :class:`RecordError` for a measurement that contradicts the run's settings."""
     check_measurement(m)
+    if m.distance_m > d_exp_m * (1.0 + DISTANCE_TOLERANCE):
+        raise RecordError(
+            f"a distance of {m.distance_m:g} m is beyond this run's d_exp = {d_exp_m:g} m, "
+            "where every trial ends; record at most d_exp (and check the units: metres)"
+        )
     speed = m.distance_m / m.time_s
     if speed > v_max_mps:
         raise RecordError(

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from gaitopt.outputs import atomic_write
 from gaitopt.params import PARAMETER_BY_NAME, PARAMETERS, GaitParams
 
 FORMAT = "gaitopt-trial/1"
@@ -110,16 +111,14 @@ def from_json(data: dict[str, Any]) -> TrialRequest:
 
 
 def write_json(request: TrialRequest, path: Path | str) -> Path:
-    """Write the request file atomically (a reader never sees half a file)."""
+    """Write the request file atomically (a reader never sees half a file, a failure
+    leaves none); its folder must exist."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     text = json.dumps(request.as_json(), indent=2) + "\n"
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
+    with atomic_write(path) as tmp, open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(tmp, path)
     return path
 
 

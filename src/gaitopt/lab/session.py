@@ -122,6 +122,7 @@ class Progress:
     budget_trials: int
     recorded: int
     discarded: int
+    voided: int
     pending: int | None
     pending_issued: bool
     best: Best | None
@@ -145,12 +146,17 @@ class Progress:
 
 @dataclass
 class _Replay:
-    """The optimiser told every stored trial, and the request now pending."""
+    """The optimiser told every stored trial, and the request now pending.
+
+    ``batches``: the index ranges of the batches asked so far, in order (the last
+    one holds the pending trial).
+    """
 
     optimizer: Optimizer
     records: dict[int, TrialRecord]
     pending_index: int | None
     pending: Request | None
+    batches: tuple[range, ...] = ()
 
 
 def _identity(config: Configuration, lab: LabSettings) -> dict[str, Any]:
@@ -375,7 +381,7 @@ class Session:
         check_against_run(measurement, d_exp_m=self.d_exp_m, v_max_mps=self.v_max_mps)
         out = outcome(measurement, d_exp_m=self.d_exp_m, v_max_mps=self.v_max_mps)
         out["source"] = "track" if track is not None else "measurement"
-        out["attempt"] = 1 + journal.discard_count(self.store, self.run, index)
+        out["attempt"] = self._attempt(index)
         if track is not None:
             out["track_rows"] = track.n_rows
             out["heading_deg"] = self.lab.heading_deg
@@ -392,8 +398,9 @@ class Session:
             params=issued.params,
         )
         self.store.record_trial(self.run, record)  # committed before anything else is asked
-        if index + 1 == self.budget_trials:
-            self._finish(self._replay())
+        after = self._replay()
+        if after.pending_index is None:
+            self._finish(after)
         return record
 
     def discard(self, why: str, *, trial: int | None = None) -> int:
@@ -407,6 +414,48 @@ class Session:
         state = self._replay()
         index, _ = self._pending_issued(state, trial, "discard")
         return journal.add_discard(self.store, self.run, index, why)
+
+    def void(self, trial: int, why: str, *, and_later: bool = False) -> list[int]:
+        """Take recorded trial ``trial`` (1-based) back: a record found wrong afterwards.
+
+        The trial's row moves to the log with ``why`` (``journal.void_trials``), the
+        optimiser is rebuilt by replay without it, and the same request is issued
+        again. Trials of later batches were chosen after the optimiser was told the
+        voided fitness, so they depend on it: they are voided with it when
+        ``and_later`` is set, and refused otherwise. Trials of its own batch were
+        chosen before and stay.
+
+        Returns:
+            The 1-based trials voided, in order.
+
+        Raises:
+            SessionError: an empty reason, a trial not recorded, or later trials that
+                depend on it without ``and_later``. Nothing is written then.
+        """
+        why = " ".join(why.split())
+        if not why:
+            raise SessionError("say why the trial is voided (--why TEXT)")
+        state = self._replay()
+        index = trial - 1
+        if index not in state.records:
+            recorded = len(state.records)
+            raise SessionError(
+                f"trial {trial} is not recorded, so there is nothing to void "
+                f"({recorded} trials recorded; a pending trial is discarded instead)"
+            )
+        batch = next(b for b in state.batches if index in b)
+        later = sorted(i for i in state.records if i >= batch.stop)
+        if later and not and_later:
+            raise SessionError(
+                f"trials {later[0] + 1}..{later[-1] + 1} were chosen after trial {trial}'s "
+                "fitness was told to the optimiser, so they depend on it; void them with it "
+                "(add --and-later), or leave trial "
+                f"{trial} as it is"
+            )
+        reasons = {index: why}
+        reasons.update({i: f"chosen after voided trial {trial} ({why})" for i in later})
+        journal.void_trials(self.store, self.run, EPISODE, reasons)
+        return [i + 1 for i in sorted(reasons)]
 
     def progress(self) -> Progress:
         """Counts, the best trial, the optimiser's recommendation and every fitness."""
@@ -432,6 +481,7 @@ class Session:
             budget_trials=self.budget_trials,
             recorded=len(records),
             discarded=len(journal.discards(self.store, self.run)),
+            voided=len(journal.voids(self.store, self.run)),
             pending=None if state.pending_index is None else state.pending_index + 1,
             pending_issued=issued,
             best=best,
@@ -486,7 +536,7 @@ class Session:
         return make_request(
             run=self.run,
             trial=index + 1,
-            attempt=1 + journal.discard_count(self.store, self.run, index),
+            attempt=self._attempt(index),
             budget_trials=self.budget_trials,
             d_exp_m=self.d_exp_m,
             heading_deg=self.lab.heading_deg,
@@ -497,39 +547,57 @@ class Session:
             issued_utc=journal.utc_now() if issued is None else issued.issued_utc,
         )
 
+    def _attempt(self, index: int) -> int:
+        """1 + how often trial ``index`` was discarded or voided."""
+        return (
+            1
+            + journal.discard_count(self.store, self.run, index)
+            + journal.void_count(self.store, self.run, index)
+        )
+
     def _replay(self) -> _Replay:
-        """Rebuild the optimiser and tell it the stored trials, batch by batch in order."""
+        """Rebuild the optimiser and tell it the stored trials, batch by batch in order.
+
+        The pending trial is the first one missing; later trials of its batch may be
+        stored (a trial voided inside its batch), later batches may not.
+        """
         optimizer = registry_optimizer(self.config, EPISODE)
         records = self.store.search_trials(self.run, EPISODE)
         budget = self.budget_trials
         told = 0
+        batches: list[range] = []
         while told < budget:
             batch = optimizer.ask(budget - told)
             if not batch or len(batch) > budget - told:
                 raise RuntimeError(
                     f"the optimiser asked for {len(batch)} trials, {budget - told} left"
                 )
+            batches.append(range(told, told + len(batch)))
+            missing = None
             for i, request in enumerate(batch):
                 index = told + i
                 stored = records.get(index)
                 if stored is None:
-                    later = [k for k in records if k > index]
-                    if later:
-                        raise ReplayError(
-                            f"run {self.run!r}: trial {later[0] + 1} is stored but trial "
-                            f"{index + 1} is not"
-                        )
-                    return _Replay(optimizer, records, index, request)
+                    missing = (index, request) if missing is None else missing
+                    continue
                 if not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
                     raise ReplayError(
                         f"run {self.run!r}, trial {index + 1}: the optimiser now asks for "
                         "another vector than the stored trial's (its code or settings "
                         "changed since); use another --db"
                     )
+            if missing is not None:
+                later = [k for k in records if k >= told + len(batch)]
+                if later:
+                    raise ReplayError(
+                        f"run {self.run!r}: trial {later[0] + 1} is stored but trial "
+                        f"{missing[0] + 1} is not"
+                    )
+                return _Replay(optimizer, records, missing[0], missing[1], tuple(batches))
             for i, request in enumerate(batch):
                 optimizer.tell(request.id, records[told + i].fitness)
             told += len(batch)
-        return _Replay(optimizer, records, None, None)
+        return _Replay(optimizer, records, None, None, tuple(batches))
 
     def _ensure_episode(self) -> None:
         if EPISODE not in self.store.episode_status(self.run):

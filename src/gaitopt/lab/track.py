@@ -165,34 +165,64 @@ def _top_speed(t: np.ndarray, along: np.ndarray) -> float | None:
 # --- CSV --------------------------------------------------------------------------------
 
 
-def parse_csv(text: str, *, where: str = "track") -> Track:
-    """Rows ``t, x, y`` (seconds, metres), comma-separated.
+COLUMNS = ("t", "x", "y")
+"""The columns a track needs: time (s) and position (m) in the tracker's frame."""
 
-    One header row of names is allowed (``t,x,y`` or any non-numeric first row); lines
-    starting with ``#`` and blank lines are skipped; further columns are ignored.
+MAX_CSV_BYTES = 64 << 20
+"""A track is a small text file (a 100 Hz tracker writes about 2 MB an hour)."""
+
+
+def _header_columns(row: list[str], where: str, line_no: int) -> tuple[int, int, int]:
+    """The positions of t, x and y in a header row (names in any order, any case)."""
+    names = [c.strip().lower() for c in row]
+    missing = [c for c in COLUMNS if c not in names]
+    if missing:
+        raise TrackError(
+            f"{where}: line {line_no}: the header {','.join(c.strip() for c in row)!r} "
+            f"has no column {missing[0]!r}; name the columns t, x, y (any order)"
+        )
+    t, x, y = (names.index(c) for c in COLUMNS)
+    return t, x, y
+
+
+def parse_csv(text: str, *, where: str = "track") -> Track:
+    """Rows of time (s) and position (m), comma-separated.
+
+    The columns are found by name: a first row of names (``t,x,y``, in any order and
+    case, among other columns) says where they are. A file without a header row
+    holds ``t, x, y`` in that order. Lines starting with ``#`` and blank lines are
+    skipped; further columns are ignored.
 
     Raises:
-        TrackError: with the file and line of the first problem.
+        TrackError: with the file and line of the first problem (a header without
+            one of t, x, y included).
     """
     rows: list[tuple[float, float, float]] = []
-    header_allowed = True
+    columns: tuple[int, int, int] | None = None
     for line_no, row in enumerate(csv.reader(io.StringIO(text)), start=1):
         if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
             continue
-        if len(row) < 3:
-            raise TrackError(f"{where}: line {line_no}: expected t, x, y, got {len(row)} column(s)")
-        try:
-            values = tuple(float(c) for c in row[:3])
-        except ValueError:
-            if header_allowed:
-                header_allowed = False
+        if columns is None:
+            try:
+                [float(c) for c in row[:3]]
+                columns = (0, 1, 2)
+            except ValueError:
+                columns = _header_columns(row, where, line_no)
                 continue
+        if len(row) <= max(columns):
             raise TrackError(
-                f"{where}: line {line_no}: t, x and y must be numbers, got {row[:3]}"
+                f"{where}: line {line_no}: expected {max(columns) + 1} columns "
+                f"(t, x, y), got {len(row)}"
+            )
+        cells = [row[i] for i in columns]
+        try:
+            values = tuple(float(c) for c in cells)
+        except ValueError:
+            raise TrackError(
+                f"{where}: line {line_no}: t, x and y must be numbers, got {cells}"
             ) from None
-        header_allowed = False
         if not all(math.isfinite(v) for v in values):
-            raise TrackError(f"{where}: line {line_no}: t, x and y must be finite, got {row[:3]}")
+            raise TrackError(f"{where}: line {line_no}: t, x and y must be finite, got {cells}")
         if rows and values[0] <= rows[-1][0]:
             raise TrackError(
                 f"{where}: line {line_no}: time goes backwards or stands still "
@@ -206,12 +236,18 @@ def parse_csv(text: str, *, where: str = "track") -> Track:
 
 
 def read_csv(path: Path | str) -> Track:
-    """:func:`parse_csv` of a file. Raises TrackError (also for an unreadable file)."""
+    """:func:`parse_csv` of a file. Raises TrackError (also for an unreadable file,
+    one that is not a regular file, or one over :data:`MAX_CSV_BYTES`)."""
     path = Path(path)
+    if not path.exists():
+        raise TrackError(f"{path}: no such file")
+    if not path.is_file():
+        raise TrackError(f"{path}: not a regular file, so not a tracker's CSV file")
+    size = path.stat().st_size
+    if size > MAX_CSV_BYTES:
+        raise TrackError(f"{path}: {size} bytes, too large for a track (at most {MAX_CSV_BYTES})")
     try:
         text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise TrackError(f"{path}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise TrackError(f"{path}: cannot read: {exc}") from None
     return parse_csv(text, where=str(path))

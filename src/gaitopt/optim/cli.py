@@ -16,7 +16,9 @@ import math
 import types
 from typing import Any, NoReturn
 
-from gaitopt.argtypes import EXIT_USAGE, fail
+from gaitopt import limits
+from gaitopt.argtypes import EXIT_USAGE, fail, ranged
+from gaitopt.argtypes import seed as seed_type
 from gaitopt.optim import registry
 from gaitopt.optim.peers import MissingExtraError
 from gaitopt.optim.problems import problem_names
@@ -52,11 +54,18 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--problem", help=f"synthetic problem: {', '.join(problem_names())}")
-    p.add_argument("--dim", type=int, default=8, help="N, dimensions of the problem (default 8)")
+    p.add_argument(
+        "--dim",
+        type=ranged(limits.DIMENSIONS),
+        default=8,
+        help="N, dimensions of the problem (default 8)",
+    )
     p.add_argument("--method", default="pgrl", help=f"{', '.join(registry.methods())}")
     p.add_argument("--preset", help="a preset of the method (see --list)")
-    p.add_argument("--trials", type=int, default=1000, help="trial budget (default 1000)")
-    p.add_argument("--seed", type=int, default=0, help="seeds the optimiser and the noise")
+    p.add_argument(
+        "--trials", type=ranged(limits.TRIALS), default=1000, help="trial budget (default 1000)"
+    )
+    p.add_argument("--seed", type=seed_type, default=0, help="seeds the optimiser and the noise")
     p.add_argument(
         "--set",
         dest="settings",

@@ -18,7 +18,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt.argtypes import EXIT_USAGE, fail
+from gaitopt import limits
+from gaitopt.argtypes import EXIT_USAGE, fail, ranged
+from gaitopt.outputs import OutputError, check_file, check_folder
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
@@ -40,11 +42,13 @@ def _add_video_options(parser: argparse.ArgumentParser, *, default_seconds: floa
     parser.add_argument(
         "--size", type=_size, default=(640, 360), metavar="WxH", help="frame size (640x360)"
     )
-    parser.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    parser.add_argument(
+        "--fps", type=ranged(limits.FPS), default=30.0, help="frames per second (30)"
+    )
     what = "the whole trial" if default_seconds is None else f"{default_seconds:g}"
     parser.add_argument(
         "--video-seconds",
-        type=float,
+        type=ranged(limits.VIDEO_SECONDS),
         default=default_seconds,
         metavar="S",
         help=f"film (and simulate) at most S seconds; 0 = the whole trial (default: {what})",
@@ -85,7 +89,10 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
         "--run", default=None, metavar="NAME", help="walk the best gait of this stored run"
     )
     parser.add_argument(
-        "--episode", type=int, default=None, help="with --run: the best of this episode"
+        "--episode",
+        type=ranged(limits.EPISODE_INDEX),
+        default=None,
+        help="with --run: the best of this episode",
     )
     defaults = {k: parser.get_default(k) for k in ("d_exp", "time_limit", "seed")}
 
@@ -97,6 +104,10 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
         if args.video is None and not args.viewer and args.run is None:
             return plain(args)
         if args.video is not None:
+            try:
+                check_file(args.video, option="--video", suffixes=(".mp4",))
+            except OutputError as exc:
+                return fail(str(exc))
             from gaitopt.report.video import select_headless_gl
 
             select_headless_gl()  # before anything imports mujoco
@@ -163,7 +174,11 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
         else:
             from gaitopt.sim.trial import run_trial
 
-            outcome, frames = run_trial(params, settings, seed), None
+            progress = main_cli.TrialProgress(settings.time_limit_s)
+            try:
+                outcome, frames = run_trial(params, settings, seed, on_tick=progress), None
+            finally:
+                progress.finish()
     except (ValueError, VideoError) as exc:
         return fail(str(exc))
     except KeyboardInterrupt:
@@ -197,7 +212,7 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
 
     db = args.db or DEFAULT_DB
     try:
-        with open_store(db, create=False) as store:
+        with open_store(db, read_only=True) as store:
             gait = stored_gait(store, args.run, args.episode)
     except (StoreError, GaitLookupError) as exc:
         fail(str(exc.args[0] if exc.args else exc))
@@ -245,7 +260,8 @@ def report_command(args: argparse.Namespace) -> int:
 
     try:
         video = None if args.no_video else _video_settings(args, "")
-    except ValueError as exc:
+        check_folder(args.out, option="--out")
+    except (ValueError, OutputError) as exc:
         return fail(str(exc))
     settings = ReportSettings(video=video, embed=not args.link)
 
@@ -254,7 +270,7 @@ def report_command(args: argparse.Namespace) -> int:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
     try:
-        with open_store(args.db, create=False) as store:
+        with open_store(args.db, read_only=True) as store:
             pages = write_report(store, args.out, settings=settings, progress=progress)
     except StoreError as exc:
         return fail(str(exc))
