@@ -83,7 +83,10 @@ def test_settings_override_reach_the_optimiser(capsys):
         # without --problem, optimize runs a configuration on the robot (experiments)
         (["--method", "pso"], "--method apply to --problem"),
         (["--problem", "cliff", "--dim", "0"], "argument --dim: must be in [1, 1000], got 0"),
-        (["--problem", "cliff", "--trials", "0"], "argument --trials: must be in [1, 100000], got 0"),
+        (
+            ["--problem", "cliff", "--trials", "0"],
+            "argument --trials: must be in [1, 100000], got 0",
+        ),
         (["--problem", "cliff", "--dim", "x"], "expected a whole number in [1, 1000], got 'x'"),
         (["--problem", "cliff", "--set", "eta_min=nan"], "must be finite"),
         (["--problem", "cliff", "--set", "bogus=1"], "unknown setting(s) bogus"),

@@ -255,7 +255,7 @@ def resolve(name: str) -> Group:
     if not name.strip():
         raise ConfigError("give a configuration name or a TOML file, got ''")
     path = Path(name)
-    if name.endswith(".toml") or path.is_file():
+    if name.endswith(".toml") or path.is_file() or (path.exists() and not path.is_dir()):
         return load_file(path)
     groups = builtin_groups()
     if name in groups:

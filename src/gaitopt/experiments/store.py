@@ -224,7 +224,7 @@ def _check_intact(conn: sqlite3.Connection, path: Path) -> None:
         return
     rows = [r[0] for r in conn.execute("PRAGMA quick_check(3)")]
     if rows != ["ok"]:
-        detail = "; ".join(str(r) for r in rows)
+        detail = "; ".join(" ".join(str(r).split()) for r in rows)  # one line
         raise StoreError(
             f"{path}: damaged database (SQLite's quick_check: {detail}); left untouched "
             "(restore a copy, or use another --db)"
