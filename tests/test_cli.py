@@ -79,3 +79,31 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     proc.wait(timeout=60)
     assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
     assert proc.returncode == 141
+
+
+def test_a_long_trial_shows_its_progress_and_a_short_one_prints_nothing(capsys):
+    from gaitopt.cli import PROGRESS_AFTER_WALL_S, TrialProgress
+
+    now = [0.0]
+    quick = TrialProgress(60.0)
+    quick._clock = lambda: now[0]
+    quick._start, quick._next = 0.0, PROGRESS_AFTER_WALL_S
+    for tick in range(100):  # 100 ticks within the first seconds of wall time
+        now[0] = tick * PROGRESS_AFTER_WALL_S / 200
+        quick(None, tick * 0.02)
+    quick.finish()
+    assert capsys.readouterr().err == ""
+
+    slow = TrialProgress(600.0)
+    slow._clock = lambda: now[0]
+    slow._start, slow._next = 0.0, PROGRESS_AFTER_WALL_S
+    for tick in range(1001):  # a tick every 10 ms of wall time: 10 s
+        now[0] = tick / 100
+        slow(None, tick * 0.02)
+    slow.finish()
+    err = capsys.readouterr().err
+    assert err.endswith("\n") and err.count("\n") == 1  # one line, rewritten in place
+    shown = err.strip("\n").split("\r")[1:]
+    assert shown[0] == "walk: 6.0 of at most 600 s simulated (3 s wall)"
+    assert shown[-1] == "walk: 20.0 of at most 600 s simulated (10 s wall)"
+    assert len(shown) == 15  # twice a second from 3 s to 10 s

@@ -81,6 +81,20 @@ def issued_run(tmp_path, capsys):
     return db
 
 
+def test_void_takes_a_recorded_trial_back_and_next_asks_for_it_again(issued_run, capsys):
+    db = issued_run  # trial 1 recorded (0.5 m in 5 s), trial 2 issued, same batch
+    argv = ["void", "jupp", "--db", db, "--trial", "1", "--why", "typed 0.5 for 0.05"]
+    assert robot(*argv) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("trial 1 voided (typed 0.5 for 0.05)") and "asks for trial 1" in out
+    assert stored_trials(db, "jupp") == []
+    assert robot("next", "jupp", "--db", db, "--json") == 0
+    request = json.loads(capsys.readouterr().out)
+    assert request["trial"] == 1 and request["attempt"] == 2
+    assert robot("status", "jupp", "--db", db, "--no-plot") == 0
+    assert "0/6 recorded, 0 discarded, 1 voided" in capsys.readouterr().out
+
+
 def _csv(tmp_path: Path, text: str) -> Path:
     path = tmp_path / "track.csv"
     path.write_text(text)
