@@ -446,11 +446,15 @@ class Session:
         batch = next(b for b in state.batches if index in b)
         later = sorted(i for i in state.records if i >= batch.stop)
         if later and not and_later:
+            if len(later) == 1:
+                which, depend, them = f"trial {later[0] + 1} was", "it depends", "it"
+            else:
+                which = f"trials {later[0] + 1}..{later[-1] + 1} were"
+                depend, them = "they depend", "them"
             raise SessionError(
-                f"trials {later[0] + 1}..{later[-1] + 1} were chosen after trial {trial}'s "
-                "fitness was told to the optimiser, so they depend on it; void them with it "
-                "(add --and-later), or leave trial "
-                f"{trial} as it is"
+                f"{which} chosen after trial {trial}'s fitness was told to the optimiser, "
+                f"so {depend} on it; add --and-later to void {them} too, or leave "
+                f"trial {trial} as it is"
             )
         reasons = {index: why}
         reasons.update({i: f"chosen after voided trial {trial} ({why})" for i in later})
