@@ -82,3 +82,6 @@ def non_negative_int(text: str) -> int:
 
 seed = ranged(limits.SEED)
 """``--seed``: an integer in [0, 2^63 - 1]."""
+
+physics_steps_per_tick = ranged(limits.PHYSICS_STEPS_PER_TICK)
+"""``--physics-steps-per-tick``: MuJoCo steps per 83 Hz control tick (3: 4.016 ms)."""

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from gaitopt.sim import jupp
+
 
 @dataclass(frozen=True)
 class Range:
@@ -90,7 +92,7 @@ REPEATS = Range(1, 1000, integer=True)
 EPISODE_TRIALS = Range(0, 100_000, integer=True)
 """Trials of ``gaitopt bench``'s timed episode (0 skips it)."""
 
-PHYSICS_STEPS_PER_TICK = Range(1, 1000, integer=True)
+PHYSICS_STEPS_PER_TICK = Range(1, jupp.MAX_PHYSICS_STEPS_PER_TICK, integer=True)
 """Physics steps per control tick of the simulated robot (a trial setting)."""
 
 FPS = Range(1.0, 120.0, "fps")
