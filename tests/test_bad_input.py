@@ -31,6 +31,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -363,8 +364,16 @@ def test_the_sweep_covers_every_kind_of_numeric_option():
     assert {"--seed", "--first-seed", "--time-limit", "--d-exp", "--trials", "--dim"} <= options
 
 
-def _run_all(template: Path, tmp_path: Path, cases: list[tuple[str, list[str], str]]) -> list:
-    """Run every case in its own copy of ``template``; returns (case, rc, err, out, changed)."""
+def _run_all(
+    template: Path,
+    tmp_path: Path,
+    cases: list[tuple[str, list[str], str]],
+    *,
+    uid: int | None = None,
+    in_place: bool = False,
+) -> list:
+    """Run every case in its own copy of ``template`` (or in ``template`` itself:
+    ``in_place``), as user ``uid`` if given; returns (case, rc, err, out, changed)."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     proc = subprocess.Popen(
         [sys.executable, str(RUNNER)],
@@ -377,11 +386,13 @@ def _run_all(template: Path, tmp_path: Path, cases: list[tuple[str, list[str], s
     results = []
     try:
         for i, case in enumerate(cases):
-            folder = tmp_path / f"case{i}"
-            shutil.copytree(template, folder, symlinks=True)
+            folder = template if in_place else tmp_path / f"case{i}"
+            if not in_place:
+                shutil.copytree(template, folder, symlinks=True)
             before = _snapshot(folder)
             prefix = str(tmp_path / f"case{i}")
-            proc.stdin.write(json.dumps({"argv": case[1], "cwd": str(folder), "out": prefix}))
+            job = {"argv": case[1], "cwd": str(folder), "out": prefix, "uid": uid}
+            proc.stdin.write(json.dumps(job))
             proc.stdin.write("\n")
             proc.stdin.flush()
             rc = json.loads(proc.stdout.readline())["rc"]
@@ -391,7 +402,8 @@ def _run_all(template: Path, tmp_path: Path, cases: list[tuple[str, list[str], s
             changed = sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))
             changed += sorted(set(before) ^ set(after))
             results.append((case, rc, err, out, sorted(set(changed))))
-            shutil.rmtree(folder)
+            if not in_place:
+                shutil.rmtree(folder)
     finally:
         proc.stdin.close()
         proc.wait(timeout=60)
@@ -439,21 +451,38 @@ def test_read_only_commands_create_and_change_nothing(template, tmp_path, db):
         assert changed == [], (name, changed)
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root may write any file")
+NOBODY = 65534
+
+
 def test_read_only_commands_work_on_a_database_the_user_may_only_read(template, tmp_path):
-    folder = tmp_path / "ro"
-    shutil.copytree(template, folder)
-    (folder / "good.sqlite").chmod(0o444)
-    folder.chmod(0o555)
+    """The database and its folder read-only for the user the commands run as.
+
+    Run as root (as CI does), the commands run as ``nobody`` (root may write any
+    file), in a folder outside pytest's private one.
+    """
+    as_root = os.geteuid() == 0
+    folder = Path(tempfile.mkdtemp(prefix="gaitopt-ro-"))
     try:
+        shutil.copytree(template, folder / "ro")
+        (folder / "ro" / "good.sqlite").chmod(0o444)
+        (folder / "ro").chmod(0o555)
+        folder.chmod(0o755)
         cases = [
             (n, [a.replace("DB", "good.sqlite") for a in argv], "")
             for n, argv in READ_ONLY_COMMANDS.items()
+            if argv[0] != "experiment"  # the dry run imports the simulator lazily
         ]
-        for (name, _, _), rc, err, _, changed in _run_all(folder, tmp_path, cases):
+        cases.append(("export", ["export", "--db", "good.sqlite", "--out", "../x.csv"], ""))
+        folder.chmod(0o777)  # the export's output goes beside the read-only folder
+        results = _run_all(
+            folder / "ro", tmp_path, cases, uid=NOBODY if as_root else None, in_place=True
+        )
+        for (name, _, _), rc, err, _, changed in results:
             assert rc == 0 and changed == [], (name, err, changed)
+        assert (folder / "x.csv").read_text().count("\n") == 1 + 6 + 1 + 1  # header, trials
     finally:
-        folder.chmod(0o755)
+        (folder / "ro").chmod(0o755)
+        shutil.rmtree(folder)
 
 
 def test_the_console_script_behaves_as_the_forked_runner(template, tmp_path):

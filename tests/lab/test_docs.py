@@ -41,7 +41,7 @@ def test_the_driver_skeleton_works_as_written(tmp_path, monkeypatch):
     sys.modules.pop("my_robot", None)
 
 
-@pytest.mark.parametrize("command", ["start", "next", "record", "discard", "status", "run"])
+@pytest.mark.parametrize("command", ["start", "next", "record", "discard", "void", "status", "run"])
 def test_every_option_the_page_names_exists(command):
     text = DOC.read_text()
     used = set(re.findall(rf"gaitopt robot {command} \S+((?: --[a-z-]+(?: \S+)?)*)", text))
