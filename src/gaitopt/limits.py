@@ -36,7 +36,8 @@ class Range:
     def text(self) -> str:
         """``(0, 600] s``, ``[1, 100000]``."""
         unit = f" {self.unit}" if self.unit else ""
-        return f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}]{unit}"
+        low, high = (_number(v, self.integer) for v in (self.low, self.high))
+        return f"{'(' if self.low_open else '['}{low}, {high}]{unit}"
 
     def problem(self, value: float) -> str | None:
         """Why ``value`` is refused, or None if it is allowed."""
@@ -48,7 +49,7 @@ class Range:
             return f"must be a whole number in {self.text()}, got {value!r}"
         too_low = value <= self.low if self.low_open else value < self.low
         if too_low or value > self.high:
-            return f"must be in {self.text()}, got {value:g}"
+            return f"must be in {self.text()}, got {_number(value, self.integer)}"
         return None
 
     def check(self, value: float, name: str) -> float:
@@ -57,6 +58,11 @@ class Range:
         if why is not None:
             raise ValueError(f"{name} {why}")
         return value
+
+
+def _number(value: float, integer: bool) -> str:
+    """``5``, ``9223372036854775807`` (integers exactly), ``0.5``, ``1e+300``."""
+    return str(int(value)) if integer else f"{value:g}"
 
 
 D_EXP_M = Range(0.0, 100.0, "m", low_open=True)
