@@ -15,8 +15,12 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import signal
 import sys
 import traceback
+
+CASE_LIMIT_S = 60
+"""A case still running after this long is killed by SIGALRM (exit code -14)."""
 
 PRELOAD = (
     "locale",
@@ -38,6 +42,7 @@ def _child(argv: list[str], cwd: str, out: str, uid: int | None) -> None:
         os.setgid(uid)
         os.setuid(uid)
     os.chdir(cwd)
+    signal.alarm(CASE_LIMIT_S)  # a case that runs instead of refusing ends as killed
     stdin = os.open(os.devnull, os.O_RDONLY)
     os.dup2(stdin, 0)
     code = 1
