@@ -81,6 +81,20 @@ def issued_run(tmp_path, capsys):
     return db
 
 
+def test_void_takes_a_recorded_trial_back_and_next_asks_for_it_again(issued_run, capsys):
+    db = issued_run  # trial 1 recorded (0.5 m in 5 s), trial 2 issued, same batch
+    argv = ["void", "jupp", "--db", db, "--trial", "1", "--why", "typed 0.5 for 0.05"]
+    assert robot(*argv) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("trial 1 voided (typed 0.5 for 0.05)") and "asks for trial 1" in out
+    assert stored_trials(db, "jupp") == []
+    assert robot("next", "jupp", "--db", db, "--json") == 0
+    request = json.loads(capsys.readouterr().out)
+    assert request["trial"] == 1 and request["attempt"] == 2
+    assert robot("status", "jupp", "--db", db, "--no-plot") == 0
+    assert "0/6 recorded, 0 discarded, 1 voided" in capsys.readouterr().out
+
+
 def _csv(tmp_path: Path, text: str) -> Path:
     path = tmp_path / "track.csv"
     path.write_text(text)
@@ -92,14 +106,17 @@ BAD_RECORDS = [
     (["--distance", "0.3", "--time", "0"], "must be positive"),
     (["--distance", "0.3", "--time", "nan"], "finite"),
     (["--distance", "abc", "--time", "3"], "'abc' is not a number"),
-    (["--distance", "30", "--time", "5"], "faster than v_max"),
+    (["--distance", "0.5", "--time", "0.5"], "faster than v_max"),
+    (["--distance", "30", "--time", "60"], "beyond this run's d_exp = 0.5 m"),
+    (["--distance", "0.3", "--time", "1e300"], "the time of a trial must be in (0, 3600] s"),
     (["--distance", "0.5", "--time", "5", "--fell"], "cannot have fallen"),
     (["--distance", "0.3"], "give --distance M and --time S"),
     (["--distance", "0.3", "--time", "5", "--trial", "1"], "trial 1 is already recorded"),
     (["--distance", "0.3", "--time", "5", "--trial", "7"], "trial 7 is not pending"),
     (["--track", "{tmp}/missing.csv"], "no such file"),
     (["--track", "CSV:0,0,0\n1,0.1,0\n0.5,0.2,0\n"], "line 3: time goes backwards"),
-    (["--track", "CSV:t,x,y\n0,0,0\n1,0.1\n"], "line 3: expected t, x, y"),
+    (["--track", "CSV:t,x,y\n0,0,0\n1,0.1\n"], "line 3: expected 3 columns (t, x, y)"),
+    (["--track", "CSV:t,x\n0,0\n1,0.1\n"], "has no column 'y'"),
     (["--track", "CSV:0,0,0\n1,x,0\n"], "line 2: t, x and y must be numbers"),
     (["--track", "CSV:0,0,0\n9,0.6,0\n", "--fell"], "the track reaches d_exp"),
 ]
