@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.argtypes import fail, non_negative_int, positive_int
+from gaitopt.experiments import archive
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -59,7 +60,16 @@ Bad input gives one line on stderr and exit code 2.
 """
 EXIT_INTERRUPTED = 130
 
-_EXPECTED = (cfg.ConfigError, StoreError, ExecutorError, ExportError, ReplayError)
+_EXPECTED = (
+    cfg.ConfigError,
+    StoreError,
+    ExecutorError,
+    ExportError,
+    ReplayError,
+    archive.ArchiveError,
+)
+
+EXPORT_FORMATS = (*FORMATS, "archive")
 
 
 def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
@@ -209,16 +219,49 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=status_command)
 
-    p = subparsers.add_parser("export", help="all trials to CSV or Parquet")
+    p = subparsers.add_parser(
+        "export",
+        help="trials to CSV or Parquet, or runs to an archive that gaitopt import reads back",
+        description="csv, parquet: one row per trial, for your own analysis. archive "
+        f"(--out NAME{archive.SUFFIX}): every stored row of the runs, compressed, from which "
+        "gaitopt import rebuilds the store and gaitopt experiment resumes bit for bit.",
+    )
     p.add_argument("--db", type=Path, default=DEFAULT_DB)
     p.add_argument(
         "--format",
-        choices=FORMATS,
+        choices=EXPORT_FORMATS,
         default=None,
-        help="csv or parquet (default: from the suffix of --out)",
+        help=f"csv, parquet or archive (default: from the suffix of --out; {archive.SUFFIX} "
+        "is an archive)",
     )
     p.add_argument("--out", type=Path, required=True)
+    p.add_argument(
+        "--run",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="only this run (as gaitopt status names it); repeatable",
+    )
+    p.add_argument(
+        "--group",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="only the runs of this group or configuration (fig2, pgrl2, a TOML file), "
+        "whatever their overrides; repeatable",
+    )
     p.set_defaults(func=export_command)
+
+    p = subparsers.add_parser(
+        "import",
+        help="read an archive (gaitopt export) back into a database",
+        description="Adds the archive's runs to --db (created if missing). A run the "
+        "database already holds with exactly the same rows is left as it is; one it holds "
+        "with anything else is refused, and then nothing is imported.",
+    )
+    p.add_argument("file", type=Path, metavar="FILE", help=f"an archive ({archive.SUFFIX})")
+    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p.set_defaults(func=import_command)
 
     p = subparsers.add_parser("configs", help="list the shipped configurations")
     p.set_defaults(func=configs_command)
@@ -446,6 +489,8 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
         "search_planned": planned_search,
         "reeval_trials": info.reeval_trials,
         "reeval_planned": planned_reeval,
+        "top_k": top_k,
+        "reevals": reevals,
         "best_search_fitness": info.best_search_fitness,
         "state": state,
     }
@@ -462,8 +507,18 @@ def status_command(args: argparse.Namespace) -> int:
     if not rows:
         print(f"{args.db}: no runs")
         return 0
-    header = ("run", "episodes", "search trials", "re-evaluations", "best trial", "state")
-    table = [header]
+    print(f"{args.db}:")
+    print(status_table(rows))
+    return 0
+
+
+def status_table(rows: list[dict[str, Any]], extra: dict[str, str] | None = None) -> str:
+    """The table of ``gaitopt status`` (also printed by export and import).
+
+    ``extra``: a last column ``import`` by run name (what ``gaitopt import`` did).
+    """
+    header = ("run", "episodes", "search trials", "re-evaluations", "K", "R", "best trial")
+    table = [(*header, "state", *(("import",) if extra else ()))]
     for r in rows:
         best = "-" if r["best_search_fitness"] is None else f"{r['best_search_fitness']:.3f}"
         reevals = (
@@ -475,24 +530,89 @@ def status_command(args: argparse.Namespace) -> int:
                 f"{r['episodes_done']}/{r['episodes_planned']}",
                 f"{r['search_trials']}/{r['search_planned']}",
                 reevals,
+                str(r["top_k"]),
+                str(r["reevals"]),
                 best,
                 r["state"],
+                *((extra.get(r["run"], ""),) if extra else ()),
             )
         )
-    print(f"{args.db}:")
-    print(_format_table(table))
-    return 0
+    return _format_table(table)
+
+
+def _selected_runs(store: Any, args: argparse.Namespace) -> list[str] | None:
+    """The runs ``--run`` and ``--group`` name (None: all); refuses names that match nothing."""
+    if not args.run and not args.group:
+        return None
+    infos = store.runs()
+    stored = {i.name for i in infos}
+    chosen = set()
+    for name in args.run or ():
+        if name not in stored:
+            raise StoreError(f"{args.db}: no run called {name!r} (see gaitopt status)")
+        chosen.add(name)
+    for name in args.group or ():
+        members = {c.name for c in cfg.resolve(name).configurations}
+        runs = {i.name for i in infos if i.configuration in members}
+        if not runs:
+            raise StoreError(f"{args.db}: no run of {name!r} stored")
+        chosen |= runs
+    return [i.name for i in infos if i.name in chosen]
 
 
 @_guarded
 def export_command(args: argparse.Namespace) -> int:
-    """``gaitopt export --db PATH --format csv|parquet --out FILE``."""
-    fmt = args.format or args.out.suffix.lstrip(".").lower()
-    if fmt not in FORMATS:
-        return fail(f"cannot tell the format from {str(args.out)!r}; give --format csv|parquet")
+    """``gaitopt export --db PATH --out FILE [--format F] [--run R] [--group G]``."""
+    fmt = args.format
+    if fmt is None:
+        fmt = (
+            "archive"
+            if args.out.name.lower().endswith(archive.SUFFIX)
+            else args.out.suffix.lstrip(".").lower()
+        )
+    if fmt not in EXPORT_FORMATS:
+        return fail(
+            f"cannot tell the format from {str(args.out)!r}; give --format csv|parquet|archive "
+            f"or name it *{archive.SUFFIX}"
+        )
     with open_store(args.db, create=False) as store:
-        n = export(store, args.out, fmt)
-    print(f"{n} trials written to {args.out}", file=sys.stderr)
+        runs = _selected_runs(store, args)
+        if fmt == "archive":
+            content = archive.collect(store, runs)
+            n = content.trial_count()
+            size = archive.write(content, args.out)
+            per_trial = f", {size / n:.0f} bytes per trial" if n else ""
+            print(
+                f"{len(content.runs)} runs, {n} trials written to {args.out} "
+                f"({size} bytes{per_trial})",
+                file=sys.stderr,
+            )
+        else:
+            n = export(store, args.out, fmt, runs)
+            print(f"{n} trials written to {args.out}", file=sys.stderr)
+        rows = [_status_row(i) for i in store.runs() if runs is None or i.name in runs]
+    if rows:
+        print(status_table(rows))
+    return 0
+
+
+@_guarded
+def import_command(args: argparse.Namespace) -> int:
+    """``gaitopt import FILE --db PATH``: an archive's runs into a database."""
+    content = archive.read(args.file)
+    with open_store(args.db) as store:
+        with store.exclusive():
+            done = archive.import_into(store, content, str(args.file))
+        actions = {d.run: d.action for d in done}
+        rows = [_status_row(i) for i in store.runs() if i.name in actions]
+    added = sum(d.action == "added" for d in done)
+    print(
+        f"{args.file}: {added} runs added, {len(done) - added} already in {args.db} "
+        f"({content.trial_count()} trials in the archive)",
+        file=sys.stderr,
+    )
+    if rows:
+        print(status_table(rows, actions))
     return 0
 
 

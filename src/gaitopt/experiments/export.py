@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,10 +28,18 @@ class ExportError(RuntimeError):
     """The export cannot be written (e.g. Parquet without pyarrow)."""
 
 
-def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
-    """Column names and rows of all trials."""
+def _trials(store: Store, runs: Sequence[str] | None) -> Iterator[dict[str, Any]]:
+    if runs is None:
+        yield from store.iter_trials()
+        return
+    for run in sorted(runs):  # iter_trials orders by run too
+        yield from store.iter_trials(run)
+
+
+def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], list[dict[str, Any]]]:
+    """Column names and rows of the trials of ``runs`` (default: all)."""
     out = []
-    for trial in store.iter_trials():
+    for trial in _trials(store, runs):
         raw = trial.pop("params")
         params = json.loads(raw) if raw else {}
         for p in PARAMETERS:
@@ -43,12 +52,15 @@ def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
     return columns, out
 
 
-def export(store: Store, out: Path | str, fmt: str) -> int:
-    """Write all trials to ``out`` as ``fmt`` (csv or parquet); returns the row count."""
+def export(store: Store, out: Path | str, fmt: str, runs: Sequence[str] | None = None) -> int:
+    """Write the trials of ``runs`` (default: all) to ``out`` as ``fmt`` (csv or parquet).
+
+    Returns the row count.
+    """
     if fmt not in FORMATS:
         raise ExportError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
     out = Path(out)
-    columns, data = rows(store)
+    columns, data = rows(store, runs)
     if fmt == "parquet":
         try:
             import pyarrow as pa

@@ -1,0 +1,391 @@
+"""A compact, complete copy of runs, small enough to commit, and reading it back.
+
+``gaitopt export --out runs/fig2.jsonl.gz`` writes an *archive*: gzip'd JSON lines
+holding every row the store keeps about the chosen runs (``runs`` with identities
+and hashes, ``episodes`` with optimiser states, ``trials``, ``individuals``, and
+the lab's tables of robot runs); ``gaitopt import FILE --db DB`` puts them back
+into a store, from which ``gaitopt experiment`` resumes as from the original::
+
+    {"format": "gaitopt-archive", "version": 1, "schema_version": 1, "runs": [...], ...}
+    {"table": "runs", "columns": ["name", ...], "rows": 7}
+    ["pgrl2", "pgrl2", ...]                    one JSON array per row, 7 lines
+    {"table": "episodes", ...}
+    ...
+    {"end": true, "rows": 1234}
+
+Every value is written as SQLite holds it: integers and texts verbatim (the JSON
+texts of ``x``, ``params`` and ``outcome`` included), floats by Python's shortest
+``repr``, which reads back to the same 64 bits; rows in their order in the file
+(rowid). The gzip header carries no time stamp, so the same content gives the same
+bytes.
+
+Import is all or nothing (one transaction, under the run lock): a run the database
+lacks is added; a run it holds with exactly the archive's rows is left as it is
+(importing twice changes nothing); a run it holds with anything else (another
+configuration, more or fewer trials) is refused and nothing is written.
+"""
+
+from __future__ import annotations
+
+import collections
+import gzip
+import json
+import os
+import zlib
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gaitopt.experiments.store import SCHEMA_VERSION, Store, identity_differences
+
+FORMAT = "gaitopt-archive"
+VERSION = 1
+SUFFIX = ".jsonl.gz"
+
+STORE_TABLES = ("runs", "episodes", "trials", "individuals")
+LAB_TABLES = ("lab_issued", "lab_discards", "lab_tracks")
+TABLES = STORE_TABLES + LAB_TABLES
+"""Every table an archive carries, in the order it is written and inserted."""
+
+_IGNORED_TABLES = {"meta"}  # the schema version travels in the header
+
+
+class ArchiveError(RuntimeError):
+    """The archive cannot be written, read or imported; the message says why.
+
+    Nothing was written to the database (or, when exporting, no file was left).
+    """
+
+
+@dataclass(frozen=True)
+class Table:
+    """One table's rows in an archive.
+
+    Attributes:
+        name: the table, one of :data:`TABLES`.
+        columns: its column names, in the store's order.
+        rows: one tuple per row, values as SQLite returns them.
+    """
+
+    name: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[Any, ...], ...]
+
+    def of_run(self, run: str) -> list[tuple[Any, ...]]:
+        """The rows of one run."""
+        return self.of_runs({run})
+
+    def of_runs(self, runs: set[str]) -> list[tuple[Any, ...]]:
+        """The rows of some runs, in the archive's order."""
+        key = self.columns.index(_run_column(self.name))
+        return [r for r in self.rows if r[key] in runs]
+
+
+@dataclass(frozen=True)
+class Archive:
+    """An archive in memory: its header and its tables (those it holds rows of)."""
+
+    header: dict[str, Any]
+    tables: tuple[Table, ...]
+
+    @property
+    def runs(self) -> list[str]:
+        return list(self.header["runs"])
+
+    def table(self, name: str) -> Table | None:
+        return next((t for t in self.tables if t.name == name), None)
+
+    def trial_count(self, run: str | None = None) -> int:
+        trials = self.table("trials")
+        if trials is None:
+            return 0
+        return len(trials.rows) if run is None else len(trials.of_run(run))
+
+
+def _run_column(table: str) -> str:
+    return "name" if table == "runs" else "run"
+
+
+def _columns(store: Store, table: str) -> tuple[str, ...]:
+    return tuple(r[1] for r in store.connection.execute(f"PRAGMA table_info({table})"))
+
+
+def _tables(store: Store) -> set[str]:
+    rows = store.connection.execute(
+        "SELECT name FROM sqlite_master WHERE type='table' AND name NOT LIKE 'sqlite_%'"
+    )
+    return {r[0] for r in rows}
+
+
+def collect(store: Store, runs: Sequence[str] | None = None) -> Archive:
+    """Read the rows of ``runs`` (default: every run) from ``store`` in one snapshot.
+
+    Raises:
+        ArchiveError: a named run is not stored, or the store has a table no archive
+            knows (it would be lost on import).
+    """
+    conn = store.connection
+    present = _tables(store)
+    unknown = sorted(present - set(TABLES) - _IGNORED_TABLES)
+    if unknown:
+        raise ArchiveError(
+            f"{store.path}: table(s) {', '.join(unknown)} unknown to this gaitopt's archive; "
+            "nothing written"
+        )
+    in_transaction = conn.in_transaction
+    if not in_transaction:
+        conn.execute("BEGIN")  # one snapshot even while a run writes (WAL)
+    try:
+        stored = [r[0] for r in conn.execute("SELECT name FROM runs ORDER BY created_utc, rowid")]
+        if runs is None:
+            chosen = stored
+        else:
+            missing = [r for r in runs if r not in stored]
+            if missing:
+                raise ArchiveError(f"{store.path}: no run called {missing[0]!r}")
+            chosen = [r for r in stored if r in set(runs)]
+        tables = []
+        for name in TABLES:
+            if name not in present:
+                continue
+            columns = _columns(store, name)
+            marks = ", ".join("?" * len(chosen))
+            rows = conn.execute(
+                f"SELECT {', '.join(columns)} FROM {name} "
+                f"WHERE {_run_column(name)} IN ({marks}) ORDER BY rowid",
+                chosen,
+            ).fetchall()
+            if rows or name in STORE_TABLES:
+                tables.append(Table(name, columns, tuple(rows)))
+    finally:
+        if not in_transaction:
+            conn.execute("COMMIT")
+    header = {
+        "format": FORMAT,
+        "version": VERSION,
+        "schema_version": SCHEMA_VERSION,
+        "runs": chosen,
+    }
+    return Archive(header, tuple(tables))
+
+
+def _lines(archive: Archive) -> Iterator[str]:
+    yield _dumps(archive.header)
+    total = 0
+    for table in archive.tables:
+        yield _dumps({"table": table.name, "columns": list(table.columns), "rows": len(table.rows)})
+        for row in table.rows:
+            yield _dumps(list(row))
+        total += len(table.rows)
+    yield _dumps({"end": True, "rows": total})
+
+
+def _dumps(value: Any) -> str:
+    return json.dumps(value, separators=(",", ":"), ensure_ascii=False)
+
+
+def write(archive: Archive, out: Path | str) -> int:
+    """Write ``archive`` to ``out`` (atomically: a new file, then renamed); returns its bytes."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f"{out.name}.{os.getpid()}.tmp")  # mode as umask says, unlike mkstemp
+    try:
+        with open(tmp, "wb") as raw:
+            with gzip.GzipFile(filename="", mode="wb", fileobj=raw, compresslevel=9, mtime=0) as gz:
+                for line in _lines(archive):
+                    gz.write(line.encode("utf-8") + b"\n")
+        os.replace(tmp, out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return out.stat().st_size
+
+
+def read(path: Path | str) -> Archive:
+    """Read and check an archive.
+
+    Raises:
+        ArchiveError: the file is missing, no archive, truncated, of another format
+            version or schema version, or inconsistent (rows of runs it does not list).
+    """
+    path = Path(path)
+    try:
+        with gzip.open(path, "rt", encoding="utf-8") as f:
+            return _parse(path, f)
+    except FileNotFoundError:
+        raise ArchiveError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ArchiveError(f"{path}: is a directory, not an archive") from None
+    except (OSError, EOFError, zlib.error, UnicodeDecodeError) as exc:
+        raise ArchiveError(f"{path}: not a gaitopt archive (gzip: {exc})") from None
+
+
+def _parse(path: Path, lines: Iterable[str]) -> Archive:
+    it = iter(lines)
+    n = 0
+
+    def next_value(what: str) -> Any:
+        nonlocal n
+        try:
+            line = next(it)
+        except StopIteration:
+            raise ArchiveError(f"{path}: truncated (ends before {what})") from None
+        n += 1
+        try:
+            return json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise ArchiveError(f"{path}: line {n}: not JSON ({exc.msg})") from None
+
+    header = next_value("its header")
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        raise ArchiveError(f"{path}: not a gaitopt archive (no {FORMAT!r} header)")
+    if header.get("version") != VERSION:
+        raise ArchiveError(
+            f"{path}: archive format version {header.get('version')!r}, this gaitopt reads "
+            f"{VERSION}"
+        )
+    if header.get("schema_version") != SCHEMA_VERSION:
+        raise ArchiveError(
+            f"{path}: archive of store schema version {header.get('schema_version')!r}, this "
+            f"gaitopt uses {SCHEMA_VERSION}"
+        )
+    runs = header.get("runs")
+    if not isinstance(runs, list) or not all(isinstance(r, str) for r in runs):
+        raise ArchiveError(f"{path}: header has no list of runs")
+    tables: list[Table] = []
+    total = 0
+    while True:
+        head = next_value("its end marker")
+        if isinstance(head, dict) and head.get("end") is True:
+            if head.get("rows") != total:
+                raise ArchiveError(
+                    f"{path}: end marker counts {head.get('rows')!r} rows, read {total}"
+                )
+            break
+        if not isinstance(head, dict) or head.get("table") not in TABLES:
+            raise ArchiveError(f"{path}: line {n}: expected a table header, got {str(head)[:60]}")
+        name, columns, count = head["table"], head.get("columns"), head.get("rows")
+        if any(t.name == name for t in tables):
+            raise ArchiveError(f"{path}: line {n}: table {name!r} twice")
+        if not isinstance(columns, list) or _run_column(name) not in columns:
+            raise ArchiveError(f"{path}: line {n}: table {name!r} without its columns")
+        if not isinstance(count, int) or count < 0:
+            raise ArchiveError(f"{path}: line {n}: table {name!r} without its row count")
+        key = columns.index(_run_column(name))
+        rows = []
+        for _ in range(count):
+            row = next_value(f"the {count} rows of {name!r}")
+            if not isinstance(row, list) or len(row) != len(columns):
+                raise ArchiveError(f"{path}: line {n}: a row of {name!r} with the wrong columns")
+            if row[key] not in runs:
+                raise ArchiveError(
+                    f"{path}: line {n}: a row of run {row[key]!r}, not in the header"
+                )
+            rows.append(tuple(row))
+        tables.append(Table(name, tuple(columns), tuple(rows)))
+        total += count
+    for extra in it:
+        if extra.strip():
+            raise ArchiveError(f"{path}: text after the end marker")
+    archive = Archive(header, tuple(tables))
+    named = archive.table("runs")
+    listed = sorted(r[0] for r in named.rows) if named else []
+    if listed != sorted(runs):
+        raise ArchiveError(f"{path}: the runs table does not hold the runs of the header")
+    return archive
+
+
+@dataclass(frozen=True)
+class Imported:
+    """What :func:`import_into` did with one run: ``added`` or ``identical``."""
+
+    run: str
+    action: str
+    rows: int
+
+
+def import_into(store: Store, archive: Archive, source: str = "the archive") -> list[Imported]:
+    """Put the archive's runs into ``store``; all or nothing, in one transaction.
+
+    The caller holds the run lock (``store.exclusive()``).
+
+    Raises:
+        ArchiveError: a table's columns differ from the store's, or a run is stored
+            with other content than the archive's. Nothing was written.
+    """
+    if any(archive.table(t) is not None and archive.table(t).rows for t in LAB_TABLES):
+        from gaitopt.lab import journal  # creates nothing when the tables exist
+
+        journal.ensure_tables(store)
+    present = _tables(store)
+    for table in archive.tables:
+        if table.name not in present:
+            if table.rows:
+                raise ArchiveError(f"{store.path}: has no table {table.name!r}; nothing imported")
+            continue
+        columns = _columns(store, table.name)
+        if columns != table.columns:
+            raise ArchiveError(
+                f"{source}: table {table.name!r} has columns {', '.join(table.columns)}; "
+                f"{store.path} has {', '.join(columns)}; nothing imported"
+            )
+    done: list[Imported] = []
+    with store.transaction():
+        stored = {r[0] for r in store.connection.execute("SELECT name FROM runs")}
+        for run in archive.runs:
+            mine = {t.name: t.of_run(run) for t in archive.tables if t.name in present}
+            rows = sum(len(v) for v in mine.values())
+            if run not in stored:
+                done.append(Imported(run, "added", rows))
+                continue
+            _check_identical(store, archive, run, mine, source)
+            done.append(Imported(run, "identical", rows))
+        added = {d.run for d in done if d.action == "added"}
+        for table in archive.tables:
+            if table.name not in present:
+                continue
+            marks = ", ".join("?" * len(table.columns))
+            store.connection.executemany(
+                f"INSERT INTO {table.name} ({', '.join(table.columns)}) VALUES ({marks})",
+                table.of_runs(added),
+            )
+    return done
+
+
+def _check_identical(
+    store: Store,
+    archive: Archive,
+    run: str,
+    mine: dict[str, list[tuple[Any, ...]]],
+    source: str,
+) -> None:
+    """Raise ArchiveError unless ``store`` holds exactly ``mine`` for ``run``."""
+    conn = store.connection
+    runs = archive.table("runs")
+    assert runs is not None
+    archived_run = dict(zip(runs.columns, mine["runs"][0], strict=True))
+    identity, identity_hash = conn.execute(
+        "SELECT identity, identity_hash FROM runs WHERE name=?", (run,)
+    ).fetchone()
+    if identity_hash != archived_run["identity_hash"]:
+        changed = identity_differences(json.loads(identity), json.loads(archived_run["identity"]))
+        raise ArchiveError(
+            f"{store.path}: run {run!r} is stored with another configuration than in {source} "
+            f"(changed: {', '.join(changed) or '?'}); nothing imported; use another --db"
+        )
+    for name, rows in mine.items():
+        columns = archive.table(name).columns  # type: ignore[union-attr]
+        held = conn.execute(
+            f"SELECT {', '.join(columns)} FROM {name} WHERE {_run_column(name)}=?", (run,)
+        ).fetchall()
+        if _multiset(held) != _multiset(rows):
+            raise ArchiveError(
+                f"{store.path}: run {run!r} is stored with other {name} than in {source} "
+                f"({len(held)} rows stored, {len(rows)} archived); nothing imported; "
+                "use another --db"
+            )
+
+
+def _multiset(rows: Iterable[Sequence[Any]]) -> collections.Counter[str]:
+    return collections.Counter(_dumps(list(r)) for r in rows)
