@@ -8,7 +8,7 @@ from gaitopt.experiments import config as cfg
 
 def test_builtin_groups_are_the_papers():
     groups = cfg.builtin_groups()
-    assert set(groups) == {"fig2", "fig3", "params", "real"}
+    assert set(groups) == {"fig2", "fig3", "params", "real", "peers"}
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
     fig3 = groups["fig3"].configurations
@@ -28,11 +28,29 @@ def test_builtin_groups_are_the_papers():
 
 
 def test_every_builtin_configuration_builds_its_optimizer():
+    import importlib.util
+
     from gaitopt.experiments.engine import check_optimizer
 
-    for group in cfg.builtin_groups().values():
+    peers_installed = all(importlib.util.find_spec(m) for m in ("cma", "optuna", "nevergrad"))
+    for name, group in cfg.builtin_groups().items():
+        if name == "peers" and not peers_installed:
+            continue  # the optional extra; its configurations are checked where it is
         for c in group.configurations:
             check_optimizer(c)
+
+
+def test_peers_run_fig2s_protocol_problem_start_and_seed():
+    groups = cfg.builtin_groups()
+    fig2 = {c.name: c for c in groups["fig2"].configurations}
+    peers = groups["peers"].configurations
+    assert [c.optimizer.method for c in peers] == ["cmaes", "optuna-tpe", "nevergrad"]
+    for c in peers:
+        for field in ("budget_trials", "parameter_set", "trial", "protocol", "seed", "start"):
+            assert getattr(c, field) == getattr(fig2["pgrl2"], field), (c.name, field)
+    policy = {c.name: c.optimizer.settings_dict()["samples_per_vector"] for c in peers}
+    assert policy == {"cmaes": 3, "optuna-tpe": 1, "nevergrad-tbpsa": 1}
+    assert peers[2].optimizer.settings_dict()["optimizer"] == "TBPSA"
 
 
 def test_names_are_unique_across_groups():

@@ -58,6 +58,25 @@ def test_peer_adapter(method, module, trials, drive, cliff4):
     _check_peer(method, trials, drive, cliff4)
 
 
+@pytest.mark.parametrize(("method", "module", "trials"), PEERS)
+def test_peers_take_the_engines_64_bit_seeds(method, module, trials, drive, cliff4):
+    """The engine's optimiser seeds use 64 bits; Optuna's samplers take 32 (issue 12)."""
+    pytest.importorskip(module)
+    big = 2**63 + 12345
+    a = drive(_make(method, big, cliff4.x_init), cliff4, 12)
+    assert a == drive(_make(method, big, cliff4.x_init), cliff4, 12)
+    assert len(a) == 12
+
+
+def test_single_samples_per_vector(drive, cliff4):
+    """samples_per_vector = 1 (the peers group's Optuna and TBPSA): one trial per vector."""
+    pytest.importorskip("nevergrad")
+    a = drive(
+        _make("nevergrad", 4, cliff4.x_init, optimizer="TBPSA", samples_per_vector=1), cliff4, 30
+    )
+    assert len({x for _, x, _ in a}) == 30
+
+
 def test_optuna_gp_adapter(drive, cliff4):
     pytest.importorskip("optuna")
     pytest.importorskip("torch")

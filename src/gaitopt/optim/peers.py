@@ -277,6 +277,7 @@ class _Optuna(PeerOptimizer):
     """Optuna study in memory, maximising; one Optuna trial per proposed vector."""
 
     def _sampler(self, optuna: Any) -> Any:
+        """The seeded sampler (Optuna takes seeds below 2**32; ours are 64-bit)."""
         raise NotImplementedError
 
     def _build(self) -> None:
@@ -322,7 +323,9 @@ class OptunaTPE(_Optuna):
 
     def _sampler(self, optuna: Any) -> Any:
         return optuna.samplers.TPESampler(
-            seed=self.seed, multivariate=True, n_startup_trials=self.settings.n_startup_trials
+            seed=self.seed % 2**32,
+            multivariate=True,
+            n_startup_trials=self.settings.n_startup_trials,
         )
 
 
@@ -334,7 +337,7 @@ class OptunaGP(_Optuna):
     def _sampler(self, optuna: Any) -> Any:
         _import("torch", self.kind)
         return optuna.samplers.GPSampler(
-            seed=self.seed,
+            seed=self.seed % 2**32,
             n_startup_trials=self.settings.n_startup_trials,
             deterministic_objective=False,
         )
