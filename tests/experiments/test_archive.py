@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import gzip
 import json
+import lzma
 import sqlite3
 from pathlib import Path
 
@@ -108,7 +108,7 @@ def test_export_then_import_gives_every_row_bit_for_bit(tmp_path, capsys):
     toml = write_synthetic(tmp_path / "syn.toml", budget=40, episodes=2)
     source = tmp_path / "source.sqlite"
     experiment(str(toml), source)
-    out = tmp_path / "syn.jsonl.gz"
+    out = tmp_path / "syn.jsonl.xz"
     assert main(["export", "--db", str(source), "--out", str(out)]) == 0
     assert main(["import", str(out), "--db", str(tmp_path / "copy.sqlite")]) == 0
     original, copy = tables(source), tables(tmp_path / "copy.sqlite")
@@ -118,7 +118,7 @@ def test_export_then_import_gives_every_row_bit_for_bit(tmp_path, capsys):
     fitness = [r[9] for r in copy["trials"]]
     assert [v.hex() for v in fitness] == [r[9].hex() for r in original["trials"]]
     # same content, same bytes: an archive of the copy is the archive of the original
-    again = tmp_path / "again.jsonl.gz"
+    again = tmp_path / "again.jsonl.xz"
     assert main(["export", "--db", str(tmp_path / "copy.sqlite"), "--out", str(again)]) == 0
     assert again.read_bytes() == out.read_bytes()
 
@@ -134,7 +134,7 @@ def test_cut_export_import_resume_equals_the_uninterrupted_run(tmp_path, cut):
     with open_store(part) as store:
         stored = sum(r.search_trials + r.reeval_trials for r in store.runs())
     assert stored == cut
-    out = tmp_path / "part.jsonl.gz"
+    out = tmp_path / "part.jsonl.xz"
     assert main(["export", "--db", str(part), "--out", str(out)]) == 0
     fresh = tmp_path / "fresh" / "resumed.sqlite"  # on another machine: only the archive
     assert main(["import", str(out), "--db", str(fresh)]) == 0
@@ -166,7 +166,7 @@ def test_simulated_robot_cut_export_import_resume(tmp_path):
     experiment(str(toml), uninterrupted)
     part = tmp_path / "part.sqlite"
     play_part(str(toml), part, 2)
-    out = tmp_path / "robot.jsonl.gz"
+    out = tmp_path / "robot.jsonl.xz"
     assert main(["export", "--db", str(part), "--out", str(out)]) == 0
     fresh = tmp_path / "fresh.sqlite"
     assert main(["import", str(out), "--db", str(fresh)]) == 0
@@ -180,7 +180,7 @@ def test_import_twice_changes_nothing_and_a_conflict_writes_nothing(tmp_path, ca
     toml = write_synthetic(tmp_path / "syn.toml", budget=30, episodes=2)
     part = tmp_path / "part.sqlite"
     experiment(str(toml), part, "--episodes", "1")
-    out = tmp_path / "part.jsonl.gz"
+    out = tmp_path / "part.jsonl.xz"
     assert main(["export", "--db", str(part), "--out", str(out)]) == 0
     db = tmp_path / "db.sqlite"
     assert main(["import", str(out), "--db", str(db)]) == 0
@@ -217,7 +217,7 @@ def test_export_only_given_runs_or_groups(tmp_path, capsys):
     db = tmp_path / "e.sqlite"
     experiment(str(toml), db)
     experiment(str(toml), db, "--trials", "10")  # the same configurations, other runs
-    out = tmp_path / "one.jsonl.gz"
+    out = tmp_path / "one.jsonl.xz"
     assert main(["export", "--db", str(db), "--out", str(out), "--run", "syn-pso2"]) == 0
     assert archive.read(out).runs == ["syn-pso2"]
     assert main(["export", "--db", str(db), "--out", str(out), "--group", str(toml)]) == 0
@@ -243,7 +243,7 @@ def test_status_export_and_import_show_episodes_trials_k_and_r(tmp_path, capsys)
     assert main(["status", "--db", str(db), "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["runs"]
     assert {(r["top_k"], r["reevals"], r["episodes_planned"]) for r in rows} == {(2, 4, 1)}
-    out = tmp_path / "e.jsonl.gz"
+    out = tmp_path / "e.jsonl.xz"
     for argv in (
         ["status", "--db", str(db)],
         ["export", "--db", str(db), "--out", str(out)],
@@ -260,8 +260,8 @@ def test_status_export_and_import_show_episodes_trials_k_and_r(tmp_path, capsys)
         assert row[1:6] == ["1/1", "20/20", "8/8", "2", "4"]
 
 
-def _gz(path: Path, text: str) -> Path:
-    with gzip.open(path, "wt") as f:
+def _xz(path: Path, text: str) -> Path:
+    with lzma.open(path, "wt") as f:
         f.write(text)
     return path
 
@@ -270,34 +270,34 @@ def _good_lines(tmp_path: Path) -> list[str]:
     toml = write_synthetic(tmp_path / "syn.toml", budget=10, episodes=1)
     db = tmp_path / "src.sqlite"
     experiment(str(toml), db, "--top", "1", "--reevals", "1")
-    out = tmp_path / "good.jsonl.gz"
+    out = tmp_path / "good.jsonl.xz"
     assert main(["export", "--db", str(db), "--out", str(out)]) == 0
-    return gzip.decompress(out.read_bytes()).decode().splitlines(keepends=True)
+    return lzma.decompress(out.read_bytes()).decode().splitlines(keepends=True)
 
 
 @pytest.mark.parametrize(
     "make, message",
     [
-        (lambda p, lines: p / "missing.jsonl.gz", "no such file"),
+        (lambda p, lines: p / "missing.jsonl.xz", "no such file"),
         (lambda p, lines: p, "is a directory"),
-        (lambda p, lines: (p / "t.jsonl.gz").write_text("hello") and p / "t.jsonl.gz", "gzip"),
-        (lambda p, lines: _gz(p / "t.jsonl.gz", "{not json\n"), "not JSON"),
-        (lambda p, lines: _gz(p / "t.jsonl.gz", '{"format": "x"}\n'), "not a gaitopt archive"),
+        (lambda p, lines: (p / "t.jsonl.xz").write_text("hello") and p / "t.jsonl.xz", "xz:"),
+        (lambda p, lines: _xz(p / "t.jsonl.xz", "{not json\n"), "not JSON"),
+        (lambda p, lines: _xz(p / "t.jsonl.xz", '{"format": "x"}\n'), "not a gaitopt archive"),
         (
-            lambda p, lines: _gz(p / "t.jsonl.gz", lines[0].replace('"version":1', '"version":9')),
+            lambda p, lines: _xz(p / "t.jsonl.xz", lines[0].replace('"version":1', '"version":9')),
             "format version 9",
         ),
-        (lambda p, lines: _gz(p / "t.jsonl.gz", "".join(lines[:-1])), "truncated"),
-        (lambda p, lines: _gz(p / "t.jsonl.gz", "".join(lines[:5])), "truncated"),
+        (lambda p, lines: _xz(p / "t.jsonl.xz", "".join(lines[:-1])), "truncated"),
+        (lambda p, lines: _xz(p / "t.jsonl.xz", "".join(lines[:5])), "truncated"),
         (
             lambda p, lines: (
-                (p / "t.jsonl.gz").write_bytes(gzip.compress("".join(lines).encode())[:-40])
-                and p / "t.jsonl.gz"
+                (p / "t.jsonl.xz").write_bytes(lzma.compress("".join(lines).encode())[:-40])
+                and p / "t.jsonl.xz"
             ),
             "not a gaitopt archive",
         ),
         (
-            lambda p, lines: _gz(p / "t.jsonl.gz", "".join(lines[:3] + ['["x"]\n'] + lines[4:])),
+            lambda p, lines: _xz(p / "t.jsonl.xz", "".join(lines[:3] + ['["x"]\n'] + lines[4:])),
             "wrong columns",
         ),
     ],
@@ -328,7 +328,7 @@ def test_lab_tables_travel_and_unknown_tables_are_refused(tmp_path, capsys):
         journal.ensure_tables(store)
         journal.issue(store, "robot", journal.Issued(0, (0.25, 0.5), {"psi": 0.1}, 7, 1.5, "t"))
         journal.add_discard(store, "robot", 0, "slipped")
-    out = tmp_path / "lab.jsonl.gz"
+    out = tmp_path / "lab.jsonl.xz"
     assert main(["export", "--db", str(db), "--out", str(out)]) == 0
     assert main(["import", str(out), "--db", str(tmp_path / "copy.sqlite")]) == 0
     copy = tables(tmp_path / "copy.sqlite")
@@ -342,4 +342,4 @@ def test_lab_tables_travel_and_unknown_tables_are_refused(tmp_path, capsys):
     capsys.readouterr()
     assert main(["export", "--db", str(db), "--out", str(out)]) == 2
     assert "unknown to this gaitopt's archive" in capsys.readouterr().err
-    assert not out.exists() and not list(tmp_path.glob("lab.jsonl.gz.*"))
+    assert not out.exists() and not list(tmp_path.glob("lab.jsonl.xz.*"))
