@@ -300,6 +300,13 @@ def _good_lines(tmp_path: Path) -> list[str]:
             lambda p, lines: _xz(p / "t.jsonl.xz", "".join(lines[:3] + ['["x"]\n'] + lines[4:])),
             "wrong columns",
         ),
+        (
+            lambda p, lines: _xz(
+                p / "t.jsonl.xz",
+                "".join(lines).replace('budget_trials\\": 10', 'budget_trials\\": 99'),
+            ),
+            "does not match its hash",
+        ),
     ],
 )
 def test_bad_archive_is_one_line_exit_2_and_no_database(tmp_path, capsys, make, message):
@@ -324,7 +331,9 @@ def test_lab_tables_travel_and_unknown_tables_are_refused(tmp_path, capsys):
             "protocol": {"top_k": 1, "reevals": 1},
             "lab": {},
         }
-        store.register_run("robot", "real-robot", "test", identity, "h", 1)
+        store.register_run(
+            "robot", "real-robot", "test", identity, archive.identity_hash(identity), 1
+        )
         journal.ensure_tables(store)
         journal.issue(store, "robot", journal.Issued(0, (0.25, 0.5), {"psi": 0.1}, 7, 1.5, "t"))
         journal.add_discard(store, "robot", 0, "slipped")

@@ -29,6 +29,7 @@ configuration, more or fewer trials) is refused and nothing is written.
 from __future__ import annotations
 
 import collections
+import hashlib
 import json
 import lzma
 import os
@@ -294,7 +295,29 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
     listed = sorted(r[0] for r in named.rows) if named else []
     if listed != sorted(runs):
         raise ArchiveError(f"{path}: the runs table does not hold the runs of the header")
+    if named is not None:
+        for row in named.rows:
+            _check_identity(path, dict(zip(named.columns, row, strict=True)))
     return archive
+
+
+def _check_identity(path: Path, run: dict[str, Any]) -> None:
+    """The run's identity must be a JSON object whose hash is the stored one."""
+    try:
+        identity = json.loads(run["identity"])
+    except (TypeError, json.JSONDecodeError):
+        identity = None
+    if not isinstance(identity, dict) or identity_hash(identity) != run["identity_hash"]:
+        raise ArchiveError(
+            f"{path}: run {run['name']!r}: its configuration does not match its hash "
+            "(edited or damaged); not imported"
+        )
+
+
+def identity_hash(identity: dict[str, Any]) -> str:
+    """The hash the store keeps of a run's identity (as the engine and the lab make it)."""
+    text = json.dumps(identity, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 @dataclass(frozen=True)
