@@ -49,7 +49,7 @@ def test_peers_run_fig2s_protocol_problem_start_and_seed():
         for field in ("budget_trials", "parameter_set", "trial", "protocol", "seed", "start"):
             assert getattr(c, field) == getattr(fig2["pgrl2"], field), (c.name, field)
     policy = {c.name: c.optimizer.settings_dict()["samples_per_vector"] for c in peers}
-    assert policy == {"cmaes": 3, "optuna-tpe": 1, "nevergrad-tbpsa": 1}
+    assert policy == {"cmaes": 3, "optuna-tpe": 3, "nevergrad-tbpsa": 1}
     assert peers[2].optimizer.settings_dict()["optimizer"] == "TBPSA"
 
 

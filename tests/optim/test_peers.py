@@ -69,7 +69,7 @@ def test_peers_take_the_engines_64_bit_seeds(method, module, trials, drive, clif
 
 
 def test_single_samples_per_vector(drive, cliff4):
-    """samples_per_vector = 1 (the peers group's Optuna and TBPSA): one trial per vector."""
+    """samples_per_vector = 1 (the peers group's TBPSA): one trial per vector."""
     pytest.importorskip("nevergrad")
     a = drive(
         _make("nevergrad", 4, cliff4.x_init, optimizer="TBPSA", samples_per_vector=1), cliff4, 30
