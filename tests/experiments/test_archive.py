@@ -352,3 +352,17 @@ def test_lab_tables_travel_and_unknown_tables_are_refused(tmp_path, capsys):
     assert main(["export", "--db", str(db), "--out", str(out)]) == 2
     assert "unknown to this gaitopt's archive" in capsys.readouterr().err
     assert not out.exists() and not list(tmp_path.glob("lab.jsonl.xz.*"))
+
+
+def test_import_into_a_database_a_run_holds_is_refused(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "syn.toml", budget=10, episodes=1)
+    source = tmp_path / "src.sqlite"
+    experiment(str(toml), source, "--top", "1", "--reevals", "1")
+    out = tmp_path / "a.jsonl.xz"
+    assert main(["export", "--db", str(source), "--out", str(out)]) == 0
+    busy = tmp_path / "busy.sqlite"
+    with open_store(busy) as store, store.exclusive():  # as a running experiment holds it
+        capsys.readouterr()
+        assert main(["import", str(out), "--db", str(busy)]) == 2
+        assert "another gaitopt process" in capsys.readouterr().err
+    assert tables(busy)["runs"] == []
