@@ -220,6 +220,17 @@ def test_export_only_given_runs_or_groups(tmp_path, capsys):
     out = tmp_path / "one.jsonl.xz"
     assert main(["export", "--db", str(db), "--out", str(out), "--run", "syn-pso2"]) == 0
     assert archive.read(out).runs == ["syn-pso2"]
+    header = archive.read(out).header
+    assert header["summary"] == {
+        "syn-pso2": {
+            "episodes_done": 1,
+            "episodes_planned": 1,
+            "search_trials": 20,
+            "reeval_trials": 9,
+            "top_k": 3,
+            "reevals": 3,
+        }
+    }
     assert main(["export", "--db", str(db), "--out", str(out), "--group", str(toml)]) == 0
     assert len(archive.read(out).runs) == 4
     assert main(["import", str(out), "--db", str(tmp_path / "copy.sqlite")]) == 0

@@ -170,7 +170,32 @@ def collect(store: Store, runs: Sequence[str] | None = None) -> Archive:
         "schema_version": SCHEMA_VERSION,
         "runs": chosen,
     }
-    return Archive(header, tuple(tables))
+    archive = Archive(header, tuple(tables))
+    header["summary"] = {run: summary(archive, run) for run in chosen}
+    return archive
+
+
+def summary(archive: Archive, run: str) -> dict[str, Any]:
+    """Where a run stands, for people reading the header (``xzcat FILE | head -1``).
+
+    Episodes done / planned, search and re-evaluation trials, K and R. Import does
+    not read it.
+    """
+    tables = {t.name: t for t in archive.tables}
+    run_row = dict(zip(tables["runs"].columns, tables["runs"].of_run(run)[0], strict=True))
+    protocol = json.loads(run_row["identity"]).get("protocol", {})
+    episodes = tables["episodes"]
+    status = episodes.columns.index("status")
+    phase = tables["trials"].columns.index("phase")
+    trials = tables["trials"].of_run(run)
+    return {
+        "episodes_done": sum(r[status] == "done" for r in episodes.of_run(run)),
+        "episodes_planned": run_row["episodes_planned"],
+        "search_trials": sum(r[phase] == "search" for r in trials),
+        "reeval_trials": sum(r[phase] == "reeval" for r in trials),
+        "top_k": protocol.get("top_k"),
+        "reevals": protocol.get("reevals"),
+    }
 
 
 def _lines(archive: Archive) -> Iterator[str]:
