@@ -179,7 +179,8 @@ def test_gaitopt_status_shows_no_reevaluations_for_a_robot_run(tmp_path, capsys)
     assert row["reeval_planned"] is None and row["state"] == "finished"
     assert main(["status", "--db", str(db)]) == 0
     line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("jupp"))
-    assert line.split() == ["jupp", "1/1", f"{TRIALS}/{TRIALS}", "-", line.split()[4], "finished"]
+    best = line.split()[6]
+    assert line.split() == ["jupp", "1/1", f"{TRIALS}/{TRIALS}", "-", "-", "-", best, "finished"]
 
 
 FIG5_PX = (770, 418)

@@ -477,8 +477,8 @@ def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
 def _status_row(info: RunInfo) -> dict[str, Any]:
     """One run of ``gaitopt status``: stored and planned trials, and its state.
 
-    A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``
-    is None and it is finished when its search is.
+    A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``,
+    ``top_k`` and ``reevals`` are None and it is finished when its search is.
     """
     ident = info.identity
     budget, top_k, reevals = (
@@ -509,8 +509,8 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
         "search_planned": planned_search,
         "reeval_trials": info.reeval_trials,
         "reeval_planned": planned_reeval,
-        "top_k": top_k,
-        "reevals": reevals,
+        "top_k": None if robot else top_k,
+        "reevals": None if robot else reevals,
         "best_search_fitness": info.best_search_fitness,
         "state": state,
     }
@@ -550,8 +550,8 @@ def status_table(rows: list[dict[str, Any]], extra: dict[str, str] | None = None
                 f"{r['episodes_done']}/{r['episodes_planned']}",
                 f"{r['search_trials']}/{r['search_planned']}",
                 reevals,
-                str(r["top_k"]),
-                str(r["reevals"]),
+                "-" if r["top_k"] is None else str(r["top_k"]),
+                "-" if r["reevals"] is None else str(r["reevals"]),
                 best,
                 r["state"],
                 *((extra.get(r["run"], ""),) if extra else ()),
