@@ -88,6 +88,7 @@ MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("experiment",): ["syn.toml", "--db", "good.sqlite"],
     ("status",): ["--db", "good.sqlite"],
     ("export",): ["--db", "good.sqlite", "--out", "x.csv"],
+    ("import",): ["notes.txt", "--db", "good.sqlite"],
     ("configs",): [],
     ("report",): ["--db", "good.sqlite", "--out", "rep", "--no-video"],
     ("robot", "start"): ["r", "--db", "good.sqlite"],
@@ -127,6 +128,15 @@ BAD_DATABASES = {
 }
 
 EXPLICIT: list[tuple[str, list[str], str]] = [
+    # an archive to import that is none, or missing; an archive export to a bad name
+    ("import a text file", ["import", "notes.txt", "--db", "good.sqlite"], "notes.txt"),
+    ("import a missing file", ["import", "none.jsonl.xz", "--db", "good.sqlite"], "no such"),
+    ("import into a damaged db", ["import", "notes.txt", "--db", "corrupt.sqlite"], ""),
+    (
+        "archive to a csv name",
+        ["export", "--db", "good.sqlite", "--out", "x.csv", "--format", "archive"],
+        "--out",
+    ),
     # negative seeds (were tracebacks)
     ("walk seed", ["walk", "--seed", "-1"], "--seed"),
     ("ablation first seed", ["ablation", "--first-seed", "-1"], "--first-seed"),
@@ -289,6 +299,7 @@ def template(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (root / "empty.sqlite").write_bytes(b"")
     (root / "text.sqlite").write_text("not a database\n")
     (root / "afile").write_text("a file, not a folder\n")
+    (root / "notes.txt").write_text("some notes, not an archive\n")
     (root / "adir.json").mkdir()
     (root / "dir.csv").mkdir()
     return root
