@@ -47,7 +47,7 @@ XZ_PRESET = 6
 """xz's default level: 94 MiB of memory to compress (level 9 needs 674 MiB, for 1 % less)."""
 
 STORE_TABLES = ("runs", "episodes", "trials", "individuals")
-LAB_TABLES = ("lab_issued", "lab_discards", "lab_tracks")
+LAB_TABLES = ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")
 TABLES = STORE_TABLES + LAB_TABLES
 """Every table an archive carries, in the order it is written and inserted."""
 
