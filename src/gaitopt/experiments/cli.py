@@ -329,6 +329,7 @@ def experiment_command(args: argparse.Namespace) -> int:
     _execute(plans, args, group.name)
     with open_store(args.db) as store:
         results = [run_result(store, p.run) for p in plans]
+        best_trial = {i.name: i.best_search_fitness for i in store.runs()}
     if args.json:
         print(
             json.dumps(
@@ -342,7 +343,8 @@ def experiment_command(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"{group.name}: {group.description}".rstrip(": "))
-    print(summary_table([(r.run, r.summary, r.best_mean) for r in results]))
+    print(summary_table([(r.run, r.summary, best_trial.get(r.run), r.best_mean) for r in results]))
+    print(SUMMARY_NOTE)
     return 0
 
 
@@ -411,11 +413,14 @@ def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
         return [estimate.stored_trials(store, plan) for plan in plans]
 
 
-def _status_row(info: RunInfo) -> dict[str, Any]:
+def _status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
     """One run of ``gaitopt status``: stored and planned trials, and its state.
 
     A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``
-    is None and it is finished when its search is.
+    is None and it is finished when its search is. ``holder``: the pid of the process
+    that holds the database's run lock (``Store.lock_holder``); an unfinished run is
+    then "running (pid N)": that process may be running it (the lock is the
+    database's, one process runs at a time).
     """
     ident = info.identity
     budget, top_k, reevals = (
@@ -430,6 +435,8 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
     search_done = info.search_trials >= planned_search
     if search_done and (planned_reeval is None or info.reeval_trials >= planned_reeval):
         state = "finished"
+    elif holder is not None:
+        state = f"running (pid {holder if holder > 0 else '?'})"
     elif robot:
         state = "in progress (gaitopt robot)"
     elif search_done and info.reeval_trials == 0:
@@ -455,7 +462,8 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
 def status_command(args: argparse.Namespace) -> int:
     """``gaitopt status``: runs, episodes, trials, and what would resume."""
     with open_store(args.db, create=False) as store:
-        rows = [_status_row(info) for info in store.runs()]
+        holder = store.lock_holder()
+        rows = [_status_row(info, holder) for info in store.runs()]
     if args.json:
         print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
         return 0
@@ -509,21 +517,44 @@ def configs_command(args: argparse.Namespace) -> int:
 # --- printing ---------------------------------------------------------------------------
 
 
-def summary_table(rows: list[tuple[str, Summary | None, float | None]]) -> str:
-    """Median, quartiles and notch interval per run (notch: median +- 1.57 IQR / sqrt n)."""
-    header = ("configuration", "n", "median", "q1", "q3", "notch low", "notch high", "best ind.")
+SUMMARY_NOTE = (
+    "n, median, q1, q3, notch: the E*K*R re-evaluations; best trial: the best single "
+    "search trial (as in the progress line and gaitopt status); best ind. mean: the best "
+    "individual's mean over its re-evaluations"
+)
+
+
+def summary_table(rows: list[tuple[str, Summary | None, float | None, float | None]]) -> str:
+    """Per run: median, quartiles and notch interval of the re-evaluations (notch: median
+    +- 1.57 IQR / sqrt n), the best single search trial and the best individual's mean.
+
+    ``rows``: (run, summary, best search trial's fitness, best individual's mean).
+    """
+    header = (
+        "configuration",
+        "n",
+        "median",
+        "q1",
+        "q3",
+        "notch low",
+        "notch high",
+        "best trial",
+        "best ind. mean",
+    )
     table: list[tuple[str, ...]] = [header]
-    for run, s, best in rows:
+    for run, s, best_trial, best_mean in rows:
+        trial_text = "-" if best_trial is None else f"{best_trial:.3f}"
         if s is None:
-            table.append((run, "0", *["-"] * 6))
+            table.append((run, "0", *["-"] * 5, trial_text, "-"))
             continue
-        best_text = "-" if best is None else f"{best:.3f}"
+        mean_text = "-" if best_mean is None else f"{best_mean:.3f}"
         table.append(
             (
                 run,
                 str(s.n),
                 *(f"{v:.3f}" for v in (s.median, s.q1, s.q3, s.notch_low, s.notch_high)),
-                best_text,
+                trial_text,
+                mean_text,
             )
         )
     return _format_table(table)

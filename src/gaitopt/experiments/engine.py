@@ -140,6 +140,9 @@ class Listener:
     def started(self, total: int, stored: int) -> None:
         """Before any trial: ``total`` trials planned, ``stored`` already done."""
 
+    def stored_best(self, plan: RunPlan, fitness: float) -> None:
+        """Before ``started``: the best search trial ``plan`` already holds (a resume)."""
+
     def trial(self, plan: RunPlan, record: TrialRecord) -> None:
         """One new trial was stored."""
 
@@ -279,9 +282,12 @@ class Engine:
             if not plan.search_only:
                 stored += self._queue_reevals(p_index, plan, 0)
             return stored
+        best: float | None = None
         for episode in range(config.protocol.episodes):
             search = self.store.search_trials(plan.run, episode)
             stored += len(search)
+            for record in search.values():
+                best = record.fitness if best is None else max(best, record.fitness)
             if status.get(episode) == "done":
                 if not plan.search_only:
                     stored += self._queue_reevals(p_index, plan, episode)
@@ -292,6 +298,8 @@ class Engine:
             ep = _Episode(plan, episode, optimizer, search)
             self._episodes[(p_index, episode)] = ep
             self._advance(p_index, ep)
+        if best is not None:
+            self.listener.stored_best(plan, best)
         return stored
 
     def _advance(self, p_index: int, ep: _Episode) -> None:

@@ -1,4 +1,9 @@
-"""A progress line on stderr: trials done, best fitness so far, rate and ETA.
+"""A progress line on stderr: trials done, the best trial so far, rate and ETA.
+
+"best trial" is the highest fitness of one search trial, stored ones included (a
+resumed run starts from them): the quantity ``gaitopt status`` shows as "best
+trial" and the closing table as "best trial", not the best individual's mean over
+its re-evaluations (the table's "best ind. mean").
 
 On a terminal the line is redrawn in place (at most ``redraw_s`` apart); into a
 file or pipe a full line is written every ``log_s`` seconds, so CI logs stay short.
@@ -54,9 +59,14 @@ class ProgressBar(Listener):
         self._start = time.monotonic()
         self._last = 0.0
         self._drawn = -1
+        self._started = False
+
+    def stored_best(self, plan: RunPlan, fitness: float) -> None:
+        self._best(plan, fitness)
 
     def started(self, total: int, stored: int) -> None:
         self.total, self.done = total, stored
+        self._started = True
         self._start = time.monotonic()
         if stored:
             self._write(f"[{self.label}] resuming: {stored} of {total} trials already stored")
@@ -65,12 +75,22 @@ class ProgressBar(Listener):
     def trial(self, plan: RunPlan, record: TrialRecord) -> None:
         self.done += 1
         self.new += 1
-        if record.phase == SEARCH and (self.best is None or record.fitness > self.best):
-            self.best, self.best_run = record.fitness, plan.run
+        if record.phase == SEARCH:
+            self._best(plan, record.fitness)
         self._draw(force=self.done >= self.total)
 
+    def _best(self, plan: RunPlan, fitness: float) -> None:
+        if self.best is None or fitness > self.best:
+            self.best, self.best_run = fitness, plan.run
+
     def finish(self) -> None:
-        """End the line (call once after the engine returns)."""
+        """End the line (call once after the engine returns); nothing if it never started.
+
+        A command refused before its first trial (a changed configuration, a busy
+        database) prints its error alone, no "0/0 trials" line.
+        """
+        if not self._started:
+            return
         if self._drawn != self.done:
             self._draw(force=True)
         if self.tty:
@@ -83,7 +103,7 @@ class ProgressBar(Listener):
         parts = [f"[{self.label}] {self.done}/{self.total} trials ({pct:.1f}%)"]
         if self.best is not None:
             where = f" ({self.best_run})" if self.best_run != self.label else ""
-            parts.append(f"best {self.best:.3f}{where}")
+            parts.append(f"best trial {self.best:.3f}{where}")
         if self.new and elapsed > 0:
             rate = self.new / elapsed
             parts.append(f"{rate:.1f} trials/s")

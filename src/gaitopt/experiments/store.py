@@ -295,7 +295,7 @@ class Store:
         lock_path = self.path.with_name(self.path.name + ".lock")
         with open(lock_path, "a+") as lock:
             try:
-                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                _flock_briefly_waiting(lock)
             except BlockingIOError:
                 lock.seek(0)
                 holder = lock.read().strip() or "?"
@@ -311,6 +311,27 @@ class Store:
                 yield
             finally:
                 fcntl.flock(lock, fcntl.LOCK_UN)
+
+    def lock_holder(self) -> int | None:
+        """The pid of the process that holds :meth:`exclusive` now; None if none does.
+
+        Probes the ``flock`` without blocking and lets go at once (a shared lock, so a
+        driver that starts in that instant waits for it in :meth:`exclusive` rather
+        than being refused). Reads only; a missing lock file means no holder.
+        """
+        lock_path = self.path.with_name(self.path.name + ".lock")
+        try:
+            lock = open(lock_path)  # noqa: SIM115 - closed below, whatever happens
+        except OSError:
+            return None
+        with lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except BlockingIOError:
+                text = lock.read().strip()
+                return int(text) if text.isdigit() else -1
+            fcntl.flock(lock, fcntl.LOCK_UN)
+            return None
 
     def _ensure_schema(self) -> None:
         tables = {
@@ -577,6 +598,20 @@ class Store:
         names = [d[0] for d in cursor.description]
         for row in cursor:
             yield dict(zip(names, row, strict=True))
+
+
+def _flock_briefly_waiting(lock: Any, wait_s: float = 0.5) -> None:
+    """Take ``lock`` exclusively; retry for ``wait_s`` (a status probe holds it for
+    microseconds), then raise BlockingIOError as a non-blocking ``flock`` does."""
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return
+        except BlockingIOError:
+            if time.monotonic() >= deadline:
+                raise
+            time.sleep(0.02)
 
 
 class _Transaction:

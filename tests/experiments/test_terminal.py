@@ -1,0 +1,139 @@
+"""What the terminal says agrees with itself and with the store (issue 17).
+
+Progress line, closing table and ``gaitopt status`` name the same "best trial";
+a resumed run's progress starts from the stored best; a refused command prints no
+progress; ``status`` of a run another process holds says "running".
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gaitopt.cli import main
+from gaitopt.experiments import cli as experiments_cli
+from gaitopt.experiments.progress import ProgressBar
+
+from .conftest import write_synthetic
+
+BEST = re.compile(r"best trial (\d+\.\d+)(?: \((\S+)\))?")
+
+
+def _status(db: Path, capsys) -> dict[str, dict]:
+    capsys.readouterr()
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    return {r["run"]: r for r in json.loads(capsys.readouterr().out)["runs"]}
+
+
+def _table(out: str) -> dict[str, list[str]]:
+    lines = out.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("configuration"))
+    rows = {}
+    for line in lines[header + 2 :]:
+        cells = line.split()
+        if len(cells) == 9:
+            rows[cells[0]] = cells[1:]
+    return rows
+
+
+def test_progress_table_and_status_name_the_same_best_trial(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
+    db = tmp_path / "e.sqlite"
+    assert main(["experiment", str(toml), "--db", str(db), "--workers", "1"]) == 0
+    captured = capsys.readouterr()
+    last = captured.err.strip().splitlines()[-1]
+    value, where = BEST.search(last).groups()
+    header = next(line for line in captured.out.splitlines() if line.startswith("configuration"))
+    assert "best trial" in header and "best ind. mean" in header
+    table = _table(captured.out)
+    assert set(table) == {"syn-pgrl2", "syn-pso2"}
+    best_trial = {run: cells[6] for run, cells in table.items()}  # the "best trial" column
+    assert best_trial[where] == value == max(best_trial.values())
+    status = _status(db, capsys)
+    assert {run: f"{r['best_search_fitness']:.3f}" for run, r in status.items()} == best_trial
+    # the other column is another quantity: the best individual's mean over R trials
+    assert all(float(cells[7]) <= float(best_trial[run]) + 1.0 for run, cells in table.items())
+
+
+def _interrupted(toml: Path, db: Path, monkeypatch, after: int = 40) -> list[str]:
+    """Run ``toml`` and press Ctrl-C once ``after`` trials are stored; the command's argv."""
+
+    class CtrlC(ProgressBar):
+        def trial(self, plan, record) -> None:
+            super().trial(plan, record)
+            if self.new == after:
+                raise KeyboardInterrupt
+
+    args = ["experiment", str(toml), "--db", str(db), "--workers", "1"]
+    with monkeypatch.context() as m:
+        m.setattr(experiments_cli, "ProgressBar", CtrlC)
+        assert main(args) == 130
+    return args
+
+
+def test_a_resumed_run_starts_its_progress_from_the_stored_best(tmp_path, capsys, monkeypatch):
+    toml = write_synthetic(tmp_path / "s.toml", budget=60, episodes=2)
+    db = tmp_path / "e.sqlite"
+    args = _interrupted(toml, db, monkeypatch)
+    stored = max(r["best_search_fitness"] for r in _status(db, capsys).values())
+    capsys.readouterr()
+    assert main(args) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert "resuming: 40 of" in lines[0]
+    first_best = float(BEST.search(lines[1]).group(1))  # the line before any new trial
+    assert lines[1].split()[1].startswith("40/")
+    assert first_best == pytest.approx(stored, abs=5e-4)
+
+
+def test_a_refused_command_prints_its_error_and_no_progress(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
+    db = tmp_path / "e.sqlite"
+    assert main(["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    toml.write_text(toml.read_text().replace("n_dims = 4", "n_dims = 5"))
+    capsys.readouterr()
+    assert main(["experiment", str(toml), "--db", str(db), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "different configuration" in err
+    assert "trials" not in err
+
+
+def test_status_of_a_run_another_process_holds_says_running(tmp_path, capsys, monkeypatch):
+    toml = write_synthetic(tmp_path / "s.toml", budget=30, episodes=1)
+    db = tmp_path / "e.sqlite"
+    args = _interrupted(toml, db, monkeypatch)
+    before = {run: r["state"] for run, r in _status(db, capsys).items()}
+    assert "finished" not in before.values() and "running" not in str(before)
+    holder = subprocess.Popen(  # holds the run lock as a running experiment does
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from gaitopt.experiments.store import open_store\n"
+            "with open_store(sys.argv[1]) as s, s.exclusive():\n"
+            "    print('held', flush=True); time.sleep(60)\n",
+            str(db),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        assert main(args) == 2  # the lock is held: this command is refused
+        status = _status(db, capsys)
+        assert {r["state"] for r in status.values()} == {f"running (pid {holder.pid})"}
+        capsys.readouterr()
+        assert main(["status", "--db", str(db)]) == 0
+        assert f"running (pid {holder.pid})" in capsys.readouterr().out
+    finally:
+        holder.kill()
+        holder.wait()
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and "running" in str(_status(db, capsys)):
+        time.sleep(0.05)
+    assert {run: r["state"] for run, r in _status(db, capsys).items()} == before
