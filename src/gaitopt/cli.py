@@ -174,13 +174,27 @@ def _cmd_params(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
-    print(f"{'name':18s} {'unit':4s} {'range':>18s} {'default':>8s}  sets")
+    print(params_text(rows))
+    return EXIT_OK
+
+
+def params_text(rows: Sequence[dict]) -> str:
+    """``gaitopt params``'s table: name, the paper's symbol, unit, range, default, sets
+    and what the parameter does."""
+    sets_width = max(len(",".join(r["sets"])) for r in rows)
+    symbol_width = max(len(r["symbol"]) for r in rows)
+    lines = [
+        f"{'name':17s} {'symbol':{symbol_width}s} {'unit':4s} {'range':>13s} {'default':>7s}  "
+        f"{'sets':{sets_width}s}  description"
+    ]
     for r in rows:
         rng = f"[{r['low']:.3g}, {r['high']:.3g}]"
-        print(
-            f"{r['name']:18s} {r['unit']:4s} {rng:>18s} {r['default']:>8.3g}  {','.join(r['sets'])}"
+        sets = ",".join(r["sets"])
+        lines.append(
+            f"{r['name']:17s} {r['symbol']:{symbol_width}s} {r['unit']:4s} {rng:>13s} {r['default']:>7.3g}  "
+            f"{sets:{sets_width}s}  {r['description']}"
         )
-    return EXIT_OK
+    return "\n".join(lines)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -216,14 +230,27 @@ def build_parser() -> argparse.ArgumentParser:
     ablation.add_argument(
         "--seeds", type=int, default=50, help="how many seeds (trials per variant)"
     )
-    ablation.add_argument("--first-seed", type=int, default=0)
-    ablation.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
-    ablation.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    ablation.add_argument("--json", action="store_true")
+    ablation.add_argument(
+        "--first-seed", type=int, default=0, help="seed of the first trial (default 0)"
+    )
+    ablation.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a Table I parameter of the ablated gait, physical units (repeatable)",
+    )
+    ablation.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="worker processes (default: every core)",
+    )
+    ablation.add_argument("--json", action="store_true", help="print the table as JSON")
     ablation.set_defaults(func=_cmd_ablation)
 
     params = sub.add_parser("params", help="list the gait parameters of Table I")
-    params.add_argument("--json", action="store_true")
+    params.add_argument("--json", action="store_true", help="print the parameters as a JSON list")
     params.set_defaults(func=_cmd_params)
 
     bench = sub.add_parser(

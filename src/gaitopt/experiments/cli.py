@@ -185,15 +185,42 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "experiment",
         help="the paper's protocol for a figure or a configuration",
-        description="E episodes, the K best of each, R re-evaluations of each; ends with "
-        "a summary table. NAME: a figure (fig2, fig3, params), a configuration "
-        "(pgrl2, real-robot, ...) or a TOML file. Running it again resumes it.",
+        description="The protocol of Sec. VIII per configuration: E episodes (independent "
+        "searches of --trials trials each), then the K best individuals of each episode, "
+        "each re-evaluated R times with fresh seeds; the E*K*R values are the "
+        "configuration's distribution. Ends with a summary table. NAME: a figure (fig2, "
+        "fig3, params), a configuration (pgrl2, real-robot, ...) or a TOML file. Running "
+        "it again resumes it.",
     )
-    p.add_argument("name", metavar="NAME")
-    p.add_argument("--episodes", type=positive_int, default=None, help="E (default: 10)")
-    p.add_argument("--trials", type=positive_int, default=None, help="trials per episode (1000)")
-    p.add_argument("--top", type=positive_int, default=None, help="K best per episode (10)")
-    p.add_argument("--reevals", type=positive_int, default=None, help="R re-evaluations (10)")
+    p.add_argument(
+        "name",
+        metavar="NAME",
+        help="a figure (fig2, fig3, params), a configuration (gaitopt configs) or a TOML file",
+    )
+    p.add_argument(
+        "--episodes",
+        type=positive_int,
+        default=None,
+        help="E, independent searches per configuration (default: the file's, 10)",
+    )
+    p.add_argument(
+        "--trials",
+        type=positive_int,
+        default=None,
+        help="trials per episode (default: the file's, 1000)",
+    )
+    p.add_argument(
+        "--top",
+        type=positive_int,
+        default=None,
+        help="K, best individuals taken from each episode (default: 10)",
+    )
+    p.add_argument(
+        "--reevals",
+        type=positive_int,
+        default=None,
+        help="R, re-evaluations of each of them with fresh seeds (default: 10)",
+    )
     p.add_argument(
         "--dry-run",
         action="store_true",
@@ -204,20 +231,35 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_execution(p)
     p.set_defaults(func=experiment_command)
 
-    p = subparsers.add_parser("status", help="what a database holds and what would resume")
-    p.add_argument("--db", type=Path, default=DEFAULT_DB)
-    p.add_argument("--json", action="store_true")
+    p = subparsers.add_parser(
+        "status",
+        help="what a database holds and what would resume",
+        description="Every run in --db: episodes done / planned, search trials and "
+        "re-evaluations stored / planned, the best single search trial, and its state: "
+        "finished, running (pid N: another process holds the database), would resume.",
+    )
+    p.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
+    p.add_argument("--json", action="store_true", help="print the runs as JSON on stdout")
     p.set_defaults(func=status_command)
 
-    p = subparsers.add_parser("export", help="all trials to CSV or Parquet")
-    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p = subparsers.add_parser(
+        "export",
+        help="all trials to CSV or Parquet",
+        description="One row per stored trial (columns: docs/experiments.md, Export); "
+        "episodes, trials, individuals and repetitions are numbered from 1.",
+    )
+    p.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
     p.add_argument(
         "--format",
         choices=FORMATS,
         default=None,
         help="csv or parquet (default: from the suffix of --out)",
     )
-    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--out", type=Path, required=True, help="file to write (.csv or .parquet)")
     p.set_defaults(func=export_command)
 
     p = subparsers.add_parser("configs", help="list the shipped configurations")

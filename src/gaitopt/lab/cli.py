@@ -159,7 +159,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--plot", type=Path, default=None, help="PNG to write (default: next to --db, NAME.png)"
     )
     p.add_argument("--no-plot", action="store_true", help="write no plot")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the progress as JSON")
     p.set_defaults(func=status_command)
 
     p = add("run", "program mode: a driver runs the trials, unattended")
