@@ -79,3 +79,16 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     proc.wait(timeout=60)
     assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
     assert proc.returncode == 141
+
+
+def test_params_text_has_a_description_column(capsys):
+    from gaitopt.params import PARAMETERS
+
+    assert main(["params"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[-1] == "description"
+    column = lines[0].index("description")
+    assert len(lines) == 1 + len(PARAMETERS)
+    for p, line in zip(PARAMETERS, lines[1:], strict=True):
+        assert line.split()[:2] == [p.name, p.symbol]
+        assert line[column:] == p.description

@@ -191,8 +191,8 @@ def params_text(rows: Sequence[dict]) -> str:
         rng = f"[{r['low']:.3g}, {r['high']:.3g}]"
         sets = ",".join(r["sets"])
         lines.append(
-            f"{r['name']:17s} {r['symbol']:{symbol_width}s} {r['unit']:4s} {rng:>13s} {r['default']:>7.3g}  "
-            f"{sets:{sets_width}s}  {r['description']}"
+            f"{r['name']:17s} {r['symbol']:{symbol_width}s} {r['unit']:4s} {rng:>13s} "
+            f"{r['default']:>7.3g}  {sets:{sets_width}s}  {r['description']}"
         )
     return "\n".join(lines)
 

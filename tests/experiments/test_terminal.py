@@ -7,6 +7,7 @@ progress; ``status`` of a run another process holds says "running".
 
 from __future__ import annotations
 
+import csv
 import json
 import re
 import subprocess
@@ -19,6 +20,7 @@ import pytest
 from gaitopt.cli import main
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments.progress import ProgressBar
+from gaitopt.experiments.store import open_store
 
 from .conftest import write_synthetic
 
@@ -137,3 +139,45 @@ def test_status_of_a_run_another_process_holds_says_running(tmp_path, capsys, mo
     while time.monotonic() < deadline and "running" in str(_status(db, capsys)):
         time.sleep(0.05)
     assert {run: r["state"] for run, r in _status(db, capsys).items()} == before
+
+
+def test_export_numbers_from_1_and_the_database_from_0(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "s.toml", budget=12, episodes=2)
+    db = tmp_path / "e.sqlite"
+    assert main(["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    out = tmp_path / "t.csv"
+    assert main(["export", "--db", str(db), "--out", str(out)]) == 0
+    with out.open() as f:
+        rows = list(csv.DictReader(f))
+    search = [r for r in rows if r["phase"] == "search"]
+    reeval = [r for r in rows if r["phase"] == "reeval"]
+    assert {int(r["episode"]) for r in rows} == {1, 2}
+    assert sorted({int(r["trial_index"]) for r in search}) == list(range(1, 13))
+    assert min(int(r["individual"]) for r in reeval) == 1
+    assert sorted({int(r["repetition"]) for r in reeval}) == [1, 2, 3]
+    with open_store(db, create=False) as store:
+        stored = list(store.iter_trials())
+    assert {t["episode"] for t in stored} == {0, 1}
+    assert min(t["trial_index"] for t in stored if t["phase"] == "search") == 0
+    assert len(stored) == len(rows)
+
+
+def test_walk_replays_the_best_recorded_trial_of_a_robot_run(tmp_path, capsys):
+    db = tmp_path / "r.sqlite"
+    base = ["--db", str(db)]
+    assert main(["robot", "start", "mine", "--trials", "10", "--d-exp", "0.5", *base]) == 0
+    for distance, time_s, fell in [("0.2", "3", True), ("0.5", "4", False), ("0.3", "5", True)]:
+        assert main(["robot", "next", "mine", *base, "--json"]) == 0
+        record = ["robot", "record", "mine", *base, "--distance", distance, "--time", time_s]
+        assert main(record + (["--fell"] if fell else [])) == 0
+    with open_store(db, create=False) as store:
+        trials = sorted(store.iter_trials(), key=lambda t: -t["fitness"])
+    best = trials[0]
+    assert best["trial_index"] == 1  # the second recorded trial, the only one that reached
+    capsys.readouterr()
+    assert main(["walk", "--db", str(db), "--run", "mine", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "best of episode 1" in captured.err
+    walked = json.loads(captured.out)
+    assert walked["params"] == json.loads(best["params"])
+    assert walked["seed"] in {t["seed"] for t in trials if t["x"] == best["x"]}

@@ -51,7 +51,7 @@ def test_walk_video_renders_frames_that_change(tmp_path):
 
 def test_walk_of_a_stored_run_replays_it(tiny_db):
     result = subprocess.run(
-        gaitopt_command("walk", "--db", str(tiny_db), "--run", "pgrl-pr", "--episode", "0"),
+        gaitopt_command("walk", "--db", str(tiny_db), "--run", "pgrl-pr", "--episode", "1"),
         capture_output=True,
         text=True,
         timeout=120,
@@ -69,7 +69,7 @@ def test_bad_video_and_viewer_requests_exit_2_with_one_line(tiny_db, tmp_path):
         ("walk", "--video", str(tmp_path / "x.mp4"), "--viewer"),
         ("walk", "--db", str(tiny_db), "--run", "nope"),
         ("walk", "--db", str(tiny_db), "--run", "pgrl-pr", "--set", "psi=1.7"),
-        ("walk", "--episode", "0"),
+        ("walk", "--episode", "1"),
         ("report", "--db", str(tmp_path / "missing.sqlite")),
     ]
     for args in cases:

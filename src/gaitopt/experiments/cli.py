@@ -33,6 +33,7 @@ from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
 from gaitopt.experiments.store import RunInfo, StoreError, open_store
+from gaitopt.numbering import shown
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
@@ -344,7 +345,7 @@ def optimize_command(args: argparse.Namespace) -> int:
             )
         )
         return 0
-    print(f"run {plan.run!r}, episode 0: {trials} trials in {args.db}")
+    print(f"run {plan.run!r}, episode {shown(0)}: {trials} trials in {args.db}")
     mean_text = "n/a" if mean is None else f"{mean:.3f}"
     print(f"best: mean fitness {mean_text} over {samples} trials")
     if params is None:

@@ -30,6 +30,7 @@ from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import Objective, start_vector
 from gaitopt.experiments.protocol import top_individuals
 from gaitopt.experiments.store import REEVAL, SEARCH, Individual, Store, TrialRecord
+from gaitopt.numbering import shown
 from gaitopt.optim.base import Optimizer, Request
 
 OptimizerFactory = Callable[[Configuration, int], Optimizer]
@@ -195,7 +196,8 @@ class _Episode:
                     self.waiting.add(index)
                 elif not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
                     raise ReplayError(
-                        f"run {self.plan.run!r}, episode {self.episode}, trial {index}: the "
+                        f"run {self.plan.run!r}, episode {shown(self.episode)}, trial "
+                        f"{shown(index)}: the "
                         "optimiser now asks for another vector than the stored trial's "
                         "(its code or settings changed since); use another --db"
                     )
@@ -358,9 +360,9 @@ class Engine:
         config = plan.config
         if result.error is not None:
             where = (
-                f"episode {key[2]}, trial {key[3]}"
+                f"episode {shown(key[2])}, trial {shown(key[3])}"
                 if phase == SEARCH
-                else (f"individual {key[2]}, re-evaluation {key[3]}")
+                else (f"individual {shown(key[2])}, re-evaluation {shown(key[3])}")
             )
             first = result.error.splitlines()[0]
             raise TrialError(

@@ -4,6 +4,9 @@ One row per trial: where it sits (run, phase, episode, trial index or individual
 and repetition), its seed, its outcome, its timing, the normalised vector ``x``
 (a JSON list: runs differ in dimension) and one column per gait parameter in
 physical units (empty for synthetic problems).
+
+``episode``, ``trial_index``, ``individual`` and ``repetition`` count from 1, as
+everything gaitopt shows (``gaitopt.numbering``); the database keeps them from 0.
 """
 
 from __future__ import annotations
@@ -14,11 +17,14 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments.store import Store
+from gaitopt.numbering import shown
 from gaitopt.params import PARAMETERS
 
 FORMATS = ("csv", "parquet")
 
-_INT = ("episode", "trial_index", "individual", "repetition", "seed")
+_NUMBERED = ("episode", "trial_index", "individual", "repetition")
+"""Stored from 0, exported from 1."""
+_INT = (*_NUMBERED, "seed")
 _BOOL = ("fell", "reached")
 _STR = ("run", "phase", "x", "reason", "worker", "finished_utc")
 
@@ -38,6 +44,9 @@ def rows(store: Store) -> tuple[list[str], list[dict[str, Any]]]:
         for key in ("fell", "reached"):
             if trial[key] is not None:
                 trial[key] = bool(trial[key])
+        for key in _NUMBERED:
+            if trial[key] is not None:
+                trial[key] = shown(trial[key])
         out.append(trial)
     columns = list(out[0]) if out else []
     return columns, out

@@ -9,6 +9,7 @@ import numpy as np
 
 from gaitopt.experiments.protocol import Summary, summarize
 from gaitopt.experiments.store import Individual, Store
+from gaitopt.numbering import shown
 
 
 @dataclass(frozen=True)
@@ -30,11 +31,12 @@ class RunResult:
     best_samples: int
 
     def as_dict(self) -> dict[str, object]:
+        """For ``--json``: individual and episode numbered from 1 (``gaitopt.numbering``)."""
         best = None
         if self.best is not None:
             best = {
-                "individual": self.best.individual,
-                "episode": self.best.episode,
+                "individual": shown(self.best.individual),
+                "episode": shown(self.best.episode),
                 "x": list(self.best.x),
                 "params": self.best.params,
                 "reeval_mean": self.best_mean,

@@ -29,6 +29,7 @@ from gaitopt.lab.request import TrialRequest, write_json
 from gaitopt.lab.runner import run_unattended
 from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
 from gaitopt.lab.track import TrackError, read_csv
+from gaitopt.numbering import shown
 from gaitopt.params import PARAMETER_BY_NAME
 
 DEFAULT_CONFIG = "real"
@@ -364,7 +365,7 @@ def _request_text(request: TrialRequest, path: Path) -> str:
 
 def _record_line(record: TrialRecord, progress: Progress | None) -> str:
     o = record.outcome
-    index = (record.trial_index or 0) + 1
+    index = shown(record.trial_index or 0)
     of = "" if progress is None else f"/{progress.budget_trials}"
     return (
         f"trial {index}{of} recorded: {o['distance_m']:.3f} m in {o['time_s']:.2f} s, "

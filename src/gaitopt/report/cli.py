@@ -18,7 +18,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt.argtypes import EXIT_USAGE, fail
+from gaitopt import numbering
+from gaitopt.argtypes import EXIT_USAGE, fail, positive_int
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
@@ -85,7 +86,11 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
         "--run", default=None, metavar="NAME", help="walk the best gait of this stored run"
     )
     parser.add_argument(
-        "--episode", type=int, default=None, help="with --run: the best of this episode"
+        "--episode",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="with --run: the best of episode N (from 1, as gaitopt prints them)",
     )
     defaults = {k: parser.get_default(k) for k in ("d_exp", "time_limit", "seed")}
 
@@ -198,13 +203,14 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
     db = args.db or DEFAULT_DB
     try:
         with open_store(db, create=False) as store:
-            gait = stored_gait(store, args.run, args.episode)
+            episode = None if args.episode is None else numbering.stored(args.episode)
+            gait = stored_gait(store, args.run, episode)
     except (StoreError, GaitLookupError) as exc:
         fail(str(exc.args[0] if exc.args else exc))
         return None, None, 0, ""
     seed = gait.seed if args.seed == defaults["seed"] else args.seed
-    where = f"episode {gait.episode}" + (
-        f", individual {gait.individual}" if gait.individual is not None else ""
+    where = f"episode {numbering.shown(gait.episode)}" + (
+        f", individual {numbering.shown(gait.individual)}" if gait.individual is not None else ""
     )
     stored = "" if gait.stored_fitness is None else f" (stored fitness {gait.stored_fitness:.3f})"
     print(f"{args.run}: best of {where}, seed {seed}{stored}", file=sys.stderr)

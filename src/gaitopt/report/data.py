@@ -23,6 +23,7 @@ from gaitopt import params as gait_params
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.results import RunResult, run_result
 from gaitopt.experiments.store import REEVAL, SEARCH, Store
+from gaitopt.numbering import shown
 from gaitopt.report.labels import label_for
 
 
@@ -446,7 +447,7 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
         )
     episodes = sorted(data.search) if episode is None else [episode]
     for e in episodes:
-        best = store.episode_best(run, e)
+        best = store.episode_best(run, e) or _best_so_far(store, run, e)
         if best is None:
             continue
         x, mean, samples = best
@@ -471,8 +472,20 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             mean,
             samples or 0,
         )
-    where = f"episode {episode} of run {run!r}" if episode is not None else f"run {run!r}"
-    raise GaitLookupError(f"{where} has no finished trials in {store.path} yet")
+    where = f"episode {shown(episode)} of run {run!r}" if episode is not None else f"run {run!r}"
+    raise GaitLookupError(f"{where} has no trials in {store.path} yet")
+
+
+def _best_so_far(store: Store, run: str, episode: int) -> tuple[list[float], float, int] | None:
+    """An unfinished episode's best vector by its mean so far (as the protocol ranks
+    individuals), its mean and samples; None before its first trial. A robot run's
+    single episode is unfinished until its budget is spent."""
+    from gaitopt.experiments.protocol import candidates
+
+    ranked = candidates(store.search_trials(run, episode).values())
+    if not ranked:
+        return None
+    return list(ranked[0].x), ranked[0].mean_fitness, ranked[0].n_samples
 
 
 def _individual_x(store: Store, run: str, individual: int) -> tuple[float, ...]:
