@@ -181,3 +181,43 @@ def test_walk_replays_the_best_recorded_trial_of_a_robot_run(tmp_path, capsys):
     walked = json.loads(captured.out)
     assert walked["params"] == json.loads(best["params"])
     assert walked["seed"] in {t["seed"] for t in trials if t["x"] == best["x"]}
+
+
+def test_kill_9_of_a_pooled_run_prints_no_leaked_semaphore_warning(tmp_path):
+    """The pool's workers release its named semaphores when their driver is killed.
+
+    Before, the driver's resource tracker did, once the last worker had gone, and
+    wrote "There appear to be 5 leaked semaphore objects" to the terminal the
+    killed command shared with the next one. The tracker writes to the killed
+    command's stderr: it is read to its end (every process holding it gone).
+    """
+    toml = write_synthetic(tmp_path / "s.toml", budget=4000, episodes=2)
+    db = tmp_path / "e.sqlite"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gaitopt.cli", "experiment", str(toml), "--db", str(db)]
+        + ["--workers", "2", "--quiet"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while proc.poll() is None and time.monotonic() < deadline and _trials(db) < 200:
+            time.sleep(0.01)
+        assert proc.poll() is None, "the run ended before it could be killed"
+        proc.kill()
+        proc.wait()  # reaped, as a shell does: the workers see their driver gone
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert "leaked" not in err and "resource_tracker" not in err, err
+
+
+def _trials(db: Path) -> int:
+    import sqlite3
+
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1.0) as conn:
+            return conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    except sqlite3.Error:
+        return 0

@@ -58,11 +58,66 @@ def run_task(objective: Any, x: Sequence[float], seed: int) -> TaskResult:
     return TaskResult(outcome, time.perf_counter() - start, worker)
 
 
-def _watch_driver(driver_pid: int, period_s: float = 0.5) -> None:
+class _NamingContext(multiprocessing.context.ForkServerContext):
+    """The forkserver context, noting the name of every semaphore it creates.
+
+    A forkserver pool's queues hold named POSIX semaphores (five for a
+    ``ProcessPoolExecutor``: workers forked by the server open them by name), and the
+    driver's resource tracker unlinks them when the pool shuts down. A driver killed
+    with ``kill -9`` never does: its tracker unlinks them when the last process
+    holding its pipe ends and reports "There appear to be 5 leaked semaphore
+    objects" on the terminal, where the next command has started by then. With the
+    names, the workers unlink them themselves when the driver is gone
+    (:func:`_release_semaphores`), so the tracker has nothing left to report.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.semaphore_names: list[str] = []
+
+    def _noted(self, lock: Any) -> Any:
+        name = getattr(getattr(lock, "_semlock", None), "name", None)
+        if name:
+            self.semaphore_names.append(name)
+        return lock
+
+    def Lock(self) -> Any:  # noqa: N802 - multiprocessing's names
+        return self._noted(super().Lock())
+
+    def RLock(self) -> Any:  # noqa: N802
+        return self._noted(super().RLock())
+
+    def Semaphore(self, value: int = 1) -> Any:  # noqa: N802
+        return self._noted(super().Semaphore(value))
+
+    def BoundedSemaphore(self, value: int = 1) -> Any:  # noqa: N802
+        return self._noted(super().BoundedSemaphore(value))
+
+
+def _release_semaphores(names: Sequence[str]) -> None:
+    """In a worker whose driver is gone: unlink the pool's semaphores, tell the tracker.
+
+    ``sem_unlink`` succeeds in exactly one process per name, so of several workers
+    only one unregisters each name (a second UNREGISTER would be an error in the
+    tracker); a name already unlinked (the driver's own shutdown) is skipped.
+    """
+    from multiprocessing import resource_tracker
+    from multiprocessing.synchronize import sem_unlink  # type: ignore[attr-defined]
+
+    for name in names:
+        try:
+            sem_unlink(name)
+        except OSError:
+            continue
+        resource_tracker.unregister(name, "semaphore")
+
+
+def _watch_driver(driver_pid: int, semaphores: Sequence[str] = (), period_s: float = 0.5) -> None:
     """Worker initializer: ignore Ctrl-C (the driver handles it), exit when the driver dies.
 
     A driver killed with ``kill -9`` cannot shut its pool down; without this, its
-    workers would wait for work forever.
+    workers would wait for work forever. Before exiting they release the pool's
+    ``semaphores`` (their names), which the dead driver cannot.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -72,6 +127,7 @@ def _watch_driver(driver_pid: int, period_s: float = 0.5) -> None:
             try:
                 os.kill(driver_pid, 0)
             except ProcessLookupError:
+                _release_semaphores(semaphores)
                 os._exit(1)
             except PermissionError:
                 pass
@@ -124,13 +180,15 @@ class ProcessExecutor:
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = workers or os.cpu_count() or 1
-        context = multiprocessing.get_context("forkserver")
+        context = _NamingContext()
+        semaphores: list[str] = []  # filled below, before a worker starts (at the first submit)
         self._pool = cf.ProcessPoolExecutor(
             max_workers=self.workers,
             mp_context=context,
             initializer=_watch_driver,
-            initargs=(os.getpid(),),
+            initargs=(os.getpid(), semaphores),
         )
+        semaphores.extend(context.semaphore_names)
         self._futures: dict[cf.Future[TaskResult], Hashable] = {}
 
     def submit(self, key: Hashable, objective: Any, x: Sequence[float], seed: int) -> None:
