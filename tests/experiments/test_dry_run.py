@@ -200,7 +200,10 @@ def test_dry_run_table_stays_aligned_with_long_run_names():
         PlanEstimate("pgrl-pr", 1075, 0.7, 33.6),
         PlanEstimate("pgrl-ss-as-nopr[budget_trials=200,top_k=5,reevals=3]", 1075, 0.9, 39.0, 5),
     ]
-    header, *lines = format_estimate(rows, workers=2).splitlines()[:3]
+    from gaitopt.experiments.schedule import Machine, WallRange
+
+    table = format_estimate(rows, Machine(2, 2, 0.0), WallRange(60.0, 300.0, 0.9))
+    header, *lines = table.splitlines()[:3]
     end = header.index("trials") + len("trials")
     for line in lines:
         assert line[end - 4 : end] == "1075", line

@@ -399,11 +399,20 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
     """
     import os
 
-    from gaitopt.experiments import estimate
+    from gaitopt.experiments import estimate, schedule
 
     stored = _stored_trials(plans, args.db)
     estimates = estimate.estimate_plans(plans, stored=stored)
     workers = args.workers or os.cpu_count() or 1
+    machine = schedule.this_machine(workers)
+    chains = [
+        chain
+        for plan, e in zip(plans, estimates, strict=True)
+        for chain in schedule.plan_chains(plan, e.trial_s)
+    ]
+    wall = schedule.wall_range(chains, machine)
+    core_s = sum(e.core_s for e in estimates)
+    left_part = sum(e.left_core_s for e in estimates) / core_s if core_s > 0 else 0.0
     if args.json:
         print(
             json.dumps(
@@ -426,8 +435,23 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
                         }
                         for e in estimates
                     ],
-                    "core_s": sum(e.core_s for e in estimates),
+                    "core_s": core_s,
                     "left_core_s": sum(e.left_core_s for e in estimates),
+                    "wall_s": {"low": wall.quiet_s, "high": wall.loaded_s},
+                    "left_wall_s": {
+                        "low": wall.quiet_s * left_part,
+                        "high": wall.loaded_s * left_part,
+                    },
+                    "assumed": {
+                        "cores": machine.cores,
+                        "parallel_trials": machine.parallel,
+                        "load_1min": machine.load,
+                        "core_share": machine.share,
+                        "cpu_efficiency_side_by_side": machine.side_by_side,
+                        "batch_busy": wall.busy,
+                        "start_s": schedule.START_S,
+                        "driver_s_per_trial": schedule.DRIVER_S_PER_TRIAL,
+                    },
                 },
                 indent=2,
             )
@@ -435,7 +459,7 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
         return 0
     held = "no database yet" if stored is None else f"{sum(stored)} trials stored"
     print(f"{group.name}: dry run, nothing started ({args.db}: {held})")
-    print(estimate.format_estimate(estimates, workers))
+    print(estimate.format_estimate(estimates, machine, wall))
     if args.scheduler is not None:
         print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0

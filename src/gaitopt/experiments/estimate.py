@@ -8,7 +8,6 @@ would reuse them, from a store opened read-only, and subtracted.
 from __future__ import annotations
 
 import dataclasses
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -16,6 +15,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gaitopt.bench.clock import cpu_clock
+from gaitopt.experiments import schedule
+from gaitopt.experiments.schedule import Machine, WallRange
 
 if TYPE_CHECKING:
     from gaitopt.experiments.engine import RunPlan
@@ -146,10 +147,16 @@ def calibrated_trial_s(cpu_s: Sequence[float], sim_s: Sequence[float]) -> float:
     return min(rates) * float(np.mean(sim_s))
 
 
-def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
-    """The dry run's table, its total and what is left, for ``workers`` parallel processes."""
-    cores = os.cpu_count() or 1
-    parallel_trials = max(1, min(workers, cores))
+def format_estimate(
+    estimates: Sequence[PlanEstimate],
+    machine: Machine,
+    wall: WallRange,
+) -> str:
+    """The dry run's table, its total and what is left, as a range of wall time.
+
+    ``wall``: the whole experiment's range (:func:`gaitopt.experiments.schedule.
+    wall_range`); what is left gets the same range scaled by its share of the CPU time.
+    """
     width = max([28, *(len(e.run) for e in estimates)])  # overridden runs have long names
     lines = [
         f"{'run':{width}s} {'trials':>8s} {'stored':>8s} {'left':>8s} {'s/trial':>8s} "
@@ -160,25 +167,42 @@ def format_estimate(estimates: Sequence[PlanEstimate], workers: int) -> str:
             f"{e.run:{width}s} {e.trials:8d} {e.stored:8d} {e.left:8d} {e.trial_s:8.3f} "
             f"{e.sim_s:7.1f} {e.left_core_s / 3600:11.2f}"
         )
-    where = f"with {parallel_trials} worker(s) on {cores} core(s) at ideal parallel efficiency"
     total = sum(e.trials for e in estimates)
     total_core_s = sum(e.core_s for e in estimates)
-    lines.append(
-        f"total: {total} trials, {total_core_s / 3600:.2f} core-hours; "
-        f"about {_duration(total_core_s / parallel_trials)} {where}"
-    )
     left = sum(e.left for e in estimates)
     left_core_s = sum(e.left_core_s for e in estimates)
+    part = left_core_s / total_core_s if total_core_s > 0 else 0.0
+    lines.append(
+        f"total: {total} trials, {total_core_s / 3600:.2f} core-hours; "
+        f"{_span(wall.quiet_s, wall.loaded_s)} on {machine.workers} worker(s)"
+    )
     lines.append(
         f"left: {left} trials, {left_core_s / 3600:.2f} core-hours; "
-        f"about {_duration(left_core_s / parallel_trials)}"
+        f"{_span(wall.quiet_s * part, wall.loaded_s * part)}"
     )
-    lines.append(
-        "(CPU time of calibration trials of the hand-tuned gait, in this process: "
-        "trials as long as a walking gait's; falls are cheaper; the trials already "
-        "stored in the database are not run again; nothing was written)"
+    side = (
+        f"; trials side by side cost 1/{machine.side_by_side:.2f} of the CPU (docs/BENCHMARKS.md)"
+        if machine.side_by_side < 1
+        else ""
     )
+    lines += [
+        f"assumed: {machine.cores} core(s); trials as long as the hand-tuned gait's "
+        "(faster gaits and falls are cheaper)",
+        f"  low: nothing else running, {machine.parallel} trial(s) at a time, the batches "
+        f"as the optimisers ask them (they keep the workers {100 * wall.busy:.0f} % busy)",
+        f"  high: the same at the load now ({machine.load:.1f}, 1-minute average): a worker "
+        f"gets {machine.share:.2f} of a core{side}; {schedule.START_S:g} s start-up, "
+        f"{schedule.DRIVER_S_PER_TRIAL * 1000:g} ms of the driver per trial",
+        "(CPU time of calibration trials in this process; the trials already stored in "
+        "the database are not run again; nothing was written)",
+    ]
     return "\n".join(lines)
+
+
+def _span(low_s: float, high_s: float) -> str:
+    """``about 56 s to 4 min``; one figure where both round alike."""
+    low, high = _duration(low_s), _duration(high_s)
+    return f"about {low}" if low == high else f"about {low} to {high}"
 
 
 def _duration(seconds: float) -> str:
