@@ -323,7 +323,7 @@ class Store:
         """
         lock_path = self.path.with_name(self.path.name + ".lock")
         try:
-            lock = open(lock_path)  # noqa: SIM115 - closed below, whatever happens
+            lock = open(lock_path)  # closed by the with block below
         except OSError:
             return None
         with lock:
