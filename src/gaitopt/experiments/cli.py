@@ -465,7 +465,7 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
                     "assumed": {
                         "cores": machine.cores,
                         "parallel_trials": machine.parallel,
-                        "load_1min": machine.load,
+                        "load": machine.load,
                         "core_share": machine.share,
                         "cpu_efficiency_side_by_side": machine.side_by_side,
                         "batch_busy": wall.busy,

@@ -190,7 +190,8 @@ def format_estimate(
         "(faster gaits and falls are cheaper)",
         f"  low: nothing else running, {machine.parallel} trial(s) at a time, the batches "
         f"as the optimisers ask them (they keep the workers {100 * wall.busy:.0f} % busy)",
-        f"  high: the same at the load now ({machine.load:.1f}, 1-minute average): a worker "
+        f"  high: the same at the load now ({machine.load:.1f}, the highest of the 1-, 5- and "
+        f"15-minute averages): a worker "
         f"gets {machine.share:.2f} of a core{side}; {schedule.START_S:g} s start-up, "
         f"{schedule.DRIVER_S_PER_TRIAL * 1000:g} ms of the driver per trial",
         "(CPU time of calibration trials in this process; the trials already stored in "

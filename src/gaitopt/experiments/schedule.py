@@ -142,7 +142,8 @@ class Machine:
     Attributes:
         cores: CPU cores.
         workers: worker processes the run will use (``--workers``).
-        load: the 1-minute load average when the dry run ran (other processes).
+        load: the load when the dry run ran: the highest of the 1-, 5- and 15-minute
+            load averages (a load that has just dipped tends to come back).
     """
 
     cores: int
@@ -169,9 +170,9 @@ class Machine:
 
 
 def this_machine(workers: int) -> Machine:
-    """The cores and the 1-minute load average now (0 where the system has none)."""
+    """The cores and the highest load average now (0 where the system has none)."""
     try:
-        load = os.getloadavg()[0]
+        load = max(os.getloadavg())
     except (AttributeError, OSError):
         load = 0.0
     return Machine(os.cpu_count() or 1, workers, float(load))
