@@ -57,9 +57,15 @@ def is_install(block: Block) -> bool:
     return "python3 -m venv" in block.text
 
 
+OWN_ENGINE = "\n## 12. "
+"""Section 12 (your own walk engine) needs files and a pretend engine on a port: its
+examples are checked by ``test_docs.py::test_the_own_engine_section_runs_as_written``."""
+
+
 def session(page: str) -> list[tuple[Block, Block | None]]:
-    """Each command block with the output block after it (None: it shows none)."""
-    found = blocks(page)
+    """Each command block with the output block after it (None: it shows none), up to
+    section 12."""
+    found = [b for b in blocks(page) if OWN_ENGINE not in page[: b.start]]
     pairs = []
     for i, block in enumerate(found):
         if not is_commands(block) or is_install(block):
