@@ -176,7 +176,8 @@ def test_a_subset_of_the_papers_gait_runs_in_simulation_with_its_own_ranges(tmp_
     assert main([*experiment, "--workers", "1", "--quiet"]) == 0
     out = capsys.readouterr().out
     run = "subset[budget_trials=1]"
-    assert out.splitlines()[-1].split()[:2] == [run, "1"]  # one re-evaluation summarised
+    [row] = [line for line in out.splitlines() if line.startswith(run)]
+    assert row.split()[:2] == [run, "1"]  # one re-evaluation summarised
     reevals = [t for t in _trials(tmp_path / "e.sqlite", run) if t[2] == "reeval"]
     assert len(reevals) == 1 and reevals[0][1]["t_trans"] == 0.1
 

@@ -112,7 +112,7 @@ def test_operator_mode_shows_the_declared_names_and_program_mode_gets_them(tmp_p
         rows = list(csv.DictReader(f))
     assert len(rows) == TRIALS and set(NAMES) <= set(rows[0])
     for row in rows:
-        sent = requests[int(row["trial_index"]) + 1]["params"]
+        sent = requests[int(row["trial_index"])]["params"]  # both numbered from 1
         assert {n: float(row[n]) for n in NAMES} == sent
         assert row["psi"] == ""  # the paper's gait is not this run's
 
