@@ -8,6 +8,7 @@ user's own file keeps its name.
 
 from __future__ import annotations
 
+from gaitopt.numbering import shown
 from gaitopt.params import PARAMETER_BY_NAME
 
 PAPER_LABELS: dict[str, str] = {
@@ -45,3 +46,10 @@ def label_for(configuration: str) -> str:
 def is_reference(configuration: str) -> bool:
     """The box the others are compared against: P1 in Sec. VIII-C."""
     return configuration == "P1"
+
+
+def shown_number(index: int) -> int:
+    """The number a person reads for a stored index: episodes, trials and individuals
+    are stored from 0 and shown from 1 (episode 0 is "episode 1"); the project's one
+    convention, :func:`gaitopt.numbering.shown`."""
+    return shown(index)
