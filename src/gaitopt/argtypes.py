@@ -1,13 +1,19 @@
 """What the subcommands share: argparse ``type=`` converters and the one-line usage error.
 
 Bad input to any ``gaitopt`` command is one line on stderr and exit code
-:data:`EXIT_USAGE`, never a traceback.
+:data:`EXIT_USAGE`, never a traceback. Every number an option takes is checked
+against its range of :mod:`gaitopt.limits` by :func:`ranged`, and the message names
+the range.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from typing import NoReturn
+
+from gaitopt import limits
 
 EXIT_USAGE = 2
 """Exit code for bad input."""
@@ -17,6 +23,40 @@ def fail(message: str, prog: str = "gaitopt") -> int:
     """Print ``prog: error: message`` on stderr; returns :data:`EXIT_USAGE`."""
     print(f"{prog}: error: {message}", file=sys.stderr)
     return EXIT_USAGE
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line (no usage dump), exit code 2.
+
+    Subparsers made with ``add_subparsers`` are of the same class.
+    """
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+def ranged(allowed: limits.Range) -> Callable[[str], float]:
+    """An argparse ``type=``: the text as a number (int if ``allowed.integer``) in range.
+
+    The converter carries the range as ``.range`` (the bad-input tests read it).
+    """
+
+    def convert(text: str) -> float:
+        try:
+            value = int(text) if allowed.integer else float(text)
+        except ValueError:
+            kind = "a whole number" if allowed.integer else "a number"
+            raise argparse.ArgumentTypeError(
+                f"expected {kind} in {allowed.text()}, got {text!r}"
+            ) from None
+        why = allowed.problem(value)
+        if why is not None:
+            raise argparse.ArgumentTypeError(why)
+        return value
+
+    convert.range = allowed  # type: ignore[attr-defined]
+    convert.__name__ = "number"  # argparse names the converter in "invalid number value"
+    return convert
 
 
 def _int_at_least(text: str, minimum: int, expected: str) -> int:
@@ -40,15 +80,8 @@ def non_negative_int(text: str) -> int:
     return _int_at_least(text, 0, "an integer >= 0")
 
 
-def physics_steps_per_tick(text: str) -> int:
-    """Physics steps per 83 Hz control tick: an integer in [1, 24] (3: 4.016 ms)."""
-    from gaitopt.sim import jupp
+seed = ranged(limits.SEED)
+"""``--seed``: an integer in [0, 2^63 - 1]."""
 
-    value = _int_at_least(text, 1, "a whole number of physics steps per tick, at least 1")
-    if value > jupp.MAX_PHYSICS_STEPS_PER_TICK:
-        raise argparse.ArgumentTypeError(
-            f"expected at most {jupp.MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick "
-            f"(a {1000 * jupp.physics_timestep_s(jupp.MAX_PHYSICS_STEPS_PER_TICK):.2f} ms "
-            f"timestep), got {value}"
-        )
-    return value
+physics_steps_per_tick = ranged(limits.PHYSICS_STEPS_PER_TICK)
+"""``--physics-steps-per-tick``: MuJoCo steps per 83 Hz control tick (3: 4.016 ms)."""

@@ -18,8 +18,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt import numbering
-from gaitopt.argtypes import EXIT_USAGE, fail, positive_int
+from gaitopt import limits, numbering
+from gaitopt.argtypes import EXIT_USAGE, fail, ranged
+from gaitopt.outputs import OutputError, check_file, check_folder
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
@@ -51,11 +52,13 @@ def _add_video_options(
         metavar="WxH",
         help=f"frame size ({size[0]}x{size[1]})",
     )
-    parser.add_argument("--fps", type=float, default=fps, help=f"frames per second ({fps:g})")
+    parser.add_argument(
+        "--fps", type=ranged(limits.FPS), default=fps, help=f"frames per second ({fps:g})"
+    )
     what = "the whole trial" if default_seconds is None else f"{default_seconds:g}"
     parser.add_argument(
         "--video-seconds",
-        type=float,
+        type=ranged(limits.VIDEO_SECONDS),
         default=default_seconds,
         metavar="S",
         help=f"film (and simulate) at most S seconds; 0 = the whole trial (default: {what})",
@@ -97,7 +100,7 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--episode",
-        type=positive_int,
+        type=ranged(limits.EPISODES),
         default=None,
         metavar="N",
         help="with --run: the best of episode N (from 1, as gaitopt prints them)",
@@ -114,6 +117,10 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
         if args.video is None and not args.viewer and args.run is None:
             return plain(args)
         if args.video is not None:
+            try:
+                check_file(args.video, option="--video", suffixes=(".mp4",))
+            except OutputError as exc:
+                return fail(str(exc))
             from gaitopt.report.video import select_headless_gl
 
             select_headless_gl()  # before anything imports mujoco
@@ -184,7 +191,11 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
         else:
             from gaitopt.sim.trial import run_trial
 
-            outcome, frames = run_trial(params, settings, seed), None
+            progress = main_cli.TrialProgress(settings.time_limit_s)
+            try:
+                outcome, frames = run_trial(params, settings, seed, on_tick=progress), None
+            finally:
+                progress.finish()
     except (ValueError, VideoError) as exc:
         return fail(str(exc))
     except KeyboardInterrupt:
@@ -254,7 +265,7 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
 
     db = args.db or DEFAULT_DB
     try:
-        with open_store(db, create=False) as store:
+        with open_store(db, read_only=True) as store:
             episode = None if args.episode is None else numbering.stored(args.episode)
             gait = stored_gait(store, args.run, episode)
     except (StoreError, GaitLookupError) as exc:
@@ -308,7 +319,8 @@ def report_command(args: argparse.Namespace) -> int:
 
     try:
         video = None if args.no_video else _video_settings(args, "")
-    except ValueError as exc:
+        check_folder(args.out, option="--out")
+    except (ValueError, OutputError) as exc:
         return fail(str(exc))
     settings = ReportSettings(video=video, embed=not args.link)
 
@@ -317,7 +329,7 @@ def report_command(args: argparse.Namespace) -> int:
             print(f"report: {message}", file=sys.stderr, flush=True)
 
     try:
-        with open_store(args.db, create=False) as store:
+        with open_store(args.db, read_only=True) as store:
             pages = write_report(store, args.out, settings=settings, progress=progress)
     except StoreError as exc:
         return fail(str(exc))
