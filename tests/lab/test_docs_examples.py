@@ -62,6 +62,11 @@ OWN_ENGINE = "\n## 12. "
 examples are checked by ``test_docs.py::test_the_own_engine_section_runs_as_written``."""
 
 
+ASIDE = "<!-- aside:"
+"""Written before a command block (``<!-- aside: why -->``) that shows a command on
+another state of the run than the page's session has there: not run here."""
+
+
 def session(page: str) -> list[tuple[Block, Block | None]]:
     """Each command block with the output block after it (None: it shows none), up to
     section 12."""
@@ -69,6 +74,9 @@ def session(page: str) -> list[tuple[Block, Block | None]]:
     pairs = []
     for i, block in enumerate(found):
         if not is_commands(block) or is_install(block):
+            continue
+        before = page[found[i - 1].end if i else 0 : block.start]
+        if ASIDE in before:  # an example on another state of the run than the session's
             continue
         after = found[i + 1] if i + 1 < len(found) else None
         shows = after is not None and after.lang == "" and not is_commands(after)
