@@ -39,8 +39,11 @@ def test_the_walk_finds_every_subcommand():  # the test above could pass on noth
 
 @pytest.mark.parametrize("command", ["experiment", "optimize", "robot start"])
 def test_help_says_what_e_k_and_r_are(command, capsys):
-    with pytest.raises(SystemExit):
-        main([*command.split(), "--help"])
+    try:
+        code = main([*command.split(), "--help"])
+    except SystemExit as exc:  # argparse's own exit, where main lets it through
+        code = exc.code
+    assert code in (0, None)
     text = " ".join(capsys.readouterr().out.split())
     if command != "experiment":
         assert not re.search(r"\b[EKR]\b", text), "E, K or R used without their meaning"
