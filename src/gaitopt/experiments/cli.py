@@ -322,7 +322,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "with anything else is refused, and then nothing is imported.",
     )
     p.add_argument("file", type=Path, metavar="FILE", help=f"an archive ({archive.SUFFIX})")
-    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p.add_argument(
+        "--db",
+        type=Path,
+        default=DEFAULT_DB,
+        help=f"SQLite database to import into (default: {DEFAULT_DB})",
+    )
     p.set_defaults(func=import_command)
 
     p = subparsers.add_parser("configs", help="list the shipped configurations")
