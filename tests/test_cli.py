@@ -81,6 +81,19 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     assert proc.returncode == 141
 
 
+def test_params_text_has_a_description_column(capsys):
+    from gaitopt.params import PARAMETERS
+
+    assert main(["params"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[-1] == "description"
+    column = lines[0].index("description")
+    assert len(lines) == 1 + len(PARAMETERS)
+    for p, line in zip(PARAMETERS, lines[1:], strict=True):
+        assert line.split()[:2] == [p.name, p.symbol]
+        assert line[column:] == p.description
+
+
 def test_a_long_trial_shows_its_progress_and_a_short_one_prints_nothing(capsys):
     from gaitopt.cli import PROGRESS_AFTER_WALL_S, TrialProgress
 

@@ -104,5 +104,3 @@ PHYSICS_STEPS_PER_TICK = Range(1, jupp.MAX_PHYSICS_STEPS_PER_TICK, integer=True)
 FPS = Range(1.0, 120.0, "fps")
 VIDEO_SECONDS = Range(0.0, 600.0, "s")
 """Film at most this much simulated time (0: the whole trial)."""
-
-EPISODE_INDEX = Range(0, 1000, integer=True)

@@ -37,6 +37,7 @@ from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
 from gaitopt.experiments.store import RunInfo, StoreError, open_store
+from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
 
@@ -212,18 +213,41 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "experiment",
         help="the paper's protocol for a figure or a configuration",
-        description="E episodes, the K best of each, R re-evaluations of each; ends with "
-        "a summary table. NAME: a figure (fig2, fig3, params), a configuration "
-        "(pgrl2, real-robot, ...) or a TOML file. Running it again resumes it.",
+        description="The protocol of Sec. VIII per configuration: E episodes (independent "
+        "searches of --trials trials each), then the K best individuals of each episode, "
+        "each re-evaluated R times with fresh seeds; the E*K*R values are the "
+        "configuration's distribution. Ends with a summary table. NAME: a figure (fig2, "
+        "fig3, params), a configuration (pgrl2, real-robot, ...) or a TOML file. Running "
+        "it again resumes it.",
     )
-    p.add_argument("name", metavar="NAME")
-    p.add_argument("--episodes", type=ranged(limits.EPISODES), default=None, help="E (default: 10)")
     p.add_argument(
-        "--trials", type=ranged(limits.TRIALS), default=None, help="trials per episode (1000)"
+        "name",
+        metavar="NAME",
+        help="a figure (fig2, fig3, params), a configuration (gaitopt configs) or a TOML file",
     )
-    p.add_argument("--top", type=ranged(limits.TOP_K), default=None, help="K best per episode (10)")
     p.add_argument(
-        "--reevals", type=ranged(limits.REEVALS), default=None, help="R re-evaluations (10)"
+        "--episodes",
+        type=ranged(limits.EPISODES),
+        default=None,
+        help="E, independent searches per configuration (default: the file's, 10)",
+    )
+    p.add_argument(
+        "--trials",
+        type=ranged(limits.TRIALS),
+        default=None,
+        help="trials per episode (default: the file's, 1000)",
+    )
+    p.add_argument(
+        "--top",
+        type=ranged(limits.TOP_K),
+        default=None,
+        help="K, best individuals taken from each episode (default: 10)",
+    )
+    p.add_argument(
+        "--reevals",
+        type=ranged(limits.REEVALS),
+        default=None,
+        help="R, re-evaluations of each of them with fresh seeds (default: 10)",
     )
     p.add_argument(
         "--dry-run",
@@ -235,19 +259,31 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_execution(p)
     p.set_defaults(func=experiment_command)
 
-    p = subparsers.add_parser("status", help="what a database holds and what would resume")
-    p.add_argument("--db", type=Path, default=DEFAULT_DB)
-    p.add_argument("--json", action="store_true")
+    p = subparsers.add_parser(
+        "status",
+        help="what a database holds and what would resume",
+        description="Every run in --db: episodes done / planned, search trials and "
+        "re-evaluations stored / planned, the best single search trial, and its state: "
+        "finished, running (pid N: another process holds the database), would resume.",
+    )
+    p.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
+    p.add_argument("--json", action="store_true", help="print the runs as JSON on stdout")
     p.set_defaults(func=status_command)
 
     p = subparsers.add_parser(
         "export",
         help="trials to CSV or Parquet, or runs to an archive that gaitopt import reads back",
-        description="csv, parquet: one row per trial, for your own analysis. archive "
-        f"(--out NAME{archive.SUFFIX}): every stored row of the runs, compressed, from which "
-        "gaitopt import rebuilds the store and gaitopt experiment resumes bit for bit.",
+        description="csv, parquet: one row per trial, for your own analysis (columns: "
+        "docs/experiments.md, Export; episodes, trials, individuals and repetitions "
+        f"numbered from 1). archive (--out NAME{archive.SUFFIX}): every stored row of the "
+        "runs, compressed, from which gaitopt import rebuilds the store and gaitopt "
+        "experiment resumes bit for bit.",
     )
-    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
     p.add_argument(
         "--format",
         choices=EXPORT_FORMATS,
@@ -255,7 +291,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"csv, parquet or archive (default: from the suffix of --out; {archive.SUFFIX} "
         "is an archive)",
     )
-    p.add_argument("--out", type=Path, required=True)
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        help=f"file to write (.csv, .parquet or {archive.SUFFIX})",
+    )
     p.add_argument(
         "--run",
         action="append",
@@ -281,7 +322,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "with anything else is refused, and then nothing is imported.",
     )
     p.add_argument("file", type=Path, metavar="FILE", help=f"an archive ({archive.SUFFIX})")
-    p.add_argument("--db", type=Path, default=DEFAULT_DB)
+    p.add_argument(
+        "--db",
+        type=Path,
+        default=DEFAULT_DB,
+        help=f"SQLite database to import into (default: {DEFAULT_DB})",
+    )
     p.set_defaults(func=import_command)
 
     p = subparsers.add_parser("configs", help="list the shipped configurations")
@@ -371,7 +417,7 @@ def optimize_command(args: argparse.Namespace) -> int:
             )
         )
         return 0
-    print(f"run {plan.run!r}, episode 0: {trials} trials in {args.db}")
+    print(f"run {plan.run!r}, episode {shown(0)}: {trials} trials in {args.db}")
     mean_text = "n/a" if mean is None else f"{mean:.3f}"
     print(f"best: mean fitness {mean_text} over {samples} trials")
     if params is None:
@@ -399,6 +445,7 @@ def experiment_command(args: argparse.Namespace) -> int:
     _execute(plans, args, group.name)
     with open_store(args.db) as store:
         results = [run_result(store, p.run) for p in plans]
+        best_trial = {i.name: i.best_search_fitness for i in store.runs()}
     if args.json:
         print(
             json.dumps(
@@ -412,7 +459,8 @@ def experiment_command(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"{group.name}: {group.description}".rstrip(": "))
-    print(summary_table([(r.run, r.summary, r.best_mean) for r in results]))
+    print(summary_table([(r.run, r.summary, best_trial.get(r.run), r.best_mean) for r in results]))
+    print(SUMMARY_NOTE)
     return 0
 
 
@@ -424,11 +472,20 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
     """
     import os
 
-    from gaitopt.experiments import estimate
+    from gaitopt.experiments import estimate, schedule
 
     stored = _stored_trials(plans, args.db)
     estimates = estimate.estimate_plans(plans, stored=stored)
     workers = args.workers or os.cpu_count() or 1
+    machine = schedule.this_machine(workers)
+    chains = [
+        chain
+        for plan, e in zip(plans, estimates, strict=True)
+        for chain in schedule.plan_chains(plan, e.trial_s)
+    ]
+    wall = schedule.wall_range(chains, machine)
+    core_s = sum(e.core_s for e in estimates)
+    left_part = sum(e.left_core_s for e in estimates) / core_s if core_s > 0 else 0.0
     if args.json:
         print(
             json.dumps(
@@ -451,8 +508,23 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
                         }
                         for e in estimates
                     ],
-                    "core_s": sum(e.core_s for e in estimates),
+                    "core_s": core_s,
                     "left_core_s": sum(e.left_core_s for e in estimates),
+                    "wall_s": {"low": wall.quiet_s, "high": wall.loaded_s},
+                    "left_wall_s": {
+                        "low": wall.quiet_s * left_part,
+                        "high": wall.loaded_s * left_part,
+                    },
+                    "assumed": {
+                        "cores": machine.cores,
+                        "parallel_trials": machine.parallel,
+                        "load": machine.load,
+                        "core_share": machine.share,
+                        "cpu_efficiency_side_by_side": machine.side_by_side,
+                        "batch_busy": wall.busy,
+                        "start_s": schedule.START_S,
+                        "driver_s_per_trial": schedule.DRIVER_S_PER_TRIAL,
+                    },
                 },
                 indent=2,
             )
@@ -460,7 +532,7 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
         return 0
     held = "no database yet" if stored is None else f"{sum(stored)} trials stored"
     print(f"{group.name}: dry run, nothing started ({args.db}: {held})")
-    print(estimate.format_estimate(estimates, workers))
+    print(estimate.format_estimate(estimates, machine, wall))
     if args.scheduler is not None:
         print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0
@@ -481,11 +553,14 @@ def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
         return [estimate.stored_trials(store, plan) for plan in plans]
 
 
-def _status_row(info: RunInfo) -> dict[str, Any]:
+def _status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
     """One run of ``gaitopt status``: stored and planned trials, and its state.
 
     A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``,
     ``top_k`` and ``reevals`` are None and it is finished when its search is.
+    ``holder``: the pid of the process that holds the database's run lock
+    (``Store.lock_holder``); an unfinished run is then "running (pid N)": that process
+    may be running it (the lock is the database's, one process runs at a time).
     """
     ident = info.identity
     budget, top_k, reevals = (
@@ -500,6 +575,8 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
     search_done = info.search_trials >= planned_search
     if search_done and (planned_reeval is None or info.reeval_trials >= planned_reeval):
         state = "finished"
+    elif holder is not None:
+        state = f"running (pid {holder if holder > 0 else '?'})"
     elif robot:
         state = "in progress (gaitopt robot)"
     elif search_done and info.reeval_trials == 0:
@@ -527,7 +604,8 @@ def _status_row(info: RunInfo) -> dict[str, Any]:
 def status_command(args: argparse.Namespace) -> int:
     """``gaitopt status``: runs, episodes, trials, and what would resume."""
     with open_store(args.db, read_only=True) as store:
-        rows = [_status_row(info) for info in store.runs()]
+        holder = store.lock_holder()
+        rows = [_status_row(info, holder) for info in store.runs()]
     if args.json:
         print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
         return 0
@@ -657,21 +735,44 @@ def configs_command(args: argparse.Namespace) -> int:
 # --- printing ---------------------------------------------------------------------------
 
 
-def summary_table(rows: list[tuple[str, Summary | None, float | None]]) -> str:
-    """Median, quartiles and notch interval per run (notch: median +- 1.57 IQR / sqrt n)."""
-    header = ("configuration", "n", "median", "q1", "q3", "notch low", "notch high", "best ind.")
+SUMMARY_NOTE = (
+    "n, median, q1, q3, notch: the E*K*R re-evaluations; best trial: the best single "
+    "search trial (as in the progress line and gaitopt status); best ind. mean: the best "
+    "individual's mean over its re-evaluations"
+)
+
+
+def summary_table(rows: list[tuple[str, Summary | None, float | None, float | None]]) -> str:
+    """Per run: median, quartiles and notch interval of the re-evaluations (notch: median
+    +- 1.57 IQR / sqrt n), the best single search trial and the best individual's mean.
+
+    ``rows``: (run, summary, best search trial's fitness, best individual's mean).
+    """
+    header = (
+        "configuration",
+        "n",
+        "median",
+        "q1",
+        "q3",
+        "notch low",
+        "notch high",
+        "best trial",
+        "best ind. mean",
+    )
     table: list[tuple[str, ...]] = [header]
-    for run, s, best in rows:
+    for run, s, best_trial, best_mean in rows:
+        trial_text = "-" if best_trial is None else f"{best_trial:.3f}"
         if s is None:
-            table.append((run, "0", *["-"] * 6))
+            table.append((run, "0", *["-"] * 5, trial_text, "-"))
             continue
-        best_text = "-" if best is None else f"{best:.3f}"
+        mean_text = "-" if best_mean is None else f"{best_mean:.3f}"
         table.append(
             (
                 run,
                 str(s.n),
                 *(f"{v:.3f}" for v in (s.median, s.q1, s.q3, s.notch_low, s.notch_high)),
-                best_text,
+                trial_text,
+                mean_text,
             )
         )
     return _format_table(table)

@@ -30,6 +30,7 @@ from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import Objective, start_vector
 from gaitopt.experiments.protocol import top_individuals
 from gaitopt.experiments.store import REEVAL, SEARCH, Individual, Store, TrialRecord
+from gaitopt.numbering import shown
 from gaitopt.optim.base import Optimizer, Request
 
 OptimizerFactory = Callable[[Configuration, int], Optimizer]
@@ -140,6 +141,9 @@ class Listener:
     def started(self, total: int, stored: int) -> None:
         """Before any trial: ``total`` trials planned, ``stored`` already done."""
 
+    def stored_best(self, plan: RunPlan, fitness: float) -> None:
+        """Before ``started``: the best search trial ``plan`` already holds (a resume)."""
+
     def trial(self, plan: RunPlan, record: TrialRecord) -> None:
         """One new trial was stored."""
 
@@ -192,7 +196,8 @@ class _Episode:
                     self.waiting.add(index)
                 elif not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
                     raise ReplayError(
-                        f"run {self.plan.run!r}, episode {self.episode}, trial {index}: the "
+                        f"run {self.plan.run!r}, episode {shown(self.episode)}, trial "
+                        f"{shown(index)}: the "
                         "optimiser now asks for another vector than the stored trial's "
                         "(its code or settings changed since); use another --db"
                     )
@@ -279,9 +284,12 @@ class Engine:
             if not plan.search_only:
                 stored += self._queue_reevals(p_index, plan, 0)
             return stored
+        best: float | None = None
         for episode in range(config.protocol.episodes):
             search = self.store.search_trials(plan.run, episode)
             stored += len(search)
+            for record in search.values():
+                best = record.fitness if best is None else max(best, record.fitness)
             if status.get(episode) == "done":
                 if not plan.search_only:
                     stored += self._queue_reevals(p_index, plan, episode)
@@ -292,6 +300,8 @@ class Engine:
             ep = _Episode(plan, episode, optimizer, search)
             self._episodes[(p_index, episode)] = ep
             self._advance(p_index, ep)
+        if best is not None:
+            self.listener.stored_best(plan, best)
         return stored
 
     def _advance(self, p_index: int, ep: _Episode) -> None:
@@ -350,9 +360,9 @@ class Engine:
         config = plan.config
         if result.error is not None:
             where = (
-                f"episode {key[2]}, trial {key[3]}"
+                f"episode {shown(key[2])}, trial {shown(key[3])}"
                 if phase == SEARCH
-                else (f"individual {key[2]}, re-evaluation {key[3]}")
+                else (f"individual {shown(key[2])}, re-evaluation {shown(key[3])}")
             )
             first = result.error.splitlines()[0]
             raise TrialError(

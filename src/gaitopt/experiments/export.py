@@ -6,6 +6,9 @@ and repetition), its seed, its outcome, its timing, the normalised vector ``x``
 physical units (empty for synthetic problems). Runs with parameters of their own
 (``[[configuration.parameter]]``) add a column per declared name after Table I's,
 in the order first met; other runs leave those empty.
+
+``episode``, ``trial_index``, ``individual`` and ``repetition`` count from 1, as
+everything gaitopt shows (``gaitopt.numbering``); the database keeps them from 0.
 """
 
 from __future__ import annotations
@@ -17,12 +20,15 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments.store import Store
+from gaitopt.numbering import shown
 from gaitopt.outputs import atomic_write
 from gaitopt.params import PARAMETERS
 
 FORMATS = ("csv", "parquet")
 
-_INT = ("episode", "trial_index", "individual", "repetition", "seed")
+_NUMBERED = ("episode", "trial_index", "individual", "repetition")
+"""Stored from 0, exported from 1."""
+_INT = (*_NUMBERED, "seed")
 _BOOL = ("fell", "reached")
 _STR = ("run", "phase", "x", "reason", "worker", "finished_utc")
 
@@ -51,6 +57,9 @@ def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], li
         for key in ("fell", "reached"):
             if trial[key] is not None:
                 trial[key] = bool(trial[key])
+        for key in _NUMBERED:
+            if trial[key] is not None:
+                trial[key] = shown(trial[key])
         out.append(trial)
     for trial in out:
         params = trial.pop("params")

@@ -31,6 +31,7 @@ from gaitopt.lab.request import TrialRequest, write_json
 from gaitopt.lab.runner import run_unattended
 from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
 from gaitopt.lab.track import TrackError, read_csv
+from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 
 DEFAULT_CONFIG = "real"
@@ -177,7 +178,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--plot", type=Path, default=None, help="PNG to write (default: next to --db, NAME.png)"
     )
     p.add_argument("--no-plot", action="store_true", help="write no plot")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the progress as JSON")
     p.set_defaults(func=status_command)
 
     p = add("run", "program mode: a driver runs the trials, unattended")
@@ -414,7 +415,7 @@ def _request_text(request: TrialRequest, path: Path) -> str:
 
 def _record_line(record: TrialRecord, progress: Progress | None) -> str:
     o = record.outcome
-    index = (record.trial_index or 0) + 1
+    index = shown(record.trial_index or 0)
     of = "" if progress is None else f"/{progress.budget_trials}"
     return (
         f"trial {index}{of} recorded: {o['distance_m']:.3f} m in {o['time_s']:.2f} s, "

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from gaitopt import limits
+from gaitopt import limits, numbering
 from gaitopt.argtypes import EXIT_USAGE, fail, ranged
 from gaitopt.outputs import OutputError, check_file, check_folder
 
@@ -100,9 +100,10 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--episode",
-        type=ranged(limits.EPISODE_INDEX),
+        type=ranged(limits.EPISODES),
         default=None,
-        help="with --run: the best of this episode",
+        metavar="N",
+        help="with --run: the best of episode N (from 1, as gaitopt prints them)",
     )
     defaults = {
         k: parser.get_default(k) for k in ("d_exp", "time_limit", "seed", "physics_steps_per_tick")
@@ -261,18 +262,18 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
     from gaitopt.experiments.store import StoreError, open_store
     from gaitopt.params import GaitParams
     from gaitopt.report.data import GaitLookupError, stored_gait
-    from gaitopt.report.labels import shown_number
 
     db = args.db or DEFAULT_DB
     try:
         with open_store(db, read_only=True) as store:
-            gait = stored_gait(store, args.run, args.episode)
+            episode = None if args.episode is None else numbering.stored(args.episode)
+            gait = stored_gait(store, args.run, episode)
     except (StoreError, GaitLookupError) as exc:
         fail(str(exc.args[0] if exc.args else exc))
         return None, None, 0, ""
     seed = gait.seed if args.seed == defaults["seed"] else args.seed
-    where = f"episode {shown_number(gait.episode)}" + (
-        f", individual {shown_number(gait.individual)}" if gait.individual is not None else ""
+    where = f"episode {numbering.shown(gait.episode)}" + (
+        f", individual {numbering.shown(gait.individual)}" if gait.individual is not None else ""
     )
     stored = "" if gait.stored_fitness is None else f" (stored fitness {gait.stored_fitness:.3f})"
     print(f"{args.run}: best of {where}, seed {seed}{stored}", file=sys.stderr)
