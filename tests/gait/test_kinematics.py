@@ -29,7 +29,11 @@ def test_interface_round_trip(
 @given(
     hip_roll=angle,
     hip_pitch=angle,
-    knee=st.floats(0.0, 2.0),
+    # a knee within 1e-3 rad of straight is ill-conditioned: the extension is
+    # cos(knee / 2), so recovering the knee through acos loses half the digits (a knee
+    # of 1.7e-8 came back as 8.6e-9 in hip and ankle pitch); the straight leg itself has
+    # its own test below
+    knee=st.floats(1e-3, 2.0),
     ankle_pitch=angle,
     ankle_roll=angle,
     leg_sign=st.sampled_from([-1, 1]),
