@@ -216,3 +216,16 @@ def test_calibration_takes_the_best_rate_not_a_slow_first_trial():
     assert calibrated_trial_s([3.5, 0.4], [10.0, 20.0]) == pytest.approx(0.02 * 15.0)
     # nothing simulated (a trial refused at once): the mean CPU time
     assert calibrated_trial_s([0.01, 0.03], [0.0, 0.0]) == pytest.approx(0.02)
+
+
+def test_dry_run_shows_its_calibration_progress_unless_asked_for_json(
+    synthetic_toml, tmp_path, capsys
+):
+    db = tmp_path / "x.sqlite"
+    assert main(["experiment", str(synthetic_toml), "--db", str(db), "--dry-run"]) == 0
+    err = capsys.readouterr().err
+    assert "calibrating: 0/" in err
+    done = err.rsplit("calibrating: ", 1)[1].split(" trials")[0]
+    assert done.split("/")[0] == done.split("/")[1] != "0"  # it ends at total/total
+    assert main(["experiment", str(synthetic_toml), "--db", str(db), "--dry-run", "--json"]) == 0
+    assert "calibrating" not in capsys.readouterr().err

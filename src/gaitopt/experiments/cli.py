@@ -475,7 +475,15 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
     from gaitopt.experiments import estimate, schedule
 
     stored = _stored_trials(plans, args.db)
-    estimates = estimate.estimate_plans(plans, stored=stored)
+
+    def calibrating(done: int, total: int) -> None:
+        end = "\n" if done == total else ""
+        print(f"\rcalibrating: {done}/{total} trials", end=end, file=sys.stderr, flush=True)
+
+    quiet = args.quiet or args.json
+    estimates = estimate.estimate_plans(
+        plans, stored=stored, progress=None if quiet else calibrating
+    )
     workers = args.workers or os.cpu_count() or 1
     machine = schedule.this_machine(workers)
     chains = [

@@ -8,7 +8,7 @@ would reuse them, from a store opened read-only, and subtracted.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -91,12 +91,17 @@ def _calibration_key(objective: Any) -> Any:
 
 
 def estimate_plans(
-    plans: Sequence[Any], *, stored: Sequence[int] | None = None, calibration_trials: int = 2
+    plans: Sequence[Any],
+    *,
+    stored: Sequence[int] | None = None,
+    calibration_trials: int = 2,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[PlanEstimate]:
     """Time ``calibration_trials`` trials of each plan's start gait in this process (CPU s).
 
     ``stored``: per plan, its trials already stored (:func:`stored_trials`); None,
-    nothing stored.
+    nothing stored. ``progress(done, total)`` is called before the first calibration
+    trial and after each (total: the trials the distinct settings need).
 
     Every configuration is calibrated on the hand-tuned gait (a walking gait), also
     one whose search starts at random: a random gait falls within a second, the
@@ -109,24 +114,31 @@ def estimate_plans(
     from gaitopt.experiments.objectives import start_vector
 
     cache: dict[Any, tuple[float, float]] = {}
-    out = []
-    for plan, n_stored in zip(plans, stored or [0] * len(plans), strict=True):
-        objective = plan.objective
+    starts = []
+    for plan in plans:
         # the hand-tuned start gait even for a search that starts at random: a random
         # gait falls within a second, the walking gaits the search finds do not
         x0 = start_vector(dataclasses.replace(plan.config, start="hand-tuned"))
-        if x0 is None:
-            x0 = np.full(objective.n_dims, 0.5)
-        x = x0.tolist()
+        x = (np.full(plan.objective.n_dims, 0.5) if x0 is None else x0).tolist()
         # the start is the base gait itself (up to rounding): one calibration per base
-        key = (_calibration_key(objective), getattr(objective, "base", None) or tuple(x))
+        key = (_calibration_key(plan.objective), getattr(plan.objective, "base", None) or tuple(x))
+        starts.append((x, key))
+    total = len({key for _, key in starts}) * calibration_trials
+    done = 0
+    if progress is not None:
+        progress(done, total)
+    out = []
+    for plan, n_stored, (x, key) in zip(plans, stored or [0] * len(plans), starts, strict=True):
         if key not in cache:
             walls, sims = [], []
             for seed in range(calibration_trials):
                 start = cpu_clock()
-                outcome = objective(x, seed)
+                outcome = plan.objective(x, seed)
                 walls.append(cpu_clock() - start)
                 sims.append(float(outcome.get("time_s", 0.0)))
+                done += 1
+                if progress is not None:
+                    progress(done, total)
             cache[key] = calibrated_trial_s(walls, sims), float(np.mean(sims))
         trial_s, sim_s = cache[key]
         out.append(PlanEstimate(plan.run, plan.total_trials, trial_s, sim_s, n_stored))
