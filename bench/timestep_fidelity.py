@@ -47,6 +47,7 @@ from gaitopt.bench import fidelity
 from gaitopt.optim import base, registry
 from gaitopt.sim import jupp
 from gaitopt.sim.ablation import run_ablation
+from gaitopt.sim.disturbances import DisturbanceSettings
 from gaitopt.sim.trial import TrialSettings, run_trial
 
 ALT_SEED_OFFSET = 1_000_003
@@ -57,12 +58,28 @@ SEARCH_TRIALS = 150
 SEARCH_KEEP = 20
 
 
+NO_TILT = dataclasses.replace(DisturbanceSettings(), floor_tilt_max_rad=0.0)
+"""Every disturbance but the floor tilt, which the 6-step reference model cannot have.
+
+The 6-step model is kept as runs before issue 11 stored it, whose floor tilt MuJoCo
+ignored (``gaitopt.sim.disturbances.apply_to_model``); so every model is compared
+without it. The tilt's draw still consumes the generator, so the other disturbances
+of a seed are the same as with it (and as when this comparison was first run, before
+the tilt acted).
+"""
+
+
+def settings(steps: int) -> TrialSettings:
+    """The trial settings of a model in this comparison: ``steps`` per tick, no tilt."""
+    return TrialSettings(physics_steps_per_tick=steps, disturbances=NO_TILT)
+
+
 def trial(job: tuple[list[float], int, int]) -> dict[str, Any]:
     """One trial of a P1 gait (unit vector) at ``steps`` physics steps per tick."""
     x, steps, seed = job
     gait = gait_params.P1.to_physical(np.asarray(x), gait_params.DEFAULTS)
     start = time.process_time()
-    outcome = run_trial(gait, TrialSettings(physics_steps_per_tick=steps), seed)
+    outcome = run_trial(gait, settings(steps), seed)
     return {
         "fitness": outcome.fitness,
         "reason": outcome.reason,
@@ -273,7 +290,7 @@ def ablation(reference: int, candidates: list[int], pool: ProcessPoolExecutor) -
         summaries, _ = run_ablation(
             gait_params.DEFAULTS,
             range(50),
-            settings=TrialSettings(physics_steps_per_tick=steps),
+            settings=settings(steps),
             executor=pool,
         )
         out[str(steps)] = [dataclasses.asdict(s) for s in summaries]
