@@ -43,8 +43,13 @@ def test_machine_ceiling_runs_every_process_count():
     rows = result["by_workers"]
     assert [r["workers"] for r in rows] == [1, 2]
     assert rows[0]["efficiency"] == 1.0
-    # two processes on however many cores: each gets at most about one core's worth
-    assert 0 < rows[1]["sim_s_per_wall_s"] and 0 < rows[1]["efficiency"] < 1.5
+    # the efficiency is the per-process rate over the one-process rate (no bound on it
+    # is asserted: on a loaded machine the one-process run may be the slower one)
+    assert rows[1]["sim_s_per_wall_s"] > 0
+    expected = rows[1]["sim_s_per_wall_s"] / rows[0]["sim_s_per_wall_s"]
+    # both rates are rounded to 0.1 and the efficiency to 0.001
+    tolerance = 0.05 * (1.0 + expected) / rows[0]["sim_s_per_wall_s"] + 0.0005 + 1e-9
+    assert abs(rows[1]["efficiency"] - expected) <= tolerance
 
 
 def test_bench_quick_prints_every_headline_figure(capsys):
