@@ -306,6 +306,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=report_command)
 
+    p = subparsers.add_parser(
+        "findings",
+        help="the paper's findings (Sec. VIII) tested on the stored runs, one verdict each",
+        description="For every finding of Sec. VIII whose group (fig2, fig3, params) is in "
+        "--db: both configurations' medians, quartiles, notch intervals and best "
+        "individuals, the exact Mann-Whitney U test on the episode medians and the test "
+        "on all re-evaluations (both Holm-adjusted over the group's comparisons), and a "
+        "verdict from the episode-level test; then each run's trials, core-hours, wall "
+        "time and best gait's speed. Prints markdown (docs/reproduction.md).",
+    )
+    p.add_argument("--db", type=Path, default=DEFAULT_DB, help=f"database ({DEFAULT_DB})")
+    p.add_argument(
+        "--group",
+        action="append",
+        metavar="NAME",
+        help="only the findings of this group (fig2, fig3, params); repeatable",
+    )
+    p.set_defaults(func=findings_command)
+
 
 def report_command(args: argparse.Namespace) -> int:
     """``gaitopt report``: write the pages, print where they are."""
@@ -341,4 +360,28 @@ def report_command(args: argparse.Namespace) -> int:
         print(f"{args.db}: no experiments stored yet; wrote {args.out / 'index.html'}")
     for page in pages:
         print(page.path)
+    return 0
+
+
+def findings_command(args: argparse.Namespace) -> int:
+    """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
+    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.report import data as rdata
+    from gaitopt.report import findings
+
+    known = list(dict.fromkeys(f.group for f in findings.PAPER_FINDINGS))
+    chosen = args.group or known
+    unknown = [g for g in chosen if g not in known]
+    if unknown:
+        return fail(f"--group {unknown[0]!r}: the paper's findings are in {', '.join(known)}")
+    try:
+        with open_store(args.db, read_only=True) as store:
+            experiments = [e for e in rdata.load_experiments(store) if e.name in chosen]
+    except StoreError as exc:
+        return fail(str(exc))
+    if not experiments:
+        print(f"{args.db}: no runs of {', '.join(chosen)} stored yet")
+        return 0
+    wanted = [f for f in findings.PAPER_FINDINGS if f.group in chosen]
+    print(findings.page(experiments, wanted))
     return 0

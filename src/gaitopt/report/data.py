@@ -46,13 +46,17 @@ class SearchPoint:
 
 @dataclass(frozen=True)
 class StoredTrial:
-    """One stored re-evaluation (enough to replay it: params and seed)."""
+    """One stored re-evaluation (enough to replay it: params and seed).
+
+    ``speed_mps``: the trial's average speed (None for a synthetic problem).
+    """
 
     individual: int
     repetition: int
     seed: int
     fitness: float
     params: dict[str, float] | None
+    speed_mps: float | None = None
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,9 @@ class RunData:
             None: no trials yet).
         first_trial_s: how long that first trial took.
         trial_seconds: wall time of all its trials added up, on whatever worker.
+        spans: each trial's (start, end) in seconds since the epoch, for the time a
+            run was busy: its end is stored to the second (truncated), so the span
+            runs from the stored end less the duration to the stored end plus 1 s.
     """
 
     name: str
@@ -87,6 +94,7 @@ class RunData:
     last_utc: str | None
     first_trial_s: float
     trial_seconds: float
+    spans: tuple[tuple[float, float], ...] = ()
 
     @property
     def reeval_fitness(self) -> list[float]:
@@ -222,6 +230,7 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
                     int(r["seed"]),
                     float(r["fitness"]),
                     None if r["params"] is None else json.loads(r["params"]),
+                    None if r.get("speed_mps") is None else float(r["speed_mps"]),
                 )
             )
     finished = sorted(rows, key=lambda r: r["finished_utc"])
@@ -241,7 +250,32 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
         last_utc=finished[-1]["finished_utc"] if finished else None,
         first_trial_s=float(finished[0]["duration_s"]) if finished else 0.0,
         trial_seconds=float(sum(r["duration_s"] for r in rows)),
+        spans=tuple(
+            (end - float(r["duration_s"]), end + 1.0)
+            for r in rows
+            for end in (_epoch(r["finished_utc"]),)
+        ),
     )
+
+
+def busy_seconds(spans: Sequence[tuple[float, float]]) -> float:
+    """Wall time covered by at least one of the intervals ``spans`` ((start, end), s).
+
+    The time a run (or a group of runs) was running, without the pauses between
+    working sessions.
+    """
+    total = 0.0
+    current_start = current_end = None
+    for start, end in sorted(spans):
+        if current_end is None or start > current_end:
+            if current_end is not None:
+                total += current_end - current_start
+            current_start, current_end = start, end
+        else:
+            current_end = max(current_end, end)
+    if current_end is not None:
+        total += current_end - current_start
+    return total
 
 
 # --- Fig. 5: fitness over an episode -------------------------------------------------------

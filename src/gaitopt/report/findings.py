@@ -1,0 +1,559 @@
+"""The paper's findings (Sec. VIII) as tests on stored runs: one verdict per finding.
+
+Each finding of Sec. VIII-A, B and C is a claim about two configurations of one
+figure's group ("PGRL 2 outperforms PGRL 1"), or about one configuration's best
+individual ("the PSO configurations find a best individual of about 1.6"). A claim
+of two configurations is tested twice, two-sided Mann-Whitney U:
+
+- **episodes as the unit**: one value per episode (its median re-evaluated fitness,
+  :func:`gaitopt.report.data.episode_medians`), exact p, Holm-adjusted over every
+  comparison of that figure's findings (the family);
+- **pooled**: all E*K*R re-evaluations, normal approximation, Holm over the same
+  family. Its values are not independent (the K individuals of an episode come from
+  one search), so it only qualifies a verdict.
+
+The verdict follows the episode-level test (:func:`verdict`): *reproduced* where it
+finds the paper's direction (p_Holm < :data:`ALPHA`), *contradicted* where it finds
+the opposite one, *not reproduced* otherwise, with what the pooled test alone finds
+said beside it. A claim of "no difference" (T_Trans does not matter) is reproduced
+where the episode-level test finds none, with that test's power left to the reader
+(the smallest p it can give is printed). A claim about a best individual's value is
+checked against the paper's figure within :data:`BEST_TOLERANCE`; the two robots
+differ (docs/reproduction.md), so such a row is a comparison of scales, not a test.
+
+Nothing here reads a database or draws: the functions take
+:class:`gaitopt.report.data.RunData`; ``gaitopt findings`` (cli) reads the store.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from gaitopt.experiments.protocol import Summary
+from gaitopt.report import data as rdata
+from gaitopt.report import stats
+
+ALPHA = 0.05
+"""Significance level of every test here, after Holm's adjustment."""
+
+BEST_TOLERANCE = 0.05
+"""How far a best individual's re-evaluated mean may lie from a value the paper quotes
+("about 1.6") and still count as that value: the paper's own two PSO figures, 1.61 and
+1.60, differ by a fifth of it."""
+
+Claim = Literal["ahead", "not-behind", "no-difference", "best-about"]
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One statement of the paper, as a test on one figure's group of runs.
+
+    Attributes:
+        key: short name, unique on the page (``B1``).
+        section: where the paper says it (``VIII-B``).
+        group: the experiment group whose runs it compares (``fig3``).
+        statement: the paper's claim, in words.
+        claim: ``ahead``: ``a`` outperforms ``b``; ``not-behind``: ``a`` is not
+            worse than ``b`` ("nearly as good"); ``no-difference``: ``a`` and ``b``
+            perform alike; ``best-about``: ``a``'s best individual has a
+            re-evaluated mean of about ``value``.
+        a, b: configuration names (``b`` empty for ``best-about``).
+        value: the paper's figure for ``best-about``.
+    """
+
+    key: str
+    section: str
+    group: str
+    statement: str
+    claim: Claim
+    a: str
+    b: str = ""
+    value: float = math.nan
+
+    @property
+    def is_comparison(self) -> bool:
+        return self.claim != "best-about"
+
+
+PAPER_FINDINGS: tuple[Finding, ...] = (
+    *(
+        Finding(
+            f"A{i}",
+            "VIII-A",
+            "fig2",
+            f"{label} performs better than random search",
+            "ahead",
+            name,
+            "random",
+        )
+        for i, (name, label) in enumerate(
+            (
+                ("pgrl", "PGRL"),
+                ("pgrl1", "PGRL 1"),
+                ("pgrl2", "PGRL 2"),
+                ("pso1", "PSO 1"),
+                ("pso2", "PSO 2"),
+            ),
+            start=1,
+        )
+    ),
+    Finding("A6", "VIII-A", "fig2", "PGRL 2 outperforms PGRL 1", "ahead", "pgrl2", "pgrl1"),
+    Finding("A7", "VIII-A", "fig2", "PSO 2 performs better than PSO 1", "ahead", "pso2", "pso1"),
+    Finding(
+        "A8",
+        "VIII-A",
+        "fig2",
+        "PGRL 2 performs nearly as well as the best PSO configuration (PSO 2)",
+        "not-behind",
+        "pgrl2",
+        "pso2",
+    ),
+    Finding(
+        "A9",
+        "VIII-A",
+        "fig2",
+        "PSO 1 finds a best individual of 1.61",
+        "best-about",
+        "pso1",
+        value=1.61,
+    ),
+    Finding(
+        "A10",
+        "VIII-A",
+        "fig2",
+        "PSO 2 finds a best individual of 1.6",
+        "best-about",
+        "pso2",
+        value=1.60,
+    ),
+    *(
+        Finding(
+            f"B{i}",
+            "VIII-B",
+            "fig3",
+            f"phase resetting outperforms no phase resetting ({label})",
+            "ahead",
+            f"{stem}-pr",
+            f"{stem}-nopr",
+        )
+        for i, (stem, label) in enumerate(
+            (("pgrl", "plain PGRL"), ("pgrl-ss", "with SS"), ("pgrl-ss-as", "with SS and AS")),
+            start=1,
+        )
+    ),
+    Finding(
+        "B4",
+        "VIII-B",
+        "fig3",
+        "sequential sampling helps (with PR)",
+        "ahead",
+        "pgrl-ss-pr",
+        "pgrl-pr",
+    ),
+    Finding(
+        "B5",
+        "VIII-B",
+        "fig3",
+        "sequential sampling helps (without PR)",
+        "ahead",
+        "pgrl-ss-nopr",
+        "pgrl-nopr",
+    ),
+    Finding(
+        "B6",
+        "VIII-B",
+        "fig3",
+        "an adaptive step size helps on top of SS (with PR)",
+        "ahead",
+        "pgrl-ss-as-pr",
+        "pgrl-ss-pr",
+    ),
+    Finding(
+        "B7",
+        "VIII-B",
+        "fig3",
+        "an adaptive step size helps on top of SS (without PR)",
+        "ahead",
+        "pgrl-ss-as-nopr",
+        "pgrl-ss-nopr",
+    ),
+    Finding(
+        "C1",
+        "VIII-C",
+        "params",
+        "a_FootPitch should be included (P1 + a_FootPitch ahead of P1)",
+        "ahead",
+        "P1+a_footpitch",
+        "P1",
+    ),
+    Finding(
+        "C2",
+        "VIII-C",
+        "params",
+        "lambda_FootSwing should be included (P1 + lambda_FootSwing ahead of P1)",
+        "ahead",
+        "P1+lambda_footswing",
+        "P1",
+    ),
+    Finding(
+        "C3",
+        "VIII-C",
+        "params",
+        "T_Trans is not relevant (P1 - T_Trans performs like P1)",
+        "no-difference",
+        "P1-t_trans",
+        "P1",
+    ),
+)
+"""Every finding of Sec. VIII the page gives a verdict on, in the paper's order."""
+
+
+@dataclass(frozen=True)
+class Side:
+    """One configuration's numbers in a finding's row (None where it has no run)."""
+
+    configuration: str
+    run: str | None
+    episodes_done: int
+    episodes_planned: int
+    summary: Summary | None
+    best_mean: float | None
+    episode_medians: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Result:
+    """A finding with its numbers, tests and verdict.
+
+    Attributes:
+        finding: what is tested.
+        a, b: the two sides (``b`` None for ``best-about``).
+        episodes, pooled: the two U tests of ``a`` against ``b``, Holm-adjusted over
+            the group's comparisons (None where a side has no values, or for
+            ``best-about``).
+        smallest_p: the smallest two-sided exact p the episode counts allow.
+        verdict: ``reproduced``, ``not reproduced``, ``contradicted`` or
+            ``no verdict yet`` (a side has not finished its episodes).
+        note: what qualifies the verdict (the pooled test alone, missing runs).
+    """
+
+    finding: Finding
+    a: Side
+    b: Side | None
+    episodes: stats.UTest | None
+    pooled: stats.UTest | None
+    smallest_p: float | None
+    verdict: str
+    note: str
+
+
+def side(configuration: str, runs: Mapping[str, rdata.RunData]) -> Side:
+    """The numbers of ``configuration`` among ``runs`` (by configuration name)."""
+    run = runs.get(configuration)
+    if run is None:
+        return Side(configuration, None, 0, 0, None, None, ())
+    return Side(
+        configuration,
+        run.name,
+        run.episodes_done,
+        run.episodes_planned,
+        run.result.summary,
+        run.result.best_mean,
+        tuple(rdata.episode_medians(run)) if run.reevals else (),
+    )
+
+
+def _complete(s: Side) -> bool:
+    return s.run is not None and s.episodes_planned > 0 and s.episodes_done >= s.episodes_planned
+
+
+def smallest_exact_p(n_a: int, n_b: int) -> float:
+    """The smallest two-sided exact p of a U test of ``n_a`` against ``n_b`` values."""
+    return min(1.0, 2.0 / math.comb(n_a + n_b, n_a))
+
+
+def verdict(claim: Claim, episodes: stats.UTest, pooled: stats.UTest | None) -> tuple[str, str]:
+    """(verdict, note) of a comparison from its Holm-adjusted tests (A = the claim's a).
+
+    The episode-level test decides; the pooled test only qualifies a verdict that the
+    episode-level test did not give.
+    """
+    ep_sig = episodes.p_holm < ALPHA
+    a_ahead = episodes.median_a > episodes.median_b
+    pooled_note = ""
+    if pooled is not None and pooled.p_holm < ALPHA and not ep_sig:
+        leader = "A" if pooled.median_a > pooled.median_b else "B"
+        if pooled.median_a == pooled.median_b:
+            leader = "A" if pooled.p_a_beats_b > 0.5 else "B"
+        pooled_note = f"only the pooled test finds a difference ({leader} ahead)"
+    if claim == "ahead":
+        if ep_sig:
+            return ("reproduced", "") if a_ahead else ("contradicted", "B ahead")
+        return "not reproduced", pooled_note or "no difference found"
+    if claim == "not-behind":
+        if ep_sig and not a_ahead:
+            return "contradicted", "B ahead"
+        return "reproduced", ("A ahead" if ep_sig else pooled_note or "no difference found")
+    if claim == "no-difference":
+        if ep_sig:
+            return "contradicted", ("A ahead" if a_ahead else "B ahead")
+        return "reproduced", pooled_note or "no difference found"
+    raise ValueError(f"claim {claim!r} is not a comparison")
+
+
+def evaluate(
+    findings: Sequence[Finding], runs_by_group: Mapping[str, Mapping[str, rdata.RunData]]
+) -> list[Result]:
+    """Every finding's numbers, tests and verdict.
+
+    ``runs_by_group``: per group name, its runs by configuration name. Holm's
+    adjustment runs over the comparisons of one group whose two sides have values.
+    """
+    results: dict[str, Result] = {}
+    for group in dict.fromkeys(f.group for f in findings):
+        runs = runs_by_group.get(group, {})
+        members = [f for f in findings if f.group == group]
+        tested: list[tuple[Finding, Side, Side, stats.UTest, stats.UTest]] = []
+        for f in members:
+            a = side(f.a, runs)
+            if not f.is_comparison:
+                results[f.key] = _best_result(f, a)
+                continue
+            b = side(f.b, runs)
+            if len(a.episode_medians) < 2 or len(b.episode_medians) < 2:
+                results[f.key] = Result(
+                    f, a, b, None, None, None, "no verdict yet", _missing(a, b, group)
+                )
+                continue
+            pooled = stats.mann_whitney_u(
+                runs[f.a].reeval_fitness, runs[f.b].reeval_fitness, name_a=f.a, name_b=f.b
+            )
+            episodes = stats.mann_whitney_u(
+                a.episode_medians, b.episode_medians, name_a=f.a, name_b=f.b, exact=True
+            )
+            tested.append((f, a, b, episodes, pooled))
+        p_episodes = stats.holm([t[3].p_value for t in tested])
+        p_pooled = stats.holm([t[4].p_value for t in tested])
+        for (f, a, b, episodes, pooled), pe, pp in zip(tested, p_episodes, p_pooled, strict=True):
+            episodes = _with_holm(episodes, pe)
+            pooled = _with_holm(pooled, pp)
+            floor = smallest_exact_p(episodes.n_a, episodes.n_b)
+            if _complete(a) and _complete(b):
+                word, note = verdict(f.claim, episodes, pooled)
+            else:
+                word, note = "no verdict yet", _missing(a, b, group)
+            results[f.key] = Result(f, a, b, episodes, pooled, floor, word, note)
+    return [results[f.key] for f in findings]
+
+
+def _with_holm(test: stats.UTest, p_holm: float) -> stats.UTest:
+    return stats.UTest(**{**test.__dict__, "p_holm": p_holm})
+
+
+def _missing(a: Side, b: Side | None, group: str) -> str:
+    parts = []
+    for s in (a, b):
+        if s is None:
+            continue
+        if s.run is None:
+            parts.append(f"{s.configuration}: no run (gaitopt experiment {group})")
+        elif not _complete(s):
+            parts.append(f"{s.configuration}: {s.episodes_done}/{s.episodes_planned} episodes")
+    return "; ".join(parts)
+
+
+def _best_result(f: Finding, a: Side) -> Result:
+    if not _complete(a) or a.best_mean is None:
+        return Result(f, a, None, None, None, None, "no verdict yet", _missing(a, None, f.group))
+    close = abs(a.best_mean - f.value) <= BEST_TOLERANCE
+    direction = "higher" if a.best_mean > f.value else "lower"
+    note = (
+        f"paper {f.value:.2f}, within {BEST_TOLERANCE}"
+        if close
+        else f"{direction} than the paper's {f.value:.2f}"
+    )
+    return Result(f, a, None, None, None, None, "reproduced" if close else "not reproduced", note)
+
+
+def runs_by_group(experiments: Sequence[rdata.Experiment]) -> dict[str, dict[str, rdata.RunData]]:
+    """Per experiment name, its runs by configuration name (the last run of a name wins)."""
+    return {e.name: {r.configuration: r for r in e.runs} for e in experiments}
+
+
+# --- the page's table -------------------------------------------------------------------------
+
+
+def _num(value: float | None, digits: int = 3) -> str:
+    return "–" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
+
+
+def _p(value: float | None) -> str:
+    if value is None:
+        return "–"
+    return f"{value:.2g}" if value >= 1e-4 else f"{value:.1e}"
+
+
+def _numbers(s: Side | None) -> str:
+    """``median [q1, q3] (notch lo-hi), best b`` of one side."""
+    if s is None:
+        return ""
+    if s.summary is None:
+        return f"{s.configuration}: –"
+    m = s.summary
+    return (
+        f"{s.configuration}: {m.median:.3f} [{m.q1:.3f}, {m.q3:.3f}] "
+        f"(notch {m.notch_low:.3f}–{m.notch_high:.3f}), best {_num(s.best_mean)}"
+    )
+
+
+def markdown_table(results: Sequence[Result]) -> str:
+    """The page's table: a row per finding (markdown)."""
+    lines = [
+        "| | paper (section) | A: median [quartiles] (notch), best individual | "
+        "B: the same | episodes: medians A / B, p (Holm) | pooled: p (Holm) | verdict |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        f = r.finding
+        if r.episodes is not None:
+            e = r.episodes
+            ep = f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, p {_p(e.p_holm)}"
+        else:
+            ep = "–"
+        pooled = "–" if r.pooled is None else f"{_p(r.pooled.p_holm)}"
+        word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
+        lines.append(
+            f"| {f.key} | {f.statement} ({f.section}) | {_numbers(r.a)} | {_numbers(r.b)} | "
+            f"{ep} | {pooled} | {word} |"
+        )
+    return "\n".join(lines)
+
+
+def family_note(results: Sequence[Result]) -> str:
+    """One line per group: how many comparisons Holm ran over, the smallest p possible."""
+    lines = []
+    for group in dict.fromkeys(r.finding.group for r in results):
+        tested = [r for r in results if r.finding.group == group and r.episodes is not None]
+        if not tested:
+            lines.append(f"- {group}: nothing tested yet.")
+            continue
+        floor = min(r.smallest_p or 1.0 for r in tested)
+        lines.append(
+            f"- {group}: Holm over {len(tested)} comparisons; the smallest exact two-sided "
+            f"p of {tested[0].episodes.n_a} against {tested[0].episodes.n_b} episodes is "
+            f"{floor:.2g} before adjustment."
+        )
+    return "\n".join(lines)
+
+
+# --- what each run cost, and how fast its best gait walks -------------------------------------
+
+
+@dataclass(frozen=True)
+class RunCost:
+    """One run's size, cost and best gait.
+
+    Attributes:
+        group, configuration, run: names.
+        episodes_done, episodes_planned: of the protocol's E.
+        trials: search trials and re-evaluations stored.
+        core_hours: the trials' own wall times added up (on whatever worker), in hours.
+        busy_h: wall time while at least one of its trials ran, in hours (pauses
+            between working sessions left out; its runs share the workers with the
+            other runs of its group).
+        best_mean: the best individual's re-evaluated mean fitness.
+        best_speed_cmps: the median average speed of its re-evaluations (cm/s; None
+            for a synthetic problem).
+    """
+
+    group: str
+    configuration: str
+    run: str
+    episodes_done: int
+    episodes_planned: int
+    trials: int
+    core_hours: float
+    busy_h: float
+    best_mean: float | None
+    best_speed_cmps: float | None
+
+
+def best_speed_cmps(run: rdata.RunData) -> float | None:
+    """Median average speed (cm/s) of the re-evaluations of the run's best individual."""
+    best = run.result.best
+    if best is None:
+        return None
+    speeds = [
+        t.speed_mps
+        for t in run.reevals
+        if t.individual == best.individual and t.speed_mps is not None
+    ]
+    return 100.0 * float(np.median(speeds)) if speeds else None
+
+
+def run_costs(experiments: Sequence[rdata.Experiment]) -> list[RunCost]:
+    """A :class:`RunCost` per run, experiments and runs in their order."""
+    out = []
+    for e in experiments:
+        for r in e.runs:
+            out.append(
+                RunCost(
+                    e.name,
+                    r.configuration,
+                    r.name,
+                    r.episodes_done,
+                    r.episodes_planned,
+                    r.n_search + len(r.reevals),
+                    r.trial_seconds / 3600.0,
+                    rdata.busy_seconds(r.spans) / 3600.0,
+                    r.result.best_mean,
+                    best_speed_cmps(r),
+                )
+            )
+    return out
+
+
+def costs_table(experiments: Sequence[rdata.Experiment]) -> str:
+    """The runs' sizes, cost and best gait (markdown), with each group's total.
+
+    A group's wall time is the time while any of its trials ran.
+    """
+    costs = run_costs(experiments)
+    lines = [
+        "| group | configuration | episodes | trials | core-hours | wall (h) "
+        "| best individual: mean fitness | its speed (cm/s) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c in costs:
+        lines.append(
+            f"| {c.group} | {c.configuration} | {c.episodes_done}/{c.episodes_planned} | "
+            f"{c.trials} | {c.core_hours:.2f} | {c.busy_h:.2f} | {_num(c.best_mean)} | "
+            f"{_num(c.best_speed_cmps, 1)} |"
+        )
+    for e in experiments:
+        mine = [c for c in costs if c.group == e.name]
+        busy = rdata.busy_seconds([s for r in e.runs for s in r.spans]) / 3600.0
+        lines.append(
+            f"| {e.name} | **all** | | {sum(c.trials for c in mine)} | "
+            f"{sum(c.core_hours for c in mine):.2f} | {busy:.2f} | | |"
+        )
+    return "\n".join(lines)
+
+
+def page(
+    experiments: Sequence[rdata.Experiment], findings: Sequence[Finding] = PAPER_FINDINGS
+) -> str:
+    """What ``gaitopt findings`` prints: the findings table, the families, the runs."""
+    results = evaluate(findings, runs_by_group(experiments))
+    return "\n\n".join(
+        [
+            "## Findings\n\n" + markdown_table(results),
+            family_note(results),
+            "## The runs\n\n" + costs_table(experiments),
+        ]
+    )

@@ -1,0 +1,219 @@
+"""The paper's findings as tests on stored runs: the verdict rules and the table."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from gaitopt.experiments.protocol import summarize
+from gaitopt.experiments.results import RunResult
+from gaitopt.experiments.store import open_store
+from gaitopt.report import data, findings, stats
+
+E, K, R = 10, 2, 2
+
+
+@pytest.fixture(scope="module")
+def base_run(tiny_db):
+    with open_store(tiny_db, create=False) as store:
+        [experiment] = data.load_experiments(store)
+    return experiment.runs[0]
+
+
+def crafted(base, configuration, episode_values, *, done=E):
+    """``base`` with E episodes whose K*R re-evaluations are ``episode_values[e]``."""
+    trials = []
+    for e, values in enumerate(episode_values):
+        for i, f in enumerate(values):
+            trials.append(
+                data.StoredTrial(e * K + i // R, i % R, 1000 * e + i, float(f), None, 0.1 + f)
+            )
+    identity = {**base.identity, "protocol": {"episodes": E, "top_k": K, "reevals": R}}
+    fitness = [t.fitness for t in trials]
+    best = max(range(len(episode_values) * K), key=lambda ind: _mean(trials, ind))
+    individual = dataclasses.replace(
+        next(iter(_individuals(base))), individual=best, episode=best // K
+    )
+    result = RunResult(configuration, summarize(fitness), individual, _mean(trials, best), R)
+    return dataclasses.replace(
+        base,
+        name=configuration,
+        configuration=configuration,
+        identity=identity,
+        episodes_planned=E,
+        episodes_done=done,
+        reevals=tuple(trials),
+        result=result,
+    )
+
+
+def _mean(trials, individual):
+    return float(np.mean([t.fitness for t in trials if t.individual == individual]))
+
+
+def _individuals(run):
+    assert run.result.best is not None
+    return [run.result.best]
+
+
+def episodes_around(rng, centres):
+    return [rng.normal(c, 0.01, K * R) for c in centres]
+
+
+def fig3_runs(base, rng, pr_centres, nopr_centres, **kwargs):
+    runs = {"pgrl-pr": crafted(base, "pgrl-pr", episodes_around(rng, pr_centres), **kwargs)}
+    runs["pgrl-nopr"] = crafted(base, "pgrl-nopr", episodes_around(rng, nopr_centres))
+    return {"fig3": runs}
+
+
+B1 = next(f for f in findings.PAPER_FINDINGS if f.key == "B1")
+
+
+def test_a_clear_episode_level_difference_in_the_papers_direction_is_reproduced(base_run):
+    rng = np.random.default_rng(0)
+    runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))
+    [result] = findings.evaluate([B1], runs)
+    assert result.verdict == "reproduced"
+    # every episode of A above every one of B: the exact p is the smallest possible
+    assert result.episodes.p_value == pytest.approx(2.0 / math.comb(2 * E, E))
+    assert result.smallest_p == pytest.approx(result.episodes.p_value)
+    assert result.a.summary.median > result.b.summary.median
+    assert result.a.episode_medians == tuple(data.episode_medians(runs["fig3"]["pgrl-pr"]))
+
+
+def test_the_opposite_direction_is_contradicted_and_no_difference_is_not_reproduced(base_run):
+    rng = np.random.default_rng(1)
+    worse = fig3_runs(base_run, rng, np.linspace(0.8, 0.9, E), np.linspace(1.2, 1.3, E))
+    assert findings.evaluate([B1], worse)[0].verdict == "contradicted"
+    same = np.linspace(1.0, 1.2, E)
+    alike = fig3_runs(base_run, rng, same, same[::-1] + 0.001)
+    [result] = findings.evaluate([B1], alike)
+    assert result.verdict == "not reproduced"
+    assert result.episodes.p_holm > findings.ALPHA
+
+
+def test_holm_adjusts_over_the_comparisons_of_one_group(base_run):
+    rng = np.random.default_rng(2)
+    runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))
+    runs["fig3"]["pgrl-ss-pr"] = crafted(
+        base_run, "pgrl-ss-pr", episodes_around(rng, np.linspace(1.0, 1.4, E))
+    )
+    b4 = next(f for f in findings.PAPER_FINDINGS if f.key == "B4")  # pgrl-ss-pr vs pgrl-pr
+    one, two = findings.evaluate([B1, b4], runs)
+    assert stats.holm([one.episodes.p_value, two.episodes.p_value]) == [
+        one.episodes.p_holm,
+        two.episodes.p_holm,
+    ]
+    assert one.episodes.p_holm == pytest.approx(2 * one.episodes.p_value)  # the smaller p
+    alone = findings.evaluate([B1], runs)[0]
+    assert alone.episodes.p_holm == alone.episodes.p_value
+
+
+def test_an_unfinished_or_missing_run_gives_no_verdict(base_run):
+    rng = np.random.default_rng(3)
+    runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E), done=E - 1)
+    [result] = findings.evaluate([B1], runs)
+    assert result.verdict == "no verdict yet"
+    assert "pgrl-pr: 9/10 episodes" in result.note
+    del runs["fig3"]["pgrl-nopr"]
+    [result] = findings.evaluate([B1], runs)
+    assert result.verdict == "no verdict yet" and "pgrl-nopr: no run" in result.note
+
+
+def test_verdict_rules_for_each_claim():
+    high, low = [1.0, 1.1, 1.2, 1.3, 1.4], [0.1, 0.2, 0.3, 0.4, 0.5]
+    ahead = stats.mann_whitney_u(high, low, exact=True)
+    behind = stats.mann_whitney_u(low, high, exact=True)
+    none = dataclasses.replace(ahead, p_holm=0.5)
+    assert findings.verdict("ahead", ahead, None)[0] == "reproduced"
+    assert findings.verdict("ahead", behind, None)[0] == "contradicted"
+    assert findings.verdict("not-behind", none, None)[0] == "reproduced"
+    assert findings.verdict("not-behind", behind, None)[0] == "contradicted"
+    assert findings.verdict("no-difference", none, None)[0] == "reproduced"
+    assert findings.verdict("no-difference", ahead, None)[0] == "contradicted"
+    # a difference only the pooled test sees qualifies, never decides
+    word, note = findings.verdict("ahead", none, ahead)
+    assert word == "not reproduced" and "only the pooled test" in note and "A ahead" in note
+    with pytest.raises(ValueError):
+        findings.verdict("best-about", ahead, None)
+
+
+def test_a_best_individual_is_compared_with_the_papers_figure(base_run):
+    rng = np.random.default_rng(4)
+    run = crafted(base_run, "pso1", episodes_around(rng, np.linspace(1.50, 1.58, E)))
+    a9 = next(f for f in findings.PAPER_FINDINGS if f.key == "A9")  # about 1.61
+    [result] = findings.evaluate([a9], {"fig2": {"pso1": run}})
+    assert abs(run.result.best_mean - 1.58) < 0.05
+    assert result.verdict == "reproduced"
+    low = crafted(base_run, "pso1", episodes_around(rng, np.linspace(1.2, 1.3, E)))
+    [result] = findings.evaluate([a9], {"fig2": {"pso1": low}})
+    assert result.verdict == "not reproduced" and "lower" in result.note
+
+
+def test_busy_seconds_is_the_union_of_the_spans():
+    assert data.busy_seconds([]) == 0.0
+    assert data.busy_seconds([(0.0, 2.0), (1.0, 3.0), (10.0, 11.0)]) == 4.0
+    assert data.busy_seconds([(5.0, 6.0), (0.0, 10.0)]) == 10.0
+
+
+def test_the_command_prints_a_row_per_finding_and_the_runs(tiny_db, capsys):
+    from gaitopt.cli import main
+
+    assert main(["findings", "--db", str(tiny_db)]) == 0
+    out = capsys.readouterr().out
+    # the tiny experiment is no group of the paper's
+    assert "no runs of fig2, fig3, params stored yet" in out
+    assert main(["findings", "--db", str(tiny_db), "--group", "fig4"]) == 2
+    assert "--group 'fig4'" in capsys.readouterr().err
+
+
+def test_the_table_has_a_row_per_finding(base_run):
+    rng = np.random.default_rng(5)
+    runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))
+    results = findings.evaluate(findings.PAPER_FINDINGS, runs)
+    table = findings.markdown_table(results)
+    rows = [line for line in table.splitlines() if line.startswith("| ") and "paper" not in line]
+    assert [row.split("|")[1].strip() for row in rows] == [f.key for f in findings.PAPER_FINDINGS]
+    assert "**reproduced**" in rows[[f.key for f in findings.PAPER_FINDINGS].index("B1")]
+
+
+FIG3_TOML = """
+description = "Fig. 3's names on a synthetic problem: plain PGRL against random search"
+[defaults]
+budget_trials = 30
+problem = { name = "cliff", n_dims = 3 }
+protocol = { episodes = 3, top_k = 2, reevals = 2 }
+[[configuration]]
+name = "pgrl-pr"
+optimizer = { method = "pgrl", preset = "pgrl2" }
+[[configuration]]
+name = "pgrl-nopr"
+optimizer = { method = "random" }
+"""
+
+
+def test_the_command_tests_the_stored_runs_of_a_papers_group(tmp_path, capsys):
+    from gaitopt.cli import main
+
+    config = tmp_path / "fig3.toml"  # the group is the file's stem
+    config.write_text(FIG3_TOML)
+    db = tmp_path / "fig3.sqlite"
+    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["findings", "--db", str(db), "--group", "fig3"]) == 0
+    out = capsys.readouterr().out
+    with open_store(db, read_only=True) as store:
+        [experiment] = data.load_experiments(store)
+    a, b = experiment.run("pgrl-pr"), experiment.run("pgrl-nopr")
+    test = stats.mann_whitney_u(data.episode_medians(a), data.episode_medians(b), exact=True)
+    [row] = [line for line in out.splitlines() if line.startswith("| B1 ")]
+    assert f"{a.result.summary.median:.3f} [{a.result.summary.q1:.3f}" in row
+    assert f"3/3 ep.: {test.median_a:.3f} / {test.median_b:.3f}" in row
+    # three episodes each cannot reach 0.05 (2 / C(6, 3) = 0.1): never reproduced
+    assert "**not reproduced**" in row
+    assert "| B4 " in out and "no run" in out  # the configurations this file lacks
+    [total] = [line for line in out.splitlines() if line.startswith("| fig3 | **all**")]
+    assert f"| {a.n_search + len(a.reevals) + b.n_search + len(b.reevals)} |" in total
