@@ -44,11 +44,11 @@ def test_peers_run_fig2s_protocol_problem_start_and_seed():
     groups = cfg.builtin_groups()
     fig2 = {c.name: c for c in groups["fig2"].configurations}
     peers = groups["peers"].configurations
-    assert [c.optimizer.method for c in peers] == ["cmaes", "optuna-tpe", "nevergrad"]
+    assert [c.optimizer.method for c in peers] == ["cmaes", "optuna-tpe", "nevergrad", "race-cma"]
     for c in peers:
         for field in ("budget_trials", "parameter_set", "trial", "protocol", "seed", "start"):
             assert getattr(c, field) == getattr(fig2["pgrl2"], field), (c.name, field)
-    policy = {c.name: c.optimizer.settings_dict()["samples_per_vector"] for c in peers}
+    policy = {c.name: c.optimizer.settings_dict()["samples_per_vector"] for c in peers[:3]}
     assert policy == {"cmaes": 3, "optuna-tpe": 3, "nevergrad-tbpsa": 1}
     assert peers[2].optimizer.settings_dict()["optimizer"] == "TBPSA"
 
