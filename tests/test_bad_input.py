@@ -89,6 +89,7 @@ MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("status",): ["--db", "good.sqlite"],
     ("export",): ["--db", "good.sqlite", "--out", "x.csv"],
     ("import",): ["notes.txt", "--db", "good.sqlite"],
+    ("reevaluate",): ["--db", "good.sqlite", "--run", "syn"],
     ("configs",): [],
     ("report",): ["--db", "good.sqlite", "--out", "rep", "--no-video"],
     ("robot", "start"): ["r", "--db", "good.sqlite"],
@@ -109,6 +110,7 @@ DB_COMMANDS = {
     "report": ["report", "--out", "rep", "--no-video"],
     "walk --run": ["walk", "--run", "syn"],
     "experiment": ["experiment", "syn.toml", "--workers", "1"],
+    "reevaluate": ["reevaluate", "--run", "syn", "--workers", "1"],
     "experiment --dry-run": ["experiment", "syn.toml", "--dry-run"],
     "optimize": ["optimize", "--config", "syn.toml", "--workers", "1"],
     "robot start": ["robot", "start", "r", "--trials", "4", "--d-exp", "0.5"],
@@ -262,6 +264,16 @@ EXPLICIT: list[tuple[str, list[str], str]] = [
         "say why",
     ),
     ("robot start other settings", ["robot", "start", "r", "--db", "good.sqlite"], "other"),
+    # re-evaluations of runs that cannot have them, or at budgets they do not have
+    (
+        "reevaluate past the budget",
+        ["reevaluate", "--db", "good.sqlite", "--run", "syn", "--at", "7"],
+        "give n in [1, 6]",
+    ),
+    ("reevaluate an unknown run", ["reevaluate", "--db", "good.sqlite", "--run", "x"], "no run"),
+    ("reevaluate a robot run", ["reevaluate", "--db", "good.sqlite", "--run", "r"], "robot"),
+    ("reevaluate no run named", ["reevaluate", "--db", "good.sqlite"], "--run NAME"),
+    ("reevaluate empty file", ["reevaluate", "--db", "empty.sqlite", "--run", "syn"], "no runs"),
     # databases: an empty file is no run, for readers and the replay alike
     ("walk run on empty file", ["walk", "--run", "syn", "--db", "empty.sqlite"], "syn"),
     ("robot status on empty file", ["robot", "status", "r", "--db", "empty.sqlite"], "no run"),

@@ -2,8 +2,10 @@
 
 ``gaitopt export --out runs/fig2.jsonl.xz`` writes an *archive*: xz-compressed JSON lines
 holding every row the store keeps about the chosen runs (``runs`` with identities
-and hashes, ``episodes`` with optimiser states, ``trials``, ``individuals``, and
-the lab's tables of robot runs); ``gaitopt import FILE --db DB`` puts them back
+and hashes, ``episodes`` with optimiser states, ``trials``, ``individuals``, the
+lab's tables of robot runs, and ``extra_reevals`` of ``gaitopt reevaluate``; the
+tables beyond the first four only where they hold rows of the runs);
+``gaitopt import FILE --db DB`` puts them back
 into a store, from which ``gaitopt experiment`` resumes as from the original::
 
     {"format": "gaitopt-archive", "version": 1, "schema_version": 1, "runs": [...], ...}
@@ -38,7 +40,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from gaitopt.experiments.store import SCHEMA_VERSION, Store, identity_differences
+from gaitopt.experiments.store import EXTRA_TABLE, SCHEMA_VERSION, Store, identity_differences
 
 FORMAT = "gaitopt-archive"
 VERSION = 1
@@ -48,7 +50,8 @@ XZ_PRESET = 6
 
 STORE_TABLES = ("runs", "episodes", "trials", "individuals")
 LAB_TABLES = ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")
-TABLES = STORE_TABLES + LAB_TABLES
+EXTRA_TABLES = (EXTRA_TABLE,)
+TABLES = STORE_TABLES + LAB_TABLES + EXTRA_TABLES
 """Every table an archive carries, in the order it is written and inserted."""
 
 _IGNORED_TABLES = {"meta"}  # the schema version travels in the header
@@ -367,6 +370,9 @@ def import_into(store: Store, archive: Archive, source: str = "the archive") -> 
         from gaitopt.lab import journal  # creates nothing when the tables exist
 
         journal.ensure_tables(store)
+    extra = archive.table(EXTRA_TABLE)
+    if extra is not None and extra.rows:
+        store.ensure_extra_reevals()
     present = _tables(store)
     for table in archive.tables:
         if table.name not in present:

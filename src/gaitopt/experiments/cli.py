@@ -1,4 +1,5 @@
-"""Command-line wiring of the experiment engine: optimize, experiment, status, export.
+"""Command-line wiring of the experiment engine: optimize, experiment, status, export,
+import, reevaluate.
 
 Argument parsing and printing only; the work is in the library. Every expected
 failure (unknown configuration, unreadable TOML, a database of another schema
@@ -13,14 +14,14 @@ import dataclasses
 import json
 import sqlite3
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from gaitopt import limits
 from gaitopt.argtypes import fail, physics_steps_per_tick, ranged
 from gaitopt.argtypes import seed as seed_type
-from gaitopt.experiments import archive
+from gaitopt.experiments import archive, reevaluate
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -73,6 +74,7 @@ _EXPECTED = (
     ReplayError,
     OutputError,
     archive.ArchiveError,
+    reevaluate.ReevaluateError,
 )
 
 EXPORT_FORMATS = (*FORMATS, "archive")
@@ -329,6 +331,55 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"SQLite database to import into (default: {DEFAULT_DB})",
     )
     p.set_defaults(func=import_command)
+
+    p = subparsers.add_parser(
+        "reevaluate",
+        help="re-evaluate each episode's recommendation, and the K best at an earlier budget",
+        description="After a run: for every finished episode and every n of --at, the "
+        "optimiser's recommendation after its first n trials (rebuilt by replaying the "
+        "stored trials; at the budget it must be the stored one) and, for n below the "
+        "budget, the K best (by mean fitness) of its first n trials, each re-evaluated R "
+        "times with fresh seeds of their own. At the budget the K best are the protocol's "
+        "own, already re-evaluated, and only reported. Stored in --db (table "
+        "extra_reevals); running it again resumes it. Ends with a table per run: kind, n, "
+        "episodes, median and quartiles. Hand-tuned references and robot runs are left out.",
+    )
+    p.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
+    )
+    p.add_argument(
+        "--run",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="this run (as gaitopt status names it); repeatable",
+    )
+    p.add_argument(
+        "--group",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="the runs of this group or configuration (fig3, pgrl2, a TOML file); repeatable",
+    )
+    p.add_argument(
+        "--at",
+        nargs="+",
+        type=ranged(limits.TRIALS),
+        default=None,
+        metavar="N",
+        help="budgets n to read off, each at most the run's trials per episode "
+        "(default: that budget only), e.g. --at 200 1000",
+    )
+    p.add_argument(
+        "--reevals",
+        type=ranged(limits.REEVALS),
+        default=None,
+        help="R, re-evaluations of each chosen vector (default: the run's R)",
+    )
+    _add_workers_or_scheduler(p)
+    p.add_argument("--json", action="store_true", help="print the table as JSON on stdout")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=reevaluate_command)
 
     p = subparsers.add_parser("configs", help="list the shipped configurations")
     p.set_defaults(func=configs_command)
@@ -605,6 +656,7 @@ def _status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
         "reevals": None if robot else reevals,
         "best_search_fitness": info.best_search_fitness,
         "state": state,
+        "extra_reevals": info.extra_reevals,
     }
 
 
@@ -622,6 +674,9 @@ def status_command(args: argparse.Namespace) -> int:
         return 0
     print(f"{args.db}:")
     print(status_table(rows))
+    extra = [f"{r['run']} {r['extra_reevals']}" for r in rows if r["extra_reevals"]]
+    if extra:
+        print(f"extra re-evaluations (gaitopt reevaluate): {', '.join(extra)}")
     return 0
 
 
@@ -730,6 +785,68 @@ def import_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reevaluation_targets(store: Any, args: argparse.Namespace) -> list[reevaluate.Target]:
+    """The runs --run and --group name, rebuilt and checked (read only); notes on stderr."""
+    if not args.run and not args.group:
+        raise reevaluate.ReevaluateError("name the runs: --run NAME or --group NAME")
+    infos = store.runs()
+    if not infos:
+        raise StoreError(f"{args.db}: no runs")
+    names = _selected_runs(store, args) or []
+    targets, notes = [], []
+    for info in infos:
+        if info.name not in names:
+            continue
+        t = reevaluate.target(store, info)
+        if t is None:
+            notes.append(reevaluate.left_out(info))
+            continue
+        notes += t.notes
+        if t.episodes:
+            targets.append(t)
+        else:
+            notes.append(f"run {t.run!r} has no finished episode")
+    if not targets:
+        raise reevaluate.ReevaluateError(f"{args.db}: nothing to re-evaluate: {'; '.join(notes)}")
+    if not args.quiet:
+        for note in notes:
+            print(f"gaitopt: {note}", file=sys.stderr)
+    return targets
+
+
+@_guarded
+def reevaluate_command(args: argparse.Namespace) -> int:
+    """``gaitopt reevaluate --db DB (--run R | --group G) [--at N ...]``."""
+    with open_store(args.db, read_only=True) as store:  # every check before a write
+        targets = _reevaluation_targets(store, args)
+        at = reevaluate.check_at(targets, args.at)
+        planned = reevaluate.plan(store, targets, at, reevals=args.reevals)
+    executor = make_executor(workers=args.workers, scheduler=args.scheduler)
+    try:
+        store = open_store(args.db, create=False)
+    except StoreError:
+        executor.close()
+        raise
+    progress = None if args.quiet else ProgressBar("reevaluate")
+    with store:
+        try:
+            with store.exclusive():
+                reevaluate.Reevaluator(
+                    store, executor, targets, at, planned, reevals=args.reevals, listener=progress
+                ).run()
+        finally:
+            executor.close()
+            if progress is not None:
+                progress.finish()
+        rows = reevaluate.rows(store, targets, at)
+    if args.json:
+        print(json.dumps({"db": str(args.db), "rows": [r.as_dict() for r in rows]}, indent=2))
+        return 0
+    print(reevaluation_table(rows))
+    print(REEVALUATION_NOTE)
+    return 0
+
+
 @_guarded
 def configs_command(args: argparse.Namespace) -> int:
     """``gaitopt configs``: every shipped group and configuration."""
@@ -782,6 +899,28 @@ def summary_table(rows: list[tuple[str, Summary | None, float | None, float | No
                 trial_text,
                 mean_text,
             )
+        )
+    return _format_table(table)
+
+
+REEVALUATION_NOTE = (
+    "recommended: the optimiser's recommendation after n trials, re-evaluated R times per "
+    "episode; top-k: the K best by mean fitness of the first n trials, R times each (at "
+    "the budget: the protocol's own)"
+)
+
+
+def reevaluation_table(rows: Sequence[reevaluate.Row]) -> str:
+    """Per run, kind and n: episodes, values, median and quartiles of the re-evaluations."""
+    table: list[tuple[str, ...]] = [
+        ("run", "kind", "n", "episodes", "values", "median", "q1", "q3")
+    ]
+    for r in rows:
+        s = r.summary
+        numbers = ["-"] * 3 if s is None else [f"{v:.3f}" for v in (s.median, s.q1, s.q3)]
+        table.append(
+            (r.run, r.kind, str(r.at_trials), str(r.episodes), str(0 if s is None else s.n))
+            + tuple(numbers)
         )
     return _format_table(table)
 

@@ -546,6 +546,76 @@ def upgrade_identity(identity: dict[str, Any]) -> dict[str, Any]:
     return {**identity, "trial": {**trial, PHYSICS_KEY: jupp.LEGACY_PHYSICS_STEPS_PER_TICK}}
 
 
+RESOLVED_KEY = "resolved_optimizer_settings"
+"""The identity entry of the optimiser's settings with its preset resolved (the engine's)."""
+
+
+def from_identity(identity: Mapping[str, Any], *, episodes: int = 1) -> Configuration:
+    """Rebuild the configuration a simulated or synthetic run was stored with.
+
+    ``identity``: as :meth:`gaitopt.experiments.store.Store.runs` reads it (upgraded by
+    :func:`upgrade_identity`); the resolved optimiser settings are not part of the
+    configuration and are ignored. ``episodes``: E, which the identity leaves out.
+
+    Raises:
+        ConfigError: the identity does not rebuild exactly (a robot run, or one written
+            by another gaitopt version).
+    """
+    if LAB_KEY in identity:
+        raise ConfigError("a real robot's run cannot be rebuilt as a simulated one")
+    ident = {k: v for k, v in identity.items() if k != RESOLVED_KEY}
+
+    def pairs(value: Any) -> Settings:
+        return tuple((str(k), v) for k, v in value)
+
+    try:
+        opt, trial, protocol = ident["optimizer"], dict(ident["trial"]), ident["protocol"]
+        problem = ident.get("problem")
+        steps = trial.get(PHYSICS_KEY, jupp.PHYSICS_STEPS_PER_TICK)
+        config = Configuration(
+            name=ident["name"],
+            optimizer=OptimizerSpec(opt["method"], opt["preset"], pairs(opt["settings"])),
+            budget_trials=int(ident["budget_trials"]),
+            parameter_set=tuple(ident["parameter_set"]),
+            parameter_set_label=ident["parameter_set_label"],
+            start=ident["start"],
+            base=pairs(ident["base"]),
+            trial=TrialSpec(
+                d_exp_m=float(trial["d_exp_m"]),
+                gyro_feedback=bool(trial["gyro_feedback"]),
+                phase_reset=bool(trial["phase_reset"]),
+                disturbances=bool(trial["disturbances"]),
+                physics_steps_per_tick=int(steps),
+                extra=pairs(trial["extra"]),
+            ),
+            problem=None
+            if problem is None
+            else ProblemSpec(problem["name"], int(problem["n_dims"]), pairs(problem["settings"])),
+            protocol=ProtocolSpec(episodes, int(protocol["top_k"]), int(protocol["reevals"])),
+            seed=int(ident["seed"]),
+            space=None if "space" not in ident else declared.space_from_json(ident["space"]),
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"the stored run cannot be read back ({exc!r})") from None
+    if config.identity() != ident:
+        changed = ", ".join(_differences(ident, config.identity())) or "?"
+        raise ConfigError(
+            f"the stored run was written by another gaitopt version (differs in: {changed})"
+        )
+    return config
+
+
+def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
+    """Dotted names of the keys where two nested dicts differ."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        return [
+            name
+            for key in sorted(set(old) | set(new))
+            for name in _differences(old.get(key), new.get(key), f"{prefix}{key}.")
+        ]
+    return [] if old == new else [prefix.rstrip(".")]
+
+
 def _parse_steps_per_tick(value: Any, where: str) -> int:
     top = jupp.MAX_PHYSICS_STEPS_PER_TICK
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= top:

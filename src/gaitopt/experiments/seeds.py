@@ -5,7 +5,9 @@ two indices), hashed with :class:`numpy.random.SeedSequence`:
 
 - search trials: ``(configuration, episode, trial index)``;
 - re-evaluations: ``(configuration, individual, repetition)``;
-- the optimiser of an episode: ``(configuration, episode)``.
+- the optimiser of an episode: ``(configuration, episode)``;
+- extra re-evaluations (``gaitopt reevaluate``): ``(configuration, kind, n, episode,
+  rank, repetition)``.
 
 So the numbers of an experiment do not depend on the number of workers, on the
 order in which results arrive, or on how often the run was interrupted. The
@@ -25,6 +27,10 @@ REEVAL_STREAM = 1
 """Stream of the re-evaluations of the best individuals (fresh seeds)."""
 OPTIMIZER_STREAM = 2
 """Stream of the optimisers' own random generators."""
+EXTRA_STREAM = 3
+"""Stream of the extra re-evaluations after a run (``gaitopt reevaluate``)."""
+EXTRA_KINDS = ("recommended", "top-k")
+"""What ``gaitopt reevaluate`` re-evaluates; the position is the kind's index in a seed."""
 
 
 def name_words(name: str) -> list[int]:
@@ -62,3 +68,29 @@ def reeval_seed(base_seed: int, name: str, individual: int, repetition: int) -> 
 def optimizer_seed(base_seed: int, name: str, episode: int) -> int:
     """Seed of the optimiser of episode ``episode``."""
     return derive_seed(base_seed, name, OPTIMIZER_STREAM, episode)
+
+
+def extra_reeval_seed(
+    base_seed: int,
+    name: str,
+    kind: str,
+    at_trials: int,
+    episode: int,
+    rank: int,
+    repetition: int,
+) -> int:
+    """Seed of repetition ``repetition`` of the ``rank``-th vector of kind ``kind``
+    (one of :data:`EXTRA_KINDS`) chosen from episode ``episode`` after ``at_trials``
+    search trials."""
+    if kind not in EXTRA_KINDS:
+        raise ValueError(f"kind must be one of {EXTRA_KINDS}, got {kind!r}")
+    return derive_seed(
+        base_seed,
+        name,
+        EXTRA_STREAM,
+        EXTRA_KINDS.index(kind),
+        at_trials,
+        episode,
+        rank,
+        repetition,
+    )

@@ -8,6 +8,10 @@ database; workers never see it.
 
 A file of another schema version (or not a gaitopt database at all) is refused by
 :func:`open_store` before anything is written to it.
+
+The table ``extra_reevals`` (``gaitopt reevaluate``) is created on demand, by the
+first command that writes to it (:meth:`Store.ensure_extra_reevals`); it only adds to
+schema version 1, and a file without it reads as one without extra re-evaluations.
 """
 
 from __future__ import annotations
@@ -101,6 +105,36 @@ CREATE TABLE individuals (
 );
 """
 
+EXTRA_TABLE = "extra_reevals"
+_EXTRA_SCHEMA = """
+CREATE TABLE IF NOT EXISTS extra_reevals (
+    run TEXT NOT NULL REFERENCES runs(name),
+    kind TEXT NOT NULL,
+    at_trials INTEGER NOT NULL,
+    episode INTEGER NOT NULL,
+    rank INTEGER NOT NULL,
+    repetition INTEGER NOT NULL,
+    x TEXT NOT NULL,
+    params TEXT,
+    seed INTEGER NOT NULL,
+    chosen_mean REAL,
+    chosen_samples INTEGER NOT NULL,
+    fitness REAL NOT NULL,
+    distance_m REAL,
+    time_s REAL,
+    fell INTEGER,
+    reached INTEGER,
+    reason TEXT,
+    speed_mps REAL,
+    top_speed_mps REAL,
+    outcome TEXT NOT NULL,
+    duration_s REAL NOT NULL,
+    worker TEXT NOT NULL,
+    finished_utc TEXT NOT NULL,
+    PRIMARY KEY (run, kind, at_trials, episode, rank, repetition)
+)
+"""
+
 
 class StoreError(RuntimeError):
     """The database cannot be used as asked; the message says why. Nothing was written."""
@@ -153,6 +187,51 @@ class Individual:
     params: dict[str, float] | None = None
 
 
+@dataclass(frozen=True)
+class ExtraReeval:
+    """One extra re-evaluation (``gaitopt reevaluate``) of a vector chosen from an episode.
+
+    Attributes:
+        kind: ``recommended`` (the optimiser's recommendation) or ``top-k`` (one of the
+            protocol's K best by mean fitness), chosen after ``at_trials`` search trials.
+        at_trials: n, the search trials of the episode the choice may use.
+        episode: the episode it was chosen from.
+        rank: 0 for the recommendation; the rank among the K best for ``top-k``.
+        repetition: which of its R trials, 0..R-1.
+        x: the normalised vector, shape (N,).
+        seed: the trial's seed (``seeds.extra_reeval_seed``).
+        outcome: the trial function's dict (``fitness`` at least).
+        chosen_mean: the chooser's own estimate (the recommendation's mean, the mean of
+            the vector's search trials), None where there is none.
+        chosen_samples: the trials that estimate rests on.
+        params: physical values of all gait parameters (None for synthetic problems).
+        duration_s, worker: wall time and where it ran.
+    """
+
+    kind: str
+    at_trials: int
+    episode: int
+    rank: int
+    repetition: int
+    x: tuple[float, ...]
+    seed: int
+    outcome: dict[str, Any]
+    chosen_mean: float | None
+    chosen_samples: int
+    params: dict[str, float] | None = None
+    duration_s: float = 0.0
+    worker: str = ""
+
+    @property
+    def fitness(self) -> float:
+        return float(self.outcome["fitness"])
+
+    @property
+    def key(self) -> tuple[str, int, int, int, int]:
+        """(kind, at_trials, episode, rank, repetition): its place, unique within a run."""
+        return (self.kind, self.at_trials, self.episode, self.rank, self.repetition)
+
+
 @dataclass
 class RunInfo:
     """What :meth:`Store.runs` reports about one run."""
@@ -169,6 +248,7 @@ class RunInfo:
     individuals: int = 0
     best_search_fitness: float | None = None
     episode_trials: dict[int, int] = field(default_factory=dict)
+    extra_reevals: int = 0
 
 
 def _utc() -> str:
@@ -475,6 +555,10 @@ class Store:
             info.individuals = self._conn.execute(
                 "SELECT COUNT(*) FROM individuals WHERE run=?", (name,)
             ).fetchone()[0]
+            if self.has_extra_reevals():
+                info.extra_reevals = self._conn.execute(
+                    "SELECT COUNT(*) FROM extra_reevals WHERE run=?", (name,)
+                ).fetchone()[0]
             infos.append(info)
         return infos
 
@@ -631,6 +715,101 @@ class Store:
         names = [d[0] for d in cursor.description]
         for row in cursor:
             yield dict(zip(names, row, strict=True))
+
+    # --- extra re-evaluations (gaitopt reevaluate) -------------------------------------
+
+    def has_extra_reevals(self) -> bool:
+        """Whether the file has the ``extra_reevals`` table (reads only)."""
+        row = self._conn.execute(
+            "SELECT COUNT(*) FROM sqlite_master WHERE type='table' AND name=?", (EXTRA_TABLE,)
+        ).fetchone()
+        return bool(row[0])
+
+    def ensure_extra_reevals(self) -> None:
+        """Create the ``extra_reevals`` table if the file lacks it (one commit)."""
+        if not self.has_extra_reevals():
+            with self._transaction():
+                self._conn.execute(_EXTRA_SCHEMA)
+
+    def record_extra_reeval(self, run: str, trial: ExtraReeval) -> None:
+        """Store one extra re-evaluation and commit it (:meth:`ensure_extra_reevals` first)."""
+        o = trial.outcome
+        values = [o.get(c) for c in OUTCOME_COLUMNS]
+        values[0] = float(o["fitness"])
+        for i in (3, 4):  # fell, reached
+            values[i] = None if values[i] is None else int(bool(values[i]))
+        columns = (
+            "run, kind, at_trials, episode, rank, repetition, x, params, seed, chosen_mean, "
+            "chosen_samples, " + ", ".join(OUTCOME_COLUMNS) + ", outcome, "
+            "duration_s, worker, finished_utc"
+        )
+        with self._transaction():
+            self._conn.execute(
+                f"INSERT INTO extra_reevals ({columns}) VALUES ({', '.join('?' * 23)})",
+                (
+                    run,
+                    trial.kind,
+                    trial.at_trials,
+                    trial.episode,
+                    trial.rank,
+                    trial.repetition,
+                    json.dumps([float(v) for v in trial.x]),
+                    None if trial.params is None else json.dumps(trial.params),
+                    int(trial.seed),
+                    trial.chosen_mean,
+                    trial.chosen_samples,
+                    *values,
+                    json.dumps(o, sort_keys=True, default=_jsonable),
+                    trial.duration_s,
+                    trial.worker,
+                    _utc(),
+                ),
+            )
+
+    def extra_reevals(
+        self, run: str, kind: str | None = None, at_trials: int | None = None
+    ) -> list[ExtraReeval]:
+        """The stored extra re-evaluations of ``run`` (of one kind and n, if given), ordered
+        by kind, n, episode, rank and repetition; none in a file without the table.
+
+        The protocol's own re-evaluations (top-k at the run's budget) are not in it;
+        ``gaitopt.experiments.reevaluate.reevaluated`` reads both.
+        """
+        if not self.has_extra_reevals():
+            return []
+        query = (
+            "SELECT kind, at_trials, episode, rank, repetition, x, seed, outcome, chosen_mean, "
+            "chosen_samples, params, duration_s, worker FROM extra_reevals "
+            "WHERE run=?"
+        )
+        args: list[Any] = [run]
+        if kind is not None:
+            query += " AND kind=?"
+            args.append(kind)
+        if at_trials is not None:
+            query += " AND at_trials=?"
+            args.append(at_trials)
+        rows = self._conn.execute(
+            query + " ORDER BY kind, at_trials, episode, rank, repetition", args
+        )
+        return [
+            ExtraReeval(
+                k,
+                n,
+                e,
+                r,
+                rep,
+                tuple(json.loads(x)),
+                s,
+                json.loads(o),
+                m,
+                c,
+                None if p is None else json.loads(p),
+                d,
+                w,
+            )
+            for k, n, e, r, rep, x, s, o, m, c, p, d, w in rows
+        ]
 
 
 def _flock_briefly_waiting(lock: Any, wait_s: float = 0.5) -> None:

@@ -1,0 +1,538 @@
+"""Extra re-evaluations after a run: the optimiser's recommendation, and the protocol's
+picks at an earlier budget (``gaitopt reevaluate``).
+
+The protocol re-evaluates the K vectors of best mean fitness over an episode's search
+trials. For an optimiser that samples each vector once these are its luckiest single
+trials, not what it recommends; and a budget of n < ``budget_trials`` trials can be
+read off the same runs. For every finished episode and every n of ``--at``:
+
+- ``recommended``: the optimiser's recommendation after its first n trials. A fresh
+  optimiser (from the episode's seed, as the engine builds it) is asked batch by batch
+  exactly as the engine asked it (each asked vector must equal the stored one) and
+  told the stored trials in request order, the first n only (of the batch that goes
+  past n, the trials before n: what a run of n trials would have been told); then
+  ``recommend()``. At n = budget it must equal the stored ``best_x``: the check that
+  the replay is the run's.
+- ``top-k``: the protocol's K best (``protocol.top_individuals``) among the episode's
+  first n search trials. At n = budget these are the protocol's own individuals,
+  already re-evaluated: they are read from the store, not run again.
+
+Each chosen vector is re-evaluated R times with seeds of their own stream
+(``seeds.extra_reeval_seed``), on the executors of ``gaitopt experiment``; every
+trial is a row of the store's ``extra_reevals`` table, committed as it finishes, so
+an interrupted command loses only the trials in flight and resumes where it stopped.
+Nothing of the run itself (its trials, episodes, identity) is touched.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Hashable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitopt.experiments import config as cfg
+from gaitopt.experiments import seeds
+from gaitopt.experiments.engine import (
+    Listener,
+    OptimizerFactory,
+    ReplayError,
+    RunPlan,
+    TrialError,
+    registry_optimizer,
+    resolved_settings,
+)
+from gaitopt.experiments.executors import Executor, TaskResult
+from gaitopt.experiments.objectives import make_objective
+from gaitopt.experiments.protocol import Summary, summarize, top_individuals
+from gaitopt.experiments.store import ExtraReeval, RunInfo, Store, TrialRecord
+from gaitopt.numbering import shown
+from gaitopt.optim.base import Optimizer
+
+RECOMMENDED, TOP_K = seeds.EXTRA_KINDS
+KINDS = seeds.EXTRA_KINDS
+PHASE = "extra"
+"""The phase of the records handed to a :class:`Listener` (neither search nor reeval)."""
+
+
+class ReevaluateError(ValueError):
+    """The request cannot be done as asked (unknown run, n out of range, nothing to do)."""
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A vector chosen from an episode for re-evaluation.
+
+    Attributes:
+        kind: ``recommended`` or ``top-k``.
+        at_trials: n, the search trials the chooser may use.
+        episode, rank: where it comes from (rank 0 for the recommendation).
+        x: the normalised vector, shape (N,).
+        mean: the chooser's own estimate of its fitness (None: none).
+        samples: the trials that estimate rests on.
+    """
+
+    kind: str
+    at_trials: int
+    episode: int
+    rank: int
+    x: tuple[float, ...]
+    mean: float | None
+    samples: int
+
+
+@dataclass(frozen=True)
+class Target:
+    """One run to re-evaluate: its plan (configuration and trial function), its finished
+    episodes, and the notes on what is left out."""
+
+    plan: RunPlan
+    episodes: tuple[int, ...]
+    notes: tuple[str, ...] = ()
+
+    @property
+    def run(self) -> str:
+        return self.plan.run
+
+
+# --- choosing ----------------------------------------------------------------------------
+
+
+def replay(
+    optimizer: Optimizer,
+    trials: Mapping[int, TrialRecord],
+    *,
+    budget: int,
+    stop: int,
+    where: str,
+) -> None:
+    """Tell ``optimizer`` the first ``stop`` stored trials, asked as the engine asked them.
+
+    Each batch is asked as the engine asks it (``ask(budget - told)``) and checked
+    against the stored trials (same vectors, bit for bit), then told in request order;
+    of the batch that goes past ``stop`` only the trials before ``stop`` are told, as
+    a run of ``stop`` trials would have been told them.
+
+    Raises:
+        ReplayError: a trial is missing, or the optimiser asks another vector.
+    """
+    told = 0
+    while told < stop:
+        requests = optimizer.ask(budget - told)
+        if not requests or told + len(requests) > budget:
+            raise ReplayError(
+                f"{where}: the optimiser asked for {len(requests)} trials with {budget - told} left"
+            )
+        for i, request in enumerate(requests):
+            stored = trials.get(told + i)
+            if stored is None:
+                raise ReplayError(f"{where}: search trial {shown(told + i)} is not stored")
+            if not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
+                raise ReplayError(
+                    f"{where}, trial {shown(told + i)}: the optimiser now asks for another "
+                    "vector than the stored trial's (its code or settings changed since the "
+                    "run); its recommendations cannot be rebuilt"
+                )
+        for i, request in enumerate(requests[: stop - told]):
+            optimizer.tell(request.id, trials[told + i].fitness)
+        told += min(len(requests), stop - told)
+
+
+def recommendations(
+    config: cfg.Configuration,
+    episode: int,
+    trials: Mapping[int, TrialRecord],
+    best_x: Sequence[float] | None,
+    at: Sequence[int],
+    *,
+    factory: OptimizerFactory = registry_optimizer,
+    where: str = "",
+) -> dict[int, Choice]:
+    """The recommendation after each n of ``at`` trials of one finished episode.
+
+    For each n a fresh optimiser of the episode (its seed, as the engine builds it) is
+    told the first n stored trials (:func:`replay`) and asked ``recommend()``. The
+    whole episode is always replayed too: its recommendation must be the stored
+    ``best_x``, the check that the replay is the run's.
+
+    Raises:
+        ReplayError: the replay differs from the stored run.
+    """
+    budget = config.budget_trials
+    where = where or f"episode {shown(episode)}"
+    out: dict[int, Choice] = {}
+    for n in sorted({*at, budget}):
+        optimizer = factory(config, episode)
+        replay(optimizer, trials, budget=budget, stop=n, where=where)
+        rec = optimizer.recommend()
+        x = tuple(float(v) for v in rec.x)
+        if n == budget and (best_x is None or not np.array_equal(np.asarray(best_x), x)):
+            raise ReplayError(
+                f"{where}: the replayed optimiser recommends another vector than the "
+                "stored best_x (its code changed since the run); nothing stored"
+            )
+        mean = float(rec.mean_value)
+        out[n] = Choice(
+            RECOMMENDED,
+            n,
+            episode,
+            0,
+            x,
+            mean if math.isfinite(mean) else None,
+            int(rec.n_samples),
+        )
+    return {n: out[n] for n in at}
+
+
+def top_choices(
+    episode: int, trials: Mapping[int, TrialRecord], n: int, top_k: int
+) -> list[Choice]:
+    """The protocol's K best among the first ``n`` search trials of an episode."""
+    first = [t for i, t in trials.items() if i < n]
+    return [
+        Choice(TOP_K, n, episode, ind.rank, ind.x, ind.episode_mean, ind.episode_samples)
+        for ind in top_individuals(episode, first, top_k)
+    ]
+
+
+# --- what to run -------------------------------------------------------------------------
+
+
+def target(store: Store, info: RunInfo) -> Target | None:
+    """The run ``info`` as a target, or None (with the reason) for runs that are left out:
+    hand-tuned references (no search) and robot runs.
+
+    Raises:
+        cfg.ConfigError: the run cannot be rebuilt by this gaitopt.
+        StoreError: its configuration, with the optimiser's presets resolved by this
+            gaitopt, differs from the stored one.
+    """
+    ident = info.identity
+    if ident.get("optimizer", {}).get("method") == cfg.REFERENCE_METHOD:
+        return None
+    if cfg.LAB_KEY in ident:
+        return None
+    try:
+        config = cfg.from_identity(ident, episodes=max(1, info.episodes_planned))
+    except cfg.ConfigError as exc:
+        raise cfg.ConfigError(f"run {info.name!r}: {exc}") from None
+    objective = make_objective(config)
+    objective.check()
+    plan = RunPlan(info.name, config, info.source, objective)
+    plan = dataclasses.replace(plan, resolved_settings=resolved_settings(config))
+    store.check_run(info.name, plan.identity(), plan.identity_hash())
+    status = store.episode_status(info.name)
+    done = tuple(sorted(e for e, s in status.items() if s == "done"))
+    notes = tuple(
+        f"run {info.name!r}: episode {shown(e)} is not finished; left out"
+        for e in range(info.episodes_planned)
+        if status.get(e) != "done"
+    )
+    return Target(plan, done, notes)
+
+
+def left_out(info: RunInfo) -> str:
+    """Why :func:`target` leaves the run out."""
+    if cfg.LAB_KEY in info.identity:
+        return f"run {info.name!r} is a real robot's; left out"
+    return f"run {info.name!r} is a hand-tuned reference (no search); left out"
+
+
+def check_at(targets: Sequence[Target], at: Sequence[int] | None) -> dict[str, tuple[int, ...]]:
+    """The n of every run: ``at`` (default: the run's budget), each in [1, budget].
+
+    Raises:
+        ReevaluateError: an n outside a run's budget.
+    """
+    out = {}
+    for t in targets:
+        budget = t.plan.config.budget_trials
+        wanted = tuple(sorted(set(at))) if at else (budget,)
+        for n in wanted:
+            if not 1 <= n <= budget:
+                raise ReevaluateError(
+                    f"--at {n}: run {t.run!r} has {budget} trials per episode; "
+                    f"give n in [1, {budget}]"
+                )
+        out[t.run] = wanted
+    return out
+
+
+def choices(
+    store: Store,
+    t: Target,
+    at: Sequence[int],
+    *,
+    factory: OptimizerFactory = registry_optimizer,
+    skip: set[tuple[str, int, int]] | None = None,
+) -> list[Choice]:
+    """Every vector of ``t`` to re-evaluate for the n of ``at``: the recommendations, and
+    the K best for n < budget (the protocol's own at the budget are not run again).
+
+    ``skip``: (kind, n, episode) whose re-evaluations are all stored; not chosen again.
+    """
+    config, skip = t.plan.config, skip or set()
+    budget, top_k = config.budget_trials, config.protocol.top_k
+    out: list[Choice] = []
+    for episode in t.episodes:
+        want_rec = [n for n in at if (RECOMMENDED, n, episode) not in skip]
+        want_top = [n for n in at if n < budget and (TOP_K, n, episode) not in skip]
+        if not want_rec and not want_top:
+            continue
+        trials = store.search_trials(t.run, episode)
+        if want_rec:
+            best = store.episode_best(t.run, episode)
+            where = f"run {t.run!r}, episode {shown(episode)}"
+            found = recommendations(
+                config,
+                episode,
+                trials,
+                None if best is None else best[0],
+                want_rec,
+                factory=factory,
+                where=where,
+            )
+            out += [found[n] for n in want_rec]
+        for n in want_top:
+            out += top_choices(episode, trials, n, top_k)
+    return out
+
+
+def _recommended_done(
+    stored: set[tuple[str, int, int, int, int]], reevals: int
+) -> set[tuple[str, int, int]]:
+    """(``recommended``, n, episode) whose R re-evaluations are all stored: their
+    optimiser need not be replayed again. (The K best are cheap to choose again.)"""
+    counts: dict[tuple[str, int, int], int] = {}
+    for kind, n, episode, _rank, rep in stored:
+        if kind == RECOMMENDED and rep < reevals:
+            counts[(kind, n, episode)] = counts.get((kind, n, episode), 0) + 1
+    return {group for group, count in counts.items() if count >= reevals}
+
+
+# --- running -----------------------------------------------------------------------------
+
+
+def plan(
+    store: Store,
+    targets: Sequence[Target],
+    at: Mapping[str, Sequence[int]],
+    *,
+    reevals: int | None = None,
+    factory: OptimizerFactory = registry_optimizer,
+) -> list[tuple[int, Choice]]:
+    """Every vector to re-evaluate, (target index, choice), chosen on ``store`` (which may
+    be opened read-only): all of them but the recommendations whose R re-evaluations
+    are all stored, whose optimiser is not replayed again.
+
+    Raises:
+        ReplayError: an episode's replay differs from the stored run.
+    """
+    out = []
+    for i, t in enumerate(targets):
+        stored = {r.key for r in store.extra_reevals(t.run)}
+        done = _recommended_done(stored, reevals or t.plan.config.protocol.reevals)
+        out += [(i, c) for c in choices(store, t, at[t.run], factory=factory, skip=done)]
+    return out
+
+
+class Reevaluator:
+    """Runs the missing re-evaluations of the planned choices, storing each as it finishes.
+
+    Args:
+        store: the open database (writable; the caller holds its run lock).
+        executor: where the trials run.
+        targets: the runs.
+        at: the n of each run (:func:`check_at`), for the count of stored trials.
+        planned: the choices (:func:`plan`).
+        reevals: R (default: each run's protocol R).
+        listener: progress reports (``started``, ``trial``).
+        window: tasks handed to the executor ahead of the results, per worker.
+    """
+
+    def __init__(
+        self,
+        store: Store,
+        executor: Executor,
+        targets: Sequence[Target],
+        at: Mapping[str, Sequence[int]],
+        planned: Sequence[tuple[int, Choice]],
+        *,
+        reevals: int | None = None,
+        listener: Listener | None = None,
+        window: int = 4,
+    ) -> None:
+        self.store = store
+        self.executor = executor
+        self.targets = list(targets)
+        self.at = at
+        self.planned = list(planned)
+        self.reevals = reevals
+        self.listener = listener or Listener()
+        self.window = max(1, window * max(1, getattr(executor, "workers", 1)))
+        self._choices: dict[Hashable, Choice] = {}
+
+    def repetitions(self, t: Target) -> int:
+        return self.reevals or t.plan.config.protocol.reevals
+
+    def tasks(self) -> tuple[list[tuple[int, Choice, int]], int]:
+        """The trials not stored, (target index, choice, repetition), and how many of the
+        runs' re-evaluations at their n are stored."""
+        stored = {
+            i: {r.key for r in self.store.extra_reevals(t.run)} for i, t in enumerate(self.targets)
+        }
+        todo = [
+            (i, c, rep)
+            for i, c in self.planned
+            for rep in range(self.repetitions(self.targets[i]))
+            if (c.kind, c.at_trials, c.episode, c.rank, rep) not in stored[i]
+        ]
+        count = sum(
+            1
+            for i, t in enumerate(self.targets)
+            for k in stored[i]
+            if k[1] in self.at[t.run] and k[4] < self.repetitions(t)
+        )
+        return todo, count
+
+    def run(self) -> int:
+        """Run every missing trial; returns how many were run. Raises what a trial raises."""
+        todo, stored = self.tasks()
+        self.listener.started(stored + len(todo), stored)
+        try:
+            if todo:
+                self.store.ensure_extra_reevals()
+            queue: Iterator[tuple[int, Choice, int]] = iter(todo)
+            self._fill(queue)
+            while self.executor.pending():
+                for key, result in self.executor.wait():
+                    self._receive(key, result)
+                self._fill(queue)
+        finally:
+            self.executor.close()
+        return len(todo)
+
+    def _fill(self, queue: Iterator[tuple[int, Choice, int]]) -> None:
+        while self.executor.pending() < self.window:
+            item = next(queue, None)
+            if item is None:
+                return
+            i, choice, rep = item
+            config = self.targets[i].plan.config
+            key = (i, choice.kind, choice.at_trials, choice.episode, choice.rank, rep)
+            self._choices[key] = choice
+            seed = _seed(config, choice, rep)
+            self.executor.submit(key, self.targets[i].plan.objective, choice.x, seed)
+
+    def _receive(self, key: Hashable, result: TaskResult) -> None:
+        assert isinstance(key, tuple)
+        i, rep = key[0], key[-1]
+        plan = self.targets[i].plan
+        choice = self._choices.pop(key)
+        if result.error is not None:
+            first = result.error.splitlines()[0]
+            raise TrialError(
+                f"run {plan.run!r}, {choice.kind} after {choice.at_trials} trials, episode "
+                f"{shown(choice.episode)}, rank {shown(choice.rank)}, repetition {shown(rep)} "
+                f"failed on {result.worker}: {first}",
+                result.error,
+            )
+        seed = _seed(plan.config, choice, rep)
+        row = ExtraReeval(
+            choice.kind,
+            choice.at_trials,
+            choice.episode,
+            choice.rank,
+            rep,
+            choice.x,
+            seed,
+            result.outcome,
+            choice.mean,
+            choice.samples,
+            plan.objective.physical(choice.x),
+            result.duration_s,
+            result.worker,
+        )
+        self.store.record_extra_reeval(plan.run, row)
+        record = TrialRecord(
+            PHASE, choice.episode, choice.x, seed, result.outcome, result.duration_s, result.worker
+        )
+        self.listener.trial(plan, record)
+
+
+def _seed(config: cfg.Configuration, choice: Choice, rep: int) -> int:
+    return seeds.extra_reeval_seed(
+        config.seed, config.name, choice.kind, choice.at_trials, choice.episode, choice.rank, rep
+    )
+
+
+# --- reading -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Reevaluated:
+    """One re-evaluation of a chosen vector: where it came from and its fitness."""
+
+    episode: int
+    rank: int
+    repetition: int
+    x: tuple[float, ...]
+    fitness: float
+
+
+def reevaluated(store: Store, run: str, kind: str, at_trials: int) -> list[Reevaluated]:
+    """The re-evaluations of ``kind`` after ``at_trials`` trials of ``run``, by episode,
+    rank and repetition: the protocol's own for top-k at the run's budget, the
+    ``extra_reevals`` table's otherwise."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    info = next((i for i in store.runs() if i.name == run), None)
+    if info is None:
+        raise ValueError(f"no run called {run!r}")
+    if kind == TOP_K and at_trials == info.identity.get("budget_trials"):
+        fitness = store.reeval_fitness(run)
+        found = [
+            Reevaluated(ind.episode, ind.rank, rep, ind.x, f)
+            for ind in store.individuals(run)
+            for (individual, rep), f in fitness.items()
+            if individual == ind.individual
+        ]
+        return sorted(found, key=lambda r: (r.episode, r.rank, r.repetition))
+    return [
+        Reevaluated(r.episode, r.rank, r.repetition, r.x, r.fitness)
+        for r in store.extra_reevals(run, kind, at_trials)
+    ]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the closing table: a run's re-evaluations of one kind at one n."""
+
+    run: str
+    kind: str
+    at_trials: int
+    episodes: int
+    summary: Summary | None
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "run": self.run,
+            "kind": self.kind,
+            "at_trials": self.at_trials,
+            "episodes": self.episodes,
+            "summary": None if self.summary is None else self.summary.as_dict(),
+        }
+
+
+def rows(store: Store, targets: Sequence[Target], at: Mapping[str, Sequence[int]]) -> list[Row]:
+    """Per run, kind and n: episodes with values, and the values' summary."""
+    out = []
+    for t in targets:
+        for kind in KINDS:
+            for n in at[t.run]:
+                values = reevaluated(store, t.run, kind, n)
+                episodes = len({v.episode for v in values})
+                out.append(Row(t.run, kind, n, episodes, summarize([v.fitness for v in values])))
+    return out
