@@ -377,3 +377,29 @@ def test_import_into_a_database_a_run_holds_is_refused(tmp_path, capsys):
         assert main(["import", str(out), "--db", str(busy)]) == 2
         assert "another gaitopt process" in capsys.readouterr().err
     assert tables(busy)["runs"] == []
+
+
+def test_extra_reevaluations_travel_bit_for_bit(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "syn.toml", budget=20, episodes=1)
+    source = tmp_path / "source.sqlite"
+    experiment(str(toml), source)
+    argv = ["reevaluate", "--db", str(source), "--group", str(toml), "--at", "10", "20"]
+    assert main([*argv, "--workers", "1", "--quiet"]) == 0
+    out = tmp_path / "syn.jsonl.xz"
+    assert main(["export", "--db", str(source), "--out", str(out)]) == 0
+    copy = tmp_path / "copy.sqlite"
+    assert main(["import", str(out), "--db", str(copy)]) == 0
+    original = tables(source)
+    assert len(original["extra_reevals"]) == 2 * (3 * 3 + 3 + 3)  # E*K*R + E*R at 10, E*R at 20
+    assert tables(copy) == original
+    again = tmp_path / "again.jsonl.xz"
+    assert main(["export", "--db", str(copy), "--out", str(again)]) == 0
+    assert again.read_bytes() == out.read_bytes()
+    # a database holding the runs without them refuses the archive, and keeps its rows
+    plain = tmp_path / "plain.sqlite"
+    experiment(str(toml), plain)
+    before = tables(plain)
+    capsys.readouterr()
+    assert main(["import", str(out), "--db", str(plain)]) == 2
+    assert "nothing imported" in capsys.readouterr().err
+    assert tables(plain) == before and "extra_reevals" not in before

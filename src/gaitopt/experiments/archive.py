@@ -370,23 +370,25 @@ def import_into(store: Store, archive: Archive, source: str = "the archive") -> 
         from gaitopt.lab import journal  # creates nothing when the tables exist
 
         journal.ensure_tables(store)
-    extra = archive.table(EXTRA_TABLE)
-    if extra is not None and extra.rows:
-        store.ensure_extra_reevals()
-    present = _tables(store)
-    for table in archive.tables:
-        if table.name not in present:
-            if table.rows:
-                raise ArchiveError(f"{store.path}: has no table {table.name!r}; nothing imported")
-            continue
-        columns = _columns(store, table.name)
-        if columns != table.columns:
-            raise ArchiveError(
-                f"{source}: table {table.name!r} has columns {', '.join(table.columns)}; "
-                f"{store.path} has {', '.join(columns)}; nothing imported"
-            )
     done: list[Imported] = []
-    with store.transaction():
+    with store.transaction():  # the extra table too: created only if the import is
+        extra = archive.table(EXTRA_TABLE)
+        if extra is not None and extra.rows:
+            store.ensure_extra_reevals()
+        present = _tables(store)
+        for table in archive.tables:
+            if table.name not in present:
+                if table.rows:
+                    raise ArchiveError(
+                        f"{store.path}: has no table {table.name!r}; nothing imported"
+                    )
+                continue
+            columns = _columns(store, table.name)
+            if columns != table.columns:
+                raise ArchiveError(
+                    f"{source}: table {table.name!r} has columns {', '.join(table.columns)}; "
+                    f"{store.path} has {', '.join(columns)}; nothing imported"
+                )
         stored = {r[0] for r in store.connection.execute("SELECT name FROM runs")}
         for run in archive.runs:
             mine = {t.name: t.of_run(run) for t in archive.tables if t.name in present}

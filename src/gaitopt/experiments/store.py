@@ -726,10 +726,15 @@ class Store:
         return bool(row[0])
 
     def ensure_extra_reevals(self) -> None:
-        """Create the ``extra_reevals`` table if the file lacks it (one commit)."""
-        if not self.has_extra_reevals():
-            with self._transaction():
-                self._conn.execute(_EXTRA_SCHEMA)
+        """Create the ``extra_reevals`` table if the file lacks it (one commit, or part of
+        the transaction in progress)."""
+        if self.has_extra_reevals():
+            return
+        if self._conn.in_transaction:
+            self._conn.execute(_EXTRA_SCHEMA)
+            return
+        with self._transaction():
+            self._conn.execute(_EXTRA_SCHEMA)
 
     def record_extra_reeval(self, run: str, trial: ExtraReeval) -> None:
         """Store one extra re-evaluation and commit it (:meth:`ensure_extra_reevals` first)."""
