@@ -165,7 +165,7 @@ def test_the_command_prints_a_row_per_finding_and_the_runs(tiny_db, capsys):
     assert main(["findings", "--db", str(tiny_db)]) == 0
     out = capsys.readouterr().out
     # the tiny experiment is no group of the paper's
-    assert "no runs of fig2, fig3, params stored yet" in out
+    assert "no runs of fig2, fig3, params, peers stored yet" in out
     assert main(["findings", "--db", str(tiny_db), "--group", "fig4"]) == 2
     assert "--group 'fig4'" in capsys.readouterr().err
 
@@ -217,3 +217,65 @@ def test_the_command_tests_the_stored_runs_of_a_papers_group(tmp_path, capsys):
     assert "| B4 " in out and "no run" in out  # the configurations this file lacks
     [total] = [line for line in out.splitlines() if line.startswith("| fig3 | **all**")]
     assert f"| {a.n_search + len(a.reevals) + b.n_search + len(b.reevals)} |" in total
+
+
+PEERS_TOML = """
+description = "the team's table on a synthetic problem"
+[defaults]
+budget_trials = 240
+problem = { name = "cliff", n_dims = 3 }
+protocol = { episodes = 3, top_k = 2, reevals = 2 }
+[[configuration]]
+name = "pso2"
+optimizer = { method = "pso", preset = "pso2" }
+[[configuration]]
+name = "random"
+optimizer = { method = "random" }
+"""
+
+
+def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_path, capsys):
+    from gaitopt.cli import main
+    from gaitopt.experiments import reevaluate
+
+    config = tmp_path / "peers.toml"
+    config.write_text(PEERS_TOML)
+    db = tmp_path / "peers.sqlite"
+    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["findings", "--db", str(db)]) == 0
+    before = capsys.readouterr().out  # the protocol's own: the K best at the budget only
+    assert len([line for line in before.splitlines() if line.startswith("| 2")]) == 2
+    assert "| 240 | the protocol's K best | pso2 " in before
+    again = ["reevaluate", "--db", str(db), "--group", str(config), "--at", "200", "240"]
+    assert main([*again, "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["findings", "--db", str(db)]) == 0
+    out = capsys.readouterr().out
+    table = out.split("## Which method should a team use")[1].split("## The runs")[0]
+    rows = [line for line in table.splitlines() if line.startswith("| 2")]
+    # two methods x two ways of choosing x two budgets, each with one leader
+    assert len(rows) == 8 and sum("**leader**" in row for row in rows) == 4
+    with open_store(db, read_only=True) as store:
+        rec = reevaluate.reevaluated(store, "pso2", "recommended", 200)
+        top = reevaluate.reevaluated(store, "pso2", "top-k", 240)
+    values = findings.episode_values("recommended", rec)
+    assert len(values) == 3 and values[0] == pytest.approx(
+        np.mean([r.fitness for r in rec if r.episode == 0])
+    )
+    assert findings.episode_values("top-k", top) == pytest.approx(
+        tuple(np.median([r.fitness for r in top if r.episode == e]) for e in range(3))
+    )
+    [row] = [r for r in rows if r.startswith("| 200 | its recommendation | pso2 ")]
+    assert f"{np.median(values):.3f} [" in row
+
+
+def test_team_tests_compare_each_method_with_the_leader():
+    a = findings.TeamEntry("a", "recommended", 200, (1.0, 1.1, 1.2, 1.3))
+    b = findings.TeamEntry("b", "recommended", 200, (0.1, 0.2, 0.3, 0.4))
+    c = findings.TeamEntry("c", "recommended", 200, (0.9, 1.0, 1.1, 1.2))
+    tests = findings.team_tests([b, a, c])
+    assert [t.entry.run for t in tests] == ["a", "b", "c"]
+    assert tests[0].test is None and all(t.leader is a for t in tests)
+    raw = [stats.mann_whitney_u(x.values, a.values, exact=True).p_value for x in (b, c)]
+    assert [t.test.p_holm for t in tests[1:]] == stats.holm(raw)

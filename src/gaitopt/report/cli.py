@@ -376,12 +376,41 @@ def findings_command(args: argparse.Namespace) -> int:
         return fail(f"--group {unknown[0]!r}: the paper's findings are in {', '.join(known)}")
     try:
         with open_store(args.db, read_only=True) as store:
-            experiments = [e for e in rdata.load_experiments(store) if e.name in chosen]
+            everything = rdata.load_experiments(store)
+            team = _team_entries(store, everything)
     except StoreError as exc:
         return fail(str(exc))
+    groups = chosen if args.group else [*known, *findings.TEAM_GROUPS]
+    experiments = [e for e in everything if e.name in groups]
     if not experiments:
-        print(f"{args.db}: no runs of {', '.join(chosen)} stored yet")
+        print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")
         return 0
     wanted = [f for f in findings.PAPER_FINDINGS if f.group in chosen]
-    print(findings.page(experiments, wanted))
+    print(findings.page(experiments, wanted, team if args.group is None else ()))
     return 0
+
+
+def _team_entries(store: Any, experiments: list[Any]) -> list[Any]:
+    """Each method of the team's groups at 200 trials and at its budget, both ways of
+    choosing its gait, where ``gaitopt reevaluate`` (or the protocol) stored them."""
+    from gaitopt.experiments import reevaluate
+    from gaitopt.report import findings
+
+    entries = []
+    for kind in reevaluate.KINDS:
+        for early in (True, False):
+            for e in experiments:
+                if e.name not in findings.TEAM_GROUPS:
+                    continue
+                for run in e.runs:
+                    budget = int(run.identity.get("budget_trials", 0))
+                    if run.identity["optimizer"]["method"] == "reference" or not budget:
+                        continue
+                    for n in findings.TEAM_AT_TRIALS if early else (budget,):
+                        if n > budget or (early and n == budget):
+                            continue
+                        rows = reevaluate.reevaluated(store, run.name, kind, n)
+                        if rows:
+                            values = findings.episode_values(kind, rows)
+                            entries.append(findings.TeamEntry(run.name, kind, n, values))
+    return entries

@@ -546,14 +546,110 @@ def costs_table(experiments: Sequence[rdata.Experiment]) -> str:
 
 
 def page(
-    experiments: Sequence[rdata.Experiment], findings: Sequence[Finding] = PAPER_FINDINGS
+    experiments: Sequence[rdata.Experiment],
+    findings: Sequence[Finding] = PAPER_FINDINGS,
+    team: Sequence[TeamEntry] = (),
 ) -> str:
-    """What ``gaitopt findings`` prints: the findings table, the families, the runs."""
+    """What ``gaitopt findings`` prints: the findings table, the families, the team's
+    table (where ``team`` has entries) and the runs."""
     results = evaluate(findings, runs_by_group(experiments))
-    return "\n\n".join(
-        [
-            "## Findings\n\n" + markdown_table(results),
-            family_note(results),
-            "## The runs\n\n" + costs_table(experiments),
+    parts = ["## Findings\n\n" + markdown_table(results), family_note(results)]
+    if team:
+        parts.append("## Which method should a team use\n\n" + team_table(team))
+    parts.append("## The runs\n\n" + costs_table(experiments))
+    return "\n\n".join(parts)
+
+
+# --- which method a team should use ------------------------------------------------------------
+
+TEAM_GROUPS = ("fig2", "peers")
+"""The groups whose methods run the same problem, start, protocol and seed (P1)."""
+
+TEAM_AT_TRIALS = (200,)
+"""The earlier budget the team's table reads off the same runs (besides each run's own)."""
+
+
+@dataclass(frozen=True)
+class TeamEntry:
+    """One method's episode values at one budget, for one way of choosing its gait.
+
+    ``values``: one per episode: the mean of the R re-evaluations of its recommendation
+    (``recommended``), or the median of the K*R re-evaluations of its K best
+    (``top-k``, the paper's rule).
+    """
+
+    run: str
+    kind: str
+    at_trials: int
+    values: tuple[float, ...]
+
+    @property
+    def median(self) -> float:
+        return float(np.median(self.values))
+
+
+def episode_values(kind: str, reevaluated: Sequence[object]) -> tuple[float, ...]:
+    """One value per episode from ``gaitopt.experiments.reevaluate.reevaluated``'s rows.
+
+    ``recommended``: the mean of the episode's R re-evaluations of its one vector;
+    ``top-k``: the median of its K*R (as :func:`gaitopt.report.data.episode_medians`).
+    """
+    by_episode: dict[int, list[float]] = {}
+    for r in reevaluated:
+        by_episode.setdefault(int(r.episode), []).append(float(r.fitness))  # type: ignore[attr-defined]
+    pick = np.mean if kind == "recommended" else np.median
+    return tuple(float(pick(v)) for _, v in sorted(by_episode.items()))
+
+
+@dataclass(frozen=True)
+class TeamTest:
+    """A method against the leader at one budget and kind: episode-level U test."""
+
+    entry: TeamEntry
+    leader: TeamEntry
+    test: stats.UTest | None  # None for the leader itself
+
+
+def team_tests(entries: Sequence[TeamEntry]) -> list[TeamTest]:
+    """At each (kind, budget): the leader (highest median episode value) against every
+    other method, exact U tests on the episode values, Holm over those comparisons."""
+    out: list[TeamTest] = []
+    for key in dict.fromkeys((e.kind, e.at_trials) for e in entries):
+        mine = [e for e in entries if (e.kind, e.at_trials) == key and len(e.values) >= 2]
+        if not mine:
+            continue
+        leader = max(mine, key=lambda e: e.median)
+        others = [e for e in mine if e is not leader]
+        tests = [
+            stats.mann_whitney_u(
+                e.values, leader.values, name_a=e.run, name_b=leader.run, exact=True
+            )
+            for e in others
         ]
-    )
+        adjusted = stats.holm([t.p_value for t in tests])
+        out.append(TeamTest(leader, leader, None))
+        out += [
+            TeamTest(e, leader, _with_holm(t, p))
+            for e, t, p in zip(others, tests, adjusted, strict=True)
+        ]
+    return out
+
+
+def team_table(entries: Sequence[TeamEntry]) -> str:
+    """Per budget and way of choosing: each method's episode values and its test
+    against the leader (markdown)."""
+    lines = [
+        "| budget | gait chosen by | method | episodes | median of episode values [quartiles] "
+        "| against the leader: p (Holm) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for t in team_tests(entries):
+        e = t.entry
+        q1, q3 = np.percentile(e.values, [25, 75])
+        versus = "**leader**" if t.test is None else _p(t.test.p_holm)
+        how = "its recommendation" if e.kind == "recommended" else "the protocol's K best"
+        lines.append(
+            f"| {e.at_trials} | {how} | {e.run} | {len(e.values)} | "
+            f"{e.median:.3f} [{q1:.3f}, {q3:.3f}] | {versus} |"
+        )
+    return "\n".join(lines)
