@@ -1,0 +1,121 @@
+"""Write the generated parts of docs/reproduction.md from the committed study data.
+
+    python docs/make_reproduction.py           # the page's tables, and its box plots
+    python docs/make_reproduction.py --check   # exit 1 if the page differs from the data
+    python docs/make_reproduction.py --db /work/runs/study.sqlite   # from a live store
+
+What it runs, as a user would, on a fresh store that imports every archive in
+docs/data/study/ (or on ``--db``): ``gaitopt status`` and ``gaitopt findings``, whose
+outputs replace the page's blocks between ``<!-- generated: NAME -->`` and
+``<!-- end: NAME -->``, and (unless ``--check`` or ``--no-images``) ``gaitopt report
+--no-video`` into docs/img/study/, keeping its PNGs (the box plots and Fig. 5s).
+So every number on the page comes from the committed data by a command of the
+repository; tests/report/test_reproduction_page.py checks that the page is current.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import re
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGE = ROOT / "docs" / "reproduction.md"
+DATA = ROOT / "docs" / "data" / "study"
+IMAGES = ROOT / "docs" / "img" / "study"
+
+
+def gaitopt(*args: str) -> str:
+    """``gaitopt ARGS`` in this process; its standard output. Raises on a non-zero exit."""
+    from gaitopt.cli import main
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(list(args))
+    if code != 0:
+        raise RuntimeError(f"gaitopt {' '.join(args)} exited {code}")
+    return out.getvalue()
+
+
+def restored_store(folder: Path) -> Path:
+    """A store in ``folder`` holding every archive of docs/data/study/, in name order."""
+    db = folder / "study.sqlite"
+    for archive in sorted(DATA.glob("*.jsonl.xz")):
+        gaitopt("import", str(archive), "--db", str(db))
+    return db
+
+
+def blocks(db: Path) -> dict[str, str]:
+    """The page's generated blocks, by name, from the store ``db``."""
+    status = gaitopt("status", "--db", str(db)).splitlines()
+    if status and status[0].endswith(":"):
+        status = status[1:]  # the line naming the (temporary) database
+    return {
+        "status": "```\n" + "\n".join(status) + "\n```",
+        "findings": gaitopt("findings", "--db", str(db)).strip(),
+    }
+
+
+BLOCK = re.compile(
+    r"(?P<head><!-- generated: (?P<name>[\w-]+) -->\n)(?P<body>.*?)"
+    r"(?P<tail><!-- end: (?P=name) -->)",
+    re.S,
+)
+
+
+def fill(page: str, generated: dict[str, str]) -> str:
+    """``page`` with each generated block's body replaced; every name must be in it."""
+    missing = set(generated) - {m.group("name") for m in BLOCK.finditer(page)}
+    if missing:
+        raise ValueError(f"{PAGE}: no block for {', '.join(sorted(missing))}")
+
+    def body(m: re.Match[str]) -> str:
+        text = generated.get(m.group("name"))
+        return m.group(0) if text is None else m.group("head") + text + "\n" + m.group("tail")
+
+    return BLOCK.sub(body, page)
+
+
+def images(db: Path, work: Path) -> None:
+    """The report's PNGs of every experiment in ``db``, into docs/img/study/GROUP/."""
+    out = work / "report"
+    gaitopt("report", "--db", str(db), "--out", str(out), "--no-video", "--link", "--quiet")
+    if IMAGES.exists():
+        shutil.rmtree(IMAGES)
+    for png in sorted(out.glob("*/*.png")):
+        target = IMAGES / png.parent.name / png.name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(png, target)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--db", type=Path, help="a store to read instead of the archives")
+    parser.add_argument("--check", action="store_true", help="only compare; exit 1 if stale")
+    parser.add_argument("--no-images", action="store_true", help="leave docs/img/study alone")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        db = args.db or restored_store(Path(folder))
+        page = PAGE.read_text()
+        new = fill(page, blocks(db))
+        if args.check:
+            if new != page:
+                print(f"{PAGE} is not what the data gives: run python docs/make_reproduction.py")
+                return 1
+            print(f"{PAGE} is current")
+            return 0
+        PAGE.write_text(new)
+        print(f"wrote {PAGE}")
+        if not args.no_images:
+            images(db, Path(folder))
+            print(f"wrote {IMAGES}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
