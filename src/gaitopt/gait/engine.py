@@ -8,6 +8,7 @@ parameters (:mod:`.primitives`, :mod:`.kinematics`, :mod:`.feedback`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from gaitopt.gait import primitives as prim
 from gaitopt.gait.clock import Clock, leg_phase, reset_target_trunk_phase
@@ -58,9 +59,12 @@ class FeedbackSwitches:
     phase_reset: bool = True
 
 
-@dataclass(frozen=True)
-class Sensors:
-    """One control tick's readings.
+class Sensors(NamedTuple):
+    """One control tick's readings (immutable).
+
+    A named tuple rather than a frozen dataclass: the trial loop builds one every
+    tick, and a frozen dataclass's ``__init__`` (``object.__setattr__`` per field)
+    costs several times as much.
 
     Attributes:
         omega_roll_radps: trunk roll rate, positive tipping to the left.

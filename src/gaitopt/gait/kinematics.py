@@ -21,6 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from gaitopt.gait.scalar import clamp
+
 
 @dataclass(frozen=True)
 class LegPose:
@@ -64,7 +66,7 @@ def leg_to_joints(
     Plain floats in and out: this runs every control tick. ``extension`` is clipped
     to [0, MAX_EXTENSION].
     """
-    gamma = min(max(extension, 0.0), MAX_EXTENSION)
+    gamma = clamp(extension, 0.0, MAX_EXTENSION)
     alpha = math.acos(1.0 - gamma)
     mirror = -leg_sign  # +1 for the left leg: its outward roll is a positive x rotation
     return (

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from gaitopt.gait.clock import wrap_angle
+from gaitopt.gait.scalar import clamp
 
 HALF_PI = 0.5 * math.pi
 
@@ -88,4 +89,4 @@ def ramp(t_s: float, start_s: float, duration_s: float) -> float:
     """0 before ``start_s``, rising linearly to 1 over ``duration_s``, then 1."""
     if duration_s <= 0.0:
         return 1.0 if t_s >= start_s else 0.0
-    return min(max((t_s - start_s) / duration_s, 0.0), 1.0)
+    return clamp((t_s - start_s) / duration_s, 0.0, 1.0)

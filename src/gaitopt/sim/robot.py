@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from gaitopt.gait.engine import Sensors
+from gaitopt.gait.scalar import clamp
 from gaitopt.sim import jupp
 
 
@@ -69,11 +70,16 @@ class SimRobot:
         # long as the robot, so the views stay valid): no lookups, slices or numpy
         # scalars in the control loop.
         d = self.data
+        self._ctrl = d.ctrl
         self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         self._root_linvel = d.qvel[self.root_dof : self.root_dof + 3]
         self._torso_xpos = d.xpos[self.torso_id]
         self._torso_xmat = d.xmat[self.torso_id]
-        self._gyro_x = self.sensors.gyro.start
+        # Python ints, not numpy's int32: a list indexed with those goes through
+        # ``__index__`` on every read.
+        self._gyro_x = int(self.sensors.gyro.start)
+        self._fsr_left = tuple(int(i) for i in self.sensors.fsr_left)
+        self._fsr_right = tuple(int(i) for i in self.sensors.fsr_right)
         self.steps_per_tick = steps_per_tick
         self.set_steps_per_tick(steps_per_tick)
 
@@ -125,17 +131,22 @@ class SimRobot:
         """
         sd = self.data.sensordata.tolist()  # Python floats: cheaper than numpy scalars
         g = self._gyro_x
-        fl = self.sensors.fsr_left
-        fr = self.sensors.fsr_right
-        return (-sd[g], -sd[g + 1], sd[fl[0]] + sd[fl[1]], sd[fr[0]] + sd[fr[1]])
+        left_inner, left_outer = self._fsr_left
+        right_inner, right_outer = self._fsr_right
+        return (
+            -sd[g],
+            -sd[g + 1],
+            sd[left_inner] + sd[left_outer],
+            sd[right_inner] + sd[right_outer],
+        )
 
     def sensors_now(self) -> Sensors:
         return Sensors(*self.read())
 
     def step(self, joint_targets: list[float] | np.ndarray) -> None:
         """Hold ``joint_targets`` for one control period (``steps_per_tick`` physics steps)."""
-        self.data.ctrl[:] = joint_targets
-        mujoco.mj_step(self.model, self.data, nstep=self.steps_per_tick)
+        self._ctrl[:] = joint_targets
+        mujoco.mj_step(self.model, self.data, self.steps_per_tick)  # nstep: positional is cheaper
 
     def torso_position(self) -> np.ndarray:
         """World position of the trunk body, shape (3,), metres."""
@@ -143,8 +154,8 @@ class SimRobot:
 
     def torso_tilt_rad(self) -> float:
         """Angle between the trunk's up axis and the world's vertical."""
-        up_z = self._torso_xmat[8]
-        return math.acos(min(max(up_z, -1.0), 1.0))
+        up_z = self._torso_xmat.item(8)  # the z row of the trunk's z axis, a Python float
+        return math.acos(clamp(up_z, -1.0, 1.0))
 
     MAX_PLAUSIBLE_SPEED_MPS = 10.0
     """Faster than a 0.6 m robot can move, even falling (free fall from 0.6 m: 3.4 m/s)."""

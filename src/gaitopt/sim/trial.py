@@ -14,12 +14,14 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from operator import add
 from typing import Any
 
 import numpy as np
 
 from gaitopt.fitness import V_MAX_MPS, fitness
 from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
+from gaitopt.gait.scalar import at_least, clamp
 from gaitopt.params import GaitParams
 from gaitopt.sim import disturbances as dist
 from gaitopt.sim import jupp
@@ -172,10 +174,11 @@ def run_trial(
     dist.apply_to_model(robot, draw)
     try:
         first = engine.tick(Sensors(), 0.0)
-        offsets = draw.offset_rad
         robot.reset(first)
-        # Everything the loop needs, looked up once: per-tick Python work is a few
-        # microseconds against hundreds of MuJoCo's (docs/BENCHMARKS.md).
+        # Everything the loop needs, looked up once, and plain Python floats in the
+        # loop (no numpy calls where a list will do): a tick's physics is about
+        # 100 us, and its Python must stay within a tenth of that (docs/BENCHMARKS.md).
+        offsets = draw.offset_rad.tolist()
         pushes = dist.push_schedule(draw.pushes, dt, n_ticks)
         noise_rows = noise.tolist()
         torso_xpos = robot.torso_position()
@@ -186,7 +189,6 @@ def run_trial(
         fall_tilt = settings.fall_tilt_rad
         d_exp = settings.d_exp_m
         xfrc = robot.data.xfrc_applied[robot.torso_id]
-        ctrl = np.empty(n_servos)
         xs, ys = [start_x], [start_y]  # the trunk's path, for the top speed
         push = None
         reason = "timeout"
@@ -199,7 +201,7 @@ def run_trial(
             if force is not push:  # xfrc_applied keeps its value between ticks
                 xfrc[:3] = 0.0 if force is None else force
                 push = force
-            robot.step(np.add(targets, offsets, out=ctrl))
+            robot.step(list(map(add, targets, offsets)))  # the servos' calibration errors
             ticks = tick + 1
             t = ticks * dt
             if robot.is_unstable():
@@ -208,10 +210,10 @@ def run_trial(
             roll, pitch, f_left, f_right = robot.read()
             n0, n1, n2, n3 = noise_rows[tick]
             sensors = Sensors(
-                min(max(roll + n0, -gyro_limit), gyro_limit),
-                min(max(pitch + n1, -gyro_limit), gyro_limit),
-                max(f_left + n2, 0.0),
-                max(f_right + n3, 0.0),
+                clamp(roll + n0, -gyro_limit, gyro_limit),
+                clamp(pitch + n1, -gyro_limit, gyro_limit),
+                at_least(f_left + n2, 0.0),
+                at_least(f_right + n3, 0.0),
             )
             targets = engine.tick(sensors, dt)
             x, y, z = torso_xpos.tolist()
@@ -229,7 +231,7 @@ def run_trial(
             if distance >= d_exp:
                 reason = "reached"
                 break
-            if robot.torso_tilt_rad() > fall_tilt or pelvis_xpos[2] < fall_height:
+            if robot.torso_tilt_rad() > fall_tilt or pelvis_xpos.item(2) < fall_height:
                 reason = "fell"
                 break
     finally:
