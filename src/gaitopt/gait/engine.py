@@ -102,6 +102,8 @@ class GaitEngine:
             LEFT: ContactDetector(self.contact),
             RIGHT: ContactDetector(self.contact),
         }
+        # each leg's sign and detector, in the order the heel forces are read
+        self._legs = ((LEFT, self._detectors[LEFT]), (RIGHT, self._detectors[RIGHT]))
 
     def fades(self) -> tuple[float, float]:
         """(weight-shift fade, swing fade) in [0, 1] at the current time."""
@@ -114,32 +116,38 @@ class GaitEngine:
     def tick(self, sensors: Sensors, dt_s: float) -> list[float]:
         """Sense, reset the phase if a heel struck, and return targets for the next period."""
         p = self.params
+        clock = self.clock
+        now_s = self.time_s
         shift_fade, swing_fade = self.fades()
         walking = shift_fade >= 1.0
         if walking:
-            for sign, force in (
-                (LEFT, sensors.heel_force_left_n),
-                (RIGHT, sensors.heel_force_right_n),
-            ):
-                phi = leg_phase(self.clock.phase_rad, sign)
-                if self._detectors[sign].update(force, phi):
-                    self.contacts.append((self.time_s, sign, phi))
+            heel_forces = (sensors.heel_force_left_n, sensors.heel_force_right_n)
+            for (sign, detector), force in zip(self._legs, heel_forces, strict=True):
+                phi = leg_phase(clock.phase_rad, sign)
+                if detector.update(force, phi):
+                    self.contacts.append((now_s, sign, phi))
                     if self.feedback.phase_reset:
                         target = reset_target_trunk_phase(p.phi_reset, sign)
-                        delta = self.clock.reset(target, p.t_trans)
-                        self.resets.append((self.time_s, sign, delta))
+                        delta = clock.reset(target, p.t_trans)
+                        self.resets.append((now_s, sign, delta))
         targets = self._targets(sensors, shift_fade, swing_fade)
-        self.clock.advance(dt_s, p.psi)
-        self.time_s += dt_s
+        clock.advance(dt_s, p.psi)
+        self.time_s = now_s + dt_s
         return targets
 
     def _targets(self, sensors: Sensors, shift_fade: float, swing_fade: float) -> list[float]:
+        """The 19 joint targets: left leg, right leg (6 each), trunk, left arm, right arm."""
         p, c = self.params, self.constants
+        # the amplitudes the fades scale, the same for both legs
         a_swing = p.a_swing * swing_fade
-        legs: list[float] = []
+        a_footpitch = shift_fade * p.a_footpitch
+        a_arms = p.a_arms * swing_fade
+        gyro = self.feedback.gyro
+        phase = self.clock.phase_rad
+        targets: list[float] = []
         arms: list[float] = []
         for sign in (LEFT, RIGHT):
-            phi = leg_phase(self.clock.phase_rad, sign)
+            phi = leg_phase(phase, sign)
             sw = prim.swing(phi)
             extension = c.stand_extension + shift_fade * (
                 prim.shortening(phi, c.a_short) + prim.loading(phi, c.a_load)
@@ -152,21 +160,23 @@ class GaitEngine:
                 a_swing,
                 p.lambda_footswing,
                 p.lambda_footpitch,
-                shift_fade * p.a_footpitch,
+                a_footpitch,
                 p.rho_footpitch,
             )
             foot_roll = 0.0
-            if self.feedback.gyro:
+            if gyro:
                 d_roll, d_pitch = gyro_foot_correction(
                     sensors.omega_roll_radps, sensors.omega_pitch_radps, p.k_r, p.k_p, sign
                 )
                 foot_roll += d_roll
                 foot_pitch += d_pitch
-            legs.extend(
-                leg_to_joints(extension, leg_roll, leg_pitch, 0.0, foot_roll, foot_pitch, sign)
+            targets += leg_to_joints(
+                extension, leg_roll, leg_pitch, 0.0, foot_roll, foot_pitch, sign
             )
             # shoulder pitch about +y: positive swings the arm backwards
-            shoulder_pitch = -prim.arm_swing(sw, p.a_arms * swing_fade)
+            shoulder_pitch = -prim.arm_swing(sw, a_arms)
             shoulder_roll = -sign * c.shoulder_roll_rad
-            arms.extend((shoulder_pitch, shoulder_roll, c.elbow_rad))
-        return [*legs, c.trunk_pitch_rad, *arms]
+            arms += (shoulder_pitch, shoulder_roll, c.elbow_rad)
+        targets.append(c.trunk_pitch_rad)
+        targets += arms
+        return targets

@@ -7,6 +7,8 @@ robot is built; the control loop then works on plain slices.
 from __future__ import annotations
 
 import math
+import struct
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -70,7 +72,11 @@ class SimRobot:
         # long as the robot, so the views stay valid): no lookups, slices or numpy
         # scalars in the control loop.
         d = self.data
-        self._ctrl = d.ctrl
+        # ``data.ctrl``'s memory, written by one ``struct`` call per tick: numpy's
+        # conversion of a list of floats costs about a microsecond more in the loop
+        self._ctrl_bytes = memoryview(d.ctrl).cast("B")
+        self._pack_ctrl = struct.Struct(f"{m.nu}d").pack_into  # native doubles
+        self._sensordata = d.sensordata
         self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         self._root_linvel = d.qvel[self.root_dof : self.root_dof + 3]
         self._torso_xpos = d.xpos[self.torso_id]
@@ -129,7 +135,7 @@ class SimRobot:
         Gyro signs as :class:`gaitopt.gait.engine.Sensors`: roll positive tipping left,
         pitch positive tipping backwards; saturation is the MJCF sensor cutoff.
         """
-        sd = self.data.sensordata.tolist()  # Python floats: cheaper than numpy scalars
+        sd = self._sensordata.tolist()  # Python floats: cheaper than numpy scalars
         g = self._gyro_x
         left_inner, left_outer = self._fsr_left
         right_inner, right_outer = self._fsr_right
@@ -143,9 +149,12 @@ class SimRobot:
     def sensors_now(self) -> Sensors:
         return Sensors(*self.read())
 
-    def step(self, joint_targets: list[float] | np.ndarray) -> None:
-        """Hold ``joint_targets`` for one control period (``steps_per_tick`` physics steps)."""
-        self._ctrl[:] = joint_targets
+    def step(self, joint_targets: Sequence[float]) -> None:
+        """Hold ``joint_targets`` for one control period (``steps_per_tick`` physics steps).
+
+        ``joint_targets``: ``model.nu`` (19) floats, a list or an array, in actuator order.
+        """
+        self._pack_ctrl(self._ctrl_bytes, 0, *joint_targets)  # data.ctrl[:] = joint_targets
         mujoco.mj_step(self.model, self.data, self.steps_per_tick)  # nstep: positional is cheaper
 
     def torso_position(self) -> np.ndarray:
@@ -159,6 +168,7 @@ class SimRobot:
 
     MAX_PLAUSIBLE_SPEED_MPS = 10.0
     """Faster than a 0.6 m robot can move, even falling (free fall from 0.6 m: 3.4 m/s)."""
+    _MAX_PLAUSIBLE_SPEED_SQ = MAX_PLAUSIBLE_SPEED_MPS**2
 
     def is_unstable(self) -> bool:
         """The integration blew up.
@@ -170,4 +180,4 @@ class SimRobot:
             return True
         vx, vy, vz = self._root_linvel.tolist()
         speed_sq = vx * vx + vy * vy + vz * vz
-        return not speed_sq < self.MAX_PLAUSIBLE_SPEED_MPS**2  # NaN counts as unstable
+        return not speed_sq < self._MAX_PLAUSIBLE_SPEED_SQ  # NaN counts as unstable
