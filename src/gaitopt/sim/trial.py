@@ -180,7 +180,8 @@ def run_trial(
         # 100 us, and its Python must stay within a tenth of that (docs/BENCHMARKS.md).
         offsets = draw.offset_rad.tolist()
         pushes = dist.push_schedule(draw.pushes, dt, n_ticks)
-        noise_rows = noise.tolist()
+        # one list per sensor (cheaper to build than a list per tick)
+        roll_noise, pitch_noise, left_heel_noise, right_heel_noise = noise.T.tolist()
         torso_xpos = robot.torso_position()
         start_x, start_y = torso_xpos[:2].tolist()
         pelvis_xpos = robot.data.xpos[robot.pelvis_id]
@@ -208,12 +209,11 @@ def run_trial(
                 reason = "unstable"
                 break
             roll, pitch, f_left, f_right = robot.read()
-            n0, n1, n2, n3 = noise_rows[tick]
             sensors = Sensors(
-                clamp(roll + n0, -gyro_limit, gyro_limit),
-                clamp(pitch + n1, -gyro_limit, gyro_limit),
-                at_least(f_left + n2, 0.0),
-                at_least(f_right + n3, 0.0),
+                clamp(roll + roll_noise[tick], -gyro_limit, gyro_limit),
+                clamp(pitch + pitch_noise[tick], -gyro_limit, gyro_limit),
+                at_least(f_left + left_heel_noise[tick], 0.0),
+                at_least(f_right + right_heel_noise[tick], 0.0),
             )
             targets = engine.tick(sensors, dt)
             x, y, z = torso_xpos.tolist()
