@@ -1,23 +1,23 @@
 """A trial's CPU cost on this code against an older commit's, measured in one run.
 
-    python bench/cost_before_after.py [--old 9e8b32d] [--new COMMIT] [--repeats 7]
+    python bench/cost_before_after.py [--old 9e8b32d] [--new . [COMMIT ...]] [--repeats 7]
         [--batch 10] [--json]
 
 Checks ``--old`` (default ``9e8b32d``: the code when issue 11 was filed, the 2.008 ms
 model and the trial loop as they were) out into a temporary ``git worktree``
-(removed afterwards), and the new code is this checkout's ``src/`` as it is on disk
-(or ``--new COMMIT``, checked out the same way). Each version runs in a subprocess
-of its own (``PYTHONPATH=<its tree>/src``), which compiles its model and runs a
-short warm-up trial outside the timing; then, ``--repeats`` times, alternately
-(old, new, old, new, ...: one process works while the other waits), each times in
-its own CPU time (``time.process_time``) a default 4.5 m trial
-(``run_trial(DEFAULTS, TrialSettings(), 0)``) and a batch of ``--batch`` random P1
-gaits (uniform in P1's box, fixed seeds; each process draws them and the two
-must agree). It prints the best
-CPU seconds of each version, the ratios new / old, the simulated seconds of each
-version's trials, the load average and the commits. Every setting is each
-version's default: the comparison includes whatever changed in between (the
-model's timestep as much as the loop).
+(removed afterwards); the new code is this checkout's ``src/`` as it is on disk
+(``--new .``, the default) or commits checked out the same way (``--new 1a2b3c4 .``
+measures both in the same run). Each version runs in a subprocess of its own
+(``PYTHONPATH=<its tree>/src``), which compiles its model and runs a short warm-up
+trial outside the timing; then, ``--repeats`` times, in turn (old, new, old, new,
+...: one process works while the others wait), each times in its own CPU time
+(``time.process_time``) a default 4.5 m trial (``run_trial(DEFAULTS,
+TrialSettings(), 0)``) and a batch of ``--batch`` random P1 gaits (uniform in P1's
+box, fixed seeds; each process draws them, and they must agree). It prints each
+version's best CPU seconds, the ratios new / old, the simulated seconds of each
+version's trials, the load average and the commits. Every setting is each version's
+default: the comparison includes whatever changed in between (the model's timestep
+as much as the loop).
 """
 
 from __future__ import annotations
@@ -107,31 +107,35 @@ class Worker:
         self.process.wait()
 
 
-def compare(old_src: Path, new_src: Path, repeats: int, batch_size: int) -> dict[str, Any]:
-    """Best CPU seconds of each version over ``repeats`` interleaved repeats."""
-    workers = {"old": Worker(old_src, batch_size), "new": Worker(new_src, batch_size)}
-    runs: dict[str, list[dict[str, Any]]] = {"old": [], "new": []}
+def compare(sources: dict[str, Path], repeats: int, batch_size: int) -> dict[str, Any]:
+    """Each version's best CPU seconds over ``repeats`` interleaved repeats.
+
+    ``sources``: label -> that version's ``src`` folder; the first is the old one.
+    """
+    workers: dict[str, Worker] = {}
+    runs: dict[str, list[dict[str, Any]]] = {label: [] for label in sources}
     try:
-        if workers["old"].gaits != workers["new"].gaits:
-            raise RuntimeError("the two versions drew different random gaits")
+        for label, src in sources.items():
+            workers[label] = Worker(src, batch_size)
+        if len({worker.gaits for worker in workers.values()}) != 1:
+            raise RuntimeError("the versions drew different random gaits")
         for _ in range(repeats):
-            for name, worker in workers.items():
-                runs[name].append(worker.measure())
+            for label, worker in workers.items():
+                runs[label].append(worker.measure())
     finally:
         for worker in workers.values():
             worker.close()
-    best = {
-        name: {
-            "default_trial_cpu_s": min(r["default_cpu_s"] for r in rs),
-            "batch_cpu_s": min(r["batch_cpu_s"] for r in rs),
+    return {
+        label: {
+            "default_trial_cpu_s": round(min(r["default_cpu_s"] for r in rs), 4),
+            "batch_cpu_s": round(min(r["batch_cpu_s"] for r in rs), 4),
             "default_trial_sim_s": rs[0]["default_sim_s"],
             "default_trial_reason": rs[0]["default_reason"],
-            "batch_sim_s": rs[0]["batch_sim_s"],
-            "default_trial_cpu_s_all": [round(r["default_cpu_s"], 4) for r in rs],
+            "batch_sim_s": round(rs[0]["batch_sim_s"], 4),
+            "default_trial_cpu_s_each": [round(r["default_cpu_s"], 4) for r in rs],
         }
-        for name, rs in runs.items()
+        for label, rs in runs.items()
     }
-    return best
 
 
 def checkout(commit: str, where: Path) -> Path:
@@ -140,50 +144,76 @@ def checkout(commit: str, where: Path) -> Path:
     return where / "src"
 
 
+THIS_CHECKOUT = "."
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--old", default="9e8b32d", help="the commit to compare against")
-    parser.add_argument("--new", default=None, help="a commit instead of this checkout")
+    parser.add_argument(
+        "--new",
+        nargs="+",
+        default=[THIS_CHECKOUT],
+        help="the versions to compare with it: commits, or '.' for this checkout's src/ "
+        "as it is on disk (the default); several are measured in the same run",
+    )
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--batch", type=int, default=10, help="random P1 gaits")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     if args.repeats < 1 or args.batch < 1:
         parser.error("--repeats and --batch must be at least 1")
-    try:
-        old_commit = git("rev-parse", "--verify", f"{args.old}^{{commit}}")
-        new_commit = git("rev-parse", "--verify", f"{args.new or 'HEAD'}^{{commit}}")
-    except subprocess.CalledProcessError as err:
-        print(f"error: not a commit: {err.stderr.strip()}", file=sys.stderr)
-        return 2
+    labels = [args.old, *args.new]
+    if len(set(labels)) != len(labels):
+        parser.error("each version may be named only once")
+    commits: dict[str, str] = {}
+    for label in labels:
+        revision = "HEAD" if label == THIS_CHECKOUT else label
+        try:
+            commits[label] = git("rev-parse", "--verify", "--quiet", f"{revision}^{{commit}}")
+        except subprocess.CalledProcessError:
+            print(f"error: {label!r} is not a commit of {REPO}", file=sys.stderr)
+            return 2
     load_before = os.getloadavg()
     trees: list[Path] = []
     with tempfile.TemporaryDirectory(prefix="cost_before_after_") as tmp:
         try:
-            old_src = checkout(old_commit, Path(tmp) / "old")
-            trees.append(Path(tmp) / "old")
-            if args.new is None:
-                new_src = REPO / "src"
-                edited = bool(git("status", "--porcelain", "--", "src"))
-            else:
-                new_src = checkout(new_commit, Path(tmp) / "new")
-                trees.append(Path(tmp) / "new")
-                edited = False
-            best = compare(old_src, new_src, args.repeats, args.batch)
+            sources: dict[str, Path] = {}
+            for i, label in enumerate(labels):
+                if label == THIS_CHECKOUT:
+                    sources[label] = REPO / "src"
+                    continue
+                tree = Path(tmp) / f"v{i}"
+                sources[label] = checkout(commits[label], tree)
+                trees.append(tree)
+            best = compare(sources, args.repeats, args.batch)
         finally:
             for tree in trees:
                 git("worktree", "remove", "--force", str(tree))
-    old, new = best["old"], best["new"]
+    old = best[args.old] | {"commit": commits[args.old]}
+    new = []
+    for label in args.new:
+        b = best[label]
+        new.append(
+            {"version": label, "commit": commits[label]}
+            | (
+                {"uncommitted_src_changes": bool(git("status", "--porcelain", "--", "src"))}
+                if label == THIS_CHECKOUT
+                else {}
+            )
+            | b
+            | {
+                "default_trial_ratio": round(
+                    b["default_trial_cpu_s"] / old["default_trial_cpu_s"], 3
+                ),
+                "batch_ratio": round(b["batch_cpu_s"] / old["batch_cpu_s"], 3),
+            }
+        )
     result = {
-        "old_commit": old_commit,
-        "new_commit": new_commit,
-        "new_has_uncommitted_src_changes": edited,
+        "old": old,
+        "new": new,
         "repeats": args.repeats,
         "batch_gaits": args.batch,
-        "old": {k: round(v, 4) if isinstance(v, float) else v for k, v in old.items()},
-        "new": {k: round(v, 4) if isinstance(v, float) else v for k, v in new.items()},
-        "default_trial_ratio": round(new["default_trial_cpu_s"] / old["default_trial_cpu_s"], 3),
-        "batch_ratio": round(new["batch_cpu_s"] / old["batch_cpu_s"], 3),
         "load_average": {
             "before": [round(x, 2) for x in load_before],
             "after": [round(x, 2) for x in os.getloadavg()],
@@ -192,9 +222,23 @@ def main() -> int:
     if args.json:
         print(json.dumps(result, indent=2))
     else:
-        for key, value in result.items():
-            print(f"{key:34s} {value}")
+        print(f"old {args.old} ({commits[args.old][:10]}): {_summary(old)}")
+        for n in new:
+            print(
+                f"new {n['version']} ({n['commit'][:10]}): {_summary(n)}; "
+                f"ratio new/old: default trial {n['default_trial_ratio']}, "
+                f"batch {n['batch_ratio']}"
+            )
+        print(f"load average {result['load_average']}")
     return 0
+
+
+def _summary(version: dict[str, Any]) -> str:
+    return (
+        f"default trial {version['default_trial_cpu_s']} CPU s "
+        f"({version['default_trial_sim_s']:.2f} s simulated, {version['default_trial_reason']}), "
+        f"batch {version['batch_cpu_s']} CPU s ({version['batch_sim_s']:.1f} s simulated)"
+    )
 
 
 if __name__ == "__main__":
