@@ -13,8 +13,11 @@ trial outside the timing; then, ``--repeats`` times, in turn (old, new, old, new
 ...: one process works while the others wait), each times in its own CPU time
 (``time.process_time``) a default 4.5 m trial (``run_trial(DEFAULTS,
 TrialSettings(), 0)``) and a batch of ``--batch`` random P1 gaits (uniform in P1's
-box, fixed seeds; each process draws them, and they must agree). It prints each
-version's best CPU seconds, the ratios new / old, the simulated seconds of each
+box, fixed seeds; each process draws them, and they must agree), and MuJoCo alone
+replaying the default trial's recorded controls and pushes (``gaitopt.bench.replay``:
+the physics without the loop's Python). It prints each version's best CPU seconds,
+the ratios new / old (and ``physics_floor_ratio``: the new replay over the old
+trial, the least ratio any trial loop could reach), the simulated seconds of each
 version's trials, the load average and the commits. Every setting is each version's
 default: the comparison includes whatever changed in between (the model's timestep
 as much as the loop).
@@ -40,6 +43,7 @@ FIRST_BATCH_SEED = 500
 WORKER = r"""
 import hashlib, json, sys, time
 import numpy as np
+from gaitopt.bench import record_trial, replay
 from gaitopt.params import DEFAULTS, P1
 from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
 
@@ -48,6 +52,7 @@ units = np.random.default_rng(gait_seed).uniform(0.0, 1.0, (n_gaits, P1.n_dims))
 gaits = [(P1.to_physical(u, DEFAULTS), first_seed + i) for i, u in enumerate(units)]
 shared_robot()  # compile the model outside the timing
 run_trial(DEFAULTS, TrialSettings(d_exp_m=100.0, time_limit_s=1.0), 0)  # warm-up
+records = record_trial(TrialSettings(), 0)  # the default trial's controls and pushes
 digest = hashlib.sha256(repr((P1.names, units.tolist())).encode()).hexdigest()
 print(json.dumps({"gaits": digest}), flush=True)
 for line in sys.stdin:
@@ -57,11 +62,13 @@ for line in sys.stdin:
     start = time.process_time()
     outcomes = [run_trial(params, TrialSettings(), seed) for params, seed in gaits]
     batch_cpu_s = time.process_time() - start
+    replay_cpu_s = replay(records, TrialSettings(), 0)[0]  # CPU time, mj_step alone
     print(json.dumps({
         "default_cpu_s": default_cpu_s,
         "default_sim_s": default.time_s,
         "default_reason": default.reason,
         "batch_cpu_s": batch_cpu_s,
+        "replay_cpu_s": replay_cpu_s,
         "batch_sim_s": sum(o.time_s for o in outcomes),
     }), flush=True)
 """
@@ -129,6 +136,7 @@ def compare(sources: dict[str, Path], repeats: int, batch_size: int) -> dict[str
         label: {
             "default_trial_cpu_s": round(min(r["default_cpu_s"] for r in rs), 4),
             "batch_cpu_s": round(min(r["batch_cpu_s"] for r in rs), 4),
+            "default_replay_cpu_s": round(min(r["replay_cpu_s"] for r in rs), 4),
             "default_trial_sim_s": rs[0]["default_sim_s"],
             "default_trial_reason": rs[0]["default_reason"],
             "batch_sim_s": round(rs[0]["batch_sim_s"], 4),
@@ -207,6 +215,11 @@ def main() -> int:
                     b["default_trial_cpu_s"] / old["default_trial_cpu_s"], 3
                 ),
                 "batch_ratio": round(b["batch_cpu_s"] / old["batch_cpu_s"], 3),
+                # the default trial's physics alone against the old trial: the least
+                # default_trial_ratio any trial loop could reach on this model
+                "physics_floor_ratio": round(
+                    b["default_replay_cpu_s"] / old["default_trial_cpu_s"], 3
+                ),
             }
         )
     result = {
