@@ -1,8 +1,8 @@
 """Clamping of plain floats, for the maths that runs every control tick.
 
-``min(max(x, low), high)`` reads well but costs two generic builtin calls (about
-0.2 us on the development machine, several times more in the trial loop, where
-MuJoCo's step has just evicted the caches); these comparisons cost a tenth of that.
+``min(max(x, low), high)`` reads well but costs two calls of the generic builtins,
+which parse their arguments as any iterable's; two comparisons cost a fraction of
+that, and the trial loop clamps several times a tick (``bench/tick_costs.py``).
 They give the builtins' results bit for bit, NaN and signed zeros included
 (``tests/gait/test_scalar.py``): ``max(x, low)`` keeps ``x`` unless ``low > x``, and
 ``min(m, high)`` keeps ``m`` unless ``high < m``.

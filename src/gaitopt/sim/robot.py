@@ -72,8 +72,8 @@ class SimRobot:
         # long as the robot, so the views stay valid): no lookups, slices or numpy
         # scalars in the control loop.
         d = self.data
-        # ``data.ctrl``'s memory, written by one ``struct`` call per tick: numpy's
-        # conversion of a list of floats costs about a microsecond more in the loop
+        # ``data.ctrl``'s memory, written by one ``struct`` call per tick: cheaper than
+        # numpy's assignment of a list, which first converts it to an array
         self._ctrl_bytes = memoryview(d.ctrl).cast("B")
         self._pack_ctrl = struct.Struct(f"{m.nu}d").pack_into  # native doubles
         self._sensordata = d.sensordata
