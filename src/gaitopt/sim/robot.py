@@ -163,7 +163,7 @@ class SimRobot:
 
     def torso_tilt_rad(self) -> float:
         """Angle between the trunk's up axis and the world's vertical."""
-        up_z = self._torso_xmat.item(8)  # the z row of the trunk's z axis, a Python float
+        up_z = self._torso_xmat.item(8)  # world z of the trunk's z axis, a Python float
         return math.acos(clamp(up_z, -1.0, 1.0))
 
     MAX_PLAUSIBLE_SPEED_MPS = 10.0
