@@ -279,3 +279,16 @@ def test_team_tests_compare_each_method_with_the_leader():
     assert tests[0].test is None and all(t.leader is a for t in tests)
     raw = [stats.mann_whitney_u(x.values, a.values, exact=True).p_value for x in (b, c)]
     assert [t.test.p_holm for t in tests[1:]] == stats.holm(raw)
+
+
+def test_comparisons_still_waiting_for_their_runs_count_in_the_family(base_run):
+    rng = np.random.default_rng(6)
+    runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))
+    results = {r.finding.key: r for r in findings.evaluate(findings.PAPER_FINDINGS, runs)}
+    family = sum(f.is_comparison and f.group == "fig3" for f in findings.PAPER_FINDINGS)
+    assert family == 7
+    b1 = results["B1"].episodes
+    assert b1.p_holm == pytest.approx(min(1.0, family * b1.p_value))
+    assert "Holm over its 7 comparisons (1 with values" in findings.family_note(
+        list(results.values())
+    )

@@ -290,7 +290,7 @@ def verdict(claim: Claim, episodes: stats.UTest, pooled: stats.UTest | None) -> 
         leader = "A" if pooled.median_a > pooled.median_b else "B"
         if pooled.median_a == pooled.median_b:
             leader = "A" if pooled.p_a_beats_b > 0.5 else "B"
-        pooled_note = f"only the pooled test finds a difference ({leader} ahead)"
+        pooled_note = f"only the pooled test finds a difference: {leader} ahead"
     if claim == "ahead":
         if ep_sig:
             return ("reproduced", "") if a_ahead else ("contradicted", "B ahead")
@@ -312,7 +312,8 @@ def evaluate(
     """Every finding's numbers, tests and verdict.
 
     ``runs_by_group``: per group name, its runs by configuration name. Holm's
-    adjustment runs over the comparisons of one group whose two sides have values.
+    adjustment runs over every comparison of one group among ``findings``; one whose
+    sides have no values yet counts with p = 1.
     """
     results: dict[str, Result] = {}
     for group in dict.fromkeys(f.group for f in findings):
@@ -337,9 +338,15 @@ def evaluate(
                 a.episode_medians, b.episode_medians, name_a=f.a, name_b=f.b, exact=True
             )
             tested.append((f, a, b, episodes, pooled))
-        p_episodes = stats.holm([t[3].p_value for t in tested])
-        p_pooled = stats.holm([t[4].p_value for t in tested])
-        for (f, a, b, episodes, pooled), pe, pp in zip(tested, p_episodes, p_pooled, strict=True):
+        # The family is every comparison of the group, tested or not: one still
+        # waiting for its runs counts with p = 1, so an adjusted p never falls as
+        # more runs finish.
+        waiting = [1.0] * (sum(f.is_comparison for f in members) - len(tested))
+        p_episodes = stats.holm([t[3].p_value for t in tested] + waiting)
+        p_pooled = stats.holm([t[4].p_value for t in tested] + waiting)
+        for (f, a, b, episodes, pooled), pe, pp in zip(
+            tested, p_episodes[: len(tested)], p_pooled[: len(tested)], strict=True
+        ):
             episodes = _with_holm(episodes, pe)
             pooled = _with_holm(pooled, pp)
             floor = smallest_exact_p(episodes.n_a, episodes.n_b)
@@ -443,8 +450,10 @@ def family_note(results: Sequence[Result]) -> str:
             lines.append(f"- {group}: nothing tested yet.")
             continue
         floor = min(r.smallest_p or 1.0 for r in tested)
+        family = sum(r.finding.is_comparison for r in results if r.finding.group == group)
         lines.append(
-            f"- {group}: Holm over {len(tested)} comparisons; the smallest exact two-sided "
+            f"- {group}: Holm over its {family} comparisons ({len(tested)} with values so "
+            "far; the others count with p = 1); the smallest exact two-sided "
             f"p of {tested[0].episodes.n_a} against {tested[0].episodes.n_b} episodes is "
             f"{floor:.2g} before adjustment."
         )
