@@ -150,16 +150,20 @@ def test_a_changed_space_and_the_simulated_driver_are_refused(tmp_path, capsys):
 # --- kill -9 --------------------------------------------------------------------------
 
 
+LAST_STDERR = "last-command-stderr.txt"
+
+
 def _cli(args: list[str], cwd: Path, kill_after_s: float | None) -> int | None:
     """The real CLI in a process of its own, killed by SIGKILL after ``kill_after_s``."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "src"), str(REPO)])}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gaitopt.cli", *args],
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    with open(cwd / LAST_STDERR, "wb") as stderr:  # what the last command said, for failures
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "gaitopt.cli", *args],
+            cwd=cwd,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+        )
     if kill_after_s is None:
         return proc.wait(timeout=60)
     try:
@@ -218,8 +222,13 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
             )
             continue
         request_file.unlink(missing_ok=True)
-        if maybe_killed(["robot", "next", "quintic", *args, "--out", str(request_file)]) is None:
+        rc = maybe_killed(["robot", "next", "quintic", *args, "--out", str(request_file)])
+        if rc is None:
             continue
+        said = (tmp_path / LAST_STDERR).read_text()
+        assert rc == 0, f"robot next exited {rc} after a kill: {said}"
+        if not request_file.exists():  # finished: next wrote no request
+            break
         request = json.loads(request_file.read_text())
         maybe_killed(["robot", "record", "quintic", *args, *record_args(request, tmp_path)])
 
