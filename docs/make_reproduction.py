@@ -8,7 +8,7 @@ What it runs, as a user would, on a fresh store that imports every archive in
 docs/data/study/ (or on ``--db``): ``gaitopt status`` and ``gaitopt findings``, whose
 outputs replace the page's blocks between ``<!-- generated: NAME -->`` and
 ``<!-- end: NAME -->``, and (unless ``--check`` or ``--no-images``) ``gaitopt report
---no-video`` into docs/img/study/, keeping its PNGs (the box plots and Fig. 5s).
+--no-video`` into docs/img/study/, keeping its box plots.
 So every number on the page comes from the committed data by a command of the
 repository; tests/report/test_reproduction_page.py checks that the page is current.
 """
@@ -81,13 +81,17 @@ def fill(page: str, generated: dict[str, str]) -> str:
     return BLOCK.sub(body, page)
 
 
+BOX_PLOT = "boxplot.png"
+"""The report's figure the page shows (its Fig. 5s and Fig. 1 stay in ``gaitopt report``)."""
+
+
 def images(db: Path, work: Path) -> None:
-    """The report's PNGs of every experiment in ``db``, into docs/img/study/GROUP/."""
+    """The report's box plot of every experiment in ``db``, into docs/img/study/GROUP/."""
     out = work / "report"
     gaitopt("report", "--db", str(db), "--out", str(out), "--no-video", "--link", "--quiet")
     if IMAGES.exists():
         shutil.rmtree(IMAGES)
-    for png in sorted(out.glob("*/*.png")):
+    for png in sorted(out.glob(f"*/{BOX_PLOT}")):
         target = IMAGES / png.parent.name / png.name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(png, target)

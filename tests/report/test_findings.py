@@ -292,3 +292,14 @@ def test_comparisons_still_waiting_for_their_runs_count_in_the_family(base_run):
     assert "Holm over its 7 comparisons (1 with values" in findings.family_note(
         list(results.values())
     )
+
+
+def test_the_runs_table_counts_the_falls_among_the_reevaluations(base_run):
+    rng = np.random.default_rng(7)
+    run = crafted(base_run, "pgrl-pr", episodes_around(rng, np.linspace(1.2, 1.3, E)))
+    fallen = tuple(dataclasses.replace(t, fell=i % 4 == 0) for i, t in enumerate(run.reevals))
+    run = dataclasses.replace(run, reevals=fallen)
+    experiment = data.Experiment("fig3", "", "fig3.toml", (run,))
+    [cost] = findings.run_costs([experiment])
+    assert (cost.reeval_falls, cost.reevals) == (sum(t.fell for t in fallen), E * K * R)
+    assert f"| {cost.reeval_falls} of {E * K * R} |" in findings.costs_table([experiment])

@@ -48,7 +48,8 @@ class SearchPoint:
 class StoredTrial:
     """One stored re-evaluation (enough to replay it: params and seed).
 
-    ``speed_mps``: the trial's average speed (None for a synthetic problem).
+    ``speed_mps``: the trial's average speed (None for a synthetic problem);
+    ``fell``: the robot fell (or the simulation became unstable).
     """
 
     individual: int
@@ -57,6 +58,7 @@ class StoredTrial:
     fitness: float
     params: dict[str, float] | None
     speed_mps: float | None = None
+    fell: bool = False
 
 
 @dataclass(frozen=True)
@@ -231,6 +233,7 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
                     float(r["fitness"]),
                     None if r["params"] is None else json.loads(r["params"]),
                     None if r.get("speed_mps") is None else float(r["speed_mps"]),
+                    bool(r.get("fell")) or r.get("reason") == "unstable",
                 )
             )
     finished = sorted(rows, key=lambda r: r["finished_utc"])

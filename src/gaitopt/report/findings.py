@@ -422,17 +422,25 @@ def markdown_table(results: Sequence[Result]) -> str:
     """The page's table: a row per finding (markdown)."""
     lines = [
         "| | paper (section) | A: median [quartiles] (notch), best individual | "
-        "B: the same | episodes: medians A / B, p (Holm) | pooled: p (Holm) | verdict |",
+        "B: the same | episodes: medians A / B, P(A > B), p, p (Holm) | "
+        "pooled: P(A > B), p (Holm) | verdict |",
         "|---|---|---|---|---|---|---|",
     ]
     for r in results:
         f = r.finding
         if r.episodes is not None:
             e = r.episodes
-            ep = f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, p {_p(e.p_holm)}"
+            ep = (
+                f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
+                f"P(A>B) {e.p_a_beats_b:.2f}, p {_p(e.p_value)}, Holm {_p(e.p_holm)}"
+            )
         else:
             ep = "–"
-        pooled = "–" if r.pooled is None else f"{_p(r.pooled.p_holm)}"
+        pooled = (
+            "–"
+            if r.pooled is None
+            else f"P(A>B) {r.pooled.p_a_beats_b:.3f}, Holm {_p(r.pooled.p_holm)}"
+        )
         word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
         lines.append(
             f"| {f.key} | {f.statement} ({f.section}) | {_numbers(r.a)} | {_numbers(r.b)} | "
@@ -471,6 +479,8 @@ class RunCost:
         group, configuration, run: names.
         episodes_done, episodes_planned: of the protocol's E.
         trials: search trials and re-evaluations stored.
+        reeval_falls: re-evaluations in which the robot fell, of ``reevals``.
+        reevals: the protocol's re-evaluations stored.
         core_hours: the trials' own wall times added up (on whatever worker), in hours.
         busy_h: wall time while at least one of its trials ran, in hours (pauses
             between working sessions left out; its runs share the workers with the
@@ -486,6 +496,8 @@ class RunCost:
     episodes_done: int
     episodes_planned: int
     trials: int
+    reeval_falls: int
+    reevals: int
     core_hours: float
     busy_h: float
     best_mean: float | None
@@ -518,6 +530,8 @@ def run_costs(experiments: Sequence[rdata.Experiment]) -> list[RunCost]:
                     r.episodes_done,
                     r.episodes_planned,
                     r.n_search + len(r.reevals),
+                    sum(t.fell for t in r.reevals),
+                    len(r.reevals),
                     r.trial_seconds / 3600.0,
                     rdata.busy_seconds(r.spans) / 3600.0,
                     r.result.best_mean,
@@ -534,21 +548,21 @@ def costs_table(experiments: Sequence[rdata.Experiment]) -> str:
     """
     costs = run_costs(experiments)
     lines = [
-        "| group | configuration | episodes | trials | core-hours | wall (h) "
-        "| best individual: mean fitness | its speed (cm/s) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| group | configuration | episodes | trials | falls in the re-evaluations "
+        "| core-hours | wall (h) | best individual: mean fitness | its speed (cm/s) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for c in costs:
         lines.append(
             f"| {c.group} | {c.configuration} | {c.episodes_done}/{c.episodes_planned} | "
-            f"{c.trials} | {c.core_hours:.2f} | {c.busy_h:.2f} | {_num(c.best_mean)} | "
-            f"{_num(c.best_speed_cmps, 1)} |"
+            f"{c.trials} | {c.reeval_falls} of {c.reevals} | {c.core_hours:.2f} | "
+            f"{c.busy_h:.2f} | {_num(c.best_mean)} | {_num(c.best_speed_cmps, 1)} |"
         )
     for e in experiments:
         mine = [c for c in costs if c.group == e.name]
         busy = rdata.busy_seconds([s for r in e.runs for s in r.spans]) / 3600.0
         lines.append(
-            f"| {e.name} | **all** | | {sum(c.trials for c in mine)} | "
+            f"| {e.name} | **all** | | {sum(c.trials for c in mine)} | | "
             f"{sum(c.core_hours for c in mine):.2f} | {busy:.2f} | | |"
         )
     return "\n".join(lines)
