@@ -9,7 +9,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from gaitopt.report import video
+from gaitopt.report import stats, video
 from gaitopt.report.labels import shown_number
 from gaitopt.sim.trial import TrialOutcome, TrialSettings
 
@@ -87,13 +87,13 @@ def test_walk_title_names_what_set_changed():
 
 def test_notches_only_inside_the_box_and_one_fig5_axis():
     pytest.importorskip("matplotlib")
-    from gaitopt.report import figures, html
+    from gaitopt.report import figures
 
     assert not figures.notch_fits([1.0, 1.1, 1.2, 1.3])  # n = 4: the notch leaves the box
     many = np.random.default_rng(0).normal(1.2, 0.05, 400)
     assert figures.notch_fits(many)
-    assert html._smallest_p(3, 3) == pytest.approx(0.1)
-    assert html._smallest_p(5, 5) == pytest.approx(2 / math.comb(10, 5))
+    assert stats.smallest_exact_p(3, 3) == pytest.approx(0.1)
+    assert stats.smallest_exact_p(5, 5) == pytest.approx(2 / math.comb(10, 5))
     assert shown_number(0) == 1
 
 

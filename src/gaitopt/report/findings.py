@@ -272,11 +272,6 @@ def _complete(s: Side) -> bool:
     return s.run is not None and s.episodes_planned > 0 and s.episodes_done >= s.episodes_planned
 
 
-def smallest_exact_p(n_a: int, n_b: int) -> float:
-    """The smallest two-sided exact p of a U test of ``n_a`` against ``n_b`` values."""
-    return min(1.0, 2.0 / math.comb(n_a + n_b, n_a))
-
-
 def verdict(claim: Claim, episodes: stats.UTest, pooled: stats.UTest | None) -> tuple[str, str]:
     """(verdict, note) of a comparison from its Holm-adjusted tests (A = the claim's a).
 
@@ -349,7 +344,7 @@ def evaluate(
         ):
             episodes = _with_holm(episodes, pe)
             pooled = _with_holm(pooled, pp)
-            floor = smallest_exact_p(episodes.n_a, episodes.n_b)
+            floor = stats.smallest_exact_p(episodes.n_a, episodes.n_b)
             if _complete(a) and _complete(b):
                 word, note = verdict(f.claim, episodes, pooled)
             else:

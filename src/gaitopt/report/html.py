@@ -263,11 +263,6 @@ MIN_EPISODES_FOR_TEST = 2
 """The episode-level U test is shown only between configurations with this many."""
 
 
-def _smallest_p(n_a: int, n_b: int) -> float:
-    """The smallest two-sided exact p of a U test of ``n_a`` against ``n_b`` values."""
-    return min(1.0, 2.0 / math.comb(n_a + n_b, n_a))
-
-
 def _tests_section(experiment: rdata.Experiment) -> str:
     """The U tests on re-evaluations, then on episodes where there are enough of them.
 
@@ -310,7 +305,7 @@ def _tests_section(experiment: rdata.Experiment) -> str:
         return "".join(parts)
     episode_tests = stats.pairwise(enough, exact=True)
     sizes = sorted({len(v) for v in enough.values()})
-    floor = min(_smallest_p(t.n_a, t.n_b) for t in episode_tests)
+    floor = min(stats.smallest_exact_p(t.n_a, t.n_b) for t in episode_tests)
     each = (
         f"E = {sizes[0]} episodes in each configuration"
         if len(sizes) == 1

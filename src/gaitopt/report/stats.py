@@ -95,6 +95,12 @@ def exact_p_value(u_a: float, n_a: int, n_b: int) -> float:
     return float(min(1.0, dist[np.abs(u - mean) >= abs(u_a - mean) - 1e-9].sum()))
 
 
+def smallest_exact_p(n_a: int, n_b: int) -> float:
+    """The smallest two-sided exact p of a U test of ``n_a`` against ``n_b`` values:
+    ``2 / C(n_a + n_b, n_a)`` (every value of one sample above every value of the other)."""
+    return min(1.0, 2.0 / math.comb(n_a + n_b, n_a))
+
+
 EXACT_MAX_PAIRS = 400
 """Exact p where n_A * n_B is at most this and nothing ties (E up to 20 episodes)."""
 
