@@ -30,13 +30,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from gaitopt.experiments.protocol import Summary
 from gaitopt.report import data as rdata
 from gaitopt.report import stats
+
+if TYPE_CHECKING:
+    from gaitopt.experiments.reevaluate import Reevaluated
 
 ALPHA = 0.05
 """Significance level of every test here, after Holm's adjustment."""
@@ -606,7 +609,7 @@ class TeamEntry:
         return float(np.median(self.values))
 
 
-def episode_values(kind: str, reevaluated: Sequence[object]) -> tuple[float, ...]:
+def episode_values(kind: str, reevaluated: Sequence[Reevaluated]) -> tuple[float, ...]:
     """One value per episode from ``gaitopt.experiments.reevaluate.reevaluated``'s rows.
 
     ``recommended``: the mean of the episode's R re-evaluations of its one vector;
@@ -614,7 +617,7 @@ def episode_values(kind: str, reevaluated: Sequence[object]) -> tuple[float, ...
     """
     by_episode: dict[int, list[float]] = {}
     for r in reevaluated:
-        by_episode.setdefault(int(r.episode), []).append(float(r.fitness))  # type: ignore[attr-defined]
+        by_episode.setdefault(r.episode, []).append(r.fitness)
     pick = np.mean if kind == "recommended" else np.median
     return tuple(float(pick(v)) for _, v in sorted(by_episode.items()))
 
