@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from gaitopt.experiments.config import Configuration, OptimizerSpec, ProblemSpec, ProtocolSpec
+from gaitopt.experiments.executors import SerialExecutor
 from gaitopt.optim.base import Recommendation, Request
 
 
@@ -100,3 +101,21 @@ def tiny_config(
         start="random",
         seed=seed,
     )
+
+
+class Stop(Exception):
+    """What :class:`StopAfter` raises."""
+
+
+class StopAfter(SerialExecutor):
+    """Runs ``n`` trials, then raises as a killed driver would stop."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__()
+        self.n = n
+
+    def wait(self):
+        self.n -= 1
+        if self.n < 0:
+            raise Stop
+        return super().wait()

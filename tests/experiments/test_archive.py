@@ -14,10 +14,10 @@ from gaitopt.experiments import archive
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine
-from gaitopt.experiments.executors import SerialExecutor
 from gaitopt.experiments.store import open_store
 
 from .conftest import write_synthetic
+from .helpers import Stop, StopAfter
 
 
 def tables(db: Path) -> dict[str, list[tuple]]:
@@ -68,24 +68,6 @@ def _without_wall_time(outcome: str) -> dict:
     values = json.loads(outcome)
     values.pop("wall_s", None)
     return values
-
-
-class Stop(Exception):
-    pass
-
-
-class StopAfter(SerialExecutor):
-    """Runs ``n`` trials, then raises as a killed driver would stop."""
-
-    def __init__(self, n: int) -> None:
-        super().__init__()
-        self.n = n
-
-    def wait(self):
-        self.n -= 1
-        if self.n < 0:
-            raise Stop
-        return super().wait()
 
 
 def play_part(name: str, db: Path, n_trials: int, **overrides) -> None:

@@ -18,7 +18,7 @@ from gaitopt.experiments.executors import SerialExecutor
 from gaitopt.experiments.protocol import top_individuals
 from gaitopt.experiments.store import open_store
 
-from .helpers import NoisySphere, tiny_config, tiny_factory
+from .helpers import NoisySphere, Stop, StopAfter, tiny_config, tiny_factory
 
 TOML = """
 [defaults]
@@ -227,24 +227,6 @@ def test_running_it_again_stores_nothing(finished, capsys):
     counts = {(r["run"], r["kind"], r["at_trials"]): r["summary"]["n"] for r in table}
     assert counts[("r-pso", "top-k", 60)] == counts[("r-pso", "top-k", 20)] == 12
     assert counts[("r-pso", "recommended", 20)] == 4
-
-
-class Stop(Exception):
-    pass
-
-
-class StopAfter(SerialExecutor):
-    """Runs ``n`` trials, then raises as a killed driver would stop."""
-
-    def __init__(self, n: int) -> None:
-        super().__init__()
-        self.n = n
-
-    def wait(self):
-        self.n -= 1
-        if self.n < 0:
-            raise Stop
-        return super().wait()
 
 
 @pytest.mark.parametrize("cut", [1, 23, 61])
