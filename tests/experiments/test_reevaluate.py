@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import sqlite3
 from pathlib import Path
@@ -382,3 +383,53 @@ def test_the_command_leaves_out_unfinished_episodes_with_a_note(tmp_path, capsys
     assert line.split()[:5] == ["r-pso", "recommended", "30", "1", "2"]
     with open_store(db, read_only=True) as store:
         assert {r.episode for r in store.extra_reevals("r-pso")} == {0}
+
+
+def test_the_csv_export_carries_them_after_the_trials(finished, tmp_path):
+    db, _ = finished
+    out = tmp_path / "t.csv"
+    assert main(["export", "--db", str(db), "--out", str(out)]) == 0
+    with out.open(newline="") as f:
+        exported = list(csv.DictReader(f))
+    extra = [r for r in exported if r["phase"] == "extra-reeval"]
+    stored = rows(db)
+    assert len(extra) == len(stored) > 0
+    assert [r["phase"] for r in exported[-len(extra) :]] == ["extra-reeval"] * len(extra)
+    conn = sqlite3.connect(db)
+    first = conn.execute(
+        "SELECT run, kind, at_trials, episode, rank, repetition, seed, fitness, chosen_samples "
+        "FROM extra_reevals ORDER BY run, kind, at_trials, episode, rank, repetition LIMIT 1"
+    ).fetchone()
+    n_trials = conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    conn.close()
+    assert len(exported) == n_trials + len(extra)
+    row = extra[0]
+    run, kind, at_trials, episode, rank, repetition, seed, fitness, samples = first
+    assert (row["run"], row["kind"], int(row["at_trials"])) == (run, kind, at_trials)
+    # counted from 1, as everything gaitopt shows
+    assert (int(row["episode"]), int(row["rank"]), int(row["repetition"])) == (
+        episode + 1,
+        rank + 1,
+        repetition + 1,
+    )
+    assert (int(row["seed"]), float(row["fitness"]), int(row["chosen_samples"])) == (
+        seed,
+        fitness,
+        samples,
+    )
+    assert row["trial_index"] == row["individual"] == ""
+    search = next(r for r in exported if r["phase"] == "search")
+    assert search["kind"] == search["at_trials"] == search["rank"] == ""
+
+
+def test_the_parquet_export_types_their_columns(finished, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    db, _ = finished
+    out = tmp_path / "t.parquet"
+    assert main(["export", "--db", str(db), "--out", str(out)]) == 0
+    table = pq.read_table(out)
+    phases = table.column("phase").to_pylist()
+    assert phases.count("extra-reeval") == len(rows(db))
+    assert str(table.schema.field("rank").type) == "int64"
+    assert str(table.schema.field("chosen_mean").type) == "double"
+    assert str(table.schema.field("kind").type) == "string"

@@ -7,13 +7,19 @@ physical units (empty for synthetic problems). Runs with parameters of their own
 (``[[configuration.parameter]]``) add a column per declared name after Table I's,
 in the order first met; other runs leave those empty.
 
-``episode``, ``trial_index``, ``individual`` and ``repetition`` count from 1, as
-everything gaitopt shows (``gaitopt.numbering``); the database keeps them from 0.
+The extra re-evaluations of ``gaitopt reevaluate`` follow the trials, one row each, with
+phase ``extra-reeval`` and five columns of their own (``kind``, ``at_trials``,
+``rank``, ``chosen_mean``, ``chosen_samples``), empty in the other rows; their
+``trial_index`` and ``individual`` are empty.
+
+``episode``, ``trial_index``, ``individual``, ``repetition`` and ``rank`` count from 1,
+as everything gaitopt shows (``gaitopt.numbering``); the database keeps them from 0.
 """
 
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -26,11 +32,16 @@ from gaitopt.params import PARAMETERS
 
 FORMATS = ("csv", "parquet")
 
-_NUMBERED = ("episode", "trial_index", "individual", "repetition")
+EXTRA_PHASE = "extra-reeval"
+"""The ``phase`` of an extra re-evaluation (``gaitopt reevaluate``) in an export."""
+_EXTRA_COLUMNS = ("kind", "at_trials", "rank", "chosen_mean", "chosen_samples")
+"""Columns only extra re-evaluations fill, after the trials' own."""
+
+_NUMBERED = ("episode", "trial_index", "individual", "repetition", "rank")
 """Stored from 0, exported from 1."""
-_INT = (*_NUMBERED, "seed")
+_INT = (*_NUMBERED, "seed", "at_trials", "chosen_samples")
 _BOOL = ("fell", "reached")
-_STR = ("run", "phase", "x", "reason", "worker", "finished_utc")
+_STR = ("run", "phase", "x", "reason", "worker", "finished_utc", "kind")
 
 
 class ExportError(RuntimeError):
@@ -45,11 +56,23 @@ def _trials(store: Store, runs: Sequence[str] | None) -> Iterator[dict[str, Any]
         yield from store.iter_trials(run)
 
 
+def _extra_reevals(store: Store, runs: Sequence[str] | None) -> Iterator[dict[str, Any]]:
+    """The extra re-evaluations as rows of the trials' shape (phase ``extra-reeval``)."""
+    chosen = sorted(runs) if runs is not None else [None]
+    for run in chosen:
+        for row in store.iter_extra_reevals(run):
+            extra = {c: row.pop(c) for c in _EXTRA_COLUMNS}
+            trial = {"run": row.pop("run"), "phase": EXTRA_PHASE, "episode": row.pop("episode")}
+            trial |= {"trial_index": None, "individual": None}
+            yield trial | row | extra
+
+
 def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], list[dict[str, Any]]]:
-    """Column names and rows of the trials of ``runs`` (default: all)."""
+    """Column names and rows of the trials of ``runs`` (default: all), then of their
+    extra re-evaluations."""
     out = []
     names = {p.name: None for p in PARAMETERS}  # an ordered set: Table I, then declared
-    for trial in _trials(store, runs):
+    for trial in itertools.chain(_trials(store, runs), _extra_reevals(store, runs)):
         raw = trial.pop("params")
         params = json.loads(raw) if raw else {}
         names.update(dict.fromkeys(params))
@@ -58,11 +81,13 @@ def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], li
             if trial[key] is not None:
                 trial[key] = bool(trial[key])
         for key in _NUMBERED:
-            if trial[key] is not None:
+            if trial.get(key) is not None:
                 trial[key] = shown(trial[key])
         out.append(trial)
     for trial in out:
         params = trial.pop("params")
+        for column in _EXTRA_COLUMNS:
+            trial.setdefault(column, None)
         trial.update({name: params.get(name) for name in names})
     columns = list(out[0]) if out else []
     return columns, out

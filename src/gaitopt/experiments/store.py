@@ -771,6 +771,28 @@ class Store:
                 ),
             )
 
+    def iter_extra_reevals(self, run: str | None = None) -> Iterator[dict[str, Any]]:
+        """Every stored extra re-evaluation as a flat dict (for export), ordered by run,
+        kind, n, episode, rank and repetition; none in a file without the table.
+
+        ``run``: that run's only.
+        """
+        if not self.has_extra_reevals():
+            return
+        where, args = ("", ()) if run is None else ("WHERE run=? ", (run,))
+        cursor = self._conn.execute(
+            "SELECT run, kind, at_trials, episode, rank, repetition, x, params, seed, "
+            "chosen_mean, chosen_samples, "
+            + ", ".join(OUTCOME_COLUMNS)
+            + ", duration_s, worker, finished_utc FROM extra_reevals "
+            + where
+            + "ORDER BY run, kind, at_trials, episode, rank, repetition",
+            args,
+        )
+        names = [d[0] for d in cursor.description]
+        for row in cursor:
+            yield dict(zip(names, row, strict=True))
+
     def extra_reevals(
         self, run: str, kind: str | None = None, at_trials: int | None = None
     ) -> list[ExtraReeval]:
