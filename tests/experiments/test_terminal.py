@@ -20,7 +20,7 @@ import pytest
 from gaitopt.cli import main
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments.progress import ProgressBar
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.store import RunInfo, open_store
 
 from .conftest import write_synthetic
 
@@ -221,3 +221,22 @@ def _trials(db: Path) -> int:
             return conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
     except sqlite3.Error:
         return 0
+
+
+def test_status_shows_no_episodes_for_the_hand_tuned_reference():
+    identity = {
+        "budget_trials": 1000,
+        "optimizer": {"method": "reference", "preset": None, "settings": []},
+        "protocol": {"top_k": 10, "reevals": 10},
+    }
+    info = RunInfo("hand-tuned", "hand-tuned", "fig2.toml", identity, 10, 1, 1, 0, 1000, 1)
+    row = experiments_cli._status_row(info)
+    assert (row["state"], row["search_planned"], row["reeval_planned"]) == ("finished", 0, 1000)
+    search = {**identity, "optimizer": {"method": "pgrl", "preset": "pgrl2", "settings": []}}
+    other = experiments_cli._status_row(RunInfo("pgrl2", "pgrl2", "fig2.toml", search, 10, 3))
+    lines = experiments_cli.status_table([row, other]).splitlines()
+    assert next(line for line in lines if line.startswith("hand-tuned")).split()[1:3] == [
+        "-",
+        "0/0",
+    ]
+    assert next(line for line in lines if line.startswith("pgrl2")).split()[1] == "3/10"

@@ -303,3 +303,18 @@ def test_the_runs_table_counts_the_falls_among_the_reevaluations(base_run):
     [cost] = findings.run_costs([experiment])
     assert (cost.reeval_falls, cost.reevals) == (sum(t.fell for t in fallen), E * K * R)
     assert f"| {cost.reeval_falls} of {E * K * R} |" in findings.costs_table([experiment])
+
+
+def test_the_runs_table_gives_the_hand_tuned_reference_no_episodes(base_run):
+    rng = np.random.default_rng(8)
+    run = crafted(base_run, "pgrl-pr", episodes_around(rng, np.linspace(1.2, 1.3, E)))
+    identity = {**run.identity, "optimizer": {"method": "reference", "preset": None}}
+    reference = dataclasses.replace(run, configuration="hand-tuned", identity=identity)
+    experiment = data.Experiment("fig2", "", "fig2.toml", (run, reference))
+    table = findings.costs_table([experiment]).splitlines()
+    assert next(line for line in table if "| hand-tuned |" in line).startswith(
+        "| fig2 | hand-tuned | no search |"
+    )
+    assert next(line for line in table if "| pgrl-pr |" in line).startswith(
+        f"| fig2 | pgrl-pr | {E}/{E} |"
+    )

@@ -616,7 +616,9 @@ def _status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
     """One run of ``gaitopt status``: stored and planned trials, and its state.
 
     A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``,
-    ``top_k`` and ``reevals`` are None and it is finished when its search is.
+    ``top_k`` and ``reevals`` are None and it is finished when its search is. A
+    reference (the hand-tuned gait, ``reference`` True) has no search and no episodes:
+    its E*K*R re-evaluations are all it plans.
     ``holder``: the pid of the process that holds the database's run lock
     (``Store.lock_holder``); an unfinished run is then "running (pid N)": that process
     may be running it (the lock is the database's, one process runs at a time).
@@ -657,6 +659,7 @@ def _status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
         "best_search_fitness": info.best_search_fitness,
         "state": state,
         "extra_reevals": info.extra_reevals,
+        "reference": reference,
     }
 
 
@@ -695,7 +698,7 @@ def status_table(rows: list[dict[str, Any]], extra: dict[str, str] | None = None
         table.append(
             (
                 r["run"],
-                f"{r['episodes_done']}/{r['episodes_planned']}",
+                "-" if r.get("reference") else f"{r['episodes_done']}/{r['episodes_planned']}",
                 f"{r['search_trials']}/{r['search_planned']}",
                 reevals,
                 "-" if r["top_k"] is None else str(r["top_k"]),

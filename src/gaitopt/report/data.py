@@ -108,6 +108,11 @@ class RunData:
         return sum(len(v) for v in self.search.values())
 
     @property
+    def is_reference(self) -> bool:
+        """No search: the hand-tuned gait re-evaluated E*K*R times."""
+        return self.identity.get("optimizer", {}).get("method") == cfg.REFERENCE_METHOD
+
+    @property
     def is_robot(self) -> bool:
         return self.identity.get("problem") is None
 

@@ -486,6 +486,7 @@ class RunCost:
         best_mean: the best individual's re-evaluated mean fitness.
         best_speed_cmps: the median average speed of its re-evaluations (cm/s; None
             for a synthetic problem).
+        reference: no search (the hand-tuned gait): it has no episodes.
     """
 
     group: str
@@ -500,6 +501,7 @@ class RunCost:
     busy_h: float
     best_mean: float | None
     best_speed_cmps: float | None
+    reference: bool = False
 
 
 def best_speed_cmps(run: rdata.RunData) -> float | None:
@@ -534,6 +536,7 @@ def run_costs(experiments: Sequence[rdata.Experiment]) -> list[RunCost]:
                     rdata.busy_seconds(r.spans) / 3600.0,
                     r.result.best_mean,
                     best_speed_cmps(r),
+                    r.is_reference,
                 )
             )
     return out
@@ -551,8 +554,9 @@ def costs_table(experiments: Sequence[rdata.Experiment]) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for c in costs:
+        episodes = "no search" if c.reference else f"{c.episodes_done}/{c.episodes_planned}"
         lines.append(
-            f"| {c.group} | {c.configuration} | {c.episodes_done}/{c.episodes_planned} | "
+            f"| {c.group} | {c.configuration} | {episodes} | "
             f"{c.trials} | {c.reeval_falls} of {c.reevals} | {c.core_hours:.2f} | "
             f"{c.busy_h:.2f} | {_num(c.best_mean)} | {_num(c.best_speed_cmps, 1)} |"
         )
