@@ -550,20 +550,27 @@ RESOLVED_KEY = "resolved_optimizer_settings"
 """The identity entry of the optimiser's settings with its preset resolved (the engine's)."""
 
 
-def from_identity(identity: Mapping[str, Any], *, episodes: int = 1) -> Configuration:
+def from_identity(
+    identity: Mapping[str, Any], *, episodes: int = 1, robot: bool = False
+) -> Configuration:
     """Rebuild the configuration a simulated or synthetic run was stored with.
 
     ``identity``: as :meth:`gaitopt.experiments.store.Store.runs` reads it (upgraded by
     :func:`upgrade_identity`); the resolved optimiser settings are not part of the
     configuration and are ignored. ``episodes``: E, which the identity leaves out.
+    ``robot``: a real robot's run (``gaitopt robot``): its lab entry is ignored, and it
+    has no ``trial.physics_steps_per_tick`` (a robot simulates nothing), so the
+    rebuilt configuration gets the default, left out of the comparison.
 
     Raises:
-        ConfigError: the identity does not rebuild exactly (a robot run, or one written
-            by another gaitopt version).
+        ConfigError: the identity does not rebuild exactly (a robot run where ``robot``
+            is False, or one written by another gaitopt version).
     """
-    if LAB_KEY in identity:
+    if LAB_KEY in identity and not robot:
         raise ConfigError("a real robot's run cannot be rebuilt as a simulated one")
-    ident = {k: v for k, v in identity.items() if k != RESOLVED_KEY}
+    ident = {k: v for k, v in identity.items() if k not in (RESOLVED_KEY, LAB_KEY)}
+    if robot and isinstance(ident.get("trial"), dict):
+        ident["trial"] = {k: v for k, v in ident["trial"].items() if k != PHYSICS_KEY}
 
     def pairs(value: Any) -> Settings:
         return tuple((str(k), v) for k, v in value)
@@ -597,8 +604,11 @@ def from_identity(identity: Mapping[str, Any], *, episodes: int = 1) -> Configur
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise ConfigError(f"the stored run cannot be read back ({exc!r})") from None
-    if config.identity() != ident:
-        changed = ", ".join(_differences(ident, config.identity())) or "?"
+    rebuilt = config.identity()
+    if robot:
+        rebuilt["trial"].pop(PHYSICS_KEY, None)
+    if rebuilt != ident:
+        changed = ", ".join(_differences(ident, rebuilt)) or "?"
         raise ConfigError(
             f"the stored run was written by another gaitopt version (differs in: {changed})"
         )

@@ -45,10 +45,10 @@ from gaitopt.experiments import seeds
 from gaitopt.experiments.config import (
     LAB_KEY,
     PHYSICS_KEY,
+    RESOLVED_KEY,
+    ConfigError,
     Configuration,
-    OptimizerSpec,
-    ProtocolSpec,
-    TrialSpec,
+    from_identity,
 )
 from gaitopt.experiments.engine import ReplayError, registry_optimizer, resolved_settings
 from gaitopt.experiments.objectives import base_gait
@@ -68,12 +68,10 @@ from gaitopt.lab.measurement import (
 from gaitopt.lab.request import TrialRequest, make_request
 from gaitopt.lab.track import project
 from gaitopt.optim.base import Optimizer, Recommendation, Request
-from gaitopt.space import ParameterSpace, Values, space_from_json
+from gaitopt.space import ParameterSpace, Values
 
 EPISODE = 0
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
-RESOLVED_KEY = "resolved_optimizer_settings"
-"""As the experiment engine: the preset's values are stored, a changed preset is refused."""
 
 
 class SessionError(ValueError):
@@ -192,47 +190,16 @@ def _identity_hash(identity: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _pairs(value: Any) -> tuple[tuple[str, Any], ...]:
-    return tuple((str(k), v) for k, v in value)
-
-
 def configuration_from_identity(identity: dict[str, Any]) -> Configuration:
     """Rebuild the configuration a run was stored with (its ``identity``, lab entry aside).
 
     Raises:
         SessionError: the identity does not rebuild exactly (another gaitopt wrote it).
     """
-    ident = {k: v for k, v in identity.items() if k not in (LAB_KEY, RESOLVED_KEY)}
-    if isinstance(ident.get("trial"), dict):  # a robot simulates nothing: no timestep
-        ident["trial"] = {k: v for k, v in ident["trial"].items() if k != PHYSICS_KEY}
     try:
-        opt, trial, protocol = ident["optimizer"], ident["trial"], ident["protocol"]
-        space = None if "space" not in ident else space_from_json(ident["space"])
-        config = Configuration(
-            name=ident["name"],
-            optimizer=OptimizerSpec(opt["method"], opt["preset"], _pairs(opt["settings"])),
-            budget_trials=int(ident["budget_trials"]),
-            parameter_set=tuple(ident["parameter_set"]),
-            parameter_set_label=ident["parameter_set_label"],
-            start=ident["start"],
-            base=_pairs(ident["base"]),
-            trial=TrialSpec(
-                d_exp_m=float(trial["d_exp_m"]),
-                gyro_feedback=bool(trial["gyro_feedback"]),
-                phase_reset=bool(trial["phase_reset"]),
-                disturbances=bool(trial["disturbances"]),
-                extra=_pairs(trial["extra"]),
-            ),
-            problem=None,
-            protocol=ProtocolSpec(1, int(protocol["top_k"]), int(protocol["reevals"])),
-            seed=int(ident["seed"]),
-            space=space,
-        )
-    except (KeyError, TypeError, ValueError) as exc:
-        raise SessionError(f"the stored run cannot be read back ({exc!r})") from None
-    if _robot_identity(config) != ident:
-        raise SessionError("the stored run was written by another gaitopt version")
-    return config
+        return from_identity(identity, robot=True)
+    except ConfigError as exc:
+        raise SessionError(str(exc)) from None
 
 
 class Session:
