@@ -268,6 +268,15 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     )
     [row] = [r for r in rows if r.startswith("| 200 | its recommendation | pso2 ")]
     assert f"{np.median(values):.3f} [" in row
+    # the runs table adds what reevaluate cost, which its other columns leave out
+    assert "gaitopt reevaluate: trials, core-hours" not in before
+    runs = out.split("## The runs")[1].splitlines()
+    assert runs[2].endswith("| gaitopt reevaluate: trials, core-hours |")
+    with open_store(db, read_only=True) as store:
+        extra = store.extra_reevals("pso2")
+    hours = sum(r.duration_s for r in extra) / 3600.0
+    [pso2] = [line for line in runs if line.startswith("| peers | pso2 |")]
+    assert pso2.endswith(f"| {len(extra)}, {hours:.2f} |") and len(extra) > 0
 
 
 def test_team_tests_compare_each_method_with_the_leader():

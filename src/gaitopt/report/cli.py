@@ -378,6 +378,7 @@ def findings_command(args: argparse.Namespace) -> int:
         with open_store(args.db, read_only=True) as store:
             everything = rdata.load_experiments(store)
             team = _team_entries(store, everything)
+            extra = _extra_costs(store, everything)
     except StoreError as exc:
         return fail(str(exc))
     groups = chosen if args.group else [*known, *findings.TEAM_GROUPS]
@@ -386,8 +387,19 @@ def findings_command(args: argparse.Namespace) -> int:
         print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")
         return 0
     wanted = [f for f in findings.PAPER_FINDINGS if f.group in chosen]
-    print(findings.page(experiments, wanted, team if args.group is None else ()))
+    print(findings.page(experiments, wanted, team if args.group is None else (), extra))
     return 0
+
+
+def _extra_costs(store: Any, experiments: list[Any]) -> dict[str, tuple[int, float]]:
+    """By run name: its ``gaitopt reevaluate`` trials and their wall seconds added up."""
+    out = {}
+    for e in experiments:
+        for run in e.runs:
+            rows = store.extra_reevals(run.name)
+            if rows:
+                out[run.name] = (len(rows), sum(r.duration_s for r in rows))
+    return out
 
 
 def _team_entries(store: Any, experiments: list[Any]) -> list[Any]:

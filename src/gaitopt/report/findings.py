@@ -542,30 +542,45 @@ def run_costs(experiments: Sequence[rdata.Experiment]) -> list[RunCost]:
     return out
 
 
-def costs_table(experiments: Sequence[rdata.Experiment]) -> str:
+def costs_table(
+    experiments: Sequence[rdata.Experiment],
+    extra: Mapping[str, tuple[int, float]] | None = None,
+) -> str:
     """The runs' sizes, cost and best gait (markdown), with each group's total.
 
-    A group's wall time is the time while any of its trials ran.
+    A group's wall time is the time while any of its trials ran. ``extra``: by run
+    name, the trials of ``gaitopt reevaluate`` and their wall seconds added up; where
+    any run has some, a last column gives them (trials, core-hours), which the other
+    columns leave out.
     """
     costs = run_costs(experiments)
+    extra = {k: v for k, v in (extra or {}).items() if v[0]}
+    tail = " gaitopt reevaluate: trials, core-hours |" if extra else ""
     lines = [
         "| group | configuration | episodes | trials | falls in the re-evaluations "
-        "| core-hours | wall (h) | best individual: mean fitness | its speed (cm/s) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| core-hours | wall (h) | best individual: mean fitness | its speed (cm/s) |" + tail,
+        "|---|---|---|---|---|---|---|---|---|" + ("---|" if extra else ""),
     ]
+
+    def extra_cell(n: int, seconds: float) -> str:
+        return f" {n}, {seconds / 3600.0:.2f} |" if n else " – |"
+
     for c in costs:
         episodes = "no search" if c.reference else f"{c.episodes_done}/{c.episodes_planned}"
         lines.append(
             f"| {c.group} | {c.configuration} | {episodes} | "
             f"{c.trials} | {c.reeval_falls} of {c.reevals} | {c.core_hours:.2f} | "
             f"{c.busy_h:.2f} | {_num(c.best_mean)} | {_num(c.best_speed_cmps, 1)} |"
+            + (extra_cell(*extra.get(c.run, (0, 0.0))) if extra else "")
         )
     for e in experiments:
         mine = [c for c in costs if c.group == e.name]
         busy = rdata.busy_seconds([s for r in e.runs for s in r.spans]) / 3600.0
+        added = [extra.get(c.run, (0, 0.0)) for c in mine]
         lines.append(
             f"| {e.name} | **all** | | {sum(c.trials for c in mine)} | | "
             f"{sum(c.core_hours for c in mine):.2f} | {busy:.2f} | | |"
+            + (extra_cell(sum(n for n, _ in added), sum(t for _, t in added)) if extra else "")
         )
     return "\n".join(lines)
 
@@ -574,14 +589,15 @@ def page(
     experiments: Sequence[rdata.Experiment],
     findings: Sequence[Finding] = PAPER_FINDINGS,
     team: Sequence[TeamEntry] = (),
+    extra: Mapping[str, tuple[int, float]] | None = None,
 ) -> str:
     """What ``gaitopt findings`` prints: the findings table, the families, the team's
-    table (where ``team`` has entries) and the runs."""
+    table (where ``team`` has entries) and the runs (``extra``: see :func:`costs_table`)."""
     results = evaluate(findings, runs_by_group(experiments))
     parts = ["## Findings\n\n" + markdown_table(results), family_note(results)]
     if team:
         parts.append("## Which method should a team use\n\n" + team_table(team))
-    parts.append("## The runs\n\n" + costs_table(experiments))
+    parts.append("## The runs\n\n" + costs_table(experiments, extra))
     return "\n\n".join(parts)
 
 
