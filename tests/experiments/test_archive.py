@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.experiments import archive
+from gaitopt.experiments import archive, archive_rows
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine
@@ -32,6 +32,27 @@ def tables(db: Path) -> dict[str, list[tuple]]:
         }
     finally:
         conn.close()
+
+
+def archived(db: Path) -> dict[str, list[tuple]]:
+    """:func:`tables` as a version 2 archive holds them: the timings rounded."""
+    conn = sqlite3.connect(db)
+    try:
+        columns = {
+            t: [r[1] for r in conn.execute(f"PRAGMA table_info({t})")] for t in archive.TABLES
+        }
+    finally:
+        conn.close()
+    return {
+        t: [archive_rows.as_archived(columns[t], r) for r in rows] for t, rows in tables(db).items()
+    }
+
+
+def assert_timings_rounded(copy: dict[str, list[tuple]], original: dict[str, list[tuple]]) -> None:
+    """The copy's durations are the original's to 0.1 ms, rounded (and so are its wall_s)."""
+    for name in ("trials", "extra_reevals"):
+        for got, want in zip(copy.get(name, []), original.get(name, []), strict=True):
+            assert got[-3] == round(want[-3], 4) and abs(got[-3] - want[-3]) <= 0.5e-4
 
 
 def results(db: Path) -> dict[str, list[tuple]]:
@@ -94,7 +115,8 @@ def test_export_then_import_gives_every_row_bit_for_bit(tmp_path, capsys):
     assert main(["export", "--db", str(source), "--out", str(out)]) == 0
     assert main(["import", str(out), "--db", str(tmp_path / "copy.sqlite")]) == 0
     original, copy = tables(source), tables(tmp_path / "copy.sqlite")
-    assert copy == original
+    assert copy == archived(source)  # every row as it was, but the timings to 0.1 ms
+    assert_timings_rounded(copy, original)
     assert len(copy["trials"]) == 2 * 2 * (40 + 3 * 3)
     # floats as stored: compare the bits, not only the values
     fitness = [r[9] for r in copy["trials"]]
@@ -216,7 +238,7 @@ def test_export_only_given_runs_or_groups(tmp_path, capsys):
     assert main(["export", "--db", str(db), "--out", str(out), "--group", str(toml)]) == 0
     assert len(archive.read(out).runs) == 4
     assert main(["import", str(out), "--db", str(tmp_path / "copy.sqlite")]) == 0
-    assert tables(tmp_path / "copy.sqlite") == tables(db)
+    assert tables(tmp_path / "copy.sqlite") == archived(db)
     csv = tmp_path / "pso.csv"
     assert main(["export", "--db", str(db), "--out", str(csv), "--run", "syn-pso2"]) == 0
     lines = csv.read_text().splitlines()[1:]
@@ -277,7 +299,9 @@ def _good_lines(tmp_path: Path) -> list[str]:
         (lambda p, lines: _xz(p / "t.jsonl.xz", "{not json\n"), "not JSON"),
         (lambda p, lines: _xz(p / "t.jsonl.xz", '{"format": "x"}\n'), "not a gaitopt archive"),
         (
-            lambda p, lines: _xz(p / "t.jsonl.xz", lines[0].replace('"version":1', '"version":9')),
+            lambda p, lines: _xz(
+                p / "t.jsonl.xz", lines[0].replace(f'"version":{archive.VERSION}', '"version":9')
+            ),
             "format version 9",
         ),
         (lambda p, lines: _xz(p / "t.jsonl.xz", "".join(lines[:-1])), "truncated"),
@@ -373,7 +397,8 @@ def test_extra_reevaluations_travel_bit_for_bit(tmp_path, capsys):
     assert main(["import", str(out), "--db", str(copy)]) == 0
     original = tables(source)
     assert len(original["extra_reevals"]) == 2 * (3 * 3 + 3 + 3)  # E*K*R + E*R at 10, E*R at 20
-    assert tables(copy) == original
+    assert tables(copy) == archived(source)
+    assert_timings_rounded(tables(copy), original)
     again = tmp_path / "again.jsonl.xz"
     assert main(["export", "--db", str(copy), "--out", str(again)]) == 0
     assert again.read_bytes() == out.read_bytes()
@@ -385,3 +410,66 @@ def test_extra_reevaluations_travel_bit_for_bit(tmp_path, capsys):
     assert main(["import", str(out), "--db", str(plain)]) == 2
     assert "nothing imported" in capsys.readouterr().err
     assert tables(plain) == before and "extra_reevals" not in before
+
+
+def test_version_1_archives_still_read_exactly(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "syn.toml", budget=20, episodes=1)
+    source = tmp_path / "source.sqlite"
+    experiment(str(toml), source)
+    old = tmp_path / "v1.jsonl.xz"
+    with open_store(source, read_only=True) as store:
+        archive.write(archive.collect(store), old, version=1)  # as gaitopt wrote before v2
+    lines = lzma.decompress(old.read_bytes()).decode().splitlines()
+    assert json.loads(lines[0])["version"] == 1
+    row = json.loads(
+        lines[next(i for i, line in enumerate(lines) if '"table":"trials"' in line) + 1]
+    )
+    assert isinstance(row[8], int) and isinstance(row[17], str)  # seed, outcome text verbatim
+    copy = tmp_path / "copy.sqlite"
+    assert main(["import", str(old), "--db", str(copy)]) == 0
+    assert tables(copy) == tables(source)  # version 1: the timings unrounded too
+    # and from there version 2, as from the original
+    new, again = tmp_path / "new.jsonl.xz", tmp_path / "again.jsonl.xz"
+    assert main(["export", "--db", str(source), "--out", str(new)]) == 0
+    assert main(["export", "--db", str(copy), "--out", str(again)]) == 0
+    assert again.read_bytes() == new.read_bytes()
+    assert json.loads(lzma.decompress(new.read_bytes()).decode().splitlines()[0])["version"] == 2
+
+
+def _set(db: Path, sql: str, *args) -> None:
+    conn = sqlite3.connect(db)
+    conn.execute(sql, args)
+    conn.commit()
+    conn.close()
+
+
+def test_import_into_its_own_database_compares_timings_as_rounded(tmp_path, capsys):
+    toml = write_synthetic(tmp_path / "syn.toml", budget=20, episodes=1)
+    db = tmp_path / "db.sqlite"
+    experiment(str(toml), db)
+    out, old = tmp_path / "v2.jsonl.xz", tmp_path / "v1.jsonl.xz"
+    assert main(["export", "--db", str(db), "--out", str(out)]) == 0
+    with open_store(db, read_only=True) as store:
+        archive.write(archive.collect(store), old, version=1)
+    (d,) = sqlite3.connect(db).execute("SELECT duration_s FROM trials WHERE rowid=1").fetchone()
+    assert round(d, 4) != d  # the database holds them unrounded, the archive rounded
+    before = tables(db)
+    capsys.readouterr()
+    assert main(["import", str(out), "--db", str(db)]) == 0  # the archive it came from
+    assert "0 runs added, 2 already in" in capsys.readouterr().err
+    assert tables(db) == before
+
+    # a duration that rounds the same is the same; v1 archives compare every bit
+    _set(db, "UPDATE trials SET duration_s=? WHERE rowid=1", round(d, 4))
+    assert main(["import", str(out), "--db", str(db)]) == 0
+    capsys.readouterr()
+    assert main(["import", str(old), "--db", str(db)]) == 2
+    assert "is stored with other trials" in capsys.readouterr().err
+
+    # a real difference is refused: a timing by 1 ms, or any other cell by one bit
+    _set(db, "UPDATE trials SET duration_s=? WHERE rowid=1", d + 1e-3)
+    assert main(["import", str(out), "--db", str(db)]) == 2
+    assert "is stored with other trials" in capsys.readouterr().err
+    _set(db, "UPDATE trials SET duration_s=?, fitness=fitness+1e-12 WHERE rowid=1", d)
+    assert main(["import", str(out), "--db", str(db)]) == 2
+    assert "is stored with other trials" in capsys.readouterr().err

@@ -40,10 +40,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from gaitopt.experiments import archive_rows
 from gaitopt.experiments.store import EXTRA_TABLE, SCHEMA_VERSION, Store, identity_differences
 
 FORMAT = "gaitopt-archive"
-VERSION = 1
+VERSION = 2
+"""The format version :func:`write` writes (``archive_rows``: compact trial rows)."""
+READ_VERSIONS = (1, 2)
+"""The format versions :func:`read` reads."""
 SUFFIX = ".jsonl.xz"
 XZ_PRESET = 6
 """xz's default level: 94 MiB of memory to compress (level 9 needs 674 MiB, for 1 % less)."""
@@ -201,29 +205,75 @@ def summary(archive: Archive, run: str) -> dict[str, Any]:
     }
 
 
-def _lines(archive: Archive) -> Iterator[str]:
-    yield _dumps(archive.header)
+def _lines(archive: Archive, version: int) -> Iterator[str]:
+    yield _dumps({**archive.header, "version": version})
+    codecs = _codecs(archive) if version >= 2 else {}
     total = 0
     for table in archive.tables:
-        yield _dumps({"table": table.name, "columns": list(table.columns), "rows": len(table.rows)})
-        for row in table.rows:
-            yield _dumps(list(row))
+        head: dict[str, Any] = {
+            "table": table.name,
+            "columns": list(table.columns),
+            "rows": len(table.rows),
+        }
+        codec = codecs.get(table.name)
+        if codec is None:
+            yield _dumps(head)
+            for row in table.rows:
+                yield _dumps(list(row))
+        else:
+            rows = [archive_rows.as_archived(table.columns, r) for r in table.rows]
+            head["sha256"] = _rows_hash(rows)
+            yield _dumps(head)
+            for row in rows:
+                yield _dumps(codec.encode(row))
         total += len(table.rows)
     yield _dumps({"end": True, "rows": total})
+
+
+def _codecs(archive: Archive) -> dict[str, archive_rows.RowCodec]:
+    """The version 2 codec of each table written compactly (with what rebuilds its runs)."""
+    rebuild = archive_rows.rebuilders(_identities(archive.table("runs")))
+    return {
+        t.name: archive_rows.RowCodec(t.name, t.columns, rebuild)
+        for t in archive.tables
+        if t.name in archive_rows.ENCODED_TABLES
+    }
+
+
+def _identities(runs: Table | None) -> dict[str, str]:
+    """Each run's stored identity text (none without a runs table that has them)."""
+    if runs is None or "identity" not in runs.columns:
+        return {}
+    at = runs.columns.index("identity")
+    return {r[0]: r[at] for r in runs.rows}
+
+
+def _rows_hash(rows: Iterable[Sequence[Any]]) -> str:
+    """SHA-256 of rows as version 1 writes them (one JSON array a line), as imported."""
+    digest = hashlib.sha256()
+    for row in rows:
+        digest.update(_dumps(list(row)).encode("utf-8") + b"\n")
+    return digest.hexdigest()
 
 
 def _dumps(value: Any) -> str:
     return json.dumps(value, separators=(",", ":"), ensure_ascii=False)
 
 
-def write(archive: Archive, out: Path | str) -> int:
-    """Write ``archive`` to ``out`` (atomically: a new file, then renamed); returns its bytes."""
+def write(archive: Archive, out: Path | str, *, version: int = VERSION) -> int:
+    """Write ``archive`` to ``out`` (atomically: a new file, then renamed); returns its bytes.
+
+    ``version``: the format version, one of :data:`READ_VERSIONS` (1 for tests and
+    for an older gaitopt to read: every cell as stored, the timings unrounded).
+    """
+    if version not in READ_VERSIONS:
+        raise ValueError(f"archive format version {version!r}; this gaitopt writes {READ_VERSIONS}")
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f"{out.name}.{os.getpid()}.tmp")  # mode as umask says, unlike mkstemp
     try:
         with lzma.open(tmp, "wb", preset=XZ_PRESET) as xz:
-            for line in _lines(archive):
+            for line in _lines(archive, version):
                 xz.write(line.encode("utf-8") + b"\n")
         os.replace(tmp, out)
     except BaseException:
@@ -270,10 +320,11 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
     header = next_value("its header")
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         raise ArchiveError(f"{path}: not a gaitopt archive (no {FORMAT!r} header)")
-    if header.get("version") != VERSION:
+    version = header.get("version")
+    if version not in READ_VERSIONS:
         raise ArchiveError(
-            f"{path}: archive format version {header.get('version')!r}, this gaitopt reads "
-            f"{VERSION}"
+            f"{path}: archive format version {version!r}, this gaitopt reads "
+            f"{' and '.join(map(str, READ_VERSIONS))}"
         )
     if header.get("schema_version") != SCHEMA_VERSION:
         raise ArchiveError(
@@ -284,6 +335,7 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
     if not isinstance(runs, list) or not all(isinstance(r, str) for r in runs):
         raise ArchiveError(f"{path}: header has no list of runs")
     tables: list[Table] = []
+    rebuild: dict[str, archive_rows.RunRebuild | None] | None = None
     total = 0
     while True:
         head = next_value("its end marker")
@@ -313,6 +365,14 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
                     f"{path}: line {n}: a row of run {row[key]!r}, not in the header"
                 )
             rows.append(tuple(row))
+        if name == "runs":
+            for row in rows:
+                _check_identity(path, dict(zip(columns, row, strict=True)))
+        if version >= 2 and name in archive_rows.ENCODED_TABLES:
+            if rebuild is None:  # the runs table comes first
+                runs_table = next((t for t in tables if t.name == "runs"), None)
+                rebuild = archive_rows.rebuilders(_identities(runs_table))
+            rows = _decoded(path, head, rows, rebuild, first_line=n - count + 1)
         tables.append(Table(name, tuple(columns), tuple(rows)))
         total += count
     for extra in it:
@@ -323,10 +383,38 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
     listed = sorted(r[0] for r in named.rows) if named else []
     if listed != sorted(runs):
         raise ArchiveError(f"{path}: the runs table does not hold the runs of the header")
-    if named is not None:
-        for row in named.rows:
-            _check_identity(path, dict(zip(named.columns, row, strict=True)))
     return archive
+
+
+def _decoded(
+    path: Path,
+    head: dict[str, Any],
+    cells: Sequence[Sequence[Any]],
+    rebuild: dict[str, archive_rows.RunRebuild | None],
+    first_line: int,
+) -> list[tuple[Any, ...]]:
+    """The rows version 2 ``cells`` of the table ``head`` stand for, checked against its hash.
+
+    ``rebuild``: what rebuilds each run's cells; ``first_line``: the line of the first row.
+    """
+    name = head["table"]
+    try:
+        codec = archive_rows.RowCodec(name, head["columns"], rebuild)
+    except archive_rows.RowError as exc:
+        raise ArchiveError(f"{path}: line {first_line - 1}: {exc}") from None
+    rows = []
+    for i, row in enumerate(cells):
+        try:
+            rows.append(codec.decode(row))
+        except archive_rows.RowError as exc:
+            raise ArchiveError(f"{path}: line {first_line + i}: {name!r}: {exc}") from None
+    if _rows_hash(rows) != head.get("sha256"):
+        raise ArchiveError(
+            f"{path}: the rows of {name!r} do not read back as they were written (edited, or "
+            "rebuilt otherwise: this gaitopt maps x to gait parameters, or derives seeds, "
+            "otherwise than the one that wrote it); not imported"
+        )
+    return rows
 
 
 def _check_identity(path: Path, run: dict[str, Any]) -> None:
@@ -436,6 +524,9 @@ def _check_identical(
         held = conn.execute(
             f"SELECT {', '.join(columns)} FROM {name} WHERE {_run_column(name)}=?", (run,)
         ).fetchall()
+        if archive.header["version"] >= 2:  # its timings are rounded: compare rounded ones
+            held = [archive_rows.as_archived(columns, r) for r in held]
+            rows = [archive_rows.as_archived(columns, r) for r in rows]  # read: already are
         if _multiset(held) != _multiset(rows):
             raise ArchiveError(
                 f"{store.path}: run {run!r} is stored with other {name} than in {source} "
