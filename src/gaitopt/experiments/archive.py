@@ -8,24 +8,48 @@ tables beyond the first four only where they hold rows of the runs);
 ``gaitopt import FILE --db DB`` puts them back
 into a store, from which ``gaitopt experiment`` resumes as from the original::
 
-    {"format": "gaitopt-archive", "version": 1, "schema_version": 1, "runs": [...], ...}
+    {"format": "gaitopt-archive", "version": 2, "schema_version": 1, "runs": [...], ...}
     {"table": "runs", "columns": ["name", ...], "rows": 7}
     ["pgrl2", "pgrl2", ...]                    one JSON array per row, 7 lines
     {"table": "episodes", ...}
     ...
+    {"table": "trials", "columns": [...], "rows": 1234, "sha256": "..."}
+    ["pgrl2", "search", ..., null, null, 1.23, ..., {"message": "", "wall_s": 1.2411}, 1.5654, ...]
+    ...
     {"end": true, "rows": 1234}
 
 Every value is written as SQLite holds it: integers and texts verbatim (the JSON
-texts of ``x``, ``params`` and ``outcome`` included), floats by Python's shortest
+texts of ``x`` and optimiser states included), floats by Python's shortest
 ``repr``, which reads back to the same 64 bits; rows in their order in the file
-(rowid). xz (LZMA, Python's ``lzma``) makes these files about a quarter smaller than
-gzip does (measured on simulated trials) and checks them with a CRC-64; it writes
-no time stamp, so the same content gives the same bytes.
+(rowid). Format version 2 (written since version 1's 113 bytes per trial were
+7.5 MB for Fig. 3) leaves out of the rows of ``trials``, ``individuals`` and
+``extra_reevals`` what the run rebuilds exactly, and rounds two timings
+(:mod:`gaitopt.experiments.archive_rows`):
+
+- ``params`` is null where it is what the run's parameter set makes of ``x``, the
+  seed null where it is the one the trial's place derives; else ``[VALUE]``, verbatim;
+- ``outcome`` is the object of the keys the row's columns do not give (``wall_s``,
+  ``message``, any other), or ``[TEXT]`` verbatim where that would not give the text
+  back byte for byte;
+- ``duration_s`` and the outcome's ``wall_s`` are rounded to 0.1 ms (4 decimals):
+  the only values an import stores otherwise than the exporting store held them.
+
+Each such table's header has the SHA-256 of its rows as they are imported (one
+JSON array a line, as version 1 writes them): a gaitopt that rebuilds parameters
+or seeds otherwise refuses the file. Version 1 archives (every cell as stored,
+the timings unrounded) are still read. xz (LZMA, Python's ``lzma``) makes these
+files about a quarter smaller than gzip does (measured on simulated trials) and
+checks them with a CRC-64; it writes no time stamp, so the same content gives the
+same bytes, and an archive of a store imported from a version 2 archive is that
+archive, byte for byte.
 
 Import is all or nothing (one transaction, under the run lock): a run the database
 lacks is added; a run it holds with exactly the archive's rows is left as it is
-(importing twice changes nothing); a run it holds with anything else (another
-configuration, more or fewer trials) is refused and nothing is written.
+(importing twice changes nothing; with a version 2 archive the database's rows are
+compared as version 2 writes them, their timings rounded, so the archive goes back
+into the store it came from); a run it holds with anything else (another
+configuration, more or fewer trials, any other value) is refused and nothing is
+written.
 """
 
 from __future__ import annotations
@@ -50,7 +74,11 @@ READ_VERSIONS = (1, 2)
 """The format versions :func:`read` reads."""
 SUFFIX = ".jsonl.xz"
 XZ_PRESET = 6
-"""xz's default level: 94 MiB of memory to compress (level 9 needs 674 MiB, for 1 % less)."""
+"""xz's default level: 94 MiB of memory to compress, 9 MiB to read (its dictionary is 8 MiB).
+
+Levels 8 and 9 (32 and 64 MiB dictionaries, 370 and 674 MiB to compress) make
+Fig. 3's version 2 archive 7 % smaller (3.63 MB instead of 3.89); left as it is.
+"""
 
 STORE_TABLES = ("runs", "episodes", "trials", "individuals")
 LAB_TABLES = ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")
