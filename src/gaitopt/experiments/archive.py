@@ -552,7 +552,8 @@ def _check_identical(
         held = conn.execute(
             f"SELECT {', '.join(columns)} FROM {name} WHERE {_run_column(name)}=?", (run,)
         ).fetchall()
-        if archive.header["version"] >= 2:  # its timings are rounded: compare rounded ones
+        if archive.header["version"] >= 2 and name in archive_rows.ENCODED_TABLES:
+            # version 2 rounds their timings: compare rounded ones
             held = [archive_rows.as_archived(columns, r) for r in held]
             rows = [archive_rows.as_archived(columns, r) for r in rows]  # read: already are
         if _multiset(held) != _multiset(rows):
