@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.experiments import archive, reevaluate, seeds
+from gaitopt.experiments import archive, archive_rows, reevaluate, seeds
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine, RunPlan, registry_optimizer
@@ -254,12 +254,14 @@ def test_export_import_carries_them_and_the_copy_runs_nothing(finished, tmp_path
     copy = tmp_path / "fresh" / "copy.sqlite"
     assert main(["import", str(out), "--db", str(copy)]) == 0
     conn = sqlite3.connect(db)
-    original = conn.execute("SELECT * FROM extra_reevals ORDER BY rowid").fetchall()
+    cursor = conn.execute("SELECT * FROM extra_reevals ORDER BY rowid")
+    columns = [d[0] for d in cursor.description]
+    original = cursor.fetchall()
     conn.close()
     conn = sqlite3.connect(copy)
     copied = conn.execute("SELECT * FROM extra_reevals ORDER BY rowid").fetchall()
     conn.close()
-    assert copied == original
+    assert copied == [archive_rows.as_archived(columns, r) for r in original]  # timings to 0.1 ms
     capsys.readouterr()
     argv = ["reevaluate", "--db", str(copy), "--group", str(toml), "--at", "20", "60"]
     assert main([*argv, "--workers", "1"]) == 0
