@@ -703,13 +703,22 @@ class Store:
 
         ``run``: that run's trials only.
         """
+        yield from self._flat_rows(
+            "run, phase, episode, trial_index, individual, repetition, x, params, seed",
+            "trials",
+            "run, phase DESC, episode, trial_index, individual, repetition",
+            run,
+        )
+
+    def _flat_rows(
+        self, place: str, table: str, order: str, run: str | None
+    ) -> Iterator[dict[str, Any]]:
+        """The rows of a trial table as dicts: the ``place`` columns, the outcome's, then
+        duration, worker and time stamp; of ``run`` only (all: None), ordered by ``order``."""
         where, args = ("", ()) if run is None else ("WHERE run=? ", (run,))
         cursor = self._conn.execute(
-            "SELECT run, phase, episode, trial_index, individual, repetition, x, params, seed, "
-            + ", ".join(OUTCOME_COLUMNS)
-            + ", duration_s, worker, finished_utc FROM trials "
-            + where
-            + "ORDER BY run, phase DESC, episode, trial_index, individual, repetition",
+            f"SELECT {place}, {', '.join(OUTCOME_COLUMNS)}, duration_s, worker, finished_utc "
+            f"FROM {table} {where}ORDER BY {order}",
             args,
         )
         names = [d[0] for d in cursor.description]
@@ -779,19 +788,13 @@ class Store:
         """
         if not self.has_extra_reevals():
             return
-        where, args = ("", ()) if run is None else ("WHERE run=? ", (run,))
-        cursor = self._conn.execute(
-            "SELECT run, kind, at_trials, episode, rank, repetition, x, params, seed, "
-            "chosen_mean, chosen_samples, "
-            + ", ".join(OUTCOME_COLUMNS)
-            + ", duration_s, worker, finished_utc FROM extra_reevals "
-            + where
-            + "ORDER BY run, kind, at_trials, episode, rank, repetition",
-            args,
+        yield from self._flat_rows(
+            "run, kind, at_trials, episode, rank, repetition, x, params, seed, chosen_mean, "
+            "chosen_samples",
+            EXTRA_TABLE,
+            "run, kind, at_trials, episode, rank, repetition",
+            run,
         )
-        names = [d[0] for d in cursor.description]
-        for row in cursor:
-            yield dict(zip(names, row, strict=True))
 
     def extra_reevals(
         self, run: str, kind: str | None = None, at_trials: int | None = None
