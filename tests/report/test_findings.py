@@ -327,3 +327,20 @@ def test_the_runs_table_gives_the_hand_tuned_reference_no_episodes(base_run):
     assert next(line for line in table if "| pgrl-pr |" in line).startswith(
         f"| fig2 | pgrl-pr | {E}/{E} |"
     )
+
+
+def test_team_summary_names_the_leader_those_behind_it_and_those_level():
+    values = np.linspace(1.40, 1.49, E)
+    leader = findings.TeamEntry("lead", "top-k", 1000, tuple(values))
+    behind = findings.TeamEntry("slow", "top-k", 1000, tuple(values - 0.2))
+    level = findings.TeamEntry("near", "top-k", 1000, tuple(values - 0.001))
+    early = findings.TeamEntry("slow", "recommended", 200, tuple(values - 0.1))
+    tests = {t.entry.run: t for t in findings.team_tests([behind, leader, level])}
+    assert tests["slow"].test.p_holm < findings.ALPHA <= tests["near"].test.p_holm
+    lines = findings.team_summary([behind, leader, level, early]).splitlines()
+    assert lines == [
+        f"- 1000 trials, the protocol's K best: **lead** leads (median {leader.median:.3f}); "
+        "behind it: slow; not separated from it: near.",
+        f"- 200 trials, its recommendation: **slow** leads (median {early.median:.3f}); "
+        "behind it: none; not separated from it: none.",
+    ]

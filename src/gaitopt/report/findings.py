@@ -596,7 +596,9 @@ def page(
     results = evaluate(findings, runs_by_group(experiments))
     parts = ["## Findings\n\n" + markdown_table(results), family_note(results)]
     if team:
-        parts.append("## Which method should a team use\n\n" + team_table(team))
+        parts.append(
+            "## Which method should a team use\n\n" + team_table(team) + "\n\n" + team_summary(team)
+        )
     parts.append("## The runs\n\n" + costs_table(experiments, extra))
     return "\n\n".join(parts)
 
@@ -674,6 +676,26 @@ def team_tests(entries: Sequence[TeamEntry]) -> list[TeamTest]:
             for e, t, p in zip(others, tests, adjusted, strict=True)
         ]
     return out
+
+
+def team_summary(entries: Sequence[TeamEntry]) -> str:
+    """Per budget and way of choosing, one line (markdown list): the leader, the methods
+    the episode-level test puts behind it (Holm p < :data:`ALPHA`), and those it does
+    not separate from it: the candidates a team can choose among."""
+    lines = []
+    tests = team_tests(entries)
+    for key in dict.fromkeys((t.entry.kind, t.entry.at_trials) for t in tests):
+        mine = [t for t in tests if (t.entry.kind, t.entry.at_trials) == key]
+        leader = mine[0].leader
+        behind = [t.entry.run for t in mine if t.test is not None and t.test.p_holm < ALPHA]
+        level = [t.entry.run for t in mine if t.test is not None and t.test.p_holm >= ALPHA]
+        how = "its recommendation" if key[0] == "recommended" else "the protocol's K best"
+        lines.append(
+            f"- {key[1]} trials, {how}: **{leader.run}** leads (median {leader.median:.3f}); "
+            f"behind it: {', '.join(behind) or 'none'}; "
+            f"not separated from it: {', '.join(level) or 'none'}."
+        )
+    return "\n".join(lines)
 
 
 def team_table(entries: Sequence[TeamEntry]) -> str:
