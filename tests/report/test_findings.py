@@ -344,3 +344,47 @@ def test_team_summary_names_the_leader_those_behind_it_and_those_level():
         f"- 200 trials, its recommendation: **slow** leads (median {early.median:.3f}); "
         "behind it: none; not separated from it: none.",
     ]
+
+
+def test_own_method_is_tested_against_the_best_peer_and_the_best_paper_method():
+    values = np.linspace(1.40, 1.49, E)
+
+    def entry(run, group, shift, kind="recommended", n=200):
+        return findings.TeamEntry(run, kind, n, tuple(values + shift), group)
+
+    own = entry("race-cma", "peers", 0.0)
+    cma, tpe = entry("cmaes", "peers", -0.05), entry("optuna-tpe", "peers", -0.3)
+    pso, rnd = entry("pso1", "fig2", -0.2), entry("random", "fig2", -0.4)
+    late = entry("race-cma", "peers", 0.0, kind="top-k", n=1000)
+    [c, d] = findings.own_comparisons([tpe, cma, own, pso, rnd, late])
+    assert (c.own, c.peer, c.paper) == (own, cma, pso)
+    raw = [stats.mann_whitney_u(own.values, b.values, exact=True).p_value for b in (cma, pso)]
+    assert [c.versus_peer.p_holm, c.versus_paper.p_holm] == stats.holm(raw)
+    assert c.versus_paper.p_a_beats_b == 1.0
+    # at 1000 trials only race-cma itself has values: nothing to test it against
+    assert (d.own, d.peer, d.paper, d.versus_peer) == (late, None, None, None)
+    table = findings.own_table([tpe, cma, own, pso, rnd, late]).splitlines()
+    assert table[2].startswith(f"| 200 | its recommendation | {own.median:.3f} | cmaes: ")
+    assert table[3].endswith("| – | – | – | – |")
+    assert findings.own_table([cma, pso]) == ""
+
+
+def test_findings_compares_race_cma_with_the_best_peer_of_its_group(tmp_path, capsys):
+    from gaitopt.cli import main
+
+    config = tmp_path / "peers.toml"
+    config.write_text(
+        PEERS_TOML.replace(
+            '[[configuration]]\nname = "random"\noptimizer = { method = "random" }\n', ""
+        )
+        + '[[configuration]]\nname = "race-cma"\noptimizer = { method = "race-cma" }\n'
+    )
+    db = tmp_path / "peers.sqlite"
+    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["findings", "--db", str(db)]) == 0
+    out = capsys.readouterr().out
+    own = out.split("### gaitopt's own method (race-cma) against the best of the others")[1]
+    row = next(line for line in own.splitlines() if line.startswith("| 240 |"))
+    # the group is the peers, so pso2 is the best peer and there is no paper method
+    assert "| pso2: " in row and row.endswith(" | – | – |")

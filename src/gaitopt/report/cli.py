@@ -424,5 +424,5 @@ def _team_entries(store: Any, experiments: list[Any]) -> list[Any]:
                         rows = reevaluate.reevaluated(store, run.name, kind, n)
                         if rows:
                             values = findings.episode_values(kind, rows)
-                            entries.append(findings.TeamEntry(run.name, kind, n, values))
+                            entries.append(findings.TeamEntry(run.name, kind, n, values, e.name))
     return entries

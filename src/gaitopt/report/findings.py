@@ -599,6 +599,11 @@ def page(
         parts.append(
             "## Which method should a team use\n\n" + team_table(team) + "\n\n" + team_summary(team)
         )
+        own = own_table(team)
+        if own:
+            parts.append(
+                f"### gaitopt's own method ({OWN_METHOD}) against the best of the others\n\n" + own
+            )
     parts.append("## The runs\n\n" + costs_table(experiments, extra))
     return "\n\n".join(parts)
 
@@ -610,6 +615,10 @@ TEAM_GROUPS = ("fig2", "peers")
 
 TEAM_AT_TRIALS = (200,)
 """The earlier budget the team's table reads off the same runs (besides each run's own)."""
+
+OWN_METHOD = "race-cma"
+"""gaitopt's own method (docs/optimizers.md), a configuration of the ``peers`` group."""
+PAPER_GROUP, PEERS_GROUP = TEAM_GROUPS
 
 
 @dataclass(frozen=True)
@@ -625,6 +634,8 @@ class TeamEntry:
     kind: str
     at_trials: int
     values: tuple[float, ...]
+    group: str = ""
+    """The group it was run in (``fig2``: a paper method, ``peers``: a peer or ours)."""
 
     @property
     def median(self) -> float:
@@ -676,6 +687,75 @@ def team_tests(entries: Sequence[TeamEntry]) -> list[TeamTest]:
             for e, t, p in zip(others, tests, adjusted, strict=True)
         ]
     return out
+
+
+@dataclass(frozen=True)
+class OwnComparison:
+    """gaitopt's own method against the best peer and the best paper method at one
+    budget and way of choosing: exact U tests on the episode values, Holm over the two.
+
+    ``peer``/``paper``: the entry with the highest median episode value among the
+    other configurations of ``peers`` / among ``fig2``'s methods (None: none stored);
+    ``versus_peer``/``versus_paper``: the test of ``own`` against it.
+    """
+
+    own: TeamEntry
+    peer: TeamEntry | None
+    paper: TeamEntry | None
+    versus_peer: stats.UTest | None
+    versus_paper: stats.UTest | None
+
+
+def own_comparisons(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> list[OwnComparison]:
+    """An :class:`OwnComparison` per (kind, budget) at which ``own`` has values."""
+    out = []
+    for mine in entries:
+        if mine.run != own or len(mine.values) < 2:
+            continue
+        same = [
+            e
+            for e in entries
+            if (e.kind, e.at_trials) == (mine.kind, mine.at_trials) and len(e.values) >= 2
+        ]
+        peers = [e for e in same if e.group == PEERS_GROUP and e.run != own]
+        paper = [e for e in same if e.group == PAPER_GROUP]
+        best = [max(g, key=lambda e: e.median) if g else None for g in (peers, paper)]
+        tests = [
+            None
+            if b is None
+            else stats.mann_whitney_u(mine.values, b.values, name_a=own, name_b=b.run, exact=True)
+            for b in best
+        ]
+        done = [t for t in tests if t is not None]
+        adjusted = iter(stats.holm([t.p_value for t in done]))
+        tests = [None if t is None else _with_holm(t, next(adjusted)) for t in tests]
+        out.append(OwnComparison(mine, best[0], best[1], tests[0], tests[1]))
+    return out
+
+
+def own_table(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> str:
+    """:func:`own_comparisons` as markdown; empty where ``own`` has no values yet."""
+    rows = own_comparisons(entries, own)
+    if not rows:
+        return ""
+    lines = [
+        f"| budget | gait chosen by | {own} | best peer | {own} ahead: P(A > B), p, p (Holm) "
+        f"| best paper method | {own} ahead: P(A > B), p, p (Holm) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def other(e: TeamEntry | None, t: stats.UTest | None) -> str:
+        if e is None or t is None:
+            return "– | –"
+        return f"{e.run}: {e.median:.3f} | {t.p_a_beats_b:.2f}, {_p(t.p_value)}, {_p(t.p_holm)}"
+
+    for r in rows:
+        how = "its recommendation" if r.own.kind == "recommended" else "the protocol's K best"
+        lines.append(
+            f"| {r.own.at_trials} | {how} | {r.own.median:.3f} | "
+            f"{other(r.peer, r.versus_peer)} | {other(r.paper, r.versus_paper)} |"
+        )
+    return "\n".join(lines)
 
 
 def team_summary(entries: Sequence[TeamEntry]) -> str:
