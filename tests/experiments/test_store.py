@@ -146,3 +146,22 @@ def test_a_run_stored_under_the_2ms_model_is_never_mixed_with_the_new_default(tm
         assert "set trial.physics_steps_per_tick = 6" in message
         # asked for with its own model, the old run continues
         assert store.check_run("pgrl2", legacy.identity(), legacy.identity_hash())
+
+
+def test_a_snapshot_does_not_see_what_a_running_writer_adds_until_it_ends(tmp_path):
+    db = tmp_path / "a.sqlite"
+    outcome = {"fitness": 1.0}
+    with open_store(db) as writer:
+        writer.register_run("r", "r", "test", {}, "h", 1)
+        writer.record_trial("r", TrialRecord("search", 0, (0.5,), 1, outcome, trial_index=0))
+        with open_store(db, read_only=True) as reader:
+            with reader.snapshot():
+                assert reader.runs()[0].search_trials == 1
+                writer.record_trial(
+                    "r", TrialRecord("search", 0, (0.6,), 2, outcome, trial_index=1)
+                )
+                assert reader.runs()[0].search_trials == 1
+                assert len(list(reader.iter_trials("r"))) == 1
+                with reader.snapshot():  # nested: the same snapshot
+                    assert reader.runs()[0].search_trials == 1
+            assert reader.runs()[0].search_trials == 2

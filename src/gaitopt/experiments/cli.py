@@ -748,7 +748,8 @@ def export_command(args: argparse.Namespace) -> int:
         )
     suffix = Path(archive.SUFFIX).suffix if fmt == "archive" else f".{fmt}"
     out = check_file(args.out, option="--out", suffixes=(suffix,))
-    with open_store(args.db, read_only=True) as store:
+    with open_store(args.db, read_only=True) as store, store.snapshot():
+        # one snapshot: the table printed below is what was written, even while a run goes on
         runs = _selected_runs(store, args)
         if fmt == "archive":
             content = archive.collect(store, runs)

@@ -468,6 +468,20 @@ class Store:
         """``with store.transaction():`` one BEGIN IMMEDIATE ... COMMIT (ROLLBACK on error)."""
         return _Transaction(self._conn)
 
+    @contextlib.contextmanager
+    def snapshot(self) -> Iterator[None]:
+        """``with store.snapshot():`` every read in the block sees one state of the file,
+        even while a running experiment writes to it (a deferred read transaction in WAL
+        mode); inside a transaction already, that one. Writes nothing."""
+        if self._conn.in_transaction:
+            yield
+            return
+        self._conn.execute("BEGIN")
+        try:
+            yield
+        finally:
+            self._conn.execute("COMMIT")
+
     # --- runs ---------------------------------------------------------------------------
 
     def register_run(
