@@ -6,7 +6,7 @@ from gaitopt.experiments.engine import Engine, RunPlan
 from gaitopt.experiments.executors import ProcessExecutor, SerialExecutor
 from gaitopt.experiments.store import open_store
 
-from .helpers import NoisySphere, tiny_config, tiny_factory
+from .helpers import NoisySphere, Stop, StopAfter, tiny_config, tiny_factory
 
 
 def _dump(db):
@@ -53,20 +53,6 @@ def test_resume_from_partial_store_gives_same_trials(tmp_path):
         RunPlan("tiny2", tiny_config("tiny2"), "test", NoisySphere()),
     ]
     _play(tmp_path / "full.sqlite", SerialExecutor(), plans)
-
-    class Stop(Exception):
-        pass
-
-    class StopAfter(SerialExecutor):
-        def __init__(self, n):
-            super().__init__()
-            self.n = n
-
-        def wait(self):
-            self.n -= 1
-            if self.n < 0:
-                raise Stop
-            return super().wait()
 
     for n in (5, 17, 20, 30):
         with pytest.raises(Stop):
@@ -127,20 +113,6 @@ def test_race_cma_stopped_anywhere_resumes_to_the_uninterrupted_run(tmp_path):
     def play(db, executor):
         with open_store(db) as store:
             Engine(store, executor, plans).run()
-
-    class Stop(Exception):
-        pass
-
-    class StopAfter(SerialExecutor):
-        def __init__(self, n):
-            super().__init__()
-            self.n = n
-
-        def wait(self):
-            self.n -= 1
-            if self.n < 0:
-                raise Stop
-            return super().wait()
 
     play(tmp_path / "full.sqlite", SerialExecutor())
     for n in (3, 5, 9, 7):  # a generation of race-cma at N = 4 is 9 trials: stops mid-batch
