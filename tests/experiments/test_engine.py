@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from gaitopt.experiments.engine import Engine, RunPlan
@@ -87,6 +88,53 @@ def test_replay_with_a_changed_optimizer_is_refused(tmp_path):
         # episode 0 is done (not replayed); episode 1 is new: force a replay of episode 0
         store._conn.execute("UPDATE episodes SET status='running'")
         Engine(store, SerialExecutor(), plans, optimizer_factory=other).run()
+
+
+class _Nudged:
+    """``TinyOptimizer`` whose asks lie ``delta`` away (as on another CPU or numpy)."""
+
+    def __init__(self, inner, delta: float) -> None:
+        self.inner, self.delta = inner, delta
+
+    def ask(self, max_requests):
+        from gaitopt.optim.base import Request
+
+        requests = self.inner.ask(max_requests)
+        return [Request(r.id, r.x + np.where(r.x < 0.5, self.delta, -self.delta)) for r in requests]
+
+    def tell(self, request_id, value):
+        self.inner.tell(request_id, value)
+
+    def recommend(self):
+        return self.inner.recommend()
+
+    def state_dict(self):
+        return self.inner.state_dict()
+
+
+@pytest.mark.parametrize(("delta", "resumes"), [(3e-16, True), (1e-12, True), (1e-7, False)])
+def test_resume_accepts_asks_that_differ_only_in_the_last_bits(tmp_path, delta, resumes):
+    """A replay off by rounding (another CPU or numpy) resumes; a changed optimiser not."""
+    from gaitopt.experiments.engine import ReplayError
+
+    plans = [RunPlan("tiny", tiny_config(), "test", NoisySphere())]
+    with pytest.raises(Stop):
+        _play(tmp_path / "a.sqlite", StopAfter(20), plans)
+    before = _dump(tmp_path / "a.sqlite")[0]
+
+    def nudged(config, episode):
+        return _Nudged(tiny_factory(config, episode), delta)
+
+    with open_store(tmp_path / "a.sqlite") as store:
+        engine = Engine(store, SerialExecutor(), plans, optimizer_factory=nudged)
+        if resumes:
+            engine.run()
+        else:
+            with pytest.raises(ReplayError, match="another vector"):
+                engine.run()
+    after = _dump(tmp_path / "a.sqlite")[0]
+    assert set(before) <= set(after)  # the stored trials are kept as they were
+    assert len(after) == (2 * 24 + 2 * 3 * 2 if resumes else len(before))
 
 
 RACE_CMA_TOML = """

@@ -40,6 +40,27 @@ class ReplayError(RuntimeError):
     """Stored trials do not match what the optimiser asks for now."""
 
 
+REPLAY_TOLERANCE = 1e-9
+"""How far (max norm, in the unit cube) a replayed ask may lie from the stored trial.
+
+The same code asks vectors that differ in the last bits on another CPU or with
+another numpy, scipy or BLAS (their SIMD kernels round differently): the study,
+resumed from its archive on another machine (an AMD EPYC with AVX2), saw Optuna
+TPE's 31st ask of an episode 2.2e-16 away from the stored vector. Such an ask is the
+stored trial; one farther away than 1e-9 of a parameter's range means the optimiser
+changed."""
+
+
+def same_request(stored_x: Sequence[float], asked_x: Sequence[float]) -> bool:
+    """Whether the optimiser's ask ``asked_x`` is the stored trial's ``stored_x``.
+
+    Both shape (N,), in [0, 1]; equal up to :data:`REPLAY_TOLERANCE` in every entry.
+    """
+    stored = np.asarray(stored_x, dtype=float)
+    asked = np.asarray(asked_x, dtype=float)
+    return stored.shape == asked.shape and bool(np.all(np.abs(stored - asked) <= REPLAY_TOLERANCE))
+
+
 class TrialError(RuntimeError):
     """A trial function raised; nothing was stored for that trial.
 
@@ -194,7 +215,7 @@ class _Episode:
                 stored = self.records.get(index)
                 if stored is None:
                     self.waiting.add(index)
-                elif not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
+                elif not same_request(stored.x, request.x):
                     raise ReplayError(
                         f"run {self.plan.run!r}, episode {shown(self.episode)}, trial "
                         f"{shown(index)}: the "

@@ -31,8 +31,6 @@ import math
 from collections.abc import Hashable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments import seeds
 from gaitopt.experiments.engine import (
@@ -43,6 +41,7 @@ from gaitopt.experiments.engine import (
     TrialError,
     registry_optimizer,
     resolved_settings,
+    same_request,
 )
 from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import make_objective
@@ -111,7 +110,8 @@ def replay(
     """Tell ``optimizer`` the first ``stop`` stored trials, asked as the engine asked them.
 
     Each batch is asked as the engine asks it (``ask(budget - told)``) and checked
-    against the stored trials (same vectors, bit for bit), then told in request order;
+    against the stored trials (the same vectors, up to the last bits:
+    :func:`~gaitopt.experiments.engine.same_request`), then told in request order;
     of the batch that goes past ``stop`` only the trials before ``stop`` are told, as
     a run of ``stop`` trials would have been told them.
 
@@ -129,7 +129,7 @@ def replay(
             stored = trials.get(told + i)
             if stored is None:
                 raise ReplayError(f"{where}: search trial {shown(told + i)} is not stored")
-            if not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
+            if not same_request(stored.x, request.x):
                 raise ReplayError(
                     f"{where}, trial {shown(told + i)}: the optimiser now asks for another "
                     "vector than the stored trial's (its code or settings changed since the "
@@ -168,7 +168,7 @@ def recommendations(
         replay(optimizer, trials, budget=budget, stop=n, where=where)
         rec = optimizer.recommend()
         x = tuple(float(v) for v in rec.x)
-        if n == budget and (best_x is None or not np.array_equal(np.asarray(best_x), x)):
+        if n == budget and (best_x is None or not same_request(best_x, x)):
             raise ReplayError(
                 f"{where}: the replayed optimiser recommends another vector than the "
                 "stored best_x (its code changed since the run); nothing stored"

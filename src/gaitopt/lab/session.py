@@ -50,7 +50,12 @@ from gaitopt.experiments.config import (
     Configuration,
     from_identity,
 )
-from gaitopt.experiments.engine import ReplayError, registry_optimizer, resolved_settings
+from gaitopt.experiments.engine import (
+    ReplayError,
+    registry_optimizer,
+    resolved_settings,
+    same_request,
+)
 from gaitopt.experiments.objectives import base_gait
 from gaitopt.experiments.protocol import top_individuals
 from gaitopt.experiments.store import SEARCH, Store, TrialRecord, identity_differences
@@ -526,7 +531,7 @@ class Session:
                 f"no trial is pending: run gaitopt robot next {self.run} first, then run "
                 f"the trial it gives"
             )
-        if not np.array_equal(np.asarray(issued.x), np.asarray(state.pending.x, dtype=float)):
+        if not same_request(issued.x, state.pending.x):
             raise ReplayError(
                 f"run {self.run!r}, trial {index + 1}: the optimiser now asks for another vector "
                 "than the one issued (its code or settings changed since)"
@@ -585,7 +590,7 @@ class Session:
                 if stored is None:
                     missing = (index, request) if missing is None else missing
                     continue
-                if not np.array_equal(np.asarray(stored.x), np.asarray(request.x, dtype=float)):
+                if not same_request(stored.x, request.x):
                     raise ReplayError(
                         f"run {self.run!r}, trial {index + 1}: the optimiser now asks for "
                         "another vector than the stored trial's (its code or settings "
