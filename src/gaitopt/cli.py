@@ -268,10 +268,28 @@ def _add_physics_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: one unwrapped line (argparse's own action wraps it), then exit 0."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, help: str) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, help=help)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: object) -> None:
+        from gaitopt.versions import version_line
+
+        print(version_line())
+        parser.exit(EXIT_OK)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="gaitopt",
         description="Stochastic optimisation of bipedal walking (Faber and Behnke).",
+    )
+    parser.add_argument(
+        "--version",
+        action=_VersionAction,
+        help="print gaitopt's version and those of the libraries its trials depend on",
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
