@@ -82,6 +82,30 @@ def test_reflect_folds_into_the_box():
     np.testing.assert_allclose(reflect(x), [0.3, 0.8, 0.3, 0.5, 0.4])
 
 
+def test_samples_do_not_depend_on_the_basis_lapack_picks_for_equal_eigenvalues():
+    """C with a 3-fold eigenvalue: another orthonormal basis of that eigenspace (as
+    another CPU's LAPACK may return) must give the same candidates, up to rounding."""
+    from gaitopt.optim.race_cma import Distribution
+
+    dist = Distribution.start(np.full(4, 0.5), 0.1)
+    dist.C = np.diag([2.0, 1.0, 1.0, 1.0])
+    B, D = dist.factor()
+    angle = 0.7  # a rotation of two eigenvectors of eigenvalue 1 (eigh sorts D ascending)
+    pair = np.flatnonzero(np.isclose(D, 1.0))[:2]
+    rotation = np.eye(4)
+    rotation[np.ix_(pair, pair)] = [
+        [math.cos(angle), -math.sin(angle)],
+        [math.sin(angle), math.cos(angle)],
+    ]
+    other = Distribution.start(np.full(4, 0.5), 0.1)
+    other.C = dist.C.copy()
+    other.factor = lambda: (B @ rotation, D)  # what the other LAPACK returns
+    np.testing.assert_allclose(B @ rotation @ np.diag(D**2) @ (B @ rotation).T, dist.C, atol=1e-15)
+    a = dist.sample(np.random.default_rng(3), 6)
+    b = other.sample(np.random.default_rng(3), 6)
+    assert np.max(np.abs(a - b)) < 1e-12
+
+
 def test_cma_core_converges_on_the_noise_free_sphere():
     sphere = make_problem("sphere", 8)
     opt = registry.create("race-cma", n_dims=8, budget=800, seed=0, x0=sphere.x_init)

@@ -161,10 +161,20 @@ class Distribution:
         return B, np.sqrt(np.maximum(eigval, 1e-20))
 
     def sample(self, rng: np.random.Generator, lam: int) -> np.ndarray:
-        """lambda candidates, shape (lambda, N), reflected into the box."""
+        """lambda candidates, shape (lambda, N), reflected into the box.
+
+        x_k = m + sigma C^(1/2) z_k with the symmetric root C^(1/2) = B diag(D) B^T,
+        not B D z_k: after the first generations C (a rank-mu update of I) has equal
+        eigenvalues, whose eigenvectors B LAPACK may return in any basis, and which
+        basis depends on the CPU's BLAS kernels (the study's race-cma runs, made on
+        another machine, replayed here with other samples from trial 13 on). The
+        root is the same matrix whatever the basis, so a run replays on any machine
+        up to rounding; the distribution N(m, sigma^2 C) is the same.
+        """
         B, D = self.factor()
+        root = (B * D) @ B.T  # symmetric: C^(1/2)
         z = rng.standard_normal((lam, self.m.size))
-        return reflect(self.m + self.sigma * (z * D) @ B.T)
+        return reflect(self.m + self.sigma * z @ root)
 
     def update(self, xs: np.ndarray, values: np.ndarray, p: CMAParams, sigma_max: float) -> None:
         """One CMA-ES generation from candidates ``xs`` (lambda, N) and their ``values``.
