@@ -35,8 +35,11 @@ fi
 for group in fig3 fig2 peers; do
     run experiment "$group" --workers "$WORKERS" --db "$DB"
 done
+# params does not need the re-evaluations: a group whose replay fails (its message is
+# in the log) does not keep the machine idle until someone looks.
 for group in fig2 peers; do
-    run reevaluate --group "$group" --at 200 1000 --workers "$WORKERS" --db "$DB"
+    run reevaluate --group "$group" --at 200 1000 --workers "$WORKERS" --db "$DB" ||
+        echo "[study] $(date -u +%FT%TZ) reevaluate --group $group failed (above); going on"
 done
 run experiment params --workers "$WORKERS" --db "$DB"
 echo "[study] $(date -u +%FT%TZ) done"
