@@ -293,7 +293,6 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
     request_file = tmp_path / "next.json"
     args = ["--db", str(db)]
     kills = landed = stored_then_killed = 0
-    started = time.monotonic()
 
     # a command's time, measured here: kills fall from its first third (Python's
     # imports) to its end (where it works on the database)
@@ -320,7 +319,9 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
         is None
     ):
         pass
-    while time.monotonic() - started < 120:
+    # a bound on the operator's commands, not on wall time (a loaded machine is slow,
+    # not wrong): each trial needs a next and a record, each killed at most a few times
+    for _ in range(40 * TRIALS):
         request_file.unlink(missing_ok=True)
         if maybe_killed(["robot", "next", "jupp", *args, "--out", str(request_file)]) is None:
             continue

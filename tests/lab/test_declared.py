@@ -214,8 +214,11 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
     while maybe_killed(["robot", "start", "quintic", *args, "--config", str(config)]) is None:
         pass
     request_file = tmp_path / "next.json"
-    started = time.monotonic()
-    while len(stored_trials(db, "quintic")) < trials and time.monotonic() - started < 90:
+    # a bound on the operator's commands, not on wall time (a loaded machine is slow,
+    # not wrong)
+    for _ in range(40 * trials):
+        if len(stored_trials(db, "quintic")) >= trials:
+            break
         if rng.random() < 0.3:  # program mode for a trial
             maybe_killed(
                 ["robot", "run", "quintic", *args, "--driver", DRIVER, "--max-trials", "1"]
