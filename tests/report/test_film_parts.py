@@ -113,3 +113,24 @@ def test_fig5_shares_one_y_range_that_clips_only_outliers():
     assert lo < 1.1 and hi > 1.3  # every typical value inside, with a margin
     assert lo > -50.0  # the outlier is clipped (drawn at the edge)
     assert figures.fitness_limits([a]) == figures.fitness_limits([run(typical)])
+
+
+def test_a_long_title_is_wrapped_inside_the_figure():
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from gaitopt.report import figures
+
+    long = (
+        "Peers on P1 (Fig. 2's protocol): CMA-ES, Optuna TPE, Nevergrad TBPSA, "
+        "and gaitopt's race-cma, with a few more words to be sure"
+    )
+    for width_in in (5.0, 8.0):
+        fig = Figure(figsize=(width_in, 4.2), dpi=figures.DPI, layout="constrained")
+        ax = fig.add_subplot()
+        title = ax.set_title(figures.title_lines(long, width_in), fontsize=9)
+        fig.canvas.draw()
+        box, page = title.get_window_extent(), fig.bbox
+        assert page.x0 <= box.x0 and box.x1 <= page.x1  # no letter cut at either edge
+    assert figures.title_lines(long, 5.0).replace("\n", " ") == long  # nothing dropped
+    assert figures.title_lines("Fig. 2", 5.0) == "Fig. 2"

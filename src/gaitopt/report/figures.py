@@ -16,6 +16,7 @@ matplotlib is imported inside each function, through its object-oriented API onl
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -68,6 +69,19 @@ def _leg_colour(sign: int) -> str:
     return "#d62728" if sign < 0 else "#1f77b4"
 
 
+TITLE_CHARS_PER_INCH = 14
+"""Characters of a 9 pt title that fit in an inch of figure width, with room to spare."""
+
+
+def title_lines(text: str, width_in: float) -> str:
+    """``text`` wrapped onto lines that fit a figure ``width_in`` inches wide (9 pt).
+
+    A description longer than the figure is wide would otherwise be cut at both
+    edges of the saved picture.
+    """
+    return "\n".join(textwrap.wrap(text, max(20, int(TITLE_CHARS_PER_INCH * width_in))))
+
+
 def _figure(width_in: float, height_in: float) -> Any:
     from matplotlib.figure import Figure
 
@@ -116,7 +130,8 @@ def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = No
     from matplotlib.patches import Patch
 
     runs = list(experiment.runs)
-    fig = _figure(max(5.0, 1.0 + 0.9 * len(runs)), 4.2)
+    width_in = max(5.0, 1.0 + 0.9 * len(runs))
+    fig = _figure(width_in, 4.2)
     ax = fig.add_subplot()
     data = [np.asarray(r.reeval_fitness, dtype=float) for r in runs]
     colours = ["#bbbbbb" if is_reference(r.configuration) else _box_colour(r) for r in runs]
@@ -182,7 +197,9 @@ def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = No
             framealpha=0.9,
         )
     ax.grid(axis="y", alpha=0.3)
-    ax.set_title(title or experiment.description or experiment.name, fontsize=9)
+    ax.set_title(
+        title_lines(title or experiment.description or experiment.name, width_in), fontsize=9
+    )
     return _save(fig, path)
 
 
