@@ -44,9 +44,13 @@ def test_peers_run_fig2s_protocol_problem_start_and_seed():
     groups = cfg.builtin_groups()
     fig2 = {c.name: c for c in groups["fig2"].configurations}
     peers = groups["peers"].configurations
-    assert [c.optimizer.method for c in peers] == ["cmaes", "optuna-tpe", "nevergrad", "race-cma"]
+    methods = [c.optimizer.method for c in peers]
+    assert methods == ["cmaes", "optuna-tpe", "nevergrad", "race-cma", "race-cma"]
     for c in peers:
         for field in ("budget_trials", "parameter_set", "trial", "protocol", "seed", "start"):
+            if (c.name, field) == ("race-cma-200", "budget_trials"):
+                assert c.budget_trials == 200  # what a team with 200 trials tells it
+                continue
             assert getattr(c, field) == getattr(fig2["pgrl2"], field), (c.name, field)
     policy = {c.name: c.optimizer.settings_dict()["samples_per_vector"] for c in peers[:3]}
     assert policy == {"cmaes": 3, "optuna-tpe": 3, "nevergrad-tbpsa": 1}

@@ -435,3 +435,68 @@ def test_the_parquet_export_types_their_columns(finished, tmp_path):
     assert str(table.schema.field("rank").type) == "int64"
     assert str(table.schema.field("chosen_mean").type) == "double"
     assert str(table.schema.field("kind").type) == "string"
+
+
+def test_a_fall_in_an_extra_reevaluation_is_read_back_as_one(finished, tmp_path):
+    path = tmp_path / "copy.sqlite"
+    conn = sqlite3.connect(path)
+    source = sqlite3.connect(finished[0])
+    source.backup(conn)
+    source.close()
+    [(rowid, outcome)] = conn.execute(
+        "SELECT rowid, outcome FROM extra_reevals WHERE run='r-pso' AND kind='recommended' "
+        "AND at_trials=20 ORDER BY rowid LIMIT 1"
+    ).fetchall()
+    fallen = {**json.loads(outcome), "fell": True}  # as the simulated robot reports it
+    conn.execute(
+        "UPDATE extra_reevals SET outcome=?, fell=1 WHERE rowid=?", (json.dumps(fallen), rowid)
+    )
+    conn.commit()
+    conn.close()
+    with open_store(path, read_only=True) as store:
+        rec = reevaluate.reevaluated(store, "r-pso", "recommended", 20)
+        untouched = reevaluate.reevaluated(store, "r-pso", "recommended", 60)
+    assert sum(r.fell for r in rec) == 1 and rec[0].fell
+    assert not any(r.fell for r in untouched)
+
+
+MIXED_TOML = """
+[defaults]
+budget_trials = 40
+problem = { name = "cliff", n_dims = 3 }
+protocol = { episodes = 1, top_k = 2, reevals = 2 }
+start = "random"
+
+[[configuration]]
+name = "m-long"
+optimizer = { method = "random" }
+
+[[configuration]]
+name = "m-short"
+budget_trials = 20
+optimizer = { method = "random" }
+"""
+
+
+def test_a_group_of_two_budgets_takes_each_n_where_it_fits(tmp_path, capsys):
+    toml = tmp_path / "m.toml"
+    toml.write_text(MIXED_TOML)
+    db = tmp_path / "m.sqlite"
+    assert gaitopt("experiment", str(toml), "--db", str(db)) == 0
+    capsys.readouterr()
+    again = ["reevaluate", "--db", str(db), "--group", str(toml), "--workers", "1"]
+    assert main([*again, "--at", "20", "40"]) == 0
+    err = capsys.readouterr().err
+    assert "run 'm-short' has 20 trials per episode: --at 40 left out for it" in err
+    with open_store(db, read_only=True) as store:
+        short = {(r.kind, r.at_trials) for r in store.extra_reevals("m-short")}
+        long = {(r.kind, r.at_trials) for r in store.extra_reevals("m-long")}
+    assert short == {("recommended", 20)}  # its K best at 20 are the protocol's own
+    assert long == {("recommended", 20), ("top-k", 20), ("recommended", 40)}
+    before = rows(db)
+    assert main([*again, "--at", "41"]) == 2  # above every run's budget
+    err = capsys.readouterr().err
+    assert "above every run's budget" in err and "Traceback" not in err
+    assert main(["reevaluate", "--db", str(db), "--run", "m-short", "--at", "40"]) == 2
+    assert "run 'm-short' has 20 trials per episode; give n in [1, 20]" in capsys.readouterr().err
+    assert rows(db) == before

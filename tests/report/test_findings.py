@@ -268,6 +268,18 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     )
     [row] = [r for r in rows if r.startswith("| 200 | its recommendation | pso2 ")]
     assert f"{np.median(values):.3f} [" in row
+    # the chooser's own estimate against what its gait did again: the winner's curse
+    assert all(r.chosen_mean is not None for r in rec + top)
+    optimism = findings.estimate_optimism(rec)
+    by_hand = np.median(
+        [
+            np.mean([r.chosen_mean for r in rec if r.episode == e])
+            - np.mean([r.fitness for r in rec if r.episode == e])
+            for e in range(3)
+        ]
+    )
+    assert optimism == pytest.approx(by_hand)
+    assert f"| {optimism:+.3f} |" in row
     # the runs table adds what reevaluate cost, which its other columns leave out
     assert "gaitopt reevaluate: trials, core-hours" not in before
     runs = out.split("## The runs")[1].splitlines()
@@ -388,3 +400,63 @@ def test_findings_compares_race_cma_with_the_best_peer_of_its_group(tmp_path, ca
     row = next(line for line in own.splitlines() if line.startswith("| 240 |"))
     # the group is the peers, so pso2 is the best peer and there is no paper method
     assert "| pso2: " in row and row.endswith(" | – | – |")
+
+
+def test_the_teams_table_counts_the_falls_of_the_chosen_gaits(tiny_db, tmp_path):
+    import shutil
+    import sqlite3
+
+    from gaitopt.experiments import reevaluate
+
+    db = tmp_path / "fallen.sqlite"
+    shutil.copyfile(tiny_db, db)
+    with sqlite3.connect(db) as conn:  # one re-evaluation falls, one blows up
+        rows = conn.execute(
+            "SELECT rowid FROM trials WHERE run='pgrl-pr' AND phase='reeval' ORDER BY rowid"
+        ).fetchall()
+        conn.execute("UPDATE trials SET fell=1 WHERE rowid=?", rows[0])
+        conn.execute("UPDATE trials SET fell=0, reason='unstable' WHERE rowid=?", rows[-1])
+    with open_store(db, read_only=True) as store:
+        budget = next(i for i in store.runs() if i.name == "pgrl-pr").identity["budget_trials"]
+        top = reevaluate.reevaluated(store, "pgrl-pr", "top-k", budget)
+        other = reevaluate.reevaluated(store, "pgrl-nopr", "top-k", budget)
+        means = {i.episode_mean for i in store.individuals("pgrl-pr")}
+    assert {r.chosen_mean for r in top} == means  # the K best's means over their search
+    assert len(top) == len(rows) and sum(r.fell for r in top) == 2
+    assert not any(r.fell for r in other)
+    entry = findings.TeamEntry("pgrl-pr", "top-k", budget, (1.2, 1.3), "fig2", 2, len(top))
+    [row] = findings.team_table([entry]).splitlines()[2:]
+    assert f"| 2 of {len(top)} | – | **leader** |" in row  # no estimate given: none shown
+
+
+def test_estimate_optimism_leaves_out_episodes_without_an_estimate():
+    from gaitopt.experiments.reevaluate import Reevaluated
+
+    def rows(episode, estimate, values):
+        return [
+            Reevaluated(episode, 0, i, (0.5,), v, False, estimate) for i, v in enumerate(values)
+        ]
+
+    lucky = rows(0, 1.5, [1.2, 1.4]) + rows(1, 1.4, [1.3, 1.3]) + rows(2, 1.0, [1.0, 1.2])
+    assert findings.estimate_optimism(lucky) == pytest.approx(0.1)  # median of 0.2, 0.1, -0.1
+    assert findings.estimate_optimism(rows(0, None, [1.0]) + rows(1, math.nan, [1.0])) is None
+    some = rows(0, None, [1.0]) + rows(1, 1.5, [1.0, 1.2])
+    assert findings.estimate_optimism(some) == pytest.approx(0.4)
+
+
+def test_a_configuration_of_own_method_with_another_budget_is_own_not_a_peer():
+    values = np.linspace(1.40, 1.49, E)
+
+    def entry(run, shift, method):
+        return findings.TeamEntry(
+            run, "recommended", 200, tuple(values + shift), "peers", method=method
+        )
+
+    read_off = entry("race-cma", 0.0, "race-cma")
+    own_200 = entry("race-cma-200", 0.1, "race-cma")  # budget 200: it races its last trials
+    cma = entry("cmaes", -0.05, "cmaes")
+    rows = findings.own_comparisons([read_off, own_200, cma])
+    assert [r.own for r in rows] == [read_off, own_200]
+    assert all(r.peer is cma for r in rows)  # never the best "peer" of the other
+    table = findings.own_table([read_off, own_200, cma]).splitlines()
+    assert table[3].startswith(f"| 200 | its recommendation | race-cma-200: {own_200.median:.3f} |")

@@ -823,7 +823,12 @@ def reevaluate_command(args: argparse.Namespace) -> int:
     """``gaitopt reevaluate --db DB (--run R | --group G) [--at N ...]``."""
     with open_store(args.db, read_only=True) as store:  # every check before a write
         targets = _reevaluation_targets(store, args)
-        at = reevaluate.check_at(targets, args.at)
+        notes: list[str] | None = [] if args.group else None  # a group may mix budgets
+        at = reevaluate.check_at(targets, args.at, notes=notes)
+        targets = [t for t in targets if t.run in at]
+        if not args.quiet:
+            for note in notes or ():
+                print(f"gaitopt: {note}", file=sys.stderr)
         planned = reevaluate.plan(store, targets, at, reevals=args.reevals)
     executor = make_executor(workers=args.workers, scheduler=args.scheduler)
     try:

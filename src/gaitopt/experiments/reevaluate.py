@@ -240,23 +240,38 @@ def left_out(info: RunInfo) -> str:
     return f"run {info.name!r} is a hand-tuned reference (no search); left out"
 
 
-def check_at(targets: Sequence[Target], at: Sequence[int] | None) -> dict[str, tuple[int, ...]]:
+def check_at(
+    targets: Sequence[Target], at: Sequence[int] | None, *, notes: list[str] | None = None
+) -> dict[str, tuple[int, ...]]:
     """The n of every run: ``at`` (default: the run's budget), each in [1, budget].
 
+    ``notes``: for a group whose runs have different budgets. Where given, an n above a
+    run's budget is left out for that run with a note appended (a run left with no n
+    is left out entirely); where None, it is refused.
+
     Raises:
-        ReevaluateError: an n outside a run's budget.
+        ReevaluateError: an n below 1, an n above a run's budget (without ``notes``),
+            or no run left with any n.
     """
     out = {}
     for t in targets:
         budget = t.plan.config.budget_trials
         wanted = tuple(sorted(set(at))) if at else (budget,)
         for n in wanted:
-            if not 1 <= n <= budget:
+            if n < 1 or (n > budget and notes is None):
                 raise ReevaluateError(
                     f"--at {n}: run {t.run!r} has {budget} trials per episode; "
                     f"give n in [1, {budget}]"
                 )
-        out[t.run] = wanted
+        kept = tuple(n for n in wanted if n <= budget)
+        if notes is not None and kept != wanted:
+            beyond = ", ".join(str(n) for n in wanted if n > budget)
+            what = "left out for it" if kept else "so the run is left out"
+            notes.append(f"run {t.run!r} has {budget} trials per episode: --at {beyond} {what}")
+        if kept:
+            out[t.run] = kept
+    if not out:
+        raise ReevaluateError(f"--at {', '.join(map(str, at or ()))}: above every run's budget")
     return out
 
 
@@ -480,6 +495,10 @@ class Reevaluated:
     repetition: int
     x: tuple[float, ...]
     fitness: float
+    fell: bool = False
+    """The robot fell (or the simulation became unstable) in this trial."""
+    chosen_mean: float | None = None
+    """The chooser's own estimate of the vector's fitness (:attr:`Choice.mean`)."""
 
 
 def reevaluated(store: Store, run: str, kind: str, at_trials: int) -> list[Reevaluated]:
@@ -493,15 +512,26 @@ def reevaluated(store: Store, run: str, kind: str, at_trials: int) -> list[Reeva
         raise ValueError(f"no run called {run!r}")
     if kind == TOP_K and at_trials == info.identity.get("budget_trials"):
         fitness = store.reeval_fitness(run)
+        falls = store.reeval_falls(run)
         found = [
-            Reevaluated(ind.episode, ind.rank, rep, ind.x, f)
+            Reevaluated(
+                ind.episode, ind.rank, rep, ind.x, f, (individual, rep) in falls, ind.episode_mean
+            )
             for ind in store.individuals(run)
             for (individual, rep), f in fitness.items()
             if individual == ind.individual
         ]
         return sorted(found, key=lambda r: (r.episode, r.rank, r.repetition))
     return [
-        Reevaluated(r.episode, r.rank, r.repetition, r.x, r.fitness)
+        Reevaluated(
+            r.episode,
+            r.rank,
+            r.repetition,
+            r.x,
+            r.fitness,
+            bool(r.outcome.get("fell")) or r.outcome.get("reason") == "unstable",
+            r.chosen_mean,
+        )
         for r in store.extra_reevals(run, kind, at_trials)
     ]
 

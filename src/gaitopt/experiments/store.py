@@ -712,6 +712,18 @@ class Store:
             )
         }
 
+    def reeval_falls(self, run: str) -> set[tuple[int, int]]:
+        """The stored re-evaluations in which the robot fell (or the simulation became
+        unstable), as (individual, repetition)."""
+        return {
+            (i, r)
+            for i, r in self._conn.execute(
+                "SELECT individual, repetition FROM trials WHERE run=? AND phase='reeval' "
+                "AND (fell=1 OR reason='unstable')",
+                (run,),
+            )
+        }
+
     def iter_trials(self, run: str | None = None) -> Iterator[dict[str, Any]]:
         """Every stored trial as a flat dict (for export), ordered by run and position.
 

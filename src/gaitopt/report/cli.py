@@ -424,5 +424,18 @@ def _team_entries(store: Any, experiments: list[Any]) -> list[Any]:
                         rows = reevaluate.reevaluated(store, run.name, kind, n)
                         if rows:
                             values = findings.episode_values(kind, rows)
-                            entries.append(findings.TeamEntry(run.name, kind, n, values, e.name))
+                            falls = sum(r.fell for r in rows)
+                            entries.append(
+                                findings.TeamEntry(
+                                    run.name,
+                                    kind,
+                                    n,
+                                    values,
+                                    e.name,
+                                    falls,
+                                    len(rows),
+                                    findings.estimate_optimism(rows),
+                                    run.identity["optimizer"]["method"],
+                                )
+                            )
     return entries

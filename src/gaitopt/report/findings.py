@@ -617,7 +617,15 @@ TEAM_AT_TRIALS = (200,)
 """The earlier budget the team's table reads off the same runs (besides each run's own)."""
 
 OWN_METHOD = "race-cma"
-"""gaitopt's own method (docs/optimizers.md), a configuration of the ``peers`` group."""
+"""gaitopt's own method (docs/optimizers.md): its registry name, and the name of its
+configuration in the ``peers`` group."""
+
+
+def is_own(entry: TeamEntry, own: str = OWN_METHOD) -> bool:
+    """Whether ``entry`` is a run of gaitopt's own method (by configuration or method)."""
+    return entry.run == own or entry.method == own
+
+
 PAPER_GROUP, PEERS_GROUP = TEAM_GROUPS
 
 
@@ -636,6 +644,15 @@ class TeamEntry:
     values: tuple[float, ...]
     group: str = ""
     """The group it was run in (``fig2``: a paper method, ``peers``: a peer or ours)."""
+    falls: int = 0
+    """Re-evaluations (of all its episodes) in which the robot fell, of ``reevals``."""
+    reevals: int = 0
+    optimism: float | None = None
+    """How far the chooser's own estimate lies above what its gait does again
+    (:func:`estimate_optimism`); None where it gave none."""
+    method: str = ""
+    """The optimiser's registry name (a configuration of :data:`OWN_METHOD` with another
+    budget is gaitopt's own method too)."""
 
     @property
     def median(self) -> float:
@@ -653,6 +670,25 @@ def episode_values(kind: str, reevaluated: Sequence[Reevaluated]) -> tuple[float
         by_episode.setdefault(r.episode, []).append(r.fitness)
     pick = np.mean if kind == "recommended" else np.median
     return tuple(float(pick(v)) for _, v in sorted(by_episode.items()))
+
+
+def estimate_optimism(reevaluated: Sequence[Reevaluated]) -> float | None:
+    """The median over episodes of (the chooser's own estimate of its chosen vectors
+    minus the mean of their re-evaluations): the winner's curse, in fitness units.
+
+    Per episode: the mean of ``chosen_mean`` over its rows (each vector's R rows carry
+    its estimate, so every vector weighs the same) minus the mean of their fitness.
+    Episodes whose chooser gave no estimate are left out; None if none gave one.
+    """
+    gaps: dict[int, tuple[list[float], list[float]]] = {}
+    for r in reevaluated:
+        if r.chosen_mean is not None and math.isfinite(r.chosen_mean):
+            estimates, values = gaps.setdefault(r.episode, ([], []))
+            estimates.append(r.chosen_mean)
+            values.append(r.fitness)
+    if not gaps:
+        return None
+    return float(np.median([np.mean(e) - np.mean(v) for e, v in gaps.values()]))
 
 
 @dataclass(frozen=True)
@@ -710,14 +746,14 @@ def own_comparisons(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> list
     """An :class:`OwnComparison` per (kind, budget) at which ``own`` has values."""
     out = []
     for mine in entries:
-        if mine.run != own or len(mine.values) < 2:
+        if not is_own(mine, own) or len(mine.values) < 2:
             continue
         same = [
             e
             for e in entries
             if (e.kind, e.at_trials) == (mine.kind, mine.at_trials) and len(e.values) >= 2
         ]
-        peers = [e for e in same if e.group == PEERS_GROUP and e.run != own]
+        peers = [e for e in same if e.group == PEERS_GROUP and not is_own(e, own)]
         paper = [e for e in same if e.group == PAPER_GROUP]
         best = [max(g, key=lambda e: e.median) if g else None for g in (peers, paper)]
         tests = [
@@ -743,6 +779,7 @@ def own_table(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> str:
         f"| best paper method | {own} ahead: P(A > B), p, p (Holm) |",
         "|---|---|---|---|---|---|---|",
     ]
+    named = len({r.own.run for r in rows}) > 1  # configurations of it with other budgets
 
     def other(e: TeamEntry | None, t: stats.UTest | None) -> str:
         if e is None or t is None:
@@ -752,7 +789,9 @@ def own_table(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> str:
     for r in rows:
         how = "its recommendation" if r.own.kind == "recommended" else "the protocol's K best"
         lines.append(
-            f"| {r.own.at_trials} | {how} | {r.own.median:.3f} | "
+            f"| {r.own.at_trials} | {how} | "
+            + (f"{r.own.run}: " if named else "")
+            + f"{r.own.median:.3f} | "
             f"{other(r.peer, r.versus_peer)} | {other(r.paper, r.versus_paper)} |"
         )
     return "\n".join(lines)
@@ -783,8 +822,9 @@ def team_table(entries: Sequence[TeamEntry]) -> str:
     against the leader (markdown)."""
     lines = [
         "| budget | gait chosen by | method | episodes | median of episode values [quartiles] "
+        "| falls in the re-evaluations | its own estimate minus the re-evaluations "
         "| against the leader: p (Holm) |",
-        "|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for t in team_tests(entries):
         e = t.entry
@@ -793,6 +833,7 @@ def team_table(entries: Sequence[TeamEntry]) -> str:
         how = "its recommendation" if e.kind == "recommended" else "the protocol's K best"
         lines.append(
             f"| {e.at_trials} | {how} | {e.run} | {len(e.values)} | "
-            f"{e.median:.3f} [{q1:.3f}, {q3:.3f}] | {versus} |"
+            f"{e.median:.3f} [{q1:.3f}, {q3:.3f}] | {e.falls} of {e.reevals} | "
+            f"{'–' if e.optimism is None else f'{e.optimism:+.3f}'} | {versus} |"
         )
     return "\n".join(lines)
