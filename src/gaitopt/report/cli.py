@@ -431,11 +431,11 @@ def _team_entries(store: Any, experiments: list[Any]) -> list[Any]:
                                     kind,
                                     n,
                                     values,
-                                    e.name,
-                                    falls,
-                                    len(rows),
-                                    findings.estimate_optimism(rows),
-                                    run.identity["optimizer"]["method"],
+                                    group=e.name,
+                                    falls=falls,
+                                    reevals=len(rows),
+                                    optimism=findings.estimate_optimism(rows),
+                                    method=run.identity["optimizer"]["method"],
                                 )
                             )
     return entries
