@@ -46,7 +46,13 @@ from gaitopt.experiments.engine import (
 from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import make_objective
 from gaitopt.experiments.protocol import Summary, summarize, top_individuals
-from gaitopt.experiments.store import ExtraReeval, RunInfo, Store, TrialRecord
+from gaitopt.experiments.store import (
+    ExtraReeval,
+    RunInfo,
+    Store,
+    TrialRecord,
+    counts_as_fall,
+)
 from gaitopt.numbering import shown
 from gaitopt.optim.base import Optimizer
 
@@ -529,7 +535,7 @@ def reevaluated(store: Store, run: str, kind: str, at_trials: int) -> list[Reeva
             r.repetition,
             r.x,
             r.fitness,
-            bool(r.outcome.get("fell")) or r.outcome.get("reason") == "unstable",
+            counts_as_fall(r.outcome.get("fell"), r.outcome.get("reason")),
             r.chosen_mean,
         )
         for r in store.extra_reevals(run, kind, at_trials)

@@ -44,6 +44,16 @@ OUTCOME_COLUMNS = (
     "top_speed_mps",
 )
 
+
+def counts_as_fall(fell: Any, reason: Any) -> bool:
+    """Whether a stored trial counts as a fall: the robot fell, or the simulation became
+    unstable (stores written before the trial function set ``fell`` for it say so only
+    in ``reason``). ``_FALL_SQL`` is the same test in SQL."""
+    return bool(fell) or reason == "unstable"
+
+
+_FALL_SQL = "(fell=1 OR reason='unstable')"
+
 _SCHEMA = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE runs (
@@ -719,7 +729,7 @@ class Store:
             (i, r)
             for i, r in self._conn.execute(
                 "SELECT individual, repetition FROM trials WHERE run=? AND phase='reeval' "
-                "AND (fell=1 OR reason='unstable')",
+                f"AND {_FALL_SQL}",
                 (run,),
             )
         }

@@ -22,7 +22,7 @@ import numpy as np
 from gaitopt import params as gait_params
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.results import RunResult, run_result
-from gaitopt.experiments.store import REEVAL, SEARCH, Store
+from gaitopt.experiments.store import REEVAL, SEARCH, Store, counts_as_fall
 from gaitopt.numbering import shown
 from gaitopt.report.labels import label_for
 from gaitopt.space import space_from_json
@@ -224,7 +224,7 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
                 SearchPoint(
                     int(r["trial_index"]),
                     float(r["fitness"]),
-                    bool(r["fell"]) or r["reason"] == "unstable",
+                    counts_as_fall(r["fell"], r["reason"]),
                     tuple(json.loads(r["x"])),
                     r["reason"] or "",
                 )
@@ -238,7 +238,7 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
                     float(r["fitness"]),
                     None if r["params"] is None else json.loads(r["params"]),
                     None if r.get("speed_mps") is None else float(r["speed_mps"]),
-                    bool(r.get("fell")) or r.get("reason") == "unstable",
+                    counts_as_fall(r.get("fell"), r.get("reason")),
                 )
             )
     finished = sorted(rows, key=lambda r: r["finished_utc"])
