@@ -206,3 +206,36 @@ def test_report_is_updated_after_more_trials(tiny_db, tmp_path):
     need_module("imageio_ffmpeg")
     chromium()
     _notes_match_the_data(_dom(out / "tiny.html", tmp_path), db)  # now two episodes each
+
+
+def test_a_running_experiment_before_its_first_reevaluation_has_no_box_plot(tiny_db, tmp_path):
+    """Mid-search (trials stored, nothing re-evaluated): the page says so, and a box plot
+    left by an earlier report is removed rather than shown with stale data."""
+    need_module("matplotlib")
+    db = tmp_path / "running.sqlite"
+    with sqlite3.connect(tiny_db) as src, sqlite3.connect(db) as dst:
+        src.backup(dst)
+    with sqlite3.connect(db) as conn:  # the store as the engine leaves it mid-search
+        conn.execute("DELETE FROM trials WHERE phase = 'reeval'")
+        conn.execute("DELETE FROM individuals")
+        conn.execute("UPDATE episodes SET status = 'running'")
+    out = tmp_path / "report"
+    stale = out / "tiny" / "boxplot.png"
+    stale.parent.mkdir(parents=True)
+    stale.write_bytes(b"an earlier report's plot")
+    result = subprocess.run(
+        gaitopt_command("report", "--db", str(db), "--out", str(out), "--no-video", "--quiet"),
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env=headless_env(),
+    )
+    assert result.returncode == 0, result.stderr
+    text = (out / "tiny.html").read_text()
+    assert "No box plots yet" in text
+    assert "boxplot.png" not in text
+    assert not stale.exists()
+    assert sorted(p.name for p in (out / "tiny").glob("fig5-*.png")) == [
+        "fig5-pgrl-nopr.png",
+        "fig5-pgrl-pr.png",
+    ]

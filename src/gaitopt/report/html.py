@@ -259,6 +259,13 @@ def _box_section(experiment: rdata.Experiment, image: str) -> str:
     )
 
 
+NO_REEVALS_YET = (
+    "No box plots yet: no episode has been re-evaluated (the protocol re-evaluates an "
+    "episode's K best individuals R times once its search ends). The search so far is "
+    "in Fig. 5 below."
+)
+"""What the page says in place of the box plots while no run has re-evaluations."""
+
 MIN_EPISODES_FOR_TEST = 2
 """The episode-level U test is shown only between configurations with this many."""
 
@@ -681,12 +688,17 @@ def write_page(
     folder = out_dir / slug
     folder.mkdir(parents=True, exist_ok=True)
     images: list[Path] = []
-    progress(f"{experiment.name}: box plots")
-    box = figures.box_plot(experiment, folder / "boxplot.png")
-    images.append(box)
-    box_html = _img(
-        box, "box plots of the re-evaluated fitness", settings.embed, out_dir, scale=0.5
-    )
+    box_path = folder / "boxplot.png"
+    if any(r.reeval_fitness for r in experiment.runs):
+        progress(f"{experiment.name}: box plots")
+        box = figures.box_plot(experiment, box_path)
+        images.append(box)
+        box_html = _img(
+            box, "box plots of the re-evaluated fitness", settings.embed, out_dir, scale=0.5
+        )
+    else:  # a running experiment before its first episode ends: nothing to draw yet
+        box_path.unlink(missing_ok=True)  # an earlier report's plot would show stale data
+        box_html = f'<p class="note">{NO_REEVALS_YET}</p>'
     body = [
         f"<h1>{_e(experiment.name)}</h1>",
         f"<p>{_e(experiment.description)}</p>" if experiment.description else "",
