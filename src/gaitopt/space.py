@@ -48,9 +48,16 @@ RESERVED_NAMES = frozenset(
         "duration_s",
         "worker",
         "finished_utc",
+        # the extra re-evaluations' own (gaitopt reevaluate)
+        "kind",
+        "at_trials",
+        "rank",
+        "chosen_mean",
+        "chosen_samples",
     }
 )
-"""Columns of ``gaitopt export`` besides the parameters: no parameter may take one."""
+"""Columns of ``gaitopt export`` besides the parameters: no parameter may take one
+(tests/experiments/test_reevaluate.py checks this against an export's columns)."""
 
 
 @dataclass(frozen=True)

@@ -424,6 +424,24 @@ def test_the_csv_export_carries_them_after_the_trials(finished, tmp_path):
     assert search["kind"] == search["at_trials"] == search["rank"] == ""
 
 
+def test_no_declared_parameter_may_take_an_export_column(finished, tmp_path):
+    """A user's parameter named like a column the export writes (``rank`` of an extra
+    re-evaluation, say) would overwrite it: every such column is refused as a name."""
+    from gaitopt.experiments.export import rows as export_rows
+    from gaitopt.params import PARAMETERS
+    from gaitopt.space import RESERVED_NAMES, DeclaredParameter, check_parameter
+
+    db, _ = finished
+    with open_store(db, read_only=True) as store:
+        columns, data = export_rows(store)
+    assert any(r["phase"] == "extra-reeval" for r in data)
+    own = set(columns) - {p.name for p in PARAMETERS}
+    assert own <= RESERVED_NAMES, own - RESERVED_NAMES
+    for name in sorted(own):
+        with pytest.raises(ValueError, match="column of gaitopt export"):
+            check_parameter(DeclaredParameter(name, "1", 0.0, 1.0, 0.5))
+
+
 def test_the_parquet_export_types_their_columns(finished, tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
     db, _ = finished
