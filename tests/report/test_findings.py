@@ -460,3 +460,59 @@ def test_a_configuration_of_own_method_with_another_budget_is_own_not_a_peer():
     assert all(r.peer is cma for r in rows)  # never the best "peer" of the other
     table = findings.own_table([read_off, own_200, cma]).splitlines()
     assert table[3].startswith(f"| 200 | its recommendation | race-cma-200: {own_200.median:.3f} |")
+
+
+def params_experiment(base, rng, centres, *, unfinished=()):
+    """A params group: P1 with episodes around 1.0 to 1.1, the others around ``centres``."""
+    ref = np.linspace(1.0, 1.1, E)
+    runs = [crafted(base, "P1", episodes_around(rng, ref))]
+    for name, shift in centres.items():
+        done = E - 1 if name in unfinished else E
+        runs.append(crafted(base, name, episodes_around(rng, ref + shift), done=done))
+    return data.Experiment("params", "", "params.toml", tuple(runs))
+
+
+def test_every_parameter_set_is_read_against_p1_with_holm_over_the_table(base_run):
+    rng = np.random.default_rng(7)
+    centres = {"P1+a": 0.5, "P1-b": -0.5, "P1-c": 0.0005, "P1+d": 0.5}
+    experiment = params_experiment(base_run, rng, centres, unfinished={"P1+d"})
+    ref, rows = findings.against_reference(experiment)
+    assert ref.configuration == "P1"
+    by_name = {r.side.configuration: r for r in rows}
+    assert list(by_name) == list(centres)  # the file's order, P1 left out
+    assert by_name["P1+a"].reading == "ahead of P1"
+    assert by_name["P1-b"].reading == "behind P1"
+    assert by_name["P1-c"].reading == "level with P1"
+    assert by_name["P1+d"].reading == "no reading yet"
+    assert "P1+d: 9/10 episodes" in by_name["P1+d"].note
+    # Holm over the table's four comparisons, the unfinished one's tested all the same
+    raw = [by_name[n].episodes.p_value for n in centres]
+    assert [by_name[n].episodes.p_holm for n in centres] == pytest.approx(stats.holm(raw))
+    assert by_name["P1+a"].episodes.p_holm == pytest.approx(
+        min(1.0, 4 * by_name["P1+a"].episodes.p_value)
+    )
+    # P1-b's episodes lie below every one of P1's
+    assert by_name["P1-b"].episodes.p_a_beats_b == 0.0
+
+
+def test_a_set_without_two_episodes_waits_and_counts_as_p_one_in_the_family(base_run):
+    rng = np.random.default_rng(8)
+    experiment = params_experiment(base_run, rng, {"P1+a": 0.5})
+    one_episode = crafted(base_run, "P1-x", episodes_around(rng, [1.0]), done=1)
+    experiment = dataclasses.replace(experiment, runs=(*experiment.runs, one_episode))
+    _, rows = findings.against_reference(experiment)
+    a, x = rows
+    assert x.episodes is None and x.reading == "no reading yet"
+    assert a.episodes.p_holm == pytest.approx(min(1.0, 2 * a.episodes.p_value))
+
+
+def test_the_findings_page_has_the_params_table_only_with_the_params_group(base_run):
+    rng = np.random.default_rng(9)
+    experiment = params_experiment(base_run, rng, {"P1+a": 0.5})
+    text = findings.page([experiment], [])
+    assert "## Sec. VIII-C: every parameter set against P1" in text
+    row = next(line for line in text.splitlines() if line.startswith("| P1+a |"))
+    assert "**ahead of P1**" in row
+    assert "Holm over this table's 1 comparisons" in text
+    fig3 = data.Experiment("fig3", "", "fig3.toml", (crafted(base_run, "pgrl-pr", [[1.0] * 4]),))
+    assert "Sec. VIII-C" not in findings.page([fig3], [])

@@ -585,6 +585,123 @@ def costs_table(
     return "\n".join(lines)
 
 
+# --- Sec. VIII-C: every parameter set against P1 ------------------------------------------------
+
+PARAMS_GROUP = "params"
+"""The group of Sec. VIII-C: P1, P1 plus each candidate, P1 minus each candidate."""
+
+PARAMS_REFERENCE = "P1"
+"""The configuration every other one of :data:`PARAMS_GROUP` is compared with."""
+
+
+@dataclass(frozen=True)
+class Against:
+    """One configuration against the reference: its numbers, tests and reading.
+
+    Attributes:
+        side: its numbers (as in a finding's row).
+        episodes: the exact U test of its episode medians against the reference's,
+            Holm-adjusted over every other configuration of the group; None until both
+            have two episodes re-evaluated.
+        pooled: the same over all E*K*R re-evaluations (normal approximation).
+        reading: ``ahead of P1``, ``behind P1``, ``level with P1`` (the episode-level
+            test), or ``no reading yet`` while either run is unfinished.
+        note: what the pooled test alone finds, or which run is unfinished.
+    """
+
+    side: Side
+    episodes: stats.UTest | None
+    pooled: stats.UTest | None
+    reading: str
+    note: str
+
+
+def against_reference(
+    experiment: rdata.Experiment, reference: str = PARAMS_REFERENCE
+) -> tuple[Side, list[Against]]:
+    """Every configuration of ``experiment`` but ``reference``, tested against it.
+
+    Not a finding of the paper: Sec. VIII-C states three conclusions (C1 to C3) and
+    shows no numbers; this reads every set the group ran. The Holm family is this
+    table's comparisons (one per other configuration; one still waiting counts with
+    p = 1), so it is stricter than the findings' family of C1 to C3.
+    """
+    runs = {r.configuration: r for r in experiment.runs}
+    ref = side(reference, runs)
+    others = [r.configuration for r in experiment.runs if r.configuration != reference]
+    tests: dict[str, tuple[stats.UTest, stats.UTest]] = {}
+    for name in others:
+        a = side(name, runs)
+        if len(a.episode_medians) < 2 or len(ref.episode_medians) < 2:
+            continue
+        episodes = stats.mann_whitney_u(
+            a.episode_medians, ref.episode_medians, name_a=name, name_b=reference, exact=True
+        )
+        pooled = stats.mann_whitney_u(
+            runs[name].reeval_fitness, runs[reference].reeval_fitness, name_a=name, name_b=reference
+        )
+        tests[name] = (episodes, pooled)
+    waiting = [1.0] * (len(others) - len(tests))
+    p_episodes = iter(stats.holm([e.p_value for e, _ in tests.values()] + waiting))
+    p_pooled = iter(stats.holm([q.p_value for _, q in tests.values()] + waiting))
+    adjusted = {
+        name: (_with_holm(e, next(p_episodes)), _with_holm(q, next(p_pooled)))
+        for name, (e, q) in tests.items()
+    }
+    rows = []
+    for name in others:
+        a = side(name, runs)
+        episodes, pooled = adjusted.get(name, (None, None))
+        if episodes is None or not (_complete(a) and _complete(ref)):
+            rows.append(
+                Against(a, episodes, pooled, "no reading yet", _missing(a, ref, experiment.name))
+            )
+            continue
+        word, note = verdict("no-difference", episodes, pooled)
+        if word == "contradicted":  # the test finds a difference: say which way
+            word = f"{'ahead of' if note == 'A ahead' else 'behind'} {reference}"
+            note = ""
+        else:
+            word = f"level with {reference}"
+            note = "" if note == "no difference found" else note.replace("A ahead", name)
+            note = note.replace("B ahead", f"{reference} ahead")
+        rows.append(Against(a, episodes, pooled, word, note))
+    return ref, rows
+
+
+def against_table(reference: Side, rows: Sequence[Against]) -> str:
+    """The rows of :func:`against_reference` as markdown, then a line on the family."""
+    ref = reference.configuration
+    lines = [
+        f"| configuration | median [quartiles] (notch), best individual | episodes: medians "
+        f"A / {reference.configuration}, P(A > {reference.configuration}), p, p (Holm) | "
+        f"pooled: P(A > {reference.configuration}), p (Holm) | reading |",
+        "|---|---|---|---|---|",
+        f"| {reference.configuration} (reference) | {_numbers(reference)} | | | |",
+    ]
+    for r in rows:
+        e = r.episodes
+        ep = (
+            "–"
+            if e is None
+            else f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
+            f"P(A>{ref}) {e.p_a_beats_b:.2f}, p {_p(e.p_value)}, Holm {_p(e.p_holm)}"
+        )
+        pooled = (
+            "–"
+            if r.pooled is None
+            else f"P(A>{ref}) {r.pooled.p_a_beats_b:.3f}, Holm {_p(r.pooled.p_holm)}"
+        )
+        word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
+        lines.append(f"| {r.side.configuration} | {_numbers(r.side)} | {ep} | {pooled} | {word} |")
+    lines.append(
+        f"\nHolm over this table's {len(rows)} comparisons (stricter than the findings' "
+        "family, so a finding above can be reproduced where its row here reads level); the "
+        "reading follows the episode-level test, as a verdict does."
+    )
+    return "\n".join(lines)
+
+
 def page(
     experiments: Sequence[rdata.Experiment],
     findings: Sequence[Finding] = PAPER_FINDINGS,
@@ -604,6 +721,12 @@ def page(
             parts.append(
                 f"### gaitopt's own method ({OWN_METHOD}) against the best of the others\n\n" + own
             )
+    params = next((e for e in experiments if e.name == PARAMS_GROUP), None)
+    if params is not None and any(r.configuration == PARAMS_REFERENCE for r in params.runs):
+        parts.append(
+            f"## Sec. VIII-C: every parameter set against {PARAMS_REFERENCE}\n\n"
+            + against_table(*against_reference(params))
+        )
     parts.append("## The runs\n\n" + costs_table(experiments, extra))
     return "\n\n".join(parts)
 
