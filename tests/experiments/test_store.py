@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import hashlib
 import sqlite3
+import time
 
 import pytest
 
@@ -165,3 +166,25 @@ def test_a_snapshot_does_not_see_what_a_running_writer_adds_until_it_ends(tmp_pa
                 with reader.snapshot():  # nested: the same snapshot
                     assert reader.runs()[0].search_trials == 1
             assert reader.runs()[0].search_trials == 2
+
+
+def test_recent_trial_times_are_the_newest_up_to_a_pause(tmp_path, monkeypatch):
+    from gaitopt.experiments import store as store_module
+
+    # the run registered at 0 s, its trials stored at 0, 1, 2 s; a pause of 700 s (a stop
+    # and resume); then at 702, 703, 705 s
+    stamps = iter([0, 0, 1, 2, 702, 703, 705])
+    monkeypatch.setattr(
+        store_module,
+        "_utc",
+        lambda: time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(1.8e9 + next(stamps))),
+    )
+    with open_store(tmp_path / "a.sqlite") as store:
+        assert store.recent_trial_times() == []
+        store.register_run("r", "r", "test", {}, "h", 1)
+        for i in range(6):
+            record = TrialRecord("search", 0, (0.5,), i, {"fitness": 1.0}, trial_index=i)
+            store.record_trial("r", record)
+        assert [t - 1.8e9 for t in store.recent_trial_times(600.0)] == [705, 703, 702]
+        assert len(store.recent_trial_times(800.0)) == 6
+        assert [t - 1.8e9 for t in store.recent_trial_times(800.0, most=2)] == [705, 703]

@@ -240,3 +240,28 @@ def test_status_shows_no_episodes_for_the_hand_tuned_reference():
         "0/0",
     ]
     assert next(line for line in lines if line.startswith("pgrl2")).split()[1] == "3/10"
+
+
+def test_status_of_a_running_store_gives_its_pace_and_what_is_left():
+    identity = {
+        "budget_trials": 100,
+        "optimizer": {"method": "pgrl", "preset": "pgrl2", "settings": []},
+        "protocol": {"top_k": 2, "reevals": 3},
+    }
+    running = RunInfo("a", "a", "x.toml", identity, 2, 1, 2, 150, 6)  # 50 + 6 left
+    done = RunInfo("b", "b", "x.toml", identity, 2, 2, 2, 200, 12)
+    rows = [experiments_cli._status_row(i, holder=123) for i in (running, done)]
+    assert [r["state"] for r in rows] == ["running (pid 123)", "finished"]
+    assert [experiments_cli.trials_left(r) for r in rows] == [56, 0]
+    times = [1.8e9 + 20.0 - 2.0 * i for i in range(11)]  # 11 trials in 20 s, newest first
+    pace = experiments_cli.running_pace(rows, times)
+    assert pace["trials_per_s"] == pytest.approx(0.5)
+    assert (pace["from_trials"], pace["trials_left"]) == (11, 56)
+    assert pace["seconds_left"] == pytest.approx(112.0)
+    line = experiments_cli.pace_line(pace)
+    assert "0.5 trials/s over the last 11 trials" in line and "56 trials left" in line
+    # nothing runs, or no span to read a rate from: no pace
+    idle = [experiments_cli._status_row(i) for i in (running, done)]
+    assert experiments_cli.running_pace(idle, times) is None
+    assert experiments_cli.running_pace(rows, times[:1]) is None
+    assert experiments_cli.running_pace(rows, [1.8e9, 1.8e9]) is None

@@ -14,6 +14,7 @@ import dataclasses
 import json
 import sqlite3
 import sys
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -34,7 +35,7 @@ from gaitopt.experiments.engine import (
 from gaitopt.experiments.executors import ExecutorError, make_executor
 from gaitopt.experiments.export import FORMATS, ExportError, export
 from gaitopt.experiments.objectives import base_gait, make_objective
-from gaitopt.experiments.progress import ProgressBar
+from gaitopt.experiments.progress import ProgressBar, format_duration
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
 from gaitopt.experiments.store import RunInfo, StoreError, open_store
@@ -669,8 +670,10 @@ def status_command(args: argparse.Namespace) -> int:
     with open_store(args.db, read_only=True) as store:
         holder = store.lock_holder()
         rows = [_status_row(info, holder) for info in store.runs()]
+        times = store.recent_trial_times(RATE_WINDOW_S) if holder is not None else []
+    pace = running_pace(rows, times)
     if args.json:
-        print(json.dumps({"db": str(args.db), "runs": rows}, indent=2))
+        print(json.dumps({"db": str(args.db), "runs": rows, "pace": pace}, indent=2))
         return 0
     if not rows:
         print(f"{args.db}: no runs")
@@ -680,7 +683,59 @@ def status_command(args: argparse.Namespace) -> int:
     extra = [f"{r['run']} {r['extra_reevals']}" for r in rows if r["extra_reevals"]]
     if extra:
         print(f"extra re-evaluations (gaitopt reevaluate): {', '.join(extra)}")
+    if pace is not None:
+        print(pace_line(pace))
     return 0
+
+
+RATE_WINDOW_S = 600.0
+"""``gaitopt status`` reads a running store's rate off the trials stored in this many
+seconds before its newest (a pause longer than this, a stop and resume, is left out)."""
+
+
+def trials_left(row: dict[str, Any]) -> int:
+    """The search trials and re-evaluations a ``gaitopt status`` row still plans."""
+    search = max(0, row["search_planned"] - row["search_trials"])
+    planned = row["reeval_planned"]
+    return search + (0 if planned is None else max(0, planned - row["reeval_trials"]))
+
+
+def running_pace(rows: list[dict[str, Any]], times: Sequence[float]) -> dict[str, Any] | None:
+    """The rate of a running store and what is left, or None where nothing runs.
+
+    ``rows``: :func:`_status_row`'s; ``times``: when the latest trials were stored (UTC
+    epoch seconds, newest first: ``Store.recent_trial_times``). Returns the rate
+    (trials/s over the span of ``times``), how many trials it is read from, the newest
+    one's time, the trials left in every run not finished and the seconds they take at
+    that rate (None where nothing is left).
+    """
+    if not any(r["state"].startswith("running") for r in rows):
+        return None
+    if len(times) < 2 or times[0] <= times[-1]:
+        return None
+    rate = (len(times) - 1) / (times[0] - times[-1])
+    left = sum(trials_left(r) for r in rows if r["state"] != "finished")
+    return {
+        "trials_per_s": rate,
+        "from_trials": len(times),
+        "newest_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(times[0])),
+        "trials_left": left,
+        "seconds_left": left / rate if left else None,
+    }
+
+
+def pace_line(pace: dict[str, Any]) -> str:
+    """:func:`running_pace` in words, one line."""
+    head = (
+        f"pace: {pace['trials_per_s']:.1f} trials/s over the last {pace['from_trials']} "
+        f"trials stored (the newest at {pace['newest_utc'][11:19]} UTC)"
+    )
+    if pace["seconds_left"] is None:
+        return head
+    return (
+        f"{head}; {pace['trials_left']} trials left in the runs not finished: "
+        f"about {format_duration(pace['seconds_left'])} at that rate"
+    )
 
 
 def status_table(rows: list[dict[str, Any]], extra: dict[str, str] | None = None) -> str:

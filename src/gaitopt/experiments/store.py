@@ -16,6 +16,7 @@ schema version 1, and a file without it reads as one without extra re-evaluation
 
 from __future__ import annotations
 
+import calendar
 import contextlib
 import fcntl
 import json
@@ -721,6 +722,23 @@ class Store:
                 (run,),
             )
         }
+
+    def recent_trial_times(self, window_s: float = 600.0, most: int = 5000) -> list[float]:
+        """When the latest trials were stored (UTC epoch seconds, newest first): those
+        within ``window_s`` of the newest, at most ``most``; [] for a store without trials.
+
+        In the order they were written (rowid), every run together: what a running
+        driver's rate is read from (``gaitopt status``).
+        """
+        times = []
+        for (utc,) in self._conn.execute(
+            "SELECT finished_utc FROM trials ORDER BY rowid DESC LIMIT ?", (most,)
+        ):
+            t = float(calendar.timegm(time.strptime(utc, "%Y-%m-%dT%H:%M:%SZ")))
+            if times and times[0] - t > window_s:
+                break
+            times.append(t)
+        return times
 
     def reeval_falls(self, run: str) -> set[tuple[int, int]]:
         """The stored re-evaluations in which the robot fell (or the simulation became
