@@ -513,10 +513,10 @@ def reevaluated(store: Store, run: str, kind: str, at_trials: int) -> list[Reeva
     ``extra_reevals`` table's otherwise."""
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
-    info = next((i for i in store.runs() if i.name == run), None)
-    if info is None:
+    identity = store.run_identity(run)
+    if identity is None:
         raise ValueError(f"no run called {run!r}")
-    if kind == TOP_K and at_trials == info.identity.get("budget_trials"):
+    if kind == TOP_K and at_trials == identity.get("budget_trials"):
         fitness = store.reeval_fitness(run)
         falls = store.reeval_falls(run)
         found = [

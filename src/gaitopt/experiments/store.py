@@ -553,39 +553,51 @@ class Store:
         return True
 
     def runs(self) -> list[RunInfo]:
-        """Every run with its counts, in the order they were created."""
-        infos = []
+        """Every run with its counts, in the order they were created.
+
+        One grouped pass over each table for all runs together (a query per run would
+        scan the trials once per run: the trials have no index by run alone).
+        """
+        infos: dict[str, RunInfo] = {}
         for name, configuration, source, identity, planned in self._conn.execute(
             "SELECT name, configuration, source, identity, episodes_planned FROM runs "
             "ORDER BY created_utc, rowid"
         ).fetchall():
-            info = RunInfo(
-                name, configuration, source, upgrade_identity(json.loads(identity)), planned
-            )
-            for (status,) in self._conn.execute("SELECT status FROM episodes WHERE run=?", (name,)):
-                info.episodes_started += 1
-                info.episodes_done += status == "done"
-            for phase, episode, count, best in self._conn.execute(
-                "SELECT phase, episode, COUNT(*), MAX(fitness) FROM trials WHERE run=? "
-                "GROUP BY phase, episode",
-                (name,),
+            identity = upgrade_identity(json.loads(identity))
+            infos[name] = RunInfo(name, configuration, source, identity, planned)
+        for name, status in self._conn.execute("SELECT run, status FROM episodes"):
+            if name in infos:
+                infos[name].episodes_started += 1
+                infos[name].episodes_done += status == "done"
+        for name, phase, episode, count, best in self._conn.execute(
+            "SELECT run, phase, episode, COUNT(*), MAX(fitness) FROM trials "
+            "GROUP BY run, phase, episode"
+        ):
+            info = infos.get(name)
+            if info is None:
+                continue
+            if phase == SEARCH:
+                info.search_trials += count
+                info.episode_trials[episode] = count
+                if info.best_search_fitness is None or best > info.best_search_fitness:
+                    info.best_search_fitness = best
+            else:
+                info.reeval_trials += count
+        for name, count in self._conn.execute("SELECT run, COUNT(*) FROM individuals GROUP BY run"):
+            if name in infos:
+                infos[name].individuals = count
+        if self.has_extra_reevals():
+            for name, count in self._conn.execute(
+                "SELECT run, COUNT(*) FROM extra_reevals GROUP BY run"
             ):
-                if phase == SEARCH:
-                    info.search_trials += count
-                    info.episode_trials[episode] = count
-                    if info.best_search_fitness is None or best > info.best_search_fitness:
-                        info.best_search_fitness = best
-                else:
-                    info.reeval_trials += count
-            info.individuals = self._conn.execute(
-                "SELECT COUNT(*) FROM individuals WHERE run=?", (name,)
-            ).fetchone()[0]
-            if self.has_extra_reevals():
-                info.extra_reevals = self._conn.execute(
-                    "SELECT COUNT(*) FROM extra_reevals WHERE run=?", (name,)
-                ).fetchone()[0]
-            infos.append(info)
-        return infos
+                if name in infos:
+                    infos[name].extra_reevals = count
+        return list(infos.values())
+
+    def run_identity(self, name: str) -> dict[str, Any] | None:
+        """The identity ``name`` was registered with (upgraded); None if no such run."""
+        row = self._conn.execute("SELECT identity FROM runs WHERE name=?", (name,)).fetchone()
+        return None if row is None else upgrade_identity(json.loads(row[0]))
 
     # --- episodes -----------------------------------------------------------------------
 
