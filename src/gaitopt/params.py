@@ -235,7 +235,9 @@ class GaitParams:
     t_trans: float
 
     def as_dict(self) -> dict[str, float]:
-        return dataclasses.asdict(self)
+        """Every parameter by name, in Table I's order (``dataclasses.asdict`` without
+        its deep copy: the values are floats; it is called for every stored trial)."""
+        return {name: getattr(self, name) for name in _FIELD_NAMES}
 
     def replace(self, **changes: float) -> GaitParams:
         return dataclasses.replace(self, **changes)
@@ -256,6 +258,8 @@ def check_value(param: Parameter, value: float) -> None:
             f"[{param.low:g}, {param.high:g}] {param.unit}"
         )
 
+
+_FIELD_NAMES = tuple(f.name for f in dataclasses.fields(GaitParams))
 
 DEFAULTS = GaitParams(**{p.name: p.default for p in PARAMETERS})
 """The hand-tuned gait."""

@@ -17,6 +17,7 @@ versions), never through ``hash()``, which is salted per process.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 
 import numpy as np
@@ -33,10 +34,12 @@ EXTRA_KINDS = ("recommended", "top-k")
 """What ``gaitopt reevaluate`` re-evaluates; the position is the kind's index in a seed."""
 
 
-def name_words(name: str) -> list[int]:
-    """The configuration name as eight 32-bit words of its SHA-256 digest."""
+@functools.lru_cache(maxsize=1024)
+def name_words(name: str) -> tuple[int, ...]:
+    """The configuration name as eight 32-bit words of its SHA-256 digest (cached: a run
+    derives a seed per trial from the same name)."""
     digest = hashlib.sha256(name.encode("utf-8")).digest()
-    return [int.from_bytes(digest[i : i + 4], "little") for i in range(0, 32, 4)]
+    return tuple(int.from_bytes(digest[i : i + 4], "little") for i in range(0, 32, 4))
 
 
 def derive_seed(base_seed: int, name: str, stream: int, *indices: int) -> int:
