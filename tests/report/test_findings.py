@@ -516,3 +516,19 @@ def test_the_findings_page_has_the_params_table_only_with_the_params_group(base_
     assert "Holm over this table's 1 comparisons" in text
     fig3 = data.Experiment("fig3", "", "fig3.toml", (crafted(base_run, "pgrl-pr", [[1.0] * 4]),))
     assert "Sec. VIII-C" not in findings.page([fig3], [])
+
+
+def test_the_params_table_is_one_line_while_no_set_has_values(base_run):
+    rng = np.random.default_rng(10)
+    experiment = params_experiment(base_run, rng, {"P1+a": 0.5, "P1-b": 0.0})
+    empty = [  # as a store mid-search: no re-evaluations, so no summary
+        dataclasses.replace(
+            r, reevals=(), episodes_done=0, result=dataclasses.replace(r.result, summary=None)
+        )
+        for r in experiment.runs
+    ]
+    text = findings.page([dataclasses.replace(experiment, runs=tuple(empty))], [])
+    section = text.split("## Sec. VIII-C: every parameter set against P1\n\n")[1]
+    section = section.split("## The runs")[0]
+    assert section.startswith("Nothing to read yet: no run of params has finished an episode")
+    assert "P1+a" not in section and "|" not in section

@@ -723,10 +723,16 @@ def page(
             )
     params = next((e for e in experiments if e.name == PARAMS_GROUP), None)
     if params is not None and any(r.configuration == PARAMS_REFERENCE for r in params.runs):
-        parts.append(
-            f"## Sec. VIII-C: every parameter set against {PARAMS_REFERENCE}\n\n"
-            + against_table(*against_reference(params))
-        )
+        reference, rows = against_reference(params)
+        if reference.summary is None and all(r.side.summary is None for r in rows):
+            body = (
+                f"Nothing to read yet: no run of {PARAMS_GROUP} has finished an episode "
+                f"(the table compares each of its {len(rows)} other sets with "
+                f"{PARAMS_REFERENCE} once they have)."
+            )
+        else:
+            body = against_table(reference, rows)
+        parts.append(f"## Sec. VIII-C: every parameter set against {PARAMS_REFERENCE}\n\n" + body)
     parts.append("## The runs\n\n" + costs_table(experiments, extra))
     return "\n\n".join(parts)
 
