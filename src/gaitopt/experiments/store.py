@@ -16,8 +16,8 @@ schema version 1, and a file without it reads as one without extra re-evaluation
 
 from __future__ import annotations
 
-import calendar
 import contextlib
+import datetime
 import fcntl
 import json
 import os
@@ -264,6 +264,11 @@ class RunInfo:
 
 def _utc() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+
+
+def utc_seconds(utc: str) -> float:
+    """A time as the store writes it (``2026-12-17T18:27:46Z``) in UTC epoch seconds."""
+    return datetime.datetime.fromisoformat(utc).timestamp()
 
 
 def _connect_read_only(path: Path) -> sqlite3.Connection:
@@ -746,7 +751,7 @@ class Store:
         for (utc,) in self._conn.execute(
             "SELECT finished_utc FROM trials ORDER BY rowid DESC LIMIT ?", (most,)
         ):
-            t = float(calendar.timegm(time.strptime(utc, "%Y-%m-%dT%H:%M:%SZ")))
+            t = utc_seconds(utc)
             if times and times[0] - t > window_s:
                 break
             times.append(t)

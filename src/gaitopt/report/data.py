@@ -8,9 +8,7 @@ ordered as the file lists them (the paper's order) and labelled as the paper doe
 
 from __future__ import annotations
 
-import calendar
 import json
-import time
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -22,7 +20,7 @@ import numpy as np
 from gaitopt import params as gait_params
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.results import RunResult, run_result
-from gaitopt.experiments.store import REEVAL, SEARCH, Store, counts_as_fall
+from gaitopt.experiments.store import REEVAL, SEARCH, Store, counts_as_fall, utc_seconds
 from gaitopt.numbering import shown
 from gaitopt.report.labels import label_for
 from gaitopt.space import space_from_json
@@ -154,8 +152,7 @@ class Experiment:
         return max(scored, key=lambda r: r.result.best_mean or 0.0)
 
 
-def _epoch(utc: str) -> float:
-    return float(calendar.timegm(time.strptime(utc, "%Y-%m-%dT%H:%M:%SZ")))
+_epoch = utc_seconds
 
 
 def _group_of(source: str) -> tuple[str, str, list[str]]:
