@@ -122,7 +122,7 @@ class RunData:
         """
         if self.first_utc is None or self.last_utc is None:
             return None
-        return _epoch(self.last_utc) - _epoch(self.first_utc) + self.first_trial_s
+        return utc_seconds(self.last_utc) - utc_seconds(self.first_utc) + self.first_trial_s
 
 
 @dataclass(frozen=True)
@@ -150,9 +150,6 @@ class Experiment:
         if not scored:
             return None
         return max(scored, key=lambda r: r.result.best_mean or 0.0)
-
-
-_epoch = utc_seconds
 
 
 def _group_of(source: str) -> tuple[str, str, list[str]]:
@@ -258,7 +255,7 @@ def _run_data(store: Store, info: Any, rows: list[dict[str, Any]]) -> RunData:
         spans=tuple(
             (end - float(r["duration_s"]), end + 1.0)
             for r in rows
-            for end in (_epoch(r["finished_utc"]),)
+            for end in (utc_seconds(r["finished_utc"]),)
         ),
     )
 
