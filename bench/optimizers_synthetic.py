@@ -165,6 +165,26 @@ def format_protocol_table(records: list[dict], problems: list[str] | None = None
     return "\n".join(lines)
 
 
+def stored_runs(path: Path) -> dict[tuple[str, str, int, int, int], dict]:
+    """The runs already in the JSON lines of ``path`` by (config, problem, dim, trials,
+    seed); {} if it does not exist. A run is a pure function of these, so a bench
+    stopped part way resumes by skipping them (a last line cut by the stop is dropped)."""
+    if not path.exists():
+        return {}
+    text = path.read_text()
+    if text and not text.endswith("\n"):  # cut mid-line: drop the part, append after it
+        text = text[: text.rfind("\n") + 1]
+        path.write_text(text)
+    found = {}
+    for line in text.splitlines():
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        found[(r["config"], r["problem"], r["dim"], r["trials"], r["seed"])] = r
+    return found
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -177,7 +197,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--first-seed", type=int, default=0, help="seeds FIRST .. FIRST+SEEDS-1 (tuning: 100)"
     )
-    ap.add_argument("--out", type=Path, help="write every run's result here (JSON lines)")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        help="write every run's result here (JSON lines); runs already in it are not run again",
+    )
     ap.add_argument(
         "--table", type=Path, nargs="+", help="only print the tables of these JSON-line files"
     )
@@ -200,12 +224,18 @@ def main(argv: list[str] | None = None) -> int:
 
     problems = args.problems or problem_names()
     records = []
+    done = stored_runs(args.out) if args.out else {}
     out = args.out.open("a") if args.out else None
     for config in args.configs:
         method, preset, settings = parse_config(config)
         for problem in problems:
             values = []
             for seed in range(args.first_seed, args.first_seed + args.seeds):
+                key = (config, problem, args.dim, args.trials, seed)
+                if key in done:  # run before into --out: read back, not run again
+                    records.append(done[key])
+                    values.append(done[key]["best_value"])
+                    continue
                 res = optimize_problem(
                     problem,
                     n_dims=args.dim,
