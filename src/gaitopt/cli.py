@@ -12,7 +12,7 @@ import math
 import os
 import sqlite3
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from gaitopt import limits
@@ -150,7 +150,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     return EXIT_OK if outcome.reason != "invalid" else EXIT_USAGE
 
 
-def _progress_printer(label: str):
+def _progress_printer(label: str) -> Callable[[int, int], None]:
     """A callback printing ``label: done/total`` on one stderr line."""
 
     def show(done: int, total: int) -> None:
