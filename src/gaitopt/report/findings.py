@@ -697,7 +697,10 @@ def against_table(reference: Side, rows: Sequence[Against]) -> str:
     lines.append(
         f"\nHolm over this table's {len(rows)} comparisons (stricter than the findings' "
         "family, so a finding above can be reproduced where its row here reads level); the "
-        "reading follows the episode-level test, as a verdict does."
+        "reading follows the episode-level test, as a verdict does. A set with a parameter "
+        "added that reads ahead gains from searching it; a set with one removed that reads "
+        "behind loses by leaving it at the hand-tuned value, and one that reads level does "
+        "not show that the parameter matters (the paper's conclusion for T_Trans)."
     )
     return "\n".join(lines)
 
