@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -166,3 +168,25 @@ def test_episode_medians_group_the_reevaluations_by_episode(experiment):
     )
     ref = dataclasses.replace(run, identity=identity, reevals=reference)
     assert data.episode_medians(ref) == [2.5, 6.5]
+
+
+def test_a_run_of_a_builtin_configuration_is_described_by_this_installation(tmp_path):
+    """The stored source of a built-in group is a path into the checkout it ran from,
+    which may hold an older description; the report uses the installed one, as on a
+    machine without that checkout. A file of the user's own keeps its own."""
+    from gaitopt.experiments import config as cfg
+
+    peers = cfg.builtin_groups()["peers"]
+    old_checkout = tmp_path / "old" / "src" / "gaitopt" / "experiments" / "configs"
+    old_checkout.mkdir(parents=True)
+    (old_checkout / "peers.toml").write_text(
+        (Path(peers.source).read_text()).replace(peers.description, "an older description")
+    )
+    name, description, order = data._group_of(str(old_checkout / "peers.toml"))
+    assert (name, description) == ("peers", peers.description)
+    assert order == [c.name for c in peers.configurations]
+    absent = data._group_of("/nowhere/src/gaitopt/experiments/configs/peers.toml")
+    assert absent[1] == peers.description
+    own = tmp_path / "peers.toml"
+    own.write_text((old_checkout / "peers.toml").read_text())
+    assert data._group_of(str(own))[1] == "an older description"

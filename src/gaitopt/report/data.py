@@ -152,17 +152,31 @@ class Experiment:
         return max(scored, key=lambda r: r.result.best_mean or 0.0)
 
 
+_BUILTIN_FOLDER = ("gaitopt", "experiments", "configs")
+"""Where a gaitopt checkout or installation keeps its built-in configuration files."""
+
+
 def _group_of(source: str) -> tuple[str, str, list[str]]:
-    """(name, description, configuration names in order) of a configuration file."""
-    name = Path(source).stem
-    try:
-        group = cfg.load_file(source)
-    except cfg.ConfigError:
-        builtin = cfg.builtin_groups().get(name)
-        if builtin is None:
-            return name, "", []
+    """(name, description, configuration names in order) of a configuration file.
+
+    A run made from a built-in configuration (``.../gaitopt/experiments/configs/NAME.toml``
+    of any checkout) is described by this installation's built-in group, so that a
+    report reads the same on every machine: the file of the checkout it ran from may
+    be older, or absent. Neither the description nor the order is part of a run's
+    identity.
+    """
+    path = Path(source)
+    builtin = cfg.builtin_groups().get(path.stem)
+    if builtin is not None and path.parent.parts[-3:] == _BUILTIN_FOLDER:
         group = builtin
-    return name, group.description, [c.name for c in group.configurations]
+    else:
+        try:
+            group = cfg.load_file(source)
+        except cfg.ConfigError:
+            if builtin is None:
+                return path.stem, "", []
+            group = builtin
+    return path.stem, group.description, [c.name for c in group.configurations]
 
 
 def load_experiments(store: Store) -> list[Experiment]:
