@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.repo_scripts import load_script
 
 
 def _synthetic_bench():
-    spec = importlib.util.spec_from_file_location(
-        "optimizers_synthetic", ROOT / "bench" / "optimizers_synthetic.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("bench/optimizers_synthetic.py")
 
 
 def _records(path: Path) -> list[dict]:

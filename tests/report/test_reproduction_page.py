@@ -2,21 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.repo_scripts import load_script
 
 
 def _make_reproduction():
-    spec = importlib.util.spec_from_file_location(
-        "make_reproduction", ROOT / "docs" / "make_reproduction.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("docs/make_reproduction.py")
 
 
 def test_the_pages_generated_blocks_are_what_the_committed_archives_give(tmp_path):
