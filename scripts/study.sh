@@ -17,21 +17,9 @@ DB=${1:-/work/runs/study.sqlite}
 GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
 WORKERS=${WORKERS:-2}
 run() { echo "[study] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
-# Another MuJoCo computes the same trial with other rounding: go on only with the one
-# the committed runs were made with (constraints.txt; `make test` installs it).
-want=$(sed -n 's/^mujoco==//p' constraints.txt)
-have=$("$GAITOPT" --version | sed -n 's/.*(mujoco \([^,)]*\).*/\1/p')
-if [ "$have" != "$want" ]; then
-    echo "study.sh: MuJoCo ${have:-(none)} is installed, the study's runs were made with $want" \
-        "(constraints.txt); install it (make test) and run again" >&2
-    exit 2
-fi
-if [ ! -e "$DB" ]; then
-    mkdir -p "$(dirname "$DB")"
-    for archive in docs/data/study/*.jsonl.xz; do
-        [ -e "$archive" ] && "$GAITOPT" import "$archive" --db "$DB"
-    done
-fi
+source scripts/study-lib.sh
+require_pinned_mujoco
+restore_db "$DB"
 for group in fig3 fig2 peers; do
     run experiment "$group" --workers "$WORKERS" --db "$DB"
 done

@@ -1,11 +1,14 @@
-"""The benchmark scripts' own logic (not their timings): bench/optimizers_synthetic.py."""
+"""The scripts' own logic (not their timings): bench/optimizers_synthetic.py and the
+study's shell helpers (scripts/study-lib.sh)."""
 
 from __future__ import annotations
 
 import json
+import os
+import subprocess
 from pathlib import Path
 
-from tests.repo_scripts import load_script
+from tests.repo_scripts import ROOT, load_script
 
 
 def _synthetic_bench():
@@ -34,3 +37,62 @@ def test_a_stopped_synthetic_bench_resumes_from_its_out_file(tmp_path, capsys):
     assert [r["best_value"] for r in _records(fresh)] == [r["best_value"] for r in again]
     # the table printed on resume counts the runs read back too
     assert "| random |" in capsys.readouterr().out
+
+
+def _study_lib(tmp_path: Path, mujoco: str, command: str) -> subprocess.CompletedProcess:
+    """Run ``command`` in bash after sourcing scripts/study-lib.sh, with a stand-in
+    gaitopt that reports ``mujoco`` and logs what it is asked to do."""
+    fake = tmp_path / "gaitopt"
+    fake.write_text(
+        "#!/usr/bin/env bash\n"
+        f'if [ "$1" = --version ]; then echo "gaitopt 0.1.0 (mujoco {mujoco}, numpy 2)"; '
+        f'else echo "$*" >> {tmp_path / "calls"}; fi\n'
+    )
+    fake.chmod(0o755)
+    return subprocess.run(
+        ["bash", "-c", f"source scripts/study-lib.sh && {command}"],
+        cwd=ROOT,
+        env={**os.environ, "GAITOPT": str(fake)},
+        capture_output=True,
+        text=True,
+    )
+
+
+def test_the_study_scripts_refuse_another_mujoco_than_the_pinned_one(tmp_path):
+    pinned = next(
+        line.split("==")[1]
+        for line in (ROOT / "constraints.txt").read_text().splitlines()
+        if line.startswith("mujoco==")
+    )
+    assert _study_lib(tmp_path, pinned, "require_pinned_mujoco").returncode == 0
+    other = _study_lib(tmp_path, "3.9.9", "require_pinned_mujoco")
+    assert other.returncode == 2
+    assert f"MuJoCo 3.9.9 is installed, the study's runs were made with {pinned}" in other.stderr
+
+
+def test_a_missing_study_database_is_filled_from_every_committed_archive(tmp_path):
+    db = tmp_path / "runs" / "study.sqlite"
+    assert _study_lib(tmp_path, "0", f"restore_db {db}").returncode == 0
+    archives = sorted((ROOT / "docs" / "data" / "study").glob("*.jsonl.xz"))
+    assert archives, "no committed study archives"
+    calls = (tmp_path / "calls").read_text().splitlines()
+    assert calls == [f"import docs/data/study/{a.name} --db {db}" for a in archives]
+    db.write_text("")  # a database that exists is left alone
+    assert _study_lib(tmp_path, "0", f"restore_db {db}").returncode == 0
+    assert (tmp_path / "calls").read_text().splitlines() == calls
+
+
+def test_a_failing_import_stops_the_restore(tmp_path):
+    db = tmp_path / "study.sqlite"
+    fake = _study_lib(tmp_path, "0", "true")  # writes the stand-in
+    assert fake.returncode == 0
+    gaitopt = tmp_path / "gaitopt"
+    gaitopt.write_text(gaitopt.read_text().replace("else echo", "else exit 3; echo"))
+    failed = subprocess.run(
+        ["bash", "-c", f"set -e; source scripts/study-lib.sh; restore_db {db}; echo went-on"],
+        cwd=ROOT,
+        env={**os.environ, "GAITOPT": str(gaitopt)},
+        capture_output=True,
+        text=True,
+    )
+    assert failed.returncode != 0 and "went-on" not in failed.stdout
