@@ -1,20 +1,32 @@
 #!/usr/bin/env bash
-# What waits for the study's cores (issue 16): Optuna's GP sampler at 1000 trials on
-# the seven synthetic problems other than the cliff, 20 seeds each (docs/optimizers.md,
-# "Still to do"): about 140 runs of a minute or more each on an idle core.
+# What waits for the study's cores (issue 16, docs/optimizers.md "Still to do"), in turn:
+# 1. Optuna's GP sampler at 1000 trials on the seven synthetic problems other than the
+#    cliff, 20 seeds each: about 140 runs of a minute or more each on an idle core;
+#    two processes, one per core, each appending every finished run to its file in
+#    docs/data/bench/ and skipping the runs already there.
+# 2. The group confirm (race-cma against the best paper method on episodes of its own,
+#    docs/optimizers.md "Is race-cma's lead real?") in the study's database, then the
+#    re-evaluation of every recommendation: about 12 core-hours by its dry run.
 #
-#     scripts/after-study.sh           # two processes, one per core; resumable
+#     scripts/after-study.sh [DB]      # default DB: /work/runs/study.sqlite; resumable
 #
-# Each process appends every finished run to its file in docs/data/bench/ and skips
-# the runs already there, so a stopped bench goes on where it stopped, on any machine
-# that has the committed files. Commit them before a session ends. Then:
-#     python bench/optimizers_synthetic.py --table docs/data/bench/optuna-gp-1000-*.jsonl
-# Start it when the study's params run has finished (one heavy computation at a time):
+# Both resume where they stopped, on any machine that has the committed files. Before a
+# session ends, commit docs/data/bench/optuna-gp-1000-*.jsonl and
+#     gaitopt export --db DB --group confirm --out docs/data/study/confirm.jsonl.xz
+# (a fresh DB is first filled from docs/data/study/*.jsonl.xz, as scripts/study.sh does).
+# Then: python bench/optimizers_synthetic.py --table docs/data/bench/optuna-gp-1000-*.jsonl
+# and python docs/make_reproduction.py. Start it when the study's params run has finished
+# (one heavy computation at a time):
 #     nohup scripts/after-study.sh > after-study.log 2>&1 &
 set -euo pipefail
 cd "$(dirname "$0")/.."
+DB=${1:-/work/runs/study.sqlite}
 PYTHON=${PYTHON:-.venv/bin/python}
+GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
+WORKERS=${WORKERS:-2}
 OUT=docs/data/bench
+source scripts/study-lib.sh
+require_pinned_mujoco
 mkdir -p "$OUT"
 bench() {
     nice -n 10 "$PYTHON" bench/optimizers_synthetic.py --configs optuna-gp --trials 1000 \
@@ -24,4 +36,8 @@ echo "[after-study] $(date -u +%FT%TZ) Optuna GP at 1000 trials"
 bench a plateau sphere sphere-noisy rosenbrock > /dev/null &
 bench b rosenbrock-noisy rastrigin rastrigin-noisy > /dev/null &
 wait
+restore_db "$DB"
+run() { echo "[after-study] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
+run experiment confirm --workers "$WORKERS" --db "$DB"
+run reevaluate --group confirm --workers "$WORKERS" --db "$DB"
 echo "[after-study] $(date -u +%FT%TZ) done"

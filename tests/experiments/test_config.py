@@ -8,7 +8,7 @@ from gaitopt.experiments import config as cfg
 
 def test_builtin_groups_are_the_papers():
     groups = cfg.builtin_groups()
-    assert set(groups) == {"fig2", "fig3", "params", "real", "peers"}
+    assert set(groups) == {"fig2", "fig3", "params", "real", "peers", "confirm"}
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
     fig3 = groups["fig3"].configurations

@@ -3,7 +3,7 @@
 A configuration (Sec. VIII) is an optimiser with its settings, a parameter set, the
 feedback switches and trial settings, the budget, and the protocol's E, K and R.
 Each TOML file under ``configs/`` is a *group* (its file stem: ``fig2``, ``fig3``,
-``params``, ``real``): an optional ``[defaults]`` table merged into each
+``params``, ``peers``, ``confirm``, ``real``): an optional ``[defaults]`` table merged into each
 ``[[configuration]]`` table. Users copy a file, edit it and pass its path.
 
 Only data is read: no code runs, nothing is unpickled. Every field is checked,
@@ -278,7 +278,8 @@ def builtin_dir() -> Path:
 
 
 def builtin_groups() -> dict[str, Group]:
-    """Every shipped group by name (``fig2``, ``fig3``, ``params``, ``real``)."""
+    """Every shipped group by name (``fig2``, ``fig3``, ``params``, ``peers``, ``confirm``,
+    ``real``)."""
     return {p.stem: load_file(p) for p in sorted(builtin_dir().glob("*.toml"))}
 
 

@@ -313,8 +313,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--db: both configurations' medians, quartiles, notch intervals and best "
         "individuals, the exact Mann-Whitney U test on the episode medians and the test "
         "on all re-evaluations (both Holm-adjusted over the group's comparisons), and a "
-        "verdict from the episode-level test; then each run's trials, core-hours, wall "
-        "time and best gait's speed. Prints markdown (docs/reproduction.md).",
+        "verdict from the episode-level test; then which method a team should use (fig2 "
+        "and peers, from gaitopt reevaluate), every parameter set of params against P1, "
+        "race-cma's lead tested on the group confirm where it is stored, and each run's "
+        "trials, core-hours, wall time and best gait's speed. Prints markdown "
+        "(docs/reproduction.md).",
     )
     p.add_argument("--db", type=Path, default=DEFAULT_DB, help=f"database ({DEFAULT_DB})")
     p.add_argument(
@@ -366,8 +369,8 @@ def report_command(args: argparse.Namespace) -> int:
 def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
     from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.report import confirm, findings
     from gaitopt.report import data as rdata
-    from gaitopt.report import findings
 
     known = list(dict.fromkeys(f.group for f in findings.PAPER_FINDINGS))
     chosen = args.group or known
@@ -378,16 +381,28 @@ def findings_command(args: argparse.Namespace) -> int:
         with open_store(args.db, read_only=True) as store:
             everything = rdata.load_experiments(store)
             team = _team_entries(store, everything)
+            confirming = _team_entries(store, everything, (confirm.GROUP,), early=())
             extra = _extra_costs(store, everything)
     except StoreError as exc:
         return fail(str(exc))
-    groups = chosen if args.group else [*known, *findings.TEAM_GROUPS]
+    groups = chosen if args.group else [*known, *findings.TEAM_GROUPS, confirm.GROUP]
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
         print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")
         return 0
     wanted = [f for f in findings.PAPER_FINDINGS if f.group in chosen]
-    print(findings.page(experiments, wanted, team if args.group is None else (), extra))
+    sections = []
+    runs = {r.name: r for e in experiments if e.name == confirm.GROUP for r in e.runs}
+    if runs:
+        episodes = {name: (r.episodes_done, r.episodes_planned) for name, r in runs.items()}
+        sections.append(
+            "## race-cma's lead on episodes of its own (group confirm)\n\n"
+            + confirm.table(confirm.answers(confirming, episodes))
+            + "\n\n"
+            + confirm.NOTE
+        )
+    team = team if args.group is None else ()
+    print(findings.page(experiments, wanted, team, extra, sections))
     return 0
 
 
@@ -402,24 +417,32 @@ def _extra_costs(store: Any, experiments: list[Any]) -> dict[str, tuple[int, flo
     return out
 
 
-def _team_entries(store: Any, experiments: list[Any]) -> list[Any]:
-    """Each method of the team's groups at 200 trials and at its budget, both ways of
-    choosing its gait, where ``gaitopt reevaluate`` (or the protocol) stored them."""
+def _team_entries(
+    store: Any,
+    experiments: list[Any],
+    groups: tuple[str, ...] | None = None,
+    early: tuple[int, ...] | None = None,
+) -> list[Any]:
+    """Each method of ``groups`` (default: the team's) at the budgets ``early``
+    (default: the team's 200 trials) and at its own budget, both ways of choosing its
+    gait, where ``gaitopt reevaluate`` (or the protocol) stored them."""
     from gaitopt.experiments import reevaluate
     from gaitopt.report import findings
 
+    groups = findings.TEAM_GROUPS if groups is None else groups
+    early = findings.TEAM_AT_TRIALS if early is None else early
     entries = []
     for kind in reevaluate.KINDS:
-        for early in (True, False):
+        for at_own_budget in (False, True):
             for e in experiments:
-                if e.name not in findings.TEAM_GROUPS:
+                if e.name not in groups:
                     continue
                 for run in e.runs:
                     budget = int(run.identity.get("budget_trials", 0))
                     if run.identity["optimizer"]["method"] == "reference" or not budget:
                         continue
-                    for n in findings.TEAM_AT_TRIALS if early else (budget,):
-                        if n > budget or (early and n == budget):
+                    for n in (budget,) if at_own_budget else early:
+                        if n >= budget and not at_own_budget:
                             continue
                         rows = reevaluate.reevaluated(store, run.name, kind, n)
                         if rows:

@@ -397,7 +397,8 @@ def _num(value: float | None, digits: int = 3) -> str:
     return "–" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
 
 
-def _p(value: float | None) -> str:
+def format_p(value: float | None) -> str:
+    """A p-value as the page prints it: two significant digits, or ``1.2e-05``."""
     if value is None:
         return "–"
     return f"{value:.2g}" if value >= 1e-4 else f"{value:.1e}"
@@ -430,14 +431,14 @@ def markdown_table(results: Sequence[Result]) -> str:
             e = r.episodes
             ep = (
                 f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-                f"P(A>B) {e.p_a_beats_b:.2f}, p {_p(e.p_value)}, Holm {_p(e.p_holm)}"
+                f"P(A>B) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}, Holm {format_p(e.p_holm)}"
             )
         else:
             ep = "–"
         pooled = (
             "–"
             if r.pooled is None
-            else f"P(A>B) {r.pooled.p_a_beats_b:.3f}, Holm {_p(r.pooled.p_holm)}"
+            else f"P(A>B) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
         )
         word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
         lines.append(
@@ -685,12 +686,12 @@ def against_table(reference: Side, rows: Sequence[Against]) -> str:
             "–"
             if e is None
             else f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-            f"P(A>{ref}) {e.p_a_beats_b:.2f}, p {_p(e.p_value)}, Holm {_p(e.p_holm)}"
+            f"P(A>{ref}) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}, Holm {format_p(e.p_holm)}"
         )
         pooled = (
             "–"
             if r.pooled is None
-            else f"P(A>{ref}) {r.pooled.p_a_beats_b:.3f}, Holm {_p(r.pooled.p_holm)}"
+            else f"P(A>{ref}) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
         )
         word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
         lines.append(f"| {r.side.configuration} | {_numbers(r.side)} | {ep} | {pooled} | {word} |")
@@ -710,9 +711,11 @@ def page(
     findings: Sequence[Finding] = PAPER_FINDINGS,
     team: Sequence[TeamEntry] = (),
     extra: Mapping[str, tuple[int, float]] | None = None,
+    sections: Sequence[str] = (),
 ) -> str:
     """What ``gaitopt findings`` prints: the findings table, the families, the team's
-    table (where ``team`` has entries) and the runs (``extra``: see :func:`costs_table`)."""
+    table (where ``team`` has entries), Sec. VIII-C's table, ``sections`` (markdown,
+    each with its heading) and the runs (``extra``: see :func:`costs_table`)."""
     results = evaluate(findings, runs_by_group(experiments))
     parts = ["## Findings\n\n" + markdown_table(results), family_note(results)]
     if team:
@@ -736,6 +739,7 @@ def page(
         else:
             body = against_table(reference, rows)
         parts.append(f"## Sec. VIII-C: every parameter set against {PARAMS_REFERENCE}\n\n" + body)
+    parts += sections
     parts.append("## The runs\n\n" + costs_table(experiments, extra))
     return "\n\n".join(parts)
 
@@ -916,7 +920,8 @@ def own_table(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> str:
     def other(e: TeamEntry | None, t: stats.UTest | None) -> str:
         if e is None or t is None:
             return "– | –"
-        return f"{e.run}: {e.median:.3f} | {t.p_a_beats_b:.2f}, {_p(t.p_value)}, {_p(t.p_holm)}"
+        tests = f"{t.p_a_beats_b:.2f}, {format_p(t.p_value)}, {format_p(t.p_holm)}"
+        return f"{e.run}: {e.median:.3f} | {tests}"
 
     for r in rows:
         how = "its recommendation" if r.own.kind == "recommended" else "the protocol's K best"
@@ -961,7 +966,7 @@ def team_table(entries: Sequence[TeamEntry]) -> str:
     for t in team_tests(entries):
         e = t.entry
         q1, q3 = np.percentile(e.values, [25, 75])
-        versus = "**leader**" if t.test is None else _p(t.test.p_holm)
+        versus = "**leader**" if t.test is None else format_p(t.test.p_holm)
         how = "its recommendation" if e.kind == "recommended" else "the protocol's K best"
         lines.append(
             f"| {e.at_trials} | {how} | {e.run} | {len(e.values)} | "
