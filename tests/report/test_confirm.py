@@ -147,3 +147,20 @@ def test_the_planned_episodes_give_the_power_the_docs_say(question):
     p = {1000: 0.73, 200: 0.69}[question.at_trials]
     z = NormalDist().inv_cdf(0.975) + NormalDist().inv_cdf(0.8)
     assert question.planned_episodes == round(z * z / (6 * (p - 0.5) ** 2))
+
+
+@pytest.mark.parametrize(
+    "name, original, differs",
+    [
+        ("confirm-race-cma", "race-cma", {"name"}),
+        ("confirm-pgrl", "pgrl", {"name"}),
+        ("confirm-race-cma-200", "race-cma-200", {"name"}),
+        ("confirm-pso1-200", "pso1", {"name", "budget_trials"}),
+    ],
+)
+def test_each_run_is_the_team_tables_configuration_under_a_new_name(name, original, differs):
+    # a new name gives new seeds; everything else (problem, start, trials, protocol's
+    # K and R, seed) is the run of fig2 or peers whose lead it tests again
+    by_name = {c.name: c for g in cfg.builtin_groups().values() for c in g.configurations}
+    new, old = by_name[name].identity(), by_name[original].identity()
+    assert {k for k in new.keys() | old.keys() if new.get(k) != old.get(k)} == differs
