@@ -381,7 +381,9 @@ def findings_command(args: argparse.Namespace) -> int:
         with open_store(args.db, read_only=True) as store:
             everything = rdata.load_experiments(store)
             team = _team_entries(store, everything)
-            confirming = _team_entries(store, everything, (confirm.GROUP,), early=())
+            confirming = _team_entries(
+                store, everything, (confirm.GROUP,), early=(), kinds=(confirm.KIND,)
+            )
             extra = _extra_costs(store, everything)
     except StoreError as exc:
         return fail(str(exc))
@@ -422,17 +424,20 @@ def _team_entries(
     experiments: list[Any],
     groups: tuple[str, ...] | None = None,
     early: tuple[int, ...] | None = None,
+    kinds: tuple[str, ...] | None = None,
 ) -> list[Any]:
     """Each method of ``groups`` (default: the team's) at the budgets ``early``
-    (default: the team's 200 trials) and at its own budget, both ways of choosing its
-    gait, where ``gaitopt reevaluate`` (or the protocol) stored them."""
+    (default: the team's 200 trials) and at its own budget, each way of choosing its
+    gait in ``kinds`` (default: both), where ``gaitopt reevaluate`` (or the protocol)
+    stored them."""
     from gaitopt.experiments import reevaluate
     from gaitopt.report import findings
 
     groups = findings.TEAM_GROUPS if groups is None else groups
     early = findings.TEAM_AT_TRIALS if early is None else early
+    kinds = reevaluate.KINDS if kinds is None else kinds
     entries = []
-    for kind in reevaluate.KINDS:
+    for kind in kinds:
         for at_own_budget in (False, True):
             for e in experiments:
                 if e.name not in groups:
