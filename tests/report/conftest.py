@@ -45,6 +45,17 @@ def tiny_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return db
 
 
+@pytest.fixture(scope="session")
+def base_run(tiny_db: Path):
+    """The tiny experiment's first run (report.data.RunData), to craft runs from."""
+    from gaitopt.experiments.store import open_store
+    from gaitopt.report import data
+
+    with open_store(tiny_db, create=False) as store:
+        [experiment] = data.load_experiments(store)
+    return experiment.runs[0]
+
+
 def need(what: str, found: bool) -> None:
     """Skip a test whose tool is missing here; under CI (CI=true) fail instead."""
     if found:

@@ -16,13 +16,6 @@ from gaitopt.report import data, findings, stats
 E, K, R = 10, 2, 2
 
 
-@pytest.fixture(scope="module")
-def base_run(tiny_db):
-    with open_store(tiny_db, create=False) as store:
-        [experiment] = data.load_experiments(store)
-    return experiment.runs[0]
-
-
 def crafted(base, configuration, episode_values, *, done=E):
     """``base`` with E episodes whose K*R re-evaluations are ``episode_values[e]``."""
     trials = []

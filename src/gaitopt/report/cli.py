@@ -369,7 +369,7 @@ def report_command(args: argparse.Namespace) -> int:
 def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
     from gaitopt.experiments.store import StoreError, open_store
-    from gaitopt.report import confirm, findings
+    from gaitopt.report import confirm, findings, replicates
     from gaitopt.report import data as rdata
 
     known = list(dict.fromkeys(f.group for f in findings.PAPER_FINDINGS))
@@ -394,6 +394,9 @@ def findings_command(args: argparse.Namespace) -> int:
         return 0
     wanted = [f for f in findings.PAPER_FINDINGS if f.group in chosen]
     sections = []
+    controls = replicates.replicates(experiments)
+    if controls:
+        sections.append(f"## {replicates.HEADING}\n\n" + replicates.table(controls))
     runs = {r.name: r for e in experiments if e.name == confirm.GROUP for r in e.runs}
     if runs:
         episodes = {name: (r.episodes_done, r.episodes_planned) for name, r in runs.items()}

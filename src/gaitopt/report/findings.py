@@ -271,7 +271,8 @@ def side(configuration: str, runs: Mapping[str, rdata.RunData]) -> Side:
     )
 
 
-def _complete(s: Side) -> bool:
+def is_complete(s: Side) -> bool:
+    """Whether ``s`` has a run that has finished all its planned episodes."""
     return s.run is not None and s.episodes_planned > 0 and s.episodes_done >= s.episodes_planned
 
 
@@ -326,7 +327,7 @@ def evaluate(
             b = side(f.b, runs)
             if len(a.episode_medians) < 2 or len(b.episode_medians) < 2:
                 results[f.key] = Result(
-                    f, a, b, None, None, None, "no verdict yet", _missing(a, b, group)
+                    f, a, b, None, None, None, "no verdict yet", missing_note(a, b, group)
                 )
                 continue
             pooled = stats.mann_whitney_u(
@@ -348,10 +349,10 @@ def evaluate(
             episodes = _with_holm(episodes, pe)
             pooled = _with_holm(pooled, pp)
             floor = stats.smallest_exact_p(episodes.n_a, episodes.n_b)
-            if _complete(a) and _complete(b):
+            if is_complete(a) and is_complete(b):
                 word, note = verdict(f.claim, episodes, pooled)
             else:
-                word, note = "no verdict yet", _missing(a, b, group)
+                word, note = "no verdict yet", missing_note(a, b, group)
             results[f.key] = Result(f, a, b, episodes, pooled, floor, word, note)
     return [results[f.key] for f in findings]
 
@@ -360,21 +361,24 @@ def _with_holm(test: stats.UTest, p_holm: float) -> stats.UTest:
     return stats.UTest(**{**test.__dict__, "p_holm": p_holm})
 
 
-def _missing(a: Side, b: Side | None, group: str) -> str:
+def missing_note(a: Side, b: Side | None, group: str) -> str:
+    """Which of ``a`` and ``b`` is unfinished or has no run (``group``: its command)."""
     parts = []
     for s in (a, b):
         if s is None:
             continue
         if s.run is None:
             parts.append(f"{s.configuration}: no run (gaitopt experiment {group})")
-        elif not _complete(s):
+        elif not is_complete(s):
             parts.append(f"{s.configuration}: {s.episodes_done}/{s.episodes_planned} episodes")
     return "; ".join(parts)
 
 
 def _best_result(f: Finding, a: Side) -> Result:
-    if not _complete(a) or a.best_mean is None:
-        return Result(f, a, None, None, None, None, "no verdict yet", _missing(a, None, f.group))
+    if not is_complete(a) or a.best_mean is None:
+        return Result(
+            f, a, None, None, None, None, "no verdict yet", missing_note(a, None, f.group)
+        )
     close = abs(a.best_mean - f.value) <= BEST_TOLERANCE
     direction = "higher" if a.best_mean > f.value else "lower"
     note = (
@@ -404,7 +408,7 @@ def format_p(value: float | None) -> str:
     return f"{value:.2g}" if value >= 1e-4 else f"{value:.1e}"
 
 
-def _numbers(s: Side | None) -> str:
+def format_side(s: Side | None) -> str:
     """``median [q1, q3] (notch lo-hi), best b`` of one side."""
     if s is None:
         return ""
@@ -442,7 +446,7 @@ def markdown_table(results: Sequence[Result]) -> str:
         )
         word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
         lines.append(
-            f"| {f.key} | {f.statement} ({f.section}) | {_numbers(r.a)} | {_numbers(r.b)} | "
+            f"| {f.key} | {f.statement} ({f.section}) | {format_side(r.a)} | {format_side(r.b)} | "
             f"{ep} | {pooled} | {word} |"
         )
     return "\n".join(lines)
@@ -653,9 +657,11 @@ def against_reference(
     for name in others:
         a = side(name, runs)
         episodes, pooled = adjusted.get(name, (None, None))
-        if episodes is None or not (_complete(a) and _complete(ref)):
+        if episodes is None or not (is_complete(a) and is_complete(ref)):
             rows.append(
-                Against(a, episodes, pooled, "no reading yet", _missing(a, ref, experiment.name))
+                Against(
+                    a, episodes, pooled, "no reading yet", missing_note(a, ref, experiment.name)
+                )
             )
             continue
         word, note = verdict("no-difference", episodes, pooled)
@@ -678,7 +684,7 @@ def against_table(reference: Side, rows: Sequence[Against]) -> str:
         f"A / {reference.configuration}, P(A > {reference.configuration}), p, p (Holm) | "
         f"pooled: P(A > {reference.configuration}), p (Holm) | reading |",
         "|---|---|---|---|---|",
-        f"| {reference.configuration} (reference) | {_numbers(reference)} | | | |",
+        f"| {reference.configuration} (reference) | {format_side(reference)} | | | |",
     ]
     for r in rows:
         e = r.episodes
@@ -694,7 +700,9 @@ def against_table(reference: Side, rows: Sequence[Against]) -> str:
             else f"P(A>{ref}) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
         )
         word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
-        lines.append(f"| {r.side.configuration} | {_numbers(r.side)} | {ep} | {pooled} | {word} |")
+        lines.append(
+            f"| {r.side.configuration} | {format_side(r.side)} | {ep} | {pooled} | {word} |"
+        )
     lines.append(
         f"\nHolm over this table's {len(rows)} comparisons (stricter than the findings' "
         "family, so a finding above can be reproduced where its row here reads level); the "
