@@ -116,6 +116,17 @@ def test_an_unfinished_or_missing_run_gives_no_verdict(base_run):
     assert result.verdict == "no verdict yet" and "pgrl-nopr: no run" in result.note
 
 
+def test_the_tally_counts_each_verdict_and_names_its_findings(base_run):
+    rng = np.random.default_rng(4)
+    runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))
+    b2, b4 = (next(f for f in findings.PAPER_FINDINGS if f.key == k) for k in ("B2", "B4"))
+    results = findings.evaluate([B1, b2, b4], runs)  # B2 and B4 lack a run
+    assert [r.verdict for r in results] == ["reproduced", "no verdict yet", "no verdict yet"]
+    assert findings.tally(results) == (
+        "Of 3 findings: 1 reproduced (B1); 2 no verdict yet (B2, B4)."
+    )
+
+
 def test_verdict_rules_for_each_claim():
     high, low = [1.0, 1.1, 1.2, 1.3, 1.4], [0.1, 0.2, 0.3, 0.4, 0.5]
     ahead = stats.mann_whitney_u(high, low, exact=True)

@@ -452,6 +452,20 @@ def markdown_table(results: Sequence[Result]) -> str:
     return "\n".join(lines)
 
 
+VERDICTS = ("reproduced", "not reproduced", "contradicted", "no verdict yet")
+"""Every verdict a finding can get, in the order a tally names them."""
+
+
+def tally(results: Sequence[Result]) -> str:
+    """One line: how many findings got each verdict, and which (their keys)."""
+    parts = []
+    for word in VERDICTS:
+        keys = [r.finding.key for r in results if r.verdict == word]
+        if keys:
+            parts.append(f"{len(keys)} {word} ({', '.join(keys)})")
+    return f"Of {len(results)} findings: " + "; ".join(parts) + "."
+
+
 def family_note(results: Sequence[Result]) -> str:
     """One line per group: how many comparisons Holm ran over, the smallest p possible."""
     lines = []
@@ -725,7 +739,7 @@ def page(
     table (where ``team`` has entries), Sec. VIII-C's table, ``sections`` (markdown,
     each with its heading) and the runs (``extra``: see :func:`costs_table`)."""
     results = evaluate(findings, runs_by_group(experiments))
-    parts = ["## Findings\n\n" + markdown_table(results), family_note(results)]
+    parts = ["## Findings\n\n" + markdown_table(results), tally(results), family_note(results)]
     if team:
         parts.append(
             "## Which method should a team use\n\n" + team_table(team) + "\n\n" + team_summary(team)
