@@ -7,7 +7,7 @@ import pytest
 
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.store import open_store
-from gaitopt.report import confirm, findings
+from gaitopt.report import confirm, stats, team
 
 D1, D2 = confirm.QUESTIONS
 HIGH = tuple(1.30 + 0.01 * i for i in range(25))
@@ -15,7 +15,7 @@ LOW = tuple(1.00 + 0.01 * i for i in range(25))
 
 
 def entry(run, values, at_trials=1000, kind="recommended", group=confirm.GROUP):
-    return findings.TeamEntry(run, kind, at_trials, values, group=group)
+    return team.TeamEntry(run, kind, at_trials, values, group=group)
 
 
 def finished(n=25):
@@ -25,7 +25,7 @@ def finished(n=25):
 def test_race_cma_clearly_ahead_is_confirmed_and_clearly_behind_contradicted():
     ahead = confirm.answer(D1, [entry(D1.own, HIGH), entry(D1.other, LOW)], finished())
     assert ahead.verdict == "confirmed" and ahead.test is not None
-    assert ahead.test.p_value < findings.ALPHA and ahead.test.p_a_beats_b > 0.9
+    assert ahead.test.p_value < stats.ALPHA and ahead.test.p_a_beats_b > 0.9
     behind = confirm.answer(D1, [entry(D1.own, LOW), entry(D1.other, HIGH)], finished())
     assert behind.verdict == "contradicted" and behind.note == "the paper method ahead"
 
@@ -35,7 +35,7 @@ def test_overlapping_episode_values_are_not_confirmed():
     same = tuple(rng.normal(1.3, 0.05, 25))
     shifted = tuple(v + 0.005 for v in rng.normal(1.3, 0.05, 25))
     a = confirm.answer(D1, [entry(D1.own, shifted), entry(D1.other, same)], finished())
-    assert a.test is not None and a.test.p_value >= findings.ALPHA
+    assert a.test is not None and a.test.p_value >= stats.ALPHA
     assert (a.verdict, a.note) == ("not confirmed", "no difference found")
 
 
@@ -67,7 +67,7 @@ def test_the_questions_are_the_shipped_groups_configurations():
     by_name = {c.name: c for c in group.configurations}
     for q in confirm.QUESTIONS:
         own, other = by_name[q.own], by_name[q.other]
-        assert own.optimizer.method == findings.OWN_METHOD != other.optimizer.method
+        assert own.optimizer.method == team.OWN_METHOD != other.optimizer.method
         assert own.budget_trials == other.budget_trials == q.at_trials
         assert own.protocol.episodes == other.protocol.episodes == q.planned_episodes
         assert own.parameter_set == other.parameter_set
@@ -113,10 +113,10 @@ def test_findings_answers_the_questions_once_the_recommendations_are_re_evaluate
     section = capsys.readouterr().out.split("(group confirm)")[1].split("## The runs")[0]
     [d2] = [line for line in section.splitlines() if line.startswith("| D2")]
     with open_store(db, read_only=True) as store:
-        own = findings.episode_values(
+        own = team.episode_values(
             "recommended", reevaluate.reevaluated(store, D2.own, "recommended", 200)
         )
-        other = findings.episode_values(
+        other = team.episode_values(
             "recommended", reevaluate.reevaluated(store, D2.other, "recommended", 200)
         )
     assert len(own) == len(other) == 3

@@ -11,7 +11,7 @@ import pytest
 from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.results import RunResult
 from gaitopt.experiments.store import open_store
-from gaitopt.report import data, findings, stats
+from gaitopt.report import data, findings, stats, team
 
 E, K, R = 10, 2, 2
 
@@ -85,7 +85,7 @@ def test_the_opposite_direction_is_contradicted_and_no_difference_is_not_reprodu
     alike = fig3_runs(base_run, rng, same, same[::-1] + 0.001)
     [result] = findings.evaluate([B1], alike)
     assert result.verdict == "not reproduced"
-    assert result.episodes.p_holm > findings.ALPHA
+    assert result.episodes.p_holm > stats.ALPHA
 
 
 def test_holm_adjusts_over_the_comparisons_of_one_group(base_run):
@@ -263,18 +263,18 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     with open_store(db, read_only=True) as store:
         rec = reevaluate.reevaluated(store, "pso2", "recommended", 200)
         top = reevaluate.reevaluated(store, "pso2", "top-k", 240)
-    values = findings.episode_values("recommended", rec)
+    values = team.episode_values("recommended", rec)
     assert len(values) == 3 and values[0] == pytest.approx(
         np.mean([r.fitness for r in rec if r.episode == 0])
     )
-    assert findings.episode_values("top-k", top) == pytest.approx(
+    assert team.episode_values("top-k", top) == pytest.approx(
         tuple(np.median([r.fitness for r in top if r.episode == e]) for e in range(3))
     )
     [row] = [r for r in rows if r.startswith("| 200 | its recommendation | pso2 ")]
     assert f"{np.median(values):.3f} [" in row
     # the chooser's own estimate against what its gait did again: the winner's curse
     assert all(r.chosen_mean is not None for r in rec + top)
-    optimism = findings.estimate_optimism(rec)
+    optimism = team.estimate_optimism(rec)
     by_hand = np.median(
         [
             np.mean([r.chosen_mean for r in rec if r.episode == e])
@@ -293,17 +293,6 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     hours = sum(r.duration_s for r in extra) / 3600.0
     [pso2] = [line for line in runs if line.startswith("| peers | pso2 |")]
     assert pso2.endswith(f"| {len(extra)}, {hours:.2f} |") and len(extra) > 0
-
-
-def test_team_tests_compare_each_method_with_the_leader():
-    a = findings.TeamEntry("a", "recommended", 200, (1.0, 1.1, 1.2, 1.3))
-    b = findings.TeamEntry("b", "recommended", 200, (0.1, 0.2, 0.3, 0.4))
-    c = findings.TeamEntry("c", "recommended", 200, (0.9, 1.0, 1.1, 1.2))
-    tests = findings.team_tests([b, a, c])
-    assert [t.entry.run for t in tests] == ["a", "b", "c"]
-    assert tests[0].test is None and all(t.leader is a for t in tests)
-    raw = [stats.mann_whitney_u(x.values, a.values, exact=True).p_value for x in (b, c)]
-    assert [t.test.p_holm for t in tests[1:]] == stats.holm(raw)
 
 
 def test_comparisons_still_waiting_for_their_runs_count_in_the_family(base_run):
@@ -345,46 +334,6 @@ def test_the_runs_table_gives_the_hand_tuned_reference_no_episodes(base_run):
     )
 
 
-def test_team_summary_names_the_leader_those_behind_it_and_those_level():
-    values = np.linspace(1.40, 1.49, E)
-    leader = findings.TeamEntry("lead", "top-k", 1000, tuple(values))
-    behind = findings.TeamEntry("slow", "top-k", 1000, tuple(values - 0.2))
-    level = findings.TeamEntry("near", "top-k", 1000, tuple(values - 0.001))
-    early = findings.TeamEntry("slow", "recommended", 200, tuple(values - 0.1))
-    tests = {t.entry.run: t for t in findings.team_tests([behind, leader, level])}
-    assert tests["slow"].test.p_holm < findings.ALPHA <= tests["near"].test.p_holm
-    lines = findings.team_summary([behind, leader, level, early]).splitlines()
-    assert lines == [
-        f"- 1000 trials, the protocol's K best: **lead** leads (median {leader.median:.3f}); "
-        "behind it: slow; not separated from it: near.",
-        f"- 200 trials, its recommendation: **slow** leads (median {early.median:.3f}); "
-        "behind it: none; not separated from it: none.",
-    ]
-
-
-def test_own_method_is_tested_against_the_best_peer_and_the_best_paper_method():
-    values = np.linspace(1.40, 1.49, E)
-
-    def entry(run, group, shift, kind="recommended", n=200):
-        return findings.TeamEntry(run, kind, n, tuple(values + shift), group)
-
-    own = entry("race-cma", "peers", 0.0)
-    cma, tpe = entry("cmaes", "peers", -0.05), entry("optuna-tpe", "peers", -0.3)
-    pso, rnd = entry("pso1", "fig2", -0.2), entry("random", "fig2", -0.4)
-    late = entry("race-cma", "peers", 0.0, kind="top-k", n=1000)
-    [c, d] = findings.own_comparisons([tpe, cma, own, pso, rnd, late])
-    assert (c.own, c.peer, c.paper) == (own, cma, pso)
-    raw = [stats.mann_whitney_u(own.values, b.values, exact=True).p_value for b in (cma, pso)]
-    assert [c.versus_peer.p_holm, c.versus_paper.p_holm] == stats.holm(raw)
-    assert c.versus_paper.p_a_beats_b == 1.0
-    # at 1000 trials only race-cma itself has values: nothing to test it against
-    assert (d.own, d.peer, d.paper, d.versus_peer) == (late, None, None, None)
-    table = findings.own_table([tpe, cma, own, pso, rnd, late]).splitlines()
-    assert table[2].startswith(f"| 200 | its recommendation | {own.median:.3f} | cmaes: ")
-    assert table[3].endswith("| – | – | – | – |")
-    assert findings.own_table([cma, pso]) == ""
-
-
 def test_findings_compares_race_cma_with_the_best_peer_of_its_group(tmp_path, capsys):
     from gaitopt.cli import main
 
@@ -404,66 +353,6 @@ def test_findings_compares_race_cma_with_the_best_peer_of_its_group(tmp_path, ca
     row = next(line for line in own.splitlines() if line.startswith("| 240 |"))
     # the group is the peers, so pso2 is the best peer and there is no paper method
     assert "| pso2: " in row and row.endswith(" | – | – |")
-
-
-def test_the_teams_table_counts_the_falls_of_the_chosen_gaits(tiny_db, tmp_path):
-    import shutil
-    import sqlite3
-
-    from gaitopt.experiments import reevaluate
-
-    db = tmp_path / "fallen.sqlite"
-    shutil.copyfile(tiny_db, db)
-    with sqlite3.connect(db) as conn:  # one re-evaluation falls, one blows up
-        rows = conn.execute(
-            "SELECT rowid FROM trials WHERE run='pgrl-pr' AND phase='reeval' ORDER BY rowid"
-        ).fetchall()
-        conn.execute("UPDATE trials SET fell=1 WHERE rowid=?", rows[0])
-        conn.execute("UPDATE trials SET fell=0, reason='unstable' WHERE rowid=?", rows[-1])
-    with open_store(db, read_only=True) as store:
-        budget = next(i for i in store.runs() if i.name == "pgrl-pr").identity["budget_trials"]
-        top = reevaluate.reevaluated(store, "pgrl-pr", "top-k", budget)
-        other = reevaluate.reevaluated(store, "pgrl-nopr", "top-k", budget)
-        means = {i.episode_mean for i in store.individuals("pgrl-pr")}
-    assert {r.chosen_mean for r in top} == means  # the K best's means over their search
-    assert len(top) == len(rows) and sum(r.fell for r in top) == 2
-    assert not any(r.fell for r in other)
-    entry = findings.TeamEntry("pgrl-pr", "top-k", budget, (1.2, 1.3), "fig2", 2, len(top))
-    [row] = findings.team_table([entry]).splitlines()[2:]
-    assert f"| 2 of {len(top)} | – | **leader** |" in row  # no estimate given: none shown
-
-
-def test_estimate_optimism_leaves_out_episodes_without_an_estimate():
-    from gaitopt.experiments.reevaluate import Reevaluated
-
-    def rows(episode, estimate, values):
-        return [
-            Reevaluated(episode, 0, i, (0.5,), v, False, estimate) for i, v in enumerate(values)
-        ]
-
-    lucky = rows(0, 1.5, [1.2, 1.4]) + rows(1, 1.4, [1.3, 1.3]) + rows(2, 1.0, [1.0, 1.2])
-    assert findings.estimate_optimism(lucky) == pytest.approx(0.1)  # median of 0.2, 0.1, -0.1
-    assert findings.estimate_optimism(rows(0, None, [1.0]) + rows(1, math.nan, [1.0])) is None
-    some = rows(0, None, [1.0]) + rows(1, 1.5, [1.0, 1.2])
-    assert findings.estimate_optimism(some) == pytest.approx(0.4)
-
-
-def test_a_configuration_of_own_method_with_another_budget_is_own_not_a_peer():
-    values = np.linspace(1.40, 1.49, E)
-
-    def entry(run, shift, method):
-        return findings.TeamEntry(
-            run, "recommended", 200, tuple(values + shift), "peers", method=method
-        )
-
-    read_off = entry("race-cma", 0.0, "race-cma")
-    own_200 = entry("race-cma-200", 0.1, "race-cma")  # budget 200: it races its last trials
-    cma = entry("cmaes", -0.05, "cmaes")
-    rows = findings.own_comparisons([read_off, own_200, cma])
-    assert [r.own for r in rows] == [read_off, own_200]
-    assert all(r.peer is cma for r in rows)  # never the best "peer" of the other
-    table = findings.own_table([read_off, own_200, cma]).splitlines()
-    assert table[3].startswith(f"| 200 | its recommendation | race-cma-200: {own_200.median:.3f} |")
 
 
 def params_experiment(base, rng, centres, *, unfinished=()):

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from gaitopt.report import stats
 from gaitopt.report.stats import holm, mann_whitney_u, pairwise
 
 
@@ -87,3 +88,17 @@ def test_exact_tests_for_few_episodes_and_the_normal_approximation_otherwise():
     assert mann_whitney_u(a, b).p_value > 2 / 252  # the approximation is not exact here
     tied = [5.0, 5.0, 7.0, 8.0, 9.0]  # ties: the exact recurrence does not apply
     assert mann_whitney_u(tied, b, exact=True).p_value == mann_whitney_u(tied, b).p_value
+
+
+def test_format_p_keeps_two_significant_digits_and_goes_exponential_below_1e_4():
+    assert stats.format_p(0.012345) == "0.012"
+    assert stats.format_p(1.0) == "1"
+    assert stats.format_p(3.21e-5) == "3.2e-05"
+    assert stats.format_p(None) == "–"
+
+
+def test_with_holm_changes_only_the_adjusted_p():
+    test = stats.mann_whitney_u([1.0, 2.0, 3.0], [4.0, 5.0, 6.0], exact=True)
+    adjusted = stats.with_holm(test, 0.5)
+    assert adjusted.p_holm == 0.5
+    assert adjusted.p_value == test.p_value and adjusted.u_a == test.u_a

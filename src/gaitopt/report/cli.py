@@ -371,6 +371,7 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.experiments.store import StoreError, open_store
     from gaitopt.report import confirm, findings, replicates
     from gaitopt.report import data as rdata
+    from gaitopt.report import team as teams
 
     known = list(dict.fromkeys(f.group for f in findings.PAPER_FINDINGS))
     chosen = args.group or known
@@ -387,7 +388,7 @@ def findings_command(args: argparse.Namespace) -> int:
             extra = _extra_costs(store, everything)
     except StoreError as exc:
         return fail(str(exc))
-    groups = chosen if args.group else [*known, *findings.TEAM_GROUPS, confirm.GROUP]
+    groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP]
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
         print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")
@@ -434,10 +435,10 @@ def _team_entries(
     gait in ``kinds`` (default: both), where ``gaitopt reevaluate`` (or the protocol)
     stored them."""
     from gaitopt.experiments import reevaluate
-    from gaitopt.report import findings
+    from gaitopt.report import team as teams
 
-    groups = findings.TEAM_GROUPS if groups is None else groups
-    early = findings.TEAM_AT_TRIALS if early is None else early
+    groups = teams.TEAM_GROUPS if groups is None else groups
+    early = teams.TEAM_AT_TRIALS if early is None else early
     kinds = reevaluate.KINDS if kinds is None else kinds
     entries = []
     for kind in kinds:
@@ -454,10 +455,10 @@ def _team_entries(
                             continue
                         rows = reevaluate.reevaluated(store, run.name, kind, n)
                         if rows:
-                            values = findings.episode_values(kind, rows)
+                            values = teams.episode_values(kind, rows)
                             falls = sum(r.fell for r in rows)
                             entries.append(
-                                findings.TeamEntry(
+                                teams.TeamEntry(
                                     run.name,
                                     kind,
                                     n,
@@ -465,7 +466,7 @@ def _team_entries(
                                     group=e.name,
                                     falls=falls,
                                     reevals=len(rows),
-                                    optimism=findings.estimate_optimism(rows),
+                                    optimism=teams.estimate_optimism(rows),
                                     method=run.identity["optimizer"]["method"],
                                 )
                             )

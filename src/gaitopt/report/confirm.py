@@ -1,6 +1,6 @@
 """race-cma's lead, tested on episodes of its own (the ``confirm`` group).
 
-The team's table (:mod:`gaitopt.report.findings`) reads every method's re-evaluated
+The team's table (:mod:`gaitopt.report.team`) reads every method's re-evaluated
 recommendation off the same 10 episodes that chose its leader, and there gaitopt's
 race-cma leads at 200 and at 1000 trials without being separated from the best paper
 method (PSO 1 at 200, P(A > B) = 0.69; PGRL at 1000, 0.73). Data that picked a pair
@@ -12,14 +12,14 @@ with as many episodes as the U test needs for a power of 0.8 at those effect siz
 Each pair is a question of its own, fixed before its runs (a team has 200 robot
 trials or 1000, not both): one two-sided Mann-Whitney U test on the episode values
 (the mean of the R re-evaluations of each episode's recommendation,
-:func:`gaitopt.report.findings.episode_values`), at :data:`gaitopt.report.findings.ALPHA`
+:func:`gaitopt.report.team.episode_values`), at :data:`gaitopt.report.stats.ALPHA`
 without an adjustment across the two. *Confirmed* where it finds race-cma ahead,
 *contradicted* where it finds the other method ahead, *not confirmed* otherwise; no
 verdict until both runs have finished all their episodes and their recommendations
 are re-evaluated (``gaitopt reevaluate --group confirm``).
 
 Nothing here reads a database: ``gaitopt findings`` (cli) builds the
-:class:`~gaitopt.report.findings.TeamEntry` values from the store.
+:class:`~gaitopt.report.team.TeamEntry` values from the store.
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitopt.report import stats
-from gaitopt.report.findings import ALPHA, TeamEntry, format_p
+from gaitopt.report.stats import ALPHA, format_p
+from gaitopt.report.team import TeamEntry
 
 GROUP = "confirm"
 """The group of the runs (src/gaitopt/experiments/configs/confirm.toml)."""

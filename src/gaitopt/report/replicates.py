@@ -24,15 +24,8 @@ from typing import Any
 
 from gaitopt.report import data as rdata
 from gaitopt.report import stats
-from gaitopt.report.findings import (
-    ALPHA,
-    Side,
-    format_p,
-    format_side,
-    is_complete,
-    missing_note,
-    side,
-)
+from gaitopt.report.findings import Side, format_side, is_complete, missing_note, side
+from gaitopt.report.stats import ALPHA, format_p
 
 HEADING = "One configuration run twice (a control)"
 """The section's heading on the page."""

@@ -101,6 +101,10 @@ def smallest_exact_p(n_a: int, n_b: int) -> float:
     return min(1.0, 2.0 / math.comb(n_a + n_b, n_a))
 
 
+ALPHA = 0.05
+"""Significance level of every test of the report's tables (after Holm's adjustment,
+where there is one)."""
+
 EXACT_MAX_PAIRS = 400
 """Exact p where n_A * n_B is at most this and nothing ties (E up to 20 episodes)."""
 
@@ -184,3 +188,15 @@ def pairwise(samples: Mapping[str, Sequence[float]], *, exact: bool = False) -> 
     ]
     adjusted = holm([t.p_value for t in tests])
     return [dataclasses.replace(t, p_holm=p) for t, p in zip(tests, adjusted, strict=True)]
+
+
+def with_holm(test: UTest, p_holm: float) -> UTest:
+    """``test`` with its Holm-adjusted p set to ``p_holm``."""
+    return dataclasses.replace(test, p_holm=p_holm)
+
+
+def format_p(value: float | None) -> str:
+    """A p-value as the report prints it: two significant digits, or ``1.2e-05``."""
+    if value is None:
+        return "–"
+    return f"{value:.2g}" if value >= 1e-4 else f"{value:.1e}"

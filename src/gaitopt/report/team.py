@@ -1,0 +1,264 @@
+"""Which method a team should use: each method's chosen gaits, re-evaluated.
+
+The paper's protocol re-evaluates each episode's K best individuals (by their mean
+over the search), which for methods that sample each vector once are its luckiest
+trials; a team on a robot deploys one gait. So the team's table reads both off the
+same runs of the groups that share the P1 problem, start and seeds (fig2 and peers),
+at the runs' own budget and at 200 trials (``gaitopt reevaluate --at 200 1000``):
+
+- ``recommended``: the optimiser's recommendation, re-evaluated R times; one value per
+  episode, the mean of its R;
+- ``top-k``: the protocol's K best, one value per episode, the median of its K*R.
+
+At each budget and way of choosing, the leader (highest median episode value) is
+tested against every other method (exact U on the episode values, Holm over those
+comparisons), and gaitopt's own method against the best peer and the best paper
+method. docs/reproduction.md ("The team's question") explains the choice.
+
+Nothing here reads a database: ``gaitopt findings`` (cli) builds the
+:class:`TeamEntry` values from the store.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from gaitopt.report import stats
+from gaitopt.report.stats import ALPHA, format_p
+
+if TYPE_CHECKING:
+    from gaitopt.experiments.reevaluate import Reevaluated
+
+TEAM_GROUPS = ("fig2", "peers")
+"""The groups whose methods run the same problem, start, protocol and seed (P1)."""
+
+TEAM_AT_TRIALS = (200,)
+"""The earlier budget the team's table reads off the same runs (besides each run's own)."""
+
+OWN_METHOD = "race-cma"
+"""gaitopt's own method (docs/optimizers.md): its registry name, and the name of its
+configuration in the ``peers`` group."""
+
+
+def is_own(entry: TeamEntry, own: str = OWN_METHOD) -> bool:
+    """Whether ``entry`` is a run of gaitopt's own method (by configuration or method)."""
+    return entry.run == own or entry.method == own
+
+
+PAPER_GROUP, PEERS_GROUP = TEAM_GROUPS
+
+
+@dataclass(frozen=True)
+class TeamEntry:
+    """One method's episode values at one budget, for one way of choosing its gait.
+
+    ``values``: one per episode: the mean of the R re-evaluations of its recommendation
+    (``recommended``), or the median of the K*R re-evaluations of its K best
+    (``top-k``, the paper's rule).
+    """
+
+    run: str
+    kind: str
+    at_trials: int
+    values: tuple[float, ...]
+    group: str = ""
+    """The group it was run in (``fig2``: a paper method, ``peers``: a peer or ours)."""
+    falls: int = 0
+    """Re-evaluations (of all its episodes) in which the robot fell, of ``reevals``."""
+    reevals: int = 0
+    optimism: float | None = None
+    """How far the chooser's own estimate lies above what its gait does again
+    (:func:`estimate_optimism`); None where it gave none."""
+    method: str = ""
+    """The optimiser's registry name (a configuration of :data:`OWN_METHOD` with another
+    budget is gaitopt's own method too)."""
+
+    @property
+    def median(self) -> float:
+        return float(np.median(self.values))
+
+
+def episode_values(kind: str, reevaluated: Sequence[Reevaluated]) -> tuple[float, ...]:
+    """One value per episode from ``gaitopt.experiments.reevaluate.reevaluated``'s rows.
+
+    ``recommended``: the mean of the episode's R re-evaluations of its one vector;
+    ``top-k``: the median of its K*R (as :func:`gaitopt.report.data.episode_medians`).
+    """
+    by_episode: dict[int, list[float]] = {}
+    for r in reevaluated:
+        by_episode.setdefault(r.episode, []).append(r.fitness)
+    pick = np.mean if kind == "recommended" else np.median
+    return tuple(float(pick(v)) for _, v in sorted(by_episode.items()))
+
+
+def estimate_optimism(reevaluated: Sequence[Reevaluated]) -> float | None:
+    """The median over episodes of (the chooser's own estimate of its chosen vectors
+    minus the mean of their re-evaluations): the winner's curse, in fitness units.
+
+    Per episode: the mean of ``chosen_mean`` over its rows (each vector's R rows carry
+    its estimate, so every vector weighs the same) minus the mean of their fitness.
+    Episodes whose chooser gave no estimate are left out; None if none gave one.
+    """
+    gaps: dict[int, tuple[list[float], list[float]]] = {}
+    for r in reevaluated:
+        if r.chosen_mean is not None and math.isfinite(r.chosen_mean):
+            estimates, values = gaps.setdefault(r.episode, ([], []))
+            estimates.append(r.chosen_mean)
+            values.append(r.fitness)
+    if not gaps:
+        return None
+    return float(np.median([np.mean(e) - np.mean(v) for e, v in gaps.values()]))
+
+
+@dataclass(frozen=True)
+class TeamTest:
+    """A method against the leader at one budget and kind: episode-level U test."""
+
+    entry: TeamEntry
+    leader: TeamEntry
+    test: stats.UTest | None  # None for the leader itself
+
+
+def team_tests(entries: Sequence[TeamEntry]) -> list[TeamTest]:
+    """At each (kind, budget): the leader (highest median episode value) against every
+    other method, exact U tests on the episode values, Holm over those comparisons."""
+    out: list[TeamTest] = []
+    for key in dict.fromkeys((e.kind, e.at_trials) for e in entries):
+        mine = [e for e in entries if (e.kind, e.at_trials) == key and len(e.values) >= 2]
+        if not mine:
+            continue
+        leader = max(mine, key=lambda e: e.median)
+        others = [e for e in mine if e is not leader]
+        tests = [
+            stats.mann_whitney_u(
+                e.values, leader.values, name_a=e.run, name_b=leader.run, exact=True
+            )
+            for e in others
+        ]
+        adjusted = stats.holm([t.p_value for t in tests])
+        out.append(TeamTest(leader, leader, None))
+        out += [
+            TeamTest(e, leader, stats.with_holm(t, p))
+            for e, t, p in zip(others, tests, adjusted, strict=True)
+        ]
+    return out
+
+
+@dataclass(frozen=True)
+class OwnComparison:
+    """gaitopt's own method against the best peer and the best paper method at one
+    budget and way of choosing: exact U tests on the episode values, Holm over the two.
+
+    ``peer``/``paper``: the entry with the highest median episode value among the
+    other configurations of ``peers`` / among ``fig2``'s methods (None: none stored);
+    ``versus_peer``/``versus_paper``: the test of ``own`` against it.
+    """
+
+    own: TeamEntry
+    peer: TeamEntry | None
+    paper: TeamEntry | None
+    versus_peer: stats.UTest | None
+    versus_paper: stats.UTest | None
+
+
+def own_comparisons(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> list[OwnComparison]:
+    """An :class:`OwnComparison` per (kind, budget) at which ``own`` has values."""
+    out = []
+    for mine in entries:
+        if not is_own(mine, own) or len(mine.values) < 2:
+            continue
+        same = [
+            e
+            for e in entries
+            if (e.kind, e.at_trials) == (mine.kind, mine.at_trials) and len(e.values) >= 2
+        ]
+        peers = [e for e in same if e.group == PEERS_GROUP and not is_own(e, own)]
+        paper = [e for e in same if e.group == PAPER_GROUP]
+        best = [max(g, key=lambda e: e.median) if g else None for g in (peers, paper)]
+        tests = [
+            None
+            if b is None
+            else stats.mann_whitney_u(mine.values, b.values, name_a=own, name_b=b.run, exact=True)
+            for b in best
+        ]
+        done = [t for t in tests if t is not None]
+        adjusted = iter(stats.holm([t.p_value for t in done]))
+        tests = [None if t is None else stats.with_holm(t, next(adjusted)) for t in tests]
+        out.append(OwnComparison(mine, best[0], best[1], tests[0], tests[1]))
+    return out
+
+
+def own_table(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> str:
+    """:func:`own_comparisons` as markdown; empty where ``own`` has no values yet."""
+    rows = own_comparisons(entries, own)
+    if not rows:
+        return ""
+    lines = [
+        f"| budget | gait chosen by | {own} | best peer | {own} ahead: P(A > B), p, p (Holm) "
+        f"| best paper method | {own} ahead: P(A > B), p, p (Holm) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    named = len({r.own.run for r in rows}) > 1  # configurations of it with other budgets
+
+    def other(e: TeamEntry | None, t: stats.UTest | None) -> str:
+        if e is None or t is None:
+            return "– | –"
+        tests = f"{t.p_a_beats_b:.2f}, {format_p(t.p_value)}, {format_p(t.p_holm)}"
+        return f"{e.run}: {e.median:.3f} | {tests}"
+
+    for r in rows:
+        how = "its recommendation" if r.own.kind == "recommended" else "the protocol's K best"
+        lines.append(
+            f"| {r.own.at_trials} | {how} | "
+            + (f"{r.own.run}: " if named else "")
+            + f"{r.own.median:.3f} | "
+            f"{other(r.peer, r.versus_peer)} | {other(r.paper, r.versus_paper)} |"
+        )
+    return "\n".join(lines)
+
+
+def team_summary(entries: Sequence[TeamEntry]) -> str:
+    """Per budget and way of choosing, one line (markdown list): the leader, the methods
+    the episode-level test puts behind it (Holm p < :data:`~gaitopt.report.stats.ALPHA`),
+    and those it does not separate from it: the candidates a team can choose among."""
+    lines = []
+    tests = team_tests(entries)
+    for key in dict.fromkeys((t.entry.kind, t.entry.at_trials) for t in tests):
+        mine = [t for t in tests if (t.entry.kind, t.entry.at_trials) == key]
+        leader = mine[0].leader
+        behind = [t.entry.run for t in mine if t.test is not None and t.test.p_holm < ALPHA]
+        level = [t.entry.run for t in mine if t.test is not None and t.test.p_holm >= ALPHA]
+        how = "its recommendation" if key[0] == "recommended" else "the protocol's K best"
+        lines.append(
+            f"- {key[1]} trials, {how}: **{leader.run}** leads (median {leader.median:.3f}); "
+            f"behind it: {', '.join(behind) or 'none'}; "
+            f"not separated from it: {', '.join(level) or 'none'}."
+        )
+    return "\n".join(lines)
+
+
+def team_table(entries: Sequence[TeamEntry]) -> str:
+    """Per budget and way of choosing: each method's episode values and its test
+    against the leader (markdown)."""
+    lines = [
+        "| budget | gait chosen by | method | episodes | median of episode values [quartiles] "
+        "| falls in the re-evaluations | its own estimate minus the re-evaluations "
+        "| against the leader: p (Holm) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for t in team_tests(entries):
+        e = t.entry
+        q1, q3 = np.percentile(e.values, [25, 75])
+        versus = "**leader**" if t.test is None else format_p(t.test.p_holm)
+        how = "its recommendation" if e.kind == "recommended" else "the protocol's K best"
+        lines.append(
+            f"| {e.at_trials} | {how} | {e.run} | {len(e.values)} | "
+            f"{e.median:.3f} [{q1:.3f}, {q3:.3f}] | {e.falls} of {e.reevals} | "
+            f"{'–' if e.optimism is None else f'{e.optimism:+.3f}'} | {versus} |"
+        )
+    return "\n".join(lines)
