@@ -313,9 +313,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--db: both configurations' medians, quartiles, notch intervals and best "
         "individuals, the exact Mann-Whitney U test on the episode medians and the test "
         "on all re-evaluations (both Holm-adjusted over the group's comparisons), and a "
-        "verdict from the episode-level test; then which method a team should use (fig2 "
-        "and peers, from gaitopt reevaluate), every parameter set of params against P1, "
-        "race-cma's lead tested on the group confirm where it is stored, and each run's "
+        "verdict from the episode-level test, and a line counting the verdicts; then which "
+        "method a team should use (fig2 and peers, from gaitopt reevaluate), every "
+        "parameter set of params against P1, a control (one configuration stored in two "
+        "groups under two names, tested as a finding is), race-cma's lead tested on the "
+        "group confirm where it is stored, and each run's "
         "trials, core-hours, wall time and best gait's speed. Prints markdown "
         "(docs/reproduction.md).",
     )
