@@ -9,5 +9,11 @@ inside the functions that draw or encode, so importing this package is cheap.
 - :mod:`gaitopt.report.phase`: the traces of Fig. 1 from a simulated trial;
 - :mod:`gaitopt.report.figures`: the paper's figures as PNGs;
 - :mod:`gaitopt.report.video`: a trial filmed offscreen, or in MuJoCo's viewer;
-- :mod:`gaitopt.report.html`: one self-contained page per experiment.
+- :mod:`gaitopt.report.html`: one self-contained page per experiment;
+- ``gaitopt findings`` (docs/reproduction.md): :mod:`gaitopt.report.findings` (the
+  paper's findings, one verdict each; the runs' costs; Sec. VIII-C's every-set table),
+  :mod:`gaitopt.report.moves` (where the search moved each parameter),
+  :mod:`gaitopt.report.team` (which method a team should use),
+  :mod:`gaitopt.report.replicates` (one configuration run twice, a control) and
+  :mod:`gaitopt.report.confirm` (race-cma's lead on episodes of its own).
 """

@@ -315,7 +315,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "on all re-evaluations (both Holm-adjusted over the group's comparisons), and a "
         "verdict from the episode-level test, and a line counting the verdicts; then which "
         "method a team should use (fig2 and peers, from gaitopt reevaluate), every "
-        "parameter set of params against P1, a control (one configuration stored in two "
+        "parameter set of params against P1 and where its search moved each parameter, a "
+        "control (one configuration stored in two "
         "groups under two names, tested as a finding is), race-cma's lead tested on the "
         "group confirm where it is stored, and each run's "
         "trials, core-hours, wall time and best gait's speed. Prints markdown "
@@ -371,7 +372,7 @@ def report_command(args: argparse.Namespace) -> int:
 def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
     from gaitopt.experiments.store import StoreError, open_store
-    from gaitopt.report import confirm, findings, replicates
+    from gaitopt.report import confirm, findings, moves, replicates
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams
 
@@ -388,6 +389,15 @@ def findings_command(args: argparse.Namespace) -> int:
                 store, everything, (confirm.GROUP,), early=(), kinds=(confirm.KIND,)
             )
             extra = _extra_costs(store, everything)
+            moved = {
+                run.configuration: moves.run_moves(
+                    run.identity, moves.best_of_each_episode(store.individuals(run.name))
+                )
+                for e in everything
+                if e.name == findings.PARAMS_GROUP and (args.group is None or e.name in chosen)
+                for run in e.runs
+                if run.identity.get("space") is None
+            }
     except StoreError as exc:
         return fail(str(exc))
     groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP]
@@ -397,6 +407,11 @@ def findings_command(args: argparse.Namespace) -> int:
         return 0
     wanted = [f for f in findings.PAPER_FINDINGS if f.group in chosen]
     sections = []
+    moved = {name: m for name, m in moved.items() if m and m[0].deltas}
+    if moved:
+        sections.append(
+            f"## Sec. VIII-C: where the search moved each parameter\n\n{moves.table(moved)}"
+        )
     controls = replicates.replicates(experiments)
     if controls:
         sections.append(f"## {replicates.HEADING}\n\n" + replicates.table(controls))
