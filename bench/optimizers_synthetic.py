@@ -15,6 +15,14 @@ first row with the noise-free value of the start vector.
 
 prints the same table from the JSON lines of earlier runs (one table per trial
 budget found in them) without running anything.
+
+    python bench/optimizers_synthetic.py --shard 0/2 --out runs/a.jsonl --skip runs/b.jsonl &
+    python bench/optimizers_synthetic.py --shard 1/2 --out runs/b.jsonl --skip runs/a.jsonl &
+
+splits the runs over two processes (the i-th run, in the order configuration,
+problem, seed, goes to shard i mod 2), each skipping the runs already in either
+file: one core each, evenly loaded whatever each problem costs. Each prints its
+shard's table; ``--table`` on both files gives the whole one.
 """
 
 from __future__ import annotations
@@ -165,16 +173,19 @@ def format_protocol_table(records: list[dict], problems: list[str] | None = None
     return "\n".join(lines)
 
 
-def stored_runs(path: Path) -> dict[tuple[str, str, int, int, int], dict]:
+def stored_runs(path: Path, *, repair: bool = True) -> dict[tuple[str, str, int, int, int], dict]:
     """The runs already in the JSON lines of ``path`` by (config, problem, dim, trials,
     seed); {} if it does not exist. A run is a pure function of these, so a bench
-    stopped part way resumes by skipping them (a last line cut by the stop is dropped)."""
+    stopped part way resumes by skipping them. A last line cut by the stop is dropped,
+    and with ``repair`` cut off the file, so that the next run appends after it (leave
+    ``repair`` off for a file another process may be writing)."""
     if not path.exists():
         return {}
     text = path.read_text()
     if text and not text.endswith("\n"):  # cut mid-line: drop the part, append after it
         text = text[: text.rfind("\n") + 1]
-        path.write_text(text)
+        if repair:
+            path.write_text(text)
     found = {}
     for line in text.splitlines():
         try:
@@ -183,6 +194,17 @@ def stored_runs(path: Path) -> dict[tuple[str, str, int, int, int], dict]:
             continue
         found[(r["config"], r["problem"], r["dim"], r["trials"], r["seed"])] = r
     return found
+
+
+def shard(text: str) -> tuple[int, int]:
+    """``I/N`` (0 <= I < N) -> (I, N), for ``--shard``."""
+    try:
+        i, n = (int(part) for part in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected I/N such as 0/2, got {text!r}") from None
+    if not 0 <= i < n:
+        raise argparse.ArgumentTypeError(f"expected 0 <= I < N, got {text!r}")
+    return i, n
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -201,6 +223,20 @@ def main(argv: list[str] | None = None) -> int:
         "--out",
         type=Path,
         help="write every run's result here (JSON lines); runs already in it are not run again",
+    )
+    ap.add_argument(
+        "--skip",
+        type=Path,
+        nargs="+",
+        default=[],
+        help="runs already in these JSON-line files (another shard's --out) are not run again",
+    )
+    ap.add_argument(
+        "--shard",
+        type=shard,
+        default=(0, 1),
+        metavar="I/N",
+        help="run only the i-th runs with i mod N = I (order: configuration, problem, seed)",
     )
     ap.add_argument(
         "--table", type=Path, nargs="+", help="only print the tables of these JSON-line files"
@@ -224,13 +260,22 @@ def main(argv: list[str] | None = None) -> int:
 
     problems = args.problems or problem_names()
     records = []
-    done = stored_runs(args.out) if args.out else {}
+    done = {}
+    for other in args.skip:
+        done.update(stored_runs(other, repair=False))
+    if args.out:
+        done.update(stored_runs(args.out))
     out = args.out.open("a") if args.out else None
+    mine, of = args.shard
+    index = -1
     for config in args.configs:
         method, preset, settings = parse_config(config)
         for problem in problems:
             values = []
             for seed in range(args.first_seed, args.first_seed + args.seeds):
+                index += 1
+                if index % of != mine:
+                    continue
                 key = (config, problem, args.dim, args.trials, seed)
                 if key in done:  # run before into --out: read back, not run again
                     records.append(done[key])
@@ -251,11 +296,13 @@ def main(argv: list[str] | None = None) -> int:
                 if out:
                     out.write(json.dumps(records[-1]) + "\n")
                     out.flush()
-            print(
-                f"# {time.strftime('%H:%M:%S')} {config} {problem}: median {np.median(values):.4g}",
-                file=sys.stderr,
-                flush=True,
-            )
+            if values:  # none where the shard holds none of this problem's seeds
+                print(
+                    f"# {time.strftime('%H:%M:%S')} {config} {problem}: "
+                    f"median {np.median(values):.4g}",
+                    file=sys.stderr,
+                    flush=True,
+                )
     print(format_table(records, problems))
     return 0
 

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # What waits for the study's cores (issue 16, docs/optimizers.md "Still to do"), in turn:
 # 1. Optuna's GP sampler at 1000 trials on the seven synthetic problems other than the
-#    cliff, 20 seeds each: about 140 runs of a minute or more each on an idle core;
-#    two processes, one per core, each appending every finished run to its file in
-#    docs/data/bench/ and skipping the runs already there.
+#    cliff, 20 seeds each: about 140 runs of one to four minutes each; two processes,
+#    one per core, each taking every other run (--shard) and appending every finished
+#    one to its file in docs/data/bench/, skipping the runs already in either file.
 # 2. The group confirm (race-cma against the best paper method on episodes of its own,
 #    docs/optimizers.md "Is race-cma's lead real?") in the study's database, then the
 #    re-evaluation of every recommendation: about 12 core-hours by its dry run.
@@ -28,13 +28,15 @@ OUT=docs/data/bench
 source scripts/study-lib.sh
 require_pinned_mujoco
 mkdir -p "$OUT"
-bench() {
+PROBLEMS=(plateau sphere sphere-noisy rosenbrock rosenbrock-noisy rastrigin rastrigin-noisy)
+bench() {  # bench SHARD FILE OTHER_FILE: every other run, into FILE
     nice -n 10 "$PYTHON" bench/optimizers_synthetic.py --configs optuna-gp --trials 1000 \
-        --out "$OUT/optuna-gp-1000-$1.jsonl" --problems "${@:2}"
+        --problems "${PROBLEMS[@]}" --shard "$1/2" --out "$OUT/optuna-gp-1000-$2.jsonl" \
+        --skip "$OUT/optuna-gp-1000-$3.jsonl"
 }
 echo "[after-study] $(date -u +%FT%TZ) Optuna GP at 1000 trials"
-bench a plateau sphere sphere-noisy rosenbrock > /dev/null &
-bench b rosenbrock-noisy rastrigin rastrigin-noisy > /dev/null &
+bench 0 a b > /dev/null &
+bench 1 b a > /dev/null &
 wait
 restore_db "$DB"
 run() { echo "[after-study] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }

@@ -96,3 +96,50 @@ def test_a_failing_import_stops_the_restore(tmp_path):
         text=True,
     )
     assert failed.returncode != 0 and "went-on" not in failed.stdout
+
+
+def test_two_shards_split_the_runs_and_skip_what_either_file_holds(tmp_path, capsys):
+    bench = _synthetic_bench()
+    a, b, whole = (tmp_path / f"{n}.jsonl" for n in ("a", "b", "whole"))
+    common = ["--configs", "random", "--problems", "sphere", "plateau", "--trials", "20"]
+    assert bench.main([*common, "--seeds", "3", "--out", str(whole)]) == 0
+    # an earlier split put seed 1 of sphere into b, whose shard now runs the odd runs
+    b.write_text(json.dumps(_records(whole)[1]) + "\n")
+    for i, (out, other) in enumerate(((a, b), (b, a))):
+        args = [*common, "--seeds", "3", "--shard", f"{i}/2", "--out", str(out)]
+        assert bench.main([*args, "--skip", str(other)]) == 0
+    got = {(r["problem"], r["seed"]): r for f in (a, b) for r in _records(f)}
+    # runs 0..5 = sphere 0, 1, 2, plateau 0, 1, 2: shard 0 takes runs 0, 2, 4
+    assert [(r["problem"], r["seed"]) for r in _records(a)] == [
+        ("sphere", 0),
+        ("sphere", 2),
+        ("plateau", 1),
+    ]
+    assert len(_records(a)) + len(_records(b)) == 6 == len(got)  # each run once
+    assert {k: r["best_value"] for k, r in got.items()} == {
+        (r["problem"], r["seed"]): r["best_value"] for r in _records(whole)
+    }
+
+
+def test_a_skipped_file_is_read_but_never_repaired(tmp_path, capsys):
+    bench = _synthetic_bench()
+    other = tmp_path / "other.jsonl"
+    common = ["--configs", "random", "--problems", "sphere", "--trials", "20", "--seeds", "2"]
+    assert bench.main([*common, "--out", str(other)]) == 0
+    cut = other.read_text() + '{"config": "rand'  # the other process mid-write
+    other.write_text(cut)
+    mine = tmp_path / "mine.jsonl"
+    assert bench.main([*common, "--out", str(mine), "--skip", str(other)]) == 0
+    assert other.read_text() == cut and not mine.read_text()  # nothing left to run
+
+
+def test_a_bad_shard_is_a_usage_error(capsys):
+    bench = _synthetic_bench()
+    for bad in ("2/2", "x", "1/0", "-1/2"):
+        try:
+            bench.main(["--shard", bad])
+        except SystemExit as stop:
+            assert stop.code == 2
+        else:
+            raise AssertionError(f"--shard {bad} was accepted")
+    assert "expected" in capsys.readouterr().err
