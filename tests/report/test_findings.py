@@ -127,6 +127,21 @@ def test_the_tally_counts_each_verdict_and_names_its_findings(base_run):
     )
 
 
+def test_the_power_table_sizes_each_tested_comparison_at_its_measured_effect(base_run):
+    rng = np.random.default_rng(5)
+    same = np.linspace(1.0, 1.2, E)
+    runs = fig3_runs(base_run, rng, same + 0.02, same)
+    b2 = next(f for f in findings.PAPER_FINDINGS if f.key == "B2")  # lacks its runs
+    results = findings.evaluate([B1, b2], runs)
+    text = findings.power_table(results)
+    [row] = [line for line in text.splitlines() if line.startswith("| B")]
+    effect = results[0].episodes.p_a_beats_b
+    assert row.startswith("| B1 |") and f"| {effect:.2f} |" in row
+    assert f"| {stats.episodes_for_power(effect)} |" in row
+    assert findings.power_table(results[1:]) == ""  # nothing tested: no table
+    assert "standard deviation of 0.13" in findings.power_note(results)  # 10 against 10
+
+
 def test_verdict_rules_for_each_claim():
     high, low = [1.0, 1.1, 1.2, 1.3, 1.4], [0.1, 0.2, 0.3, 0.4, 0.5]
     ahead = stats.mann_whitney_u(high, low, exact=True)
@@ -213,8 +228,11 @@ def test_the_command_tests_the_stored_runs_of_a_papers_group(tmp_path, capsys):
         [experiment] = data.load_experiments(store)
     a, b = experiment.run("pgrl-pr"), experiment.run("pgrl-nopr")
     test = stats.mann_whitney_u(data.episode_medians(a), data.episode_medians(b), exact=True)
-    [row] = [line for line in out.splitlines() if line.startswith("| B1 ")]
+    table, sizes = out.split("### How many episodes each comparison would need")
+    [row] = [line for line in table.splitlines() if line.startswith("| B1 ")]
     assert f"{a.result.summary.median:.3f} [{a.result.summary.q1:.3f}" in row
+    [size] = [line for line in sizes.splitlines() if line.startswith("| B1 ")]
+    assert f"| {stats.episodes_for_power(test.p_a_beats_b)} |" in size
     assert f"3/3 ep.: {test.median_a:.3f} / {test.median_b:.3f}" in row
     # three episodes each cannot reach 0.05 (2 / C(6, 3) = 0.1): never reproduced
     assert "**not reproduced**" in row

@@ -102,3 +102,31 @@ def test_with_holm_changes_only_the_adjusted_p():
     adjusted = stats.with_holm(test, 0.5)
     assert adjusted.p_holm == 0.5
     assert adjusted.p_value == test.p_value and adjusted.u_a == test.u_a
+
+
+def test_episodes_for_power_is_noethers_formula_and_symmetric():
+    from statistics import NormalDist
+
+    z = NormalDist().inv_cdf(0.975) + NormalDist().inv_cdf(0.8)
+    for p in (0.6, 0.73, 0.9):
+        n = stats.episodes_for_power(p)
+        assert n == math.ceil(z * z / (6 * (p - 0.5) ** 2))
+        assert stats.episodes_for_power(1 - p) == n
+    assert stats.episodes_for_power(0.9) < stats.episodes_for_power(0.6)
+    assert stats.episodes_for_power(0.5) is None
+    with pytest.raises(ValueError):
+        stats.episodes_for_power(1.2)
+
+
+def test_that_many_episodes_do_find_the_effect_about_four_times_in_five():
+    # P(A > B) = Phi(shift / sqrt 2) for two normal samples one shift apart
+    from statistics import NormalDist
+
+    shift = 2**0.5 * NormalDist().inv_cdf(0.8)  # P(A > B) = 0.8
+    n = stats.episodes_for_power(0.8)
+    rng = np.random.default_rng(0)
+    found = [
+        mann_whitney_u(rng.normal(shift, 1, n), rng.normal(0, 1, n)).p_value < 0.05
+        for _ in range(2000)
+    ]
+    assert 0.75 < np.mean(found) < 0.9

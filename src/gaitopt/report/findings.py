@@ -451,6 +451,49 @@ def tally(results: Sequence[Result]) -> str:
     return f"Of {len(results)} findings: " + "; ".join(parts) + "."
 
 
+POWER = 0.8
+"""The power :func:`power_table` sizes each comparison for."""
+
+
+def power_table(results: Sequence[Result], power: float = POWER) -> str:
+    """Per comparison tested with the episode as the unit: the effect measured
+    (P(A > B) of the episode values) and the episodes per configuration a two-sided
+    U test at :data:`ALPHA` would need to find it with probability ``power``
+    (:func:`gaitopt.report.stats.episodes_for_power`; unadjusted), markdown; empty
+    where nothing is tested yet."""
+    tested = [r for r in results if r.episodes is not None]
+    if not tested:
+        return ""
+    lines = [
+        f"| | paper | episodes so far | P(A > B) of the episode values | episodes per "
+        f"configuration for power {power} at {ALPHA} (two-sided, unadjusted) | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in tested:
+        e = r.episodes
+        need = stats.episodes_for_power(e.p_a_beats_b, power=power)
+        lines.append(
+            f"| {r.finding.key} | {r.finding.statement} | {e.n_a}/{e.n_b} | "
+            f"{e.p_a_beats_b:.2f} | {'– (no effect measured)' if need is None else need} | "
+            f"{r.verdict} |"
+        )
+    return "\n".join(lines)
+
+
+def power_note(results: Sequence[Result]) -> str:
+    """How to read :func:`power_table`: the effect is an estimate, with its spread."""
+    e = next(r.episodes for r in results if r.episodes is not None)
+    spread = math.sqrt((e.n_a + e.n_b + 1) / (12 * e.n_a * e.n_b))
+    return (
+        "Noether's approximation for the U test, at the effect each comparison measured; "
+        "Holm's adjustment asks for more. The effect is itself an estimate: with "
+        f"{e.n_a} against {e.n_b} episodes, P(A > B) has a standard deviation of "
+        f"{spread:.2f} where there is no difference, so a count in the hundreds or "
+        "thousands says that these episodes show no sign of a difference, not that there "
+        "is none."
+    )
+
+
 def family_note(results: Sequence[Result]) -> str:
     """One line per group: how many comparisons Holm ran over, the smallest p possible."""
     lines = []
@@ -725,6 +768,10 @@ def page(
     each with its heading) and the runs (``extra``: see :func:`costs_table`)."""
     results = evaluate(findings, runs_by_group(experiments))
     parts = ["## Findings\n\n" + markdown_table(results), tally(results), family_note(results)]
+    sizes = power_table(results)
+    if sizes:
+        parts.append("### How many episodes each comparison would need\n\n" + sizes)
+        parts.append(power_note(results))
     if team:
         parts.append(
             "## Which method should a team use\n\n"

@@ -200,3 +200,21 @@ def format_p(value: float | None) -> str:
     if value is None:
         return "–"
     return f"{value:.2g}" if value >= 1e-4 else f"{value:.1e}"
+
+
+def episodes_for_power(
+    p_a_beats_b: float, *, alpha: float = ALPHA, power: float = 0.8
+) -> int | None:
+    """Samples per side a two-sided U test needs to find an effect of ``p_a_beats_b``
+    (P(A > B), 0.5: none) at level ``alpha`` with probability ``power``: Noether's
+    approximation n = (z_(1 - alpha/2) + z_power)^2 / (6 (P - 1/2)^2), rounded up;
+    None where P = 1/2 (no effect: no sample size finds it)."""
+    from statistics import NormalDist
+
+    if not 0.0 <= p_a_beats_b <= 1.0:
+        raise ValueError(f"P(A > B) must lie in [0, 1], got {p_a_beats_b}")
+    gap = abs(p_a_beats_b - 0.5)
+    if gap == 0.0:
+        return None
+    z = NormalDist().inv_cdf(1.0 - alpha / 2.0) + NormalDist().inv_cdf(power)
+    return math.ceil(z * z / (6.0 * gap * gap))
