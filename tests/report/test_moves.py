@@ -44,6 +44,8 @@ def test_the_start_is_the_configurations_base_not_always_the_hand_tuned_gait():
 def test_a_declared_space_or_a_vector_of_the_wrong_length_is_refused():
     with pytest.raises(ValueError, match="declared space"):
         moves.run_moves({"parameter_set": P1, "space": {"parameters": []}}, [[0.5] * 8])
+    with pytest.raises(ValueError, match="synthetic problem"):
+        moves.run_moves({"parameter_set": P1, "problem": {"name": "cliff"}}, [[0.5] * 3])
     with pytest.raises(ValueError):
         moves.run_moves({"parameter_set": P1}, [[0.5] * 7])
 
@@ -110,3 +112,22 @@ def test_findings_shows_each_params_runs_moves_from_its_stored_best(tmp_path, ca
     assert cells[header.index("a_Arms")] == f"{arms.median:+.2f} [{q1:+.2f}, {q3:+.2f}]"
     p1_row = next(line for line in lines if line.startswith("| P1 |"))
     assert [c.strip() for c in p1_row.split("|")][header.index("a_Arms")] == ""  # not searched
+
+
+def test_findings_leaves_a_synthetic_params_group_out_of_the_moves(tmp_path, capsys):
+    from gaitopt.cli import main
+
+    config = tmp_path / "params.toml"
+    config.write_text(
+        'description = "a synthetic params group"\n[defaults]\nbudget_trials = 20\n'
+        'problem = { name = "cliff", n_dims = 3 }\n'
+        "protocol = { episodes = 2, top_k = 2, reevals = 1 }\n"
+        '[[configuration]]\nname = "P1"\noptimizer = { method = "random" }\n'
+    )
+    db = tmp_path / "params.sqlite"
+    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["findings", "--db", str(db)]) == 0
+    out = capsys.readouterr().out
+    assert "## Sec. VIII-C: every parameter set against P1" in out
+    assert "where the search moved" not in out

@@ -396,7 +396,7 @@ def findings_command(args: argparse.Namespace) -> int:
                 for e in everything
                 if e.name == findings.PARAMS_GROUP and (args.group is None or e.name in chosen)
                 for run in e.runs
-                if run.identity.get("space") is None
+                if moves.measurable(run.identity)
             }
     except StoreError as exc:
         return fail(str(exc))

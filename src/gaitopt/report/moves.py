@@ -45,6 +45,16 @@ class Move:
         return float(q1), float(q3)
 
 
+def measurable(identity: Mapping[str, Any]) -> bool:
+    """Whether a run searches Table I's parameters in their box (not a synthetic problem,
+    not a declared space), so that :func:`run_moves` applies."""
+    return (
+        identity.get("problem") is None
+        and identity.get("space") is None
+        and bool(identity.get("parameter_set"))
+    )
+
+
 def run_moves(identity: Mapping[str, Any], best_x: Sequence[Sequence[float]]) -> list[Move]:
     """Each searched parameter's :class:`Move`, in the set's order.
 
@@ -53,8 +63,8 @@ def run_moves(identity: Mapping[str, Any], best_x: Sequence[Sequence[float]]) ->
     unit box. Raises ValueError for a declared space (no Table I box) or a shape that
     does not fit the set.
     """
-    if identity.get("space") is not None:
-        raise ValueError("a declared space has no Table I box to measure moves in")
+    if not measurable(identity):
+        raise ValueError("a synthetic problem or a declared space has no Table I box")
     names = tuple(identity["parameter_set"])
     start = gait_params.ParameterSet("run", names).to_unit(rdata.base_gait(dict(identity)))
     x = np.asarray(best_x, dtype=float).reshape(-1, len(names))
