@@ -8,6 +8,7 @@ import pytest
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.store import open_store
 from gaitopt.report import confirm, stats, team
+from tests.report.helpers import findings_of, run_group
 
 D1, D2 = confirm.QUESTIONS
 HIGH = tuple(1.30 + 0.01 * i for i in range(25))
@@ -95,19 +96,17 @@ def test_findings_answers_the_questions_once_the_recommendations_are_re_evaluate
     from gaitopt.cli import main
     from gaitopt.experiments import reevaluate
 
-    config = tmp_path / "confirm.toml"  # the group's name is the file's
-    config.write_text(CONFIRM_TOML)
-    db = tmp_path / "confirm.sqlite"
-    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db)]) == 0
-    out = capsys.readouterr().out
+    db = run_group(tmp_path, "confirm", CONFIRM_TOML)
+    out = findings_of(db, capsys)
     section = out.split("## race-cma's lead on episodes of its own (group confirm)")[1]
     section = section.split("## The runs")[0]
     rows = {line.split(" | ")[0]: line for line in section.splitlines() if line.startswith("| D")}
     assert f"{D1.own}: no run (gaitopt experiment confirm)" in rows["| D1"]
     assert "recommendations re-evaluated (gaitopt reevaluate --group confirm)" in rows["| D2"]
-    assert main(["reevaluate", "--db", str(db), "--group", str(config), "--quiet"]) == 0
+    assert (
+        main(["reevaluate", "--db", str(db), "--group", str(tmp_path / "confirm.toml"), "--quiet"])
+        == 0
+    )
     capsys.readouterr()
     assert main(["findings", "--db", str(db)]) == 0
     section = capsys.readouterr().out.split("(group confirm)")[1].split("## The runs")[0]

@@ -12,6 +12,7 @@ from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.results import RunResult
 from gaitopt.experiments.store import open_store
 from gaitopt.report import data, findings, stats, team
+from tests.report.helpers import findings_of, run_group
 
 E, K, R = 10, 2, 2
 
@@ -215,15 +216,8 @@ optimizer = { method = "random" }
 
 
 def test_the_command_tests_the_stored_runs_of_a_papers_group(tmp_path, capsys):
-    from gaitopt.cli import main
-
-    config = tmp_path / "fig3.toml"  # the group is the file's stem
-    config.write_text(FIG3_TOML)
-    db = tmp_path / "fig3.sqlite"
-    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db), "--group", "fig3"]) == 0
-    out = capsys.readouterr().out
+    db = run_group(tmp_path, "fig3", FIG3_TOML)
+    out = findings_of(db, capsys, "--group", "fig3")
     with open_store(db, read_only=True) as store:
         [experiment] = data.load_experiments(store)
     a, b = experiment.run("pgrl-pr"), experiment.run("pgrl-nopr")
@@ -260,15 +254,11 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     from gaitopt.cli import main
     from gaitopt.experiments import reevaluate
 
-    config = tmp_path / "peers.toml"
-    config.write_text(PEERS_TOML)
-    db = tmp_path / "peers.sqlite"
-    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db)]) == 0
-    before = capsys.readouterr().out  # the protocol's own: the K best at the budget only
+    db = run_group(tmp_path, "peers", PEERS_TOML)
+    before = findings_of(db, capsys)  # the protocol's own: the K best at the budget only
     assert len([line for line in before.splitlines() if line.startswith("| 2")]) == 2
     assert "| 240 | the protocol's K best | pso2 " in before
+    config = tmp_path / "peers.toml"  # written by run_group
     again = ["reevaluate", "--db", str(db), "--group", str(config), "--at", "200", "240"]
     assert main([*again, "--quiet"]) == 0
     capsys.readouterr()
@@ -353,20 +343,15 @@ def test_the_runs_table_gives_the_hand_tuned_reference_no_episodes(base_run):
 
 
 def test_findings_compares_race_cma_with_the_best_peer_of_its_group(tmp_path, capsys):
-    from gaitopt.cli import main
-
-    config = tmp_path / "peers.toml"
-    config.write_text(
+    db = run_group(
+        tmp_path,
+        "peers",
         PEERS_TOML.replace(
             '[[configuration]]\nname = "random"\noptimizer = { method = "random" }\n', ""
         )
-        + '[[configuration]]\nname = "race-cma"\noptimizer = { method = "race-cma" }\n'
+        + '[[configuration]]\nname = "race-cma"\noptimizer = { method = "race-cma" }\n',
     )
-    db = tmp_path / "peers.sqlite"
-    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db)]) == 0
-    out = capsys.readouterr().out
+    out = findings_of(db, capsys)
     own = out.split("### gaitopt's own method (race-cma) against the best of the others")[1]
     row = next(line for line in own.splitlines() if line.startswith("| 240 |"))
     # the group is the peers, so pso2 is the best peer and there is no paper method

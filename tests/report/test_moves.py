@@ -11,6 +11,7 @@ import pytest
 from gaitopt import params as gait_params
 from gaitopt.experiments.store import open_store
 from gaitopt.report import moves
+from tests.report.helpers import findings_of, run_group
 
 P1 = list(gait_params.P1.names)
 
@@ -89,15 +90,8 @@ parameters = { set = "P1", add = ["a_arms"] }
 
 
 def test_findings_shows_each_params_runs_moves_from_its_stored_best(tmp_path, capsys):
-    from gaitopt.cli import main
-
-    config = tmp_path / "params.toml"  # the group is the file's stem
-    config.write_text(PARAMS_TOML)
-    db = tmp_path / "params.sqlite"
-    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db)]) == 0
-    out = capsys.readouterr().out
+    db = run_group(tmp_path, "params", PARAMS_TOML)
+    out = findings_of(db, capsys)
     section = out.split("## Sec. VIII-C: where the search moved each parameter")[1]
     lines = section.strip().splitlines()
     header = [c.strip() for c in lines[0].split("|")]
@@ -115,19 +109,14 @@ def test_findings_shows_each_params_runs_moves_from_its_stored_best(tmp_path, ca
 
 
 def test_findings_leaves_a_synthetic_params_group_out_of_the_moves(tmp_path, capsys):
-    from gaitopt.cli import main
-
-    config = tmp_path / "params.toml"
-    config.write_text(
+    db = run_group(
+        tmp_path,
+        "params",
         'description = "a synthetic params group"\n[defaults]\nbudget_trials = 20\n'
         'problem = { name = "cliff", n_dims = 3 }\n'
         "protocol = { episodes = 2, top_k = 2, reevals = 1 }\n"
-        '[[configuration]]\nname = "P1"\noptimizer = { method = "random" }\n'
+        '[[configuration]]\nname = "P1"\noptimizer = { method = "random" }\n',
     )
-    db = tmp_path / "params.sqlite"
-    assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db)]) == 0
-    out = capsys.readouterr().out
+    out = findings_of(db, capsys)
     assert "## Sec. VIII-C: every parameter set against P1" in out
     assert "where the search moved" not in out

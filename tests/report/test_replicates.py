@@ -9,6 +9,7 @@ import pytest
 
 from gaitopt.experiments.store import open_store
 from gaitopt.report import data, replicates, stats
+from tests.report.helpers import findings_of, run_group
 
 from .test_findings import E, crafted, episodes_around
 
@@ -94,16 +95,10 @@ optimizer = {{ method = "random" }}
 
 
 def test_findings_prints_the_control_when_two_groups_share_a_configuration(tmp_path, capsys):
-    from gaitopt.cli import main
-
     db = tmp_path / "study.sqlite"
     for group, name in (("fig2", "random"), ("peers", "random-again")):
-        config = tmp_path / f"{group}.toml"  # the group is the file's stem
-        config.write_text(GROUP_TOML.format(name=name))
-        assert main(["experiment", str(config), "--db", str(db), "--workers", "1", "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["findings", "--db", str(db)]) == 0
-    out = capsys.readouterr().out
+        run_group(tmp_path, group, GROUP_TOML.format(name=name), db)
+    out = findings_of(db, capsys)
     section = out.split(f"## {replicates.HEADING}")[1].split("\n## ")[0]
     [row] = [line for line in section.splitlines() if line.startswith("| random (fig2)")]
     assert "| random-again (peers) |" in row
