@@ -11,7 +11,7 @@ import pytest
 from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.results import RunResult
 from gaitopt.experiments.store import open_store
-from gaitopt.report import data, findings, stats, team
+from gaitopt.report import costs, data, findings, stats, team
 from tests.report.helpers import findings_of, run_group
 
 E, K, R = 10, 2, 2
@@ -322,9 +322,9 @@ def test_the_runs_table_counts_the_falls_among_the_reevaluations(base_run):
     fallen = tuple(dataclasses.replace(t, fell=i % 4 == 0) for i, t in enumerate(run.reevals))
     run = dataclasses.replace(run, reevals=fallen)
     experiment = data.Experiment("fig3", "", "fig3.toml", (run,))
-    [cost] = findings.run_costs([experiment])
+    [cost] = costs.run_costs([experiment])
     assert (cost.reeval_falls, cost.reevals) == (sum(t.fell for t in fallen), E * K * R)
-    assert f"| {cost.reeval_falls} of {E * K * R} |" in findings.costs_table([experiment])
+    assert f"| {cost.reeval_falls} of {E * K * R} |" in costs.costs_table([experiment])
 
 
 def test_the_runs_table_gives_the_hand_tuned_reference_no_episodes(base_run):
@@ -333,7 +333,7 @@ def test_the_runs_table_gives_the_hand_tuned_reference_no_episodes(base_run):
     identity = {**run.identity, "optimizer": {"method": "reference", "preset": None}}
     reference = dataclasses.replace(run, configuration="hand-tuned", identity=identity)
     experiment = data.Experiment("fig2", "", "fig2.toml", (run, reference))
-    table = findings.costs_table([experiment]).splitlines()
+    table = costs.costs_table([experiment]).splitlines()
     assert next(line for line in table if "| hand-tuned |" in line).startswith(
         "| fig2 | hand-tuned | no search |"
     )

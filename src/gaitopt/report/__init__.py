@@ -11,8 +11,9 @@ inside the functions that draw or encode, so importing this package is cheap.
 - :mod:`gaitopt.report.video`: a trial filmed offscreen, or in MuJoCo's viewer;
 - :mod:`gaitopt.report.html`: one self-contained page per experiment;
 - ``gaitopt findings`` (docs/reproduction.md): :mod:`gaitopt.report.findings` (the
-  paper's findings, one verdict each; the runs' costs; Sec. VIII-C's every-set table),
+  paper's findings, one verdict each; Sec. VIII-C's every-set table),
   :mod:`gaitopt.report.moves` (where the search moved each parameter),
+  :mod:`gaitopt.report.costs` (what each run cost),
   :mod:`gaitopt.report.team` (which method a team should use),
   :mod:`gaitopt.report.replicates` (one configuration run twice, a control) and
   :mod:`gaitopt.report.confirm` (race-cma's lead on episodes of its own).
