@@ -11,10 +11,17 @@ def _make_reproduction():
     return load_script("docs/make_reproduction.py")
 
 
-def test_the_pages_generated_blocks_are_what_the_committed_archives_give(tmp_path):
+@pytest.fixture(scope="module")
+def restored(tmp_path_factory):
+    """A store that imports every committed archive, as the page's script builds it."""
     make = _make_reproduction()
     assert sorted(make.DATA.glob("*.jsonl.xz")), "no committed study data"
-    db = make.restored_store(tmp_path)
+    return make.restored_store(tmp_path_factory.mktemp("study"))
+
+
+def test_the_pages_generated_blocks_are_what_the_committed_archives_give(restored):
+    make = _make_reproduction()
+    db = restored
     generated = make.blocks(db)
     page = make.PAGE.read_text()
     assert make.fill(page, generated) == page, (
@@ -27,6 +34,27 @@ def test_the_pages_generated_blocks_are_what_the_committed_archives_give(tmp_pat
 
         for run in arch.read(archive).runs:
             assert f"\n{run} " in with_runs
+
+
+def test_every_run_of_the_study_is_finished_at_the_papers_size(restored):
+    # issue 12: every run of its four groups finished at E = 10 episodes of 1000 trials
+    # (race-cma-200: 200), K = R = 10, its E x K x R re-evaluations stored
+    from gaitopt.experiments.store import open_store
+    from gaitopt.report import data
+
+    with open_store(restored, read_only=True) as store:
+        groups = {e.name: e for e in data.load_experiments(store)}
+    for group in ("fig3", "fig2", "peers", "params"):
+        for run in groups[group].runs:
+            identity = run.identity
+            protocol = identity["protocol"]
+            assert (protocol["top_k"], protocol["reevals"]) == (10, 10), run.name
+            assert len(run.reevals) == 10 * 10 * 10, run.name
+            if identity["optimizer"]["method"] != "reference":  # the hand-tuned gait: no search
+                assert run.episodes_planned == 10 and run.episodes_done == 10, run.name
+                budget = identity["budget_trials"]
+                assert budget == (200 if run.name == "race-cma-200" else 1000), run.name
+                assert [len(t) for _, t in sorted(run.search.items())] == [budget] * 10
 
 
 def test_fill_replaces_only_the_named_blocks():
