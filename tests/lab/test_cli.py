@@ -345,3 +345,54 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
         f"after its commit; a command takes {typical_s:.2f} s"
     )
     assert _cli(["robot", "next", "jupp", *args], tmp_path, None) == 0  # finished, still fine
+
+
+RACE_CMA_TOML = """
+description = "the real-robot setting with gaitopt's own optimiser"
+
+[[configuration]]
+name = "real-race-cma"
+description = "starred parameters, d_exp = 0.5 m, race-cma from the hand-tuned gait"
+optimizer = { method = "race-cma" }
+budget_trials = 30
+parameters = { set = "real" }
+start = "hand-tuned"
+trial = { d_exp_m = 0.5, gyro_feedback = true, phase_reset = true, disturbances = true }
+protocol = { episodes = 1, top_k = 10, reevals = 10 }
+"""
+
+
+def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path, capsys):
+    """race-cma's recommendation comes with its standard error (text and JSON); PGRL's
+    mean of its policy's own trials has none, and says so by leaving it out."""
+    config = tmp_path / "race.toml"
+    config.write_text(RACE_CMA_TOML)
+    db = tmp_path / "lab.sqlite"
+    assert robot("start", "jupp", "--db", db, "--config", config) == 0
+    for k in range(30):  # walks, and a fall every third trial
+        assert robot("next", "jupp", "--db", db) == 0
+        record = ["--distance", "0.2", "--fell"] if k % 3 == 2 else ["--distance", "0.5"]
+        assert robot("record", "jupp", "--db", db, *record, "--time", f"{4 + k % 5 * 0.25}") == 0
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db, "--json", "--no-plot") == 0
+    status = json.loads(capsys.readouterr().out)
+    assert status["finished"]
+    mean, se, n = (status[k] for k in ("policy_mean_fitness", "policy_std_error", "policy_samples"))
+    assert n >= 2 and 0.0 < se < 1.0 and 0.0 < mean < 2.0
+    assert robot("status", "jupp", "--db", db, "--no-plot") == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if "current policy" in x)
+    assert line == (
+        f"current policy: estimated fitness {mean:.3f} +/- {se:.3f} (standard error) "
+        f"over {n} trials"
+    )
+
+    other = tmp_path / "pgrl.sqlite"
+    start(other)
+    _record_by_hand(other, 4)
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", other, "--json", "--no-plot") == 0
+    status = json.loads(capsys.readouterr().out)
+    assert status["policy_std_error"] is None and status["policy_mean_fitness"] is not None
+    assert robot("status", "jupp", "--db", other, "--no-plot") == 0
+    out = capsys.readouterr().out
+    assert f"mean fitness {status['policy_mean_fitness']:.3f} over" in out and "+/-" not in out

@@ -432,6 +432,16 @@ def _best_line(progress: Progress) -> str:
     )
 
 
+def _policy_estimate(progress: Progress) -> str:
+    """The recommendation's estimate, with its standard error where the optimiser gives one."""
+    mean, se, n = progress.policy_mean_fitness, progress.policy_std_error, progress.policy_samples
+    if mean is None:
+        return f"not yet evaluated over {n} trials"
+    if se is None:
+        return f"mean fitness {mean:.3f} over {n} trials"
+    return f"estimated fitness {mean:.3f} +/- {se:.3f} (standard error) over {n} trials"
+
+
 def _status_text(progress: Progress) -> str:
     if progress.finished:
         state = "finished"
@@ -439,7 +449,6 @@ def _status_text(progress: Progress) -> str:
         state = f"trial {progress.pending} issued, waiting for its record"
     else:
         state = f"trial {progress.pending} next (not yet issued)"
-    mean = progress.policy_mean_fitness
     lines = [
         f"run {progress.run!r} ({progress.configuration}, d_exp {progress.d_exp_m:g} m, "
         f"heading {progress.heading_deg:g} deg)",
@@ -448,9 +457,7 @@ def _status_text(progress: Progress) -> str:
         + (f", {progress.voided} voided" if progress.voided else "")
         + f"; {state}",
         _best_line(progress),
-        "current policy: "
-        + ("not yet evaluated" if mean is None else f"mean fitness {mean:.3f}")
-        + f" over {progress.policy_samples} trials",
+        "current policy: " + _policy_estimate(progress),
     ]
     for name, value in progress.policy_params.items():
         lines.append(f"  {name:18s} {value:10.5f} {progress.policy_units[name]}")

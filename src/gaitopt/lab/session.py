@@ -124,6 +124,9 @@ class Progress:
         pending_issued: it has been handed out (``next``) and awaits its record.
         policy: the optimiser's current recommendation (its gait in physical units,
             its mean fitness and the number of trials that mean rests on).
+        policy_std_error: the standard error of ``policy_mean_fitness``, for an
+            optimiser that gives one (``race-cma``: its fall-aware estimate); None
+            for the others, whose mean is that of the gait's own few trials.
         policy_units: the unit of each of ``policy_params``.
     """
 
@@ -140,6 +143,7 @@ class Progress:
     policy_units: dict[str, str]
     policy_mean_fitness: float | None
     policy_samples: int
+    policy_std_error: float | None
     d_exp_m: float
     heading_deg: float
     fitness: tuple[float, ...]
@@ -497,6 +501,7 @@ class Session:
             ),
             policy_mean_fitness=mean if math.isfinite(mean) else None,
             policy_samples=int(rec.n_samples),
+            policy_std_error=_finite_or_none(rec.std_error),
             d_exp_m=self.d_exp_m,
             heading_deg=self.lab.heading_deg,
             fitness=tuple(r.fitness for r in records),
@@ -633,6 +638,11 @@ class Session:
             best_samples=int(best.n_samples),
             individuals=chosen,
         )
+
+
+def _finite_or_none(value: float) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 def _run_identity(store: Store, run: str) -> dict[str, Any] | None:
