@@ -137,3 +137,13 @@ def test_race_cma_from_the_command_line_reports_how_sure_it_is(capsys):
     assert out["trials"] == 200 and out["best_value"] > out["start_value"]
     assert out["n_samples"] >= 10 and 0 < out["std_error"] < 0.1
     assert abs(out["mean_value"] - out["best_value"]) < 3 * out["std_error"] + 0.02
+    # the text output says the same, and what an optimiser without an error gives
+    assert main([*argv, "--seed", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1] == (
+        f"its own estimate: {out['mean_value']:.4f} +/- {out['std_error']:.4f} "
+        f"(standard error) over {out['n_samples']} trials"
+    )
+    assert main(["optimize", "--problem", "cliff", "--method", "pgrl", "--trials", "60"]) == 0
+    line = capsys.readouterr().out.splitlines()[1]
+    assert line.startswith("its own estimate: ") and "+/-" not in line and line.endswith(" trials")

@@ -134,5 +134,15 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             f"noise-free value of the recommendation {result['best_value']:.4f} "
             f"(start {result['start_value']:.4f})"
         )
+        print(_estimate_line(result))
         print("best_x = " + " ".join(f"{v:.4f}" for v in result["best_x"]))
     return 0
+
+
+def _estimate_line(result: dict) -> str:
+    """What the optimiser itself believes its recommendation is worth, and how sure it is."""
+    mean, se, n = result["mean_value"], result["std_error"], result["n_samples"]
+    if mean is None:
+        return "its own estimate: none (the recommendation was never evaluated)"
+    error = "" if se is None else f" +/- {se:.4f} (standard error)"
+    return f"its own estimate: {mean:.4f}{error} over {n} trials"
