@@ -309,18 +309,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "findings",
         help="the paper's findings (Sec. VIII) tested on the stored runs, one verdict each",
-        description="For every finding of Sec. VIII whose group (fig2, fig3, params) is in "
-        "--db: both configurations' medians, quartiles, notch intervals and best "
-        "individuals, the exact Mann-Whitney U test on the episode medians and the test "
-        "on all re-evaluations (both Holm-adjusted over the group's comparisons), and a "
-        "verdict from the episode-level test, and a line counting the verdicts; then which "
-        "method a team should use (fig2 and peers, from gaitopt reevaluate), every "
-        "parameter set of params against P1 and where its search moved each parameter, a "
-        "control (one configuration stored in two "
-        "groups under two names, tested as a finding is), race-cma's lead tested on the "
-        "group confirm where it is stored, and each run's "
-        "trials, core-hours, wall time and best gait's speed. Prints markdown "
-        "(docs/reproduction.md).",
+        description=(
+            "Prints docs/reproduction.md's tables as markdown. For every finding of "
+            "Sec. VIII whose group (fig2, fig3, params) is in --db: both configurations' "
+            "medians, quartiles, notch intervals and best individuals; the exact "
+            "Mann-Whitney U test on the episode medians and the test on all "
+            "re-evaluations, both Holm-adjusted over the group's comparisons; a verdict "
+            "from the episode-level test; and a line counting the verdicts. Then: which "
+            "method a team should use (fig2 and peers, from gaitopt reevaluate); every "
+            "parameter set of params against P1, and where its search moved each "
+            "parameter; a control (one configuration stored in two groups under two "
+            "names, tested as a finding is); race-cma's lead tested on the group "
+            "confirm, where it is stored; and each run's trials, core-hours, wall time "
+            "and best gait's speed."
+        ),
     )
     p.add_argument("--db", type=Path, default=DEFAULT_DB, help=f"database ({DEFAULT_DB})")
     p.add_argument(
