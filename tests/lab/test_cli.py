@@ -18,7 +18,7 @@ from gaitopt.cli import main
 from gaitopt.experiments.store import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.track import format_csv
-from tests.lab.helpers import D_EXP_M, TRIALS, dump, simulate_to_csv, stored_trials
+from tests.lab.helpers import D_EXP_M, TRIALS, dump, race_cma_toml, simulate_to_csv, stored_trials
 
 
 def robot(*argv: str | Path) -> int:
@@ -347,26 +347,11 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
     assert _cli(["robot", "next", "jupp", *args], tmp_path, None) == 0  # finished, still fine
 
 
-RACE_CMA_TOML = """
-description = "the real-robot setting with gaitopt's own optimiser"
-
-[[configuration]]
-name = "real-race-cma"
-description = "starred parameters, d_exp = 0.5 m, race-cma from the hand-tuned gait"
-optimizer = { method = "race-cma" }
-budget_trials = 30
-parameters = { set = "real" }
-start = "hand-tuned"
-trial = { d_exp_m = 0.5, gyro_feedback = true, phase_reset = true, disturbances = true }
-protocol = { episodes = 1, top_k = 10, reevals = 10 }
-"""
-
-
 def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path, capsys):
     """race-cma's recommendation comes with its standard error (text and JSON); PGRL's
     mean of its policy's own trials has none, and says so by leaving it out."""
     config = tmp_path / "race.toml"
-    config.write_text(RACE_CMA_TOML)
+    config.write_text(race_cma_toml(30, D_EXP_M))
     db = tmp_path / "lab.sqlite"
     assert robot("start", "jupp", "--db", db, "--config", config) == 0
     for k in range(30):  # walks, and a fall every third trial
