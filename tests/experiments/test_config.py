@@ -8,7 +8,7 @@ from gaitopt.experiments import config as cfg
 
 def test_builtin_groups_are_the_papers():
     groups = cfg.builtin_groups()
-    assert set(groups) == {"fig2", "fig3", "params", "real", "peers", "confirm"}
+    assert set(groups) == {"fig2", "fig3", "params", "real", "real-race-cma", "peers", "confirm"}
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
     fig3 = groups["fig3"].configurations
@@ -25,6 +25,11 @@ def test_builtin_groups_are_the_papers():
     [real] = groups["real"].configurations
     assert real.parameter_set == params.REAL.names and real.trial.d_exp_m == 3.0
     assert real.optimizer.preset == "pgrl2" and real.start == "hand-tuned"
+    [race] = groups["real-race-cma"].configurations  # the same robot setting, our optimiser
+    for field in ("parameter_set", "start", "trial", "protocol", "seed"):
+        assert getattr(race, field) == getattr(real, field), field
+    assert race.optimizer.method == "race-cma" and race.optimizer.preset is None
+    assert race.budget_trials == 200
 
 
 def test_every_builtin_configuration_builds_its_optimizer():

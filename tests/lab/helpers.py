@@ -14,23 +14,6 @@ TRIALS = 6
 D_EXP_M = 0.5
 
 
-def race_cma_toml(budget_trials: int, d_exp_m: float) -> str:
-    """A configuration file: the real-robot setting with race-cma from the hand-tuned gait."""
-    return f"""
-description = "the real-robot setting with gaitopt's own optimiser"
-
-[[configuration]]
-name = "real-race-cma"
-description = "starred parameters, d_exp = {d_exp_m:g} m, race-cma from the hand-tuned gait"
-optimizer = {{ method = "race-cma" }}
-budget_trials = {budget_trials}
-parameters = {{ set = "real" }}
-start = "hand-tuned"
-trial = {{ d_exp_m = {d_exp_m:g}, gyro_feedback = true, phase_reset = true, disturbances = true }}
-protocol = {{ episodes = 1, top_k = 10, reevals = 10 }}
-"""
-
-
 def real_robot_trial_settings() -> tuple[tuple[str, object], ...]:
     """The ``trial`` table of the shipped real-robot configuration (what ``--driver sim`` uses)."""
     config = cfg.resolve("real").configurations[0]

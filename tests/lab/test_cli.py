@@ -18,7 +18,7 @@ from gaitopt.cli import main
 from gaitopt.experiments.store import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.track import format_csv
-from tests.lab.helpers import D_EXP_M, TRIALS, dump, race_cma_toml, simulate_to_csv, stored_trials
+from tests.lab.helpers import D_EXP_M, TRIALS, dump, simulate_to_csv, stored_trials
 
 
 def robot(*argv: str | Path) -> int:
@@ -350,10 +350,9 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
 def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path, capsys):
     """race-cma's recommendation comes with its standard error (text and JSON); PGRL's
     mean of its policy's own trials has none, and says so by leaving it out."""
-    config = tmp_path / "race.toml"
-    config.write_text(race_cma_toml(30, D_EXP_M))
-    db = tmp_path / "lab.sqlite"
-    assert robot("start", "jupp", "--db", db, "--config", config) == 0
+    db = tmp_path / "lab.sqlite"  # the shipped configuration, as docs/real-robot.md starts it
+    argv = ["--db", db, "--config", "real-race-cma", "--trials", 30, "--d-exp", D_EXP_M]
+    assert robot("start", "jupp", *argv) == 0
     for k in range(30):  # walks, and a fall every third trial
         assert robot("next", "jupp", "--db", db) == 0
         record = ["--distance", "0.2", "--fell"] if k % 3 == 2 else ["--distance", "0.5"]

@@ -23,7 +23,6 @@ from gaitopt.lab.session import (
     configuration_from_identity,
 )
 from gaitopt.params import PARAMETERS
-from tests.lab.helpers import race_cma_toml
 
 REAL = cfg.resolve("real").configurations[0]
 
@@ -226,11 +225,26 @@ def test_the_file_is_the_whole_state_copy_it_mid_run_and_carry_on(tmp_path):
         assert [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()] == whole
 
 
+RACE_CMA_TOML = """
+description = "the real-robot setting with gaitopt's own optimiser"
+
+[[configuration]]
+name = "real-race-cma"
+description = "starred parameters, d_exp = 3 m, race-cma from the hand-tuned gait"
+optimizer = { method = "race-cma" }
+budget_trials = 1000
+parameters = { set = "real" }
+start = "hand-tuned"
+trial = { d_exp_m = 3.0, gyro_feedback = true, phase_reset = true, disturbances = true }
+protocol = { episodes = 1, top_k = 10, reevals = 10 }
+"""
+
+
 def test_race_cma_in_robot_mode_survives_a_crash_in_the_middle_of_a_batch(tmp_path):
     """A configuration names ``optimizer = { method = "race-cma" }``; the machine dies
     with a trial of a batch issued and others of the same batch recorded; the copied
     file carries on to the same run as one without a crash."""
-    (tmp_path / "race.toml").write_text(race_cma_toml(1000, 3.0))
+    (tmp_path / "race.toml").write_text(RACE_CMA_TOML)
     config = small(cfg.resolve(str(tmp_path / "race.toml")).configurations[0], budget=30)
     assert config.optimizer.method == "race-cma"
     rng = np.random.default_rng(4)

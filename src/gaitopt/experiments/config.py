@@ -279,7 +279,7 @@ def builtin_dir() -> Path:
 
 def builtin_groups() -> dict[str, Group]:
     """Every shipped group by name (``fig2``, ``fig3``, ``params``, ``peers``, ``confirm``,
-    ``real``)."""
+    ``real``, ``real-race-cma``)."""
     return {p.stem: load_file(p) for p in sorted(builtin_dir().glob("*.toml"))}
 
 
