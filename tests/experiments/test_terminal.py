@@ -19,6 +19,7 @@ import pytest
 
 from gaitopt.cli import main
 from gaitopt.experiments import cli as experiments_cli
+from gaitopt.experiments import status
 from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.store import RunInfo, open_store
 
@@ -230,11 +231,11 @@ def test_status_shows_no_episodes_for_the_hand_tuned_reference():
         "protocol": {"top_k": 10, "reevals": 10},
     }
     info = RunInfo("hand-tuned", "hand-tuned", "fig2.toml", identity, 10, 1, 1, 0, 1000, 1)
-    row = experiments_cli._status_row(info)
+    row = status.status_row(info)
     assert (row["state"], row["search_planned"], row["reeval_planned"]) == ("finished", 0, 1000)
     search = {**identity, "optimizer": {"method": "pgrl", "preset": "pgrl2", "settings": []}}
-    other = experiments_cli._status_row(RunInfo("pgrl2", "pgrl2", "fig2.toml", search, 10, 3))
-    lines = experiments_cli.status_table([row, other]).splitlines()
+    other = status.status_row(RunInfo("pgrl2", "pgrl2", "fig2.toml", search, 10, 3))
+    lines = status.status_table([row, other]).splitlines()
     assert next(line for line in lines if line.startswith("hand-tuned")).split()[1:3] == [
         "-",
         "0/0",
@@ -250,18 +251,18 @@ def test_status_of_a_running_store_gives_its_pace_and_what_is_left():
     }
     running = RunInfo("a", "a", "x.toml", identity, 2, 1, 2, 150, 6)  # 50 + 6 left
     done = RunInfo("b", "b", "x.toml", identity, 2, 2, 2, 200, 12)
-    rows = [experiments_cli._status_row(i, holder=123) for i in (running, done)]
+    rows = [status.status_row(i, holder=123) for i in (running, done)]
     assert [r["state"] for r in rows] == ["running (pid 123)", "finished"]
-    assert [experiments_cli.trials_left(r) for r in rows] == [56, 0]
+    assert [status.trials_left(r) for r in rows] == [56, 0]
     times = [1.8e9 + 20.0 - 2.0 * i for i in range(11)]  # 11 trials in 20 s, newest first
-    pace = experiments_cli.running_pace(rows, times)
+    pace = status.running_pace(rows, times)
     assert pace["trials_per_s"] == pytest.approx(0.5)
     assert (pace["from_trials"], pace["trials_left"]) == (11, 56)
     assert pace["seconds_left"] == pytest.approx(112.0)
-    line = experiments_cli.pace_line(pace)
+    line = status.pace_line(pace)
     assert "0.5 trials/s over the last 11 trials" in line and "56 trials left" in line
     # nothing runs, or no span to read a rate from: no pace
-    idle = [experiments_cli._status_row(i) for i in (running, done)]
-    assert experiments_cli.running_pace(idle, times) is None
-    assert experiments_cli.running_pace(rows, times[:1]) is None
-    assert experiments_cli.running_pace(rows, [1.8e9, 1.8e9]) is None
+    idle = [status.status_row(i) for i in (running, done)]
+    assert status.running_pace(idle, times) is None
+    assert status.running_pace(rows, times[:1]) is None
+    assert status.running_pace(rows, [1.8e9, 1.8e9]) is None

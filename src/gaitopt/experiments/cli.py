@@ -14,7 +14,6 @@ import dataclasses
 import json
 import sqlite3
 import sys
-import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from typing import Any
 from gaitopt import limits
 from gaitopt.argtypes import fail, physics_steps_per_tick, ranged
 from gaitopt.argtypes import seed as seed_type
-from gaitopt.experiments import archive, reevaluate
+from gaitopt.experiments import archive, reevaluate, status
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import (
     Engine,
@@ -35,10 +34,10 @@ from gaitopt.experiments.engine import (
 from gaitopt.experiments.executors import ExecutorError, make_executor
 from gaitopt.experiments.export import FORMATS, ExportError, export
 from gaitopt.experiments.objectives import base_gait, make_objective
-from gaitopt.experiments.progress import ProgressBar, format_duration
+from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
-from gaitopt.experiments.store import RunInfo, StoreError, open_store
+from gaitopt.experiments.store import StoreError, open_store
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
@@ -613,65 +612,14 @@ def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
         return [estimate.stored_trials(store, plan) for plan in plans]
 
 
-def _status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
-    """One run of ``gaitopt status``: stored and planned trials, and its state.
-
-    A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``,
-    ``top_k`` and ``reevals`` are None and it is finished when its search is. A
-    reference (the hand-tuned gait, ``reference`` True) has no search and no episodes:
-    its E*K*R re-evaluations are all it plans.
-    ``holder``: the pid of the process that holds the database's run lock
-    (``Store.lock_holder``); an unfinished run is then "running (pid N)": that process
-    may be running it (the lock is the database's, one process runs at a time).
-    """
-    ident = info.identity
-    budget, top_k, reevals = (
-        ident["budget_trials"],
-        ident["protocol"]["top_k"],
-        ident["protocol"]["reevals"],
-    )
-    reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
-    robot = cfg.LAB_KEY in ident
-    planned_search = 0 if reference else info.episodes_planned * budget
-    planned_reeval = None if robot else info.episodes_planned * top_k * reevals
-    search_done = info.search_trials >= planned_search
-    if search_done and (planned_reeval is None or info.reeval_trials >= planned_reeval):
-        state = "finished"
-    elif holder is not None:
-        state = f"running (pid {holder if holder > 0 else '?'})"
-    elif robot:
-        state = "in progress (gaitopt robot)"
-    elif search_done and info.reeval_trials == 0:
-        state = "search done, no re-evaluations yet"
-    else:
-        state = "would resume"
-    return {
-        "run": info.name,
-        "configuration": info.configuration,
-        "source": info.source,
-        "episodes_planned": info.episodes_planned,
-        "episodes_done": info.episodes_done,
-        "search_trials": info.search_trials,
-        "search_planned": planned_search,
-        "reeval_trials": info.reeval_trials,
-        "reeval_planned": planned_reeval,
-        "top_k": None if robot else top_k,
-        "reevals": None if robot else reevals,
-        "best_search_fitness": info.best_search_fitness,
-        "state": state,
-        "extra_reevals": info.extra_reevals,
-        "reference": reference,
-    }
-
-
 @_guarded
 def status_command(args: argparse.Namespace) -> int:
     """``gaitopt status``: runs, episodes, trials, and what would resume."""
     with open_store(args.db, read_only=True) as store:
         holder = store.lock_holder()
-        rows = [_status_row(info, holder) for info in store.runs()]
-        times = store.recent_trial_times(RATE_WINDOW_S) if holder is not None else []
-    pace = running_pace(rows, times)
+        rows = [status.status_row(info, holder) for info in store.runs()]
+        times = store.recent_trial_times(status.RATE_WINDOW_S) if holder is not None else []
+    pace = status.running_pace(rows, times)
     if args.json:
         print(json.dumps({"db": str(args.db), "runs": rows, "pace": pace}, indent=2))
         return 0
@@ -679,91 +627,13 @@ def status_command(args: argparse.Namespace) -> int:
         print(f"{args.db}: no runs")
         return 0
     print(f"{args.db}:")
-    print(status_table(rows))
+    print(status.status_table(rows))
     extra = [f"{r['run']} {r['extra_reevals']}" for r in rows if r["extra_reevals"]]
     if extra:
         print(f"extra re-evaluations (gaitopt reevaluate): {', '.join(extra)}")
     if pace is not None:
-        print(pace_line(pace))
+        print(status.pace_line(pace))
     return 0
-
-
-RATE_WINDOW_S = 600.0
-"""``gaitopt status`` reads a running store's rate off the trials stored in this many
-seconds before its newest (a pause longer than this, a stop and resume, is left out)."""
-
-
-def trials_left(row: dict[str, Any]) -> int:
-    """The search trials and re-evaluations a ``gaitopt status`` row still plans."""
-    search = max(0, row["search_planned"] - row["search_trials"])
-    planned = row["reeval_planned"]
-    return search + (0 if planned is None else max(0, planned - row["reeval_trials"]))
-
-
-def running_pace(rows: list[dict[str, Any]], times: Sequence[float]) -> dict[str, Any] | None:
-    """The rate of a running store and what is left, or None where nothing runs.
-
-    ``rows``: :func:`_status_row`'s; ``times``: when the latest trials were stored (UTC
-    epoch seconds, newest first: ``Store.recent_trial_times``). Returns the rate
-    (trials/s over the span of ``times``), how many trials it is read from, the newest
-    one's time, the trials left in every run not finished and the seconds they take at
-    that rate (None where nothing is left).
-    """
-    if not any(r["state"].startswith("running") for r in rows):
-        return None
-    if len(times) < 2 or times[0] <= times[-1]:
-        return None
-    rate = (len(times) - 1) / (times[0] - times[-1])
-    left = sum(trials_left(r) for r in rows if r["state"] != "finished")
-    return {
-        "trials_per_s": rate,
-        "from_trials": len(times),
-        "newest_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(times[0])),
-        "trials_left": left,
-        "seconds_left": left / rate if left else None,
-    }
-
-
-def pace_line(pace: dict[str, Any]) -> str:
-    """:func:`running_pace` in words, one line."""
-    head = (
-        f"pace: {pace['trials_per_s']:.1f} trials/s over the last {pace['from_trials']} "
-        f"trials stored (the newest at {pace['newest_utc'][11:19]} UTC)"
-    )
-    if pace["seconds_left"] is None:
-        return head
-    return (
-        f"{head}; {pace['trials_left']} trials left in the runs not finished: "
-        f"about {format_duration(pace['seconds_left'])} at that rate"
-    )
-
-
-def status_table(rows: list[dict[str, Any]], extra: dict[str, str] | None = None) -> str:
-    """The table of ``gaitopt status`` (also printed by export and import).
-
-    ``extra``: a last column ``import`` by run name (what ``gaitopt import`` did).
-    """
-    header = ("run", "episodes", "search trials", "re-evaluations", "K", "R", "best trial")
-    table = [(*header, "state", *(("import",) if extra else ()))]
-    for r in rows:
-        best = "-" if r["best_search_fitness"] is None else f"{r['best_search_fitness']:.3f}"
-        reevals = (
-            "-" if r["reeval_planned"] is None else f"{r['reeval_trials']}/{r['reeval_planned']}"
-        )
-        table.append(
-            (
-                r["run"],
-                "-" if r.get("reference") else f"{r['episodes_done']}/{r['episodes_planned']}",
-                f"{r['search_trials']}/{r['search_planned']}",
-                reevals,
-                "-" if r["top_k"] is None else str(r["top_k"]),
-                "-" if r["reevals"] is None else str(r["reevals"]),
-                best,
-                r["state"],
-                *((extra.get(r["run"], ""),) if extra else ()),
-            )
-        )
-    return _format_table(table)
 
 
 def _selected_runs(store: Any, args: argparse.Namespace) -> list[str] | None:
@@ -818,9 +688,9 @@ def export_command(args: argparse.Namespace) -> int:
         else:
             n = export(store, out, fmt, runs)
             print(f"{n} trials written to {out}", file=sys.stderr)
-        rows = [_status_row(i) for i in store.runs() if runs is None or i.name in runs]
+        rows = [status.status_row(i) for i in store.runs() if runs is None or i.name in runs]
     if rows:
-        print(status_table(rows))
+        print(status.status_table(rows))
     return 0
 
 
@@ -832,7 +702,7 @@ def import_command(args: argparse.Namespace) -> int:
         with store.exclusive():
             done = archive.import_into(store, content, str(args.file))
         actions = {d.run: d.action for d in done}
-        rows = [_status_row(i) for i in store.runs() if i.name in actions]
+        rows = [status.status_row(i) for i in store.runs() if i.name in actions]
     added = sum(d.action == "added" for d in done)
     print(
         f"{args.file}: {added} runs added, {len(done) - added} already in {args.db} "
@@ -840,7 +710,7 @@ def import_command(args: argparse.Namespace) -> int:
         file=sys.stderr,
     )
     if rows:
-        print(status_table(rows, actions))
+        print(status.status_table(rows, actions))
     return 0
 
 
@@ -964,7 +834,7 @@ def summary_table(rows: list[tuple[str, Summary | None, float | None, float | No
                 mean_text,
             )
         )
-    return _format_table(table)
+    return status.format_table(table)
 
 
 REEVALUATION_NOTE = (
@@ -986,7 +856,7 @@ def reevaluation_table(rows: Sequence[reevaluate.Row]) -> str:
             (r.run, r.kind, str(r.at_trials), str(r.episodes), str(0 if s is None else s.n))
             + tuple(numbers)
         )
-    return _format_table(table)
+    return status.format_table(table)
 
 
 def _params_table(params: dict[str, float], searched: tuple[str, ...], start: GaitParams) -> str:
@@ -995,18 +865,4 @@ def _params_table(params: dict[str, float], searched: tuple[str, ...], start: Ga
         p = PARAMETER_BY_NAME[name]
         mark = "searched" if name in searched else ""
         table.append((name, f"{value:.4f}", p.unit, f"{getattr(start, name):.4f}", mark))
-    return _format_table(table)
-
-
-def _format_table(rows: list[tuple[str, ...]]) -> str:
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = []
-    for j, r in enumerate(rows):
-        cells = [
-            c.ljust(w) if i == 0 else c.rjust(w)
-            for i, (c, w) in enumerate(zip(r, widths, strict=True))
-        ]
-        lines.append("  ".join(cells).rstrip())
-        if j == 0:
-            lines.append("  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+    return status.format_table(table)
