@@ -14,7 +14,9 @@ first row with the noise-free value of the start vector.
     python bench/optimizers_synthetic.py --table runs/a.jsonl runs/b.jsonl
 
 prints the same table from the JSON lines of earlier runs (one table per trial
-budget found in them) without running anything.
+budget found in them) without running anything, with the tables of how far each
+recommendation's own estimate lies from its noise-free value, and, for an optimiser
+that gives a standard error, how often the noise-free value lies within 1.96 of them.
 
     python bench/optimizers_synthetic.py --shard 0/2 --out runs/a.jsonl --skip runs/b.jsonl &
     python bench/optimizers_synthetic.py --shard 1/2 --out runs/b.jsonl --skip runs/a.jsonl &
@@ -173,6 +175,59 @@ def format_protocol_table(records: list[dict], problems: list[str] | None = None
     return "\n".join(lines)
 
 
+EXACT = 1e-9
+"""An estimate this close to the noise-free value (relative to max(1, |value|)) is
+exact: a noise-free problem, where the standard error is rounding."""
+
+
+def calibration_cell(runs: list[dict]) -> str:
+    """How often the noise-free value lies within the estimate +- 1.96 standard errors,
+    and the median z = (estimate - noise-free value) / standard error, over ``runs``.
+
+    "exact" where every estimate equals its noise-free value (a noise-free problem);
+    "-" where no run gives a standard error.
+    """
+    known = [r for r in runs if r.get("std_error") is not None and r["mean_value"] is not None]
+    if not known:
+        return "-"
+    err = [r["mean_value"] - r["best_value"] for r in known]
+    if all(
+        abs(e) <= EXACT * max(1.0, abs(r["best_value"])) for e, r in zip(err, known, strict=True)
+    ):
+        return "exact"
+    z = [
+        e / r["std_error"] if r["std_error"] > 0 else np.inf * np.sign(e)
+        for e, r in zip(err, known, strict=True)
+    ]
+    inside = sum(abs(v) <= 1.96 for v in z)
+    return f"{inside}/{len(known)}, z {float(np.median(z)):+.2f}"
+
+
+def format_calibration_table(records: list[dict], problems: list[str] | None = None) -> str:
+    """Whether the optimisers that give a standard error (``race-cma``) are as sure as
+    they say: per problem :func:`calibration_cell` over the seeds; only the
+    configurations whose records carry a standard error. An honest error puts the
+    noise-free value inside the 95 % interval in about 19 of 20 seeds, with z near 0
+    (positive: the estimate is optimistic)."""
+    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
+    configs = [
+        c
+        for c in dict.fromkeys(r["config"] for r in records)
+        if any(r.get("std_error") is not None for r in records if r["config"] == c)
+    ]
+    lines = [
+        "| configuration | " + " | ".join(problems) + " |",
+        "|---" * (len(problems) + 1) + "|",
+    ]
+    for config in configs:
+        cells = []
+        for problem in problems:
+            runs = [r for r in records if r["config"] == config and r["problem"] == problem]
+            cells.append(calibration_cell(runs) if runs else "not run")
+        lines.append(f"| {config} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def stored_runs(path: Path, *, repair: bool = True) -> dict[tuple[str, str, int, int, int], dict]:
     """The runs already in the JSON lines of ``path`` by (config, problem, dim, trials,
     seed); {} if it does not exist. A run is a pure function of these, so a bench
@@ -255,6 +310,12 @@ def main(argv: list[str] | None = None) -> int:
                     f"\nRecommendation / the paper's protocol's top 10 by mean, {trials} trials:\n"
                 )
                 print(format_protocol_table(of_budget, args.problems))
+            if any(r.get("std_error") is not None for r in of_budget):
+                print(
+                    "\nNoise-free value within the estimate +- 1.96 standard errors (of the "
+                    f"seeds), and the median z, {trials} trials:\n"
+                )
+                print(format_calibration_table(of_budget, args.problems))
             print()
         return 0
 

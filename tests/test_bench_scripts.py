@@ -19,6 +19,42 @@ def _records(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
+def test_the_calibration_cell_counts_seeds_inside_the_95_percent_interval():
+    cell = _synthetic_bench().calibration_cell
+
+    def run(mean, truth, se):
+        return {"mean_value": mean, "best_value": truth, "std_error": se}
+
+    # z = +1 (inside), +5 (outside), -1.5 (inside): 2 of 3, median z +1
+    runs = [run(1.0, 0.9, 0.1), run(1.5, 1.0, 0.1), run(0.85, 1.0, 0.1)]
+    assert cell(runs) == "2/3, z +1.00"
+    assert cell([run(-7.0, -7.0, 1e-17), run(2.0, 2.0 + 1e-12, 0.0)]) == "exact"
+    assert cell([run(1.2, 1.0, 0.0)]) == "0/1, z +inf"  # sure, and wrong
+    assert cell([run(1.2, 1.0, None)]) == "-"  # no error given (every method but race-cma)
+
+
+def test_the_table_of_a_bench_with_standard_errors_says_how_sure_it_was(tmp_path, capsys):
+    bench = _synthetic_bench()
+    out = tmp_path / "race.jsonl"
+    argv = ["--configs", "race-cma", "random", "--problems", "cliff", "sphere"]
+    assert bench.main([*argv, "--trials", "60", "--seeds", "3", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert bench.main(["--table", str(out)]) == 0
+    text = capsys.readouterr().out
+    head, table = text.split("Noise-free value within the estimate +- 1.96 standard errors")
+    rows = [
+        [c.strip() for c in line.strip("|").split("|")]
+        for line in table.splitlines()
+        if line.startswith("| ")
+    ]
+    assert [r[0] for r in rows] == ["configuration", "race-cma"]  # random gives no error
+    assert rows[0][1:] == ["cliff", "sphere"]
+    cliff, sphere = rows[1][1:]
+    assert cliff.split(",")[0] in {f"{k}/3" for k in range(4)} and " z " in cliff
+    assert sphere == "exact"  # noise-free: the estimate is the value
+    assert "Estimate minus noise-free value" in head
+
+
 def test_a_stopped_synthetic_bench_resumes_from_its_out_file(tmp_path, capsys):
     bench = _synthetic_bench()
     out = tmp_path / "b.jsonl"
