@@ -357,6 +357,12 @@ def main(argv: list[str] | None = None) -> int:
                 if out:
                     out.write(json.dumps(records[-1]) + "\n")
                     out.flush()
+                print(
+                    f"#   {time.strftime('%H:%M:%S')} {config} {problem} seed {seed}: "
+                    f"{res['best_value']:.4g} in {res['seconds']:.0f} s",
+                    file=sys.stderr,
+                    flush=True,
+                )
             if values:  # none where the shard holds none of this problem's seeds
                 print(
                     f"# {time.strftime('%H:%M:%S')} {config} {problem}: "
