@@ -4,12 +4,9 @@ study's shell helpers (scripts/study-lib.sh)."""
 from __future__ import annotations
 
 import json
-import math
 import os
 import subprocess
 from pathlib import Path
-
-import pytest
 
 from tests.repo_scripts import ROOT, load_script
 
@@ -182,51 +179,3 @@ def test_a_bad_shard_is_a_usage_error(capsys):
         else:
             raise AssertionError(f"--shard {bad} was accepted")
     assert "expected" in capsys.readouterr().err
-
-
-CALIBRATION_TOML = """
-description = "race-cma and PSO on a synthetic cliff"
-[defaults]
-budget_trials = 60
-problem = { name = "cliff", n_dims = 3 }
-protocol = { episodes = 3, top_k = 2, reevals = 2 }
-[[configuration]]
-name = "race"
-optimizer = { method = "race-cma" }
-[[configuration]]
-name = "swarm"
-optimizer = { method = "pso", preset = "pso1" }
-"""
-
-
-def test_race_cma_calibration_replays_each_recommendation_and_compares_it(tmp_path, capsys):
-    """Every race-cma episode with re-evaluated recommendations is a row's episode; its
-    estimate and error are the replayed optimiser's; other methods are left out."""
-    from gaitopt.cli import main
-    from gaitopt.experiments import reevaluate
-    from gaitopt.experiments.store import open_store
-    from tests.report.helpers import run_group
-
-    bench = load_script("bench/race_cma_calibration.py")
-    db = run_group(tmp_path, "cal", CALIBRATION_TOML)
-    assert bench.main(["--db", str(db)]) == 2  # nothing re-evaluated yet: said, exit 2
-    argv = ["reevaluate", "--db", str(db), "--group", str(tmp_path / "cal.toml"), "--quiet"]
-    assert main([*argv, "--at", "30", "60"]) == 0
-    capsys.readouterr()
-    with open_store(db, read_only=True) as store:
-        [info] = [i for i in store.runs() if i.name == "race"]
-        rows = bench.run_rows(store, info, None)
-        extra = store.extra_reevals("race", kind=reevaluate.RECOMMENDED, at_trials=60)
-    assert [(r["n"], len(r["episodes"])) for r in rows] == [(30, 3), (60, 3)]
-    for e in rows[1]["episodes"]:
-        assert e["se"] >= 0 and math.isfinite(e["d"])
-    # episode 1 at 60 by hand: the stored estimate minus the mean of its re-evaluations
-    first = [r for r in extra if r.episode == 0]
-    expected = first[0].chosen_mean - sum(r.fitness for r in first) / len(first)
-    assert rows[1]["episodes"][0]["d"] == pytest.approx(expected, abs=1e-12)
-    assert bench.main(["--db", str(db)]) == 0
-    table = capsys.readouterr().out.splitlines()
-    assert [line.split(" | ")[:3] for line in table[2:]] == [
-        ["| race", "30", "3"],
-        ["| race", "60", "3"],
-    ]  # swarm (PSO) gives no error: not a row

@@ -15,6 +15,7 @@ inside the functions that draw or encode, so importing this package is cheap.
   :mod:`gaitopt.report.moves` (where the search moved each parameter),
   :mod:`gaitopt.report.costs` (what each run cost),
   :mod:`gaitopt.report.team` (which method a team should use),
-  :mod:`gaitopt.report.replicates` (one configuration run twice, a control) and
-  :mod:`gaitopt.report.confirm` (race-cma's lead on episodes of its own).
+  :mod:`gaitopt.report.replicates` (one configuration run twice, a control),
+  :mod:`gaitopt.report.confirm` (race-cma's lead on episodes of its own) and
+  :mod:`gaitopt.report.calibration` (whether race-cma's standard error is honest).
 """

@@ -373,8 +373,10 @@ def report_command(args: argparse.Namespace) -> int:
 
 def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
+    from gaitopt.experiments.config import ConfigError
+    from gaitopt.experiments.engine import ReplayError
     from gaitopt.experiments.store import StoreError, open_store
-    from gaitopt.report import confirm, findings, moves, replicates
+    from gaitopt.report import calibration, confirm, findings, moves, replicates
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams
 
@@ -400,7 +402,8 @@ def findings_command(args: argparse.Namespace) -> int:
                 for run in e.runs
                 if moves.measurable(run.identity)
             }
-    except StoreError as exc:
+            calibrated = calibration.calibrations(store) if args.group is None else []
+    except (StoreError, ReplayError, ConfigError) as exc:
         return fail(str(exc))
     groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP]
     experiments = [e for e in everything if e.name in groups]
@@ -425,6 +428,13 @@ def findings_command(args: argparse.Namespace) -> int:
             + confirm.table(confirm.answers(confirming, episodes))
             + "\n\n"
             + confirm.NOTE
+        )
+    if calibrated:
+        sections.append(
+            f"## {calibration.HEADING}\n\n"
+            + calibration.table(calibrated)
+            + "\n\n"
+            + calibration.NOTE
         )
     team = team if args.group is None else ()
     print(findings.page(experiments, wanted, team, extra, sections))
