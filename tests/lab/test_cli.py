@@ -353,10 +353,26 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
     db = tmp_path / "lab.sqlite"  # the shipped configuration, as docs/real-robot.md starts it
     argv = ["--db", db, "--config", "real-race-cma", "--trials", 30, "--d-exp", D_EXP_M]
     assert robot("start", "jupp", *argv) == 0
+    stages = {}
     for k in range(30):  # walks, and a fall every third trial
+        capsys.readouterr()
+        assert robot("status", "jupp", "--db", db, "--no-plot") == 0
+        lines = capsys.readouterr().out.splitlines()
+        stages[k] = next(x for x in lines if x.startswith("optimiser: "))
         assert robot("next", "jupp", "--db", db) == 0
         record = ["--distance", "0.2", "--fell"] if k % 3 == 2 else ["--distance", "0.5"]
         assert robot("record", "jupp", "--db", db, *record, "--time", f"{4 + k % 5 * 0.25}") == 0
+    # 9 parameters: generations of 10 candidates and the mean; the last 6 of 30 trials
+    # would not hold another generation: after two generations (22 trials) it races
+    assert stages[0] == (
+        "optimiser: searching around the mean gait (CMA-ES, 10 candidates and the mean per "
+        "generation, step size 0.050 of each range); from trial 23 on, a race walks the "
+        "best gaits found again to choose the one it recommends"
+    )
+    assert all(stages[k].startswith("optimiser: searching") for k in range(22))
+    assert all("from trial 23 on" in stages[k] for k in range(22))
+    assert stages[22].startswith("optimiser: racing to choose the recommendation: round 1 of ")
+    assert stages[22].endswith("(8 race trials left)")
     capsys.readouterr()
     assert robot("status", "jupp", "--db", db, "--json", "--no-plot") == 0
     status = json.loads(capsys.readouterr().out)
@@ -364,7 +380,9 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
     mean, se, n = (status[k] for k in ("policy_mean_fitness", "policy_std_error", "policy_samples"))
     assert n >= 2 and 0.0 < se < 1.0 and 0.0 < mean < 2.0
     assert robot("status", "jupp", "--db", db, "--no-plot") == 0
-    line = next(x for x in capsys.readouterr().out.splitlines() if "current policy" in x)
+    out = capsys.readouterr().out
+    assert "optimiser: " not in out  # finished: nothing left to search or race
+    line = next(x for x in out.splitlines() if "current policy" in x)
     assert line == (
         f"current policy: estimated fitness {mean:.3f} +/- {se:.3f} (standard error) "
         f"over {n} trials"
@@ -380,3 +398,4 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
     assert robot("status", "jupp", "--db", other, "--no-plot") == 0
     out = capsys.readouterr().out
     assert f"mean fitness {status['policy_mean_fitness']:.3f} over" in out and "+/-" not in out
+    assert status["stage"] is None and "optimiser: " not in out  # PGRL has no stage to tell

@@ -147,6 +147,31 @@ def test_race_spends_its_share_on_the_entrants(cliff8):
     assert 100 <= race_trials < 100 + opt.lam + 1
 
 
+@pytest.mark.parametrize("budget", [60, 200, 333])
+def test_it_says_when_the_race_will_begin_and_then_how_it_goes(cliff8, budget):
+    opt = RaceCMA(8, budget=budget, seed=5, x0=cliff8.x_init)
+    rng = np.random.default_rng(0)
+    predicted, stages = [], []
+    while opt.n_told < budget:
+        predicted.append((opt.phase, opt.race_begins()))
+        stages.append(opt.stage())
+        batch = opt.ask(budget - opt.n_told)
+        for request in batch:
+            opt.tell(request.id, cliff8(request.x, rng))
+    assert opt.restarts == 0 and opt.phase == "race"
+    begins = opt.race_start_told
+    assert budget - begins >= round(0.2 * budget)  # the race holds its share, or more
+    assert all(p == begins for _, p in predicted)  # said from the first trial on
+    searching = [s for (phase, _), s in zip(predicted, stages, strict=True) if phase == "search"]
+    assert searching and all(f"from trial {begins + 1} on, a race" in s for s in searching)
+    racing = [s for (phase, _), s in zip(predicted, stages, strict=True) if phase == "race"]
+    assert racing[0].startswith("racing to choose the recommendation: round 1 of ")
+    assert (
+        RaceCMA(8, budget=100, seed=0, settings=RaceCMASettings(race_fraction=0.0)).race_begins()
+        is None
+    )
+
+
 def test_bad_settings_are_refused():
     for bad in (
         {"sigma0": 0.0},

@@ -459,6 +459,8 @@ def _status_text(progress: Progress) -> str:
         _best_line(progress),
         "current policy: " + _policy_estimate(progress),
     ]
+    if progress.stage is not None and not progress.finished:
+        lines.insert(3, f"optimiser: {progress.stage}")
     for name, value in progress.policy_params.items():
         lines.append(f"  {name:18s} {value:10.5f} {progress.policy_units[name]}")
     return "\n".join(lines)

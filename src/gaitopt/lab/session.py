@@ -128,6 +128,8 @@ class Progress:
             optimiser that gives one (``race-cma``: its fall-aware estimate); None
             for the others, whose mean is that of the gait's own few trials.
         policy_units: the unit of each of ``policy_params``.
+        stage: where the optimiser's search stands, in words (``race-cma``: searching,
+            or racing to choose the recommendation); None for the others.
     """
 
     run: str
@@ -144,6 +146,7 @@ class Progress:
     policy_mean_fitness: float | None
     policy_samples: int
     policy_std_error: float | None
+    stage: str | None
     d_exp_m: float
     heading_deg: float
     fitness: tuple[float, ...]
@@ -502,6 +505,7 @@ class Session:
             policy_mean_fitness=mean if math.isfinite(mean) else None,
             policy_samples=int(rec.n_samples),
             policy_std_error=_finite_or_none(rec.std_error),
+            stage=_stage(state.optimizer),
             d_exp_m=self.d_exp_m,
             heading_deg=self.lab.heading_deg,
             fitness=tuple(r.fitness for r in records),
@@ -638,6 +642,12 @@ class Session:
             best_samples=int(best.n_samples),
             individuals=chosen,
         )
+
+
+def _stage(optimizer: Optimizer) -> str | None:
+    """The optimiser's own words on where its search stands (None: it has none)."""
+    stage = getattr(optimizer, "stage", None)
+    return None if stage is None else stage()
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -254,6 +254,11 @@ class BatchOptimizer:
         self.archive.add(x, value)
         self._record(key, value)
 
+    def stage(self) -> str | None:
+        """Where the search stands, in words for the person running the trials (``gaitopt
+        robot status``); None where the optimiser has nothing to add to the counts."""
+        return None
+
     def recommend(self) -> Recommendation:
         """Best mean among vectors with >= ``min_recommend_samples`` trials."""
         best = self.archive.best(self.min_recommend_samples)

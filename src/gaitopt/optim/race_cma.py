@@ -441,6 +441,46 @@ class RaceCMA(BatchOptimizer):
         e = ests[best]
         return Recommendation(self.tracked_x[best].copy(), e.value, e.n_samples, e.std_error)
 
+    def race_begins(self) -> int | None:
+        """The trial (0-based) at which the race will begin, if the search goes on as it
+        is (a restart doubles the generation); None without a race.
+
+        The search runs whole generations of lambda + 1 trials while the trials left
+        hold another generation and the race; the race takes all the rest.
+        """
+        race = int(round(self.settings.race_fraction * self.budget))
+        if race == 0:
+            return None
+        if self.phase == "race":
+            return self.race_start_told
+        told = self.n_told + len(self._queue) + len(self._pending)  # the generation's end
+        while self.budget - told >= race + self.lam + 1:
+            told += self.lam + 1
+        return told
+
+    def stage(self) -> str:
+        """The search (its step size, when the race begins) or the race (its round, the
+        gaits left in it), for the person running the trials."""
+        if self.phase == "search":
+            begins = self.race_begins()
+            tail = (
+                ""
+                if begins is None
+                else f"; from trial {begins + 1} on, a race walks the best gaits found again "
+                "to choose the one it recommends"
+            )
+            return (
+                f"searching around the mean gait (CMA-ES, {self.lam} candidates and the mean "
+                f"per generation, step size {self.dist.sigma:.3f} of each range){tail}"
+            )
+        rounds = self.race_round - 1 + race_rounds(len(self.race))
+        left = self.race_total - (self.n_told - self.race_start_told)
+        return (
+            f"racing to choose the recommendation: round {self.race_round} of {rounds}, "
+            f"{len(self.race)} {'gait' if len(self.race) == 1 else 'gaits'} left, walked "
+            f"again in turn ({max(0, left)} race trials left)"
+        )
+
     def _fallback_x(self) -> np.ndarray:
         return self.x0.copy()
 
