@@ -348,8 +348,9 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
 
 
 def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path, capsys):
-    """race-cma's recommendation comes with its standard error (text and JSON); PGRL's
-    mean of its policy's own trials has none, and says so by leaving it out."""
+    """race-cma's recommendation comes with its standard error (text and JSON), and where
+    its search stands; PGRL's mean of its policy's own trials has no error, and says so
+    by leaving it out."""
     db = tmp_path / "lab.sqlite"  # the shipped configuration, as docs/real-robot.md starts it
     argv = ["--db", db, "--config", "real-race-cma", "--trials", 30, "--d-exp", D_EXP_M]
     assert robot("start", "jupp", *argv) == 0
@@ -398,4 +399,5 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
     assert robot("status", "jupp", "--db", other, "--no-plot") == 0
     out = capsys.readouterr().out
     assert f"mean fitness {status['policy_mean_fitness']:.3f} over" in out and "+/-" not in out
-    assert status["stage"] is None and "optimiser: " not in out  # PGRL has no stage to tell
+    assert status["stage"].startswith("PGRL iteration ")  # the paper's method says its own
+    assert f"optimiser: {status['stage']}" in out

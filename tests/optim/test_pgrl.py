@@ -203,3 +203,30 @@ def test_presets_match_paper():
     assert plain.eta_min == plain.eta_max
     assert PRESETS["pgrl-ss"].sequential_sampling and PRESETS["pgrl-ss"].eta_min == 0.7
     assert PRESETS["pgrl-ss-as"] == p2
+
+
+def test_it_says_which_iteration_and_what_its_trials_are_for(cliff8):
+    from gaitopt.optim.pgrl import PGRL, PRESETS
+
+    opt = PGRL(8, budget=200, seed=0, x0=cliff8.x_init, settings=PRESETS["pgrl2"])
+    rng = np.random.default_rng(1)
+    assert opt.stage() == "PGRL iteration 1: about to begin at the start gait"
+
+    def batch() -> None:
+        for request in opt.ask(200 - opt.n_told):
+            opt.tell(request.id, cliff8(request.x, rng))
+
+    batch()  # the policy's three trials (z_pi)
+    assert opt.stage() == "PGRL iteration 1: the current policy, 3 trials (z_pi)"
+    while opt.iteration == 0:
+        batch()
+        if opt.iteration == 0:
+            assert opt.stage() == (
+                "PGRL iteration 1: 10 test policies around the current one (each parameter "
+                "moved by -0.015, 0 or +0.015 of its range)"
+            )
+    last = opt.history[-1]
+    assert opt.stage().startswith("PGRL iteration 2: ")
+    assert opt.stage().endswith(
+        f"the last step moved the policy {last['step']:.4f} (eta {last['eta']:.2f})"
+    )

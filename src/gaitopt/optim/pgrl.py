@@ -300,6 +300,26 @@ class PGRL(BatchOptimizer):
         )
         self.iteration += 1
 
+    def stage(self) -> str:
+        """The iteration, what its trials are for, and the last step, in words."""
+        st = self.settings
+        if self.phase == "policy":
+            what = f"the current policy, {st.policy_samples} trials (z_pi)"
+        elif self.phase == "tests":
+            what = (
+                f"{st.B} test policies around the current one (each parameter moved by "
+                f"-{st.eps:g}, 0 or +{st.eps:g} of its range)"
+            )
+        else:
+            what = "about to begin at the start gait"
+        last = self.history[-1] if self.history else None
+        step = (
+            ""
+            if last is None
+            else f"; the last step moved the policy {last['step']:.4f} (eta {last['eta']:.2f})"
+        )
+        return f"PGRL iteration {self.iteration + 1}: {what}{step}"
+
     def test_policy(self, i: int) -> np.ndarray:
         """Test policy ``i`` of the current iteration, shape (N,), clipped to the box."""
         return np.clip(self.x_pi + self.settings.eps * self.offsets[i], 0.0, 1.0)
