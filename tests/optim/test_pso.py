@@ -116,3 +116,17 @@ def test_presets_match_paper():
 def test_batch_is_J_times_three():
     opt = PSO(4, seed=0, settings=PRESETS["pso1"])
     assert len(opt.ask(1000)) == 30
+
+
+def test_it_says_its_generation_and_restarts():
+    opt = PSO(3, seed=0, settings=PSOSettings(J=4, tau=0.9))
+    rng = np.random.default_rng(0)
+    assert opt.stage() == (
+        "PSO generation 1: 4 particles, 3 trials each (no restart yet: a new random swarm "
+        "once the particles' distances to the best add up to less than 0.9)"
+    )
+    while opt.restarts == 0:
+        for request in opt.ask(100):
+            opt.tell(request.id, float(-np.sum((request.x - 0.5) ** 2) + 0.01 * rng.normal()))
+    assert opt.stage().startswith(f"PSO generation {opt.iteration + 1}: 4 particles")
+    assert "(1 restart: " in opt.stage()

@@ -171,6 +171,18 @@ class PSO(BatchOptimizer):
         for i in range(st.J):
             self._want(self.x[i], i, st.samples_per_vector)
 
+    def stage(self) -> str:
+        """The generation, the swarm and its restarts, in words."""
+        st = self.settings
+        restarts = {0: "no restart yet", 1: "1 restart"}.get(
+            self.restarts, f"{self.restarts} restarts"
+        )
+        return (
+            f"PSO generation {self.iteration + 1}: {st.J} particles, "
+            f"{st.samples_per_vector} trials each ({restarts}: a new random swarm once the "
+            f"particles' distances to the best add up to less than {st.tau:g})"
+        )
+
     def _record(self, key: Any, value: float) -> None:
         self._sum[int(key)] += value
         self._n[int(key)] += 1
