@@ -239,3 +239,46 @@ def test_a_running_experiment_before_its_first_reevaluation_has_no_box_plot(tiny
         "fig5-pgrl-nopr.png",
         "fig5-pgrl-pr.png",
     ]
+
+
+def test_the_optimisers_own_recommendations_appear_once_re_evaluated(tiny_db, tmp_path):
+    """Before ``gaitopt reevaluate`` the page has no such table; after it, a row per run
+    and n, with the episodes' values as the store holds them."""
+    need_module("matplotlib")
+    from gaitopt.cli import main
+    from gaitopt.experiments import reevaluate
+    from gaitopt.experiments.store import open_store
+    from gaitopt.report import team
+
+    db = tmp_path / "rec.sqlite"
+    with sqlite3.connect(tiny_db) as src, sqlite3.connect(db) as dst:
+        src.backup(dst)
+    out = tmp_path / "report"
+    report = gaitopt_command("report", "--db", str(db), "--out", str(out), "--no-video", "--quiet")
+
+    def page() -> str:
+        result = subprocess.run(
+            report, capture_output=True, text=True, timeout=180, env=headless_env()
+        )
+        assert result.returncode == 0, result.stderr
+        return (out / "tiny.html").read_text()
+
+    heading = "own recommendation, re-evaluated"
+    assert heading not in page()
+    argv = ["reevaluate", "--db", str(db), "--run", "pgrl-pr", "--at", "2", "4", "--quiet"]
+    assert main(argv) == 0
+    text = page()
+    table = text.split(heading)[1].split("</table>")[0]
+    cells = [
+        re.findall(r"<td[^>]*>(.*?)</td>", row) for row in re.findall(r"<tr>(.*?)</tr>", table)
+    ]
+    rows = [c for c in cells if c]  # the header row has <th> cells only
+    assert [c[1:4] for c in rows] == [
+        ["<code>pgrl-pr</code>", "2", "1"],
+        ["<code>pgrl-pr</code>", "4", "1"],
+    ]
+    with open_store(db, read_only=True) as store:
+        found = reevaluate.reevaluated(store, "pgrl-pr", reevaluate.RECOMMENDED, 4)
+    [value] = team.episode_values(reevaluate.RECOMMENDED, found)
+    assert rows[1][4].startswith(f"{value:.3f} [")
+    assert rows[1][5] == f"{sum(f.fell for f in found)} of {len(found)}"

@@ -357,6 +357,59 @@ def _tests_table(tests: list[stats.UTest], sizes: str) -> str:
     return _table([*header, "rank-biserial r"], rows, left=2)
 
 
+RECOMMENDED_NOTE = (
+    "The box plots re-evaluate the protocol's K best individuals by mean fitness (the "
+    "paper's rule); for an optimiser that samples each vector once or a few times these "
+    "are its luckiest trials. This table re-evaluates what each optimiser itself "
+    "recommends after n trials (<code>gaitopt reevaluate</code>: one vector per episode, "
+    "R trials with fresh seeds): the gait it would hand a team. One value per episode, "
+    "the mean of its R re-evaluations; its own estimate minus them is the median over "
+    "the episodes, positive where it promises more than the gait does again."
+)
+
+
+def _recommended_section(experiment: rdata.Experiment, store: Store) -> str:
+    """Each optimiser's own recommendation, re-evaluated (empty before gaitopt reevaluate)."""
+    from gaitopt.experiments import reevaluate
+    from gaitopt.report import team
+
+    rows = []
+    for r in experiment.runs:
+        extra = store.extra_reevals(r.name, kind=reevaluate.RECOMMENDED)
+        for n in sorted({e.at_trials for e in extra}):
+            found = reevaluate.reevaluated(store, r.name, reevaluate.RECOMMENDED, n)
+            values = team.episode_values(reevaluate.RECOMMENDED, found)
+            q1, median, q3 = np.percentile(values, [25, 50, 75])
+            optimism = team.estimate_optimism(found)
+            rows.append(
+                [
+                    _e(r.label),
+                    f"<code>{_e(r.name)}</code>",
+                    str(n),
+                    str(len(values)),
+                    f"{median:.3f} [{q1:.3f}, {q3:.3f}]",
+                    f"{sum(f.fell for f in found)} of {len(found)}",
+                    "–" if optimism is None else f"{optimism:+.3f}",
+                ]
+            )
+    if not rows:
+        return ""
+    header = [
+        "configuration",
+        "run",
+        "after n trials",
+        "episodes",
+        "median [quartiles] of the episodes",
+        "falls",
+        "its own estimate minus the re-evaluations",
+    ]
+    return (
+        "<h3>Each optimiser's own recommendation, re-evaluated</h3>"
+        + _table(header, rows, left=2)
+        + f'<p class="note">{RECOMMENDED_NOTE}</p>'
+    )
+
+
 def _p(value: float, mark: bool = False) -> str:
     text = f"{value:.2g}" if value >= 1e-4 else f"{value:.1e}"
     return f'<span class="sig">{text}</span>' if mark and value < 0.05 else text
@@ -708,6 +761,7 @@ def write_page(
         "Run it again after more trials to update this page.</p>",
         _runs_section(experiment),
         _box_section(experiment, box_html),
+        _recommended_section(experiment, store),
     ]
     best_html, video = _best_section(experiment, store, folder, out_dir, settings, images, progress)
     body.append(best_html)
