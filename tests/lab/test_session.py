@@ -286,3 +286,23 @@ def test_race_cma_in_robot_mode_survives_a_crash_in_the_middle_of_a_batch(tmp_pa
         assert [(r.x, r.fitness) for r in store.search_trials("jupp", 0).values()] == whole
         best = store.episode_best("jupp", 0)
     assert best is not None
+
+
+def test_progress_counts_the_recorded_trials_of_a_batch_not_yet_complete(tmp_path):
+    """race-cma's first batch is the hand-tuned gait and 10 candidates: after its first
+    trial, the status already recommends that gait with that trial's fitness; and the
+    trials still asked are those of the same batch, unchanged by the look."""
+    (tmp_path / "race.toml").write_text(RACE_CMA_TOML)
+    config = small(cfg.resolve(str(tmp_path / "race.toml")).configurations[0], budget=30)
+    with open_store(tmp_path / "lab.sqlite") as store:
+        session = Session.start(store, "jupp", config)[0]
+        assert session.progress().policy_samples == 0
+        first = session.next()
+        session.record(Measurement(0.5, 4.0, fell=False))
+        progress = session.progress()
+        [stored] = store.search_trials("jupp", 0).values()
+        assert progress.policy_samples == 1
+        assert progress.policy_mean_fitness == pytest.approx(stored.fitness)
+        assert progress.policy_params == first.params.as_dict()  # the start gait
+        again = [session.next().params for _ in range(2)]  # looking twice changes nothing
+        assert again[0] == again[1] and again[0] != first.params

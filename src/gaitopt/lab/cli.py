@@ -439,6 +439,8 @@ def _policy_estimate(progress: Progress) -> str:
         return f"not yet evaluated over {n} trials"
     if se is None:
         return f"mean fitness {mean:.3f} over {n} trials"
+    if se == 0.0:  # no spread seen yet (one trial, or one walk): not a certainty
+        return f"estimated fitness {mean:.3f} over {n} trials (standard error not known yet)"
     return f"estimated fitness {mean:.3f} +/- {se:.3f} (standard error) over {n} trials"
 
 

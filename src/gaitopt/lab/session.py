@@ -481,6 +481,7 @@ class Session:
                 top.outcome.get("distance_m"),
                 top.outcome.get("time_s"),
             )
+        _tell_the_recorded_part_of_the_batch(state)
         rec: Recommendation = state.optimizer.recommend()
         mean = float(rec.mean_value)
         issued = state.pending_index is not None and (
@@ -642,6 +643,19 @@ class Session:
             best_samples=int(best.n_samples),
             individuals=chosen,
         )
+
+
+def _tell_the_recorded_part_of_the_batch(state: _Replay) -> None:
+    """Tell the optimiser of a replay the recorded trials of the pending batch, so that
+    its recommendation and stage count every recorded trial (for ``progress`` only: a
+    replay that asks again must not be told them early; telling never asks)."""
+    if state.pending_index is None or not state.batches:
+        return
+    batch = state.batches[-1]
+    pending = getattr(state.optimizer, "pending_requests", [])
+    for index, request in zip(batch, pending, strict=False):
+        if index in state.records:
+            state.optimizer.tell(request.id, state.records[index].fitness)
 
 
 def _stage(optimizer: Optimizer) -> str | None:
