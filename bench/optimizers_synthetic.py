@@ -33,6 +33,7 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -114,16 +115,18 @@ def format_table(records: list[dict], problems: list[str] | None = None) -> str:
     return "\n".join(lines)
 
 
-def format_trust_table(records: list[dict], problems: list[str] | None = None) -> str:
-    """How far each recommendation's own estimate lies from its noise-free value.
-
-    Cells: median of (estimate - noise-free value) over the seeds (positive: the
-    optimiser promises more than the vector gives) and, after ``n``, the median
-    number of trials the estimate rests on; ``k/20 never run`` counts the
-    recommendations with no trial of their own (no estimate at all).
-    """
+def problem_table(
+    records: list[dict],
+    cell: Callable[[list[dict]], str],
+    problems: list[str] | None = None,
+    configs: list[str] | None = None,
+) -> str:
+    """A markdown table: a row per configuration (default: every one, in the order they
+    first appear), a column per problem, each cell ``cell`` of the records of that
+    configuration and problem ("not run" where there are none)."""
     problems = problems or list(dict.fromkeys(r["problem"] for r in records))
-    configs = list(dict.fromkeys(r["config"] for r in records))
+    if configs is None:
+        configs = list(dict.fromkeys(r["config"] for r in records))
     lines = [
         "| configuration | " + " | ".join(problems) + " |",
         "|---" * (len(problems) + 1) + "|",
@@ -132,47 +135,46 @@ def format_trust_table(records: list[dict], problems: list[str] | None = None) -
         cells = []
         for problem in problems:
             runs = [r for r in records if r["config"] == config and r["problem"] == problem]
-            if not runs:
-                cells.append("not run")
-                continue
-            known = [r for r in runs if r["mean_value"] is not None and r["n_samples"] > 0]
-            never = len(runs) - len(known)
-            if not known:
-                cells.append(f"{never}/{len(runs)} never run")
-                continue
-            err = np.median([r["mean_value"] - r["best_value"] for r in known])
-            n = np.median([r["n_samples"] for r in known])
-            cell = f"{err:+.2g}, n {n:.0f}"
-            cells.append(cell + (f", {never}/{len(runs)} never run" if never else ""))
+            cells.append(cell(runs) if runs else "not run")
         lines.append(f"| {config} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def trust_cell(runs: list[dict]) -> str:
+    """The median of (estimate - noise-free value) over the seeds (positive: the
+    optimiser promises more than the vector gives) and, after ``n``, the median number
+    of trials the estimate rests on; ``k/20 never run`` counts the recommendations with
+    no trial of their own (no estimate at all)."""
+    known = [r for r in runs if r["mean_value"] is not None and r["n_samples"] > 0]
+    never = len(runs) - len(known)
+    if not known:
+        return f"{never}/{len(runs)} never run"
+    err = np.median([r["mean_value"] - r["best_value"] for r in known])
+    n = np.median([r["n_samples"] for r in known])
+    return f"{err:+.2g}, n {n:.0f}" + (f", {never}/{len(runs)} never run" if never else "")
+
+
+def format_trust_table(records: list[dict], problems: list[str] | None = None) -> str:
+    """How far each recommendation's own estimate lies from its noise-free value
+    (:func:`trust_cell` per configuration and problem)."""
+    return problem_table(records, trust_cell, problems)
+
+
+def protocol_cell(runs: list[dict]) -> str:
+    """The median noise-free value of the recommendation / the median noise-free value
+    of the K = 10 distinct vectors of best plain mean (``top_k_values``), over the
+    seeds; "-" where the records predate ``top_k_values``."""
+    if any("top_k_values" not in r for r in runs):
+        return "-"
+    rec = np.median([r["best_value"] for r in runs])
+    top = np.median([v for r in runs for v in r["top_k_values"]])
+    return f"{rec:.3g} / {top:.3g}"
 
 
 def format_protocol_table(records: list[dict], problems: list[str] | None = None) -> str:
-    """The recommendation against what the paper's protocol would re-evaluate.
-
-    Cells: median noise-free value of the recommendation / median noise-free value
-    of the K = 10 distinct vectors of best plain mean (``top_k_values``), over the
-    seeds; "-" where the records predate ``top_k_values``.
-    """
-    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
-    configs = list(dict.fromkeys(r["config"] for r in records))
-    lines = [
-        "| configuration | " + " | ".join(problems) + " |",
-        "|---" * (len(problems) + 1) + "|",
-    ]
-    for config in configs:
-        cells = []
-        for problem in problems:
-            runs = [r for r in records if r["config"] == config and r["problem"] == problem]
-            if not runs or any("top_k_values" not in r for r in runs):
-                cells.append("-")
-                continue
-            rec = np.median([r["best_value"] for r in runs])
-            top = np.median([v for r in runs for v in r["top_k_values"]])
-            cells.append(f"{rec:.3g} / {top:.3g}")
-        lines.append(f"| {config} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    """The recommendation against what the paper's protocol would re-evaluate
+    (:func:`protocol_cell` per configuration and problem)."""
+    return problem_table(records, protocol_cell, problems)
 
 
 EXACT = 1e-9
@@ -205,27 +207,16 @@ def calibration_cell(runs: list[dict]) -> str:
 
 def format_calibration_table(records: list[dict], problems: list[str] | None = None) -> str:
     """Whether the optimisers that give a standard error (``race-cma``) are as sure as
-    they say: per problem :func:`calibration_cell` over the seeds; only the
-    configurations whose records carry a standard error. An honest error puts the
-    noise-free value inside the 95 % interval in about 19 of 20 seeds, with z near 0
-    (positive: the estimate is optimistic)."""
-    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
+    they say: :func:`calibration_cell` per problem, only for the configurations whose
+    records carry a standard error. An honest error puts the noise-free value inside
+    the 95 % interval in about 19 of 20 seeds, with z near 0 (positive: the estimate
+    is optimistic)."""
     configs = [
         c
         for c in dict.fromkeys(r["config"] for r in records)
         if any(r.get("std_error") is not None for r in records if r["config"] == c)
     ]
-    lines = [
-        "| configuration | " + " | ".join(problems) + " |",
-        "|---" * (len(problems) + 1) + "|",
-    ]
-    for config in configs:
-        cells = []
-        for problem in problems:
-            runs = [r for r in records if r["config"] == config and r["problem"] == problem]
-            cells.append(calibration_cell(runs) if runs else "not run")
-        lines.append(f"| {config} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return problem_table(records, calibration_cell, problems, configs)
 
 
 def stored_runs(path: Path, *, repair: bool = True) -> dict[tuple[str, str, int, int, int], dict]:
