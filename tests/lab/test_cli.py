@@ -388,6 +388,10 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
         f"current policy: estimated fitness {mean:.3f} +/- {se:.3f} (standard error) "
         f"over {n} trials"
     )
+    assert robot("next", "jupp", "--db", db) == 0  # finished: the result, not the luckiest
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        f"{line} (its parameters: gaitopt robot status jupp)"
+    )
 
     other = tmp_path / "pgrl.sqlite"
     start(other)

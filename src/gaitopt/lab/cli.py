@@ -242,6 +242,7 @@ def next_command(args: argparse.Namespace) -> int:
         else:
             print(f"run {args.name!r} is finished: {progress.recorded} trials recorded")
             print(_best_line(progress))
+            print(_result_line(progress))
         return 0
     path = write_json(request, out)
     if args.json:
@@ -381,6 +382,7 @@ def run_command(args: argparse.Namespace) -> int:
         progress = session.progress()
     print(f"{n} trials recorded now; {progress.recorded}/{progress.budget_trials} in all")
     print(_best_line(progress))
+    print(_result_line(progress))
     return 0
 
 
@@ -429,6 +431,16 @@ def _best_line(progress: Progress) -> str:
         return "best: no trial yet"
     return (
         f"best trial: {b.trial}, fitness {b.fitness:.3f} ({b.distance_m:.3f} m in {b.time_s:.2f} s)"
+    )
+
+
+def _result_line(progress: Progress) -> str:
+    """The optimiser's recommendation, the run's result (the best trial is only the
+    luckiest one), and where its parameters are."""
+    return (
+        "current policy: "
+        + _policy_estimate(progress)
+        + f" (its parameters: gaitopt robot status {progress.run})"
     )
 
 
