@@ -149,6 +149,25 @@ def test_the_recommendation_at_n_is_the_optimiser_replayed_by_hand(finished, run
             assert got == {tuple(float(v) for v in want)}
 
 
+@pytest.mark.parametrize("run", ["r-race", "r-pso"])
+def test_a_chosen_recommendation_carries_the_optimisers_own_standard_error(finished, run):
+    db, _ = finished
+    config = stored_config(db, run)
+    with open_store(db, read_only=True) as store:
+        trials = store.search_trials(run, 0)
+        best_x = store.episode_best(run, 0)[0]
+    found = reevaluate.recommendations(config, 0, trials, best_x, [20, 60])
+    for n, choice in found.items():
+        optimizer = registry_optimizer(config, 0)
+        reevaluate.replay(optimizer, trials, budget=60, stop=n, where="here")
+        rec = optimizer.recommend()
+        if run == "r-race":  # race-cma says how sure it is: its error, as it recommends
+            assert choice.std_error == rec.std_error and choice.std_error >= 0
+            assert choice.mean == rec.mean_value
+        else:  # PSO gives no error (NaN): none stored
+            assert np.isnan(rec.std_error) and choice.std_error is None
+
+
 def test_the_recommendation_at_n_is_a_run_of_n_trials_where_the_asks_ignore_the_budget(
     finished, tmp_path
 ):

@@ -77,6 +77,7 @@ class Choice:
         x: the normalised vector, shape (N,).
         mean: the chooser's own estimate of its fitness (None: none).
         samples: the trials that estimate rests on.
+        std_error: the standard error of ``mean`` (None: the chooser gives none).
     """
 
     kind: str
@@ -86,6 +87,7 @@ class Choice:
     x: tuple[float, ...]
     mean: float | None
     samples: int
+    std_error: float | None = None
 
 
 @dataclass(frozen=True)
@@ -179,7 +181,7 @@ def recommendations(
                 f"{where}: the replayed optimiser recommends another vector than the "
                 "stored best_x (its code changed since the run); nothing stored"
             )
-        mean = float(rec.mean_value)
+        mean, std_error = float(rec.mean_value), float(rec.std_error)
         out[n] = Choice(
             RECOMMENDED,
             n,
@@ -188,6 +190,7 @@ def recommendations(
             x,
             mean if math.isfinite(mean) else None,
             int(rec.n_samples),
+            std_error if math.isfinite(std_error) else None,
         )
     return {n: out[n] for n in at}
 

@@ -506,7 +506,7 @@ class Session:
             policy_mean_fitness=mean if math.isfinite(mean) else None,
             policy_samples=int(rec.n_samples),
             policy_std_error=_finite_or_none(rec.std_error),
-            stage=_stage(state.optimizer),
+            stage=state.optimizer.stage(),
             d_exp_m=self.d_exp_m,
             heading_deg=self.lab.heading_deg,
             fitness=tuple(r.fitness for r in records),
@@ -652,16 +652,9 @@ def _tell_the_recorded_part_of_the_batch(state: _Replay) -> None:
     if state.pending_index is None or not state.batches:
         return
     batch = state.batches[-1]
-    pending = getattr(state.optimizer, "pending_requests", [])
-    for index, request in zip(batch, pending, strict=False):
+    for index, request in zip(batch, state.optimizer.pending_requests, strict=False):
         if index in state.records:
             state.optimizer.tell(request.id, state.records[index].fitness)
-
-
-def _stage(optimizer: Optimizer) -> str | None:
-    """The optimiser's own words on where its search stands (None: it has none)."""
-    stage = getattr(optimizer, "stage", None)
-    return None if stage is None else stage()
 
 
 def _finite_or_none(value: float) -> float | None:

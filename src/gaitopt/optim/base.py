@@ -82,6 +82,15 @@ class Optimizer(Protocol):
 
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
 
+    @property
+    def pending_requests(self) -> list[Request]:
+        """The asked but not yet told requests (robot mode tells the recorded ones)."""
+        ...
+
+    def stage(self) -> str | None:
+        """Where the search stands, in words (None: nothing to add to the counts)."""
+        ...
+
 
 # --------------------------------------------------------------------------- helpers
 

@@ -89,8 +89,8 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
     Raises:
         ReplayError: the replay differs from a stored run (its code changed).
     """
-    from gaitopt.experiments.engine import ReplayError, registry_optimizer, same_request
-    from gaitopt.experiments.reevaluate import RECOMMENDED, replay, target
+    from gaitopt.experiments.engine import ReplayError, same_request
+    from gaitopt.experiments.reevaluate import RECOMMENDED, recommendations, target
 
     out = []
     for info in store.runs():
@@ -104,26 +104,36 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
         plan = target(store, info)
         if plan is None:
             continue
-        config = plan.plan.config
-        for n in sorted({r.at_trials for r in extra}):
-            checks = []
-            for episode in plan.episodes:
-                rows = [r for r in extra if r.at_trials == n and r.episode == episode]
-                if not rows:
-                    continue
-                where = f"run {info.name!r}, episode {episode + 1}, {n} trials"
-                optimizer = registry_optimizer(config, episode)
-                trials = store.search_trials(info.name, episode)
-                replay(optimizer, trials, budget=config.budget_trials, stop=n, where=where)
-                rec = optimizer.recommend()
-                x = tuple(float(v) for v in rec.x)
-                if not all(same_request(r.x, x) for r in rows):
-                    raise ReplayError(f"{where}: the replayed recommendation is not the stored one")
-                checks.append(
-                    episode_check(rec.mean_value, rec.std_error, [r.fitness for r in rows])
+        at_trials = sorted({r.at_trials for r in extra})
+        checks: dict[int, list[EpisodeCheck]] = {n: [] for n in at_trials}
+        for episode in plan.episodes:
+            rows = [r for r in extra if r.episode == episode]
+            if not rows:
+                continue
+            best = store.episode_best(info.name, episode)
+            found = recommendations(
+                plan.plan.config,
+                episode,
+                store.search_trials(info.name, episode),
+                None if best is None else best[0],
+                sorted({r.at_trials for r in rows}),
+                where=f"run {info.name!r}, episode {episode + 1}",
+            )
+            for n, choice in found.items():
+                mine = [r for r in rows if r.at_trials == n]
+                if not all(same_request(r.x, choice.x) for r in mine):
+                    raise ReplayError(
+                        f"run {info.name!r}, episode {episode + 1}, {n} trials: the "
+                        "replayed recommendation is not the stored one"
+                    )
+                checks[n].append(
+                    episode_check(
+                        choice.mean if choice.mean is not None else math.nan,
+                        choice.std_error or 0.0,
+                        [r.fitness for r in mine],
+                    )
                 )
-            if checks:
-                out.append(Calibration(info.name, n, tuple(checks)))
+        out += [Calibration(info.name, n, tuple(c)) for n, c in checks.items() if c]
     return out
 
 
