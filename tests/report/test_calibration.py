@@ -72,7 +72,9 @@ def test_findings_says_how_sure_race_cma_was_once_its_recommendations_are_re_eva
     for episode in range(3):
         mine = [r for r in extra if r.episode == episode]
         gaps.append(mine[0].chosen_mean - sum(r.fitness for r in mine) / len(mine))
-    assert rows[1][4].split(",")[0] == f"{sum(gaps) / 3:+.3f}"
+    mean = sum(gaps) / 3
+    sem = math.sqrt(sum((g - mean) ** 2 for g in gaps) / 2 / 3)
+    assert rows[1][4].split(",")[0] == f"{mean:+.3f} +- {sem:.3f}"
 
     # a stored trial that the optimiser would not have asked for: one line, exit 2
     with sqlite3.connect(db) as conn:

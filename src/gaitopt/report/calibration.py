@@ -36,8 +36,9 @@ NOTE = (
     "replaying its stored trials); m and s, the mean and standard deviation of the R "
     "re-evaluations of that gait; z = (E - m) / sqrt(SE^2 + s^2/R). An honest error "
     "puts about 95 % of the episodes within 1.96. The mean of E - m is the estimate's "
-    "bias; its median leans negative by the re-evaluations' doing: a gait that falls in "
-    "a few percent of its trials walks in all R re-evaluations of most episodes."
+    "bias (with the standard error of that mean over the episodes); its median leans "
+    "negative by the re-evaluations' doing: a gait that falls in a few percent of its "
+    "trials walks in all R re-evaluations of most episodes."
 )
 
 
@@ -137,20 +138,28 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
     return out
 
 
+def mean_error(values: Sequence[float]) -> float:
+    """The standard error of the mean of ``values`` (0 for a single value)."""
+    if len(values) < 2:
+        return 0.0
+    return statistics.stdev(values) / math.sqrt(len(values))
+
+
 def table(rows: Sequence[Calibration]) -> str:
     """The markdown table: a row per (run, trials read)."""
     lines = [
-        "| run | trials read | episodes | median SE | E - m: mean, median "
-        "| within 1.96 | median z |",
+        "| run | trials read | episodes | median SE | E - m: mean +- its standard error, "
+        "median | within 1.96 | median z |",
         "|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         eps = row.episodes
+        errors = [e.error for e in eps]
         lines.append(
             f"| {row.run} | {row.at_trials} | {len(eps)} "
             f"| {statistics.median(e.std_error for e in eps):.3f} "
-            f"| {statistics.fmean(e.error for e in eps):+.3f}, "
-            f"{statistics.median(e.error for e in eps):+.3f} "
+            f"| {statistics.fmean(errors):+.3f} +- {mean_error(errors):.3f}, "
+            f"{statistics.median(errors):+.3f} "
             f"| {row.inside}/{len(eps)} | {statistics.median(e.z for e in eps):+.2f} |"
         )
     return "\n".join(lines)
