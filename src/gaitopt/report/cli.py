@@ -321,7 +321,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "parameter; a control (one configuration stored in two groups under two "
             "names, tested as a finding is); race-cma's lead tested on the group "
             "confirm, where it is stored; and each run's trials, core-hours, wall time "
-            "and best gait's speed."
+            "and best gait's speed. On the whole study this takes a minute or two; on a "
+            "terminal, stderr says what it is doing meanwhile."
         ),
     )
     p.add_argument("--db", type=Path, default=DEFAULT_DB, help=f"database ({DEFAULT_DB})")
@@ -331,6 +332,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="NAME",
         help="only the findings of this group (fig2, fig3, params); repeatable",
     )
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=findings_command)
 
 
@@ -371,6 +373,18 @@ def report_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_on_a_terminal(command: str, *, quiet: bool) -> Callable[[str], None]:
+    """A function that writes ``COMMAND: MESSAGE`` lines on stderr when stderr is a
+    terminal (not into a file or a pipe, whose reader wants the result) and not quiet."""
+    shown = not quiet and sys.stderr.isatty()
+
+    def progress(message: str) -> None:
+        if shown:
+            print(f"{command}: {message}", file=sys.stderr, flush=True)
+
+    return progress
+
+
 def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
     from gaitopt.experiments.config import ConfigError
@@ -385,9 +399,13 @@ def findings_command(args: argparse.Namespace) -> int:
     unknown = [g for g in chosen if g not in known]
     if unknown:
         return fail(f"--group {unknown[0]!r}: the paper's findings are in {', '.join(known)}")
+    progress = _progress_on_a_terminal("findings", quiet=args.quiet)
     try:
         with open_store(args.db, read_only=True) as store:
+            runs = len(store.runs())
+            progress(f"reading the trials of {runs} {'run' if runs == 1 else 'runs'}")
             everything = rdata.load_experiments(store)
+            progress("reading the re-evaluations (the team's tables)")
             team = _team_entries(store, everything)
             confirming = _team_entries(
                 store, everything, (confirm.GROUP,), early=(), kinds=(confirm.KIND,)
@@ -402,9 +420,13 @@ def findings_command(args: argparse.Namespace) -> int:
                 for run in e.runs
                 if moves.measurable(run.identity)
             }
-            calibrated = calibration.calibrations(store) if args.group is None else []
+            calibrated = []
+            if args.group is None:
+                progress("replaying race-cma's episodes (how sure it says it is)")
+                calibrated = calibration.calibrations(store)
     except (StoreError, ReplayError, ConfigError) as exc:
         return fail(str(exc))
+    progress("testing the findings")
     groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP]
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
