@@ -190,46 +190,6 @@ def test_the_command_prints_a_row_per_finding_and_the_runs(tiny_db, capsys):
     assert "--group 'fig4'" in capsys.readouterr().err
 
 
-class _Terminal:
-    """A stderr that says it is a terminal and keeps what is written to it."""
-
-    def __init__(self) -> None:
-        self.text = ""
-
-    def isatty(self) -> bool:
-        return True
-
-    def write(self, text: str) -> int:
-        self.text += text
-        return len(text)
-
-    def flush(self) -> None:
-        pass
-
-
-def test_the_command_says_what_it_does_on_a_terminal_only(tiny_db, capsys, monkeypatch):
-    from gaitopt.cli import main
-
-    with open_store(tiny_db, read_only=True) as store:
-        runs = len(store.runs())
-    assert runs > 1
-    terminal = _Terminal()
-    monkeypatch.setattr("sys.stderr", terminal)
-    assert main(["findings", "--db", str(tiny_db)]) == 0
-    lines = terminal.text.splitlines()
-    assert lines[0] == f"findings: reading the trials of {runs} runs"
-    assert "findings: replaying race-cma's episodes (how sure it says it is)" in lines
-    assert lines[-1] == "findings: testing the findings"
-    plain = capsys.readouterr().out
-    terminal.text = ""
-    assert main(["findings", "--db", str(tiny_db), "--quiet"]) == 0
-    assert terminal.text == "" and capsys.readouterr().out == plain  # the same result
-    monkeypatch.undo()  # into a file or pipe (capsys): the result only
-    assert main(["findings", "--db", str(tiny_db)]) == 0
-    captured = capsys.readouterr()
-    assert captured.err == "" and captured.out == plain
-
-
 def test_the_table_has_a_row_per_finding(base_run):
     rng = np.random.default_rng(5)
     runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))

@@ -41,6 +41,7 @@ from gaitopt.experiments.store import StoreError, open_store
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
+from gaitopt.terminal import step_printer
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_CONFIG = "pgrl2"
@@ -673,12 +674,16 @@ def export_command(args: argparse.Namespace) -> int:
         )
     suffix = Path(archive.SUFFIX).suffix if fmt == "archive" else f".{fmt}"
     out = check_file(args.out, option="--out", suffixes=(suffix,))
+    step = step_printer("export")
     with open_store(args.db, read_only=True) as store, store.snapshot():
         # one snapshot: the table printed below is what was written, even while a run goes on
         runs = _selected_runs(store, args)
+        count = len(store.runs()) if runs is None else len(runs)
+        step(f"reading the {count} {'run' if count == 1 else 'runs'} of {args.db}")
         if fmt == "archive":
             content = archive.collect(store, runs)
             n = content.trial_count()
+            step(f"compressing {n} trials into {out}")
             size = archive.write(content, out)
             per_trial = f", {size / n:.0f} bytes per trial" if n else ""
             print(
@@ -697,8 +702,11 @@ def export_command(args: argparse.Namespace) -> int:
 @_guarded
 def import_command(args: argparse.Namespace) -> int:
     """``gaitopt import FILE --db PATH``: an archive's runs into a database."""
+    step = step_printer("import")
+    step(f"reading {args.file}")
     content = archive.read(args.file)
     with open_store(args.db) as store:
+        step(f"checking and storing its {content.trial_count()} trials in {args.db}")
         with store.exclusive():
             done = archive.import_into(store, content, str(args.file))
         actions = {d.run: d.action for d in done}

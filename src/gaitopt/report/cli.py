@@ -21,6 +21,7 @@ from typing import Any
 from gaitopt import limits, numbering
 from gaitopt.argtypes import EXIT_USAGE, fail, ranged
 from gaitopt.outputs import OutputError, check_file, check_folder
+from gaitopt.terminal import step_printer
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
@@ -373,18 +374,6 @@ def report_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress_on_a_terminal(command: str, *, quiet: bool) -> Callable[[str], None]:
-    """A function that writes ``COMMAND: MESSAGE`` lines on stderr when stderr is a
-    terminal (not into a file or a pipe, whose reader wants the result) and not quiet."""
-    shown = not quiet and sys.stderr.isatty()
-
-    def progress(message: str) -> None:
-        if shown:
-            print(f"{command}: {message}", file=sys.stderr, flush=True)
-
-    return progress
-
-
 def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
     from gaitopt.experiments.config import ConfigError
@@ -399,7 +388,7 @@ def findings_command(args: argparse.Namespace) -> int:
     unknown = [g for g in chosen if g not in known]
     if unknown:
         return fail(f"--group {unknown[0]!r}: the paper's findings are in {', '.join(known)}")
-    progress = _progress_on_a_terminal("findings", quiet=args.quiet)
+    progress = step_printer("findings", quiet=args.quiet)
     try:
         with open_store(args.db, read_only=True) as store:
             runs = len(store.runs())
