@@ -83,3 +83,7 @@ def test_export_says_only_its_summary_into_a_file_or_pipe(tiny_db, tmp_path, cap
     assert main(["export", "--db", str(tiny_db), "--out", str(out)]) == 0
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "trials written to" in err[0]
+    with open_store(tiny_db, read_only=True) as store:
+        one = store.runs()[0].name
+    assert main(["export", "--db", str(tiny_db), "--run", one, "--out", str(out)]) == 0
+    assert capsys.readouterr().err.startswith("1 run, ")  # not "1 runs"
