@@ -76,7 +76,8 @@ def format_table(records: list[dict], problems: list[str] | None = None) -> str:
     """The markdown table of the JSON-line ``records`` of one trial budget.
 
     Rows in the order configurations first appear; a problem column only where
-    ``problems`` names it (default: every problem in the records, in order).
+    ``problems`` names it (default: every problem in the records, in order). A cell
+    with fewer seeds than the table's (a bench still running) says how many it has.
     """
     problems = problems or list(dict.fromkeys(r["problem"] for r in records))
     configs = list(dict.fromkeys(r["config"] for r in records))
@@ -108,7 +109,8 @@ def format_table(records: list[dict], problems: list[str] | None = None) -> str:
                 cells.append("not run")
                 continue
             q25, q50, q75 = np.percentile(v, [25, 50, 75])
-            cells.append(f"{q50:.3g} [{q25:.3g}, {q75:.3g}]")
+            partly = f" ({len(v)} of {len(seeds)} seeds)" if len(v) < len(seeds) else ""
+            cells.append(f"{q50:.3g} [{q25:.3g}, {q75:.3g}]{partly}")
         lines.append(
             f"| {config} | " + " | ".join(cells) + f" | {float(np.mean(seconds[config])):.2g} |"
         )

@@ -33,6 +33,28 @@ def test_the_calibration_cell_counts_seeds_inside_the_95_percent_interval():
     assert cell([run(1.2, 1.0, None)]) == "-"  # no error given (every method but race-cma)
 
 
+def test_a_cell_with_fewer_seeds_than_the_table_says_how_many():
+    table = _synthetic_bench().format_table
+
+    def run(problem, seed, value):
+        return {
+            "config": "gp",
+            "problem": problem,
+            "seed": seed,
+            "best_value": value,
+            "seconds": 1.0,
+            "start_value": 0.0,
+            "trials": 1000,
+            "dim": 8,
+        }
+
+    records = [run("sphere", s, -float(s)) for s in range(4)] + [run("cliff", 0, 1.0)]
+    row = table(records).splitlines()[-1]
+    sphere, cliff = [c.strip() for c in row.strip("|").split("|")][1:3]
+    assert sphere == "-1.5 [-2.25, -0.75]"  # all four seeds: nothing added
+    assert cliff == "1 [1, 1] (1 of 4 seeds)"
+
+
 def test_the_table_of_a_bench_with_standard_errors_says_how_sure_it_was(tmp_path, capsys):
     bench = _synthetic_bench()
     out = tmp_path / "race.jsonl"
