@@ -68,13 +68,38 @@ def test_findings_says_how_sure_race_cma_was_once_its_recommendations_are_re_eva
     # the mean of E - m at 60, by hand from the stored estimates and re-evaluations
     with open_store(db, read_only=True) as store:
         extra = store.extra_reevals("race", kind=reevaluate.RECOMMENDED, at_trials=60)
-    gaps = []
+        searched = {e: store.search_trials("race", e) for e in range(3)}
+    gaps, shifts, own_trials = [], [], 0
     for episode in range(3):
         mine = [r for r in extra if r.episode == episode]
         gaps.append(mine[0].chosen_mean - sum(r.fitness for r in mine) / len(mine))
+        # the recommended vector's own search trials (race-cma asks it again and again)
+        own = [t.fitness for t in searched[episode].values() if t.x == mine[0].x]
+        assert len(own) == mine[0].chosen_samples
+        shifts.append(mine[0].chosen_mean - sum(own) / len(own))
+        own_trials += len(own)
     mean = sum(gaps) / 3
     sem = math.sqrt(sum((g - mean) ** 2 for g in gaps) / 2 / 3)
     assert rows[1][4].split(",")[0] == f"{mean:+.3f} +- {sem:.3f}"
+    assert rows[1][7] == f"{sum(shifts) / 3:+.3f}"
+    # a synthetic trial reports its value only (no "fell"): no falls counted
+    assert rows[1][8] == f"0 of {own_trials}, 0 of 6"
+    # one of the recommended gait's search trials and one of its re-evaluations marked
+    # as falls (fitness untouched, so the replay holds): each counted where it belongs
+    own_index = next(i for i, t in searched[0].items() if t.x == extra[0].x and i < 60)
+    fell = "fell=1, outcome=json_set(outcome, '$.fell', json('true'))"
+    with sqlite3.connect(db) as conn:
+        conn.execute(
+            f"UPDATE trials SET {fell} WHERE run='race' AND phase='search' AND episode=0 "
+            "AND trial_index=?",
+            (own_index,),
+        )
+        conn.execute(
+            f"UPDATE extra_reevals SET {fell} WHERE run='race' AND episode=0 AND "
+            "at_trials=60 AND kind='recommended' AND repetition=0"
+        )
+    rows = _rows(findings_of(db, capsys))
+    assert rows[1][8] == f"1 of {own_trials}, 1 of 6"
 
     # a stored trial that the optimiser would not have asked for: one line, exit 2
     with sqlite3.connect(db) as conn:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import statistics
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 METHOD = "race-cma"
@@ -38,17 +38,28 @@ NOTE = (
     "puts about 95 % of the episodes within 1.96. The mean of E - m is the estimate's "
     "bias (with the standard error of that mean over the episodes); its median leans "
     "negative by the re-evaluations' doing: a gait that falls in a few percent of its "
-    "trials walks in all R re-evaluations of most episodes."
+    "trials walks in all R re-evaluations of most episodes. E minus the plain mean of "
+    "the recommended gait's own search trials is what the fall model adds to them (its "
+    "prior charges a gait that never fell a fraction of a fall); the last column counts "
+    "the falls in those trials and in the re-evaluations."
 )
 
 
 @dataclass(frozen=True)
 class EpisodeCheck:
-    """One episode's recommendation: its standard error SE, d = E - m and z."""
+    """One episode's recommendation: its standard error SE, d = E - m and z; and what
+    its estimate rests on: ``shift`` = E minus the plain mean of the recommended vector's
+    own search trials (what the fall model and its prior add), and the falls among
+    those ``trials`` and among the ``reevals`` re-evaluations."""
 
     std_error: float
     error: float
     z: float
+    shift: float = math.nan
+    trial_falls: int = 0
+    trials: int = 0
+    reeval_falls: int = 0
+    reevals: int = 0
 
 
 @dataclass(frozen=True)
@@ -92,6 +103,10 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
     """
     from gaitopt.experiments.engine import ReplayError, same_request
     from gaitopt.experiments.reevaluate import RECOMMENDED, recommendations, target
+    from gaitopt.experiments.store import counts_as_fall
+
+    def falls(rows: Sequence[Any]) -> int:
+        return sum(counts_as_fall(r.outcome.get("fell"), r.outcome.get("reason")) for r in rows)
 
     out = []
     for info in store.runs():
@@ -112,10 +127,11 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
             if not rows:
                 continue
             best = store.episode_best(info.name, episode)
+            trials = store.search_trials(info.name, episode)
             found = recommendations(
                 plan.plan.config,
                 episode,
-                store.search_trials(info.name, episode),
+                trials,
                 None if best is None else best[0],
                 sorted({r.at_trials for r in rows}),
                 where=f"run {info.name!r}, episode {episode + 1}",
@@ -127,11 +143,19 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
                         f"run {info.name!r}, episode {episode + 1}, {n} trials: the "
                         "replayed recommendation is not the stored one"
                     )
+                estimate = choice.mean if choice.mean is not None else math.nan
+                own = [t for i, t in trials.items() if i < n and same_request(t.x, choice.x)]
+                check = episode_check(estimate, choice.std_error or 0.0, [r.fitness for r in mine])
                 checks[n].append(
-                    episode_check(
-                        choice.mean if choice.mean is not None else math.nan,
-                        choice.std_error or 0.0,
-                        [r.fitness for r in mine],
+                    replace(
+                        check,
+                        shift=estimate - statistics.fmean(t.fitness for t in own)
+                        if own
+                        else math.nan,
+                        trial_falls=falls(own),
+                        trials=len(own),
+                        reeval_falls=falls(mine),
+                        reevals=len(mine),
                     )
                 )
         out += [Calibration(info.name, n, tuple(c)) for n, c in checks.items() if c]
@@ -145,12 +169,18 @@ def mean_error(values: Sequence[float]) -> float:
     return statistics.stdev(values) / math.sqrt(len(values))
 
 
+def _mean_or_dash(values: Sequence[float]) -> str:
+    finite = [v for v in values if math.isfinite(v)]
+    return f"{statistics.fmean(finite):+.3f}" if finite else "-"
+
+
 def table(rows: Sequence[Calibration]) -> str:
     """The markdown table: a row per (run, trials read)."""
     lines = [
         "| run | trials read | episodes | median SE | E - m: mean +- its standard error, "
-        "median | within 1.96 | median z |",
-        "|---|---|---|---|---|---|---|",
+        "median | within 1.96 | median z | E - its trials' mean: mean "
+        "| falls: in its trials, in the re-evaluations |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         eps = row.episodes
@@ -160,6 +190,9 @@ def table(rows: Sequence[Calibration]) -> str:
             f"| {statistics.median(e.std_error for e in eps):.3f} "
             f"| {statistics.fmean(errors):+.3f} +- {mean_error(errors):.3f}, "
             f"{statistics.median(errors):+.3f} "
-            f"| {row.inside}/{len(eps)} | {statistics.median(e.z for e in eps):+.2f} |"
+            f"| {row.inside}/{len(eps)} | {statistics.median(e.z for e in eps):+.2f} "
+            f"| {_mean_or_dash([e.shift for e in eps])} "
+            f"| {sum(e.trial_falls for e in eps)} of {sum(e.trials for e in eps)}, "
+            f"{sum(e.reeval_falls for e in eps)} of {sum(e.reevals for e in eps)} |"
         )
     return "\n".join(lines)
