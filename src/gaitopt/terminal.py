@@ -22,3 +22,8 @@ def step_printer(command: str, *, quiet: bool = False) -> Callable[[str], None]:
             print(f"{command}: {message}", file=sys.stderr, flush=True)
 
     return step
+
+
+def counted(count: int, noun: str) -> str:
+    """``1 run``, ``2 runs``: a count with its noun (English plural by ``s``)."""
+    return f"{count} {noun if count == 1 else noun + 's'}"

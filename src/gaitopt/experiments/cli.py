@@ -41,7 +41,7 @@ from gaitopt.experiments.store import StoreError, open_store
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
-from gaitopt.terminal import step_printer
+from gaitopt.terminal import counted, step_printer
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_CONFIG = "pgrl2"
@@ -679,7 +679,7 @@ def export_command(args: argparse.Namespace) -> int:
         # one snapshot: the table printed below is what was written, even while a run goes on
         runs = _selected_runs(store, args)
         count = len(store.runs()) if runs is None else len(runs)
-        step(f"reading the {_runs(count)} of {args.db}")
+        step(f"reading the {counted(count, 'run')} of {args.db}")
         if fmt == "archive":
             content = archive.collect(store, runs)
             n = content.trial_count()
@@ -687,7 +687,7 @@ def export_command(args: argparse.Namespace) -> int:
             size = archive.write(content, out)
             per_trial = f", {size / n:.0f} bytes per trial" if n else ""
             print(
-                f"{_runs(len(content.runs))}, {n} trials written to {out} "
+                f"{counted(len(content.runs), 'run')}, {n} trials written to {out} "
                 f"({size} bytes{per_trial})",
                 file=sys.stderr,
             )
@@ -698,11 +698,6 @@ def export_command(args: argparse.Namespace) -> int:
     if rows:
         print(status.status_table(rows))
     return 0
-
-
-def _runs(count: int) -> str:
-    """``1 run``, ``2 runs``."""
-    return f"{count} {'run' if count == 1 else 'runs'}"
 
 
 @_guarded
@@ -719,7 +714,7 @@ def import_command(args: argparse.Namespace) -> int:
         rows = [status.status_row(i) for i in store.runs() if i.name in actions]
     added = sum(d.action == "added" for d in done)
     print(
-        f"{args.file}: {_runs(added)} added, {len(done) - added} already in {args.db} "
+        f"{args.file}: {counted(added, 'run')} added, {len(done) - added} already in {args.db} "
         f"({content.trial_count()} trials in the archive)",
         file=sys.stderr,
     )

@@ -21,7 +21,7 @@ from typing import Any
 from gaitopt import limits, numbering
 from gaitopt.argtypes import EXIT_USAGE, fail, ranged
 from gaitopt.outputs import OutputError, check_file, check_folder
-from gaitopt.terminal import step_printer
+from gaitopt.terminal import counted, step_printer
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
@@ -391,8 +391,7 @@ def findings_command(args: argparse.Namespace) -> int:
     progress = step_printer("findings", quiet=args.quiet)
     try:
         with open_store(args.db, read_only=True) as store:
-            runs = len(store.runs())
-            progress(f"reading the trials of {runs} {'run' if runs == 1 else 'runs'}")
+            progress(f"reading the trials of {counted(len(store.runs()), 'run')}")
             everything = rdata.load_experiments(store)
             progress("reading the re-evaluations (the team's tables)")
             team = _team_entries(store, everything)
