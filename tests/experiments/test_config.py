@@ -8,7 +8,16 @@ from gaitopt.experiments import config as cfg
 
 def test_builtin_groups_are_the_papers():
     groups = cfg.builtin_groups()
-    assert set(groups) == {"fig2", "fig3", "params", "real", "real-race-cma", "peers", "confirm"}
+    assert set(groups) == {
+        "fig2",
+        "fig3",
+        "params",
+        "real",
+        "real-race-cma",
+        "peers",
+        "confirm",
+        "tuning",
+    }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
     fig3 = groups["fig3"].configurations
@@ -30,6 +39,23 @@ def test_builtin_groups_are_the_papers():
         assert getattr(race, field) == getattr(real, field), field
     assert race.optimizer.method == "race-cma" and race.optimizer.preset is None
     assert race.budget_trials == 200
+
+
+def test_tuning_differs_from_the_peers_race_cma_in_sigma0_only():
+    """The tuning group's comparison (bench/race_cma_sigma_gait.py) pools race-cma of
+    peers and confirm-race-cma as the default; only sigma0 may differ from them."""
+    groups = cfg.builtin_groups()
+    [tuned] = groups["tuning"].configurations
+    default = {c.name: c for c in groups["peers"].configurations}["race-cma"]
+    for field in ("budget_trials", "parameter_set", "trial", "start"):
+        assert getattr(tuned, field) == getattr(default, field), field
+    assert (tuned.protocol.top_k, tuned.protocol.reevals) == (
+        default.protocol.top_k,
+        default.protocol.reevals,
+    )
+    assert tuned.optimizer.method == default.optimizer.method == "race-cma"
+    assert tuned.optimizer.settings_dict() == {"sigma0": 0.03}
+    assert default.optimizer.settings_dict() == {}
 
 
 def test_every_builtin_configuration_builds_its_optimizer():
