@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
                     )
                     return 2
                 v = np.asarray(teams.episode_values(reevaluate.RECOMMENDED, rows))
-                sigma0 = store.run_identity(run)["optimizer"].get("settings", {}).get("sigma0")
+                sigma0 = dict(store.run_identity(run)["optimizer"]["settings"]).get("sigma0")
                 values[run] = v
                 falls = sum(r.fell for r in rows)
                 rows_out.append(
