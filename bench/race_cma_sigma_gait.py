@@ -52,7 +52,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with open_store(args.db, read_only=True) as store:
             for run in (CANDIDATE, *DEFAULTS):
-                if store.run_identity(run) is None:
+                identity = store.run_identity(run)
+                if identity is None:
                     print(f"{args.db}: no run {run!r} stored", file=sys.stderr)
                     return 2
                 rows = reevaluate.reevaluated(store, run, reevaluate.RECOMMENDED, AT_TRIALS)
@@ -64,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
                     )
                     return 2
                 v = np.asarray(teams.episode_values(reevaluate.RECOMMENDED, rows))
-                sigma0 = dict(store.run_identity(run)["optimizer"]["settings"]).get("sigma0")
+                sigma0 = dict(identity["optimizer"]["settings"]).get("sigma0")
                 values[run] = v
                 falls = sum(r.fell for r in rows)
                 rows_out.append(
