@@ -12,7 +12,7 @@ measures both in the same run). Each version runs in a subprocess of its own
 trial outside the timing; then, ``--repeats`` times, in turn (old, new, old, new,
 ...: one process works while the others wait), each times in its own CPU time
 (``time.process_time``) a default 4.5 m trial (``run_trial(DEFAULTS,
-TrialSettings(), 0)``) and a batch of ``--batch`` random P1 gaits (uniform in P1's
+TrialDefinition(), 0)``) and a batch of ``--batch`` random P1 gaits (uniform in P1's
 box, fixed seeds; each process draws them, and they must agree), and MuJoCo alone
 replaying the default trial's recorded controls and pushes (``gaitopt.bench.replay``:
 the physics without the loop's Python). It prints each version's best CPU seconds,
@@ -39,30 +39,30 @@ GAIT_SEED = 2026
 """Seeds the batch's random gaits (the trial seeds are 500, 501, ...)."""
 FIRST_BATCH_SEED = 500
 
-# The worker uses only what both versions have: run_trial, TrialSettings, DEFAULTS, P1.
+# The worker uses only what both versions have: run_trial, TrialDefinition, DEFAULTS, P1.
 WORKER = r"""
 import hashlib, json, sys, time
 import numpy as np
 from gaitopt.bench import record_trial, replay
 from gaitopt.params import DEFAULTS, P1
-from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+from gaitopt.sim.trial import TrialDefinition, run_trial, shared_robot
 
 n_gaits, gait_seed, first_seed = map(int, sys.argv[1:4])
 units = np.random.default_rng(gait_seed).uniform(0.0, 1.0, (n_gaits, P1.n_dims))
 gaits = [(P1.to_physical(u, DEFAULTS), first_seed + i) for i, u in enumerate(units)]
 shared_robot()  # compile the model outside the timing
-run_trial(DEFAULTS, TrialSettings(d_exp_m=100.0, time_limit_s=1.0), 0)  # warm-up
-records = record_trial(TrialSettings(), 0)  # the default trial's controls and pushes
+run_trial(DEFAULTS, TrialDefinition(d_exp_m=100.0, time_limit_s=1.0), 0)  # warm-up
+records = record_trial(TrialDefinition(), 0)  # the default trial's controls and pushes
 digest = hashlib.sha256(repr((P1.names, units.tolist())).encode()).hexdigest()
 print(json.dumps({"gaits": digest}), flush=True)
 for line in sys.stdin:
     start = time.process_time()
-    default = run_trial(DEFAULTS, TrialSettings(), 0)
+    default = run_trial(DEFAULTS, TrialDefinition(), 0)
     default_cpu_s = time.process_time() - start
     start = time.process_time()
-    outcomes = [run_trial(params, TrialSettings(), seed) for params, seed in gaits]
+    outcomes = [run_trial(params, TrialDefinition(), seed) for params, seed in gaits]
     batch_cpu_s = time.process_time() - start
-    replay_cpu_s = replay(records, TrialSettings(), 0)[0]  # CPU time, mj_step alone
+    replay_cpu_s = replay(records, TrialDefinition(), 0)[0]  # CPU time, mj_step alone
     print(json.dumps({
         "default_cpu_s": default_cpu_s,
         "default_sim_s": default.time_s,

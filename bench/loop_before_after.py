@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from gaitopt import bench  # noqa: E402
 from gaitopt.params import DEFAULTS  # noqa: E402
-from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot  # noqa: E402
+from gaitopt.sim.trial import TrialDefinition, run_trial, shared_robot  # noqa: E402
 from tests.sim.reference_trial import reference_run_trial  # noqa: E402
 
 
@@ -34,7 +34,7 @@ def main() -> int:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     robot = shared_robot()
-    settings = TrialSettings(d_exp_m=1000.0, time_limit_s=args.sim_seconds)
+    settings = TrialDefinition(d_exp_m=1000.0, time_limit_s=args.sim_seconds)
     best = {"before": float("inf"), "after": float("inf"), "replay": float("inf")}
     ticks = 0
     for _ in range(args.repeats):

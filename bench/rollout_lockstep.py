@@ -24,11 +24,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from gaitopt import bench
+from gaitopt import bench, physics
 from gaitopt.gait.engine import GaitEngine, Sensors
 from gaitopt.params import DEFAULTS
-from gaitopt.sim import disturbances, jupp
-from gaitopt.sim.trial import TrialSettings, shared_robot
+from gaitopt.sim import disturbances
+from gaitopt.sim.trial import TrialDefinition, shared_robot
 
 
 def main() -> None:
@@ -38,13 +38,13 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     robot = shared_robot()
-    settings = TrialSettings(d_exp_m=100.0, time_limit_s=args.seconds)
+    settings = TrialDefinition(d_exp_m=100.0, time_limit_s=args.seconds)
     models, states, controls = [], [], []
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     for seed in range(args.batch):
         records = bench.record_trial(settings, seed)
         draw = disturbances.sample(
-            settings.disturbances, robot.model.nu, args.seconds, np.random.default_rng(seed)
+            settings.world, robot.model.nu, args.seconds, np.random.default_rng(seed)
         )
         disturbances.apply_to_model(robot, draw)
         models.append(copy.copy(robot.model))
@@ -66,7 +66,7 @@ def main() -> None:
         for k in range(n_ticks):
             for b, (m, d) in enumerate(zip(models, datas, strict=True)):
                 d.ctrl[:] = ctrl[b, k]
-                mujoco.mj_step(m, d, nstep=jupp.PHYSICS_STEPS_PER_TICK)
+                mujoco.mj_step(m, d, nstep=physics.PHYSICS_STEPS_PER_TICK)
         return time.perf_counter() - start
 
     def lockstep(threads: int) -> float:
@@ -79,7 +79,7 @@ def main() -> None:
                     models,
                     datas,
                     state,
-                    np.repeat(ctrl[:, k : k + 1], jupp.PHYSICS_STEPS_PER_TICK, axis=1),
+                    np.repeat(ctrl[:, k : k + 1], physics.PHYSICS_STEPS_PER_TICK, axis=1),
                 )
                 state = out[:, -1, :]
         return time.perf_counter() - start
@@ -89,7 +89,7 @@ def main() -> None:
         best["plain"] = min(best["plain"], plain())
         best["rollout_1_thread"] = min(best["rollout_1_thread"], lockstep(1))
         best["rollout_2_threads"] = min(best["rollout_2_threads"], lockstep(2))
-    steps = args.batch * n_ticks * jupp.PHYSICS_STEPS_PER_TICK
+    steps = args.batch * n_ticks * physics.PHYSICS_STEPS_PER_TICK
     result = {k + "_steps_per_s": round(steps / v) for k, v in best.items()}
     result |= {
         "speedup_1_thread": round(best["plain"] / best["rollout_1_thread"], 3),

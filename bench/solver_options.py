@@ -22,7 +22,7 @@ import mujoco
 
 from gaitopt import bench
 from gaitopt.params import DEFAULTS
-from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+from gaitopt.sim.trial import TrialDefinition, run_trial, shared_robot
 
 SETTINGS: dict[str, dict[str, Any]] = {
     "as shipped": {},
@@ -60,7 +60,7 @@ def walk(seeds: int) -> list[str]:
     """Time to 4.5 m of the default gait per seed, or how the trial ended."""
     out = []
     for seed in range(seeds):
-        o = run_trial(DEFAULTS, TrialSettings(), seed)
+        o = run_trial(DEFAULTS, TrialDefinition(), seed)
         out.append(f"{o.time_s:.1f} s" if o.reached else o.reason)
     return out
 

@@ -39,18 +39,18 @@ from gaitopt.gait.engine import FeedbackSwitches, GaitEngine, Sensors
 from gaitopt.gait.scalar import at_least, clamp
 from gaitopt.params import DEFAULTS
 from gaitopt.sim import disturbances
-from gaitopt.sim.trial import TrialSettings, TrialTrace, run_trial, shared_robot
+from gaitopt.sim.trial import TrialDefinition, TrialTrace, run_trial, shared_robot
 
 Part = Callable[[int], object]
 
 
-def replay_timing(settings: TrialSettings, records: list, part: Part) -> tuple[float, float]:
+def replay_timing(settings: TrialDefinition, records: list, part: Part) -> tuple[float, float]:
     """(in place, hot) microseconds per tick of ``part(tick)`` after each tick's step."""
     robot = shared_robot()
     m, d = robot.model, robot.data
     xfrc = d.xfrc_applied[robot.torso_id]
     draw = disturbances.sample(
-        settings.disturbances, m.nu, settings.time_limit_s, np.random.default_rng(0)
+        settings.world, m.nu, settings.time_limit_s, np.random.default_rng(0)
     )
     disturbances.apply_to_model(robot, draw)
     ns = time.perf_counter_ns
@@ -73,7 +73,7 @@ def replay_timing(settings: TrialSettings, records: list, part: Part) -> tuple[f
     return first / len(records) / 1e3, second / len(records) / 1e3
 
 
-def parts(settings: TrialSettings, trace: TrialTrace) -> dict[str, Callable[[], Part]]:
+def parts(settings: TrialDefinition, trace: TrialTrace) -> dict[str, Callable[[], Part]]:
     """Each part as a factory (called once per replay) of ``part(tick)``."""
     robot = shared_robot()
     gyro_limit = robot.spec.gyro_range_radps
@@ -142,7 +142,7 @@ def main() -> int:
     args = parser.parse_args()
     if args.sim_seconds <= 0 or args.repeats < 1:
         parser.error("--sim-seconds must be positive and --repeats at least 1")
-    settings = TrialSettings(d_exp_m=1000.0, time_limit_s=args.sim_seconds)
+    settings = TrialDefinition(d_exp_m=1000.0, time_limit_s=args.sim_seconds)
     trace = TrialTrace()
     run_trial(DEFAULTS, settings, 0, trace=trace)
     records = bench.record_trial(settings, 0)

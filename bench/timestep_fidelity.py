@@ -4,7 +4,7 @@
         [--part landscape ablation cost] [--candidates 4 3 2] [--reference 6]
 
 The control tick stays 1/83 s; a candidate takes fewer physics steps per tick
-(``TrialSettings.physics_steps_per_tick``: 4 = 3.012 ms, 3 = 4.016 ms, 2 = 6.024 ms)
+(``TrialDefinition.physics_steps_per_tick``: 4 = 3.012 ms, 3 = 4.016 ms, 2 = 6.024 ms)
 against the reference's 6 (2.008 ms, the model before issue 11). Measured:
 
 - ``landscape``: 200 gaits of P1 of three kinds (80 uniform in the box, 80 near the
@@ -43,12 +43,13 @@ from typing import Any
 import numpy as np
 
 from gaitopt import params as gait_params
+from gaitopt import physics
 from gaitopt.bench import fidelity
 from gaitopt.optim import base, registry
-from gaitopt.sim import jupp
+from gaitopt.robots import jupp
 from gaitopt.sim.ablation import run_ablation
-from gaitopt.sim.disturbances import DisturbanceSettings
-from gaitopt.sim.trial import TrialSettings, run_trial
+from gaitopt.sim.disturbances import World
+from gaitopt.sim.trial import TrialDefinition, run_trial
 
 ALT_SEED_OFFSET = 1_000_003
 """The reference's second trial of a gait runs at its seed plus this."""
@@ -58,7 +59,7 @@ SEARCH_TRIALS = 150
 SEARCH_KEEP = 20
 
 
-NO_TILT = dataclasses.replace(DisturbanceSettings(), floor_tilt_max_rad=0.0)
+NO_TILT = dataclasses.replace(World(), floor_tilt_max_rad=0.0)
 """Every disturbance but the floor tilt, which the 6-step reference model cannot have.
 
 The 6-step model is kept as runs before issue 11 stored it, whose floor tilt MuJoCo
@@ -69,9 +70,9 @@ the tilt acted).
 """
 
 
-def settings(steps: int) -> TrialSettings:
+def settings(steps: int) -> TrialDefinition:
     """The trial settings of a model in this comparison: ``steps`` per tick, no tilt."""
-    return TrialSettings(physics_steps_per_tick=steps, disturbances=NO_TILT)
+    return TrialDefinition(physics_steps_per_tick=steps, world=NO_TILT)
 
 
 def trial(job: tuple[list[float], int, int]) -> dict[str, Any]:
@@ -359,7 +360,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--reference", type=int, default=jupp.LEGACY_PHYSICS_STEPS_PER_TICK)
+    parser.add_argument("--reference", type=int, default=physics.LEGACY_PHYSICS_STEPS_PER_TICK)
     parser.add_argument("--candidates", type=int, nargs="+", default=[4, 3, 2])
     parser.add_argument(
         "--part",

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.params import DEFAULTS, P1
-from gaitopt.sim.trial import TrialSettings, TrialTrace, run_trial
+from gaitopt.sim.trial import TrialDefinition, TrialTrace, run_trial
 
 STEPS_PER_TICK = (3, 6)
 
@@ -39,14 +39,14 @@ def exact(outcome: dict) -> dict:
 def outcomes(n_seeds: int) -> dict[str, object]:
     result: dict[str, object] = {}
     for steps in STEPS_PER_TICK:
-        settings = TrialSettings(physics_steps_per_tick=steps)
+        settings = TrialDefinition(physics_steps_per_tick=steps)
         for seed in range(n_seeds):
             unit = np.random.default_rng(1000 + seed).random(P1.n_dims)
             for name, params in (("default", DEFAULTS), ("random P1", P1.to_physical(unit))):
                 outcome = run_trial(params, settings, seed).as_dict()
                 result[f"{steps} steps, seed {seed}, {name}"] = exact(outcome)
     trace = TrialTrace()
-    run_trial(DEFAULTS, TrialSettings(time_limit_s=5.0, d_exp_m=100.0), 7, trace=trace)
+    run_trial(DEFAULTS, TrialDefinition(time_limit_s=5.0, d_exp_m=100.0), 7, trace=trace)
     result["trace, seed 7"] = repr(vars(trace))  # repr of a float is exact
     return result
 

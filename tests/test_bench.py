@@ -12,13 +12,13 @@ import numpy as np
 
 from gaitopt import bench
 from gaitopt.cli import main
-from gaitopt.sim import disturbances
-from gaitopt.sim.trial import TrialSettings, shared_robot
+from gaitopt.definition.world import World
+from gaitopt.sim.trial import TrialDefinition, shared_robot
 
 
 def test_the_replay_is_the_trial_physics_bit_for_bit():
-    pushes = disturbances.DisturbanceSettings(push_rate_hz=5.0)
-    settings = TrialSettings(d_exp_m=100.0, time_limit_s=1.5, disturbances=pushes)
+    pushes = World(push_rate_hz=5.0)
+    settings = TrialDefinition(d_exp_m=100.0, time_limit_s=1.5, world=pushes)
     records = bench.record_trial(settings, seed=4)
     trial_qpos = shared_robot().data.qpos.copy()
     assert any(push.any() for _, push in records)  # the pushes are replayed too
@@ -67,7 +67,7 @@ def test_bench_quick_prints_every_headline_figure(capsys):
         "default_trial_cpu_s",
     ):
         assert key in result, key
-    from gaitopt.sim import jupp
+    from gaitopt.robots import jupp
 
     assert result["timestep_s"] == jupp.physics_timestep_s()  # the default model is measured
     assert result["default_trial_cpu_s"] > 0 and result["trial_cpu_s_per_sim_s"] > 0

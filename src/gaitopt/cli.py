@@ -24,8 +24,8 @@ from gaitopt.optim import cli as optim_cli
 from gaitopt.report import cli as report_cli
 
 if TYPE_CHECKING:
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import GaitParams
-    from gaitopt.sim.trial import TrialSettings
 
 EXIT_OK = 0
 
@@ -59,11 +59,11 @@ def _parse_assignments(items: Sequence[str]) -> dict[str, float]:
     return values
 
 
-def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
-    """The gait and trial settings that ``gaitopt walk``'s options describe."""
+def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
+    """The gait and trial definition that ``gaitopt walk``'s options describe."""
+    from gaitopt.definition import world
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim import disturbances
-    from gaitopt.sim.trial import TrialSettings
 
     params = with_overrides(DEFAULTS, _parse_assignments(args.set))
     for option, value, allowed in (
@@ -73,14 +73,12 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
         why = allowed.problem(value)
         if why is not None:
             raise UsageError(f"{option} {why}")
-    settings = TrialSettings(
+    settings = TrialDefinition(
         d_exp_m=args.d_exp,
         time_limit_s=args.time_limit,
         gyro_feedback=not args.no_gyro,
         phase_reset=not args.no_phase_reset,
-        disturbances=disturbances.NONE
-        if args.no_disturbances
-        else disturbances.DisturbanceSettings(),
+        world=world.NONE if args.no_disturbances else world.NOMINAL,
         physics_steps_per_tick=args.physics_steps_per_tick,
     )
     return params, settings
@@ -163,10 +161,9 @@ def _progress_printer(label: str) -> Callable[[int, int], None]:
 def _cmd_ablation(args: argparse.Namespace) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim import jupp
     from gaitopt.sim.ablation import format_table, run_ablation
-    from gaitopt.sim.trial import TrialSettings
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
@@ -176,14 +173,15 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
         summaries, _ = run_ablation(
             params,
             seeds,
-            settings=TrialSettings(physics_steps_per_tick=args.physics_steps_per_tick),
+            settings=TrialDefinition(physics_steps_per_tick=args.physics_steps_per_tick),
             executor=pool,
             progress=None if args.json else _progress_printer("ablation"),
         )
     if args.json:
         print(json.dumps([s.__dict__ for s in summaries]))
     else:
-        timestep_ms = 1000 * jupp.physics_timestep_s(args.physics_steps_per_tick)
+        robot = TrialDefinition().robot.description()
+        timestep_ms = 1000 * robot.physics_timestep_s(args.physics_steps_per_tick)
         print(
             f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on, "
             f"physics timestep {timestep_ms:.3f} ms"
@@ -253,9 +251,11 @@ def params_text(rows: Sequence[dict]) -> str:
 
 
 def _add_physics_option(parser: argparse.ArgumentParser) -> None:
-    from gaitopt.sim import jupp
+    from gaitopt import physics
+    from gaitopt.robots import describe
 
-    default = jupp.PHYSICS_STEPS_PER_TICK
+    default = physics.PHYSICS_STEPS_PER_TICK
+    jupp = describe()
     parser.add_argument(
         "--physics-steps-per-tick",
         type=physics_steps_per_tick,
@@ -263,7 +263,7 @@ def _add_physics_option(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help=f"MuJoCo steps per 83 Hz control tick (default {default}: a "
         f"{1000 * jupp.physics_timestep_s(default):.3f} ms timestep; 6 gives the "
-        f"{1000 * jupp.physics_timestep_s(jupp.LEGACY_PHYSICS_STEPS_PER_TICK):.3f} ms "
+        f"{1000 * jupp.physics_timestep_s(physics.LEGACY_PHYSICS_STEPS_PER_TICK):.3f} ms "
         "model of runs stored before gaitopt chose it, docs/robot.md)",
     )
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from gaitopt.sim import jupp
+from gaitopt import physics
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,7 @@ REPEATS = Range(1, 1000, integer=True)
 EPISODE_TRIALS = Range(0, 100_000, integer=True)
 """Trials of ``gaitopt bench``'s timed episode (0 skips it)."""
 
-PHYSICS_STEPS_PER_TICK = Range(1, jupp.MAX_PHYSICS_STEPS_PER_TICK, integer=True)
+PHYSICS_STEPS_PER_TICK = Range(1, physics.MAX_PHYSICS_STEPS_PER_TICK, integer=True)
 """Physics steps per control tick of the simulated robot (a trial setting)."""
 
 FPS = Range(1.0, 120.0, "fps")

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from gaitopt import params
+from gaitopt import params, physics
 from gaitopt.experiments import config as cfg
 
 
@@ -161,11 +161,9 @@ def test_physics_model_is_part_of_a_simulated_runs_identity_only():
     silently changes model; a synthetic problem and a robot run simulate nothing."""
     import dataclasses
 
-    from gaitopt.sim import jupp
-
     base = cfg.resolve("pgrl2").configurations[0]
-    assert base.trial.physics_steps_per_tick == jupp.PHYSICS_STEPS_PER_TICK
-    assert base.identity()["trial"]["physics_steps_per_tick"] == jupp.PHYSICS_STEPS_PER_TICK
+    assert base.trial.physics_steps_per_tick == physics.PHYSICS_STEPS_PER_TICK
+    assert base.identity()["trial"]["physics_steps_per_tick"] == physics.PHYSICS_STEPS_PER_TICK
     legacy = dataclasses.replace(
         base, trial=dataclasses.replace(base.trial, physics_steps_per_tick=6)
     )
@@ -182,21 +180,52 @@ def test_a_toml_file_chooses_the_physics_model(tmp_path):
     )
     [c] = cfg.load_file(path).configurations
     assert c.trial.physics_steps_per_tick == 6
-    assert c.trial.settings_dict()["physics_steps_per_tick"] == 6
+    assert c.identity()["trial"]["physics_steps_per_tick"] == 6
+
+
+OLD_TRIAL = {
+    "d_exp_m": 4.5,
+    "disturbances": True,
+    "extra": [],
+    "gyro_feedback": True,
+    "phase_reset": True,
+}
+"""A trial entry as runs stored it before the trial definition (and before the timestep)."""
 
 
 def test_identities_stored_before_the_setting_are_read_as_the_2ms_model():
     base = cfg.resolve("pgrl2").configurations[0].identity()
-    old = {
-        **base,
-        "trial": {k: v for k, v in base["trial"].items() if k != "physics_steps_per_tick"},
-    }
-    assert cfg.upgrade_identity(old)["trial"]["physics_steps_per_tick"] == 6
+    old = {**base, "trial": OLD_TRIAL}
+    upgraded = cfg.upgrade_identity(old)
+    assert upgraded["trial"] == {**base["trial"], "physics_steps_per_tick": 6}
     assert cfg.upgrade_identity(base) == base
     robot_run = {**old, cfg.LAB_KEY: {"tracker": "manual"}}
-    assert cfg.upgrade_identity(robot_run) == robot_run
+    robot_trial = cfg.upgrade_identity(robot_run)["trial"]
+    assert not {"physics_steps_per_tick", "robot", "world"} & set(robot_trial)
+    assert robot_trial["objective"] == base["trial"]["objective"]
     synthetic = {**old, "problem": {"name": "sphere", "n_dims": 3, "settings": []}}
-    assert cfg.upgrade_identity(synthetic) == synthetic
+    assert "physics_steps_per_tick" not in cfg.upgrade_identity(synthetic)["trial"]
+
+
+def test_identities_stored_before_the_trial_definition_keep_their_meaning():
+    """A switch ``disturbances = false`` was the world NONE, ``extra`` held the other
+    settings and ``v_max_mps`` was the fitness's: the upgrade says so explicitly."""
+    from gaitopt.definition import world
+
+    old = {
+        **OLD_TRIAL,
+        "disturbances": False,
+        "extra": [["time_limit_s", 20.0], ["v_max_mps", 0.4]],
+        "physics_steps_per_tick": 3,
+    }
+    base = cfg.resolve("pgrl2").configurations[0].identity()
+    trial = cfg.upgrade_identity({**base, "trial": old})["trial"]
+    assert trial["world"] == world.NONE.as_dict()
+    assert trial["time_limit_s"] == 20.0
+    assert trial["objective"] == {"name": "walk", "settings": [["v_max_mps", 0.4]]}
+    assert trial["physics_steps_per_tick"] == 3
+    rebuilt = cfg.from_identity({**base, "trial": old})
+    assert rebuilt.trial.world == world.NONE and rebuilt.trial.v_max_mps == 0.4
 
 
 def test_the_command_line_chooses_the_physics_model_as_another_run():

@@ -124,7 +124,13 @@ def _old_and_new_identities():
         base, trial=dataclasses.replace(base.trial, physics_steps_per_tick=6)
     )
     old = legacy.identity()
-    del old["trial"]["physics_steps_per_tick"]
+    old["trial"] = {  # the trial entry as runs stored it then
+        "d_exp_m": 4.5,
+        "disturbances": True,
+        "extra": [],
+        "gyro_feedback": True,
+        "phase_reset": True,
+    }
     old_hash = hashlib.sha256(
         json.dumps(old, sort_keys=True, separators=(",", ":")).encode()
     ).hexdigest()

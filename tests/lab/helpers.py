@@ -5,6 +5,7 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
+from gaitopt.definition.trial import TrialDefinition
 from gaitopt.experiments import config as cfg
 from gaitopt.lab.driver import SimulatedRobot
 from gaitopt.lab.request import read_json
@@ -14,10 +15,10 @@ TRIALS = 6
 D_EXP_M = 0.5
 
 
-def real_robot_trial_settings() -> tuple[tuple[str, object], ...]:
+def real_robot_trial_settings() -> TrialDefinition:
     """The ``trial`` table of the shipped real-robot configuration (what ``--driver sim`` uses)."""
     config = cfg.resolve("real").configurations[0]
-    return tuple(sorted(config.trial.settings_dict().items()))
+    return config.trial
 
 
 def simulate_to_csv(request_file: Path, csv_file: Path) -> bool:

@@ -11,7 +11,7 @@ import pytest
 
 from gaitopt.report import stats, video
 from gaitopt.report.labels import shown_number
-from gaitopt.sim.trial import TrialOutcome, TrialSettings
+from gaitopt.sim.trial import TrialDefinition, TrialOutcome
 
 STRIKES = [(1.0, -1, 0.0), (1.3, 1, 0.0), (1.6, -1, 0.0), (1.9, 1, 0.0), (2.2, -1, 0.0)]
 
@@ -77,11 +77,11 @@ def test_walk_title_names_what_set_changed():
     from gaitopt.params import DEFAULTS, with_overrides
     from gaitopt.report.cli import walk_title
 
-    assert walk_title(DEFAULTS, TrialSettings(), 0) == "gaitopt walk: hand-tuned gait, seed 0"
+    assert walk_title(DEFAULTS, TrialDefinition(), 0) == "gaitopt walk: hand-tuned gait, seed 0"
     changed = with_overrides(DEFAULTS, {"psi": 1.8})
-    title = walk_title(changed, TrialSettings(phase_reset=False), 3)
+    title = walk_title(changed, TrialDefinition(phase_reset=False), 3)
     assert title == "gaitopt walk: hand-tuned gait with psi=1.8, no phase reset, seed 3"
-    finer = walk_title(DEFAULTS, TrialSettings(physics_steps_per_tick=6), 0)
+    finer = walk_title(DEFAULTS, TrialDefinition(physics_steps_per_tick=6), 0)
     assert "physics timestep 2.008 ms" in finer
 
 

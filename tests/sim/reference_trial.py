@@ -16,14 +16,14 @@ import time
 import mujoco
 import numpy as np
 
+from gaitopt.definition.trial import TrialDefinition
 from gaitopt.fitness import fitness
-from gaitopt.gait.engine import FeedbackSwitches, GaitEngine, Sensors
+from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
 from gaitopt.params import GaitParams
 from gaitopt.sim import disturbances as dist
 from gaitopt.sim.robot import SimRobot
 from gaitopt.sim.trial import (
     TrialOutcome,
-    TrialSettings,
     TrialTrace,
     _failed,
     shared_robot,
@@ -54,7 +54,7 @@ def _is_unstable(robot: SimRobot) -> bool:
 
 def reference_run_trial(
     params: GaitParams,
-    settings: TrialSettings = TrialSettings(),
+    settings: TrialDefinition = TrialDefinition(),
     seed: int = 0,
     *,
     trace: TrialTrace | None = None,
@@ -69,17 +69,17 @@ def reference_run_trial(
     robot = robot or shared_robot()
     rng = np.random.default_rng(seed)
     n_servos = len(robot.actuator_names)
-    draw = dist.sample(settings.disturbances, n_servos, settings.time_limit_s, rng)
+    draw = dist.sample(settings.world, n_servos, settings.time_limit_s, rng)
     dt = robot.control_dt_s
     n_ticks = int(math.ceil(settings.time_limit_s / dt))
     noise = rng.standard_normal((n_ticks, 4))
-    noise[:, :2] *= settings.disturbances.gyro_noise_radps
-    noise[:, 2:] *= settings.disturbances.fsr_noise_n * math.sqrt(2.0)  # sum of two FSRs
-    gyro_limit = robot.spec.gyro_range_radps
+    noise[:, :2] *= settings.world.gyro_noise_radps
+    noise[:, 2:] *= settings.world.fsr_noise_n * math.sqrt(2.0)  # sum of two FSRs
+    gyro_limit = robot.description.gyro_range_radps
 
     engine = GaitEngine(
         params,
-        constants=settings.engine,
+        constants=EngineConstants(),
         feedback=FeedbackSwitches(gyro=settings.gyro_feedback, phase_reset=settings.phase_reset),
     )
     dist.apply_to_model(robot, draw)

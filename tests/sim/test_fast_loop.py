@@ -10,34 +10,36 @@ import math
 import numpy as np
 import pytest
 
+from gaitopt.definition import world
+from gaitopt.definition.world import World
 from gaitopt.params import DEFAULTS
 from gaitopt.sim import disturbances
 from gaitopt.sim.robot import SimRobot
-from gaitopt.sim.trial import TrialSettings, TrialTrace, run_trial, top_speed
+from gaitopt.sim.trial import TrialDefinition, TrialTrace, run_trial, top_speed
 from tests.sim.reference_trial import reference_run_trial
 
 FALLING = DEFAULTS.replace(psi=1.2, a_swing=0.25, a_shift=0.1, k_r=0.0, k_p=0.1)
-MANY_PUSHES = disturbances.DisturbanceSettings(push_rate_hz=6.0, push_force_max_n=4.0)
+MANY_PUSHES = World(push_rate_hz=6.0, push_force_max_n=4.0)
 
 CASES = {
-    "timeout": (DEFAULTS, TrialSettings(d_exp_m=100.0, time_limit_s=3.0)),
-    "reached": (DEFAULTS, TrialSettings(d_exp_m=0.25, time_limit_s=8.0)),
-    "fell": (FALLING, TrialSettings(d_exp_m=4.5, time_limit_s=8.0)),
+    "timeout": (DEFAULTS, TrialDefinition(d_exp_m=100.0, time_limit_s=3.0)),
+    "reached": (DEFAULTS, TrialDefinition(d_exp_m=0.25, time_limit_s=8.0)),
+    "fell": (FALLING, TrialDefinition(d_exp_m=4.5, time_limit_s=8.0)),
     "no feedback": (
         DEFAULTS,
-        TrialSettings(d_exp_m=100.0, time_limit_s=2.5, gyro_feedback=False, phase_reset=False),
+        TrialDefinition(d_exp_m=100.0, time_limit_s=2.5, gyro_feedback=False, phase_reset=False),
     ),
     "no disturbances": (
         DEFAULTS,
-        TrialSettings(d_exp_m=100.0, time_limit_s=2.5, disturbances=disturbances.NONE),
+        TrialDefinition(d_exp_m=100.0, time_limit_s=2.5, world=world.NONE),
     ),
     "many overlapping pushes": (
         DEFAULTS,
-        TrialSettings(d_exp_m=100.0, time_limit_s=3.0, disturbances=MANY_PUSHES),
+        TrialDefinition(d_exp_m=100.0, time_limit_s=3.0, world=MANY_PUSHES),
     ),
     "window longer than the trial": (
         DEFAULTS,
-        TrialSettings(d_exp_m=100.0, time_limit_s=1.0, top_speed_window_s=2.0),
+        TrialDefinition(d_exp_m=100.0, time_limit_s=1.0, top_speed_window_s=2.0),
     ),
 }
 
@@ -74,7 +76,7 @@ def test_same_trace_bit_for_bit():
 
 def test_unstable_and_invalid_as_the_reference():
     robot = DivergingRobot()
-    settings = TrialSettings(d_exp_m=1.0, time_limit_s=5.0, physics_steps_per_tick=6)
+    settings = TrialDefinition(d_exp_m=1.0, time_limit_s=5.0, physics_steps_per_tick=6)
     fast = run_trial(DEFAULTS, settings, 0, robot=robot)
     plain = reference_run_trial(DEFAULTS, settings, 0, robot=robot)
     assert fast.reason == "unstable"

@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
+from gaitopt.definition import world
 from gaitopt.gait.clock import wrap_angle
 from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
 from gaitopt.params import DEFAULTS
-from gaitopt.sim import disturbances
-from gaitopt.sim.trial import TrialSettings, TrialTrace, run_trial, shared_robot
+from gaitopt.sim.trial import TrialDefinition, TrialTrace, run_trial, shared_robot
 
 STANDING = EngineConstants(shift_fade_start_s=1e9)  # never starts walking
 
@@ -52,11 +52,11 @@ def test_pitch_gyro_feedback_opposes_a_forward_push():
 
 def contact_phase_error(phase_reset: bool, phi_reset: float) -> tuple[float, int, int]:
     """Mean |leg phase at heel strike - Phi_Reset| in steady walking, strikes, resets."""
-    settings = TrialSettings(
+    settings = TrialDefinition(
         d_exp_m=100.0,
         time_limit_s=8.0,
         phase_reset=phase_reset,
-        disturbances=disturbances.NONE,
+        world=world.NONE,
     )
     trace = TrialTrace()
     outcome = run_trial(DEFAULTS.replace(phi_reset=phi_reset), settings, 0, trace=trace)
@@ -79,7 +79,7 @@ def test_phase_reset_pulls_the_phase_at_contact_towards_phi_reset(phi_reset):
 
 
 def test_phase_reset_changes_the_trunk_phase_by_delta():
-    settings = TrialSettings(d_exp_m=100.0, time_limit_s=5.0, disturbances=disturbances.NONE)
+    settings = TrialDefinition(d_exp_m=100.0, time_limit_s=5.0, world=world.NONE)
     trace = TrialTrace()
     run_trial(DEFAULTS, settings, 0, trace=trace)
     assert trace.resets

@@ -9,14 +9,15 @@ import math
 
 import numpy as np
 
+from gaitopt import physics
+from gaitopt.definition.world import World
 from gaitopt.params import DEFAULTS
 from gaitopt.sim import disturbances as dist
-from gaitopt.sim import jupp
 from gaitopt.sim.robot import SimRobot
-from gaitopt.sim.trial import TrialSettings, run_trial
+from gaitopt.sim.trial import TrialDefinition, run_trial
 
 STANDING = DEFAULTS.replace(a_swing=0.0)
-NO_DISTURBANCE = dist.DisturbanceSettings().scaled(0.0)
+NO_DISTURBANCE = World().scaled(0.0)
 
 
 def test_tilted_gravity_keeps_its_size_and_leans_by_the_tilt():
@@ -31,8 +32,8 @@ def test_tilted_gravity_keeps_its_size_and_leans_by_the_tilt():
 
 def test_a_steep_floor_makes_the_standing_robot_fall_and_a_level_one_does_not():
     steep = dataclasses.replace(NO_DISTURBANCE, floor_tilt_max_rad=math.radians(20.0))
-    level = run_trial(STANDING, TrialSettings(disturbances=NO_DISTURBANCE, time_limit_s=4.0), 3)
-    tilted = run_trial(STANDING, TrialSettings(disturbances=steep, time_limit_s=4.0), 3)
+    level = run_trial(STANDING, TrialDefinition(world=NO_DISTURBANCE, time_limit_s=4.0), 3)
+    tilted = run_trial(STANDING, TrialDefinition(world=steep, time_limit_s=4.0), 3)
     assert level.reason == "timeout"
     assert tilted.reason == "fell"
 
@@ -40,12 +41,12 @@ def test_a_steep_floor_makes_the_standing_robot_fall_and_a_level_one_does_not():
 def test_the_trial_restores_gravity_and_the_legacy_model_keeps_its_inert_tilt():
     robot = SimRobot()
     steep = dataclasses.replace(NO_DISTURBANCE, floor_tilt_max_rad=math.radians(20.0))
-    run_trial(STANDING, TrialSettings(disturbances=steep, time_limit_s=1.0), 3, robot=robot)
+    run_trial(STANDING, TrialDefinition(world=steep, time_limit_s=1.0), 3, robot=robot)
     assert np.array_equal(robot.model.opt.gravity, robot.nominal_gravity)
-    legacy = TrialSettings(
-        disturbances=steep,
+    legacy = TrialDefinition(
+        world=steep,
         time_limit_s=4.0,
-        physics_steps_per_tick=jupp.LEGACY_PHYSICS_STEPS_PER_TICK,
+        physics_steps_per_tick=physics.LEGACY_PHYSICS_STEPS_PER_TICK,
     )
     # the 2.008 ms model of stored runs: its floor rotation never reached the physics
     assert run_trial(STANDING, legacy, 3, robot=robot).reason == "timeout"

@@ -6,8 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from gaitopt import physics
 from gaitopt.gait.kinematics import leg_to_joints
-from gaitopt.sim import jupp
+from gaitopt.robots import jupp
 from gaitopt.sim.robot import SimRobot
 
 
@@ -47,7 +48,7 @@ def test_servo_torque_speed_line():
 
 def test_control_rate_and_timestep(robot):
     assert robot.control_dt_s == pytest.approx(1 / 83.0)
-    assert robot.model.opt.timestep == pytest.approx(1 / 83.0 / jupp.PHYSICS_STEPS_PER_TICK)
+    assert robot.model.opt.timestep == pytest.approx(1 / 83.0 / physics.PHYSICS_STEPS_PER_TICK)
     assert robot.model.opt.timestep == jupp.physics_timestep_s()
 
 
@@ -87,9 +88,9 @@ def test_interface_matches_the_model_kinematics(robot):
 
 
 def test_shipped_xml_is_current():
-    shipped = resources.files("gaitopt.sim").joinpath("jupp.xml").read_text()
+    shipped = resources.files("gaitopt.robots").joinpath("jupp.xml").read_text()
     assert shipped == jupp.build_mjcf(), (
-        "regenerate: python -m gaitopt.sim.jupp > src/gaitopt/sim/jupp.xml"
+        "regenerate: python -m gaitopt.robots.jupp > src/gaitopt/robots/jupp.xml"
     )
 
 
@@ -100,7 +101,7 @@ def test_docs_show_the_current_spec():
     if not doc.exists():
         pytest.skip("docs/ not shipped with this installation")
     assert jupp.spec_table() in doc.read_text(), (
-        "update docs/robot.md from `python -m gaitopt.sim.jupp --table`"
+        "update docs/robot.md from `python -m gaitopt.robots.jupp --table`"
     )
 
 
@@ -111,7 +112,7 @@ def test_constraint_islands_off_changes_no_result():
     import dataclasses
 
     from gaitopt.params import DEFAULTS
-    from gaitopt.sim.trial import TrialSettings, run_trial
+    from gaitopt.sim.trial import TrialDefinition, run_trial
 
     island = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
     robot = SimRobot()
@@ -122,7 +123,7 @@ def test_constraint_islands_off_changes_no_result():
     def outcomes() -> list[dict]:
         out = []
         for params, seed, limit_s in cases:
-            o = run_trial(params, TrialSettings(time_limit_s=limit_s), seed, robot=robot)
+            o = run_trial(params, TrialDefinition(time_limit_s=limit_s), seed, robot=robot)
             out.append({k: v for k, v in dataclasses.asdict(o).items() if k != "wall_s"})
         return out
 

@@ -4,10 +4,11 @@ import dataclasses
 
 import pytest
 
+from gaitopt import physics
 from gaitopt.params import DEFAULTS
-from gaitopt.sim import jupp
+from gaitopt.robots import jupp
 from gaitopt.sim.robot import SimRobot
-from gaitopt.sim.trial import TrialSettings, run_trial
+from gaitopt.sim.trial import TrialDefinition, run_trial
 
 
 def _result(outcome):
@@ -20,10 +21,10 @@ def test_switching_the_timestep_per_trial_is_compiling_the_model_with_it():
     (a walk and a fall, at the old 2.008 ms and at a coarse 6.024 ms)."""
     default_robot = SimRobot()
     falling = DEFAULTS.replace(a_swing=0.2, psi=2.4)
-    for steps in (jupp.LEGACY_PHYSICS_STEPS_PER_TICK, 2):
+    for steps in (physics.LEGACY_PHYSICS_STEPS_PER_TICK, 2):
         compiled = SimRobot(steps_per_tick=steps)
         assert compiled.model.opt.timestep == jupp.physics_timestep_s(steps)
-        settings = TrialSettings(time_limit_s=6.0, physics_steps_per_tick=steps)
+        settings = TrialDefinition(time_limit_s=6.0, physics_steps_per_tick=steps)
         for params, seed in ((DEFAULTS, 0), (falling, 1)):
             switched = run_trial(params, settings, seed, robot=default_robot)
             assert default_robot.model.opt.timestep == jupp.physics_timestep_s(steps)
@@ -32,9 +33,9 @@ def test_switching_the_timestep_per_trial_is_compiling_the_model_with_it():
 
 def test_the_timestep_changes_the_trial_and_the_tick_stays_jupps():
     robot = SimRobot()
-    fine = run_trial(DEFAULTS, TrialSettings(time_limit_s=4.0, physics_steps_per_tick=6), 0)
-    coarse = run_trial(DEFAULTS, TrialSettings(time_limit_s=4.0), 0, robot=robot)
-    assert robot.steps_per_tick == jupp.PHYSICS_STEPS_PER_TICK == 3
+    fine = run_trial(DEFAULTS, TrialDefinition(time_limit_s=4.0, physics_steps_per_tick=6), 0)
+    coarse = run_trial(DEFAULTS, TrialDefinition(time_limit_s=4.0), 0, robot=robot)
+    assert robot.steps_per_tick == physics.PHYSICS_STEPS_PER_TICK == 3
     assert robot.control_dt_s == pytest.approx(1 / 83.0, rel=1e-8)
     assert fine.time_s == pytest.approx(coarse.time_s, rel=1e-8)  # both time out at 4 s
     assert fine.distance_m != coarse.distance_m
@@ -42,6 +43,6 @@ def test_the_timestep_changes_the_trial_and_the_tick_stays_jupps():
 
 @pytest.mark.parametrize("bad", [0, 25, 2.5, True, "3"])
 def test_a_bad_number_of_steps_is_an_invalid_trial_not_a_crash(bad):
-    outcome = run_trial(DEFAULTS, TrialSettings(physics_steps_per_tick=bad), 0)
+    outcome = run_trial(DEFAULTS, TrialDefinition(physics_steps_per_tick=bad), 0)
     assert outcome.reason == "invalid"
     assert "physics_steps_per_tick" in outcome.message

@@ -5,13 +5,13 @@ import math
 
 import pytest
 
+from gaitopt.definition import world
 from gaitopt.fitness import fitness
 from gaitopt.params import DEFAULTS
-from gaitopt.sim import disturbances
 from gaitopt.sim.robot import SimRobot
-from gaitopt.sim.trial import TrialSettings, run_trial
+from gaitopt.sim.trial import TrialDefinition, run_trial
 
-SHORT = TrialSettings(d_exp_m=1.0, time_limit_s=15.0)
+SHORT = TrialDefinition(d_exp_m=1.0, time_limit_s=15.0)
 
 
 def test_default_gait_walks_a_metre():
@@ -35,7 +35,7 @@ def test_other_seeds_other_results():
 
 
 def test_without_disturbances_the_seed_does_not_matter():
-    settings = TrialSettings(d_exp_m=0.5, time_limit_s=10.0, disturbances=disturbances.NONE)
+    settings = TrialDefinition(d_exp_m=0.5, time_limit_s=10.0, world=world.NONE)
     a = run_trial(DEFAULTS, settings, seed=1)
     b = run_trial(DEFAULTS, settings, seed=2)
     assert a.time_s == b.time_s and a.distance_m == b.distance_m
@@ -58,7 +58,7 @@ def test_invalid_parameters_are_a_result_not_a_crash():
 
 
 def test_timeout():
-    outcome = run_trial(DEFAULTS, TrialSettings(d_exp_m=100.0, time_limit_s=3.0), seed=0)
+    outcome = run_trial(DEFAULTS, TrialDefinition(d_exp_m=100.0, time_limit_s=3.0), seed=0)
     assert outcome.reason == "timeout" and not outcome.reached and not outcome.fell
     assert outcome.time_s == pytest.approx(3.0, abs=0.02)
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 
 from gaitopt.params import DEFAULTS
-from gaitopt.sim.trial import TrialSettings, run_trial
+from gaitopt.sim.trial import TrialDefinition, run_trial
 
 
 def test_on_tick_sees_every_tick_and_changes_nothing():
-    settings = TrialSettings(d_exp_m=0.2, time_limit_s=3.0)
+    settings = TrialDefinition(d_exp_m=0.2, time_limit_s=3.0)
     seen: list[float] = []
 
     def tick(robot, t_s):

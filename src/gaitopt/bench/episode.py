@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from gaitopt.bench.clock import EPISODE_TRIALS, cpu_clock
-from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+from gaitopt.definition.trial import TrialDefinition
+from gaitopt.sim.trial import run_trial, shared_robot
 
 
 def d_exp_growth(distances_m: Sequence[float], seeds: Sequence[int] = (0, 1)) -> dict[str, Any]:
@@ -29,7 +30,7 @@ def d_exp_growth(distances_m: Sequence[float], seeds: Sequence[int] = (0, 1)) ->
     shared_robot()
     rows = []
     for d in distances_m:
-        settings = TrialSettings(d_exp_m=d, time_limit_s=max(60.0, 30.0 * d))
+        settings = TrialDefinition(d_exp_m=d, time_limit_s=max(60.0, 30.0 * d))
         for seed in seeds:
             start = cpu_clock()
             outcome = run_trial(DEFAULTS, settings, seed)

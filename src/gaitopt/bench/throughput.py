@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from gaitopt.bench.clock import cpu_clock
-from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+from gaitopt.definition.trial import TrialDefinition
+from gaitopt.sim.trial import run_trial, shared_robot
 
 
 def physics_steps_per_s(sim_seconds: float) -> float:
@@ -46,9 +47,9 @@ def physics_steps_per_s(sim_seconds: float) -> float:
     return n_ticks * robot.steps_per_tick / (cpu_clock() - start)
 
 
-def _long_trial(sim_seconds: float) -> TrialSettings:
+def _long_trial(sim_seconds: float) -> TrialDefinition:
     # a far away goal: the trial runs for exactly sim_seconds unless the robot falls
-    return TrialSettings(d_exp_m=1000.0, time_limit_s=sim_seconds)
+    return TrialDefinition(d_exp_m=1000.0, time_limit_s=sim_seconds)
 
 
 def trial_steps_per_s(sim_seconds: float, seed: int = 0) -> tuple[float, str]:
@@ -62,7 +63,7 @@ def trial_steps_per_s(sim_seconds: float, seed: int = 0) -> tuple[float, str]:
     return outcome.time_s / robot.model.opt.timestep / wall, outcome.reason
 
 
-def record_trial(settings: TrialSettings, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
+def record_trial(settings: TrialDefinition, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
     """Run one trial of the default gait, recording (ctrl, trunk push) before each tick."""
     from gaitopt.params import DEFAULTS
 
@@ -143,7 +144,7 @@ def solver_iterations_per_step(sim_seconds: float = 10.0, seed: int = 0) -> floa
 
 
 def replay(
-    records: Sequence[tuple[np.ndarray, np.ndarray]], settings: TrialSettings, seed: int = 0
+    records: Sequence[tuple[np.ndarray, np.ndarray]], settings: TrialDefinition, seed: int = 0
 ) -> tuple[float, np.ndarray]:
     """``mj_step`` alone through recorded ticks: (wall time, final qpos).
 
@@ -152,18 +153,18 @@ def replay(
     """
     import mujoco
 
-    from gaitopt.gait.engine import FeedbackSwitches, GaitEngine, Sensors
+    from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
     from gaitopt.params import DEFAULTS
     from gaitopt.sim import disturbances
 
     robot = shared_robot()
     xfrc = robot.data.xfrc_applied[robot.torso_id]
     draw = disturbances.sample(
-        settings.disturbances, robot.model.nu, settings.time_limit_s, np.random.default_rng(seed)
+        settings.world, robot.model.nu, settings.time_limit_s, np.random.default_rng(seed)
     )
     engine = GaitEngine(
         DEFAULTS,
-        constants=settings.engine,
+        constants=EngineConstants(),
         feedback=FeedbackSwitches(settings.gyro_feedback, settings.phase_reset),
     )
     disturbances.apply_to_model(robot, draw)
@@ -183,12 +184,12 @@ def replay(
     return wall, qpos
 
 
-def replay_wall_s(settings: TrialSettings, seed: int = 0) -> float:
+def replay_wall_s(settings: TrialDefinition, seed: int = 0) -> float:
     """Wall time of ``mj_step`` alone replaying the default gait's trial (see :func:`replay`)."""
     return replay(record_trial(settings, seed), settings, seed)[0]
 
 
-def default_trial_cpu_s(settings: TrialSettings = TrialSettings(), seed: int = 0) -> float:
+def default_trial_cpu_s(settings: TrialDefinition = TrialDefinition(), seed: int = 0) -> float:
     """CPU seconds of one whole trial of the hand-tuned gait (4.5 m by default)."""
     from gaitopt.params import DEFAULTS
 
@@ -201,7 +202,7 @@ def throughput(sim_seconds: float = 10.0, repeats: int = 3) -> dict[str, Any]:
     """Physics, trial and replay rates and a default trial's cost, interleaved, best of
     ``repeats``."""
     robot = shared_robot()  # compile once, outside the timing
-    run_trial_settings = TrialSettings()
+    run_trial_settings = TrialDefinition()
     robot.set_steps_per_tick(run_trial_settings.physics_steps_per_tick)
     dt = robot.model.opt.timestep
     raw = trial = replay = 0.0

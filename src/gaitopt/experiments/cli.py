@@ -632,6 +632,9 @@ def status_command(args: argparse.Namespace) -> int:
     extra = [f"{r['run']} {r['extra_reevals']}" for r in rows if r["extra_reevals"]]
     if extra:
         print(f"extra re-evaluations (gaitopt reevaluate): {', '.join(extra)}")
+    for r in rows:
+        if r["trial_changes"]:
+            print(f"trial of {r['run']}: {'; '.join(r['trial_changes'])}")
     if pace is not None:
         print(status.pace_line(pace))
     return 0

@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -26,7 +25,14 @@ from typing import Any
 from gaitopt import limits
 from gaitopt import params as gait_params
 from gaitopt import space as declared
-from gaitopt.sim import jupp
+from gaitopt.definition.table import definition_from_table
+from gaitopt.definition.trial import (
+    PHYSICS_KEY,
+    TrialDefinition,
+    definition_from_dict,
+    upgrade_trial_identity,
+)
+from gaitopt.physics import PHYSICS_STEPS_PER_TICK
 
 Scalar = bool | int | float | str
 Settings = tuple[tuple[str, Scalar], ...]
@@ -48,8 +54,8 @@ DECLARED_START_CHOICES = ("defaults", "random")
 DECLARED_LABEL = "declared"
 """``parameter_set_label`` of a configuration with ``[[configuration.parameter]]`` tables."""
 
-PHYSICS_KEY = "physics_steps_per_tick"
-"""The trial setting that chooses the simulation's timestep (``TrialSpec``)."""
+SIM_ONLY_KEYS = (PHYSICS_KEY, "robot", "world")
+"""The trial entries a real robot's run has not: it walks itself, in the real world."""
 
 
 class ConfigError(ValueError):
@@ -66,28 +72,6 @@ class OptimizerSpec:
 
     def settings_dict(self) -> dict[str, Scalar]:
         return dict(self.settings)
-
-
-@dataclass(frozen=True)
-class TrialSpec:
-    """Settings of one simulated trial (``gaitopt.sim.trial.TrialSettings``).
-
-    ``physics_steps_per_tick`` is the simulation's model (3: a 4.016 ms timestep; 6:
-    the 2.008 ms model of runs stored before the setting existed, docs/robot.md).
-    ``extra`` holds further ``TrialSettings`` fields by name (e.g. ``time_limit_s``).
-    """
-
-    d_exp_m: float = 4.5
-    gyro_feedback: bool = True
-    phase_reset: bool = True
-    disturbances: bool = True
-    physics_steps_per_tick: int = jupp.PHYSICS_STEPS_PER_TICK
-    extra: Settings = ()
-
-    def settings_dict(self) -> dict[str, Scalar]:
-        base = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        base.pop("extra")
-        return {**base, **dict(self.extra)}
 
 
 @dataclass(frozen=True)
@@ -129,7 +113,7 @@ class Configuration:
         space: the parameters declared in the file (``[[configuration.parameter]]``)
             instead of a set of Table I; ``parameter_set`` then names its searched
             ones. None: the paper's gait.
-        trial: the simulated trial's settings.
+        trial: the trial's definition: robot, world, objective, distance, limits.
         problem: a synthetic objective; when set, the robot is not used.
         protocol: E, K, R.
         seed: the experiment seed every trial seed derives from.
@@ -142,7 +126,7 @@ class Configuration:
     parameter_set_label: str = "P1"
     start: str = "hand-tuned"
     base: Settings = ()
-    trial: TrialSpec = TrialSpec()
+    trial: TrialDefinition = TrialDefinition()
     problem: ProblemSpec | None = None
     protocol: ProtocolSpec = ProtocolSpec()
     seed: int = 0
@@ -162,11 +146,13 @@ class Configuration:
 
         E is left out so that an experiment can be extended by more episodes; the
         physics model (``trial.physics_steps_per_tick``) is left out of a synthetic
-        problem's run, which simulates nothing. The declared space is in it when there
-        is one (and absent otherwise, so that runs stored before spaces could be
-        declared keep their identity).
+        problem's run, which simulates nothing. The trial's robot, world and objective
+        are in it, so two runs that differ in any of them are two runs. The declared
+        space is in it when there is one (and absent otherwise, so that runs stored
+        before spaces could be declared keep their identity).
         """
         spec = dataclasses.asdict(self)
+        spec["trial"] = self.trial.identity()
         spec.pop("description")
         if spec["space"] is None:
             spec.pop("space")
@@ -269,7 +255,6 @@ _PARAMETER_KEYS = {"set", "add", "remove"}
 _OPTIMIZER_KEYS = {"method", "preset", "settings"}
 _PROBLEM_KEYS = {"name", "n_dims", "settings"}
 _PROTOCOL_KEYS = {f.name for f in dataclasses.fields(ProtocolSpec)}
-_TRIAL_FIELDS = {f.name: f for f in dataclasses.fields(TrialSpec) if f.name != "extra"}
 
 
 def builtin_dir() -> Path:
@@ -528,23 +513,32 @@ def _parse_base(table: Any, where: str) -> Settings:
 
 
 def upgrade_identity(identity: dict[str, Any]) -> dict[str, Any]:
-    """A stored run identity as this gaitopt reads it.
+    """A stored run identity as this gaitopt reads it (returned as is when current).
 
-    Runs stored before ``trial.physics_steps_per_tick`` existed were simulated with
-    ``jupp.LEGACY_PHYSICS_STEPS_PER_TICK`` (6) steps per tick, a 2.008 ms timestep:
-    their identity gains that value, so that they are replayed and resumed with
-    their own model and never mixed with trials of today's default. Robot runs
-    (``lab``) and synthetic problems simulate nothing and are returned unchanged.
+    The trial entry of a run stored before the trial definition becomes today's
+    (:func:`gaitopt.definition.trial.upgrade_trial_identity`: the nominal world or
+    none, Jupp as built, Sec. VI's fitness); a simulated run stored before
+    ``trial.physics_steps_per_tick`` existed gains the 6 steps per tick (a 2.008 ms
+    timestep) it was simulated with, so that it is replayed and resumed with its own
+    model and never mixed with trials of today's default. A robot run (``lab``) has
+    no robot, world or physics entry; a synthetic problem simulates nothing and has
+    no physics entry.
     """
     trial = identity.get("trial")
-    if (
-        LAB_KEY in identity
-        or identity.get("problem") is not None
-        or not isinstance(trial, dict)
-        or PHYSICS_KEY in trial
-    ):
+    if not isinstance(trial, dict):
         return identity
-    return {**identity, "trial": {**trial, PHYSICS_KEY: jupp.LEGACY_PHYSICS_STEPS_PER_TICK}}
+    robot_run = LAB_KEY in identity
+    simulated = not robot_run and identity.get("problem") is None
+    try:
+        upgraded = upgrade_trial_identity(trial, simulated=simulated)
+    except (KeyError, TypeError, ValueError):
+        return identity  # not one of ours: from_identity says so
+    if robot_run:
+        for key in SIM_ONLY_KEYS:
+            upgraded.pop(key, None)
+    if upgraded == trial:
+        return identity
+    return {**identity, "trial": upgraded}
 
 
 RESOLVED_KEY = "resolved_optimizer_settings"
@@ -560,8 +554,8 @@ def from_identity(
     :func:`upgrade_identity`); the resolved optimiser settings are not part of the
     configuration and are ignored. ``episodes``: E, which the identity leaves out.
     ``robot``: a real robot's run (``gaitopt robot``): its lab entry is ignored, and it
-    has no ``trial.physics_steps_per_tick`` (a robot simulates nothing), so the
-    rebuilt configuration gets the default, left out of the comparison.
+    has no ``trial.physics_steps_per_tick``, robot or world (a robot walks itself), so
+    the rebuilt configuration gets the defaults, left out of the comparison.
 
     Raises:
         ConfigError: the identity does not rebuild exactly (a robot run where ``robot``
@@ -569,9 +563,13 @@ def from_identity(
     """
     if LAB_KEY in identity and not robot:
         raise ConfigError("a real robot's run cannot be rebuilt as a simulated one")
-    ident = {k: v for k, v in identity.items() if k not in (RESOLVED_KEY, LAB_KEY)}
+    ident = {
+        k: v
+        for k, v in upgrade_identity(dict(identity)).items()
+        if k not in (RESOLVED_KEY, LAB_KEY)
+    }
     if robot and isinstance(ident.get("trial"), dict):
-        ident["trial"] = {k: v for k, v in ident["trial"].items() if k != PHYSICS_KEY}
+        ident["trial"] = {k: v for k, v in ident["trial"].items() if k not in SIM_ONLY_KEYS}
 
     def pairs(value: Any) -> Settings:
         return tuple((str(k), v) for k, v in value)
@@ -579,7 +577,7 @@ def from_identity(
     try:
         opt, trial, protocol = ident["optimizer"], dict(ident["trial"]), ident["protocol"]
         problem = ident.get("problem")
-        steps = trial.get(PHYSICS_KEY, jupp.PHYSICS_STEPS_PER_TICK)
+        trial.setdefault(PHYSICS_KEY, PHYSICS_STEPS_PER_TICK)
         config = Configuration(
             name=ident["name"],
             optimizer=OptimizerSpec(opt["method"], opt["preset"], pairs(opt["settings"])),
@@ -588,14 +586,7 @@ def from_identity(
             parameter_set_label=ident["parameter_set_label"],
             start=ident["start"],
             base=pairs(ident["base"]),
-            trial=TrialSpec(
-                d_exp_m=float(trial["d_exp_m"]),
-                gyro_feedback=bool(trial["gyro_feedback"]),
-                phase_reset=bool(trial["phase_reset"]),
-                disturbances=bool(trial["disturbances"]),
-                physics_steps_per_tick=int(steps),
-                extra=pairs(trial["extra"]),
-            ),
+            trial=definition_from_dict(trial),
             problem=None
             if problem is None
             else ProblemSpec(problem["name"], int(problem["n_dims"]), pairs(problem["settings"])),
@@ -607,7 +598,8 @@ def from_identity(
         raise ConfigError(f"the stored run cannot be read back ({exc!r})") from None
     rebuilt = config.identity()
     if robot:
-        rebuilt["trial"].pop(PHYSICS_KEY, None)
+        for key in SIM_ONLY_KEYS:
+            rebuilt["trial"].pop(key, None)
     if rebuilt != ident:
         changed = ", ".join(_differences(ident, rebuilt)) or "?"
         raise ConfigError(
@@ -627,57 +619,11 @@ def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
     return [] if old == new else [prefix.rstrip(".")]
 
 
-def _parse_steps_per_tick(value: Any, where: str) -> int:
-    top = jupp.MAX_PHYSICS_STEPS_PER_TICK
-    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= top:
-        raise ConfigError(
-            f"{where}: trial.{PHYSICS_KEY} must be a whole number of physics steps per "
-            f"control tick in [1, {top}] (3: 4.016 ms, 6: 2.008 ms), got {value!r}"
-        )
-    return value
-
-
-def _parse_trial(table: Any, where: str) -> TrialSpec:
-    _expect(table, dict, f"{where}: trial")
-    known: dict[str, Any] = {}
-    extra: dict[str, Scalar] = {}
-    for key, value in table.items():
-        if key == PHYSICS_KEY:
-            known[key] = _parse_steps_per_tick(value, where)
-        elif key in _TRIAL_FIELDS:
-            want = bool if _TRIAL_FIELDS[key].type in ("bool", bool) else float
-            if want is bool and not isinstance(value, bool):
-                raise ConfigError(f"{where}: trial.{key} must be true or false")
-            if want is float and (isinstance(value, bool) or not isinstance(value, int | float)):
-                raise ConfigError(f"{where}: trial.{key} must be a number")
-            known[key] = want(value)
-        else:
-            extra[key] = _scalar(value, f"{where}: trial.{key}")
-    spec = TrialSpec(**known, extra=tuple(sorted(extra.items())))
-    check_trial_ranges(spec.settings_dict(), f"{where}: trial")
-    return spec
-
-
-TRIAL_RANGES = {
-    "d_exp_m": limits.D_EXP_M,
-    "time_limit_s": limits.TIME_LIMIT_S,
-    "physics_steps_per_tick": limits.PHYSICS_STEPS_PER_TICK,
-}
-"""Trial settings with a range of their own; every other number must be finite."""
-
-
-def check_trial_ranges(settings: Mapping[str, Scalar], where: str) -> None:
-    """Raise ConfigError for a trial setting outside its range (NaN and inf included)."""
-    for key, value in settings.items():
-        allowed = TRIAL_RANGES.get(key)
-        if allowed is not None:
-            why = allowed.problem(value)
-        elif isinstance(value, float) and not math.isfinite(value):
-            why = f"must be a finite number, got {value!r}"
-        else:
-            why = None
-        if why is not None:
-            raise ConfigError(f"{where}.{key} {why}")
+def _parse_trial(table: Any, where: str) -> TrialDefinition:
+    try:
+        return definition_from_table(table)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
 
 
 def _parse_protocol(table: Any, where: str) -> ProtocolSpec:

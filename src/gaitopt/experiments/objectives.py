@@ -18,6 +18,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from gaitopt import params as gait_params
+from gaitopt.definition.trial import TrialDefinition
 from gaitopt.experiments.config import ConfigError, Configuration, Settings
 from gaitopt.space import ParameterSpace
 
@@ -41,14 +42,14 @@ class RobotObjective:
     Attributes:
         parameter_set: names of the parameters x holds, in order.
         base: the full gait the other parameters keep (physical units).
-        trial: keyword arguments of ``TrialSettings``.
+        trial: the trial's definition (robot, world, objective, limits).
         space: a declared space of Table I's parameters (its own ranges, log scales
             and fixed values) that maps x instead of Table I's ranges; None: Table I.
     """
 
     parameter_set: tuple[str, ...]
     base: gait_params.GaitParams
-    trial: Settings
+    trial: TrialDefinition
     space: ParameterSpace | None = None
 
     @property
@@ -64,32 +65,24 @@ class RobotObjective:
     def physical(self, x: Sequence[float]) -> dict[str, float]:
         return self.gait(x).as_dict()
 
-    def settings(self) -> Any:
-        """The ``TrialSettings``; ``disturbances = false`` means ``disturbances.NONE``."""
-        from gaitopt.sim import disturbances
-        from gaitopt.sim.trial import TrialSettings
-
-        values: dict[str, Any] = dict(self.trial)
-        if "disturbances" in values:
-            on = values.pop("disturbances")
-            values["disturbances"] = disturbances.DisturbanceSettings() if on else disturbances.NONE
-        return TrialSettings(**values)
+    def settings(self) -> TrialDefinition:
+        """The trial's definition."""
+        return self.trial
 
     def check(self) -> None:
-        """Raise ConfigError if the simulator or a trial setting is missing."""
+        """Raise ConfigError if the simulator is missing or the definition cannot run."""
         try:
             import gaitopt.sim.trial  # noqa: F401
         except ImportError as exc:
             raise ConfigError(f"the simulated robot is not available: {exc}") from None
-        try:
-            self.settings()
-        except TypeError as exc:
-            raise ConfigError(f"trial settings: {exc}") from None
+        problems = self.trial.problems()
+        if problems:
+            raise ConfigError(f"trial: {problems[0]}")
 
     def __call__(self, x: Sequence[float], seed: int) -> dict[str, Any]:
         from gaitopt.sim.trial import run_trial
 
-        outcome = run_trial(self.gait(x), self.settings(), int(seed))
+        outcome = run_trial(self.gait(x), self.trial, int(seed))
         return dict(outcome.as_dict())
 
 
@@ -171,7 +164,7 @@ def make_objective(config: Configuration) -> RobotObjective | SyntheticObjective
     if config.problem is not None:
         p = config.problem
         return SyntheticObjective(p.name, p.n_dims, p.settings)
-    trial = tuple(sorted(config.trial.settings_dict().items()))
+    trial = config.trial
     if config.space is not None:
         space = walkable_space(config)
         return RobotObjective(space.searched, gait_params.DEFAULTS, trial, space)

@@ -9,6 +9,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from gaitopt.definition.trial import changes as trial_changes
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.progress import format_duration
 from gaitopt.experiments.store import RunInfo
@@ -62,7 +63,15 @@ def status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
         "state": state,
         "extra_reevals": info.extra_reevals,
         "reference": reference,
+        "trial": ident.get("trial"),
+        "trial_changes": [] if ident.get("problem") is not None else _changes(ident),
     }
+
+
+def _changes(ident: dict[str, Any]) -> list[str]:
+    """The run's trial where it is not the paper's simulated trial, in words."""
+    trial = ident.get("trial")
+    return trial_changes(trial) if isinstance(trial, dict) else []
 
 
 RATE_WINDOW_S = 600.0

@@ -19,6 +19,18 @@ from gaitopt.params import GaitParams
 LEFT, RIGHT = -1, 1
 """The leg signs Lambda."""
 
+LEG_ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+ARM_ROLES = ("shoulder_pitch", "shoulder_roll", "elbow")
+TARGET_ROLES = (
+    *(f"{role}_left" for role in LEG_ROLES),
+    *(f"{role}_right" for role in LEG_ROLES),
+    "trunk_pitch",
+    *(f"{role}_left" for role in ARM_ROLES),
+    *(f"{role}_right" for role in ARM_ROLES),
+)
+"""The joint each of the engine's 19 targets is for, in order: a robot description
+lists its actuators in this order (``RobotDescription.actuator_names``)."""
+
 
 @dataclass(frozen=True)
 class EngineConstants:
@@ -83,7 +95,7 @@ class GaitEngine:
     """The clock-driven gait with gyro feedback and phase reset.
 
     Call :meth:`tick` once per control period; it returns the joint targets in the
-    actuator order of :func:`gaitopt.sim.jupp.actuated_joint_names`.
+    order of :data:`TARGET_ROLES`.
     """
 
     params: GaitParams

@@ -12,7 +12,7 @@ Per leg the gait speaks of:
   outwards as the leg does) and ``foot_pitch`` (rad, positive lifts the toes), both
   relative to the trunk: with both at zero the sole stays parallel to the trunk.
 
-Joint angles follow the MJCF axes (see :mod:`gaitopt.sim.jupp`): pitch about +y
+Joint angles follow the MJCF axes (see :mod:`gaitopt.robots.jupp`): pitch about +y
 (positive swings a leg backwards), roll about +x, yaw about +z, knee positive bent.
 """
 

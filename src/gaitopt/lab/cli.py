@@ -346,7 +346,7 @@ def run_command(args: argparse.Namespace) -> int:
         session = Session.open(store, args.name)
         worker, driver = load_driver(
             args.driver,
-            trial=tuple(sorted(session.config.trial.settings_dict().items())),
+            trial=session.config.trial,
             space=session.space,
         )
         quiet = args.quiet

@@ -22,10 +22,11 @@ import importlib
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from gaitopt.definition.trial import TrialDefinition
 from gaitopt.lab.measurement import Measurement, TrackedTrial
 from gaitopt.lab.request import TrialRequest
 from gaitopt.lab.track import Track, heading_vector, project
@@ -68,13 +69,13 @@ class SimulatedRobot:
     line before it.
 
     Attributes:
-        trial: keyword arguments of ``gaitopt.sim.trial.TrialSettings`` (the
-            configuration's ``trial`` table; ``d_exp_m`` is replaced as above).
+        trial: the trial's definition (the configuration's ``trial`` table, the
+            default trial if None; ``d_exp_m`` is replaced as above).
         tracker_rate_hz: how often the "tracker" samples the trunk.
         overshoot: how much further than d_exp the simulation runs.
     """
 
-    trial: tuple[tuple[str, Any], ...] = ()
+    trial: TrialDefinition | None = None
     tracker_rate_hz: float = 25.0
     overshoot: float = 1.5
 
@@ -84,13 +85,11 @@ class SimulatedRobot:
 
     def simulate(self, request: TrialRequest) -> tuple[Track, bool]:
         """Walk ``request.params`` with ``request.seed``: (track, fell before d_exp)."""
-        from gaitopt.experiments.objectives import RobotObjective
         from gaitopt.sim.trial import TrialTrace, run_trial
 
         gait = walkable_gait(request)
-        values = dict(self.trial)
-        values["d_exp_m"] = self.overshoot * request.d_exp_m
-        settings = RobotObjective((), gait, tuple(sorted(values.items()))).settings()
+        trial = self.trial if self.trial is not None else TrialDefinition()
+        settings = trial.replace(d_exp_m=self.overshoot * request.d_exp_m)
         trace = TrialTrace()
         outcome = run_trial(gait, settings, request.seed, trace=trace)
         if outcome.reason in ("invalid", "unstable") or len(trace.time_s) < 2:
@@ -126,7 +125,7 @@ def walkable_gait(request: TrialRequest) -> GaitParams:
 def load_driver(
     spec: str,
     *,
-    trial: tuple[tuple[str, Any], ...] = (),
+    trial: TrialDefinition | None = None,
     space: ParameterSpace | None = None,
 ) -> tuple[str, RobotDriver]:
     """``sim`` (the simulated robot with ``trial`` settings) or ``MODULE:CLASS``.

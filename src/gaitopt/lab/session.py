@@ -44,11 +44,12 @@ from gaitopt import params as gait_params
 from gaitopt.experiments import seeds
 from gaitopt.experiments.config import (
     LAB_KEY,
-    PHYSICS_KEY,
     RESOLVED_KEY,
+    SIM_ONLY_KEYS,
     ConfigError,
     Configuration,
     from_identity,
+    upgrade_identity,
 )
 from gaitopt.experiments.engine import (
     ReplayError,
@@ -59,7 +60,6 @@ from gaitopt.experiments.engine import (
 from gaitopt.experiments.objectives import base_gait
 from gaitopt.experiments.protocol import top_individuals
 from gaitopt.experiments.store import SEARCH, Store, TrialRecord, identity_differences
-from gaitopt.fitness import V_MAX_MPS
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import (
     Measurement,
@@ -178,13 +178,16 @@ class _Replay:
 
 
 def _robot_identity(config: Configuration) -> dict[str, Any]:
-    """The configuration's identity on a real robot, which has no simulation timestep.
+    """The configuration's identity on a real robot, which has no simulation timestep,
+    robot model or simulated world.
 
-    ``trial.physics_steps_per_tick`` is left out (as in every robot run stored before
-    it existed), so that changing the simulation's default never refuses a robot run.
+    ``trial.physics_steps_per_tick``, ``trial.robot`` and ``trial.world`` are left out
+    (as in every robot run stored before they existed), so that changing the
+    simulation's defaults never refuses a robot run.
     """
     identity = config.identity()
-    identity["trial"].pop(PHYSICS_KEY, None)
+    for key in SIM_ONLY_KEYS:
+        identity["trial"].pop(key, None)
     return identity
 
 
@@ -311,7 +314,7 @@ class Session:
 
     @property
     def v_max_mps(self) -> float:
-        return float(dict(self.config.trial.extra).get("v_max_mps", V_MAX_MPS))
+        return self.config.trial.v_max_mps
 
     def gait(self, x: np.ndarray | tuple[float, ...]) -> gait_params.GaitParams | Values:
         """The physical gait of a normalised vector, clipped into [0, 1] first.
@@ -664,4 +667,4 @@ def _finite_or_none(value: float) -> float | None:
 
 def _run_identity(store: Store, run: str) -> dict[str, Any] | None:
     row = store.connection.execute("SELECT identity FROM runs WHERE name=?", (run,)).fetchone()
-    return None if row is None else json.loads(row[0])
+    return None if row is None else upgrade_identity(json.loads(row[0]))

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 TOP_SPEED_WINDOW_S = 2.0
-"""Window of the top speed, as in the simulated trial (``TrialSettings``)."""
+"""Window of the top speed, as in the simulated trial (``TrialDefinition``)."""
 
 
 class TrackError(ValueError):

@@ -230,11 +230,11 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
 def walk_title(params: Any, settings: Any, seed: int) -> str:
     """The film's title for ``gaitopt walk``: the gait as changed by ``--set`` and the
     switches that differ from a default trial, and the seed."""
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS
-    from gaitopt.sim.jupp import physics_timestep_s
-    from gaitopt.sim.trial import TrialSettings
 
-    default = TrialSettings()
+    default = TrialDefinition()
+    robot = settings.robot.description()
     steps = settings.physics_steps_per_tick
     changed = [
         f"{name}={value:g}"
@@ -247,10 +247,10 @@ def walk_title(params: Any, settings: Any, seed: int) -> str:
         for text, on in (
             ("no gyro feedback", not settings.gyro_feedback),
             ("no phase reset", not settings.phase_reset),
-            ("no disturbances", settings.disturbances != default.disturbances),
+            ("no disturbances", settings.world != default.world),
             (f"d_exp {settings.d_exp_m:g} m", settings.d_exp_m != default.d_exp_m),
             (
-                f"physics timestep {1000 * physics_timestep_s(steps):.3f} ms",
+                f"physics timestep {1000 * robot.physics_timestep_s(steps):.3f} ms",
                 steps != default.physics_steps_per_tick,
             ),
         )

@@ -459,18 +459,15 @@ class StoredGait:
     samples: int
 
     def trial_settings(self) -> Any:
-        """The ``TrialSettings`` the run's trials used."""
+        """The ``TrialDefinition`` the run's trials used."""
         return trial_settings(self.trial)
 
 
 def trial_settings(trial: dict[str, Any]) -> Any:
-    """``TrialSettings`` from a run's stored trial spec (``identity["trial"]``)."""
-    from gaitopt.experiments.objectives import RobotObjective
+    """The ``TrialDefinition`` of a run's stored trial entry (``identity["trial"]``)."""
+    from gaitopt.definition.trial import definition_from_dict, upgrade_trial_identity
 
-    spec = dict(trial)
-    extra = spec.pop("extra", [])
-    values = {**spec, **dict(extra)}
-    return RobotObjective((), gait_params.DEFAULTS, tuple(sorted(values.items()))).settings()
+    return definition_from_dict(upgrade_trial_identity(trial))
 
 
 class GaitLookupError(LookupError):

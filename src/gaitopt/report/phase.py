@@ -71,7 +71,7 @@ def phase_reset_traces(
 
     Args:
         params: ``GaitParams`` (physical units).
-        settings: ``TrialSettings``; its ``phase_reset``, time limit and d_exp are
+        settings: ``TrialDefinition``; its ``phase_reset``, time limit and d_exp are
             replaced (the trials run ``duration_s`` unless the robot falls).
         seed: the seed of both trials.
         duration_s: simulated time of each.

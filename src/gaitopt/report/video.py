@@ -433,10 +433,8 @@ class _FilmModel:
     def __init__(self, robot: Any, video: VideoSettings, d_exp_m: float, start_xy: np.ndarray):
         import mujoco
 
-        from gaitopt.sim import jupp
-
         self.mujoco = mujoco
-        spec = mujoco.MjSpec.from_string(jupp.build_mjcf(robot.spec))
+        spec = mujoco.MjSpec.from_string(robot.description.mjcf(robot.steps_per_tick))
         every = video.marks_every_m
         radii = []
         if every > 0:
@@ -785,7 +783,7 @@ def render_trial(
 
     Args:
         params: ``GaitParams`` in physical units.
-        settings: ``TrialSettings``; with ``video.max_seconds`` its time limit is cut.
+        settings: ``TrialDefinition``; with ``video.max_seconds`` its time limit is cut.
         seed: the trial's seed (the video shows exactly the trial of that seed).
         path: where the MP4 goes; its folder is created.
         video: frame size, rate, camera.

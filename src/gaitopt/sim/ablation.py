@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitopt.definition.trial import TrialDefinition
 from gaitopt.params import GaitParams
-from gaitopt.sim.trial import TrialOutcome, TrialSettings, run_trial
+from gaitopt.sim.trial import TrialOutcome, run_trial
 
 VARIANTS: dict[str, tuple[bool, bool]] = {
     "both": (True, True),
@@ -46,7 +47,7 @@ class VariantSummary:
         return self.falls / self.trials
 
 
-def _run(args: tuple[GaitParams, TrialSettings, int]) -> TrialOutcome:
+def _run(args: tuple[GaitParams, TrialDefinition, int]) -> TrialOutcome:
     return run_trial(*args)
 
 
@@ -71,7 +72,7 @@ def run_ablation(
     params: GaitParams,
     seeds: range,
     *,
-    settings: TrialSettings = TrialSettings(),
+    settings: TrialDefinition = TrialDefinition(),
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> tuple[list[VariantSummary], dict[str, list[TrialOutcome]]]:

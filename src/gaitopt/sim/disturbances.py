@@ -1,25 +1,9 @@
-"""Seeded, physically motivated disturbances: what makes the fitness a random variable.
+"""Seeded disturbances: what makes the fitness a random variable.
 
-Each trial draws one :class:`TrialDisturbances` from its seed. The sizes, and why:
-
-- Gyro noise: the ADXRS150/300's rate noise density is about 0.05 deg/s/sqrt(Hz);
-  over Jupp's ~40 Hz bandwidth that is 0.3 deg/s RMS, and a servo robot's frame
-  vibrates: we use 0.6 deg/s (0.01 rad/s) white noise per reading, then saturate.
-- FSR noise: hobby FSRs under a heel are noisy and nonlinear; 0.3 N white noise per
-  reading on each sensor (the robot weighs 22 N).
-- Servo gain spread: RC servos of one type differ in their position loop's
-  stiffness; each servo's kp is scaled by a factor uniform in [0.85, 1.15].
-- Servo zero offsets: horn calibration is good to about a spline tooth; each
-  servo's zero is off by a normal with 0.5 deg standard deviation.
-- Backlash is in the model itself (``ServoSpec.backlash_rad``), not drawn.
-- Carpet: friction coefficient uniform in [0.65, 0.95] (carpet on carbon soles);
-  contact stiffness: the contact time constant uniform in [4, 10] ms (a carpet
-  gives a little); unevenness: the floor under the trial is tilted by up to 0.6 deg
-  in a random direction (a field laid on an uneven hall floor), simulated as gravity
-  tilted against a level floor (see :func:`apply_to_model`).
-- Pushes: contact with a safety lace, cables, the air: horizontal pushes on the
-  trunk at random times (on average one every 4 s), each of a random direction,
-  uniform magnitude up to 1.5 N (7% of the robot's weight) for 0.1 s.
+Each trial draws one :class:`TrialDisturbances` from its seed, within the sizes of
+its world (:class:`gaitopt.definition.world.World`, where each size has its reason),
+and this module applies the draw to the simulated robot. Backlash is in the model
+itself (the servos' ``backlash_rad``), not drawn.
 """
 
 from __future__ import annotations
@@ -29,50 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitopt.sim.jupp import LEGACY_PHYSICS_STEPS_PER_TICK
+from gaitopt.definition.world import World
+from gaitopt.physics import LEGACY_PHYSICS_STEPS_PER_TICK
 from gaitopt.sim.robot import SimRobot
-
-
-@dataclass(frozen=True)
-class DisturbanceSettings:
-    """Sizes of the random disturbances (see the module docstring for the reasons)."""
-
-    gyro_noise_radps: float = 0.01
-    fsr_noise_n: float = 0.3
-    servo_gain_spread: float = 0.15
-    servo_offset_std_rad: float = math.radians(0.5)
-    friction_range: tuple[float, float] = (0.65, 0.95)
-    contact_timeconst_range_s: tuple[float, float] = (0.004, 0.010)
-    floor_tilt_max_rad: float = math.radians(0.6)
-    push_rate_hz: float = 0.25
-    push_force_max_n: float = 1.5
-    push_duration_s: float = 0.1
-
-    def scaled(self, factor: float) -> DisturbanceSettings:
-        """All sizes times ``factor`` (0 switches every disturbance off)."""
-        lo_f, hi_f = self.friction_range
-        mid_f = 0.5 * (lo_f + hi_f)
-        lo_t, hi_t = self.contact_timeconst_range_s
-        mid_t = 0.5 * (lo_t + hi_t)
-        return DisturbanceSettings(
-            gyro_noise_radps=self.gyro_noise_radps * factor,
-            fsr_noise_n=self.fsr_noise_n * factor,
-            servo_gain_spread=self.servo_gain_spread * factor,
-            servo_offset_std_rad=self.servo_offset_std_rad * factor,
-            friction_range=(mid_f - (mid_f - lo_f) * factor, mid_f + (hi_f - mid_f) * factor),
-            contact_timeconst_range_s=(
-                mid_t - (mid_t - lo_t) * factor,
-                mid_t + (hi_t - mid_t) * factor,
-            ),
-            floor_tilt_max_rad=self.floor_tilt_max_rad * factor,
-            push_rate_hz=self.push_rate_hz * (1.0 if factor > 0 else 0.0),
-            push_force_max_n=self.push_force_max_n * factor,
-            push_duration_s=self.push_duration_s,
-        )
-
-
-NONE = DisturbanceSettings().scaled(0.0)
-"""No disturbances: a deterministic trial whatever the seed."""
 
 
 @dataclass(frozen=True)
@@ -98,7 +41,7 @@ class TrialDisturbances:
 
 
 def sample(
-    settings: DisturbanceSettings, n_servos: int, duration_s: float, rng: np.random.Generator
+    settings: World, n_servos: int, duration_s: float, rng: np.random.Generator
 ) -> TrialDisturbances:
     """Draw one trial's disturbances (the noise of each reading is drawn in the loop)."""
     s = settings
@@ -128,9 +71,9 @@ def apply_to_model(robot: SimRobot, dist: TrialDisturbances) -> None:
     physics. A tilted floor under vertical gravity is a level floor under tilted
     gravity, so the gravity vector is turned instead, by the drawn tilt about the
     drawn horizontal axis (the world x-y plane stays the floor's, 0.6 deg from
-    horizontal at most). The legacy model (``jupp.LEGACY_PHYSICS_STEPS_PER_TICK``
-    steps per tick, runs stored before issue 11) keeps its rotated floor geom, which
-    MuJoCo ignored: its trials stay bit-identical to those stored, without a tilt.
+    horizontal at most). The legacy model (``LEGACY_PHYSICS_STEPS_PER_TICK`` steps per
+    tick, runs stored before the timestep was a setting) keeps its rotated floor geom,
+    which MuJoCo ignored: its trials stay bit-identical to those stored, without a tilt.
     """
     m = robot.model
     kp = robot.nominal_gain * dist.gain_scale

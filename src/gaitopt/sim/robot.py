@@ -14,9 +14,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from gaitopt import physics
 from gaitopt.gait.engine import Sensors
 from gaitopt.gait.scalar import clamp
-from gaitopt.sim import jupp
+from gaitopt.robots import describe
+from gaitopt.robots.description import SIDES, RobotDescription
 
 
 @dataclass(frozen=True)
@@ -29,38 +31,44 @@ class SensorAddresses:
 
 
 class SimRobot:
-    """One Jupp model and its state, reusable across trials (see :meth:`reset`).
+    """One robot's model and state, reusable across trials (see :meth:`reset`).
+
+    Everything it knows of the robot comes from its description: the MJCF, the
+    actuators in the gait engine's order, the names of sensors, bodies and geoms.
 
     Attributes:
+        description: the robot (default: Jupp as built).
         model, data: the MuJoCo model and data.
-        actuator_names: the 19 servos, in the order of the gait engine's targets.
+        actuator_names: the servos, in the order of the gait engine's targets.
     """
 
     def __init__(
         self,
-        spec: jupp.JuppSpec = jupp.JuppSpec(),
-        steps_per_tick: int = jupp.PHYSICS_STEPS_PER_TICK,
+        description: RobotDescription | None = None,
+        steps_per_tick: int = physics.PHYSICS_STEPS_PER_TICK,
     ) -> None:
-        self.spec = spec
-        self.model = mujoco.MjModel.from_xml_string(jupp.build_mjcf(spec, steps_per_tick))
+        robot = description if description is not None else describe()
+        self.description = robot
+        self.model = mujoco.MjModel.from_xml_string(robot.mjcf(steps_per_tick))
         self.data = mujoco.MjData(self.model)
-        self.actuator_names = jupp.actuated_joint_names()
+        self.actuator_names = robot.actuator_names
         m = self.model
         for i, name in enumerate(self.actuator_names):
             if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name) != i:
                 raise RuntimeError(f"actuator {name!r} is not at index {i} in the model")
         self.joint_qpos = np.array([m.joint(n).qposadr[0] for n in self.actuator_names])
         self.sensors = SensorAddresses(
-            gyro=self._sensor_slice(jupp.GYRO_SENSOR),
-            fsr_left=tuple(m.sensor(n).adr[0] for n in jupp.fsr_names("left")),
-            fsr_right=tuple(m.sensor(n).adr[0] for n in jupp.fsr_names("right")),
+            gyro=self._sensor_slice(robot.gyro_sensor),
+            fsr_left=tuple(m.sensor(n).adr[0] for n in robot.fsr_sensors["left"]),
+            fsr_right=tuple(m.sensor(n).adr[0] for n in robot.fsr_sensors["right"]),
         )
-        self.torso_id = m.body(jupp.TRUNK_BODY).id
-        self.pelvis_id = m.body(jupp.PELVIS_BODY).id
-        self.root_qpos = m.joint("root").qposadr[0]
-        self.root_dof = m.joint("root").dofadr[0]
-        self.floor_geom = m.geom("floor").id
-        self.sole_geoms = (m.geom("sole_left").id, m.geom("sole_right").id)
+        self.torso_id = m.body(robot.trunk_body).id
+        self.pelvis_id = m.body(robot.pelvis_body).id
+        self.root_qpos = m.joint(robot.root_joint).qposadr[0]
+        self.root_dof = m.joint(robot.root_joint).dofadr[0]
+        self.floor_geom = m.geom(robot.floor_geom).id
+        self.sole_geoms = tuple(m.geom(robot.sole_geoms[side]).id for side in SIDES)
+        self.sole_sites = tuple(m.site(robot.sole_sites[side]).id for side in SIDES)
         # nominal values, restored before every trial's randomisation
         self.nominal_gain = m.actuator_gainprm[:, 0].copy()
         self.nominal_bias = m.actuator_biasprm[:, :3].copy()
@@ -96,17 +104,17 @@ class SimRobot:
     def set_steps_per_tick(self, steps_per_tick: int) -> None:
         """Simulate ``steps_per_tick`` physics steps per control tick from now on.
 
-        The timestep becomes ``jupp.physics_timestep_s(steps_per_tick)``; nothing else
+        The timestep becomes ``description.physics_timestep_s(steps_per_tick)``; nothing else
         of the compiled model depends on it, so this is the model compiled with that
         timestep, step for step (a test checks it).
         """
-        top = jupp.MAX_PHYSICS_STEPS_PER_TICK
+        top = physics.MAX_PHYSICS_STEPS_PER_TICK
         if isinstance(steps_per_tick, bool) or not isinstance(steps_per_tick, int | np.integer):
             raise ValueError(f"physics_steps_per_tick must be an integer, not {steps_per_tick!r}")
         if not 1 <= steps_per_tick <= top:
             raise ValueError(f"physics_steps_per_tick must be in [1, {top}], not {steps_per_tick}")
         self.steps_per_tick = int(steps_per_tick)
-        self.model.opt.timestep = jupp.physics_timestep_s(self.steps_per_tick)
+        self.model.opt.timestep = self.description.physics_timestep_s(self.steps_per_tick)
 
     @property
     def control_dt_s(self) -> float:
@@ -125,7 +133,7 @@ class SimRobot:
         d.qpos[self.joint_qpos] = targets
         d.ctrl[:] = targets
         mujoco.mj_kinematics(m, d)
-        sole_z = min(d.site_xpos[m.site(f"sole_centre_{s}").id][2] for s in jupp.SIDES)
+        sole_z = min(d.site_xpos[site][2] for site in self.sole_sites)
         d.qpos[self.root_qpos + 2] += ground_height_m - sole_z + 1e-4
         mujoco.mj_forward(m, d)
 

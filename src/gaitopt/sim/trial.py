@@ -1,10 +1,11 @@
-"""One walking trial (Sec. VI, VIII): a pure function of (parameters, settings, seed).
+"""One walking trial (Sec. VI, VIII): a pure function of (parameters, definition, seed).
 
-The robot starts standing, fades its gait in, and walks until its trunk is
-``d_exp`` away from where it started in the horizontal plane (any direction, as the
-paper's simulation counts), until it falls (trunk tilted more than
-``fall_tilt_rad`` or the pelvis below ``fall_height_fraction`` of its standing
-height), or until ``time_limit_s``.
+The robot of the definition starts standing, fades its gait in, and walks until its
+trunk is ``d_exp`` away from where it started in the horizontal plane (any
+direction, as the paper's simulation counts), until it falls (trunk tilted more
+than ``fall_tilt_rad`` or the pelvis below ``fall_height_fraction`` of its standing
+height), or until ``time_limit_s``. The walk is what happened; the definition's
+objective scores it (:func:`run_trial` does both for a one-walk objective).
 """
 
 from __future__ import annotations
@@ -19,47 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.fitness import V_MAX_MPS, fitness
+from gaitopt.definition.robot import RobotChoice
+from gaitopt.definition.trial import TrialDefinition
 from gaitopt.gait.engine import EngineConstants, FeedbackSwitches, GaitEngine, Sensors
 from gaitopt.gait.scalar import at_least, clamp
 from gaitopt.params import GaitParams
 from gaitopt.sim import disturbances as dist
-from gaitopt.sim import jupp
 from gaitopt.sim.robot import SimRobot
 
-
-@dataclass(frozen=True)
-class TrialSettings:
-    """What a trial is, apart from the gait parameters and the seed.
-
-    Attributes:
-        d_exp_m: the experimental distance (4.5 m in the paper's simulation).
-        time_limit_s: a trial that has neither reached d_exp nor fallen ends here.
-        gyro_feedback, phase_reset: Sec. V's mechanisms on or off.
-        disturbances: sizes of the random disturbances; ``disturbances.NONE`` for none.
-        v_max_mps: the fitness's normalising speed.
-        fall_tilt_rad, fall_height_fraction: what counts as a fall.
-        top_speed_window_s: window over which the top (steady) speed is measured.
-        engine: the gait engine's fixed settings.
-        physics_steps_per_tick: MuJoCo steps per 83 Hz control tick (3: a 4.016 ms
-            timestep; 6 gives the 2.008 ms model of runs stored before this setting
-            existed). See docs/robot.md for how the default was chosen.
-    """
-
-    d_exp_m: float = 4.5
-    time_limit_s: float = 60.0
-    gyro_feedback: bool = True
-    phase_reset: bool = True
-    disturbances: dist.DisturbanceSettings = field(default_factory=dist.DisturbanceSettings)
-    v_max_mps: float = V_MAX_MPS
-    fall_tilt_rad: float = 1.0
-    fall_height_fraction: float = 0.6
-    top_speed_window_s: float = 2.0
-    engine: EngineConstants = field(default_factory=EngineConstants)
-    physics_steps_per_tick: int = jupp.PHYSICS_STEPS_PER_TICK
-
-    def as_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+__all__ = ["TrialDefinition", "TrialOutcome", "TrialTrace", "run_trial", "shared_robot"]
 
 
 @dataclass(frozen=True)
@@ -75,7 +44,7 @@ class TrialOutcome:
             "invalid" (bad parameters; nothing was simulated).
         speed_mps: distance_m / time_s, the whole trial averaged, start-up included.
         top_speed_mps: the highest average speed over any ``top_speed_window_s``.
-        fitness: Sec. VI's f(d, v).
+        fitness: the definition's objective's score of this walk (Sec. VI's f(d, v)).
         seed: the trial's seed.
         wall_s: wall-clock time the trial took (not part of the result proper).
         message: detail for "invalid" and "unstable".
@@ -97,15 +66,23 @@ class TrialOutcome:
         return dataclasses.asdict(self)
 
 
-_ROBOT: SimRobot | None = None
+_ROBOTS: dict[RobotChoice, SimRobot] = {}
+_MAX_SHARED_ROBOTS = 8
+"""Compiled robots kept per process (a robust objective walks a family of robots)."""
 
 
-def shared_robot() -> SimRobot:
-    """This process's robot: the model is compiled once and reused by every trial."""
-    global _ROBOT
-    if _ROBOT is None:
-        _ROBOT = SimRobot()
-    return _ROBOT
+def shared_robot(choice: RobotChoice = RobotChoice()) -> SimRobot:
+    """This process's robot of ``choice``: compiled once and reused by every trial.
+
+    Raises:
+        ValueError: the choice names no robot or a bad override.
+    """
+    robot = _ROBOTS.get(choice)
+    if robot is None:
+        if len(_ROBOTS) >= _MAX_SHARED_ROBOTS:
+            _ROBOTS.pop(next(iter(_ROBOTS)))
+        robot = _ROBOTS[choice] = SimRobot(choice.description())
+    return robot
 
 
 @dataclass
@@ -126,49 +103,80 @@ class TrialTrace:
 
 def run_trial(
     params: GaitParams,
-    settings: TrialSettings = TrialSettings(),
+    settings: TrialDefinition = TrialDefinition(),
     seed: int = 0,
     *,
     trace: TrialTrace | None = None,
     robot: SimRobot | None = None,
     on_tick: Callable[[SimRobot, float], None] | None = None,
+    engine_constants: EngineConstants = EngineConstants(),
 ) -> TrialOutcome:
-    """Simulate one trial. Never raises for bad parameters or dynamics: see ``reason``.
+    """Walk once and score the walk. Never raises for bad parameters or dynamics:
+    see ``reason``.
 
     Args:
         params: all 13 gait parameters in physical units.
-        settings: the trial's definition.
+        settings: the trial's definition (robot, world, objective, limits).
         seed: seeds every random draw of the trial; same seed, same outcome, bit
             for bit.
         trace: if given, filled with per-tick records.
-        robot: the robot to use (default: this process's shared one).
+        robot: the simulated robot to use (default: this process's shared robot of
+            the definition's choice).
         on_tick: if given, called as ``on_tick(robot, t_s)`` after every control tick
             (after the physics steps and the sensor read, before the end checks), e.g.
             to render a video frame; it must not change the robot's state.
+        engine_constants: the gait engine's fixed settings.
     """
+    walk = simulate_walk(
+        params,
+        settings,
+        seed,
+        trace=trace,
+        robot=robot,
+        on_tick=on_tick,
+        engine_constants=engine_constants,
+    )
+    if walk.reason == "invalid":
+        return walk
+    return dataclasses.replace(walk, fitness=settings.score((walk,)))
+
+
+def simulate_walk(
+    params: GaitParams,
+    settings: TrialDefinition = TrialDefinition(),
+    seed: int = 0,
+    *,
+    trace: TrialTrace | None = None,
+    robot: SimRobot | None = None,
+    on_tick: Callable[[SimRobot, float], None] | None = None,
+    engine_constants: EngineConstants = EngineConstants(),
+) -> TrialOutcome:
+    """What happens when the robot walks once: the outcome with ``fitness`` 0 (the
+    objective scores it: :meth:`TrialDefinition.score`). Arguments as :func:`run_trial`."""
     wall_start = time.perf_counter()
     try:
         params.validate()
     except ValueError as err:
         return _failed(seed, "invalid", str(err))
-    robot = robot or shared_robot()
     try:
+        robot = robot or shared_robot(settings.robot)
         robot.set_steps_per_tick(settings.physics_steps_per_tick)
     except (TypeError, ValueError) as err:
         return _failed(seed, "invalid", str(err))
     rng = np.random.default_rng(seed)
+    world = settings.world
     n_servos = len(robot.actuator_names)
-    draw = dist.sample(settings.disturbances, n_servos, settings.time_limit_s, rng)
+    draw = dist.sample(world, n_servos, settings.time_limit_s, rng)
     dt = robot.control_dt_s
     n_ticks = int(math.ceil(settings.time_limit_s / dt))
     noise = rng.standard_normal((n_ticks, 4))
-    noise[:, :2] *= settings.disturbances.gyro_noise_radps
-    noise[:, 2:] *= settings.disturbances.fsr_noise_n * math.sqrt(2.0)  # sum of two FSRs
-    gyro_limit = robot.spec.gyro_range_radps
+    noise[:, :2] *= world.gyro_noise_radps
+    noise[:, 2:] *= world.fsr_noise_n * math.sqrt(2.0)  # sum of two FSRs
+    gyro_limit = robot.description.gyro_range_radps
 
     engine = GaitEngine(
         params,
-        constants=settings.engine,
+        constants=engine_constants,
         feedback=FeedbackSwitches(gyro=settings.gyro_feedback, phase_reset=settings.phase_reset),
     )
     dist.apply_to_model(robot, draw)
@@ -254,7 +262,7 @@ def run_trial(
         reason=reason,
         speed_mps=distance / time_s,
         top_speed_mps=top_speed(xs, ys, window_ticks, settings.top_speed_window_s),
-        fitness=fitness(distance, time_s, settings.d_exp_m, settings.v_max_mps),
+        fitness=0.0,
         seed=seed,
         wall_s=time.perf_counter() - wall_start,
     )
