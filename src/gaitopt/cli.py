@@ -22,6 +22,7 @@ from gaitopt.experiments import cli as experiments_cli
 from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
 from gaitopt.report import cli as report_cli
+from gaitopt.stress import cli as stress_cli
 
 if TYPE_CHECKING:
     from gaitopt.definition.trial import TrialDefinition
@@ -408,6 +409,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=_cmd_bench)
 
     # one `optimize`: synthetic problems with --problem (optim), else a configuration
+    stress_cli.add_parser(sub)
     optimize = optim_cli.add_parser(sub)
     experiments_cli.extend_optimize(optimize)
     experiments_cli.register(sub)

@@ -1,0 +1,206 @@
+"""``gaitopt stress``: walk gaits over a ladder of robots and worlds (argument wiring).
+
+    gaitopt stress                                   # the hand-tuned gait, the default ladder
+    gaitopt stress --set psi=1.8 --set a_swing=0.12  # ... against the hand-tuned gait
+    gaitopt stress --run race-cma --db study.sqlite  # each episode's recommendation
+    gaitopt stress --gaits gaits.json --family family.toml --seeds 20 --json
+
+Every gait walks every condition with the same seeds (a paired comparison). Per
+condition: falls with Wilson's 95 % interval and the median average speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from gaitopt import limits
+from gaitopt.argtypes import EXIT_USAGE, fail, ranged
+from gaitopt.argtypes import seed as seed_type
+
+DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``stress`` on the top-level ``gaitopt`` subparsers."""
+    p = subparsers.add_parser(
+        "stress",
+        help="walk gaits over pushes, robot variants and floors: falls and speed per condition",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a gait: the hand-tuned one with these values (physical units)",
+    )
+    p.add_argument(
+        "--gaits",
+        type=Path,
+        metavar="FILE.json",
+        help='named gaits: {"NAME": {"psi": 1.8, ...}, ...}',
+    )
+    p.add_argument(
+        "--run",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="a stored run: its optimiser's recommendation of each finished episode",
+    )
+    p.add_argument(
+        "--episode",
+        type=ranged(limits.EPISODES),
+        metavar="N",
+        help="with --run: only episode N (from 1)",
+    )
+    p.add_argument(
+        "--at",
+        type=ranged(limits.TRIALS),
+        metavar="N",
+        help="with --run: the recommendation after N trials (default: the budget)",
+    )
+    p.add_argument(
+        "--db",
+        type=Path,
+        default=DEFAULT_DB,
+        help=f"SQLite database of --run (default: {DEFAULT_DB})",
+    )
+    p.add_argument(
+        "--family",
+        type=Path,
+        metavar="FILE.toml",
+        help="conditions of your own (default: the built-in ladder, docs/robustness.md)",
+    )
+    p.add_argument(
+        "--seeds",
+        type=ranged(limits.SEEDS),
+        default=20,
+        help="walks per gait and condition (default 20)",
+    )
+    p.add_argument(
+        "--first-seed",
+        type=seed_type,
+        default=0,
+        help="seeds FIRST .. FIRST+SEEDS-1, the same for every gait (default 0)",
+    )
+    p.add_argument(
+        "--d-exp",
+        type=ranged(limits.D_EXP_M),
+        default=4.5,
+        help="distance of each walk in m (default 4.5, the fitness's)",
+    )
+    p.add_argument(
+        "--workers",
+        type=ranged(limits.WORKERS),
+        default=os.cpu_count() or 1,
+        help="processes (default: every core)",
+    )
+    p.add_argument("--json", action="store_true", help="print the cells as JSON on stdout")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE.png",
+        help="draw falls and speed per condition (the [report] extra)",
+    )
+    p.add_argument(
+        "--no-hand-tuned",
+        action="store_true",
+        help="leave the hand-tuned gait out (it is the speed reference otherwise)",
+    )
+    p.set_defaults(func=stress_command)
+    return p
+
+
+def stress_command(args: argparse.Namespace) -> int:
+    from gaitopt.definition.trial import TrialDefinition
+    from gaitopt.outputs import OutputError, check_file
+    from gaitopt.stress import conditions as cond
+    from gaitopt.stress import gaits as sources
+    from gaitopt.stress.walks import stress, table
+
+    if (args.episode is not None or args.at is not None) and not args.run:
+        return fail("--episode and --at choose among the episodes of --run NAME")
+    try:
+        gaits = [] if args.no_hand_tuned else [sources.hand_tuned()]
+        if args.set:
+            gaits.append(sources.hand_tuned(sources.parse_assignments(args.set)))
+        if args.gaits is not None:
+            gaits += sources.from_json_file(args.gaits)
+        for run in args.run:
+            gaits += sources.recommended(args.db, run, episode=args.episode, at=args.at)
+        if not gaits:
+            return fail("--no-hand-tuned leaves no gait: give --set, --gaits or --run")
+        sources.check_count(gaits)
+        family = cond.load_family(args.family) if args.family else cond.default_ladder()
+        if args.plot is not None:
+            check_file(args.plot, option="--plot", suffixes=(".png", ".svg", ".pdf"))
+            _check_plotting()
+    except (sources.GaitSourceError, cond.FamilyError, OutputError, ImportError) as exc:
+        return fail(str(exc))
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    if seeds.stop - 1 > limits.SEED.high:
+        return fail(f"--first-seed {args.first_seed}: the last seed is above {limits.SEED.high}")
+    base = TrialDefinition(d_exp_m=args.d_exp)
+    total = len(gaits) * len(family) * len(seeds)
+    progress = _progress(total) if sys.stderr.isatty() and not args.json else None
+    try:
+        if args.workers > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(max_workers=args.workers) as pool:
+                cells = stress(gaits, family, seeds, base=base, executor=pool, progress=progress)
+        else:
+            cells = stress(gaits, family, seeds, base=base, progress=progress)
+    except KeyboardInterrupt:
+        print("\ngaitopt: interrupted; nothing was written", file=sys.stderr)
+        return 130
+    if args.plot is not None:
+        from gaitopt.report.stress_plot import draw
+
+        draw(cells, family, args.plot)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "seeds": [seeds.start, seeds.stop - 1],
+                    "d_exp_m": args.d_exp,
+                    "cells": [c.as_dict() for c in cells],
+                },
+                indent=2,
+            )
+        )
+        return 0
+    reference = None if args.no_hand_tuned else sources.HAND_TUNED
+    print(
+        f"{len(gaits)} gaits x {len(family)} conditions x {len(seeds)} seeds "
+        f"({seeds.start}..{seeds.stop - 1}), {args.d_exp:g} m walks; "
+        "falls with Wilson's 95 % interval, median average speed"
+        + (" (x: against the hand-tuned gait)" if reference else "")
+    )
+    print(table(cells, reference))
+    if args.plot is not None:
+        print(f"plot: {args.plot}")
+    return 0
+
+
+def _check_plotting() -> None:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise ImportError("--plot needs matplotlib: pip install -e '.[report]'") from None
+
+
+def _progress(total: int):  # type: ignore[no-untyped-def]
+    def show(done: int, _total: int) -> None:
+        end = "\n" if done == total else ""
+        print(f"\rstress: {done}/{total} walks", end=end, file=sys.stderr, flush=True)
+
+    return show
+
+
+__all__ = ["EXIT_USAGE", "add_parser"]
