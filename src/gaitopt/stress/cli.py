@@ -102,6 +102,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     p.add_argument("--json", action="store_true", help="print the cells as JSON on stdout")
     p.add_argument(
+        "--out",
+        type=Path,
+        metavar="FILE.json",
+        help="also write the cells as JSON to this file (as --json prints them)",
+    )
+    p.add_argument(
         "--plot",
         type=Path,
         metavar="FILE.png",
@@ -140,6 +146,8 @@ def stress_command(args: argparse.Namespace) -> int:
         if args.plot is not None:
             check_file(args.plot, option="--plot", suffixes=(".png", ".svg", ".pdf"))
             _check_plotting()
+        if args.out is not None:
+            check_file(args.out, option="--out", suffixes=(".json",))
     except (sources.GaitSourceError, cond.FamilyError, OutputError, ImportError) as exc:
         return fail(str(exc))
     seeds = range(args.first_seed, args.first_seed + args.seeds)
@@ -147,7 +155,7 @@ def stress_command(args: argparse.Namespace) -> int:
         return fail(f"--first-seed {args.first_seed}: the last seed is above {limits.SEED.high}")
     base = TrialDefinition(d_exp_m=args.d_exp)
     total = len(gaits) * len(family) * len(seeds)
-    progress = _progress(total) if sys.stderr.isatty() and not args.json else None
+    progress = _progress(total, sys.stderr.isatty()) if not args.json else None
     try:
         if args.workers > 1:
             from concurrent.futures import ProcessPoolExecutor
@@ -188,6 +196,15 @@ def stress_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _condition_dict(condition: object) -> dict[str, object]:
+    """A condition as JSON: its name, robot choice and world."""
+    return {
+        "name": condition.name,  # type: ignore[attr-defined]
+        "robot": condition.robot.as_dict(),  # type: ignore[attr-defined]
+        "world": condition.world.as_dict(),  # type: ignore[attr-defined]
+    }
+
+
 def _check_plotting() -> None:
     try:
         import matplotlib  # noqa: F401
@@ -195,10 +212,17 @@ def _check_plotting() -> None:
         raise ImportError("--plot needs matplotlib: pip install -e '.[report]'") from None
 
 
-def _progress(total: int):  # type: ignore[no-untyped-def]
+def _progress(total: int, terminal: bool):  # type: ignore[no-untyped-def]
+    """``stress: done/total walks`` on stderr: one line kept up to date on a terminal,
+    a line per tenth of the work into a file."""
+    step = max(1, total // 10)
+
     def show(done: int, _total: int) -> None:
-        end = "\n" if done == total else ""
-        print(f"\rstress: {done}/{total} walks", end=end, file=sys.stderr, flush=True)
+        if terminal:
+            end = "\n" if done == total else ""
+            print(f"\rstress: {done}/{total} walks", end=end, file=sys.stderr, flush=True)
+        elif done % step == 0 or done == total:
+            print(f"stress: {done}/{total} walks", file=sys.stderr, flush=True)
 
     return show
 
