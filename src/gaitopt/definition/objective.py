@@ -30,10 +30,15 @@ class WalkResult(Protocol):
 
 
 class Objective(Protocol):
-    """Scores the walks of one evaluation."""
+    """Plans the walks of one evaluation and scores them."""
 
     walks: int
     """Walks per evaluation."""
+
+    def plan(self, definition: Any, seed: int) -> list[tuple[Any, int]]:
+        """The (trial definition, seed) of each walk of the evaluation ``seed`` of a
+        gait under ``definition``: a pure function of them."""
+        ...
 
     def score(self, walks: Sequence[WalkResult], d_exp_m: float) -> float: ...
 
@@ -49,6 +54,9 @@ class WalkFitness:
     v_max_mps: float = V_MAX_MPS
     walks: int = 1
 
+    def plan(self, definition: Any, seed: int) -> list[tuple[Any, int]]:
+        return [(definition, seed)]
+
     def score(self, walks: Sequence[WalkResult], d_exp_m: float) -> float:
         (walk,) = walks
         if walk.reason in NO_WALK_REASONS or walk.time_s <= 0.0:
@@ -56,13 +64,49 @@ class WalkFitness:
         return fitness(walk.distance_m, walk.time_s, d_exp_m, self.v_max_mps)
 
 
-def _walk(settings: Mapping[str, Scalar]) -> WalkFitness:
+@dataclass(frozen=True)
+class RobustWalk(WalkFitness):
+    """Sec. VI's f(d, v) of one walk on a robot and in a world drawn from a family.
+
+    Domain randomisation: every evaluation walks a robot and a world drawn from the
+    family (``gaitopt.definition.family``) by the evaluation's seed, over the
+    definition's own robot and world, so the search is paid for gaits that work
+    across the family, not on the edge of one model. One walk per evaluation: the
+    budget is the same as the paper objective's.
+
+    Attributes:
+        family: a family of ``gaitopt.definition.family.FAMILIES``.
+    """
+
+    family: str = "carry-over"
+
+    def plan(self, definition: Any, seed: int) -> list[tuple[Any, int]]:
+        from gaitopt.definition.family import FAMILIES
+
+        robot, world = FAMILIES[self.family].draw(definition.robot, definition.world, seed)
+        return [(definition.replace(robot=robot, world=world), seed)]
+
+
+def _v_max(settings: Mapping[str, Scalar]) -> float:
     v_max = settings.get("v_max_mps", V_MAX_MPS)
     if isinstance(v_max, bool) or not isinstance(v_max, int | float):
         raise ValueError(f"v_max_mps must be a number, got {v_max!r}")
     if not math.isfinite(v_max) or not 0.0 < v_max <= 10.0:
         raise ValueError(f"v_max_mps must be in (0, 10] m/s, got {v_max!r}")
-    return WalkFitness(float(v_max))
+    return float(v_max)
+
+
+def _walk(settings: Mapping[str, Scalar]) -> WalkFitness:
+    return WalkFitness(_v_max(settings))
+
+
+def _robust(settings: Mapping[str, Scalar]) -> RobustWalk:
+    from gaitopt.definition.family import FAMILIES
+
+    family = settings.get("family", "carry-over")
+    if family not in FAMILIES:
+        raise ValueError(f"unknown family {family!r}; known: {', '.join(FAMILIES)}")
+    return RobustWalk(_v_max(settings), family=str(family))
 
 
 @dataclass(frozen=True)
@@ -76,6 +120,11 @@ class ObjectiveEntry:
 
 OBJECTIVES: dict[str, ObjectiveEntry] = {
     "walk": ObjectiveEntry(_walk, ("v_max_mps",), "Sec. VI's fitness of one walk, f(d, v)"),
+    "robust": ObjectiveEntry(
+        _robust,
+        ("family", "v_max_mps"),
+        "f(d, v) of one walk on a robot and in a world drawn from a family (domain randomisation)",
+    ),
 }
 """Every objective by name."""
 

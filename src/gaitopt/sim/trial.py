@@ -5,7 +5,8 @@ trunk is ``d_exp`` away from where it started in the horizontal plane (any
 direction, as the paper's simulation counts), until it falls (trunk tilted more
 than ``fall_tilt_rad`` or the pelvis below ``fall_height_fraction`` of its standing
 height), or until ``time_limit_s``. The walk is what happened; the definition's
-objective scores it (:func:`run_trial` does both for a one-walk objective).
+objective plans it (a robust objective draws its robot and world from the seed) and
+scores it: :func:`run_trial` does all three.
 """
 
 from __future__ import annotations
@@ -121,16 +122,25 @@ def run_trial(
             for bit.
         trace: if given, filled with per-tick records.
         robot: the simulated robot to use (default: this process's shared robot of
-            the definition's choice).
+            the definition's choice; also where the objective draws another robot).
         on_tick: if given, called as ``on_tick(robot, t_s)`` after every control tick
             (after the physics steps and the sensor read, before the end checks), e.g.
             to render a video frame; it must not change the robot's state.
         engine_constants: the gait engine's fixed settings.
     """
+    try:
+        planned = settings.scorer.plan(settings, seed)
+    except ValueError as err:
+        return _failed(seed, "invalid", f"objective: {err}")
+    (walk_definition, walk_seed), *more = planned
+    if more:
+        raise NotImplementedError("objectives of several walks per evaluation")
+    if robot is not None and walk_definition.robot != settings.robot:
+        robot = None  # the objective drew another robot: its own shared model walks
     walk = simulate_walk(
         params,
-        settings,
-        seed,
+        walk_definition,
+        walk_seed,
         trace=trace,
         robot=robot,
         on_tick=on_tick,
