@@ -62,7 +62,9 @@ def test_walk_bad_input_is_one_line_and_exit_2(bad):
 def test_params_lists_all_thirteen(capsys):
     assert main(["params", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert len(rows) == 13
+    assert sum(r["table_i"] for r in rows) == 13
+    beyond = [r["name"] for r in rows if not r["table_i"]]
+    assert beyond == ["k_step_p", "k_step_r"]  # the step adjustment's gains, after Table I
     psi = next(r for r in rows if r["name"] == "psi")
     assert psi["unit"] == "Hz" and "P1" in psi["sets"] and psi["low"] < psi["default"] < psi["high"]
 

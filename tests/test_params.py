@@ -18,7 +18,10 @@ from gaitopt.params import (
 
 
 def test_thirteen_parameters_with_sane_ranges():
-    assert len(PARAMETERS) == 13
+    from gaitopt.params import TABLE_I
+
+    assert len(TABLE_I) == 13  # Table I's; the others are gaitopt's own, off by default
+    assert all(p.extension and p.default == 0.0 for p in PARAMETERS if p not in TABLE_I)
     for p in PARAMETERS:
         assert p.low < p.high
         assert p.low <= p.default <= p.high, p.name

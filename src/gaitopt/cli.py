@@ -79,6 +79,7 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
         time_limit_s=args.time_limit,
         gyro_feedback=not args.no_gyro,
         phase_reset=not args.no_phase_reset,
+        step_feedback=args.step_feedback,
         world=world.NONE if args.no_disturbances else world.NOMINAL,
         physics_steps_per_tick=args.physics_steps_per_tick,
     )
@@ -164,7 +165,7 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
 
     from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim.ablation import format_table, run_ablation
+    from gaitopt.sim.ablation import STEP_VARIANTS, VARIANTS, format_table, run_ablation
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
@@ -177,6 +178,7 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
             settings=TrialDefinition(physics_steps_per_tick=args.physics_steps_per_tick),
             executor=pool,
             progress=None if args.json else _progress_printer("ablation"),
+            variants=STEP_VARIANTS if args.step else VARIANTS,
         )
     if args.json:
         print(json.dumps([s.__dict__ for s in summaries]))
@@ -222,6 +224,7 @@ def _cmd_params(args: argparse.Namespace) -> int:
                 "high": p.high,
                 "default": p.default,
                 "sets": sets,
+                "table_i": not p.extension,
                 "description": p.description,
             }
         )
@@ -306,6 +309,11 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--no-gyro", action="store_true", help="switch the gyro feedback off")
     walk.add_argument("--no-phase-reset", action="store_true", help="switch the phase reset off")
     walk.add_argument(
+        "--step-feedback",
+        action="store_true",
+        help="switch the step adjustment on (beyond Sec. V; gains k_step_p, k_step_r)",
+    )
+    walk.add_argument(
         "--no-disturbances", action="store_true", help="no noise, pushes or spread: deterministic"
     )
     walk.add_argument(
@@ -345,6 +353,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="worker processes (default: every core)",
     )
     ablation.add_argument("--json", action="store_true", help="print the table as JSON")
+    ablation.add_argument(
+        "--step",
+        action="store_true",
+        help="ablate the step adjustment too (give its gains: --set k_step_p=... "
+        "--set k_step_r=...)",
+    )
     _add_physics_option(ablation)
     ablation.set_defaults(func=_cmd_ablation)
 

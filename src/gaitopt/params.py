@@ -1,5 +1,11 @@
 """Table I: the 13 optimised gait parameters, their ranges, defaults and sets.
 
+Two more, beyond the paper (``extension``): the gains of the step adjustment, a
+feedback beyond Sec. V (:mod:`gaitopt.gait.feedback`); 0 by default, so the
+hand-tuned gait and every gait of Table I's 13 walk as before. A gait's dict
+(:meth:`GaitParams.as_dict`) lists them only where they are set, so that every gait
+stored before they existed is the same dict.
+
 Every parameter has a physical range, unit and hand-tuned default. Optimisers see
 only the parameters of a :class:`ParameterSet`, each mapped linearly from its
 range to [0, 1]. Ranges follow Table II where it fits our simulated robot and are
@@ -28,6 +34,7 @@ class Parameter:
         default: the hand-tuned value.
         real_robot: starred in Table I (optimised on the real robot, Sec. IX).
         description: what it does.
+        extension: not in Table I: gaitopt's own, 0 (off) by default.
     """
 
     name: str
@@ -38,6 +45,7 @@ class Parameter:
     default: float
     real_robot: bool
     description: str
+    extension: bool = False
 
     def to_unit(self, value: float) -> float:
         """Physical value -> [0, 1]."""
@@ -190,7 +198,37 @@ PARAMETERS: tuple[Parameter, ...] = (
         False,
         "transition time over which a phase reset is faded in",
     ),
+    # Beyond Sec. V: the step adjustment (gaitopt.gait.feedback.StepAdjustment). A
+    # stumble tips the trunk at about 0.5 rad/s; 0.3 s then moves the swing foot by
+    # 0.15 rad of leg angle, about the hand-tuned swing's amplitude.
+    Parameter(
+        "k_step_p",
+        "K_Step^p",
+        "s",
+        0.0,
+        0.3,
+        0.0,
+        False,
+        "step adjustment, sagittal: swing leg forwards (rad) per filtered trunk pitch "
+        "rate forwards (rad/s); not in Table I",
+        extension=True,
+    ),
+    Parameter(
+        "k_step_r",
+        "K_Step^r",
+        "s",
+        0.0,
+        0.2,
+        0.0,
+        False,
+        "step adjustment, lateral: swing leg outwards (rad) per filtered trunk roll rate "
+        "towards it (rad/s); not in Table I",
+        extension=True,
+    ),
 )
+
+TABLE_I: tuple[Parameter, ...] = tuple(p for p in PARAMETERS if not p.extension)
+"""The paper's 13."""
 
 PARAMETER_BY_NAME: dict[str, Parameter] = {p.name: p for p in PARAMETERS}
 
@@ -218,7 +256,8 @@ def lookup(name: str) -> Parameter:
 
 @dataclass(frozen=True)
 class GaitParams:
-    """All 13 parameters of Table I in physical units (see :data:`PARAMETERS`)."""
+    """All 13 parameters of Table I in physical units, and the step adjustment's two
+    gains (0: off; see :data:`PARAMETERS`)."""
 
     psi: float
     a_swing: float
@@ -233,11 +272,20 @@ class GaitParams:
     k_p: float
     phi_reset: float
     t_trans: float
+    k_step_p: float = 0.0
+    k_step_r: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
-        """Every parameter by name, in Table I's order (``dataclasses.asdict`` without
-        its deep copy: the values are floats; it is called for every stored trial)."""
-        return {name: getattr(self, name) for name in _FIELD_NAMES}
+        """Every parameter of Table I by name, in its order, then the gains beyond it
+        that are set (not 0): a gait of Table I's 13 is the dict it always was.
+        (``dataclasses.asdict`` without its deep copy: it is called for every stored
+        trial.)"""
+        out = {name: getattr(self, name) for name in _TABLE_I_NAMES}
+        for name in _EXTENSION_NAMES:
+            value = getattr(self, name)
+            if value != 0.0:
+                out[name] = value
+        return out
 
     def replace(self, **changes: float) -> GaitParams:
         return dataclasses.replace(self, **changes)
@@ -260,6 +308,8 @@ def check_value(param: Parameter, value: float) -> None:
 
 
 _FIELD_NAMES = tuple(f.name for f in dataclasses.fields(GaitParams))
+_TABLE_I_NAMES = tuple(p.name for p in TABLE_I)
+_EXTENSION_NAMES = tuple(p.name for p in PARAMETERS if p.extension)
 
 DEFAULTS = GaitParams(**{p.name: p.default for p in PARAMETERS})
 """The hand-tuned gait."""
@@ -341,7 +391,8 @@ P1 = ParameterSet(
 REAL = ParameterSet("real", tuple(p.name for p in PARAMETERS if p.real_robot))
 """The starred parameters of Table I, optimised on the real robot (Sec. IX)."""
 
-ALL = ParameterSet("all", tuple(p.name for p in PARAMETERS))
+ALL = ParameterSet("all", tuple(p.name for p in TABLE_I))
+"""Table I's 13 (the step adjustment's gains are added by name: ``add = [...]``)."""
 
 PARAMETER_SETS: dict[str, ParameterSet] = {s.name: s for s in (P1, REAL, ALL)}
 

@@ -17,6 +17,7 @@ def test_builtin_groups_are_the_papers():
         "peers",
         "confirm",
         "tuning",
+        "robust",
     }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
@@ -234,3 +235,22 @@ def test_the_command_line_chooses_the_physics_model_as_another_run():
     assert legacy.trial.physics_steps_per_tick == 6
     assert cfg.run_name(legacy, base) == "pgrl2[physics_steps_per_tick=6]"
     assert cfg.run_name(base.with_overrides(physics_steps_per_tick=3), base) == "pgrl2"
+
+
+def test_the_robust_group_differs_from_the_study_runs_in_the_objective_only():
+    """Its arms are compared with the study's race-cma and pgrl2: everything but the
+    objective (and the name, hence the seeds) must be theirs."""
+    groups = cfg.builtin_groups()
+    robust = {c.name: c for c in groups["robust"].configurations}
+    study = {
+        "race-cma-robust": groups["peers"].get("race-cma"),
+        "pgrl2-robust": groups["fig2"].get("pgrl2"),
+    }
+    assert set(robust) == set(study)
+    for name, theirs in study.items():
+        ours = robust[name]
+        assert ours.trial.objective.name == "robust"
+        a, b = ours.identity(), theirs.identity()
+        a["trial"].pop("objective"), b["trial"].pop("objective")
+        a.pop("name"), b.pop("name")
+        assert a == b

@@ -155,3 +155,16 @@ def test_the_command_prints_the_cells_as_json(tmp_path, capsys):
         assert c["walks"] == 2 and c["seeds"] == [0, 1] and 0 <= c["falls"] <= 2
         low, high = c["fall_rate_95"]
         assert 0.0 <= low <= c["falls"] / 2 <= high <= 1.0
+
+
+def test_out_keeps_the_cells_and_the_conditions_beside_the_table(tmp_path, capsys):
+    out = tmp_path / "cells.json"
+    args = ["stress", "--seeds", "1", "--d-exp", "0.2", "--workers", "1", "--out", str(out)]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert "robot B" in printed and "0..0" in printed
+    data = json.loads(out.read_text())
+    names = [c["name"] for c in data["conditions"]]
+    assert names == [c.name for c in cond.default_ladder()]
+    assert len(data["cells"]) == len(names) and data["step_feedback"] is False
+    assert main([*args[:-2], "--out", str(tmp_path / "cells.txt")]) == 2  # not .json

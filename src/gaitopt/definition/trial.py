@@ -38,6 +38,8 @@ class TrialDefinition:
             from its start (4.5 m in the paper's simulation, 3 m on the real robot).
         time_limit_s: a trial that has neither reached d_exp nor fallen ends here.
         gyro_feedback, phase_reset: Sec. V's mechanisms on or off.
+        step_feedback: the step adjustment beyond Sec. V on or off (its gains are the
+            gait parameters ``k_step_p`` and ``k_step_r``).
         fall_tilt_rad, fall_height_fraction: a fall is a trunk tilted more than this,
             or a pelvis below this fraction of its standing height.
         top_speed_window_s: the window over which the top (steady) speed is measured.
@@ -53,6 +55,7 @@ class TrialDefinition:
     time_limit_s: float = 60.0
     gyro_feedback: bool = True
     phase_reset: bool = True
+    step_feedback: bool = False
     fall_tilt_rad: float = 1.0
     fall_height_fraction: float = 0.6
     top_speed_window_s: float = 2.0
@@ -154,6 +157,10 @@ def definition_from_dict(values: Mapping[str, Any]) -> TrialDefinition:
     return TrialDefinition(**changes)
 
 
+ADDED_SINCE = {"step_feedback": False}
+"""Fields added to the definition after it was first stored, with the value that
+stored runs had (the step adjustment did not exist, so it was off)."""
+
 LEGACY_KEYS = frozenset({"d_exp_m", "gyro_feedback", "phase_reset", "disturbances", "extra"})
 """The trial entry of run identities stored before the trial definition: these keys,
 ``physics_steps_per_tick`` from some point on, and no robot, world or objective."""
@@ -169,7 +176,9 @@ def upgrade_trial_identity(trial: Mapping[str, Any], *, simulated: bool = True) 
     ``physics_steps_per_tick`` existed were simulated with 6 steps per tick; a robot
     run (``simulated`` False) gets none.
     """
-    if "extra" not in trial or "world" in trial:
+    if "world" in trial:  # today's form, perhaps from before a field existed
+        return {**ADDED_SINCE, **trial}
+    if "extra" not in trial:
         return dict(trial)
     extra = dict(trial.get("extra", ()))
     objective = objectives.NOMINAL

@@ -28,7 +28,7 @@ from typing import Any
 from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
 from gaitopt.outputs import atomic_write
-from gaitopt.params import PARAMETERS
+from gaitopt.params import TABLE_I
 
 FORMATS = ("csv", "parquet")
 
@@ -71,7 +71,7 @@ def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], li
     """Column names and rows of the trials of ``runs`` (default: all), then of their
     extra re-evaluations."""
     out = []
-    names = {p.name: None for p in PARAMETERS}  # an ordered set: Table I, then declared
+    names = {p.name: None for p in TABLE_I}  # an ordered set: Table I, then the others
     for trial in itertools.chain(_trials(store, runs), _extra_reevals(store, runs)):
         raw = trial.pop("params")
         params = json.loads(raw) if raw else {}

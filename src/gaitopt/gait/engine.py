@@ -7,12 +7,19 @@ parameters (:mod:`.primitives`, :mod:`.kinematics`, :mod:`.feedback`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from gaitopt.gait import primitives as prim
 from gaitopt.gait.clock import Clock, leg_phase, reset_target_trunk_phase
-from gaitopt.gait.feedback import ContactDetector, ContactSettings, gyro_foot_correction
+from gaitopt.gait.feedback import (
+    ContactDetector,
+    ContactSettings,
+    RateFilter,
+    gyro_foot_correction,
+    step_adjustment,
+)
 from gaitopt.gait.kinematics import leg_to_joints
 from gaitopt.params import GaitParams
 
@@ -46,6 +53,7 @@ class EngineConstants:
         shift_fade_start_s, shift_fade_s: the weight shift (and the lift) fades in
             over this time, after standing still for the start delay.
         swing_fade_s: then the leg swing fades in over this time.
+        step_filter_s: time constant of the step adjustment's rate filter.
     """
 
     stand_extension: float = 0.10
@@ -57,6 +65,7 @@ class EngineConstants:
     shift_fade_start_s: float = 0.2
     shift_fade_s: float = 1.0
     swing_fade_s: float = 1.0
+    step_filter_s: float = 0.1
 
     @property
     def swing_fade_start_s(self) -> float:
@@ -65,10 +74,11 @@ class EngineConstants:
 
 @dataclass(frozen=True)
 class FeedbackSwitches:
-    """Sec. V's two mechanisms, each on or off."""
+    """Sec. V's two mechanisms and the step adjustment beyond it, each on or off."""
 
     gyro: bool = True
     phase_reset: bool = True
+    step: bool = False
 
 
 class Sensors(NamedTuple):
@@ -116,6 +126,7 @@ class GaitEngine:
         }
         # each leg's sign and detector, in the order the heel forces are read
         self._legs = ((LEFT, self._detectors[LEFT]), (RIGHT, self._detectors[RIGHT]))
+        self._rates = RateFilter(self.constants.step_filter_s)
 
     def fades(self) -> tuple[float, float]:
         """(weight-shift fade, swing fade) in [0, 1] at the current time."""
@@ -142,6 +153,8 @@ class GaitEngine:
                         target = reset_target_trunk_phase(p.phi_reset, sign)
                         delta = clock.reset(target, p.t_trans)
                         self.resets.append((now_s, sign, delta))
+        if self.feedback.step:
+            self._rates.update(sensors.omega_roll_radps, sensors.omega_pitch_radps, dt_s)
         targets = self._targets(sensors, shift_fade, swing_fade)
         clock.advance(dt_s, p.psi)
         self.time_s = now_s + dt_s
@@ -155,6 +168,8 @@ class GaitEngine:
         a_footpitch = shift_fade * p.a_footpitch
         a_arms = p.a_arms * swing_fade
         gyro = self.feedback.gyro
+        step = self.feedback.step
+        rates = self._rates
         phase = self.clock.phase_rad
         targets: list[float] = []
         arms: list[float] = []
@@ -175,6 +190,17 @@ class GaitEngine:
                 a_footpitch,
                 p.rho_footpitch,
             )
+            if step:
+                d_leg_roll, d_leg_pitch = step_adjustment(
+                    rates.roll_radps,
+                    rates.pitch_radps,
+                    p.k_step_p,
+                    p.k_step_r,
+                    sign,
+                    swing_fade * prim.raised_cosine_pulse(phi, -0.5 * math.pi, 2.0),
+                )
+                leg_roll += d_leg_roll
+                leg_pitch += d_leg_pitch
             foot_roll = 0.0
             if gyro:
                 d_roll, d_pitch = gyro_foot_correction(

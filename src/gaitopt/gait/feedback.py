@@ -1,4 +1,5 @@
-"""The two feedback mechanisms of Sec. V: gyro P-control and foot-contact sensing.
+"""The feedback mechanisms: Sec. V's gyro P-control and foot-contact sensing, and a
+step adjustment beyond the paper.
 
 Gyro signs: ``omega_roll`` is positive when the trunk tips towards the *left* and
 ``omega_pitch`` positive when it tips *backwards* (the negated gyro x and y readings
@@ -10,6 +11,20 @@ of the MJCF's IMU). With these, the paper's controllers read literally:
 (foot roll outwards positive, foot pitch toes up positive). Turning a foot that
 stands on the ground against the trunk makes the ground push the trunk back: the
 correction opposes the rotation. ``tests/sim`` checks this in the simulation.
+
+The step adjustment (the idea of capture steps, in its simplest form: put the swing
+foot where the trunk is tipping) moves the *swing* leg, not the stance foot: forwards
+when the trunk tips forwards, outwards when it tips towards the swing leg's side, each
+in proportion to the trunk's rate low-pass filtered over ``filter_s`` (the tipping,
+not the gait's own rocking), and faded in and out with the swing (the lift's bump):
+
+    leg_pitch += w(phi) * K_Step^p * (-omega_f^p)
+    leg_roll  += w(phi) * K_Step^r * (-Lambda) * omega_f^r
+
+(leg pitch forwards positive, leg roll outwards positive, ``w`` the swing's bump in
+[0, 1]). The paper's outlook (Sec. X) asks for "more advanced feedback strategies";
+this one is switchable (``TrialDefinition.step_feedback``) and its gains are
+parameters (``k_step_p``, ``k_step_r``, 0 by default).
 """
 
 from __future__ import annotations
@@ -28,6 +43,43 @@ def gyro_foot_correction(
 ) -> tuple[float, float]:
     """(foot roll, foot pitch) corrections (rad) for one leg."""
     return leg_sign * k_r_s * omega_roll_radps, k_p_s * omega_pitch_radps
+
+
+def step_adjustment(
+    omega_roll_f_radps: float,
+    omega_pitch_f_radps: float,
+    k_step_p_s: float,
+    k_step_r_s: float,
+    leg_sign: int,
+    swing_weight: float,
+) -> tuple[float, float]:
+    """(leg roll, leg pitch) added to one leg (rad): see the module docstring.
+
+    Args:
+        omega_roll_f_radps, omega_pitch_f_radps: filtered trunk rates (positive tipping
+            left and backwards).
+        k_step_p_s, k_step_r_s: the gains (s).
+        leg_sign: Lambda, -1 left, +1 right.
+        swing_weight: how much the leg is swinging, in [0, 1] (0 in stance).
+    """
+    return (
+        -leg_sign * k_step_r_s * omega_roll_f_radps * swing_weight,
+        -k_step_p_s * omega_pitch_f_radps * swing_weight,
+    )
+
+
+@dataclass
+class RateFilter:
+    """First-order low-pass of the two trunk rates (state: the filtered values)."""
+
+    filter_s: float = 0.1
+    roll_radps: float = 0.0
+    pitch_radps: float = 0.0
+
+    def update(self, roll_radps: float, pitch_radps: float, dt_s: float) -> None:
+        alpha = dt_s / (self.filter_s + dt_s)
+        self.roll_radps += alpha * (roll_radps - self.roll_radps)
+        self.pitch_radps += alpha * (pitch_radps - self.pitch_radps)
 
 
 @dataclass(frozen=True)

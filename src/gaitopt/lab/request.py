@@ -69,7 +69,8 @@ class TrialRequest:
         """The unit of every value of ``params``, by name."""
         if self.space is not None:
             return self.space.units()
-        return {p.name: p.unit for p in PARAMETERS}
+        values = self.params.as_dict()
+        return {p.name: p.unit for p in PARAMETERS if p.name in values}
 
     def value_range(self, name: str) -> tuple[float, float]:
         """(low, high) of parameter ``name``, in its unit."""

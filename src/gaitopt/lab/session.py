@@ -487,6 +487,7 @@ class Session:
         _tell_the_recorded_part_of_the_batch(state)
         rec: Recommendation = state.optimizer.recommend()
         mean = float(rec.mean_value)
+        policy = self.gait(rec.x).as_dict()
         issued = state.pending_index is not None and (
             journal.issued(self.store, self.run, state.pending_index) is not None
         )
@@ -500,11 +501,11 @@ class Session:
             pending=None if state.pending_index is None else state.pending_index + 1,
             pending_issued=issued,
             best=best,
-            policy_params=self.gait(rec.x).as_dict(),
+            policy_params=policy,
             policy_units=(
                 self.space.units()
                 if self.space is not None
-                else {p.name: p.unit for p in gait_params.PARAMETERS}
+                else {p.name: p.unit for p in gait_params.PARAMETERS if p.name in policy}
             ),
             policy_mean_fitness=mean if math.isfinite(mean) else None,
             policy_samples=int(rec.n_samples),

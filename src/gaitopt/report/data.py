@@ -411,7 +411,7 @@ def parameter_table(identity: dict[str, Any], final: dict[str, float]) -> list[P
         ]
     start = base_gait(identity)
     searched = list(identity.get("parameter_set") or [])
-    names = searched + [p.name for p in gait_params.PARAMETERS if p.name not in searched]
+    names = searched + [p.name for p in gait_params.TABLE_I if p.name not in searched]
     rows = []
     for name in names:
         p = gait_params.PARAMETER_BY_NAME[name]

@@ -25,7 +25,16 @@ VARIANTS: dict[str, tuple[bool, bool]] = {
     "phase reset only": (False, True),
     "neither": (False, False),
 }
-"""Name -> (gyro feedback, phase reset)."""
+"""Name -> (gyro feedback, phase reset): Sec. V's two mechanisms."""
+
+STEP_VARIANTS: dict[str, tuple[bool, bool, bool]] = {
+    "all three": (True, True, True),
+    "Sec. V's two": (True, True, False),
+    "step adjustment only": (False, False, True),
+    "none": (False, False, False),
+}
+"""Name -> (gyro feedback, phase reset, step adjustment): with the step adjustment,
+whose gains are the gait's ``k_step_p`` and ``k_step_r`` (0 in the hand-tuned gait)."""
 
 
 @dataclass(frozen=True)
@@ -75,16 +84,28 @@ def run_ablation(
     settings: TrialDefinition = TrialDefinition(),
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
+    variants: dict[str, tuple[bool, ...]] | None = None,
 ) -> tuple[list[VariantSummary], dict[str, list[TrialOutcome]]]:
-    """Run every variant on every seed; returns summaries and the raw outcomes."""
+    """Run every variant on every seed; returns summaries and the raw outcomes.
+
+    ``variants``: name -> (gyro, reset) or (gyro, reset, step); default
+    :data:`VARIANTS` (the step adjustment as in ``settings``).
+    """
+    variants = VARIANTS if variants is None else variants
     jobs = []
-    for name, (gyro, reset) in VARIANTS.items():
-        s = dataclasses.replace(settings, gyro_feedback=gyro, phase_reset=reset)
+    for name, switches in variants.items():
+        gyro, reset, *step = switches
+        s = dataclasses.replace(
+            settings,
+            gyro_feedback=gyro,
+            phase_reset=reset,
+            step_feedback=step[0] if step else settings.step_feedback,
+        )
         jobs.extend((name, (params, s, seed)) for seed in seeds)
     own = executor is None
     pool = executor or ProcessPoolExecutor(max_workers=os.cpu_count() or 1)
     try:
-        results: dict[str, list[TrialOutcome]] = {name: [] for name in VARIANTS}
+        results: dict[str, list[TrialOutcome]] = {name: [] for name in variants}
         futures = [(name, pool.submit(_run, job)) for name, job in jobs]
         for done, (name, fut) in enumerate(futures, start=1):
             results[name].append(fut.result())
@@ -93,7 +114,7 @@ def run_ablation(
     finally:
         if own:
             pool.shutdown()
-    return [summarise(name, results[name]) for name in VARIANTS], results
+    return [summarise(name, results[name]) for name in variants], results
 
 
 def format_table(summaries: list[VariantSummary]) -> str:

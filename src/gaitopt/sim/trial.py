@@ -187,7 +187,11 @@ def simulate_walk(
     engine = GaitEngine(
         params,
         constants=engine_constants,
-        feedback=FeedbackSwitches(gyro=settings.gyro_feedback, phase_reset=settings.phase_reset),
+        feedback=FeedbackSwitches(
+            gyro=settings.gyro_feedback,
+            phase_reset=settings.phase_reset,
+            step=settings.step_feedback,
+        ),
     )
     dist.apply_to_model(robot, draw)
     try:

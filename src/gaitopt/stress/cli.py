@@ -95,6 +95,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="distance of each walk in m (default 4.5, the fitness's)",
     )
     p.add_argument(
+        "--step-feedback",
+        action="store_true",
+        help="walk with the step adjustment on (a no-op for gaits without its gains)",
+    )
+    p.add_argument(
         "--workers",
         type=ranged(limits.WORKERS),
         default=os.cpu_count() or 1,
@@ -153,7 +158,7 @@ def stress_command(args: argparse.Namespace) -> int:
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     if seeds.stop - 1 > limits.SEED.high:
         return fail(f"--first-seed {args.first_seed}: the last seed is above {limits.SEED.high}")
-    base = TrialDefinition(d_exp_m=args.d_exp)
+    base = TrialDefinition(d_exp_m=args.d_exp, step_feedback=args.step_feedback)
     total = len(gaits) * len(family) * len(seeds)
     progress = _progress(total, sys.stderr.isatty()) if not args.json else None
     try:
@@ -171,17 +176,20 @@ def stress_command(args: argparse.Namespace) -> int:
         from gaitopt.report.stress_plot import draw
 
         draw(cells, family, args.plot)
+    result = {
+        "seeds": [seeds.start, seeds.stop - 1],
+        "d_exp_m": args.d_exp,
+        "step_feedback": args.step_feedback,
+        "conditions": [_condition_dict(c) for c in family],
+        "cells": [c.as_dict() for c in cells],
+    }
+    if args.out is not None:
+        from gaitopt.outputs import atomic_write
+
+        with atomic_write(args.out) as tmp:
+            tmp.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     if args.json:
-        print(
-            json.dumps(
-                {
-                    "seeds": [seeds.start, seeds.stop - 1],
-                    "d_exp_m": args.d_exp,
-                    "cells": [c.as_dict() for c in cells],
-                },
-                indent=2,
-            )
-        )
+        print(json.dumps(result, indent=2))
         return 0
     reference = None if args.no_hand_tuned else sources.HAND_TUNED
     print(
