@@ -87,15 +87,99 @@ def test_read_only_store_reads_and_refuses_every_write(tmp_path):
     assert _files(tmp_path) == before  # nothing written, no -wal or -shm left beside it
 
 
-def test_read_only_store_is_never_created_and_reads_an_empty_file_as_empty(tmp_path):
+def test_read_only_store_is_never_created(tmp_path):
     with pytest.raises(StoreError, match="no such database"):
         open_store(tmp_path / "none.sqlite", read_only=True)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("mode", ["read_only", "create", "existing"])
+def test_an_empty_file_is_no_database_and_is_left_as_it_is(tmp_path, mode):
+    """A file of 0 bytes (a copy that failed) is refused by readers and writers alike."""
     empty = tmp_path / "empty.sqlite"
     empty.touch()
-    with open_store(empty, read_only=True) as store:
+    kwargs = {"read_only": {"read_only": True}, "create": {}, "existing": {"create": False}}
+    with pytest.raises(StoreError, match=r"empty file \(0 bytes\), not a gaitopt database"):
+        open_store(empty, **kwargs[mode])
+    assert empty.read_bytes() == b"" and [p.name for p in tmp_path.iterdir()] == ["empty.sqlite"]
+
+
+def test_a_new_database_is_made_whole_and_leaves_no_temporary_file(tmp_path):
+    db = tmp_path / "sub" / "new.sqlite"
+    with open_store(db) as store:
         assert store.runs() == []
-    assert empty.read_bytes() == b""
+    assert sorted(p.name for p in db.parent.iterdir()) == ["new.sqlite"]
+    with open_store(db, read_only=True) as store:  # a complete gaitopt database
+        assert store.runs() == []
+
+
+def test_a_new_database_is_removed_when_the_command_fails_before_any_run(tmp_path):
+    """What a refused first command created (the file, its folders, its lock) goes."""
+    db = tmp_path / "a" / "b" / "new.sqlite"
+    with pytest.raises(StoreError, match="refused"), open_store(db) as store, store.exclusive():
+        raise StoreError("refused")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(StoreError, match="refused"), open_store(db) as store:  # a run: kept
+        store.register_run("r", "r", "test", {}, "h", 1)
+        raise StoreError("refused")
+    assert [r.name for r in open_store(db, read_only=True).runs()] == ["r"]
+
+
+def _damage(db, statement):
+    conn = sqlite3.connect(db)
+    conn.execute(statement)
+    conn.commit()
+    conn.close()
+
+
+@pytest.mark.parametrize(
+    ("statement", "message"),
+    [
+        ("ALTER TABLE trials RENAME COLUMN fitness TO f", "table trials: no column fitness"),
+        ("ALTER TABLE runs ADD COLUMN note TEXT", "table runs: unknown column note"),
+        ("DROP TABLE individuals", "no table individuals"),
+        (
+            "CREATE TABLE extra_reevals (run TEXT)",
+            "table extra_reevals: no column kind",
+        ),
+    ],
+)
+def test_a_damaged_schema_is_refused_on_opening_and_nothing_is_written(
+    tmp_path, statement, message
+):
+    db = tmp_path / "d.sqlite"
+    with open_store(db) as store:
+        store.register_run("r", "r", "test", {}, "h", 1)
+    _damage(db, statement)
+    _damage(db, "PRAGMA journal_mode=DELETE")  # a copy made by another tool
+    before = _files(tmp_path)
+    for kwargs in ({}, {"create": False}, {"read_only": True}):
+        with pytest.raises(StoreError, match=f"damaged database \\({message}"):
+            open_store(db, **kwargs)
+        assert _files(tmp_path) == before  # the header too: the journal mode is the same
+
+
+def test_a_module_s_own_tables_are_checked_where_the_file_has_them(tmp_path):
+    db = tmp_path / "d.sqlite"
+    own = "CREATE TABLE IF NOT EXISTS mine (run TEXT NOT NULL, n INTEGER NOT NULL)"
+    with open_store(db, tables=own):
+        pass
+    open_store(db, tables=own).close()  # the file has no table mine: nothing to check
+    _damage(db, "CREATE TABLE mine (run TEXT NOT NULL, m INTEGER NOT NULL)")
+    open_store(db).close()  # a reader that does not know the table ignores it
+    with pytest.raises(StoreError, match="table mine: no column n; unknown column m"):
+        open_store(db, tables=own)
+
+
+def test_a_run_made_by_optimize_plans_no_reevaluations_until_experiment_plays_it(tmp_path):
+    db = tmp_path / "a.sqlite"
+    with open_store(db) as store:
+        store.register_run("r", "r", "test", {}, "h", 1, search_only=True)
+        store.register_run("s", "s", "test", {}, "h", 1)
+        store.register_run("s", "s", "test", {}, "h", 1, search_only=True)  # not new: kept
+        assert [(i.name, i.search_only) for i in store.runs()] == [("r", True), ("s", False)]
+        store.register_run("r", "r", "test", {}, "h", 10)  # gaitopt experiment
+        assert [i.search_only for i in store.runs()] == [False, False]
 
 
 def test_read_only_store_sees_the_trials_of_a_run_in_progress(tmp_path):

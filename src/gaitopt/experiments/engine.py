@@ -270,6 +270,7 @@ class Engine:
                 plan.identity(),
                 plan.identity_hash(),
                 plan.config.protocol.episodes,
+                search_only=plan.search_only,
             )
 
     def run(self) -> None:

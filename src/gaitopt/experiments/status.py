@@ -18,12 +18,14 @@ def status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
     """One run of ``gaitopt status``: stored and planned trials, and its state.
 
     A real-robot run (``gaitopt robot``) plans no re-evaluations: ``reeval_planned``,
-    ``top_k`` and ``reevals`` are None and it is finished when its search is. A
-    reference (the hand-tuned gait, ``reference`` True) has no search and no episodes:
-    its E*K*R re-evaluations are all it plans.
+    ``top_k`` and ``reevals`` are None and it is finished when its search is. So does a
+    run that ``gaitopt optimize`` made (``search_only``, until ``gaitopt experiment``
+    plays its protocol). A reference (the hand-tuned gait, ``reference`` True) has no
+    search and no episodes: its E*K*R re-evaluations are all it plans.
     ``holder``: the pid of the process that holds the database's run lock
-    (``Store.lock_holder``); an unfinished run is then "running (pid N)": that process
-    may be running it (the lock is the database's, one process runs at a time).
+    (``Store.lock_holder``); an unfinished run with trials stored is then "running
+    (pid N)", one without any "waiting (pid N runs the database)": that process may
+    be running it (the lock is the database's, one process runs at a time).
     """
     ident = info.identity
     budget, top_k, reevals = (
@@ -33,13 +35,17 @@ def status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
     )
     reference = ident["optimizer"]["method"] == cfg.REFERENCE_METHOD
     robot = cfg.LAB_KEY in ident
+    no_reevals = robot or (info.search_only and info.reeval_trials == 0)
     planned_search = 0 if reference else info.episodes_planned * budget
-    planned_reeval = None if robot else info.episodes_planned * top_k * reevals
+    planned_reeval = None if no_reevals else info.episodes_planned * top_k * reevals
     search_done = info.search_trials >= planned_search
+    pid = None if holder is None else (holder if holder > 0 else "?")
     if search_done and (planned_reeval is None or info.reeval_trials >= planned_reeval):
         state = "finished"
+    elif holder is not None and info.search_trials + info.reeval_trials == 0:
+        state = f"waiting (pid {pid} runs the database)"
     elif holder is not None:
-        state = f"running (pid {holder if holder > 0 else '?'})"
+        state = f"running (pid {pid})"
     elif robot:
         state = "in progress (gaitopt robot)"
     elif search_done and info.reeval_trials == 0:
@@ -56,8 +62,8 @@ def status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:
         "search_planned": planned_search,
         "reeval_trials": info.reeval_trials,
         "reeval_planned": planned_reeval,
-        "top_k": None if robot else top_k,
-        "reevals": None if robot else reevals,
+        "top_k": None if no_reevals else top_k,
+        "reevals": None if no_reevals else reevals,
         "best_search_fitness": info.best_search_fitness,
         "state": state,
         "extra_reevals": info.extra_reevals,
@@ -86,7 +92,7 @@ def running_pace(rows: list[dict[str, Any]], times: Sequence[float]) -> dict[str
     one's time, the trials left in every run not finished and the seconds they take at
     that rate (None where nothing is left).
     """
-    if not any(r["state"].startswith("running") for r in rows):
+    if not any(r["state"].startswith(("running", "waiting")) for r in rows):
         return None
     if len(times) < 2 or times[0] <= times[-1]:
         return None

@@ -6,8 +6,9 @@ Ctrl-C or ``kill -9`` loses at most trials that were still running. WAL mode let
 ``gaitopt status`` read while a run writes. Only the driver process opens the
 database; workers never see it.
 
-A file of another schema version (or not a gaitopt database at all) is refused by
-:func:`open_store` before anything is written to it.
+A file of another schema version (or not a gaitopt database at all: an empty file, a
+file whose tables lack a column or have others) is refused by :func:`open_store`
+before anything is written to it.
 
 The table ``extra_reevals`` (``gaitopt reevaluate``) is created on demand, by the
 first command that writes to it (:meth:`Store.ensure_extra_reevals`); it only adds to
@@ -19,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import datetime
 import fcntl
+import functools
 import json
 import os
 import sqlite3
@@ -33,6 +35,9 @@ from gaitopt.experiments.config import PHYSICS_KEY, upgrade_identity
 SCHEMA_VERSION = 1
 SEARCH = "search"
 REEVAL = "reeval"
+SEARCH_ONLY_KEY = "search_only:"
+"""``meta`` key prefix: ``search_only:RUN`` marks a run that ``gaitopt optimize`` made
+(its episodes only; it plans no re-evaluations until ``gaitopt experiment`` plays it)."""
 
 OUTCOME_COLUMNS = (
     "fitness",
@@ -245,7 +250,8 @@ class ExtraReeval:
 
 @dataclass
 class RunInfo:
-    """What :meth:`Store.runs` reports about one run."""
+    """What :meth:`Store.runs` reports about one run (``search_only``: made by
+    ``gaitopt optimize``, it plans no re-evaluations)."""
 
     name: str
     configuration: str
@@ -260,6 +266,7 @@ class RunInfo:
     best_search_fitness: float | None = None
     episode_trials: dict[int, int] = field(default_factory=dict)
     extra_reevals: int = 0
+    search_only: bool = False
 
 
 def _utc() -> str:
@@ -286,27 +293,98 @@ def _connect_read_only(path: Path) -> sqlite3.Connection:
     return sqlite3.connect(uri, uri=True, isolation_level=None)
 
 
-def _read_version(path: Path) -> int | None:
-    """Schema version of an existing file, read without writing to it."""
+def _read_version(path: Path, tables: str = "") -> int | None:
+    """Schema version of an existing file, read without writing to it; None for a file
+    without tables. Its tables are checked against this gaitopt's (:func:`_check_tables`).
+    """
     try:
         conn = _connect_read_only(path)
     except sqlite3.Error as exc:
         raise StoreError(f"{path}: cannot open: {exc}") from None
     try:
-        tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        if not tables:
+        names = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if not names:
             return None
         _check_intact(conn, path)
-        if "meta" not in tables:
+        if "meta" not in names:
             raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
         row = conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
         if row is None:
             raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
-        return int(row[0])
+        version = int(row[0])
+        if version == SCHEMA_VERSION:
+            _check_tables(conn, path, names, tables)
+        return version
     except sqlite3.DatabaseError as exc:
         raise StoreError(f"{path}: not an SQLite database ({exc}); left untouched") from None
     finally:
         conn.close()
+
+
+_CORE_TABLES = ("meta", "runs", "episodes", "trials", "individuals")
+
+
+@functools.lru_cache(maxsize=8)
+def _reference_columns(schema: str) -> dict[str, tuple[tuple[Any, ...], ...]]:
+    """Every table ``schema`` (CREATE TABLE statements) creates -> its ``PRAGMA
+    table_info`` rows (position, name, type, not null, default, primary key)."""
+    conn = sqlite3.connect(":memory:")
+    try:
+        for statement in schema.split(";"):
+            if statement.strip():
+                conn.execute(statement)
+        names = [r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")]
+        return {n: tuple(conn.execute(f"PRAGMA table_info('{n}')").fetchall()) for n in names}
+    finally:
+        conn.close()
+
+
+def _check_tables(conn: sqlite3.Connection, path: Path, names: set[str], tables: str) -> None:
+    """Raise StoreError unless the file has every table of schema version 1 with exactly
+    its columns, and those of ``extra_reevals`` and of ``tables`` (a module's own, the
+    lab's) that it has, too. A damage found here is found before anything is written
+    (before a first trial, a first walk of the robot). Tables of other names are ignored.
+    """
+    missing = [n for n in _CORE_TABLES if n not in names]
+    if missing:
+        raise StoreError(
+            f"{path}: damaged database (no table {', '.join(missing)}); left untouched "
+            "(restore a copy, or use another --db)"
+        )
+    reference = _reference_columns(_SCHEMA + ";" + _EXTRA_SCHEMA + ";" + tables)
+    for name, expected in reference.items():
+        if name not in names:
+            continue
+        found = tuple(conn.execute(f"PRAGMA table_info('{name}')").fetchall())
+        if found == expected:
+            continue
+        want, have = [c[1] for c in expected], [c[1] for c in found]
+        if want == have:
+            detail = "its columns have other types or constraints"
+        else:
+            lost = [c for c in want if c not in have]
+            added = [c for c in have if c not in want]
+            detail = "; ".join(
+                part
+                for part in (
+                    f"no column {', '.join(lost)}" if lost else "",
+                    f"unknown column {', '.join(added)}" if added else "",
+                    "its columns in another order" if not lost and not added else "",
+                )
+                if part
+            )
+        raise StoreError(
+            f"{path}: damaged database (table {name}: {detail}); left untouched "
+            "(restore a copy, or use another --db)"
+        )
+
+
+def _is_empty_file(path: Path) -> bool:
+    """A file of 0 bytes with no committed pages beside it in a ``-wal`` file."""
+    if path.stat().st_size > 0:
+        return False
+    wal = path.with_name(path.name + "-wal")
+    return not (wal.exists() and wal.stat().st_size > 0)
 
 
 QUICK_CHECK_MAX_BYTES = 1 << 30
@@ -329,28 +407,44 @@ def _check_intact(conn: sqlite3.Connection, path: Path) -> None:
         )
 
 
-def open_store(path: Path | str, *, create: bool = True, read_only: bool = False) -> Store:
+def open_store(
+    path: Path | str, *, create: bool = True, read_only: bool = False, tables: str = ""
+) -> Store:
     """Open (or create) the database at ``path``.
 
-    An existing file must be a regular file holding a gaitopt database (or nothing
-    yet: an empty file) that SQLite's ``quick_check`` finds intact.
+    An existing file must be a regular file holding a gaitopt database that SQLite's
+    ``quick_check`` finds intact, whose tables have this gaitopt's columns (those of
+    ``tables`` too, a module's own CREATE TABLE statements, where the file has them).
+    An empty file (0 bytes) is no database: a copy that failed, a name mistyped onto
+    another file; it is refused, not taken for a new database.
 
     With ``read_only`` the file must exist and nothing is ever written to it or
     created beside it (``status``, ``export``, ``report``, ``walk --run``, ``robot
-    status``, ``experiment --dry-run``); a file without tables yet reads as an empty
-    database, as a run would start it, and a file the user may only read works.
+    status``, ``experiment --dry-run``); a SQLite file without tables yet reads as an
+    empty database, as a run would start it, and a file the user may only read works.
+
+    A database this call creates is removed again (with the folders made for it and
+    its lock file) when the ``with`` block around the store ends in an exception
+    before any run was stored in it: a refused command leaves no file behind.
 
     Raises:
         StoreError: the file is missing (with ``create=False`` or ``read_only``), is
-            no gaitopt database, or has another schema version. The file is not
-            modified.
+            empty, is no gaitopt database, is damaged, or has another schema version.
+            The file is not modified.
     """
     path = Path(path)
     version = None
+    created: list[Path] = []
     if path.exists() and not path.is_file():
         raise StoreError(f"{path}: not a regular file, so not a gaitopt database; left untouched")
     if path.exists():
-        version = _read_version(path)
+        if _is_empty_file(path):
+            raise StoreError(
+                f"{path}: empty file (0 bytes), not a gaitopt database; left untouched "
+                "(a copy that failed? remove it to start a new database there, or use "
+                "another --db)"
+            )
+        version = _read_version(path, tables)
         if version is not None and version != SCHEMA_VERSION:
             raise StoreError(
                 f"{path}: database has schema version {version}, this gaitopt uses "
@@ -359,7 +453,10 @@ def open_store(path: Path | str, *, create: bool = True, read_only: bool = False
     elif read_only or not create:
         raise StoreError(f"{path}: no such database")
     else:
+        missing = [p for p in path.absolute().parents if not p.exists()]
         path.parent.mkdir(parents=True, exist_ok=True)
+        if _create(path):
+            created = [path, *missing]  # the file, then its new folders, innermost first
     if read_only:
         return _open_read_only(path, empty=version is None)
     try:
@@ -368,10 +465,56 @@ def open_store(path: Path | str, *, create: bool = True, read_only: bool = False
         conn.execute("PRAGMA synchronous=NORMAL")
         conn.execute("PRAGMA foreign_keys=ON")
     except sqlite3.Error as exc:
+        _remove_created(created)
         raise StoreError(f"{path}: cannot open: {exc}") from None
-    store = Store(conn, path)
+    store = Store(conn, path, created=created)
     store._ensure_schema()
     return store
+
+
+def _create(path: Path) -> bool:
+    """Create an empty gaitopt database at ``path`` at once: made beside it under a
+    temporary name, then linked into place, so no process ever sees a file there that
+    is half made (an empty file, a schema without its version), whenever this one is
+    killed. Returns False if another process created ``path`` first.
+
+    Raises:
+        StoreError: the folder cannot be written.
+    """
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.new")
+    try:
+        conn = sqlite3.connect(tmp, isolation_level=None)
+        try:
+            conn.execute("PRAGMA journal_mode=WAL")
+            Store(conn, tmp)._ensure_schema()
+        finally:
+            conn.close()
+        os.link(tmp, path)
+    except FileExistsError:
+        return False
+    except (OSError, sqlite3.Error) as exc:
+        raise StoreError(f"{path}: cannot create: {exc}") from None
+    finally:
+        for suffix in ("", "-wal", "-shm", "-journal"):
+            with contextlib.suppress(FileNotFoundError):
+                tmp.with_name(tmp.name + suffix).unlink()
+    return True
+
+
+def _remove_created(created: Sequence[Path]) -> None:
+    """Remove a database this process created (and its side files), then the folders
+    made for it (innermost first, only while they are empty)."""
+    if not created:
+        return
+    db, *folders = created
+    for suffix in ("", "-wal", "-shm", "-journal", ".lock"):
+        with contextlib.suppress(FileNotFoundError):
+            db.with_name(db.name + suffix).unlink()
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            break
 
 
 def _open_read_only(path: Path, *, empty: bool) -> Store:
@@ -394,9 +537,12 @@ def _open_read_only(path: Path, *, empty: bool) -> Store:
 class Store:
     """A connection to one database file; use :func:`open_store`."""
 
-    def __init__(self, conn: sqlite3.Connection, path: Path) -> None:
+    def __init__(
+        self, conn: sqlite3.Connection, path: Path, *, created: Sequence[Path] = ()
+    ) -> None:
         self._conn = conn
         self.path = path
+        self._created = tuple(created)
 
     def close(self) -> None:
         self._conn.close()
@@ -404,8 +550,16 @@ class Store:
     def __enter__(self) -> Store:
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, exc_type: object, *rest: object) -> None:
+        remove = False
+        if exc_type is not None and self._created:
+            try:  # a new database that holds no run yet: only what this call created
+                remove = self._conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 0
+            except sqlite3.Error:
+                remove = False
         self.close()
+        if remove:
+            _remove_created(self._created)
 
     @contextlib.contextmanager
     def exclusive(self) -> Iterator[None]:
@@ -508,12 +662,19 @@ class Store:
         identity: dict[str, Any],
         identity_hash: str,
         episodes_planned: int,
+        *,
+        search_only: bool = False,
     ) -> None:
         """Record a run, or check that a run of that name has the same configuration.
+
+        ``search_only``: the command plays the episodes only (``gaitopt optimize``). A
+        new run is then marked as planning no re-evaluations (``RunInfo.search_only``);
+        a command that plays the protocol (``gaitopt experiment``) takes the mark away.
 
         Raises:
             StoreError: a run called ``name`` exists with another configuration.
         """
+        key = SEARCH_ONLY_KEY + name
         if not self.check_run(name, identity, identity_hash):
             with self._transaction():
                 self._conn.execute(
@@ -528,12 +689,16 @@ class Store:
                         _utc(),
                     ),
                 )
+                if search_only:
+                    self._conn.execute("INSERT OR REPLACE INTO meta VALUES (?, '1')", (key,))
             return
         with self._transaction():
             self._conn.execute(
                 "UPDATE runs SET episodes_planned = MAX(episodes_planned, ?) WHERE name=?",
                 (episodes_planned, name),
             )
+            if not search_only:
+                self._conn.execute("DELETE FROM meta WHERE key=?", (key,))
 
     def check_run(self, name: str, identity: dict[str, Any], identity_hash: str) -> bool:
         """Whether a run called ``name`` is stored; reads only.
@@ -591,6 +756,13 @@ class Store:
         for name, count in self._conn.execute("SELECT run, COUNT(*) FROM individuals GROUP BY run"):
             if name in infos:
                 infos[name].individuals = count
+        for (key,) in self._conn.execute(
+            "SELECT key FROM meta WHERE substr(key, 1, ?) = ?",
+            (len(SEARCH_ONLY_KEY), SEARCH_ONLY_KEY),
+        ):
+            info = infos.get(key[len(SEARCH_ONLY_KEY) :])
+            if info is not None:
+                info.search_only = True
         if self.has_extra_reevals():
             for name, count in self._conn.execute(
                 "SELECT run, COUNT(*) FROM extra_reevals GROUP BY run"
