@@ -3,11 +3,11 @@
 One sweep over a table of malformed command lines, run through the real command
 line in a subprocess each (``tests/cli_fork_runner.py`` forks one per case from a
 process that imported gaitopt once). Every case starts in a fresh copy of one
-folder holding a gaitopt database (a finished synthetic experiment and a robot run
-with a trial pending), a damaged copy of it, an empty file, a text file, TOML
-files and tracks; afterwards every file there must be byte-identical and no file
-may have appeared or gone (the ``.lock`` file beside a database, runtime state
-holding a pid, is compared by name only).
+folder holding two gaitopt databases (a finished synthetic experiment; a robot run
+with a trial pending), damaged copies of them (pages, a renamed column), an empty
+file, a text file, TOML files and tracks; afterwards every file there must be
+byte-identical and no file may have appeared or gone (the ``.lock`` file beside a
+database, runtime state holding a pid, is compared by name only).
 
 The table has two parts:
 
@@ -29,6 +29,7 @@ import argparse
 import json
 import os
 import shutil
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -75,7 +76,30 @@ TRACKS = {
     "no_y.csv": "t,x\n0,0\n1,0.1\n",
     "time_header.csv": "time,x,y\n0,0,0\n1,0.1,0\n",
     "far.csv": "t,x,y\n0,0,0\n1,0.1,0\n2,0.3,0.02\n3,0.2,0\n2.5,0.1,0\n",
+    "twice.csv": "t,t,x,y\n0,0,0,0\n1,1,0.1,0\n",
 }
+
+FIXED_TOML = """
+[[configuration]]
+name = "mine"
+optimizer = { method = "pgrl", preset = "pgrl2" }
+budget_trials = 4
+start = "defaults"
+
+[[configuration.parameter]]
+name = "freq"
+unit = "Hz"
+low = 1.0
+high = 3.0
+default = 1.6
+
+[[configuration.parameter]]
+name = "lean"
+unit = "rad"
+low = 0.0
+high = 0.3
+fixed = 0.5
+"""
 
 # The least each subcommand needs to get past its required arguments; the auto
 # cases add one bad option to it. Paths are relative to the case's folder.
@@ -93,13 +117,13 @@ MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("configs",): [],
     ("report",): ["--db", "good.sqlite", "--out", "rep", "--no-video"],
     ("findings",): ["--db", "good.sqlite"],
-    ("robot", "start"): ["r", "--db", "good.sqlite"],
-    ("robot", "next"): ["r", "--db", "good.sqlite"],
-    ("robot", "record"): ["r", "--db", "good.sqlite", "--distance", "0.1", "--time", "3"],
-    ("robot", "discard"): ["r", "--db", "good.sqlite", "--why", "typo"],
-    ("robot", "void"): ["r", "--db", "good.sqlite", "--trial", "1", "--why", "typo"],
-    ("robot", "status"): ["r", "--db", "good.sqlite", "--no-plot"],
-    ("robot", "run"): ["r", "--db", "good.sqlite", "--driver", "sim"],
+    ("robot", "start"): ["r", "--db", "robot.sqlite"],
+    ("robot", "next"): ["r", "--db", "robot.sqlite"],
+    ("robot", "record"): ["r", "--db", "robot.sqlite", "--distance", "0.1", "--time", "3"],
+    ("robot", "discard"): ["r", "--db", "robot.sqlite", "--why", "typo"],
+    ("robot", "void"): ["r", "--db", "robot.sqlite", "--trial", "1", "--why", "typo"],
+    ("robot", "status"): ["r", "--db", "robot.sqlite", "--no-plot"],
+    ("robot", "run"): ["r", "--db", "robot.sqlite", "--driver", "sim"],
 }
 
 BAD_NUMBERS = ("abc", "nan", "inf", "1e300", "-1e300", "100000000000000000000")
@@ -126,6 +150,8 @@ DB_COMMANDS = {
 
 BAD_DATABASES = {
     "corrupt.sqlite": "damaged database",
+    "renamed.sqlite": "damaged database (table trials: no column fitness",
+    "empty.sqlite": "empty file (0 bytes), not a gaitopt database",
     "text.sqlite": "not an SQLite database",
     "/dev/null": "not a regular file",
     "adir.json": "not a regular file",
@@ -173,27 +199,27 @@ EXPLICIT: list[tuple[str, list[str], str]] = [
     ("report no folder", ["report", "--db", "good.sqlite", "--out", "nodir/rep"], "does not"),
     (
         "robot status plot folder",
-        ["robot", "status", "r", "--db", "good.sqlite", "--plot", "nodir/p.png"],
+        ["robot", "status", "r", "--db", "robot.sqlite", "--plot", "nodir/p.png"],
         "does not exist",
     ),
     (
         "robot status plot suffix",
-        ["robot", "status", "r", "--db", "good.sqlite", "--plot", "p.jpg"],
+        ["robot", "status", "r", "--db", "robot.sqlite", "--plot", "p.jpg"],
         "must be .png",
     ),
     (
         "robot next out folder",
-        ["robot", "next", "r", "--db", "good.sqlite", "--out", "adir.json"],
+        ["robot", "next", "r", "--db", "robot.sqlite", "--out", "adir.json"],
         "not a regular file",
     ),
     (
         "robot next out no folder",
-        ["robot", "next", "r", "--db", "good.sqlite", "--out", "nodir/n.json"],
+        ["robot", "next", "r", "--db", "robot.sqlite", "--out", "nodir/n.json"],
         "does not exist",
     ),
     (
         "robot next out suffix",
-        ["robot", "next", "r", "--db", "good.sqlite", "--out", "next.txt"],
+        ["robot", "next", "r", "--db", "robot.sqlite", "--out", "next.txt"],
         "must be .json",
     ),
     # TOML numbers out of range, command line and dry run alike
@@ -217,55 +243,55 @@ EXPLICIT: list[tuple[str, list[str], str]] = [
     # robot records that contradict the run (d_exp 0.5 m)
     (
         "record beyond d_exp",
-        ["robot", "record", "r", "--db", "good.sqlite", "--distance", "5", "--time", "20"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--distance", "5", "--time", "20"],
         "beyond this run's d_exp",
     ),
     (
         "record too fast",
-        ["robot", "record", "r", "--db", "good.sqlite", "--distance", "0.5", "--time", "0.1"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--distance", "0.5", "--time", "0.1"],
         "faster than v_max",
     ),
     (
         "record time 1e300",
-        ["robot", "record", "r", "--db", "good.sqlite", "--distance", "0.1", "--time", "1e300"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--distance", "0.1", "--time", "1e300"],
         "the time of a trial must be in",
     ),
     (
         "record distance nan",
-        ["robot", "record", "r", "--db", "good.sqlite", "--distance", "nan", "--time", "3"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--distance", "nan", "--time", "3"],
         "finite",
     ),
     (
         "track device",
-        ["robot", "record", "r", "--db", "good.sqlite", "--track", "/dev/zero"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--track", "/dev/zero"],
         "not",
     ),
     (
         "track missing column",
-        ["robot", "record", "r", "--db", "good.sqlite", "--track", "no_y.csv"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--track", "no_y.csv"],
         "no column 'y'",
     ),
     (
         "track other names",
-        ["robot", "record", "r", "--db", "good.sqlite", "--track", "time_header.csv"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--track", "time_header.csv"],
         "no column 't'",
     ),
     (
         "track backwards",
-        ["robot", "record", "r", "--db", "good.sqlite", "--track", "far.csv"],
+        ["robot", "record", "r", "--db", "robot.sqlite", "--track", "far.csv"],
         "time goes backwards",
     ),
     (
         "void a pending trial",
-        ["robot", "void", "r", "--db", "good.sqlite", "--trial", "2", "--why", "typo"],
+        ["robot", "void", "r", "--db", "robot.sqlite", "--trial", "2", "--why", "typo"],
         "trial 2 is not recorded",
     ),
     (
         "void without reason",
-        ["robot", "void", "r", "--db", "good.sqlite", "--trial", "1", "--why", " "],
+        ["robot", "void", "r", "--db", "robot.sqlite", "--trial", "1", "--why", " "],
         "say why",
     ),
-    ("robot start other settings", ["robot", "start", "r", "--db", "good.sqlite"], "other"),
+    ("robot start other settings", ["robot", "start", "r", "--db", "robot.sqlite"], "other"),
     # re-evaluations of runs that cannot have them, or at budgets they do not have
     (
         "reevaluate past the budget",
@@ -273,15 +299,51 @@ EXPLICIT: list[tuple[str, list[str], str]] = [
         "give n in [1, 6]",
     ),
     ("reevaluate an unknown run", ["reevaluate", "--db", "good.sqlite", "--run", "x"], "no run"),
-    ("reevaluate a robot run", ["reevaluate", "--db", "good.sqlite", "--run", "r"], "robot"),
+    ("reevaluate a robot run", ["reevaluate", "--db", "robot.sqlite", "--run", "r"], "robot"),
     ("reevaluate no run named", ["reevaluate", "--db", "good.sqlite"], "--run NAME"),
-    ("reevaluate empty file", ["reevaluate", "--db", "empty.sqlite", "--run", "syn"], "no runs"),
-    # databases: an empty file is no run, for readers and the replay alike
-    ("walk run on empty file", ["walk", "--run", "syn", "--db", "empty.sqlite"], "syn"),
-    ("robot status on empty file", ["robot", "status", "r", "--db", "empty.sqlite"], "no run"),
     ("missing db", ["status", "--db", "missing.sqlite"], "no such database"),
     ("robot next missing db", ["robot", "next", "r", "--db", "missing.sqlite"], "no such"),
+    # what a new team found would cost trials or trust
+    ("robot next, --db forgotten", ["robot", "next", "r"], "no such database (the default; "),
+    (
+        "robot record, --db forgotten",
+        ["robot", "record", "r", "--fell", "--distance", "0", "--time", "3"],
+        "was --db forgotten?",
+    ),
+    (
+        "robot start: no search, new db",
+        ["robot", "start", "x", "--config", "hand-tuned", "--db", "new/new.sqlite"],
+        "runs no search",
+    ),
+    (
+        "robot start in a study's db",
+        ["robot", "start", "x", "--trials", "4", "--db", "good.sqlite"],
+        "a robot run goes in a database of its own",
+    ),
+    (
+        "optimize: no search, new db",
+        ["optimize", "--config", "hand-tuned", "--db", "new/new.sqlite"],
+        "runs no search",
+    ),
+    ("fixed out of range", ["robot", "start", "x", "--config", "fixed.toml"], "lean: fixed = 0.5"),
+    ("walk set twice", ["walk", "--set", "psi=1.8", "--set", "psi=2.0"], "psi given twice"),
+    (
+        "track column twice",
+        ["robot", "record", "r", "--db", "robot.sqlite", "--track", "twice.csv"],
+        "column 't' twice",
+    ),
 ]
+for _argv in (
+    ["robot", "start", "r", "--trials", "4", "--d-exp", "0.5"],
+    ["robot", "next", "r"],
+    ["robot", "record", "r", "--distance", "0.1", "--time", "3"],
+    ["robot", "discard", "r", "--why", "typo"],
+    ["robot", "status", "r", "--no-plot"],
+):
+    # a damage of the lab's own tables is found before the robot walks, not at its record
+    EXPLICIT.append(
+        (f"{' '.join(_argv)} on labdamaged", [*_argv, "--db", "labdamaged.sqlite"], "lab_issued")
+    )
 for _command, _argv in DB_COMMANDS.items():
     for _db, _needle in BAD_DATABASES.items():
         EXPLICIT.append((f"{_command} on {_db}", [*_argv, "--db", _db], _needle))
@@ -296,20 +358,31 @@ def template(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("bad-input") / "template"
     root.mkdir()
     (root / "syn.toml").write_text(SYNTHETIC_TOML)
-    for name, text in {**TOMLS, **TRACKS}.items():
+    for name, text in {**TOMLS, **TRACKS, "fixed.toml": FIXED_TOML}.items():
         (root / name).write_text(text)
-    db = str(root / "good.sqlite")
+    db, robot = str(root / "good.sqlite"), str(root / "robot.sqlite")
+    argv = ["experiment", str(root / "syn.toml"), "--workers", "1", "--quiet", "--db", db]
+    assert gaitopt(argv) == 0
     for argv in (
-        ["experiment", str(root / "syn.toml"), "--workers", "1", "--quiet"],
         ["robot", "start", "r", "--trials", "4", "--d-exp", "0.5"],
         ["robot", "next", "r", "--out", str(root / "r.next.json")],
         ["robot", "record", "r", "--distance", "0.2", "--time", "4"],
         ["robot", "next", "r", "--out", str(root / "r.next.json")],
     ):
-        assert gaitopt([*argv, "--db", db]) == 0, argv
+        assert gaitopt([*argv, "--db", robot]) == 0, argv
     good = (root / "good.sqlite").read_bytes()
     (root / "db.csv").write_bytes(good)  # a database whatever its name says
     (root / "corrupt.sqlite").write_bytes(_damaged(good))
+    for name, source, statement in (
+        ("renamed.sqlite", db, "ALTER TABLE trials RENAME COLUMN fitness TO f"),
+        ("labdamaged.sqlite", robot, "ALTER TABLE lab_issued RENAME COLUMN x TO x_old"),
+    ):
+        shutil.copy(source, root / name)
+        conn = sqlite3.connect(root / name)
+        conn.execute(statement)
+        conn.commit()
+        conn.execute("PRAGMA journal_mode=DELETE")  # as another tool may leave it
+        conn.close()
     (root / "empty.sqlite").write_bytes(b"")
     (root / "text.sqlite").write_text("not a database\n")
     (root / "afile").write_text("a file, not a folder\n")
@@ -458,18 +531,16 @@ def test_bad_input_is_one_line_exit_2_and_changes_no_file(template, tmp_path):
 READ_ONLY_COMMANDS = {
     "status": ["status", "--db", "DB"],
     "status --json": ["status", "--db", "DB", "--json"],
-    "robot status": ["robot", "status", "r", "--db", "DB", "--no-plot"],
+    "robot status": ["robot", "status", "r", "--db", "robot.sqlite", "--no-plot"],
     "experiment --dry-run": ["experiment", "syn.toml", "--db", "DB", "--dry-run", "--quiet"],
 }
 
 
-@pytest.mark.parametrize("db", ["good.sqlite", "empty.sqlite"])
-def test_read_only_commands_create_and_change_nothing(template, tmp_path, db):
-    """On a good database or an empty file, reading commands succeed and write nothing."""
+def test_read_only_commands_create_and_change_nothing(template, tmp_path):
+    """On a good database, reading commands succeed and write nothing."""
     cases = [
-        (name, [a.replace("DB", db) for a in argv], "")
+        (name, [a.replace("DB", "good.sqlite") for a in argv], "")
         for name, argv in READ_ONLY_COMMANDS.items()
-        if not (db == "empty.sqlite" and argv[0] == "robot")
     ]
     for (name, _, _), rc, err, _, changed in _run_all(template, tmp_path, cases):
         assert rc == 0, (name, err)
@@ -490,6 +561,7 @@ def test_read_only_commands_work_on_a_database_the_user_may_only_read(template, 
     try:
         shutil.copytree(template, folder / "ro")
         (folder / "ro" / "good.sqlite").chmod(0o444)
+        (folder / "ro" / "robot.sqlite").chmod(0o444)
         (folder / "ro").chmod(0o555)
         folder.chmod(0o755)
         cases = [
@@ -504,7 +576,7 @@ def test_read_only_commands_work_on_a_database_the_user_may_only_read(template, 
         )
         for (name, _, _), rc, err, _, changed in results:
             assert rc == 0 and changed == [], (name, err, changed)
-        assert (folder / "x.csv").read_text().count("\n") == 1 + 6 + 1 + 1  # header, trials
+        assert (folder / "x.csv").read_text().count("\n") == 1 + 6 + 1  # header, trials
     finally:
         (folder / "ro").chmod(0o755)
         shutil.rmtree(folder)

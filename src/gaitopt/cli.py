@@ -55,6 +55,11 @@ def _parse_assignments(items: Sequence[str]) -> dict[str, float]:
             check_value(param, value)
         except ValueError as err:
             raise UsageError(str(err)) from None
+        if param.name in values:
+            raise UsageError(
+                f"--set {param.name} given twice ({values[param.name]:g} and {value:g}); "
+                "give each parameter once"
+            )
         values[param.name] = value
     return values
 

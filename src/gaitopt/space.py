@@ -103,6 +103,14 @@ class DeclaredParameter:
         return min(max(value, self.low), self.high)
 
 
+def _check_number(p: DeclaredParameter, field: str) -> None:
+    value = getattr(p, field)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{p.name}: {field} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{p.name}: {field} must be a finite number, got {value!r}")
+
+
 def check_parameter(p: DeclaredParameter) -> None:
     """Raise ``ValueError`` naming the field (``low``, ``default``, ...) that is wrong."""
     if not isinstance(p.name, str) or not NAME.fullmatch(p.name):
@@ -111,22 +119,14 @@ def check_parameter(p: DeclaredParameter) -> None:
         raise ValueError(f"name {p.name!r} is a column of gaitopt export; choose another")
     if not isinstance(p.unit, str) or "\n" in p.unit:
         raise ValueError(f'{p.name}: unit must be a one-line string ("1" for none)')
-    for field in ("low", "high", "default"):
-        value = getattr(p, field)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"{p.name}: {field} must be a number, got {value!r}")
-        if not math.isfinite(value):
-            raise ValueError(f"{p.name}: {field} must be a finite number, got {value!r}")
+    for field in ("low", "high"):
+        _check_number(p, field)
     if not p.low < p.high:
         raise ValueError(f"{p.name}: low must be < high, got low = {p.low:g}, high = {p.high:g}")
     if not isinstance(p.log, bool):
         raise ValueError(f"{p.name}: log must be true or false, got {p.log!r}")
     if p.log and p.low <= 0:
         raise ValueError(f"{p.name}: log = true needs low > 0, got low = {p.low:g}")
-    if not p.low <= p.default <= p.high:
-        raise ValueError(
-            f"{p.name}: default = {p.default:g} is outside [low, high] = [{p.low:g}, {p.high:g}]"
-        )
     if p.fixed is not None:
         if isinstance(p.fixed, bool) or not isinstance(p.fixed, int | float):
             raise ValueError(f"{p.name}: fixed must be a number, got {p.fixed!r}")
@@ -135,6 +135,11 @@ def check_parameter(p: DeclaredParameter) -> None:
                 f"{p.name}: fixed = {p.fixed!r} is not a number inside [low, high] = "
                 f"[{p.low:g}, {p.high:g}]"
             )
+    _check_number(p, "default")  # after fixed: a declaration with fixed may leave it out
+    if not p.low <= p.default <= p.high:
+        raise ValueError(
+            f"{p.name}: default = {p.default:g} is outside [low, high] = [{p.low:g}, {p.high:g}]"
+        )
 
 
 @dataclass(frozen=True)

@@ -24,15 +24,24 @@ from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
-from gaitopt.experiments.store import StoreError, TrialRecord, open_store
+from gaitopt.experiments.store import Store, StoreError, TrialRecord, open_store
+from gaitopt.lab import journal
 from gaitopt.lab.driver import DriverError, load_driver
 from gaitopt.lab.measurement import Measurement, RecordError, TrackedTrial, check_measurement
 from gaitopt.lab.request import TrialRequest, write_json
 from gaitopt.lab.runner import run_unattended
-from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
+from gaitopt.lab.session import (
+    LabSettings,
+    Progress,
+    Session,
+    SessionError,
+    check_run_name,
+    check_startable,
+)
 from gaitopt.lab.track import TrackError, read_csv
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
+from gaitopt.terminal import counted
 
 DEFAULT_CONFIG = "real"
 EXIT_DRIVER_FAILED = 1
@@ -202,6 +211,19 @@ def _beside_db(args: argparse.Namespace, suffix: str) -> Path:
     return args.db.with_name(f"{args.name}{suffix}")
 
 
+def _open(args: argparse.Namespace, **kwargs: bool) -> Store:
+    """The store of ``--db``, the lab's tables checked too (a damage is found before a walk).
+
+    A missing database is named first, before any other file the command would use.
+    """
+    if not args.db.exists() and (kwargs.get("read_only") or not kwargs.get("create", True)):
+        given = "" if args.db != DEFAULT_DB else " (the default; was --db forgotten?)"
+        raise StoreError(
+            f"{args.db}: no such database{given}; gaitopt robot start {args.name} begins a run"
+        )
+    return open_store(args.db, tables=journal.SCHEMA, **kwargs)
+
+
 @_guarded
 def start_command(args: argparse.Namespace) -> int:
     group = cfg.resolve(args.config)
@@ -213,14 +235,18 @@ def start_command(args: argparse.Namespace) -> int:
         config = dataclasses.replace(
             config, trial=dataclasses.replace(config.trial, d_exp_m=args.d_exp)
         )
-    with open_store(args.db) as store, store.exclusive():
-        session, created = Session.start(store, args.name, config, LabSettings(args.heading_deg))
-        progress = session.progress()
+    lab = LabSettings(args.heading_deg)
+    check_startable(args.name, config, lab)  # before a database is created
+    with _open(args) as store:
+        Session.check_start(store, args.name, config, lab)  # before the lock file is made
+        with store.exclusive():
+            session, created = Session.start(store, args.name, config, lab)
+            progress = session.progress()
     verb = "started" if created else "exists (same settings)"
     print(
         f"run {args.name!r} {verb} in {args.db}: {config.name}, {session.budget_trials} trials, "
         f"d_exp {session.d_exp_m:g} m, heading {session.lab.heading_deg:g} deg, "
-        f"{len(config.parameter_set)} parameters searched; {progress.recorded} recorded"
+        f"{counted(len(config.parameter_set), 'parameter')} searched; {progress.recorded} recorded"
     )
     print(f"next: gaitopt robot next {args.name}" + _db_option(args))
     return 0
@@ -228,10 +254,10 @@ def start_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def next_command(args: argparse.Namespace) -> int:
-    out = check_file(
-        args.out or _beside_db(args, ".next.json"), option="--out", suffixes=(".json",)
-    )  # before anything is stored
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():  # a missing --db first
+        out = check_file(
+            args.out or _beside_db(args, ".next.json"), option="--out", suffixes=(".json",)
+        )  # before anything is stored
         session = Session.open(store, args.name)
         request = session.next()
         progress = session.progress() if request is None else None
@@ -248,7 +274,7 @@ def next_command(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(request.as_json(), indent=2))
         return 0
-    print(_request_text(request, path))
+    print(_request_text(request, path, _db_option(args)))
     return 0
 
 
@@ -266,7 +292,7 @@ def record_command(args: argparse.Namespace) -> int:
             _value(args.distance, "--distance"), _value(args.time, "--time"), args.fell
         )
         check_measurement(result)  # negative, NaN, zero time: refused before the db opens
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         record = session.record(result, trial=args.trial)
         progress = session.progress()
@@ -278,7 +304,7 @@ def record_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def discard_command(args: argparse.Namespace) -> int:
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         pending = session.pending()
         attempt = session.discard(args.why, trial=args.trial)
@@ -292,7 +318,7 @@ def discard_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def void_command(args: argparse.Namespace) -> int:
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         voided = session.void(args.trial, args.why, and_later=args.and_later)
         pending = session.progress().pending
@@ -317,7 +343,7 @@ def status_command(args: argparse.Namespace) -> int:
             plot_to = check_file(_beside_db(args, ".png"), option="plot", suffixes=(".png",))
         except OutputError as exc:  # a folder the user may only read: status without plot
             plot_note = f"no plot: {exc} (give --plot FILE.png)"
-    with open_store(args.db, read_only=True) as store:
+    with _open(args, read_only=True) as store:
         session = Session.open(store, args.name)
         progress = session.progress()
         if plot_to is not None:
@@ -342,7 +368,7 @@ def status_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def run_command(args: argparse.Namespace) -> int:
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         worker, driver = load_driver(
             args.driver,
@@ -393,7 +419,7 @@ def _db_option(args: argparse.Namespace) -> str:
     return "" if args.db == DEFAULT_DB else f" --db {args.db}"
 
 
-def _request_text(request: TrialRequest, path: Path) -> str:
+def _request_text(request: TrialRequest, path: Path, db_option: str = "") -> str:
     again = f" (attempt {request.attempt})" if request.attempt > 1 else ""
     lines = [
         f"trial {request.trial} of {request.budget_trials}{again}: walk {request.d_exp_m:g} m "
@@ -409,7 +435,7 @@ def _request_text(request: TrialRequest, path: Path) -> str:
         )
     lines.append(f"written to {path}")
     lines.append(
-        f"then: gaitopt robot record {request.run} --distance M --time S [--fell]  "
+        f"then: gaitopt robot record {request.run}{db_option} --distance M --time S [--fell]  "
         f"(or --track FILE.csv; or discard --why TEXT)"
     )
     return "\n".join(lines)

@@ -30,7 +30,8 @@ from typing import Any
 from gaitopt.experiments.store import Store
 from gaitopt.lab.track import Track
 
-_SCHEMA = """
+# The lab's tables; ``open_store(path, tables=SCHEMA)`` checks those a file has against them.
+SCHEMA = """
 CREATE TABLE IF NOT EXISTS lab_issued (
     run TEXT NOT NULL REFERENCES runs(name),
     trial_index INTEGER NOT NULL,
@@ -115,7 +116,7 @@ def ensure_tables(store: Store) -> None:
     if all(_has_table(store, t) for t in ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")):
         return
     with store.transaction():
-        for statement in _SCHEMA.split(";"):
+        for statement in SCHEMA.split(";"):
             if statement.strip():
                 store.connection.execute(statement)
 

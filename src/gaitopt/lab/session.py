@@ -74,6 +74,7 @@ from gaitopt.lab.request import TrialRequest, make_request
 from gaitopt.lab.track import project
 from gaitopt.optim.base import Optimizer, Recommendation, Request
 from gaitopt.space import ParameterSpace, Values
+from gaitopt.terminal import counted
 
 EPISODE = 0
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -244,21 +245,47 @@ class Session:
 
         Raises:
             SessionError: a bad name or configuration, a run of that name that is
-                not a robot run, or one begun with other settings.
+                not a robot run, one begun with other settings, or a database that
+                holds simulated runs (:meth:`check_start`). Nothing is written then.
         """
-        check_run_name(run)
-        if config.problem is not None:
-            raise SessionError(f"configuration {config.name!r} is a synthetic problem, not a robot")
-        if config.is_reference:
-            raise SessionError(f"configuration {config.name!r} runs no search")
-        if not math.isfinite(lab.heading_deg):
-            raise SessionError(f"heading must be a finite angle, got {lab.heading_deg!r}")
+        config, identity, existing = cls.check_start(store, run, config, lab)
+        journal.ensure_tables(store)
+        store.register_run(run, config.name, "gaitopt robot", identity, _identity_hash(identity), 1)
+        session = cls(store, run, config, lab)
+        session._ensure_episode()
+        return session, existing is None
+
+    @staticmethod
+    def check_start(
+        store: Store, run: str, config: Configuration, lab: LabSettings = LabSettings()
+    ) -> tuple[Configuration, dict[str, Any], dict[str, Any] | None]:
+        """What :meth:`start` checks, reading only: call it before taking the store's
+        lock, so that a refusal leaves no file behind.
+
+        A robot run goes in a database of its own: one that holds runs of ``gaitopt
+        experiment`` or ``optimize`` (a simulated study) is refused, so that the study's
+        status, exports and reports never mix the robot's trials in.
+
+        Returns:
+            The configuration as the run keeps it (one episode), its identity, and the
+            stored identity of a run of that name (None: the run is new).
+        """
+        check_startable(run, config, lab)
         existing = _run_identity(store, run)
         if existing is not None and LAB_KEY not in existing:
             raise SessionError(
                 f"{store.path}: run {run!r} exists and is not a robot run (gaitopt "
                 "experiment or optimize made it); choose another name"
             )
+        if existing is None:
+            simulated = [r.name for r in store.runs() if LAB_KEY not in r.identity]
+            if simulated:
+                shown_runs = ", ".join(simulated[:3]) + (", ..." if len(simulated) > 3 else "")
+                raise SessionError(
+                    f"{store.path} holds {counted(len(simulated), 'simulated run')} of gaitopt "
+                    f"experiment or optimize ({shown_runs}); a robot run goes in a database "
+                    f"of its own: give another --db (e.g. --db {run}.sqlite)"
+                )
         config = dataclasses.replace(
             config, protocol=dataclasses.replace(config.protocol, episodes=1)
         )
@@ -269,11 +296,7 @@ class Session:
                 f"{store.path}: run {run!r} was started with other settings (changed: "
                 f"{changed}); give the same options, or start a run of another name"
             )
-        journal.ensure_tables(store)
-        store.register_run(run, config.name, "gaitopt robot", identity, _identity_hash(identity), 1)
-        session = cls(store, run, config, lab)
-        session._ensure_episode()
-        return session, existing is None
+        return config, identity, existing
 
     @classmethod
     def open(cls, store: Store, run: str) -> Session:
@@ -643,6 +666,18 @@ class Session:
             best_samples=int(best.n_samples),
             individuals=chosen,
         )
+
+
+def check_startable(run: str, config: Configuration, lab: LabSettings) -> None:
+    """Raise SessionError unless ``config`` can be a robot run called ``run`` (checked
+    before a database is opened or created)."""
+    check_run_name(run)
+    if config.problem is not None:
+        raise SessionError(f"configuration {config.name!r} is a synthetic problem, not a robot")
+    if config.is_reference:
+        raise SessionError(f"configuration {config.name!r} runs no search")
+    if not math.isfinite(lab.heading_deg):
+        raise SessionError(f"heading must be a finite angle, got {lab.heading_deg!r}")
 
 
 def _tell_the_recorded_part_of_the_batch(state: _Replay) -> None:

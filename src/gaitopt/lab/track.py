@@ -173,13 +173,21 @@ MAX_CSV_BYTES = 64 << 20
 
 
 def _header_columns(row: list[str], where: str, line_no: int) -> tuple[int, int, int]:
-    """The positions of t, x and y in a header row (names in any order, any case)."""
+    """The positions of t, x and y in a header row (names in any order, any case; each
+    once, since which of two columns ``t`` holds the time cannot be told)."""
     names = [c.strip().lower() for c in row]
     missing = [c for c in COLUMNS if c not in names]
+    header = ",".join(c.strip() for c in row)
     if missing:
         raise TrackError(
-            f"{where}: line {line_no}: the header {','.join(c.strip() for c in row)!r} "
+            f"{where}: line {line_no}: the header {header!r} "
             f"has no column {missing[0]!r}; name the columns t, x, y (any order)"
+        )
+    twice = [c for c in COLUMNS if names.count(c) > 1]
+    if twice:
+        raise TrackError(
+            f"{where}: line {line_no}: the header {header!r} names column {twice[0]!r} "
+            "twice; name each of t, x, y once"
         )
     t, x, y = (names.index(c) for c in COLUMNS)
     return t, x, y
