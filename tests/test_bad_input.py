@@ -605,3 +605,31 @@ def test_the_console_script_behaves_as_the_forked_runner(template, tmp_path):
         )
         assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
         assert needle in done.stderr and "Traceback" not in done.stderr
+
+
+def _digests(folder: Path) -> dict[str, str | None]:
+    """Every path under ``folder`` -> the sha256 of its bytes (None for folders)."""
+    import hashlib
+
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        if p.is_file()
+        else None
+        for p in sorted(folder.rglob("*"))
+    }
+
+
+@pytest.mark.parametrize("module", ["matplotlib", "imageio_ffmpeg"])
+def test_a_report_without_its_extra_is_refused_before_its_folder_is_made(
+    template, tmp_path, monkeypatch, capsys, module
+):
+    folder = tmp_path / "case"
+    shutil.copytree(template, folder)
+    before = _digests(folder)
+    monkeypatch.setitem(sys.modules, module, None)  # as if it were not installed
+    monkeypatch.chdir(folder)
+    argv = ["report", "--db", "good.sqlite", "--out", "report"]
+    assert gaitopt(argv + (["--no-video"] if module == "matplotlib" else [])) == 2
+    err = capsys.readouterr().err
+    assert f"pip install 'gaitopt[report]' (no module {module})" in err and err.count("\n") == 1
+    assert _digests(folder) == before  # no report/, no report/fig3/

@@ -107,16 +107,46 @@ def test_a_long_trial_shows_its_progress_and_a_short_one_prints_nothing(capsys):
     quick.finish()
     assert capsys.readouterr().err == ""
 
-    slow = TrialProgress(600.0)
-    slow._clock = lambda: now[0]
-    slow._start, slow._next = 0.0, PROGRESS_AFTER_WALL_S
-    for tick in range(1001):  # a tick every 10 ms of wall time: 10 s
-        now[0] = tick / 100
-        slow(None, tick * 0.02)
-    slow.finish()
-    err = capsys.readouterr().err
-    assert err.endswith("\n") and err.count("\n") == 1  # one line, rewritten in place
-    shown = err.strip("\n").split("\r")[1:]
-    assert shown[0] == "walk: 6.0 of at most 600 s simulated (3 s wall)"
-    assert shown[-1] == "walk: 20.0 of at most 600 s simulated (10 s wall)"
-    assert len(shown) == 15  # twice a second from 3 s to 10 s
+    for tty in (True, False):
+        slow = TrialProgress(600.0)
+        slow._clock = lambda: now[0]
+        slow._start, slow._next, slow._tty = 0.0, PROGRESS_AFTER_WALL_S, tty
+        for tick in range(1501):  # a tick every 10 ms of wall time: 15 s
+            now[0] = tick / 100
+            slow(None, tick * 0.02)
+        slow.finish()
+        err = capsys.readouterr().err
+        if tty:
+            assert err.endswith("\n") and err.count("\n") == 1  # one line, rewritten in place
+            shown = err.strip("\n").split("\r")[1:]
+            assert len(shown) == 25  # twice a second from 3 s to 15 s
+        else:  # into a file: whole lines, every 10 s, and no carriage return
+            assert "\r" not in err and err.endswith("\n")
+            shown = err.splitlines()
+            assert len(shown) == 2
+        assert shown[0] == "walk: 6.0 of at most 600 s simulated (3 s wall)"
+        last = "30.0 s simulated (15 s wall)" if tty else "26.0 s simulated (13 s wall)"
+        assert shown[-1] == "walk: " + last.replace(" s sim", " of at most 600 s sim")
+
+
+@pytest.mark.parametrize("tty", [True, False])
+def test_a_count_of_trials_is_one_line_at_a_terminal_and_whole_lines_in_a_file(monkeypatch, tty):
+    import io
+
+    from gaitopt import terminal
+
+    stream = io.StringIO()
+    stream.isatty = lambda: tty  # type: ignore[method-assign]
+    clock = [0.0]
+    monkeypatch.setattr(terminal.time, "monotonic", lambda: clock[0])
+    show = terminal.count_printer("ablation", stream)
+    for done in range(6):
+        clock[0] = 4.0 * done  # a trial every 4 s
+        show(done, 5)
+    text = stream.getvalue()
+    assert text.endswith("ablation: 5/5 trials\n") and text.count("\n") == (1 if tty else 3)
+    if tty:
+        assert text.count("\r") == 6
+    else:  # the first, at most one every 10 s (at 12 s), the last
+        assert "\r" not in text
+        assert text.splitlines() == [f"ablation: {n}/5 trials" for n in (0, 3, 5)]

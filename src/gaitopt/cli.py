@@ -98,7 +98,8 @@ PROGRESS_AFTER_WALL_S = 3.0
 class TrialProgress:
     """``on_tick`` of a trial: after :data:`PROGRESS_AFTER_WALL_S` of wall time, one
     stderr line ``walk: 12.0 of at most 60 s simulated`` kept up to date (twice a
-    second); :meth:`finish` ends it. A short trial prints nothing.
+    second) at a terminal, a whole line every 10 s into a file or a pipe; :meth:`finish`
+    ends it. A short trial prints nothing.
     """
 
     def __init__(self, time_limit_s: float, label: str = "walk") -> None:
@@ -110,23 +111,25 @@ class TrialProgress:
         self._limit = time_limit_s
         self._label = label
         self._shown = False
+        self._tty = sys.stderr.isatty()
 
     def __call__(self, robot: object, t_s: float) -> None:
         now = self._clock()
         if now < self._next:
             return
-        self._next = now + 0.5
+        self._next = now + (0.5 if self._tty else 10.0)
         self._shown = True
-        print(
-            f"\r{self._label}: {t_s:.1f} of at most {self._limit:g} s simulated "
-            f"({now - self._start:.0f} s wall)",
-            end="",
-            file=sys.stderr,
-            flush=True,
+        text = (
+            f"{self._label}: {t_s:.1f} of at most {self._limit:g} s simulated "
+            f"({now - self._start:.0f} s wall)"
         )
+        if self._tty:
+            print(f"\r{text}", end="", file=sys.stderr, flush=True)
+        else:
+            print(text, file=sys.stderr, flush=True)
 
     def finish(self) -> None:
-        if self._shown:
+        if self._shown and self._tty:
             print(file=sys.stderr, flush=True)
 
 
@@ -156,13 +159,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
 
 def _progress_printer(label: str) -> Callable[[int, int], None]:
-    """A callback printing ``label: done/total`` on one stderr line."""
+    """A callback printing ``label: done/total`` on stderr (:func:`terminal.count_printer`)."""
+    from gaitopt.terminal import count_printer
 
-    def show(done: int, total: int) -> None:
-        end = "\n" if done == total else ""
-        print(f"\r{label}: {done}/{total} trials", end=end, file=sys.stderr, flush=True)
-
-    return show
+    return count_printer(label)
 
 
 def _cmd_ablation(args: argparse.Namespace) -> int:

@@ -196,6 +196,6 @@ def test_the_own_engine_section_runs_as_written(tmp_path, monkeypatch, capsys):
         words = line.split()
         key = words[2] if words[1] == "robot" else words[1]
         run_commands([" ".join(words + small.get(key, []) + ["--quiet"] * (key == "run"))], capsys)
-    with open_store("runs/gaitopt.sqlite", create=False) as store:  # the declared names only
+    with open_store("runs/subset.sqlite", create=False) as store:  # the declared names only
         [trial] = store.search_trials("subset", 0).values()
     assert list(trial.params) == ["psi", "k_r", "t_trans"] and trial.params["t_trans"] == 0.1

@@ -41,7 +41,7 @@ from gaitopt.experiments.store import StoreError, open_store
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams
-from gaitopt.terminal import counted, step_printer
+from gaitopt.terminal import count_printer, counted, step_printer
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_CONFIG = "pgrl2"
@@ -528,9 +528,7 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
 
     stored = _stored_trials(plans, args.db)
 
-    def calibrating(done: int, total: int) -> None:
-        end = "\n" if done == total else ""
-        print(f"\rcalibrating: {done}/{total} trials", end=end, file=sys.stderr, flush=True)
+    calibrating = count_printer("calibrating")
 
     quiet = args.quiet or args.json
     estimates = estimate.estimate_plans(

@@ -284,7 +284,7 @@ class Session:
                 raise SessionError(
                     f"{store.path} holds {counted(len(simulated), 'simulated run')} of gaitopt "
                     f"experiment or optimize ({shown_runs}); a robot run goes in a database "
-                    f"of its own: give another --db (e.g. --db {run}.sqlite)"
+                    f"of its own: give another --db (e.g. --db {store.path.with_name(run + '.sqlite')})"
                 )
         config = dataclasses.replace(
             config, protocol=dataclasses.replace(config.protocol, episodes=1)

@@ -14,7 +14,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -337,6 +337,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=findings_command)
 
 
+REPORT_MODULES = ("matplotlib",)
+VIDEO_MODULES = ("PIL", "imageio_ffmpeg")
+"""What ``gaitopt report`` imports from its extra (the video's only without --no-video)."""
+
+
+def missing_modules(names: Sequence[str]) -> list[str]:
+    """Those of ``names`` that cannot be imported here (looked up, not imported)."""
+    import importlib.util
+
+    missing = []
+    for name in names:
+        try:
+            found = importlib.util.find_spec(name) is not None
+        except (ImportError, ValueError):
+            found = False
+        if not found:
+            missing.append(name)
+    return missing
+
+
 def report_command(args: argparse.Namespace) -> int:
     """``gaitopt report``: write the pages, print where they are."""
     from gaitopt.report.video import select_headless_gl
@@ -352,6 +372,12 @@ def report_command(args: argparse.Namespace) -> int:
         check_folder(args.out, option="--out")
     except (ValueError, OutputError) as exc:
         return fail(str(exc))
+    missing = missing_modules(REPORT_MODULES + (() if args.no_video else VIDEO_MODULES))
+    if missing:  # said before --out is made: a refused report leaves no folder
+        return fail(
+            f"the report needs its extra: pip install 'gaitopt[report]' (no module "
+            f"{', '.join(missing)}); nothing written"
+        )
     settings = ReportSettings(video=video, embed=not args.link)
 
     def progress(message: str) -> None:
