@@ -451,11 +451,14 @@ def optimize_command(args: argparse.Namespace) -> int:
     _execute([plan], args, plan.run)
     with open_store(args.db) as store:
         best = store.episode_best(plan.run, 0)
-        info = next(r for r in store.runs() if r.name == plan.run)
+        search = store.search_trials(plan.run, 0)
     assert best is not None
-    trials = info.episode_trials.get(0, 0)
+    trials = len(search)
     x, mean, samples = best
     params = plan.objective.physical(x)
+    top = max(search.values(), key=lambda r: (r.fitness, -(r.trial_index or 0)), default=None)
+    start = _start_gait(plan)
+    below = start is not None and mean is not None and mean < start[0]
     if args.json:
         print(
             json.dumps(
@@ -464,19 +467,78 @@ def optimize_command(args: argparse.Namespace) -> int:
                     "db": str(args.db),
                     "trials": trials,
                     "best": {"x": x, "mean_fitness": mean, "samples": samples, "params": params},
+                    "best_trial": None
+                    if top is None
+                    else {"trial": shown(top.trial_index or 0), "fitness": top.fitness},
+                    "start": None
+                    if start is None
+                    else {"mean_fitness": start[0], "samples": start[1]},
+                    "below_start": below,
                 },
                 indent=2,
             )
         )
         return 0
     print(f"run {plan.run!r}, episode {shown(0)}: {trials} trials in {args.db}")
+    what, column = ("vector", "") if params is None else ("gait", " (the table's start column)")
     mean_text = "n/a" if mean is None else f"{mean:.3f}"
-    print(f"best: mean fitness {mean_text} over {samples} trials")
+    print(
+        f"recommended {what} (the result): mean fitness {mean_text} over its {samples} trials; "
+        f"its {'values' if params is None else 'parameters'} below"
+    )
+    if top is not None:
+        print(
+            f"best single trial: {top.fitness:.3f} (trial {shown(top.trial_index or 0)}, the "
+            f"progress line's 'best trial'): one trial; a {what}'s worth is its mean"
+        )
+    if start is None:
+        print(f"start {what}: none to compare with")
+    else:
+        print(
+            f"start {what}{column}: mean fitness {start[0]:.3f} over {start[1]} trials with "
+            "seeds of their own (run now to compare, not stored)"
+        )
+    if below:
+        assert start is not None and mean is not None
+        print(
+            f"warning: the recommended {what} scores below the start {what} ({mean:.3f} < "
+            f"{start[0]:.3f}): {trials} trials were too few for {plan.config.name} to improve "
+            f"on it; keep the start {what}, or give more --trials"
+        )
     if params is None:
         print("x = " + ", ".join(f"{v:.4f}" for v in x))
     else:
         print(_params_table(params, plan.config.parameter_set, base_gait(plan.config)))
     return 0
+
+
+START_TRIALS = 3
+"""Trials of the start gait ``gaitopt optimize`` runs to compare its result with."""
+
+
+def _start_gait(plan: RunPlan) -> tuple[float, int] | None:
+    """The start gait's mean fitness over :data:`START_TRIALS` trials (seeds of their
+    own stream, so the same every time; not stored), and their number.
+
+    The start gait is the parameter table's ``start`` column: the hand-tuned gait (a
+    declared space's defaults), also for an optimiser that starts at random (PSO's
+    swarm); None where there is none.
+    """
+    from gaitopt.experiments import seeds
+    from gaitopt.experiments.objectives import start_vector
+
+    config = plan.config
+    start = "defaults" if config.space is not None else "hand-tuned"
+    x0 = start_vector(dataclasses.replace(config, start=start))
+    if x0 is None:
+        return None
+    values = [
+        float(
+            plan.objective(x0, seeds.start_seed(plan.config.seed, plan.config.name, r))["fitness"]
+        )
+        for r in range(START_TRIALS)
+    ]
+    return sum(values) / len(values), len(values)
 
 
 @_guarded
@@ -591,9 +653,35 @@ def _dry_run(group: cfg.Group, plans: list[RunPlan], args: argparse.Namespace) -
     held = "no database yet" if stored is None else f"{sum(stored)} trials stored"
     print(f"{group.name}: dry run, nothing started ({args.db}: {held})")
     print(estimate.format_estimate(estimates, machine, wall))
+    for line in _extension_notes(plans, args.db):
+        print(line)
     if args.scheduler is not None:
         print("on a Dask cluster: divide the core-hours by its number of worker threads")
     return 0
+
+
+def _extension_notes(plans: list[RunPlan], db: Path) -> list[str]:
+    """A line for each stored run the experiment would extend: more episodes than
+    ``gaitopt status`` shows it planning, or re-evaluations for a run of ``gaitopt
+    optimize`` (which plans none). Reads ``db`` read-only; none without a database."""
+    if not db.exists():
+        return []
+    with open_store(db, read_only=True) as store:
+        infos = {info.name: info for info in store.runs()}
+    notes = []
+    for plan in plans:
+        info = infos.get(plan.run)
+        episodes = plan.config.protocol.episodes
+        if info is None or (episodes <= info.episodes_planned and not info.search_only):
+            continue
+        made = " (made by gaitopt optimize: no re-evaluations)" if info.search_only else ""
+        more = max(0, episodes - info.episodes_planned)
+        notes.append(
+            f"note: run {plan.run!r} plans {counted(info.episodes_planned, 'episode')} in "
+            f"{db}{made}; this experiment extends it to {episodes} ({more} more) and "
+            "re-evaluates the best of each, as counted above"
+        )
+    return notes
 
 
 def _stored_trials(plans: list[RunPlan], db: Path) -> list[int] | None:
@@ -867,9 +955,9 @@ def reevaluation_table(rows: Sequence[reevaluate.Row]) -> str:
 
 
 def _params_table(params: dict[str, float], searched: tuple[str, ...], start: GaitParams) -> str:
-    table: list[tuple[str, ...]] = [("parameter", "value", "unit", "start", "")]
+    table: list[tuple[str, ...]] = [("parameter", "value", "unit", "start", "searched")]
     for name, value in params.items():
         p = PARAMETER_BY_NAME[name]
-        mark = "searched" if name in searched else ""
+        mark = "yes" if name in searched else ""
         table.append((name, f"{value:.4f}", p.unit, f"{getattr(start, name):.4f}", mark))
     return status.format_table(table)

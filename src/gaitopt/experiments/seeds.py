@@ -7,7 +7,9 @@ two indices), hashed with :class:`numpy.random.SeedSequence`:
 - re-evaluations: ``(configuration, individual, repetition)``;
 - the optimiser of an episode: ``(configuration, episode)``;
 - extra re-evaluations (``gaitopt reevaluate``): ``(configuration, kind, n, episode,
-  rank, repetition)``.
+  rank, repetition)``;
+- the start gait's trials after ``gaitopt optimize`` (not stored): ``(configuration,
+  repetition)``.
 
 So the numbers of an experiment do not depend on the number of workers, on the
 order in which results arrive, or on how often the run was interrupted. The
@@ -30,6 +32,8 @@ OPTIMIZER_STREAM = 2
 """Stream of the optimisers' own random generators."""
 EXTRA_STREAM = 3
 """Stream of the extra re-evaluations after a run (``gaitopt reevaluate``)."""
+START_STREAM = 4
+"""Stream of the start gait's trials that ``gaitopt optimize`` compares its result with."""
 EXTRA_KINDS = ("recommended", "top-k")
 """What ``gaitopt reevaluate`` re-evaluates; the position is the kind's index in a seed."""
 
@@ -66,6 +70,11 @@ def trial_seed(base_seed: int, name: str, episode: int, trial_index: int) -> int
 def reeval_seed(base_seed: int, name: str, individual: int, repetition: int) -> int:
     """Seed of re-evaluation ``repetition`` of individual ``individual``."""
     return derive_seed(base_seed, name, REEVAL_STREAM, individual, repetition)
+
+
+def start_seed(base_seed: int, name: str, repetition: int) -> int:
+    """Seed of trial ``repetition`` of the start gait (``gaitopt optimize``'s comparison)."""
+    return derive_seed(base_seed, name, START_STREAM, repetition)
 
 
 def optimizer_seed(base_seed: int, name: str, episode: int) -> int:

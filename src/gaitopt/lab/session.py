@@ -281,10 +281,11 @@ class Session:
             simulated = [r.name for r in store.runs() if LAB_KEY not in r.identity]
             if simulated:
                 shown_runs = ", ".join(simulated[:3]) + (", ..." if len(simulated) > 3 else "")
+                own = store.path.with_name(run + ".sqlite")
                 raise SessionError(
                     f"{store.path} holds {counted(len(simulated), 'simulated run')} of gaitopt "
                     f"experiment or optimize ({shown_runs}); a robot run goes in a database "
-                    f"of its own: give another --db (e.g. --db {store.path.with_name(run + '.sqlite')})"
+                    f"of its own: give another --db (e.g. --db {own})"
                 )
         config = dataclasses.replace(
             config, protocol=dataclasses.replace(config.protocol, episodes=1)
