@@ -45,6 +45,16 @@ class Broken:
         raise RuntimeError("serial port closed")
 
 
+class NaN:
+    def run_trial(self, request: TrialRequest) -> Measurement:
+        return Measurement(float("nan"), 5.0)
+
+
+class Nothing:
+    def run_trial(self, request: TrialRequest) -> None:
+        return None
+
+
 @pytest.fixture
 def session(tmp_path):
     with open_store(tmp_path / "lab.sqlite") as store:
@@ -77,6 +87,30 @@ def test_a_failing_driver_leaves_the_trial_pending(session):
         run_unattended(session, Broken())
     assert session.progress().recorded == 0
     assert session.pending().trial == 1
+
+
+@pytest.mark.parametrize(
+    ("driver", "returned", "why"),
+    [
+        ("NaN", "Measurement(distance_m=nan", "distance_m must be a finite number, got nan"),
+        ("Nothing", "None", "must be a Measurement or a TrackedTrial, got None"),
+    ],
+)
+def test_a_driver_result_refused_says_the_driver_returned_it_and_the_trial_waits(
+    tmp_path, capsys, driver, returned, why
+):
+    db = str(tmp_path / "lab.sqlite")
+    assert main(["robot", "start", "jupp", "--db", db, "--trials", "4"]) == 0
+    capsys.readouterr()
+    argv = ["robot", "run", "jupp", "--db", db, "--driver", f"tests.lab.test_runner:{driver}"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"trial 1: the driver returned {returned}" in err and why in err
+    assert "nothing is stored and trial 1 is still pending" in err
+    with open_store(db, create=False) as store:
+        session = Session.open(store, "jupp")
+        assert session.progress().recorded == 0 and session.pending().trial == 1
 
 
 def test_cli_driver_failure_is_exit_1_with_its_traceback(tmp_path, capsys):

@@ -12,7 +12,9 @@ from collections.abc import Callable
 
 from gaitopt.experiments.store import TrialRecord
 from gaitopt.lab.driver import DiscardTrial, RobotDriver
+from gaitopt.lab.measurement import RecordError
 from gaitopt.lab.session import Session, SessionError
+from gaitopt.lab.track import TrackError
 
 MAX_DISCARDS_IN_A_ROW = 10
 """A driver discarding one trial this often in a row stops the run (it is stuck)."""
@@ -34,6 +36,9 @@ def run_unattended(
 
     Raises:
         SessionError: the driver discarded one trial ``MAX_DISCARDS_IN_A_ROW`` times.
+        RecordError: the driver returned a result the run refuses (NaN, None, a
+            distance beyond d_exp, a bad track); the message says that the driver
+            returned it and that the trial is still pending.
         Whatever the driver raises besides :class:`DiscardTrial` (nothing is stored
         for that trial).
     """
@@ -57,8 +62,21 @@ def run_unattended(
                 ) from None
             continue
         in_a_row = 0
-        record = session.record(result, trial=request.trial, worker=worker)
+        try:
+            record = session.record(result, trial=request.trial, worker=worker)
+        except (RecordError, TrackError) as exc:
+            raise RecordError(
+                f"trial {request.trial}: the driver returned {_short(result)}, which is "
+                f"refused: {exc}; nothing is stored and trial {request.trial} is still "
+                "pending (fix the driver, then run the same command again)"
+            ) from None
         recorded += 1
         if on_trial is not None:
             on_trial(record)
     return recorded
+
+
+def _short(result: object, most: int = 80) -> str:
+    """``repr(result)``, cut to ``most`` characters (a track holds many rows)."""
+    text = repr(result)
+    return text if len(text) <= most else text[: most - 3] + "..."
