@@ -382,7 +382,7 @@ def test_the_command_refuses_bad_requests_in_one_line(finished, tmp_path, capsys
     empty = tmp_path / "empty.sqlite"
     empty.write_bytes(b"")
     assert gaitopt("reevaluate", "--db", str(empty), "--run", "x") == 2
-    assert "no runs" in capsys.readouterr().err
+    assert "empty file (0 bytes), not a gaitopt database" in capsys.readouterr().err
     assert empty.read_bytes() == b""
 
 

@@ -141,16 +141,24 @@ def test_start_again_with_the_same_settings_continues_and_other_settings_are_ref
         Session.start(store, "jupp", small(), LabSettings(heading_deg=90.0))
 
 
-def test_lab_and_simulation_runs_do_not_mix(store):
+def test_lab_and_simulation_runs_do_not_mix(store, tmp_path):
     config = small()
     store.register_run("sim", config.name, "x", config.identity(), config.identity_hash(), 1)
     with pytest.raises(SessionError, match="not a robot run"):
         Session.start(store, "sim", config)
     with pytest.raises(SessionError, match="not a robot run"):
         Session.open(store, "sim")
-    Session.start(store, "jupp", config)
-    with pytest.raises(StoreError, match="changed: lab"):  # what gaitopt experiment would do
-        store.register_run("jupp", config.name, "x", config.identity(), config.identity_hash(), 1)
+    before = [(r.name, r.search_trials) for r in store.runs()]
+    with pytest.raises(SessionError, match="holds 1 simulated run of gaitopt experiment or "):
+        Session.start(store, "jupp", config)  # a robot run goes in a database of its own
+    assert [(r.name, r.search_trials) for r in store.runs()] == before
+    assert not journal.has_tables(store)
+    with open_store(tmp_path / "robot.sqlite") as robot:
+        Session.start(robot, "jupp", config)
+        with pytest.raises(StoreError, match="changed: lab"):  # what gaitopt experiment would do
+            robot.register_run(
+                "jupp", config.name, "x", config.identity(), config.identity_hash(), 1
+            )
 
 
 def test_bad_names_and_unknown_runs(store):
