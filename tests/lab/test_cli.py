@@ -235,6 +235,34 @@ def test_robot_status_plot_is_the_reports_fig5_and_follows_the_trials(tmp_path, 
     assert png_size(png) == FIG5_PX and png.read_bytes() != two_trials
 
 
+def test_the_robot_plot_names_its_line_for_what_it_is(tmp_path, capsys, monkeypatch):
+    """The line is the best mean of a gait so far: where the leader, walked again,
+    scores less it falls, and the legend says so rather than calling it a best."""
+    pytest.importorskip("matplotlib")
+    from gaitopt.report import data, figures
+
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    for distance in ("0.5", "0.1", "0.3"):  # the first gait walked again scores less
+        assert robot("next", "jupp", "--db", db) == 0
+        assert robot("record", "jupp", "--db", db, "--distance", distance, "--time", "5") == 0
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig) or Path(path))
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db) == 0
+    [fig] = drawn
+    labels = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    with open_store(db, create=False) as store:
+        run = data.load_run(store, "jupp")
+    line = data.running_best(run.search[0])
+    falls = bool((line[1:] < line[:-1]).any())
+    assert falls  # PGRL 2 walks its first gait three times: 1.2, then a mean of 0.604
+    assert labels[0] == figures.running_best_label(run)
+    assert labels[0].startswith("best mean so far (a gait's mean over its trials")
+    assert ("it falls where the leader, tried again, scores less" in labels[0]) == falls
+    assert not any(label.startswith("episode") for label in labels)
+
+
 def test_robot_status_without_matplotlib_says_so_and_writes_no_plot(tmp_path, capsys, monkeypatch):
     db = tmp_path / "lab.sqlite"
     start(db)

@@ -240,6 +240,15 @@ def running_best_falls(run: RunData) -> bool:
     return any(bool(np.any(np.diff(running_best(pts)) < 0)) for pts in run.search.values())
 
 
+def running_best_label(run: RunData) -> str:
+    """What Fig. 5's line is, for its legend: the best mean so far, which falls where the
+    leader, tried again, scores less (said only where it does)."""
+    falls = (
+        "; it falls where the leader, tried again, scores less" if running_best_falls(run) else ""
+    )
+    return f"best mean so far (a gait's mean over its trials{falls})"
+
+
 def evolution_plot(
     run: RunData,
     path: Path | str,
@@ -253,7 +262,9 @@ def evolution_plot(
     d_exp without a fall (time limit; a robot stopped) open squares; the line is the
     running best (best mean of any vector so far); the diamond with its bar at the
     end is the re-evaluated mean (min to max) of the episode's best individual. The
-    legend lists only the kinds of point that occur.
+    legend lists only the kinds of point that occur, and names the line
+    (:func:`running_best_label`): one episode's line is labelled so, several episodes'
+    lines by their episode, with one grey entry for what they are.
 
     Args:
         first_trial: the number the axis gives the first trial (stored indices count
@@ -271,6 +282,7 @@ def evolution_plot(
     episodes = sorted(run.search)
     lo, hi = limits if limits is not None else (-math.inf, math.inf)
     occurs = {"walked": False, "fell": False, "late": False, "clipped": False}
+    line_label = running_best_label(run)
     for k, episode in enumerate(episodes):
         colour = _COLOURS[k % len(_COLOURS)]
         points = run.search[episode]
@@ -300,7 +312,7 @@ def evolution_plot(
             where="post",
             color=colour,
             linewidth=1.4,
-            label=f"episode {shown_number(episode)}",
+            label=line_label if len(episodes) == 1 else f"episode {shown_number(episode)}",
         )
         best = episode_best_individual(run, episode)
         if best is not None:
@@ -329,6 +341,8 @@ def evolution_plot(
     for key, style, label in entries:
         if occurs[key]:
             ax.plot([], [], linestyle="none", color="grey", label=label, **style)
+    if len(episodes) > 1:
+        ax.plot([], [], color="grey", linewidth=1.4, label=f"lines: {line_label}")
     if run.reevals:
         ax.plot([], [], "D", color="grey", markeredgecolor="black", label="best, re-evaluated")
     if limits is not None:
@@ -337,7 +351,7 @@ def evolution_plot(
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("fitness f(d, v)")
     ax.grid(alpha=0.3)
-    n_entries = len(episodes) + sum(occurs.values()) + bool(run.reevals)
+    n_entries = len(episodes) + (len(episodes) > 1) + sum(occurs.values()) + bool(run.reevals)
     fig.legend(fontsize=7, loc="outside lower center", ncols=min(n_entries, 6))
     ax.set_title(f"{axis_label(run.label)} ({run.name}): fitness during the search", fontsize=9)
     return _save(fig, path)
