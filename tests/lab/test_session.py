@@ -15,7 +15,7 @@ from gaitopt.experiments.engine import registry_optimizer
 from gaitopt.experiments.store import StoreError, open_store
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import Measurement, RecordError
-from gaitopt.lab.request import make_request
+from gaitopt.lab.request import make_request, write_json
 from gaitopt.lab.session import (
     LabSettings,
     Session,
@@ -184,6 +184,20 @@ def test_parameters_sent_never_leave_their_ranges(x):
     params = session.gait(np.array(x))
     for p in PARAMETERS:
         assert p.low <= getattr(params, p.name) <= p.high
+
+
+def test_a_request_file_sends_values_without_float_noise(session, tmp_path):
+    """0.3, not 0.30000000000000004: what the linear map gives back, rounded to 12
+    significant digits; the store keeps what the file sends, the vector stays exact."""
+    x = session.pset.to_unit(session.base)  # the hand-tuned gait, through the map and back
+    assert session.pset.to_physical(x, session.base).phi_reset != -0.2  # the noise
+    assert session.gait(x).as_dict() == session.base.as_dict()
+    request = session.next()
+    path = write_json(request, tmp_path / "r.json")
+    sent = json.loads(path.read_text())["params"]
+    assert all(float(f"{v:.12g}") == v for v in sent.values()), sent
+    record = session.record(Measurement(0.2, 4.0))
+    assert record.params == sent and record.x == request.x
 
 
 def test_a_request_outside_the_ranges_cannot_be_built(session):

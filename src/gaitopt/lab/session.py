@@ -342,13 +342,18 @@ class Session:
 
         Each value is also clamped into its range, so that rounding in the linear
         map can never put it a hair outside (the robot gets only values in range).
-        With a declared space: its values by name (fixed ones too).
+        With a declared space: its values by name (fixed ones too). Every value is
+        rounded to :data:`SENT_DIGITS` significant digits, so that the request file
+        says 0.3, not 0.30000000000000004 (the robot gets what the file says, and the
+        store keeps the same; the optimiser's vector ``x`` is kept exact).
         """
         if self.space is not None:
-            return self.space.values(x)
+            values = self.space.values(x)
+            ranges = {p.name: (p.low, p.high) for p in self.space.parameters}
+            return Values(tuple((n, _sent(v, *ranges[n])) for n, v in values.as_dict().items()))
         gait = self.pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
         return gait.replace(
-            **{p.name: min(max(getattr(gait, p.name), p.low), p.high) for p in self.pset.parameters}
+            **{p.name: _sent(getattr(gait, p.name), p.low, p.high) for p in self.pset.parameters}
         )
 
     # --- the steps ---------------------------------------------------------------------------
@@ -691,6 +696,15 @@ def _tell_the_recorded_part_of_the_batch(state: _Replay) -> None:
     for index, request in zip(batch, state.optimizer.pending_requests, strict=False):
         if index in state.records:
             state.optimizer.tell(request.id, state.records[index].fitness)
+
+
+SENT_DIGITS = 12
+"""Significant digits of the values a request sends (far finer than any servo)."""
+
+
+def _sent(value: float, low: float, high: float) -> float:
+    """``value`` rounded to :data:`SENT_DIGITS` significant digits, inside [low, high]."""
+    return min(max(float(f"{float(value):.{SENT_DIGITS}g}"), low), high)
 
 
 def _finite_or_none(value: float) -> float | None:
