@@ -267,7 +267,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="what a database holds and what would resume",
         description="Every run in --db: episodes done / planned, search trials and "
         "re-evaluations stored / planned, the best single search trial, and its state: "
-        "finished, running (pid N: another process holds the database), would resume.",
+        "finished, running (pid N: another process holds the database), waiting (a run "
+        "without trials while it does), would resume. A run of gaitopt optimize plans no "
+        "re-evaluations.",
     )
     p.add_argument(
         "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"

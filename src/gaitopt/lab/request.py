@@ -19,7 +19,8 @@ The file (``gaitopt robot next`` writes it; :data:`FORMAT` names its version)::
     }
 
 Every value in ``params`` lies inside its range of Table I (``gaitopt params``):
-:func:`make_request` refuses to build a request otherwise.
+:func:`make_request` refuses to build a request otherwise. The session rounds each to
+12 significant digits (``Session.gait``), so the file says 0.3, not 0.30000000000000004.
 
 A run with its own declared parameters (``[[configuration.parameter]]``,
 :mod:`gaitopt.space`) sends those instead: ``params`` and ``units`` hold the declared
