@@ -433,3 +433,44 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
     assert f"mean fitness {status['policy_mean_fitness']:.3f} over" in out and "+/-" not in out
     assert status["stage"].startswith("PGRL iteration ")  # the paper's method says its own
     assert f"optimiser: {status['stage']}" in out
+
+
+ONE_SEARCHED = """
+[[configuration]]
+name = "one-knob"
+optimizer = { method = "pgrl", preset = "pgrl2" }
+budget_trials = 4
+start = "defaults"
+trial = { d_exp_m = 0.5 }
+
+[[configuration.parameter]]
+name = "freq"
+unit = "Hz"
+low = 1.0
+high = 3.0
+default = 1.6
+
+[[configuration.parameter]]
+name = "lean"
+unit = "rad"
+low = 0.0
+high = 0.3
+fixed = 0.1
+"""
+
+
+def test_every_hint_a_command_prints_carries_the_database_it_was_given(tmp_path, capsys):
+    """Copied as printed, the next step works: the hints of start and of next."""
+    toml = tmp_path / "one.toml"
+    toml.write_text(ONE_SEARCHED)
+    db = tmp_path / "h.sqlite"
+    assert robot("start", "h", "--config", toml, "--db", db) == 0
+    out = capsys.readouterr().out
+    assert "1 parameter searched;" in out and f"next: gaitopt robot next h --db {db}" in out
+    assert robot("next", "h", "--db", db) == 0
+    hint = capsys.readouterr().out.splitlines()[-1]
+    assert hint.startswith(f"then: gaitopt robot record h --db {db} --distance M --time S")
+    words = hint.split("  ")[0].split()[1:]  # as the operator copies it, values filled in
+    words = [{"M": "0.3", "S": "4"}.get(w, w) for w in words if w != "[--fell]"]
+    assert main(words[1:]) == 0
+    assert "trial 1/4 recorded: 0.300 m in 4.00 s" in capsys.readouterr().out
