@@ -113,6 +113,18 @@ def test_a_new_database_is_made_whole_and_leaves_no_temporary_file(tmp_path):
         assert store.runs() == []
 
 
+def test_a_new_database_is_made_where_the_file_system_has_no_hard_links(tmp_path, monkeypatch):
+    def no_links(src, dst):
+        raise PermissionError(1, "Operation not permitted")
+
+    monkeypatch.setattr("os.link", no_links)
+    db = tmp_path / "fat.sqlite"
+    with open_store(db) as store:
+        store.register_run("r", "r", "test", {}, "h", 1)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fat.sqlite"]
+    assert [r.name for r in open_store(db, read_only=True).runs()] == ["r"]
+
+
 def test_a_new_database_is_removed_when_the_command_fails_before_any_run(tmp_path):
     """What a refused first command created (the file, its folders, its lock) goes."""
     db = tmp_path / "a" / "b" / "new.sqlite"

@@ -489,7 +489,7 @@ def _create(path: Path) -> bool:
             Store(conn, tmp)._ensure_schema()
         finally:
             conn.close()
-        os.link(tmp, path)
+        _link_or_move(tmp, path)
     except FileExistsError:
         return False
     except (OSError, sqlite3.Error) as exc:
@@ -499,6 +499,20 @@ def _create(path: Path) -> bool:
             with contextlib.suppress(FileNotFoundError):
                 tmp.with_name(tmp.name + suffix).unlink()
     return True
+
+
+def _link_or_move(tmp: Path, path: Path) -> None:
+    """Put the file ``tmp`` at ``path``, which must not exist (FileExistsError): a hard
+    link where the file system has them; else (FAT, some network shares) a rename
+    after a last look, which a process creating ``path`` in that instant could race."""
+    try:
+        os.link(tmp, path)
+    except FileExistsError:
+        raise
+    except OSError:
+        if path.exists():
+            raise FileExistsError(path) from None
+        os.replace(tmp, path)
 
 
 def _remove_created(created: Sequence[Path]) -> None:
