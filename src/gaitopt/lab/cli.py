@@ -254,13 +254,14 @@ def start_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def next_command(args: argparse.Namespace) -> int:
-    with _open(args, create=False) as store, store.exclusive():  # a missing --db first
+    with _open(args, create=False) as store:  # a missing --db is named first
         out = check_file(
             args.out or _beside_db(args, ".next.json"), option="--out", suffixes=(".json",)
-        )  # before anything is stored
-        session = Session.open(store, args.name)
-        request = session.next()
-        progress = session.progress() if request is None else None
+        )  # before anything is stored, before the lock file is made
+        with store.exclusive():
+            session = Session.open(store, args.name)
+            request = session.next()
+            progress = session.progress() if request is None else None
     if request is None:
         assert progress is not None
         if args.json:
