@@ -536,11 +536,12 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             ),
             None,
         )
+        sent = None if first is None or identity.get("space") else first["params"]
         return StoredGait(
             run,
             e,
             None,
-            _physical(identity, x),
+            json.loads(sent) if sent else _physical(identity, x),  # what the trial walked
             identity["trial"],
             int(first["seed"]) if first else 0,
             float(first["fitness"]) if first else None,
