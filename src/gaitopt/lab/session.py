@@ -580,7 +580,9 @@ class Session:
     def _request(self, state: _Replay, issued: journal.Issued | None) -> TrialRequest:
         assert state.pending_index is not None and state.pending is not None
         index = state.pending_index
-        params = self.gait(state.pending.x)
+        # handed out again: the values issued, exactly (a gaitopt that rounds otherwise
+        # than the one that issued it must not send another gait)
+        params = self.gait(state.pending.x) if issued is None else self._issued_params(issued)
         return make_request(
             run=self.run,
             trial=index + 1,
@@ -595,6 +597,12 @@ class Session:
             issued_utc=journal.utc_now() if issued is None else issued.issued_utc,
             space=self.space,
         )
+
+    def _issued_params(self, issued: journal.Issued) -> gait_params.GaitParams | Values:
+        """The values a stored request was issued with, as a request holds them."""
+        if self.space is not None:
+            return Values(tuple((n, float(issued.params[n])) for n in self.space.names))
+        return gait_params.GaitParams(**{k: float(v) for k, v in issued.params.items()})
 
     def _attempt(self, index: int) -> int:
         """1 + how often trial ``index`` was discarded or voided."""
