@@ -15,14 +15,13 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from gaitopt import limits
+from gaitopt import inputs, limits
 from gaitopt import params as gait_params
 from gaitopt import space as declared
 from gaitopt.definition.table import definition_from_table
@@ -289,28 +288,17 @@ def resolve(name: str) -> Group:
     raise ConfigError(f"unknown configuration or figure {name!r}; known: {', '.join(names)}")
 
 
-MAX_CONFIG_BYTES = 1 << 20
+MAX_CONFIG_BYTES = inputs.MAX_INPUT_BYTES
 """A configuration file is small text; anything larger is refused unread."""
 
 
 def load_file(path: Path | str) -> Group:
     """Read one TOML file into a :class:`Group`. Raises ConfigError."""
     path = Path(path)
-    if path.exists() and not path.is_file():
-        raise ConfigError(f"{path}: not a regular file, so not a configuration file")
-    if path.is_file() and path.stat().st_size > MAX_CONFIG_BYTES:
-        raise ConfigError(
-            f"{path}: {path.stat().st_size} bytes, too large for a configuration file "
-            f"(at most {MAX_CONFIG_BYTES})"
-        )
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such configuration file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+        data = inputs.read_toml(path, "configuration file")
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
     return parse_group(data, name=path.stem, source=str(path))
 
 

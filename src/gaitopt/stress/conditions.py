@@ -24,7 +24,6 @@ file's ``seed``, 0 by default), so a family is the same every time it is read.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -32,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from gaitopt import inputs
 from gaitopt.definition import world as worlds
 from gaitopt.definition.robot import RobotChoice, robot_from_dict
 from gaitopt.definition.trial import TrialDefinition
@@ -121,15 +121,10 @@ MAX_CONDITIONS = 200
 
 def load_family(path: Path | str) -> tuple[Condition, ...]:
     """The conditions of a family file. Raises FamilyError (one line, names the field)."""
-    path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FamilyError(f"{path}: no such family file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise FamilyError(f"{path}: cannot read: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise FamilyError(f"{path}: not valid TOML: {exc}") from None
+        data = inputs.read_toml(path, "family file")
+    except ValueError as exc:
+        raise FamilyError(str(exc)) from None
     return parse_family(data, str(path))
 
 

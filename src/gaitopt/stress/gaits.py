@@ -6,19 +6,18 @@ Every gait is checked (names, units, ranges of Table I) before anything walks.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from gaitopt import inputs
 from gaitopt import params as gait_params
 from gaitopt.numbering import shown
 from gaitopt.stress.walks import Gait
 
 HAND_TUNED = "hand-tuned"
 MAX_GAITS = 100
-MAX_GAIT_FILE_BYTES = 1 << 20
 
 
 class GaitSourceError(ValueError):
@@ -61,15 +60,9 @@ def from_json_file(path: Path | str) -> list[Gait]:
     left out keep their hand-tuned values)."""
     path = Path(path)
     try:
-        if path.stat().st_size > MAX_GAIT_FILE_BYTES:
-            raise GaitSourceError(f"{path}: too large for a file of gaits")
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise GaitSourceError(f"{path}: no such file of gaits") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GaitSourceError(f"{path}: cannot read: {exc}") from None
-    except json.JSONDecodeError as exc:
-        raise GaitSourceError(f"{path}: not valid JSON: {exc}") from None
+        data = inputs.read_json(path, "file of gaits")
+    except ValueError as exc:
+        raise GaitSourceError(str(exc)) from None
     if not isinstance(data, dict) or not data:
         raise GaitSourceError(f'{path}: expected an object of named gaits, {{"NAME": {{...}}}}')
     gaits = []
