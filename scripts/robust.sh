@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The group robust (docs/robustness.md), then the stress tests its comparison rests on:
+#
+#     scripts/robust.sh DB        # resumable: run it again after a stop, on any machine
+#
+# A DB that does not exist yet is first filled from docs/data/study/*.jsonl.xz (the
+# study's race-cma and pgrl2 are the arms with the paper's objective; a committed
+# robust.jsonl.xz holds what the group had stored). Then, in turn:
+# 1. gaitopt experiment robust (2 x 10 episodes x 1000 trials and their K x R
+#    re-evaluations; about 45 core-hours at the study's pace, one heavy job at a time);
+# 2. gaitopt reevaluate --group robust --at 200 1000 (each recommendation, R = 10);
+# 3. gaitopt stress of every episode's recommendation after 1000 and after 200 trials,
+#    robust against paper objective, into docs/data/robust/stress-{1000,200}.json.
+# Before a session ends, commit what the group has stored:
+#     gaitopt export --db DB --group robust --out docs/data/study/robust.jsonl.xz
+# To keep later commits from changing the code of a run under way, start it from a
+# pinned checkout, niced:
+#     nohup scripts/robust.sh DB > robust.log 2>&1 &
+set -euo pipefail
+cd "$(dirname "$0")/.."
+DB=${1:?usage: scripts/robust.sh DB}
+GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
+WORKERS=${WORKERS:-2}
+OUT=docs/data/robust
+source scripts/study-lib.sh
+require_pinned_mujoco
+restore_db "$DB"
+run() { echo "[robust] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
+run experiment robust --workers "$WORKERS" --db "$DB"
+run reevaluate --group robust --at 200 1000 --workers "$WORKERS" --db "$DB"
+mkdir -p "$OUT"
+for at in 1000 200; do
+    run stress --run race-cma-robust --run race-cma --run pgrl2-robust --run pgrl2 \
+        --at "$at" --seeds 20 --workers "$WORKERS" --db "$DB" \
+        --out "$OUT/stress-$at.json" --plot "$OUT/stress-$at.png" > "$OUT/stress-$at.txt"
+done
+echo "[robust] $(date -u +%FT%TZ) done"
