@@ -3,10 +3,11 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-# `make run` needs the core only; the tests also exercise the optional extras
-# (Dask, Parquet export, the peer optimisers, the report's figures and video).
-RUN_EXTRAS ?=
-TEST_EXTRAS ?= dev,dask,parquet,peers,plot,report
+# `make run` needs the core and the simulated robot (sim: MuJoCo); the tests also
+# exercise the optional extras (Dask, Parquet export, the peer optimisers, the report's
+# figures and video, the field server and its page in a browser).
+RUN_EXTRAS ?= sim
+TEST_EXTRAS ?= dev,sim,dask,parquet,peers,plot,report,field,browser
 
 .PHONY: run test lint install clean
 

@@ -27,7 +27,7 @@ from gaitopt.experiments.engine import ReplayError
 from gaitopt.experiments.store import StoreError, TrialRecord, open_store
 from gaitopt.lab.driver import DriverError, load_driver
 from gaitopt.lab.measurement import Measurement, RecordError, TrackedTrial, check_measurement
-from gaitopt.lab.request import TrialRequest, write_json
+from gaitopt.lab.request import TrialRequest, retire_request_file, write_json
 from gaitopt.lab.runner import run_unattended
 from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
 from gaitopt.lab.track import TrackError, read_csv
@@ -145,6 +145,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="refuse unless this trial is pending",
     )
+    _answered_file_option(p)
     p.set_defaults(func=record_command)
 
     p = add("discard", "drop the pending trial (not the gait's fault); it is asked again")
@@ -155,6 +156,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="refuse unless this trial is pending",
     )
+    _answered_file_option(p)
     p.set_defaults(func=discard_command)
 
     p = add(
@@ -171,6 +173,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also void the trials chosen after it (they depend on its fitness)",
     )
+    _answered_file_option(p)
     p.set_defaults(func=void_command)
 
     p = add("status", "progress, the best so far, and a plot of every trial (Fig. 5)")
@@ -193,6 +196,31 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=run_command)
+
+    p = add(
+        "serve",
+        "serve the run over HTTP and JSON: robots fetch gaits and post results, the "
+        "operator page is at / (needs the [field] extra)",
+    )
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8000, help="port (default: 8000; 0: any free one)")
+    p.add_argument(
+        "--token",
+        default=os.environ.get("GAITOPT_FIELD_TOKEN"),
+        help="every API call must carry Authorization: Bearer TOKEN (default: "
+        "$GAITOPT_FIELD_TOKEN); needed for a --host other than the loopback",
+    )
+    p.set_defaults(func=serve_command)
+
+
+def _answered_file_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="the request file next wrote (default: next to --db, NAME.next.json): "
+        "removed once answered",
+    )
 
 
 # --- commands ----------------------------------------------------------------------------
@@ -270,6 +298,7 @@ def record_command(args: argparse.Namespace) -> int:
         session = Session.open(store, args.name)
         record = session.record(result, trial=args.trial)
         progress = session.progress()
+        _retire_request_file(args, session)
     print(_record_line(record, progress))
     if progress.finished:
         print(f"run {args.name!r} is finished; gaitopt robot status {args.name}" + _db_option(args))
@@ -282,6 +311,7 @@ def discard_command(args: argparse.Namespace) -> int:
         session = Session.open(store, args.name)
         pending = session.pending()
         attempt = session.discard(args.why, trial=args.trial)
+        _retire_request_file(args, session)
     assert pending is not None
     print(
         f"trial {pending.trial} attempt {attempt} discarded ({' '.join(args.why.split())}); "
@@ -296,6 +326,7 @@ def void_command(args: argparse.Namespace) -> int:
         session = Session.open(store, args.name)
         voided = session.void(args.trial, args.why, and_later=args.and_later)
         pending = session.progress().pending
+        _retire_request_file(args, session)
     listed = ", ".join(str(t) for t in voided)
     print(
         f"trial{'s' if len(voided) > 1 else ''} {listed} voided ({' '.join(args.why.split())}); "
@@ -384,6 +415,39 @@ def run_command(args: argparse.Namespace) -> int:
     print(_best_line(progress))
     print(_result_line(progress))
     return 0
+
+
+@_guarded
+def serve_command(args: argparse.Namespace) -> int:
+    from gaitopt.lab.serve import FieldUnavailable, ServeError, ServeSettings, serve
+
+    settings = ServeSettings(
+        args.db, args.name, args.host, args.port, args.token, _beside_db(args, ".next.json")
+    )
+
+    def ready(url: str) -> None:
+        print(
+            f"serving run {args.name!r} of {args.db} at {url} (the operator page; the API "
+            "under /api/); Ctrl-C stops it",
+            flush=True,
+        )
+
+    try:
+        serve(settings, on_ready=ready)
+    except (ServeError, FieldUnavailable) as exc:
+        return fail(str(exc))
+    print("stopped; every recorded trial is stored", flush=True)
+    return 0
+
+
+def _retire_request_file(args: argparse.Namespace, session: Session) -> None:
+    """Remove the request file once it is answered: nothing watching it walks it twice."""
+    pending = session.pending()
+    retire_request_file(
+        args.out or _beside_db(args, ".next.json"),
+        args.name,
+        None if pending is None else (pending.trial, pending.attempt),
+    )
 
 
 # --- printing ---------------------------------------------------------------------------

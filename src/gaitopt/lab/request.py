@@ -168,3 +168,32 @@ def write_json(request: TrialRequest, path: Path | str) -> Path:
 def read_json(path: Path | str) -> TrialRequest:
     """:func:`from_json` of a file."""
     return from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+def retire_request_file(path: Path | str, run: str, pending: tuple[int, int] | None) -> bool:
+    """Remove the request file at ``path`` once it is answered, so that nothing watching
+    it walks the same gait twice.
+
+    The file is removed when it holds a request of ``run`` other than the one now
+    pending (``pending``: its (trial, attempt); None when the run is finished): after
+    a record (the trial moved on), a discard (the attempt did) or a void (the run went
+    back to an earlier trial). A missing file, one of another run and one that is not
+    a request file are left alone.
+
+    Returns:
+        True if the file was removed.
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("run") != run:
+        return False
+    if pending is not None and (data.get("trial"), data.get("attempt")) == pending:
+        return False
+    try:
+        path.unlink()
+    except FileNotFoundError:
+        return False
+    return True
