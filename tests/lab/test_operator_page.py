@@ -94,7 +94,7 @@ def test_the_page_records_discards_voids_and_survives_a_restart(page_on_a_run):
     gait = _pending(server)["params"]
     rows = page.find_elements("css selector", "#params tbody tr")
     assert [r.get_attribute("data-name") for r in rows] == list(gait)
-    assert "(fixed)" in rows[3].text and "rad" in rows[3].text
+    assert "(not searched)" in rows[3].text and "rad" in rows[3].text
     _record_on_the_page(page, gait)
     assert "trial 1 recorded" in _message(page, "trial 1 recorded")
 
