@@ -433,6 +433,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         db = getattr(args, "db", None)
         print(f"gaitopt: error: {db}: damaged database ({err}); left untouched", file=sys.stderr)
         return EXIT_USAGE
+    except ModuleNotFoundError as err:
+        if (err.name or "").split(".")[0] != "mujoco":
+            raise
+        print(
+            "gaitopt: error: this command runs the simulated robot, which needs MuJoCo "
+            "(not installed): pip install 'gaitopt[sim]'",
+            file=sys.stderr,
+        )
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print("gaitopt: interrupted", file=sys.stderr)
         return 130

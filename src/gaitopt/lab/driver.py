@@ -19,6 +19,7 @@ MuJoCo and reports the trunk's positions as a tracker would.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -123,6 +124,13 @@ def walkable_gait(request: TrialRequest) -> GaitParams:
     return request.space.gait(request.params, DEFAULTS)
 
 
+def _mujoco_installed() -> bool:
+    try:
+        return importlib.util.find_spec("mujoco") is not None
+    except ImportError:
+        return False
+
+
 def load_driver(
     spec: str,
     *,
@@ -147,6 +155,11 @@ def load_driver(
                 f"--driver sim walks only the paper's gait, and {why}; run this run "
                 "with a driver of your own (--driver MODULE:CLASS) or in operator mode "
                 "(docs/real-robot.md, 'Your own walk engine')"
+            )
+        if not _mujoco_installed():
+            raise DriverError(
+                "--driver sim walks in MuJoCo, which is not installed: pip install "
+                "'gaitopt[sim]' (a robot run needs it only for the simulated robot)"
             )
         return "driver:sim", SimulatedRobot(trial)
     module_name, sep, attr = spec.partition(":")
