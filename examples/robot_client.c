@@ -1,6 +1,6 @@
 /*
  * robot_client.c: the robot's side of gaitopt's field protocol in one C99 file
- * (POSIX sockets only; no libraries to install on the robot).
+ * (POSIX sockets only; no libraries to install on the robot; it compiles as C++ too).
  *
  * It asks the laptop's `gaitopt robot serve` for the next gait, hands the
  * parameters to your walk engine through one function, walk() below, and posts the
@@ -98,12 +98,13 @@ static int parse_server(const char *url)
  * when no complete answer came (the caller sends it again). */
 static int exchange(const char *method, const char *path, const char *body, char *answer)
 {
-    struct addrinfo hints = {0}, *ai = NULL;
+    struct addrinfo hints, *ai = NULL;
     char head[1024];
     size_t got = 0;
     ssize_t k;
     int fd = -1, status = -1;
     char *start;
+    memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
     if (getaddrinfo(host, port, &hints, &ai) != 0)
@@ -225,7 +226,7 @@ int main(int argc, char **argv)
     token = argc > 2 && argv[2][0] ? argv[2] : NULL;
     while (max_trials < 0 || recorded < max_trials) {
         struct gait g;
-        struct result r = {0};
+        struct result r;
         int status = exchange_until_answered("GET", "/api/next", NULL, answer);
         if (status != 200) {
             error_message(answer, message, sizeof message);
@@ -236,6 +237,7 @@ int main(int argc, char **argv)
             printf("run is finished\n");
             break;
         }
+        memset(&r, 0, sizeof r);
         if (parse_gait(answer, &g) != 0) {
             fprintf(stderr, "robot_client: error: cannot read the gait in %.200s\n", answer);
             return 2;

@@ -100,6 +100,7 @@ MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("robot", "void"): ["r", "--db", "good.sqlite", "--trial", "1", "--why", "typo"],
     ("robot", "status"): ["r", "--db", "good.sqlite", "--no-plot"],
     ("robot", "run"): ["r", "--db", "good.sqlite", "--driver", "sim"],
+    ("robot", "serve"): ["r", "--db", "good.sqlite"],
 }
 
 BAD_NUMBERS = ("abc", "nan", "inf", "1e300", "-1e300", "100000000000000000000")
@@ -122,6 +123,7 @@ DB_COMMANDS = {
     "robot void": ["robot", "void", "r", "--trial", "1", "--why", "typo"],
     "robot status": ["robot", "status", "r"],
     "robot run": ["robot", "run", "r", "--driver", "sim"],
+    "robot serve": ["robot", "serve", "r", "--port", "0"],
 }
 
 BAD_DATABASES = {

@@ -46,7 +46,9 @@ def test_the_driver_skeleton_works_as_written(tmp_path, monkeypatch):
     sys.modules.pop("my_robot", None)
 
 
-@pytest.mark.parametrize("command", ["start", "next", "record", "discard", "void", "status", "run"])
+@pytest.mark.parametrize(
+    "command", ["start", "next", "record", "discard", "void", "status", "run", "serve"]
+)
 def test_every_option_the_page_names_exists(command):
     text = DOC.read_text()
     used = set(re.findall(rf"gaitopt robot {command} \S+((?: --[a-z-]+(?: \S+)?)*)", text))
@@ -63,7 +65,9 @@ def test_every_option_the_page_names_exists(command):
 
 def own_engine_section() -> str:
     text = DOC.read_text()
-    return text[text.index("## 12. Your own walk engine") :]
+    start = text.index("## 12. Your own walk engine")
+    end = text.find("\n## 13. ", start)
+    return text[start : end if end >= 0 else len(text)]
 
 
 def blocks(kind: str, text: str) -> list[str]:
@@ -144,12 +148,12 @@ def test_the_own_engine_section_runs_as_written(tmp_path, monkeypatch, capsys):
     # operator mode: start and next, then records and status; the page's output
     (start_next, shown), (records, shown_records) = pairs[0], pairs[1]
     assert_shown(shown, run_commands(start_next, capsys))
+    # the request file, as the page shows it (its "..." entries aside); a record removes it
+    written = json.loads(Path("runs/quintic.next.json").read_text())
     assert_shown(shown_records, run_commands(records, capsys))
-
-    # the request file, as the page shows it (its "..." entries aside)
+    assert not Path("runs/quintic.next.json").exists()
     [request_json] = blocks("json", section)
     page = json.loads(request_json)
-    written = json.loads(Path("runs/quintic.next.json").read_text())
     for key, value in page.items():
         if key == "space":
             assert written["space"][0] == value[0] and len(written["space"]) == 4

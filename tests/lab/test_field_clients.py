@@ -128,6 +128,25 @@ def test_c_client_compiles_and_walks_the_trials_of_the_cli_run(tmp_path):
         timeout=300,
     )
     assert built.returncode == 0, built.stderr
+    cxx = shutil.which("c++") or shutil.which("g++") or shutil.which("clang++")
+    if cxx is not None:  # the same file is a C++ program too, for a robot's C++ build
+        as_cxx = subprocess.run(
+            [
+                cxx,
+                "-x",
+                "c++",
+                "-std=c++17",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-fsyntax-only",
+                str(EXAMPLES / "robot_client.c"),
+            ],  # fmt: skip
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert as_cxx.returncode == 0, as_cxx.stderr
     trials = 6
     config = declared.write_space(tmp_path / "space.toml", trials=trials)
     db = tmp_path / "served" / "gaitopt.sqlite"

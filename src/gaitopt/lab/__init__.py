@@ -11,6 +11,10 @@
 - :mod:`~gaitopt.lab.runner`: the unattended loop over a driver.
 - :mod:`~gaitopt.lab.plot`: Fig. 5, drawn by ``gaitopt.report.figures`` (matplotlib,
   imported there only).
+- :mod:`~gaitopt.lab.bridge`: the field protocol's steps (JSON bodies in, answers out),
+  idempotent by trial number.
+- :mod:`~gaitopt.lab.serve`: ``gaitopt robot serve``, the steps over HTTP and the
+  operator page (Starlette and uvicorn, the ``[field]`` extra, imported there only).
 """
 
 from gaitopt.lab.driver import DiscardTrial, RobotDriver, SimulatedRobot, load_driver
