@@ -236,3 +236,17 @@ def test_a_record_by_the_server_removes_the_request_file_the_cli_wrote(served):
     assert request_file.exists()
     assert request(served.url + "api/record", _walked(served, 1))[0] == 200
     assert not request_file.exists()
+
+
+def test_status_follows_a_record_made_by_the_cli_beside_the_server(served):
+    body = _walked(served, 1)
+    assert request(served.url + "api/record", body)[0] == 200
+    assert request(served.url + "api/status")[1]["recorded"] == 1
+    assert request(served.url + "api/status")[1]["recorded"] == 1  # asked again: the same
+    code, out = cli("robot", "next", RUN, "--db", served.db, "--json")
+    distance_m, time_s, fell = declared.walk(json.loads(out)["params"])
+    argv = ["robot", "record", RUN, "--db", served.db, "--distance", repr(distance_m)]
+    assert cli(*argv, "--time", repr(time_s), *(["--fell"] if fell else []))[0] == 0
+    answer = request(served.url + "api/status")[1]
+    assert answer["recorded"] == 2 and answer["running_best"][-1] >= answer["fitness"][0]
+    assert request(served.url + "api/next")[1]["request"]["trial"] == 3

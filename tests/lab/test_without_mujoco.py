@@ -130,9 +130,9 @@ def test_the_server_and_the_client_run_without_mujoco(tmp_path, env):
     finally:
         server.send_signal(signal.SIGINT)  # Ctrl-C: serve returns, then CHECK runs
         out, err = server.communicate(timeout=60)
-    assert server.returncode in (0, 130), err
+    assert server.returncode == 0, err
     assert "mujoco was imported" not in err and "Traceback" not in err
-    assert "serving run 'r'" in out
+    assert "serving run 'r'" in out and "stopped; every recorded trial is stored" in out
     assert any("is finished: 3 trials" in line for line in log)
 
 

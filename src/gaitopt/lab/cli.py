@@ -436,6 +436,8 @@ def serve_command(args: argparse.Namespace) -> int:
         serve(settings, on_ready=ready)
     except (ServeError, FieldUnavailable) as exc:
         return fail(str(exc))
+    except KeyboardInterrupt:  # Ctrl-C: uvicorn has closed down, every answer was committed
+        pass
     print("stopped; every recorded trial is stored", flush=True)
     return 0
 

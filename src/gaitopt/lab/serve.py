@@ -33,7 +33,6 @@ import ipaddress
 import json
 import socket
 import sqlite3
-import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -115,7 +114,7 @@ class RunWorker:
         self.settings = settings
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="gaitopt-run")
         self._store: Store | None = None
-        self._local = threading.local()
+        self._cached: tuple[tuple[int, int], dict[str, Any]] | None = None
 
     def open(self) -> None:
         """Open the database and the run on the worker thread. Raises StoreError,
@@ -135,15 +134,35 @@ class RunWorker:
         self._executor.submit(shut).result()
         self._executor.shutdown()
 
-    async def call(self, step: Callable[[Session], dict[str, Any]], *, writes: bool) -> Any:
+    async def call(
+        self, step: Callable[[Session], dict[str, Any]], *, writes: bool, cached: bool = False
+    ) -> Any:
+        """Run ``step`` on the worker thread. ``cached``: a read whose answer is kept
+        until the database changes (the page asks for the status every second)."""
         loop = asyncio.get_running_loop()
-        return await loop.run_in_executor(self._executor, self._run, step, writes)
+        return await loop.run_in_executor(self._executor, self._run, step, writes, cached)
 
-    def _run(self, step: Callable[[Session], dict[str, Any]], writes: bool) -> dict[str, Any]:
+    def _version(self) -> tuple[int, int]:
+        """Changes by other connections (``data_version``) and by this one."""
+        assert self._store is not None
+        conn = self._store.connection
+        (other,) = conn.execute("PRAGMA data_version").fetchone()
+        return int(other), conn.total_changes
+
+    def _run(
+        self, step: Callable[[Session], dict[str, Any]], writes: bool, cached: bool
+    ) -> dict[str, Any]:
         assert self._store is not None
         store = self._store
         if not writes:
-            return step(Session.open(store, self.settings.run))
+            if not cached:
+                return step(Session.open(store, self.settings.run))
+            version = self._version()
+            if self._cached is not None and self._cached[0] == version:
+                return self._cached[1]
+            answer = step(Session.open(store, self.settings.run))
+            self._cached = (version, answer)
+            return answer
         with store.exclusive():
             session = Session.open(store, self.settings.run)
             answer = step(session)
@@ -189,7 +208,11 @@ def make_app(settings: ServeSettings, worker: RunWorker) -> Any:
             raise bridge.BadInput(f"the body is not JSON: {exc}") from None
 
     async def answer(
-        request: Request, step: Callable[[Session, Any], dict[str, Any]] | None, *, writes: bool
+        request: Request,
+        step: Callable[[Session, Any], dict[str, Any]] | None,
+        *,
+        writes: bool,
+        cached: bool = False,
     ) -> Response:
         if not authorised(request):
             return refusal(401, "a valid token is needed: Authorization: Bearer TOKEN")
@@ -197,7 +220,9 @@ def make_app(settings: ServeSettings, worker: RunWorker) -> Any:
             body = await body_of(request) if request.method == "POST" else None
             if step is None:
                 return JSONResponse({"ok": True, "run": settings.run, "protocol": bridge.PROTOCOL})
-            result = await worker.call(lambda session: step(session, body), writes=writes)
+            result = await worker.call(
+                lambda session: step(session, body), writes=writes, cached=cached
+            )
         except (bridge.BadInput, RecordError, TrackError) as exc:
             return refusal(400, str(exc))
         except (bridge.Conflict, SessionError) as exc:
@@ -224,7 +249,7 @@ def make_app(settings: ServeSettings, worker: RunWorker) -> Any:
         return await answer(request, lambda s, _: bridge.next_gait(s), writes=True)
 
     async def status(request: Request) -> Response:
-        return await answer(request, lambda s, _: bridge.status(s), writes=False)
+        return await answer(request, lambda s, _: bridge.status(s), writes=False, cached=True)
 
     async def record(request: Request) -> Response:
         return await answer(
