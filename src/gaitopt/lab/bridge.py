@@ -38,7 +38,7 @@ from gaitopt.lab.measurement import (
     from_projection,
 )
 from gaitopt.lab.session import EPISODE, Session, SessionError
-from gaitopt.lab.track import Track, TrackError, parse_csv, project
+from gaitopt.lab.track import Track, parse_csv, project
 from gaitopt.report.data import SearchPoint, running_best
 
 PROTOCOL = "gaitopt-field/1"
@@ -381,8 +381,6 @@ __all__ = [
     "BadInput",
     "Conflict",
     "PROTOCOL",
-    "RecordError",
-    "TrackError",
     "discard",
     "next_gait",
     "parse_result",

@@ -18,7 +18,9 @@ connection, and holds the database's run lock (``Store.exclusive``) while it wri
 so a ``gaitopt robot`` command on the same file waits or is refused rather than
 interleaving. A step's answer is sent after its transaction is committed. A busy
 lock (another gaitopt process writing) is HTTP 503 with ``Retry-After``; the client
-sends the same body again.
+sends the same body again. The status answer is kept until the database changes
+(SQLite's ``data_version`` and the connection's own changes), since the page asks
+for it every second and it replays the whole run.
 
 With ``token`` set, every ``/api/`` route needs ``Authorization: Bearer TOKEN``; the
 page reads the token from its address's fragment (``http://host:port/#token=TOKEN``),
