@@ -250,3 +250,16 @@ def test_status_follows_a_record_made_by_the_cli_beside_the_server(served):
     answer = request(served.url + "api/status")[1]
     assert answer["recorded"] == 2 and answer["running_best"][-1] >= answer["fitness"][0]
     assert request(served.url + "api/next")[1]["request"]["trial"] == 3
+
+
+def test_a_busy_database_is_503_and_the_same_post_goes_through_after(served):
+    from gaitopt.experiments.store import open_store
+
+    body = _walked(served, 1)
+    with open_store(served.db, create=False) as store, store.exclusive():  # another writer
+        status, answer = request(served.url + "api/record", body)
+        assert status == 503 and "another gaitopt process" in answer["error"]
+        assert stored_trials(served.db, RUN) == []
+    status, answer = request(served.url + "api/record", body)
+    assert status == 200 and answer["duplicate"] is False
+    assert len(stored_trials(served.db, RUN)) == 1
