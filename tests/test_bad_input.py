@@ -124,6 +124,7 @@ MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("robot", "void"): ["r", "--db", "robot.sqlite", "--trial", "1", "--why", "typo"],
     ("robot", "status"): ["r", "--db", "robot.sqlite", "--no-plot"],
     ("robot", "run"): ["r", "--db", "robot.sqlite", "--driver", "sim"],
+    ("robot", "serve"): ["r", "--db", "robot.sqlite"],
 }
 
 BAD_NUMBERS = ("abc", "nan", "inf", "1e300", "-1e300", "100000000000000000000")
@@ -146,6 +147,7 @@ DB_COMMANDS = {
     "robot void": ["robot", "void", "r", "--trial", "1", "--why", "typo"],
     "robot status": ["robot", "status", "r"],
     "robot run": ["robot", "run", "r", "--driver", "sim"],
+    "robot serve": ["robot", "serve", "r", "--port", "0"],
 }
 
 BAD_DATABASES = {
