@@ -106,6 +106,7 @@ fixed = 0.5
 MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("walk",): [],
     ("ablation",): [],
+    ("stress",): ["--db", "good.sqlite"],
     ("params",): [],
     ("bench",): ["--quick"],
     ("optimize",): ["--db", "good.sqlite"],

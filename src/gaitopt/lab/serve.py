@@ -44,7 +44,7 @@ from typing import Any
 
 from gaitopt.experiments.engine import ReplayError
 from gaitopt.experiments.store import Store, StoreError, open_store
-from gaitopt.lab import bridge
+from gaitopt.lab import bridge, journal
 from gaitopt.lab.measurement import RecordError
 from gaitopt.lab.request import retire_request_file
 from gaitopt.lab.session import Session, SessionError
@@ -124,7 +124,8 @@ class RunWorker:
         self._executor.submit(self._open).result()
 
     def _open(self) -> None:
-        self._store = open_store(self.settings.db, create=False)
+        # the lab's tables checked too: a damaged journal is found before the first walk
+        self._store = open_store(self.settings.db, create=False, tables=journal.SCHEMA)
         Session.open(self._store, self.settings.run)
 
     def close(self) -> None:
