@@ -6,8 +6,8 @@
 # A DB that does not exist yet is first filled from docs/data/study/*.jsonl.xz (the
 # study's race-cma and pgrl2 are the arms with the paper's objective; a committed
 # robust.jsonl.xz holds what the group had stored). Then, in turn:
-# 1. gaitopt experiment robust (2 x 10 episodes x 1000 trials and their K x R
-#    re-evaluations; about 45 core-hours at the study's pace, one heavy job at a time);
+# 1. gaitopt experiment robust (3 x 10 episodes x 1000 trials and their K x R
+#    re-evaluations; about 5.5 core-hours by its dry run, 3 h on 2 idle cores);
 # 2. gaitopt reevaluate --group robust --at 200 1000 (each recommendation, R = 10);
 # 3. gaitopt stress of every episode's recommendation after 1000 and after 200 trials,
 #    robust against paper objective, into docs/data/robust/stress-{1000,200}.json.
@@ -30,7 +30,8 @@ run experiment robust --workers "$WORKERS" --db "$DB"
 run reevaluate --group robust --at 200 1000 --workers "$WORKERS" --db "$DB"
 mkdir -p "$OUT"
 for at in 1000 200; do
-    run stress --run race-cma-robust --run race-cma --run pgrl2-robust --run pgrl2 \
+    run stress --run race-cma-robust --run race-cma-robust-step --run race-cma \
+        --run pgrl2-robust --run pgrl2 \
         --at "$at" --seeds 20 --workers "$WORKERS" --db "$DB" \
         --out "$OUT/stress-$at.json" --plot "$OUT/stress-$at.png" > "$OUT/stress-$at.txt"
 done

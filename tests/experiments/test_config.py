@@ -246,7 +246,10 @@ def test_the_robust_group_differs_from_the_study_runs_in_the_objective_only():
         "race-cma-robust": groups["peers"].get("race-cma"),
         "pgrl2-robust": groups["fig2"].get("pgrl2"),
     }
-    assert set(robust) == set(study)
+    assert set(robust) == {*study, "race-cma-robust-step"}
+    step = robust["race-cma-robust-step"]
+    assert step.trial.step_feedback and step.parameter_set[-2:] == ("k_step_p", "k_step_r")
+    assert step.trial.objective == robust["race-cma-robust"].trial.objective
     for name, theirs in study.items():
         ours = robust[name]
         assert ours.trial.objective.name == "robust"

@@ -138,7 +138,11 @@ def recommended(
     for choice in sorted(picks, key=lambda c: c.episode):
         values = target.plan.objective.physical(choice.x)
         gaits.append(
-            Gait(f"{run} e{shown(choice.episode)}{suffix}", gait_params.GaitParams(**values))
+            Gait(
+                f"{run} e{shown(choice.episode)}{suffix}",
+                gait_params.GaitParams(**values),
+                step_feedback=target.plan.config.trial.step_feedback,
+            )
         )
     return gaits
 

@@ -42,10 +42,15 @@ def wilson_interval(successes: int, n: int, z: float = WILSON_Z_95) -> tuple[flo
 
 @dataclass(frozen=True)
 class Gait:
-    """A gait under a name: ``hand-tuned``, ``race-cma e3``."""
+    """A gait under a name: ``hand-tuned``, ``race-cma e3``.
+
+    ``step_feedback``: it walks with the step adjustment on (a run that optimised its
+    gains with it on), whatever the stress test's own setting.
+    """
 
     name: str
     params: GaitParams
+    step_feedback: bool = False
 
 
 @dataclass(frozen=True)
@@ -144,7 +149,7 @@ def stress(
         One cell per (condition, gait), conditions outer, in the given orders.
     """
     tasks = [
-        (gait.params, condition.definition(base), int(seed))
+        (gait.params, _definition(condition, gait, base), int(seed))
         for condition in conditions
         for gait in gaits
         for seed in seeds
@@ -163,6 +168,11 @@ def stress(
             cells.append(Cell(gait.name, condition.name, tuple(walks[k : k + n])))
             k += n
     return cells
+
+
+def _definition(condition: Condition, gait: Gait, base: TrialDefinition) -> TrialDefinition:
+    definition = condition.definition(base)
+    return definition.replace(step_feedback=True) if gait.step_feedback else definition
 
 
 def table(cells: Sequence[Cell], reference: str | None = None) -> str:
