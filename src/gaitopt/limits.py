@@ -13,8 +13,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from gaitopt.sim import jupp
-
 
 @dataclass(frozen=True)
 class Range:
@@ -98,8 +96,11 @@ REPEATS = Range(1, 1000, integer=True)
 EPISODE_TRIALS = Range(0, 100_000, integer=True)
 """Trials of ``gaitopt bench``'s timed episode (0 skips it)."""
 
-PHYSICS_STEPS_PER_TICK = Range(1, jupp.MAX_PHYSICS_STEPS_PER_TICK, integer=True)
-"""Physics steps per control tick of the simulated robot (a trial setting)."""
+PHYSICS_STEPS_PER_TICK = Range(1, 24, integer=True)
+"""Physics steps per control tick of the simulated robot (a trial setting).
+
+At most 24 (a 0.5 ms timestep at 83 Hz): a finer model only costs time.
+"""
 
 FPS = Range(1.0, 120.0, "fps")
 VIDEO_SECONDS = Range(0.0, 600.0, "s")

@@ -45,3 +45,16 @@ def test_a_bad_number_of_steps_is_an_invalid_trial_not_a_crash(bad):
     outcome = run_trial(DEFAULTS, TrialSettings(physics_steps_per_tick=bad), 0)
     assert outcome.reason == "invalid"
     assert "physics_steps_per_tick" in outcome.message
+
+
+def test_the_robot_and_the_input_checks_allow_the_same_steps():
+    """The command line and the TOML check against ``limits``; the robot refuses the same
+    numbers (its own bound must be the limits' one)."""
+    from gaitopt import limits
+
+    allowed = limits.PHYSICS_STEPS_PER_TICK
+    assert allowed.low == 1 and allowed.high == jupp.MAX_PHYSICS_STEPS_PER_TICK
+    robot = SimRobot()
+    robot.set_steps_per_tick(int(allowed.high))
+    with pytest.raises(ValueError, match="physics_steps_per_tick"):
+        robot.set_steps_per_tick(int(allowed.high) + 1)

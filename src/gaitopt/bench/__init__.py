@@ -16,8 +16,8 @@ every comparison is measured in the same run, interleaved, on the same model
 ``gaitopt experiment --dry-run``'s estimate is :mod:`gaitopt.experiments.estimate`.
 """
 
-from gaitopt.bench.clock import EPISODE_TRIALS, cpu_clock
 from gaitopt.bench.episode import (
+    EPISODE_TRIALS,
     d_exp_growth,
     episode_batches,
     episode_schedule_bound,
@@ -42,6 +42,7 @@ from gaitopt.bench.throughput import (
     throughput,
     trial_steps_per_s,
 )
+from gaitopt.cputime import cpu_clock
 
 __all__ = [
     "EPISODE_TRIALS",

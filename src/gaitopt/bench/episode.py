@@ -14,8 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.bench.clock import EPISODE_TRIALS, cpu_clock
+from gaitopt.cputime import cpu_clock
 from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
+
+EPISODE_TRIALS = 1000
+"""The paper's budget of one episode."""
 
 
 def d_exp_growth(distances_m: Sequence[float], seeds: Sequence[int] = (0, 1)) -> dict[str, Any]:

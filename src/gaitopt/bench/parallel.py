@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.bench.clock import cpu_clock
 from gaitopt.bench.episode import makespan
+from gaitopt.cputime import cpu_clock
 
 
 @dataclass(frozen=True)

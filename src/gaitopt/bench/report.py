@@ -9,8 +9,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from gaitopt.bench.clock import EPISODE_TRIALS
-from gaitopt.bench.episode import d_exp_growth, episode_wall_s
+from gaitopt.bench.episode import EPISODE_TRIALS, d_exp_growth, episode_wall_s
 from gaitopt.bench.parallel import machine_ceiling, parallel
 from gaitopt.bench.throughput import throughput
 from gaitopt.sim.trial import shared_robot

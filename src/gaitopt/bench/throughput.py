@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.bench.clock import cpu_clock
+from gaitopt.cputime import cpu_clock
 from gaitopt.sim.trial import TrialSettings, run_trial, shared_robot
 
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gaitopt.bench.clock import cpu_clock
+from gaitopt.cputime import cpu_clock
 from gaitopt.experiments import schedule
 from gaitopt.experiments.schedule import Machine, WallRange
 

@@ -1,14 +1,12 @@
-"""The clock of the in-process measurements."""
+"""The clock of in-process measurements: what ``gaitopt bench`` and the cost estimate
+of ``gaitopt experiment --dry-run`` time trials with."""
 
 from __future__ import annotations
 
 import time
 
-EPISODE_TRIALS = 1000
-"""The paper's budget of one episode."""
-
 cpu_clock = time.process_time
-"""The clock of the in-process rates: this process's CPU time, not wall time.
+"""This process's CPU time (s), not wall time.
 
 On a loaded machine wall time also counts the time other processes held the core;
 CPU time does not (caches and memory bandwidth are still shared). Parallel and
