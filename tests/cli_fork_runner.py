@@ -26,7 +26,7 @@ PRELOAD = (
     "locale",
     "gettext",
     "gaitopt.lab.session",
-    "gaitopt.lab.plot",
+    "gaitopt.report.robot_plot",
     "gaitopt.optim.registry",
     "gaitopt.optim.pgrl",
     "gaitopt.experiments.export",

@@ -9,8 +9,9 @@
 - :mod:`~gaitopt.lab.session`: start / next / record / discard / status of one run.
 - :mod:`~gaitopt.lab.driver`: the :class:`RobotDriver` protocol and the simulated robot.
 - :mod:`~gaitopt.lab.runner`: the unattended loop over a driver.
-- :mod:`~gaitopt.lab.plot`: Fig. 5, drawn by ``gaitopt.report.figures`` (matplotlib,
-  imported there only).
+
+Fig. 5 of a robot run (``gaitopt robot status --plot``) is the report's
+(:mod:`gaitopt.report.robot_plot`).
 """
 
 from gaitopt.lab.driver import DiscardTrial, RobotDriver, SimulatedRobot, load_driver

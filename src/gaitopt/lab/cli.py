@@ -321,7 +321,7 @@ def status_command(args: argparse.Namespace) -> int:
         session = Session.open(store, args.name)
         progress = session.progress()
         if plot_to is not None:
-            from gaitopt.lab.plot import PlotUnavailable, plot_run
+            from gaitopt.report.robot_plot import PlotUnavailable, plot_run
 
             try:
                 plot_path = plot_run(store, args.name, plot_to)

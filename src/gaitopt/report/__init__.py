@@ -8,6 +8,7 @@ inside the functions that draw or encode, so importing this package is cheap.
 - :mod:`gaitopt.report.stats`: pairwise Mann-Whitney U tests with effect sizes;
 - :mod:`gaitopt.report.phase`: the traces of Fig. 1 from a simulated trial;
 - :mod:`gaitopt.report.figures`: the paper's figures as PNGs;
+- :mod:`gaitopt.report.robot_plot`: Fig. 5 of a robot run (``gaitopt robot status``);
 - :mod:`gaitopt.report.video`: a trial filmed offscreen, or in MuJoCo's viewer;
 - :mod:`gaitopt.report.html`: one self-contained page per experiment;
 - ``gaitopt findings`` (docs/reproduction.md): :mod:`gaitopt.report.findings` (the

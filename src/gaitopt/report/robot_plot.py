@@ -2,7 +2,7 @@
 
 The drawing is :func:`gaitopt.report.figures.evolution_plot`, the figure of
 ``gaitopt report``; this module only says clearly when matplotlib (the ``[plot]``
-extra) is missing.
+extra) is missing. The lab's command draws it; the lab itself draws nothing.
 """
 
 from __future__ import annotations
