@@ -95,7 +95,7 @@ def test_params_text_has_a_description_column(capsys):
 
 
 def test_a_long_trial_shows_its_progress_and_a_short_one_prints_nothing(capsys):
-    from gaitopt.cli import PROGRESS_AFTER_WALL_S, TrialProgress
+    from gaitopt.terminal import PROGRESS_AFTER_WALL_S, TrialProgress
 
     now = [0.0]
     quick = TrialProgress(60.0)

@@ -19,6 +19,11 @@ EXIT_USAGE = 2
 """Exit code for bad input."""
 
 
+class UsageError(Exception):
+    """Bad input from the user: raised where the input is checked, printed by
+    ``gaitopt.cli.main`` as one line, exit code :data:`EXIT_USAGE`."""
+
+
 def fail(message: str, prog: str = "gaitopt") -> int:
     """Print ``prog: error: message`` on stderr; returns :data:`EXIT_USAGE`."""
     print(f"{prog}: error: {message}", file=sys.stderr)

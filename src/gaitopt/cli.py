@@ -13,116 +13,24 @@ import os
 import sqlite3
 import sys
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
 
 from gaitopt import limits
-from gaitopt.argtypes import EXIT_USAGE, OneLineParser, physics_steps_per_tick, ranged
+from gaitopt.argtypes import (
+    EXIT_USAGE,
+    OneLineParser,
+    UsageError,
+    physics_steps_per_tick,
+    ranged,
+)
 from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
 from gaitopt.report import cli as report_cli
-
-if TYPE_CHECKING:
-    from gaitopt.params import GaitParams
-    from gaitopt.sim.trial import TrialSettings
+from gaitopt.terminal import TrialProgress
+from gaitopt.walk_options import parse_assignments, walk_inputs
 
 EXIT_OK = 0
-
-
-class UsageError(Exception):
-    """Bad input from the user: printed as one line, exit code 2."""
-
-
-def _parse_assignments(items: Sequence[str]) -> dict[str, float]:
-    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``, each checked."""
-    from gaitopt.params import check_value, lookup
-
-    values: dict[str, float] = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        if not sep or not name.strip():
-            raise UsageError(f"--set expects NAME=VALUE, got {item!r}")
-        try:
-            param = lookup(name)
-        except KeyError as err:
-            raise UsageError(err.args[0]) from None
-        try:
-            value = float(text)
-        except ValueError:
-            raise UsageError(f"--set {param.name}: {text!r} is not a number") from None
-        try:
-            check_value(param, value)
-        except ValueError as err:
-            raise UsageError(str(err)) from None
-        values[param.name] = value
-    return values
-
-
-def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
-    """The gait and trial settings that ``gaitopt walk``'s options describe."""
-    from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim import disturbances
-    from gaitopt.sim.trial import TrialSettings
-
-    params = with_overrides(DEFAULTS, _parse_assignments(args.set))
-    for option, value, allowed in (
-        ("--d-exp", args.d_exp, limits.D_EXP_M),
-        ("--time-limit", args.time_limit, limits.TIME_LIMIT_S),
-    ):
-        why = allowed.problem(value)
-        if why is not None:
-            raise UsageError(f"{option} {why}")
-    settings = TrialSettings(
-        d_exp_m=args.d_exp,
-        time_limit_s=args.time_limit,
-        gyro_feedback=not args.no_gyro,
-        phase_reset=not args.no_phase_reset,
-        disturbances=disturbances.NONE
-        if args.no_disturbances
-        else disturbances.DisturbanceSettings(),
-        physics_steps_per_tick=args.physics_steps_per_tick,
-    )
-    return params, settings
-
-
-PROGRESS_AFTER_WALL_S = 3.0
-"""A trial that has taken this much wall time shows its progress on stderr."""
-
-
-class TrialProgress:
-    """``on_tick`` of a trial: after :data:`PROGRESS_AFTER_WALL_S` of wall time, one
-    stderr line ``walk: 12.0 of at most 60 s simulated`` kept up to date (twice a
-    second); :meth:`finish` ends it. A short trial prints nothing.
-    """
-
-    def __init__(self, time_limit_s: float, label: str = "walk") -> None:
-        import time
-
-        self._clock = time.perf_counter
-        self._start = self._clock()
-        self._next = self._start + PROGRESS_AFTER_WALL_S
-        self._limit = time_limit_s
-        self._label = label
-        self._shown = False
-
-    def __call__(self, robot: object, t_s: float) -> None:
-        now = self._clock()
-        if now < self._next:
-            return
-        self._next = now + 0.5
-        self._shown = True
-        print(
-            f"\r{self._label}: {t_s:.1f} of at most {self._limit:g} s simulated "
-            f"({now - self._start:.0f} s wall)",
-            end="",
-            file=sys.stderr,
-            flush=True,
-        )
-
-    def finish(self) -> None:
-        if self._shown:
-            print(file=sys.stderr, flush=True)
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
@@ -170,7 +78,7 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
-    params = with_overrides(DEFAULTS, _parse_assignments(args.set))
+    params = with_overrides(DEFAULTS, parse_assignments(args.set))
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         summaries, _ = run_ablation(

@@ -21,7 +21,7 @@ from typing import Any
 from gaitopt import limits, numbering
 from gaitopt.argtypes import EXIT_USAGE, fail, ranged
 from gaitopt.outputs import OutputError, check_file, check_folder
-from gaitopt.terminal import counted, step_printer
+from gaitopt.terminal import TrialProgress, counted, step_printer
 
 DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
 DEFAULT_OUT = Path("report")
@@ -144,8 +144,8 @@ def _walk(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
 
 
 def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
-    from gaitopt import cli as main_cli
     from gaitopt.report.video import VideoError
+    from gaitopt.walk_options import walk_inputs
 
     if args.run is not None:
         changed = [
@@ -173,7 +173,7 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
         if params is None:
             return EXIT_USAGE
     else:
-        params, settings = main_cli.walk_inputs(args)
+        params, settings = walk_inputs(args)
         seed = args.seed
         title = walk_title(params, settings, seed)
     try:
@@ -192,7 +192,7 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
         else:
             from gaitopt.sim.trial import run_trial
 
-            progress = main_cli.TrialProgress(settings.time_limit_s)
+            progress = TrialProgress(settings.time_limit_s)
             try:
                 outcome, frames = run_trial(params, settings, seed, on_tick=progress), None
             finally:

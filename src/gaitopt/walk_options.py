@@ -1,0 +1,71 @@
+"""What the options of ``gaitopt walk`` (and ``--set`` of ``gaitopt ablation``) describe:
+the gait and the trial settings of a walk.
+
+``gaitopt walk`` itself and its film and replay options (:mod:`gaitopt.report.cli`)
+both read them here.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from gaitopt import limits
+from gaitopt.argtypes import UsageError
+
+if TYPE_CHECKING:
+    from gaitopt.params import GaitParams
+    from gaitopt.sim.trial import TrialSettings
+
+
+def parse_assignments(items: Sequence[str]) -> dict[str, float]:
+    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``, each checked."""
+    from gaitopt.params import check_value, lookup
+
+    values: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise UsageError(f"--set expects NAME=VALUE, got {item!r}")
+        try:
+            param = lookup(name)
+        except KeyError as err:
+            raise UsageError(err.args[0]) from None
+        try:
+            value = float(text)
+        except ValueError:
+            raise UsageError(f"--set {param.name}: {text!r} is not a number") from None
+        try:
+            check_value(param, value)
+        except ValueError as err:
+            raise UsageError(str(err)) from None
+        values[param.name] = value
+    return values
+
+
+def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
+    """The gait and trial settings that ``gaitopt walk``'s options describe."""
+    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.sim import disturbances
+    from gaitopt.sim.trial import TrialSettings
+
+    params = with_overrides(DEFAULTS, parse_assignments(args.set))
+    for option, value, allowed in (
+        ("--d-exp", args.d_exp, limits.D_EXP_M),
+        ("--time-limit", args.time_limit, limits.TIME_LIMIT_S),
+    ):
+        why = allowed.problem(value)
+        if why is not None:
+            raise UsageError(f"{option} {why}")
+    settings = TrialSettings(
+        d_exp_m=args.d_exp,
+        time_limit_s=args.time_limit,
+        gyro_feedback=not args.no_gyro,
+        phase_reset=not args.no_phase_reset,
+        disturbances=disturbances.NONE
+        if args.no_disturbances
+        else disturbances.DisturbanceSettings(),
+        physics_steps_per_tick=args.physics_steps_per_tick,
+    )
+    return params, settings
