@@ -27,7 +27,7 @@ def tables(db: Path) -> dict[str, list[tuple]]:
         names = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         return {
             t: conn.execute(f"SELECT * FROM {t} ORDER BY rowid").fetchall()
-            for t in archive.TABLES
+            for t in archive.table_names()
             if t in names
         }
     finally:
@@ -39,7 +39,8 @@ def archived(db: Path) -> dict[str, list[tuple]]:
     conn = sqlite3.connect(db)
     try:
         columns = {
-            t: [r[1] for r in conn.execute(f"PRAGMA table_info({t})")] for t in archive.TABLES
+            t: [r[1] for r in conn.execute(f"PRAGMA table_info({t})")]
+            for t in archive.table_names()
         }
     finally:
         conn.close()
@@ -369,6 +370,45 @@ def test_lab_tables_travel_and_unknown_tables_are_refused(tmp_path, capsys):
     assert main(["export", "--db", str(db), "--out", str(out)]) == 2
     assert "unknown to this gaitopt's archive" in capsys.readouterr().err
     assert not out.exists() and not list(tmp_path.glob("lab.jsonl.xz.*"))
+
+
+def test_the_lab_declares_its_tables_in_the_order_archives_were_written():
+    from gaitopt.lab import journal
+
+    assert archive.table_names() == (
+        *archive.STORE_TABLES,
+        *journal.TABLES,
+        "extra_reevals",
+    )
+    archive.declare(archive.TableGroup(journal.TABLES, journal.ensure_tables))  # again
+    assert archive.table_names().count("lab_issued") == 1
+
+
+def test_a_declared_table_travels_and_is_created_where_it_is_imported(tmp_path, monkeypatch):
+    monkeypatch.setattr(archive, "_DECLARED", dict(archive._DECLARED))
+    created = []
+
+    def ensure(store):
+        created.append(store.path)
+        store.connection.execute("CREATE TABLE IF NOT EXISTS notes (run TEXT, text TEXT)")
+        store.connection.commit()
+
+    archive.declare(archive.TableGroup(("notes",), ensure))
+    db = tmp_path / "notes.sqlite"
+    with open_store(db) as store:
+        identity = {"budget_trials": 1, "notes": True}
+        store.register_run("n", "notes", "test", identity, archive.identity_hash(identity), 1)
+        ensure(store)
+        store.connection.execute("INSERT INTO notes VALUES ('n', 'a note')")
+        store.connection.commit()
+        content = archive.collect(store)
+    assert [t.name for t in content.tables][-1] == "notes"
+    out = tmp_path / "notes.jsonl.xz"
+    archive.write(content, out)
+    with open_store(tmp_path / "copy.sqlite") as copy, copy.exclusive():
+        archive.import_into(copy, archive.read(out))
+        assert copy.connection.execute("SELECT * FROM notes").fetchall() == [("n", "a note")]
+    assert created == [db, tmp_path / "copy.sqlite"]
 
 
 def test_import_into_a_database_a_run_holds_is_refused(tmp_path, capsys):

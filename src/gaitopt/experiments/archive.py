@@ -3,8 +3,9 @@
 ``gaitopt export --out runs/fig2.jsonl.xz`` writes an *archive*: xz-compressed JSON lines
 holding every row the store keeps about the chosen runs (``runs`` with identities
 and hashes, ``episodes`` with optimiser states, ``trials``, ``individuals``, the
-lab's tables of robot runs, and ``extra_reevals`` of ``gaitopt reevaluate``; the
-tables beyond the first four only where they hold rows of the runs);
+tables other layers declare (:func:`declare`: the lab's tables of robot runs), and
+``extra_reevals`` of ``gaitopt reevaluate``; the tables beyond the first four only
+where they hold rows of the runs);
 ``gaitopt import FILE --db DB`` puts them back
 into a store, from which ``gaitopt experiment`` resumes as from the original::
 
@@ -59,7 +60,7 @@ import hashlib
 import json
 import lzma
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -81,10 +82,41 @@ Fig. 3's version 2 archive 7 % smaller (3.63 MB instead of 3.89); left as it is.
 """
 
 STORE_TABLES = ("runs", "episodes", "trials", "individuals")
-LAB_TABLES = ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")
 EXTRA_TABLES = (EXTRA_TABLE,)
-TABLES = STORE_TABLES + LAB_TABLES + EXTRA_TABLES
-"""Every table an archive carries, in the order it is written and inserted."""
+
+
+@dataclass(frozen=True)
+class TableGroup:
+    """Tables a layer above the experiments keeps in the store, for archives to carry.
+
+    Attributes:
+        names: the tables, in the order an archive writes them; each has a ``run``
+            column naming the run a row belongs to.
+        ensure: creates those of the tables a store lacks (nothing if it has them all);
+            called before an import writes rows into them.
+    """
+
+    names: tuple[str, ...]
+    ensure: Callable[[Store], None]
+
+
+_DECLARED: dict[tuple[str, ...], TableGroup] = {}
+
+
+def declare(group: TableGroup) -> None:
+    """Let archives carry ``group``'s tables: written after the store's own four and
+    before ``extra_reevals``, groups in the order declared (the lab's, declared by
+    :mod:`gaitopt.lab.journal` when it is imported). Declaring a group again changes
+    nothing; a table no declared group names makes :func:`collect` refuse the store.
+    """
+    _DECLARED.setdefault(group.names, group)
+
+
+def table_names() -> tuple[str, ...]:
+    """Every table an archive carries, in the order it is written and inserted."""
+    declared = tuple(name for group in _DECLARED.values() for name in group.names)
+    return STORE_TABLES + declared + EXTRA_TABLES
+
 
 _IGNORED_TABLES = {"meta"}  # the schema version travels in the header
 
@@ -101,7 +133,7 @@ class Table:
     """One table's rows in an archive.
 
     Attributes:
-        name: the table, one of :data:`TABLES`.
+        name: the table, one of :func:`table_names`.
         columns: its column names, in the store's order.
         rows: one tuple per row, values as SQLite returns them.
     """
@@ -165,7 +197,8 @@ def collect(store: Store, runs: Sequence[str] | None = None) -> Archive:
     """
     conn = store.connection
     present = _tables(store)
-    unknown = sorted(present - set(TABLES) - _IGNORED_TABLES)
+    known = table_names()
+    unknown = sorted(present - set(known) - _IGNORED_TABLES)
     if unknown:
         raise ArchiveError(
             f"{store.path}: table(s) {', '.join(unknown)} unknown to this gaitopt's archive; "
@@ -184,7 +217,7 @@ def collect(store: Store, runs: Sequence[str] | None = None) -> Archive:
                 raise ArchiveError(f"{store.path}: no run called {missing[0]!r}")
             chosen = [r for r in stored if r in set(runs)]
         tables = []
-        for name in TABLES:
+        for name in known:
             if name not in present:
                 continue
             columns = _columns(store, name)
@@ -362,6 +395,7 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
     runs = header.get("runs")
     if not isinstance(runs, list) or not all(isinstance(r, str) for r in runs):
         raise ArchiveError(f"{path}: header has no list of runs")
+    known = table_names()
     tables: list[Table] = []
     rebuild: dict[str, archive_rows.RunRebuild | None] | None = None
     total = 0
@@ -373,7 +407,7 @@ def _parse(path: Path, lines: Iterable[str]) -> Archive:
                     f"{path}: end marker counts {head.get('rows')!r} rows, read {total}"
                 )
             break
-        if not isinstance(head, dict) or head.get("table") not in TABLES:
+        if not isinstance(head, dict) or head.get("table") not in known:
             raise ArchiveError(f"{path}: line {n}: expected a table header, got {str(head)[:60]}")
         name, columns, count = head["table"], head.get("columns"), head.get("rows")
         if any(t.name == name for t in tables):
@@ -482,10 +516,9 @@ def import_into(store: Store, archive: Archive, source: str = "the archive") -> 
         ArchiveError: a table's columns differ from the store's, or a run is stored
             with other content than the archive's. Nothing was written.
     """
-    if any(archive.table(t) is not None and archive.table(t).rows for t in LAB_TABLES):
-        from gaitopt.lab import journal  # creates nothing when the tables exist
-
-        journal.ensure_tables(store)
+    for group in _DECLARED.values():
+        if any(archive.table(t) is not None and archive.table(t).rows for t in group.names):
+            group.ensure(store)  # creates nothing when the tables exist
     done: list[Imported] = []
     with store.transaction():  # the extra table too: created only if the import is
         extra = archive.table(EXTRA_TABLE)

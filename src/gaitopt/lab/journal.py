@@ -17,7 +17,9 @@ Next to them the lab keeps, in the same file:
 
 The tables are created on demand with ``CREATE TABLE IF NOT EXISTS`` by
 ``gaitopt robot start`` (``lab_voids`` by the first ``void``); they only add to
-schema version 1, whose readers ignore them.
+schema version 1, whose readers ignore them. Importing this module declares them to
+the archive (:func:`gaitopt.experiments.archive.declare`), so that ``gaitopt export``
+carries a robot run whole and ``gaitopt import`` creates them where it brings rows.
 """
 
 from __future__ import annotations
@@ -27,8 +29,12 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from gaitopt.experiments import archive
 from gaitopt.experiments.store import Store
 from gaitopt.lab.track import Track
+
+TABLES = ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")
+"""The lab's tables, in the order an archive writes them."""
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS lab_issued (
@@ -112,12 +118,15 @@ def has_tables(store: Store) -> bool:
 
 def ensure_tables(store: Store) -> None:
     """Create the lab's tables the file lacks (one commit; nothing if it has all)."""
-    if all(_has_table(store, t) for t in ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")):
+    if all(_has_table(store, t) for t in TABLES):
         return
     with store.transaction():
         for statement in _SCHEMA.split(";"):
             if statement.strip():
                 store.connection.execute(statement)
+
+
+archive.declare(archive.TableGroup(TABLES, ensure_tables))
 
 
 def issue(store: Store, run: str, issued: Issued) -> None:
