@@ -52,6 +52,9 @@ class Layer:
     may_import: tuple[str, ...] = ()
 
 
+_SIMULATION = ("base", "robots", "definition", "gait", "sim")
+_ENGINE = (*_SIMULATION, "optim", "experiments")
+
 LAYERS = (
     Layer(
         "base",
@@ -61,6 +64,7 @@ LAYERS = (
             "space",
             "fitness",
             "limits",
+            "physics",
             "numbering",
             "outputs",
             "terminal",
@@ -69,20 +73,35 @@ LAYERS = (
         ),
         "The vocabulary every layer shares: Table I's gait parameters and their search "
         "spaces, the fitness, the allowed range of every number a user gives, the "
-        "numbering people see, atomic output files, terminal progress lines, the "
-        "versions of the libraries a result depends on, the CPU clock.",
+        "physics steps per control tick, the numbering people see, atomic output "
+        "files, terminal progress lines, the versions of the libraries a result "
+        "depends on, the CPU clock.",
+    ),
+    Layer(
+        "robots",
+        ("robots",),
+        "Robot descriptions as data (dimensions, masses, servos, actuator order, "
+        "sensor and body names), Jupp the first.",
+        ("base",),
     ),
     Layer(
         "gait",
         ("gait",),
         "The open-loop gait engine and its feedback: pure maths, no simulator.",
-        ("base",),
+        ("base", "robots"),
+    ),
+    Layer(
+        "definition",
+        ("definition",),
+        "What a trial is, as data: the robot, its world, the objective, distance and "
+        "limits, the feedback switches, the physics steps.",
+        ("base", "robots"),
     ),
     Layer(
         "sim",
         ("sim",),
         "The simulated robot in MuJoCo and one walking trial on it.",
-        ("base", "gait"),
+        ("base", "robots", "definition", "gait"),
     ),
     Layer(
         "optim",
@@ -96,26 +115,26 @@ LAYERS = (
         ("experiments",),
         "Configurations, the store, the engine that runs optimisers on trials, "
         "re-evaluations, archives and exports.",
-        ("base", "gait", "sim", "optim"),
+        (*_SIMULATION, "optim"),
     ),
     Layer(
         "lab",
         ("lab",),
         "Runs on a real robot: the operator's session, tracks, measurements and the "
         "lab's tables in the store.",
-        ("base", "gait", "sim", "optim", "experiments"),
+        _ENGINE,
     ),
     Layer(
         "bench",
         ("bench",),
         "What a trial, a batch and an episode cost on this machine (``gaitopt bench``).",
-        ("base", "gait", "sim", "optim", "experiments"),
+        _ENGINE,
     ),
     Layer(
         "report",
         ("report",),
         "Figures, videos, HTML pages and findings, drawn from the store.",
-        ("base", "gait", "sim", "optim", "experiments", "lab"),
+        (*_ENGINE, "lab"),
     ),
     Layer(
         "cli",
@@ -130,9 +149,10 @@ LAYERS = (
         ),
         "The ``gaitopt`` command: parsing each subcommand's arguments and printing "
         "its results; the work is in the layers below.",
-        ("base", "gait", "sim", "optim", "experiments", "lab", "bench", "report"),
+        (*_ENGINE, "lab", "bench", "report"),
     ),
 )
+"""The layers, lowest first; a layer may import only those it names (and itself)."""
 
 
 # --- the import graph ------------------------------------------------------------------

@@ -53,8 +53,9 @@ def test_the_robot_and_the_input_checks_allow_the_same_steps():
     from gaitopt import limits
 
     allowed = limits.PHYSICS_STEPS_PER_TICK
-    assert allowed.low == 1 and allowed.high == jupp.MAX_PHYSICS_STEPS_PER_TICK
     robot = SimRobot()
-    robot.set_steps_per_tick(int(allowed.high))
-    with pytest.raises(ValueError, match="physics_steps_per_tick"):
-        robot.set_steps_per_tick(int(allowed.high) + 1)
+    for steps in (int(allowed.low), int(allowed.high)):
+        robot.set_steps_per_tick(steps)
+    for steps in (int(allowed.low) - 1, int(allowed.high) + 1):
+        with pytest.raises(ValueError, match="physics_steps_per_tick"):
+            robot.set_steps_per_tick(steps)
