@@ -70,12 +70,13 @@ LAYERS = (
             "terminal",
             "versions",
             "cputime",
+            "columns",
         ),
         "The vocabulary every layer shares: Table I's gait parameters and their search "
         "spaces, the fitness, the allowed range of every number a user gives, the "
         "physics steps per control tick, the numbering people see, atomic output "
         "files, terminal progress lines, the versions of the libraries a result "
-        "depends on, the CPU clock.",
+        "depends on, the CPU clock, the columns of a stored trial.",
     ),
     Layer(
         "robots",

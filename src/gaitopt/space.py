@@ -22,40 +22,13 @@ from typing import Any
 
 import numpy as np
 
+from gaitopt import columns
 from gaitopt import params as gait_params
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 """A parameter's name: an ASCII identifier (a CSV column, a Python name, a JSON key)."""
 
-RESERVED_NAMES = frozenset(
-    {
-        "run",
-        "phase",
-        "episode",
-        "trial_index",
-        "individual",
-        "repetition",
-        "x",
-        "seed",
-        "fitness",
-        "distance_m",
-        "time_s",
-        "fell",
-        "reached",
-        "reason",
-        "speed_mps",
-        "top_speed_mps",
-        "duration_s",
-        "worker",
-        "finished_utc",
-        # the extra re-evaluations' own (gaitopt reevaluate)
-        "kind",
-        "at_trials",
-        "rank",
-        "chosen_mean",
-        "chosen_samples",
-    }
-)
+RESERVED_NAMES = columns.EXPORT_NAMES
 """Columns of ``gaitopt export`` besides the parameters: no parameter may take one
 (tests/experiments/test_reevaluate.py checks this against an export's columns)."""
 

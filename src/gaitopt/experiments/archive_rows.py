@@ -38,7 +38,8 @@ import json
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from gaitopt.experiments.store import OUTCOME_COLUMNS, REEVAL, SEARCH
+from gaitopt.columns import FLAG_COLUMNS, OUTCOME_COLUMNS
+from gaitopt.experiments.store import REEVAL, SEARCH
 
 TIMING_DIGITS = 4
 """Decimals kept of ``duration_s`` and the outcome's ``wall_s`` (seconds): 0.1 ms."""
@@ -167,7 +168,7 @@ def _outcome_text(values: Mapping[str, Any]) -> str:
 
 def _from_column(key: str, value: Any) -> Any:
     """The outcome's value for ``key`` that the column holding ``value`` stands for."""
-    return bool(value) if key in ("fell", "reached") else value
+    return bool(value) if key in FLAG_COLUMNS else value
 
 
 def _same(a: Any, b: Any) -> bool:

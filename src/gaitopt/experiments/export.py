@@ -25,6 +25,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from gaitopt.columns import EXTRA_COLUMNS, FLAG_COLUMNS
 from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
 from gaitopt.outputs import atomic_write
@@ -34,13 +35,11 @@ FORMATS = ("csv", "parquet")
 
 EXTRA_PHASE = "extra-reeval"
 """The ``phase`` of an extra re-evaluation (``gaitopt reevaluate``) in an export."""
-_EXTRA_COLUMNS = ("kind", "at_trials", "rank", "chosen_mean", "chosen_samples")
-"""Columns only extra re-evaluations fill, after the trials' own."""
 
 _NUMBERED = ("episode", "trial_index", "individual", "repetition", "rank")
 """Stored from 0, exported from 1."""
 _INT = (*_NUMBERED, "seed", "at_trials", "chosen_samples")
-_BOOL = ("fell", "reached")
+_BOOL = FLAG_COLUMNS
 _STR = ("run", "phase", "x", "reason", "worker", "finished_utc", "kind")
 
 
@@ -61,7 +60,7 @@ def _extra_reevals(store: Store, runs: Sequence[str] | None) -> Iterator[dict[st
     chosen = sorted(runs) if runs is not None else [None]
     for run in chosen:
         for row in store.iter_extra_reevals(run):
-            extra = {c: row.pop(c) for c in _EXTRA_COLUMNS}
+            extra = {c: row.pop(c) for c in EXTRA_COLUMNS}
             trial = {"run": row.pop("run"), "phase": EXTRA_PHASE, "episode": row.pop("episode")}
             trial |= {"trial_index": None, "individual": None}
             yield trial | row | extra
@@ -77,7 +76,7 @@ def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], li
         params = json.loads(raw) if raw else {}
         names.update(dict.fromkeys(params))
         trial["params"] = params
-        for key in ("fell", "reached"):
+        for key in _BOOL:
             if trial[key] is not None:
                 trial[key] = bool(trial[key])
         for key in _NUMBERED:
@@ -86,7 +85,7 @@ def rows(store: Store, runs: Sequence[str] | None = None) -> tuple[list[str], li
         out.append(trial)
     for trial in out:
         params = trial.pop("params")
-        for column in _EXTRA_COLUMNS:
+        for column in EXTRA_COLUMNS:
             trial.setdefault(column, None)
         trial.update({name: params.get(name) for name in names})
     columns = list(out[0]) if out else []

@@ -28,22 +28,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from gaitopt.columns import OUTCOME_COLUMNS, outcome_sql, stored_values
 from gaitopt.experiments.config import PHYSICS_KEY, upgrade_identity
 
 SCHEMA_VERSION = 1
 SEARCH = "search"
 REEVAL = "reeval"
-
-OUTCOME_COLUMNS = (
-    "fitness",
-    "distance_m",
-    "time_s",
-    "fell",
-    "reached",
-    "reason",
-    "speed_mps",
-    "top_speed_mps",
-)
 
 
 def counts_as_fall(fell: Any, reason: Any) -> bool:
@@ -55,7 +45,8 @@ def counts_as_fall(fell: Any, reason: Any) -> bool:
 
 _FALL_SQL = "(fell=1 OR reason='unstable')"
 
-_SCHEMA = """
+_SCHEMA = (
+    """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE runs (
     name TEXT PRIMARY KEY,
@@ -88,15 +79,9 @@ CREATE TABLE trials (
     x TEXT NOT NULL,
     params TEXT,
     seed INTEGER NOT NULL,
-    fitness REAL NOT NULL,
-    distance_m REAL,
-    time_s REAL,
-    fell INTEGER,
-    reached INTEGER,
-    reason TEXT,
-    speed_mps REAL,
-    top_speed_mps REAL,
-    outcome TEXT NOT NULL,
+"""
+    + outcome_sql()
+    + """    outcome TEXT NOT NULL,
     duration_s REAL NOT NULL,
     worker TEXT NOT NULL,
     finished_utc TEXT NOT NULL
@@ -115,9 +100,11 @@ CREATE TABLE individuals (
     PRIMARY KEY (run, individual)
 );
 """
+)
 
 EXTRA_TABLE = "extra_reevals"
-_EXTRA_SCHEMA = """
+_EXTRA_SCHEMA = (
+    """
 CREATE TABLE IF NOT EXISTS extra_reevals (
     run TEXT NOT NULL REFERENCES runs(name),
     kind TEXT NOT NULL,
@@ -130,21 +117,16 @@ CREATE TABLE IF NOT EXISTS extra_reevals (
     seed INTEGER NOT NULL,
     chosen_mean REAL,
     chosen_samples INTEGER NOT NULL,
-    fitness REAL NOT NULL,
-    distance_m REAL,
-    time_s REAL,
-    fell INTEGER,
-    reached INTEGER,
-    reason TEXT,
-    speed_mps REAL,
-    top_speed_mps REAL,
-    outcome TEXT NOT NULL,
+"""
+    + outcome_sql()
+    + """    outcome TEXT NOT NULL,
     duration_s REAL NOT NULL,
     worker TEXT NOT NULL,
     finished_utc TEXT NOT NULL,
     PRIMARY KEY (run, kind, at_trials, episode, rank, repetition)
 )
 """
+)
 
 
 class StoreError(RuntimeError):
@@ -681,10 +663,7 @@ class Store:
     def record_trial(self, run: str, trial: TrialRecord) -> None:
         """Store one trial and commit it."""
         o = trial.outcome
-        values = [o.get(c) for c in OUTCOME_COLUMNS]
-        values[0] = float(o["fitness"])
-        for i in (3, 4):  # fell, reached
-            values[i] = None if values[i] is None else int(bool(values[i]))
+        values = stored_values(o)
         with self._transaction():
             self._conn.execute(
                 "INSERT INTO trials (run, phase, episode, trial_index, individual, repetition, x, "
@@ -819,10 +798,7 @@ class Store:
     def record_extra_reeval(self, run: str, trial: ExtraReeval) -> None:
         """Store one extra re-evaluation and commit it (:meth:`ensure_extra_reevals` first)."""
         o = trial.outcome
-        values = [o.get(c) for c in OUTCOME_COLUMNS]
-        values[0] = float(o["fitness"])
-        for i in (3, 4):  # fell, reached
-            values[i] = None if values[i] is None else int(bool(values[i]))
+        values = stored_values(o)
         columns = (
             "run, kind, at_trials, episode, rank, repetition, x, params, seed, chosen_mean, "
             "chosen_samples, " + ", ".join(OUTCOME_COLUMNS) + ", outcome, "

@@ -113,7 +113,7 @@ def from_projection(p: Projection, *, fell: bool) -> Measurement:
 
 
 def outcome(m: Measurement, *, d_exp_m: float, v_max_mps: float) -> dict[str, Any]:
-    """The outcome dict the store keeps (the columns of ``store.OUTCOME_COLUMNS``)."""
+    """The outcome dict the store keeps (the columns of ``gaitopt.columns.OUTCOME``)."""
     reached = m.distance_m >= d_exp_m
     return {
         "fitness": fitness(m.distance_m, m.time_s, d_exp_m, v_max_mps),
