@@ -9,7 +9,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from gaitopt.report import stats, video
+from gaitopt.report import film_model, filmer, overlay, stats, video
 from gaitopt.report.labels import shown_number
 from gaitopt.sim.trial import TrialOutcome, TrialSettings
 
@@ -17,12 +17,12 @@ STRIKES = [(1.0, -1, 0.0), (1.3, 1, 0.0), (1.6, -1, 0.0), (1.9, 1, 0.0), (2.2, -
 
 
 def test_the_filmstrip_takes_the_cycle_nearest_the_middle():
-    assert video.gait_cycle(STRIKES, end_s=3.0) == (1.0, 1.6)
-    assert video.gait_cycle(STRIKES, end_s=4.0) == (1.6, 2.2)
-    assert video.gait_cycle([(1.0, -1, 0.0), (1.3, 1, 0.0)], end_s=3.0) is None
-    times = video.still_times((1.0, 1.6), end_s=3.0, count=3)
+    assert filmer.gait_cycle(STRIKES, end_s=3.0) == (1.0, 1.6)
+    assert filmer.gait_cycle(STRIKES, end_s=4.0) == (1.6, 2.2)
+    assert filmer.gait_cycle([(1.0, -1, 0.0), (1.3, 1, 0.0)], end_s=3.0) is None
+    times = filmer.still_times((1.0, 1.6), end_s=3.0, count=3)
     assert times == pytest.approx([1.0, 1.2, 1.4])  # the next strike is the next cycle's
-    assert video.still_times(None, end_s=3.0, count=4) == pytest.approx([0.0, 1.0, 2.0, 3.0])
+    assert filmer.still_times(None, end_s=3.0, count=4) == pytest.approx([0.0, 1.0, 2.0, 3.0])
 
 
 def _outcome(reason: str, **kw: float) -> TrialOutcome:
@@ -34,25 +34,25 @@ def _outcome(reason: str, **kw: float) -> TrialOutcome:
 
 
 def test_the_closing_text_says_how_the_trial_ended():
-    reached = video.outcome_lines(_outcome("reached", distance_m=4.5), d_exp_m=4.5, cut=False)
+    reached = overlay.outcome_lines(_outcome("reached", distance_m=4.5), d_exp_m=4.5, cut=False)
     assert reached == ["REACHED d_exp = 4.5 m in 12.3 s", "fitness f = 0.567"]
-    fell = video.outcome_lines(_outcome("fell"), d_exp_m=4.5, cut=False)
+    fell = overlay.outcome_lines(_outcome("fell"), d_exp_m=4.5, cut=False)
     assert fell[0] == "FELL after 12.3 s, 1.23 m from the start"
-    timeout = video.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=False)
+    timeout = overlay.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=False)
     assert timeout[0].startswith("TIME LIMIT")
-    cut = video.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=True)
+    cut = overlay.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=True)
     assert cut[0].startswith("FILM CUT") and "no fitness" in cut[1]  # not the trial's own
 
 
 def test_contact_is_what_the_heel_fsrs_read():
-    assert video.contact_state(7.0, 0.0, 6.0) == "left foot down"
-    assert video.contact_state(0.0, 7.0, 6.0) == "right foot down"
-    assert video.contact_state(7.0, 7.0, 6.0) == "both feet down"
-    assert video.contact_state(5.0, 5.0, 6.0) == "both feet up"
+    assert overlay.contact_state(7.0, 0.0, 6.0) == "left foot down"
+    assert overlay.contact_state(0.0, 7.0, 6.0) == "right foot down"
+    assert overlay.contact_state(7.0, 7.0, 6.0) == "both feet down"
+    assert overlay.contact_state(5.0, 5.0, 6.0) == "both feet up"
 
 
 def test_the_rings_are_one_closed_mesh_at_their_radii():
-    verts, faces = video.ring_mesh([0.5, 4.5], half_width_m=0.01)
+    verts, faces = film_model.ring_mesh([0.5, 4.5], half_width_m=0.01)
     radius = np.hypot(verts[:, 0], verts[:, 1])
     near = np.minimum(np.abs(radius - 0.5), np.abs(radius - 4.5))
     assert np.all(near <= 0.01 + 1e-12)

@@ -35,7 +35,8 @@ def test_walk_video_walks_then_closes_on_the_outcome(tmp_path):
     """The frames change while the robot walks; the last ones say how the trial ended;
     filming does not change the trial."""
     need_module("imageio_ffmpeg")
-    from gaitopt.report.video import VideoSettings, _Overlay, outcome_lines
+    from gaitopt.report.overlay import Overlay, outcome_lines
+    from gaitopt.report.video import VideoSettings
     from gaitopt.sim.trial import TrialOutcome
 
     out = tmp_path / "walk.mp4"
@@ -63,7 +64,7 @@ def test_walk_video_walks_then_closes_on_the_outcome(tmp_path):
     outcome = TrialOutcome(**{k: v for k, v in filmed.items() if k not in ("params", "video")})
     lines = outcome_lines(outcome, d_exp_m=0.12, cut=False)
     assert lines[0].startswith("REACHED") and f"{outcome.fitness:.3f}" in lines[1]
-    expected = _Overlay(180).draw(np.zeros((180, 320, 3), dtype=np.uint8), [], banner=lines)
+    expected = Overlay(180).draw(np.zeros((180, 320, 3), dtype=np.uint8), [], banner=lines)
     letters = expected.min(axis=2) > 250
     assert letters.sum() > 200
 

@@ -9,7 +9,9 @@ inside the functions that draw or encode, so importing this package is cheap.
 - :mod:`gaitopt.report.phase`: the traces of Fig. 1 from a simulated trial;
 - :mod:`gaitopt.report.figures`: the paper's figures as PNGs;
 - :mod:`gaitopt.report.robot_plot`: Fig. 5 of a robot run (``gaitopt robot status``);
-- :mod:`gaitopt.report.video`: a trial filmed offscreen, or in MuJoCo's viewer;
+- :mod:`gaitopt.report.video`: a trial filmed offscreen (its parts: ``film_settings``,
+  ``filmer``, ``film_model``, ``overlay``), :mod:`gaitopt.report.viewer`: or shown in
+  MuJoCo's viewer;
 - :mod:`gaitopt.report.html`: one self-contained page per experiment;
 - ``gaitopt findings`` (docs/reproduction.md): :mod:`gaitopt.report.findings` (the
   paper's findings, one verdict each; Sec. VIII-C's every-set table),

@@ -132,8 +132,8 @@ def extend_walk(parser: argparse.ArgumentParser) -> None:
 
 def _walk(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
     rc = _walk_and_report(args, defaults)
-    video = sys.modules.get("gaitopt.report.video")  # imported only if the viewer was asked for
-    if args.viewer and video is not None and video.VIEWER_OPENED:
+    viewer = sys.modules.get("gaitopt.report.viewer")  # imported only if it was asked for
+    if args.viewer and viewer is not None and viewer.VIEWER_OPENED:
         # MuJoCo's passive viewer can crash while its GLFW window is torn down at
         # interpreter exit (google-deepmind/mujoco#790): the trial is over and
         # reported, so leave without that teardown.
@@ -178,7 +178,7 @@ def _walk_and_report(args: argparse.Namespace, defaults: dict[str, Any]) -> int:
         title = walk_title(params, settings, seed)
     try:
         if args.viewer:
-            from gaitopt.report.video import show_trial
+            from gaitopt.report.viewer import show_trial
 
             outcome = show_trial(params, settings, seed)
             frames = None
