@@ -25,6 +25,12 @@ Trials are numbered from 1 for people (``trial``); the store's ``trial_index`` i
 A configuration may declare its own parameters (``[[configuration.parameter]]``,
 :mod:`gaitopt.space`): the run then asks for those, by name, in their ranges, for
 the team's own walk engine; the declaration is part of the run's identity.
+
+The module is longer than most because it is one concept, the session: its steps
+(start, next, record, discard, void, status) share the replay that rebuilds the
+optimiser from the stored trials, and none is meaningful without it. What they
+store is the journal's (:mod:`gaitopt.lab.journal`), what they check of a result
+the measurement's (:mod:`gaitopt.lab.measurement`).
 """
 
 from __future__ import annotations
