@@ -1,13 +1,13 @@
 """gaitopt: stochastic optimisation of bipedal walking (Faber and Behnke).
 
-The package is layered; data flows one way:
-
-- :mod:`gaitopt.params`: Table I, named and bounded gait parameters, [0, 1] maps.
-- :mod:`gaitopt.fitness`: the trial fitness of Sec. VI.
-- :mod:`gaitopt.gait`: the open-loop gait engine and its feedback, pure maths.
-- :mod:`gaitopt.sim`: the simulated Jupp-like robot in MuJoCo and one trial.
-- :mod:`gaitopt.optim`: ask/tell optimisers, independent of the robot.
-- :mod:`gaitopt.cli`: the ``gaitopt`` command.
+The package is layered; data flows one way, from the command line (``cli``) down:
+the store and the protocol (:mod:`gaitopt.experiments`, with :mod:`gaitopt.lab`,
+:mod:`gaitopt.bench` and :mod:`gaitopt.report` on top of it) drive the optimisers
+(:mod:`gaitopt.optim`, independent of the robot) on trials of the simulated robot
+(:mod:`gaitopt.sim`), which walks with the gait engine (:mod:`gaitopt.gait`, pure
+maths); below them all the shared vocabulary (:mod:`gaitopt.params`, the fitness,
+the limits of user input). ``tests/test_architecture.py`` holds the layers and
+what each may import, and checks every import against them.
 """
 
 __version__ = "0.1.0"

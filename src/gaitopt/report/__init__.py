@@ -12,7 +12,8 @@ inside the functions that draw or encode, so importing this package is cheap.
 - :mod:`gaitopt.report.video`: a trial filmed offscreen (its parts: ``film_settings``,
   ``filmer``, ``film_model``, ``overlay``), :mod:`gaitopt.report.viewer`: or shown in
   MuJoCo's viewer;
-- :mod:`gaitopt.report.html`: one self-contained page per experiment;
+- :mod:`gaitopt.report.html`: one self-contained page per experiment (its parts:
+  ``html_parts``, ``page_results``, ``page_best``);
 - ``gaitopt findings`` (docs/reproduction.md): :mod:`gaitopt.report.findings` (the
   paper's findings, one verdict each; Sec. VIII-C's every-set table),
   :mod:`gaitopt.report.moves` (where the search moved each parameter),
