@@ -15,7 +15,8 @@ inside the functions that draw or encode, so importing this package is cheap.
 - :mod:`gaitopt.report.html`: one self-contained page per experiment (its parts:
   ``html_parts``, ``page_results``, ``page_best``);
 - ``gaitopt findings`` (docs/reproduction.md): :mod:`gaitopt.report.findings` (the
-  paper's findings, one verdict each; Sec. VIII-C's every-set table),
+  paper's findings, one verdict each, the findings themselves in
+  :mod:`gaitopt.report.paper_findings`; Sec. VIII-C's every-set table),
   :mod:`gaitopt.report.moves` (where the search moved each parameter),
   :mod:`gaitopt.report.costs` (what each run cost),
   :mod:`gaitopt.report.team` (which method a team should use),
