@@ -132,10 +132,17 @@ LAYERS = (
         _ENGINE,
     ),
     Layer(
+        "stress",
+        ("stress",),
+        "Gaits walked over a ladder of robot variants and worlds on shared seeds "
+        "(``gaitopt stress``): each condition's falls and speed.",
+        _ENGINE,
+    ),
+    Layer(
         "report",
         ("report",),
         "Figures, videos, HTML pages and findings, drawn from the store.",
-        (*_ENGINE, "lab"),
+        (*_ENGINE, "lab", "stress"),
     ),
     Layer(
         "cli",
@@ -147,10 +154,11 @@ LAYERS = (
             "experiments.cli",
             "lab.cli",
             "report.cli",
+            "stress.cli",
         ),
         "The ``gaitopt`` command: parsing each subcommand's arguments and printing "
         "its results; the work is in the layers below.",
-        (*_ENGINE, "lab", "bench", "report"),
+        (*_ENGINE, "lab", "bench", "stress", "report"),
     ),
 )
 """The layers, lowest first; a layer may import only those it names (and itself)."""
@@ -301,12 +309,18 @@ def circles(graph: Mapping[str, Iterable[str]]) -> list[list[str]]:
     return sorted(found)
 
 
-def package_graph(graph: Mapping[str, Iterable[str]]) -> dict[str, set[str]]:
+def package_graph(
+    graph: Mapping[str, Iterable[str]], layers: Iterable[Layer] = LAYERS
+) -> dict[str, set[str]]:
     """``graph`` with each module of a subpackage merged into the subpackage
-    (``gaitopt.sim.trial`` -> ``gaitopt.sim``); top-level modules stay themselves."""
+    (``gaitopt.sim.trial`` -> ``gaitopt.sim``); top-level modules stay themselves, and
+    so does a module of another layer than its package's (``gaitopt.lab.cli``, until
+    the command line is a package of its own)."""
+    layers = tuple(layers)
 
     def unit(module: str) -> str:
-        return ".".join(module.split(".")[:2])
+        package = ".".join(module.split(".")[:2])
+        return package if layer_of(module, layers) == layer_of(package, layers) else module
 
     merged: dict[str, set[str]] = {}
     for module, targets in graph.items():
@@ -440,7 +454,11 @@ def test_a_circle_between_packages_is_found_where_the_modules_have_none():
         "gaitopt.left.d": set(),
     }
     assert circles(graph) == []
-    assert circles(package_graph(graph)) == [["gaitopt.left", "gaitopt.right"]]
+    assert circles(package_graph(graph, TOY)) == [["gaitopt.left", "gaitopt.right"]]
+    # a module of another layer than its package's is a unit of its own
+    graph["gaitopt.left.cli"] = graph.pop("gaitopt.left.a")  # imports right.b
+    assert circles(package_graph(graph, TOY)) == []
+    assert circles(package_graph(graph, ())) == [["gaitopt.left", "gaitopt.right"]]
 
 
 def test_a_circle_in_the_table_is_found():

@@ -27,6 +27,7 @@ from gaitopt.experiments import cli as experiments_cli
 from gaitopt.lab import cli as lab_cli
 from gaitopt.optim import cli as optim_cli
 from gaitopt.report import cli as report_cli
+from gaitopt.stress import cli as stress_cli
 from gaitopt.terminal import TrialProgress
 from gaitopt.walk_options import parse_assignments, walk_inputs
 
@@ -71,10 +72,9 @@ def _progress_printer(label: str) -> Callable[[int, int], None]:
 def _cmd_ablation(args: argparse.Namespace) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim import jupp
     from gaitopt.sim.ablation import format_table, run_ablation
-    from gaitopt.sim.trial import TrialSettings
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
@@ -84,14 +84,15 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
         summaries, _ = run_ablation(
             params,
             seeds,
-            settings=TrialSettings(physics_steps_per_tick=args.physics_steps_per_tick),
+            settings=TrialDefinition(physics_steps_per_tick=args.physics_steps_per_tick),
             executor=pool,
             progress=None if args.json else _progress_printer("ablation"),
         )
     if args.json:
         print(json.dumps([s.__dict__ for s in summaries]))
     else:
-        timestep_ms = 1000 * jupp.physics_timestep_s(args.physics_steps_per_tick)
+        robot = TrialDefinition().robot.description()
+        timestep_ms = 1000 * robot.physics_timestep_s(args.physics_steps_per_tick)
         print(
             f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on, "
             f"physics timestep {timestep_ms:.3f} ms"
@@ -161,9 +162,11 @@ def params_text(rows: Sequence[dict]) -> str:
 
 
 def _add_physics_option(parser: argparse.ArgumentParser) -> None:
-    from gaitopt.sim import jupp
+    from gaitopt import physics
+    from gaitopt.robots import describe
 
-    default = jupp.PHYSICS_STEPS_PER_TICK
+    default = physics.PHYSICS_STEPS_PER_TICK
+    jupp = describe()
     parser.add_argument(
         "--physics-steps-per-tick",
         type=physics_steps_per_tick,
@@ -171,7 +174,7 @@ def _add_physics_option(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help=f"MuJoCo steps per 83 Hz control tick (default {default}: a "
         f"{1000 * jupp.physics_timestep_s(default):.3f} ms timestep; 6 gives the "
-        f"{1000 * jupp.physics_timestep_s(jupp.LEGACY_PHYSICS_STEPS_PER_TICK):.3f} ms "
+        f"{1000 * jupp.physics_timestep_s(physics.LEGACY_PHYSICS_STEPS_PER_TICK):.3f} ms "
         "model of runs stored before gaitopt chose it, docs/robot.md)",
     )
 
@@ -316,6 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=_cmd_bench)
 
     # one `optimize`: synthetic problems with --problem (optim), else a configuration
+    stress_cli.add_parser(sub)
     optimize = optim_cli.add_parser(sub)
     experiments_cli.extend_optimize(optimize)
     experiments_cli.register(sub)

@@ -1,5 +1,5 @@
 """What the options of ``gaitopt walk`` (and ``--set`` of ``gaitopt ablation``) describe:
-the gait and the trial settings of a walk.
+the gait and the trial definition of a walk.
 
 ``gaitopt walk`` itself and its film and replay options (:mod:`gaitopt.report.cli`)
 both read them here.
@@ -15,8 +15,8 @@ from gaitopt import limits
 from gaitopt.argtypes import UsageError
 
 if TYPE_CHECKING:
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import GaitParams
-    from gaitopt.sim.trial import TrialSettings
 
 
 def parse_assignments(items: Sequence[str]) -> dict[str, float]:
@@ -44,11 +44,11 @@ def parse_assignments(items: Sequence[str]) -> dict[str, float]:
     return values
 
 
-def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
-    """The gait and trial settings that ``gaitopt walk``'s options describe."""
+def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
+    """The gait and trial definition that ``gaitopt walk``'s options describe."""
+    from gaitopt.definition import world
+    from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim import disturbances
-    from gaitopt.sim.trial import TrialSettings
 
     params = with_overrides(DEFAULTS, parse_assignments(args.set))
     for option, value, allowed in (
@@ -58,14 +58,12 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialSettings]:
         why = allowed.problem(value)
         if why is not None:
             raise UsageError(f"{option} {why}")
-    settings = TrialSettings(
+    settings = TrialDefinition(
         d_exp_m=args.d_exp,
         time_limit_s=args.time_limit,
         gyro_feedback=not args.no_gyro,
         phase_reset=not args.no_phase_reset,
-        disturbances=disturbances.NONE
-        if args.no_disturbances
-        else disturbances.DisturbanceSettings(),
+        world=world.NONE if args.no_disturbances else world.NOMINAL,
         physics_steps_per_tick=args.physics_steps_per_tick,
     )
     return params, settings

@@ -112,10 +112,8 @@ class FilmModel:
     def __init__(self, robot: Any, video: VideoSettings, d_exp_m: float, start_xy: np.ndarray):
         import mujoco
 
-        from gaitopt.sim import jupp
-
         self.mujoco = mujoco
-        spec = mujoco.MjSpec.from_string(jupp.build_mjcf(robot.spec))
+        spec = mujoco.MjSpec.from_string(robot.description.mjcf(robot.steps_per_tick))
         every = video.marks_every_m
         radii = []
         if every > 0:

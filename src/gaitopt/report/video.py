@@ -128,7 +128,7 @@ def render_trial(
 
     Args:
         params: ``GaitParams`` in physical units.
-        settings: ``TrialSettings``; with ``video.max_seconds`` its time limit is cut.
+        settings: ``TrialDefinition``; with ``video.max_seconds`` its time limit is cut.
         seed: the trial's seed (the video shows exactly the trial of that seed).
         path: where the MP4 goes; its folder is created.
         video: frame size, rate, camera.
