@@ -71,12 +71,14 @@ LAYERS = (
             "versions",
             "cputime",
             "columns",
+            "inputs",
         ),
         "The vocabulary every layer shares: Table I's gait parameters and their search "
         "spaces, the fitness, the allowed range of every number a user gives, the "
         "physics steps per control tick, the numbering people see, atomic output "
         "files, terminal progress lines, the versions of the libraries a result "
-        "depends on, the CPU clock, the columns of a stored trial.",
+        "depends on, the CPU clock, the columns of a stored trial, the reading of the "
+        "files a user gives.",
     ),
     Layer(
         "robots",
@@ -155,9 +157,12 @@ LAYERS = (
             "lab.cli",
             "report.cli",
             "stress.cli",
+            "lab.bridge",
+            "lab.serve",
         ),
-        "The ``gaitopt`` command: parsing each subcommand's arguments and printing "
-        "its results; the work is in the layers below.",
+        "The ways in: the ``gaitopt`` command (each subcommand's arguments and printed "
+        "results) and the field server (``gaitopt robot serve``: its JSON steps over "
+        "HTTP); the work is in the layers below.",
         (*_ENGINE, "lab", "bench", "stress", "report"),
     ),
 )

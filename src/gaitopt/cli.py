@@ -60,13 +60,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
 
 def _progress_printer(label: str) -> Callable[[int, int], None]:
-    """A callback printing ``label: done/total`` on one stderr line."""
+    """A callback printing ``label: done/total`` on stderr (:func:`terminal.count_printer`)."""
+    from gaitopt.terminal import count_printer
 
-    def show(done: int, total: int) -> None:
-        end = "\n" if done == total else ""
-        print(f"\r{label}: {done}/{total} trials", end=end, file=sys.stderr, flush=True)
-
-    return show
+    return count_printer(label)
 
 
 def _cmd_ablation(args: argparse.Namespace) -> int:
@@ -74,7 +71,7 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
 
     from gaitopt.definition.trial import TrialDefinition
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.sim.ablation import format_table, run_ablation
+    from gaitopt.sim.ablation import STEP_VARIANTS, VARIANTS, format_table, run_ablation
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
@@ -87,6 +84,7 @@ def _cmd_ablation(args: argparse.Namespace) -> int:
             settings=TrialDefinition(physics_steps_per_tick=args.physics_steps_per_tick),
             executor=pool,
             progress=None if args.json else _progress_printer("ablation"),
+            variants=STEP_VARIANTS if args.step else VARIANTS,
         )
     if args.json:
         print(json.dumps([s.__dict__ for s in summaries]))
@@ -132,6 +130,7 @@ def _cmd_params(args: argparse.Namespace) -> int:
                 "high": p.high,
                 "default": p.default,
                 "sets": sets,
+                "table_i": not p.extension,
                 "description": p.description,
             }
         )
@@ -216,6 +215,11 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--no-gyro", action="store_true", help="switch the gyro feedback off")
     walk.add_argument("--no-phase-reset", action="store_true", help="switch the phase reset off")
     walk.add_argument(
+        "--step-feedback",
+        action="store_true",
+        help="switch the step adjustment on (beyond Sec. V; gains k_step_p, k_step_r)",
+    )
+    walk.add_argument(
         "--no-disturbances", action="store_true", help="no noise, pushes or spread: deterministic"
     )
     walk.add_argument(
@@ -255,6 +259,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="worker processes (default: every core)",
     )
     ablation.add_argument("--json", action="store_true", help="print the table as JSON")
+    ablation.add_argument(
+        "--step",
+        action="store_true",
+        help="ablate the step adjustment too (give its gains: --set k_step_p=... "
+        "--set k_step_r=...)",
+    )
     _add_physics_option(ablation)
     ablation.set_defaults(func=_cmd_ablation)
 
@@ -344,6 +354,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except sqlite3.DatabaseError as err:  # a damaged database SQLite's quick_check passed
         db = getattr(args, "db", None)
         print(f"gaitopt: error: {db}: damaged database ({err}); left untouched", file=sys.stderr)
+        return EXIT_USAGE
+    except ModuleNotFoundError as err:
+        if (err.name or "").split(".")[0] != "mujoco":
+            raise
+        print(
+            "gaitopt: error: this command runs the simulated robot, which needs MuJoCo "
+            "(not installed): pip install 'gaitopt[sim]'",
+            file=sys.stderr,
+        )
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("gaitopt: interrupted", file=sys.stderr)

@@ -40,6 +40,11 @@ def parse_assignments(items: Sequence[str]) -> dict[str, float]:
             check_value(param, value)
         except ValueError as err:
             raise UsageError(str(err)) from None
+        if param.name in values:
+            raise UsageError(
+                f"--set {param.name} given twice ({values[param.name]:g} and {value:g}); "
+                "give each parameter once"
+            )
         values[param.name] = value
     return values
 
@@ -63,6 +68,7 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
         time_limit_s=args.time_limit,
         gyro_feedback=not args.no_gyro,
         phase_reset=not args.no_phase_reset,
+        step_feedback=args.step_feedback,
         world=world.NONE if args.no_disturbances else world.NOMINAL,
         physics_steps_per_tick=args.physics_steps_per_tick,
     )

@@ -235,6 +235,34 @@ def test_robot_status_plot_is_the_reports_fig5_and_follows_the_trials(tmp_path, 
     assert png_size(png) == FIG5_PX and png.read_bytes() != two_trials
 
 
+def test_the_robot_plot_names_its_line_for_what_it_is(tmp_path, capsys, monkeypatch):
+    """The line is the best mean of a gait so far: where the leader, walked again,
+    scores less it falls, and the legend says so rather than calling it a best."""
+    pytest.importorskip("matplotlib")
+    from gaitopt.report import data, figures
+
+    db = tmp_path / "lab.sqlite"
+    start(db)
+    for distance in ("0.5", "0.1", "0.3"):  # the first gait walked again scores less
+        assert robot("next", "jupp", "--db", db) == 0
+        assert robot("record", "jupp", "--db", db, "--distance", distance, "--time", "5") == 0
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig) or Path(path))
+    capsys.readouterr()
+    assert robot("status", "jupp", "--db", db) == 0
+    [fig] = drawn
+    labels = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    with open_store(db, create=False) as store:
+        run = data.load_run(store, "jupp")
+    line = data.running_best(run.search[0])
+    falls = bool((line[1:] < line[:-1]).any())
+    assert falls  # PGRL 2 walks its first gait three times: 1.2, then a mean of 0.604
+    assert labels[0] == figures.running_best_label(run)
+    assert labels[0].startswith("best mean so far (a gait's mean over its trials")
+    assert ("it falls where the leader, tried again, scores less" in labels[0]) == falls
+    assert not any(label.startswith("episode") for label in labels)
+
+
 def test_robot_status_without_matplotlib_says_so_and_writes_no_plot(tmp_path, capsys, monkeypatch):
     db = tmp_path / "lab.sqlite"
     start(db)
@@ -405,3 +433,44 @@ def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path
     assert f"mean fitness {status['policy_mean_fitness']:.3f} over" in out and "+/-" not in out
     assert status["stage"].startswith("PGRL iteration ")  # the paper's method says its own
     assert f"optimiser: {status['stage']}" in out
+
+
+ONE_SEARCHED = """
+[[configuration]]
+name = "one-knob"
+optimizer = { method = "pgrl", preset = "pgrl2" }
+budget_trials = 4
+start = "defaults"
+trial = { d_exp_m = 0.5 }
+
+[[configuration.parameter]]
+name = "freq"
+unit = "Hz"
+low = 1.0
+high = 3.0
+default = 1.6
+
+[[configuration.parameter]]
+name = "lean"
+unit = "rad"
+low = 0.0
+high = 0.3
+fixed = 0.1
+"""
+
+
+def test_every_hint_a_command_prints_carries_the_database_it_was_given(tmp_path, capsys):
+    """Copied as printed, the next step works: the hints of start and of next."""
+    toml = tmp_path / "one.toml"
+    toml.write_text(ONE_SEARCHED)
+    db = tmp_path / "h.sqlite"
+    assert robot("start", "h", "--config", toml, "--db", db) == 0
+    out = capsys.readouterr().out
+    assert "1 parameter searched;" in out and f"next: gaitopt robot next h --db {db}" in out
+    assert robot("next", "h", "--db", db) == 0
+    hint = capsys.readouterr().out.splitlines()[-1]
+    assert hint.startswith(f"then: gaitopt robot record h --db {db} --distance M --time S")
+    words = hint.split("  ")[0].split()[1:]  # as the operator copies it, values filled in
+    words = [{"M": "0.3", "S": "4"}.get(w, w) for w in words if w != "[--fell]"]
+    assert main(words[1:]) == 0
+    assert "trial 1/4 recorded: 0.300 m in 4.00 s" in capsys.readouterr().out

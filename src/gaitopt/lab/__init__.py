@@ -9,6 +9,10 @@
 - :mod:`~gaitopt.lab.session`: start / next / record / discard / status of one run.
 - :mod:`~gaitopt.lab.driver`: the :class:`RobotDriver` protocol and the simulated robot.
 - :mod:`~gaitopt.lab.runner`: the unattended loop over a driver.
+- :mod:`~gaitopt.lab.bridge`: the field protocol's steps (JSON bodies in, answers out),
+  idempotent by trial number.
+- :mod:`~gaitopt.lab.serve`: ``gaitopt robot serve``, the steps over HTTP and the
+  operator page (Starlette and uvicorn, the ``[field]`` extra, imported there only).
 
 Fig. 5 of a robot run (``gaitopt robot status --plot``) is the report's
 (:mod:`gaitopt.report.robot_plot`).

@@ -24,15 +24,24 @@ from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
-from gaitopt.experiments.store import StoreError, TrialRecord, open_store
+from gaitopt.experiments.store import Store, StoreError, TrialRecord, open_store
+from gaitopt.lab import journal
 from gaitopt.lab.driver import DriverError, load_driver
 from gaitopt.lab.measurement import Measurement, RecordError, TrackedTrial, check_measurement
-from gaitopt.lab.request import TrialRequest, write_json
+from gaitopt.lab.request import TrialRequest, retire_request_file, write_json
 from gaitopt.lab.runner import run_unattended
-from gaitopt.lab.session import LabSettings, Progress, Session, SessionError, check_run_name
+from gaitopt.lab.session import (
+    LabSettings,
+    Progress,
+    Session,
+    SessionError,
+    check_run_name,
+    check_startable,
+)
 from gaitopt.lab.track import TrackError, read_csv
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
+from gaitopt.terminal import counted
 
 DEFAULT_CONFIG = "real"
 EXIT_DRIVER_FAILED = 1
@@ -145,6 +154,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="refuse unless this trial is pending",
     )
+    _answered_file_option(p)
     p.set_defaults(func=record_command)
 
     p = add("discard", "drop the pending trial (not the gait's fault); it is asked again")
@@ -155,6 +165,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="refuse unless this trial is pending",
     )
+    _answered_file_option(p)
     p.set_defaults(func=discard_command)
 
     p = add(
@@ -171,6 +182,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also void the trials chosen after it (they depend on its fitness)",
     )
+    _answered_file_option(p)
     p.set_defaults(func=void_command)
 
     p = add("status", "progress, the best so far, and a plot of every trial (Fig. 5)")
@@ -194,12 +206,50 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=run_command)
 
+    p = add(
+        "serve",
+        "serve the run over HTTP and JSON: robots fetch gaits and post results, the "
+        "operator page is at / (needs the [field] extra)",
+    )
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8000, help="port (default: 8000; 0: any free one)")
+    p.add_argument(
+        "--token",
+        default=os.environ.get("GAITOPT_FIELD_TOKEN"),
+        help="every API call must carry Authorization: Bearer TOKEN (default: "
+        "$GAITOPT_FIELD_TOKEN); needed for a --host other than the loopback",
+    )
+    p.set_defaults(func=serve_command)
+
+
+def _answered_file_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="the request file next wrote (default: next to --db, NAME.next.json): "
+        "removed once answered",
+    )
+
 
 # --- commands ----------------------------------------------------------------------------
 
 
 def _beside_db(args: argparse.Namespace, suffix: str) -> Path:
     return args.db.with_name(f"{args.name}{suffix}")
+
+
+def _open(args: argparse.Namespace, **kwargs: bool) -> Store:
+    """The store of ``--db``, the lab's tables checked too (a damage is found before a walk).
+
+    A missing database is named first, before any other file the command would use.
+    """
+    if not args.db.exists() and (kwargs.get("read_only") or not kwargs.get("create", True)):
+        given = "" if args.db != DEFAULT_DB else " (the default; was --db forgotten?)"
+        raise StoreError(
+            f"{args.db}: no such database{given}; gaitopt robot start {args.name} begins a run"
+        )
+    return open_store(args.db, tables=journal.SCHEMA, **kwargs)
 
 
 @_guarded
@@ -213,14 +263,18 @@ def start_command(args: argparse.Namespace) -> int:
         config = dataclasses.replace(
             config, trial=dataclasses.replace(config.trial, d_exp_m=args.d_exp)
         )
-    with open_store(args.db) as store, store.exclusive():
-        session, created = Session.start(store, args.name, config, LabSettings(args.heading_deg))
-        progress = session.progress()
+    lab = LabSettings(args.heading_deg)
+    check_startable(args.name, config, lab)  # before a database is created
+    with _open(args) as store:
+        Session.check_start(store, args.name, config, lab)  # before the lock file is made
+        with store.exclusive():
+            session, created = Session.start(store, args.name, config, lab)
+            progress = session.progress()
     verb = "started" if created else "exists (same settings)"
     print(
         f"run {args.name!r} {verb} in {args.db}: {config.name}, {session.budget_trials} trials, "
         f"d_exp {session.d_exp_m:g} m, heading {session.lab.heading_deg:g} deg, "
-        f"{len(config.parameter_set)} parameters searched; {progress.recorded} recorded"
+        f"{counted(len(config.parameter_set), 'parameter')} searched; {progress.recorded} recorded"
     )
     print(f"next: gaitopt robot next {args.name}" + _db_option(args))
     return 0
@@ -228,13 +282,14 @@ def start_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def next_command(args: argparse.Namespace) -> int:
-    out = check_file(
-        args.out or _beside_db(args, ".next.json"), option="--out", suffixes=(".json",)
-    )  # before anything is stored
-    with open_store(args.db, create=False) as store, store.exclusive():
-        session = Session.open(store, args.name)
-        request = session.next()
-        progress = session.progress() if request is None else None
+    with _open(args, create=False) as store:  # a missing --db is named first
+        out = check_file(
+            args.out or _beside_db(args, ".next.json"), option="--out", suffixes=(".json",)
+        )  # before anything is stored, before the lock file is made
+        with store.exclusive():
+            session = Session.open(store, args.name)
+            request = session.next()
+            progress = session.progress() if request is None else None
     if request is None:
         assert progress is not None
         if args.json:
@@ -248,7 +303,7 @@ def next_command(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(request.as_json(), indent=2))
         return 0
-    print(_request_text(request, path))
+    print(_request_text(request, path, _db_option(args)))
     return 0
 
 
@@ -266,10 +321,11 @@ def record_command(args: argparse.Namespace) -> int:
             _value(args.distance, "--distance"), _value(args.time, "--time"), args.fell
         )
         check_measurement(result)  # negative, NaN, zero time: refused before the db opens
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         record = session.record(result, trial=args.trial)
         progress = session.progress()
+        _retire_request_file(args, session)
     print(_record_line(record, progress))
     if progress.finished:
         print(f"run {args.name!r} is finished; gaitopt robot status {args.name}" + _db_option(args))
@@ -278,10 +334,11 @@ def record_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def discard_command(args: argparse.Namespace) -> int:
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         pending = session.pending()
         attempt = session.discard(args.why, trial=args.trial)
+        _retire_request_file(args, session)
     assert pending is not None
     print(
         f"trial {pending.trial} attempt {attempt} discarded ({' '.join(args.why.split())}); "
@@ -292,10 +349,11 @@ def discard_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def void_command(args: argparse.Namespace) -> int:
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         voided = session.void(args.trial, args.why, and_later=args.and_later)
         pending = session.progress().pending
+        _retire_request_file(args, session)
     listed = ", ".join(str(t) for t in voided)
     print(
         f"trial{'s' if len(voided) > 1 else ''} {listed} voided ({' '.join(args.why.split())}); "
@@ -317,7 +375,7 @@ def status_command(args: argparse.Namespace) -> int:
             plot_to = check_file(_beside_db(args, ".png"), option="plot", suffixes=(".png",))
         except OutputError as exc:  # a folder the user may only read: status without plot
             plot_note = f"no plot: {exc} (give --plot FILE.png)"
-    with open_store(args.db, read_only=True) as store:
+    with _open(args, read_only=True) as store:
         session = Session.open(store, args.name)
         progress = session.progress()
         if plot_to is not None:
@@ -342,7 +400,7 @@ def status_command(args: argparse.Namespace) -> int:
 
 @_guarded
 def run_command(args: argparse.Namespace) -> int:
-    with open_store(args.db, create=False) as store, store.exclusive():
+    with _open(args, create=False) as store, store.exclusive():
         session = Session.open(store, args.name)
         worker, driver = load_driver(
             args.driver,
@@ -386,6 +444,41 @@ def run_command(args: argparse.Namespace) -> int:
     return 0
 
 
+@_guarded
+def serve_command(args: argparse.Namespace) -> int:
+    from gaitopt.lab.serve import FieldUnavailable, ServeError, ServeSettings, serve
+
+    settings = ServeSettings(
+        args.db, args.name, args.host, args.port, args.token, _beside_db(args, ".next.json")
+    )
+
+    def ready(url: str) -> None:
+        print(
+            f"serving run {args.name!r} of {args.db} at {url} (the operator page; the API "
+            "under /api/); Ctrl-C stops it",
+            flush=True,
+        )
+
+    try:
+        serve(settings, on_ready=ready)
+    except (ServeError, FieldUnavailable) as exc:
+        return fail(str(exc))
+    except KeyboardInterrupt:  # Ctrl-C: uvicorn has closed down, every answer was committed
+        pass
+    print("stopped; every recorded trial is stored", flush=True)
+    return 0
+
+
+def _retire_request_file(args: argparse.Namespace, session: Session) -> None:
+    """Remove the request file once it is answered: nothing watching it walks it twice."""
+    pending = session.pending()
+    retire_request_file(
+        args.out or _beside_db(args, ".next.json"),
+        args.name,
+        None if pending is None else (pending.trial, pending.attempt),
+    )
+
+
 # --- printing ---------------------------------------------------------------------------
 
 
@@ -393,7 +486,7 @@ def _db_option(args: argparse.Namespace) -> str:
     return "" if args.db == DEFAULT_DB else f" --db {args.db}"
 
 
-def _request_text(request: TrialRequest, path: Path) -> str:
+def _request_text(request: TrialRequest, path: Path, db_option: str = "") -> str:
     again = f" (attempt {request.attempt})" if request.attempt > 1 else ""
     lines = [
         f"trial {request.trial} of {request.budget_trials}{again}: walk {request.d_exp_m:g} m "
@@ -409,7 +502,7 @@ def _request_text(request: TrialRequest, path: Path) -> str:
         )
     lines.append(f"written to {path}")
     lines.append(
-        f"then: gaitopt robot record {request.run} --distance M --time S [--fell]  "
+        f"then: gaitopt robot record {request.run}{db_option} --distance M --time S [--fell]  "
         f"(or --track FILE.csv; or discard --why TEXT)"
     )
     return "\n".join(lines)

@@ -36,7 +36,8 @@ from gaitopt.lab.track import Track
 TABLES = ("lab_issued", "lab_discards", "lab_tracks", "lab_voids")
 """The lab's tables, in the order an archive writes them."""
 
-_SCHEMA = """
+# The lab's tables; ``open_store(path, tables=SCHEMA)`` checks those a file has against them.
+SCHEMA = """
 CREATE TABLE IF NOT EXISTS lab_issued (
     run TEXT NOT NULL REFERENCES runs(name),
     trial_index INTEGER NOT NULL,
@@ -121,7 +122,7 @@ def ensure_tables(store: Store) -> None:
     if all(_has_table(store, t) for t in TABLES):
         return
     with store.transaction():
-        for statement in _SCHEMA.split(";"):
+        for statement in SCHEMA.split(";"):
             if statement.strip():
                 store.connection.execute(statement)
 

@@ -19,7 +19,8 @@ The file (``gaitopt robot next`` writes it; :data:`FORMAT` names its version)::
     }
 
 Every value in ``params`` lies inside its range of Table I (``gaitopt params``):
-:func:`make_request` refuses to build a request otherwise.
+:func:`make_request` refuses to build a request otherwise. The session rounds each to
+12 significant digits (``Session.gait``), so the file says 0.3, not 0.30000000000000004.
 
 A run with its own declared parameters (``[[configuration.parameter]]``,
 :mod:`gaitopt.space`) sends those instead: ``params`` and ``units`` hold the declared
@@ -69,7 +70,8 @@ class TrialRequest:
         """The unit of every value of ``params``, by name."""
         if self.space is not None:
             return self.space.units()
-        return {p.name: p.unit for p in PARAMETERS}
+        values = self.params.as_dict()
+        return {p.name: p.unit for p in PARAMETERS if p.name in values}
 
     def value_range(self, name: str) -> tuple[float, float]:
         """(low, high) of parameter ``name``, in its unit."""
@@ -168,3 +170,32 @@ def write_json(request: TrialRequest, path: Path | str) -> Path:
 def read_json(path: Path | str) -> TrialRequest:
     """:func:`from_json` of a file."""
     return from_json(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+def retire_request_file(path: Path | str, run: str, pending: tuple[int, int] | None) -> bool:
+    """Remove the request file at ``path`` once it is answered, so that nothing watching
+    it walks the same gait twice.
+
+    The file is removed when it holds a request of ``run`` other than the one now
+    pending (``pending``: its (trial, attempt); None when the run is finished): after
+    a record (the trial moved on), a discard (the attempt did) or a void (the run went
+    back to an earlier trial). A missing file, one of another run and one that is not
+    a request file are left alone.
+
+    Returns:
+        True if the file was removed.
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("run") != run:
+        return False
+    if pending is not None and (data.get("trial"), data.get("attempt")) == pending:
+        return False
+    try:
+        path.unlink()
+    except FileNotFoundError:
+        return False
+    return True

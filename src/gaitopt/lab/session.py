@@ -80,6 +80,7 @@ from gaitopt.lab.request import TrialRequest, make_request
 from gaitopt.lab.track import project
 from gaitopt.optim.base import Optimizer, Recommendation, Request
 from gaitopt.space import ParameterSpace, Values
+from gaitopt.terminal import counted
 
 EPISODE = 0
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -253,21 +254,48 @@ class Session:
 
         Raises:
             SessionError: a bad name or configuration, a run of that name that is
-                not a robot run, or one begun with other settings.
+                not a robot run, one begun with other settings, or a database that
+                holds simulated runs (:meth:`check_start`). Nothing is written then.
         """
-        check_run_name(run)
-        if config.problem is not None:
-            raise SessionError(f"configuration {config.name!r} is a synthetic problem, not a robot")
-        if config.is_reference:
-            raise SessionError(f"configuration {config.name!r} runs no search")
-        if not math.isfinite(lab.heading_deg):
-            raise SessionError(f"heading must be a finite angle, got {lab.heading_deg!r}")
+        config, identity, existing = cls.check_start(store, run, config, lab)
+        journal.ensure_tables(store)
+        store.register_run(run, config.name, "gaitopt robot", identity, _identity_hash(identity), 1)
+        session = cls(store, run, config, lab)
+        session._ensure_episode()
+        return session, existing is None
+
+    @staticmethod
+    def check_start(
+        store: Store, run: str, config: Configuration, lab: LabSettings = LabSettings()
+    ) -> tuple[Configuration, dict[str, Any], dict[str, Any] | None]:
+        """What :meth:`start` checks, reading only: call it before taking the store's
+        lock, so that a refusal leaves no file behind.
+
+        A robot run goes in a database of its own: one that holds runs of ``gaitopt
+        experiment`` or ``optimize`` (a simulated study) is refused, so that the study's
+        status, exports and reports never mix the robot's trials in.
+
+        Returns:
+            The configuration as the run keeps it (one episode), its identity, and the
+            stored identity of a run of that name (None: the run is new).
+        """
+        check_startable(run, config, lab)
         existing = _run_identity(store, run)
         if existing is not None and LAB_KEY not in existing:
             raise SessionError(
                 f"{store.path}: run {run!r} exists and is not a robot run (gaitopt "
                 "experiment or optimize made it); choose another name"
             )
+        if existing is None:
+            simulated = [r.name for r in store.runs() if LAB_KEY not in r.identity]
+            if simulated:
+                shown_runs = ", ".join(simulated[:3]) + (", ..." if len(simulated) > 3 else "")
+                own = store.path.with_name(run + ".sqlite")
+                raise SessionError(
+                    f"{store.path} holds {counted(len(simulated), 'simulated run')} of gaitopt "
+                    f"experiment or optimize ({shown_runs}); a robot run goes in a database "
+                    f"of its own: give another --db (e.g. --db {own})"
+                )
         config = dataclasses.replace(
             config, protocol=dataclasses.replace(config.protocol, episodes=1)
         )
@@ -278,11 +306,7 @@ class Session:
                 f"{store.path}: run {run!r} was started with other settings (changed: "
                 f"{changed}); give the same options, or start a run of another name"
             )
-        journal.ensure_tables(store)
-        store.register_run(run, config.name, "gaitopt robot", identity, _identity_hash(identity), 1)
-        session = cls(store, run, config, lab)
-        session._ensure_episode()
-        return session, existing is None
+        return config, identity, existing
 
     @classmethod
     def open(cls, store: Store, run: str) -> Session:
@@ -327,13 +351,18 @@ class Session:
 
         Each value is also clamped into its range, so that rounding in the linear
         map can never put it a hair outside (the robot gets only values in range).
-        With a declared space: its values by name (fixed ones too).
+        With a declared space: its values by name (fixed ones too). Every value is
+        rounded to :data:`SENT_DIGITS` significant digits, so that the request file
+        says 0.3, not 0.30000000000000004 (the robot gets what the file says, and the
+        store keeps the same; the optimiser's vector ``x`` is kept exact).
         """
         if self.space is not None:
-            return self.space.values(x)
+            values = self.space.values(x)
+            ranges = {p.name: (p.low, p.high) for p in self.space.parameters}
+            return Values(tuple((n, _sent(v, *ranges[n])) for n, v in values.as_dict().items()))
         gait = self.pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
         return gait.replace(
-            **{p.name: min(max(getattr(gait, p.name), p.low), p.high) for p in self.pset.parameters}
+            **{p.name: _sent(getattr(gait, p.name), p.low, p.high) for p in self.pset.parameters}
         )
 
     # --- the steps ---------------------------------------------------------------------------
@@ -493,6 +522,7 @@ class Session:
         _tell_the_recorded_part_of_the_batch(state)
         rec: Recommendation = state.optimizer.recommend()
         mean = float(rec.mean_value)
+        policy = self.gait(rec.x).as_dict()
         issued = state.pending_index is not None and (
             journal.issued(self.store, self.run, state.pending_index) is not None
         )
@@ -506,11 +536,11 @@ class Session:
             pending=None if state.pending_index is None else state.pending_index + 1,
             pending_issued=issued,
             best=best,
-            policy_params=self.gait(rec.x).as_dict(),
+            policy_params=policy,
             policy_units=(
                 self.space.units()
                 if self.space is not None
-                else {p.name: p.unit for p in gait_params.PARAMETERS}
+                else {p.name: p.unit for p in gait_params.PARAMETERS if p.name in policy}
             ),
             policy_mean_fitness=mean if math.isfinite(mean) else None,
             policy_samples=int(rec.n_samples),
@@ -560,7 +590,9 @@ class Session:
     def _request(self, state: _Replay, issued: journal.Issued | None) -> TrialRequest:
         assert state.pending_index is not None and state.pending is not None
         index = state.pending_index
-        params = self.gait(state.pending.x)
+        # handed out again: the values issued, exactly (a gaitopt that rounds otherwise
+        # than the one that issued it must not send another gait)
+        params = self.gait(state.pending.x) if issued is None else self._issued_params(issued)
         return make_request(
             run=self.run,
             trial=index + 1,
@@ -575,6 +607,12 @@ class Session:
             issued_utc=journal.utc_now() if issued is None else issued.issued_utc,
             space=self.space,
         )
+
+    def _issued_params(self, issued: journal.Issued) -> gait_params.GaitParams | Values:
+        """The values a stored request was issued with, as a request holds them."""
+        if self.space is not None:
+            return Values(tuple((n, float(issued.params[n])) for n in self.space.names))
+        return gait_params.GaitParams(**{k: float(v) for k, v in issued.params.items()})
 
     def _attempt(self, index: int) -> int:
         """1 + how often trial ``index`` was discarded or voided."""
@@ -654,6 +692,18 @@ class Session:
         )
 
 
+def check_startable(run: str, config: Configuration, lab: LabSettings) -> None:
+    """Raise SessionError unless ``config`` can be a robot run called ``run`` (checked
+    before a database is opened or created)."""
+    check_run_name(run)
+    if config.problem is not None:
+        raise SessionError(f"configuration {config.name!r} is a synthetic problem, not a robot")
+    if config.is_reference:
+        raise SessionError(f"configuration {config.name!r} runs no search")
+    if not math.isfinite(lab.heading_deg):
+        raise SessionError(f"heading must be a finite angle, got {lab.heading_deg!r}")
+
+
 def _tell_the_recorded_part_of_the_batch(state: _Replay) -> None:
     """Tell the optimiser of a replay the recorded trials of the pending batch, so that
     its recommendation and stage count every recorded trial (for ``progress`` only: a
@@ -664,6 +714,15 @@ def _tell_the_recorded_part_of_the_batch(state: _Replay) -> None:
     for index, request in zip(batch, state.optimizer.pending_requests, strict=False):
         if index in state.records:
             state.optimizer.tell(request.id, state.records[index].fitness)
+
+
+SENT_DIGITS = 12
+"""Significant digits of the values a request sends (far finer than any servo)."""
+
+
+def _sent(value: float, low: float, high: float) -> float:
+    """``value`` rounded to :data:`SENT_DIGITS` significant digits, inside [low, high]."""
+    return min(max(float(f"{float(value):.{SENT_DIGITS}g}"), low), high)
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -411,7 +411,7 @@ def parameter_table(identity: dict[str, Any], final: dict[str, float]) -> list[P
         ]
     start = base_gait(identity)
     searched = list(identity.get("parameter_set") or [])
-    names = searched + [p.name for p in gait_params.PARAMETERS if p.name not in searched]
+    names = searched + [p.name for p in gait_params.TABLE_I if p.name not in searched]
     rows = []
     for name in names:
         p = gait_params.PARAMETER_BY_NAME[name]
@@ -533,11 +533,12 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             ),
             None,
         )
+        sent = None if first is None or identity.get("space") else first["params"]
         return StoredGait(
             run,
             e,
             None,
-            _physical(identity, x),
+            json.loads(sent) if sent else _physical(identity, x),  # what the trial walked
             identity["trial"],
             int(first["seed"]) if first else 0,
             float(first["fitness"]) if first else None,
