@@ -3,7 +3,10 @@
 A command whose work takes long enough to wonder about (``gaitopt findings`` reading
 the whole study, ``gaitopt export`` compressing an archive) names each step as it
 begins, but only where stderr is a terminal: into a file or a pipe (a script, CI,
-``docs/make_reproduction.py``) it writes its result and nothing else.
+``docs/make_reproduction.py``) it writes its result and nothing else. Counts of trials
+(:func:`count_printer`) and the progress of one long simulated trial
+(:class:`TrialProgress`, ``gaitopt walk``) keep one line up to date at a terminal
+and write whole lines, now and then, into a file or a pipe.
 """
 
 from __future__ import annotations
@@ -58,3 +61,45 @@ def count_printer(label: str, stream: TextIO | None = None) -> Callable[[int, in
             print(text, file=out, flush=True)
 
     return show
+
+
+PROGRESS_AFTER_WALL_S = 3.0
+"""A trial that has taken this much wall time shows its progress on stderr."""
+
+
+class TrialProgress:
+    """``on_tick`` of a trial: after :data:`PROGRESS_AFTER_WALL_S` of wall time, one
+    stderr line ``walk: 12.0 of at most 60 s simulated`` kept up to date (twice a
+    second) at a terminal, a whole line every 10 s into a file or a pipe; :meth:`finish`
+    ends it. A short trial prints nothing.
+    """
+
+    def __init__(self, time_limit_s: float, label: str = "walk") -> None:
+        import time
+
+        self._clock = time.perf_counter
+        self._start = self._clock()
+        self._next = self._start + PROGRESS_AFTER_WALL_S
+        self._limit = time_limit_s
+        self._label = label
+        self._shown = False
+        self._tty = sys.stderr.isatty()
+
+    def __call__(self, robot: object, t_s: float) -> None:
+        now = self._clock()
+        if now < self._next:
+            return
+        self._next = now + (0.5 if self._tty else 10.0)
+        self._shown = True
+        text = (
+            f"{self._label}: {t_s:.1f} of at most {self._limit:g} s simulated "
+            f"({now - self._start:.0f} s wall)"
+        )
+        if self._tty:
+            print(f"\r{text}", end="", file=sys.stderr, flush=True)
+        else:
+            print(text, file=sys.stderr, flush=True)
+
+    def finish(self) -> None:
+        if self._shown and self._tty:
+            print(file=sys.stderr, flush=True)

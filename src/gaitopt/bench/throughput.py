@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.bench.clock import cpu_clock
+from gaitopt.cputime import cpu_clock
 from gaitopt.definition.trial import TrialDefinition
 from gaitopt.sim.trial import run_trial, shared_robot
 
