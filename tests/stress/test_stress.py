@@ -168,3 +168,51 @@ def test_out_keeps_the_cells_and_the_conditions_beside_the_table(tmp_path, capsy
     assert names == [c.name for c in cond.default_ladder()]
     assert len(data["cells"]) == len(names) and data["step_feedback"] is False
     assert main([*args[:-2], "--out", str(tmp_path / "cells.txt")]) == 2  # not .json
+
+
+RUN_TOML = """
+[[configuration]]
+name = "tiny"
+budget_trials = 3
+optimizer = { method = "random" }
+protocol = { episodes = 2, top_k = 1, reevals = 1 }
+[configuration.trial]
+d_exp_m = 0.2
+time_limit_s = 4.0
+"""
+
+
+def test_a_stored_runs_recommendations_are_walked_by_episode(tmp_path, capsys):
+    """--run takes each finished episode's recommendation, as gaitopt reevaluate does."""
+    from gaitopt.experiments import config as cfg
+    from gaitopt.experiments import reevaluate
+    from gaitopt.experiments.store import open_store
+    from gaitopt.stress.gaits import recommended
+
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(RUN_TOML)
+    db = tmp_path / "tiny.sqlite"
+    assert main(["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    gaits = recommended(db, "tiny")
+    assert [g.name for g in gaits] == ["tiny e1", "tiny e2"]
+    with open_store(db, read_only=True) as store:
+        [info] = [i for i in store.runs() if i.name == "tiny"]
+        target = reevaluate.target(store, info)
+        picks = [c for c in reevaluate.choices(store, target, [3]) if c.kind == "recommended"]
+    config = cfg.from_identity(info.identity)
+    from gaitopt.experiments.objectives import make_objective
+
+    physical = make_objective(config).physical
+    for gait, choice in zip(gaits, sorted(picks, key=lambda c: c.episode), strict=True):
+        assert gait.params.as_dict() == physical(choice.x)
+    assert [g.name for g in recommended(db, "tiny", episode=2, at=2)] == ["tiny e2 @2"]
+    with pytest.raises(GaitSourceError, match="no finished episode 3"):
+        recommended(db, "tiny", episode=3)
+    with pytest.raises(GaitSourceError, match="no run 'nope'"):
+        recommended(db, "nope")
+    args = ["stress", "--run", "tiny", "--episode", "1", "--db", str(db), "--seeds", "1",
+            "--d-exp", "0.2", "--workers", "1", "--json"]  # fmt: skip
+    capsys.readouterr()
+    assert main(args) == 0
+    cells = json.loads(capsys.readouterr().out)["cells"]
+    assert {c["gait"] for c in cells} == {"hand-tuned", "tiny e1"}
