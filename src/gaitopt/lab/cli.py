@@ -195,7 +195,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = add("run", "program mode: a driver runs the trials, unattended")
     p.add_argument(
-        "--driver", required=True, help="sim (the simulated robot) or MODULE:CLASS (your driver)"
+        "--driver",
+        required=True,
+        help="sim (the simulated robot), standin (a simulated robot unlike the model, "
+        "measured as a real one) or MODULE:CLASS (your driver)",
     )
     p.add_argument(
         "--max-trials",

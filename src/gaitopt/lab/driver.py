@@ -18,8 +18,10 @@ MuJoCo and reports the trunk's positions as a tracker would.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import importlib.util
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +29,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from gaitopt.definition.robot import RobotChoice
 from gaitopt.definition.trial import TrialDefinition
 from gaitopt.lab.measurement import Measurement, TrackedTrial
 from gaitopt.lab.request import TrialRequest
@@ -74,11 +77,14 @@ class SimulatedRobot:
             default trial if None; ``d_exp_m`` is replaced as above).
         tracker_rate_hz: how often the "tracker" samples the trunk.
         overshoot: how much further than d_exp the simulation runs.
+        tracker_noise_m: standard deviation of the tracker's position noise, per
+            sample and axis (drawn from the trial's seed, a stream of its own).
     """
 
     trial: TrialDefinition | None = None
     tracker_rate_hz: float = 25.0
     overshoot: float = 1.5
+    tracker_noise_m: float = 0.0
 
     def run_trial(self, request: TrialRequest) -> TrackedTrial:
         track, fell = self.simulate(request)
@@ -104,9 +110,49 @@ class SimulatedRobot:
         u = heading_vector(request.heading_deg)
         rot = np.array([[u[0], -u[1]], [u[1], u[0]]])  # world +x -> the heading
         xy = xy[keep] @ rot.T
+        if self.tracker_noise_m > 0.0:
+            noise = np.random.default_rng([int(request.seed), TRACKER_STREAM])
+            xy = xy + noise.normal(0.0, self.tracker_noise_m, xy.shape)
         track = Track(t[keep].copy(), xy[:, 0].copy(), xy[:, 1].copy())
         reached = project(track, heading_deg=request.heading_deg, d_exp_m=request.d_exp_m).reached
         return track, bool(outcome.fell and not reached)
+
+
+TRACKER_STREAM = 0x7AC4
+"""The stream of a simulated tracker's noise: the walk's own draws stay its seed's."""
+
+STANDIN_ROBOT = RobotChoice(
+    "jupp",
+    (
+        ("leg_servo.backlash_rad", math.radians(1.5)),
+        ("leg_servo.kp_nm_per_rad", 27.0),
+        ("leg_servo.stall_torque_nm", 1.8),
+        ("trunk_payload_kg", 0.06),
+    ),
+)
+"""The stand-in's body: not the model the gaits are optimised on. 60 g more on the
+trunk (a bigger battery), leg servos 10 % weaker and softer, 1.5 degrees of gear play
+(1 in the model). Chosen before any run with it and not tuned afterwards."""
+
+STANDIN_FLOOR = (0.55, 0.8)
+"""The stand-in's floor friction (the model's carpet: 0.65 to 0.95): another hall."""
+
+STANDIN_TRACKER_RATE_HZ = 10.0
+STANDIN_TRACKER_NOISE_M = 0.01
+"""A laser scanner's view of the stand-in: 10 Hz, 1 cm of noise per sample and axis."""
+
+
+def standin(trial: TrialDefinition | None = None) -> SimulatedRobot:
+    """The stand-in robot: a simulated robot that is deliberately not the model, walked
+    with the run's trial otherwise and measured as the real one is (docs/real-robot.md,
+    "A stand-in robot")."""
+    base = trial if trial is not None else TrialDefinition()
+    world = dataclasses.replace(base.world, friction_range=STANDIN_FLOOR)
+    return SimulatedRobot(
+        trial=base.replace(robot=STANDIN_ROBOT, world=world),
+        tracker_rate_hz=STANDIN_TRACKER_RATE_HZ,
+        tracker_noise_m=STANDIN_TRACKER_NOISE_M,
+    )
 
 
 def walkable_gait(request: TrialRequest) -> GaitParams:
@@ -136,7 +182,8 @@ def load_driver(
     trial: TrialDefinition | None = None,
     space: ParameterSpace | None = None,
 ) -> tuple[str, RobotDriver]:
-    """``sim`` (the simulated robot with ``trial`` settings) or ``MODULE:CLASS``.
+    """``sim`` (the simulated robot with ``trial`` settings), ``standin`` (a simulated
+    robot unlike the model, :func:`standin`) or ``MODULE:CLASS``.
 
     ``MODULE:CLASS`` is imported (the working directory first on the path, so a
     ``my_robot.py`` next to you works) and called with no arguments.
@@ -147,23 +194,25 @@ def load_driver(
     Returns:
         A label for the store's ``worker`` column, and the driver.
     """
-    if spec == "sim":
+    if spec in ("sim", "standin"):
         why = None if space is None else space.not_walkable()
         if why is not None:
             raise DriverError(
-                f"--driver sim walks only the paper's gait, and {why}; run this run "
+                f"--driver {spec} walks only the paper's gait, and {why}; run this run "
                 "with a driver of your own (--driver MODULE:CLASS) or in operator mode "
                 "(docs/real-robot.md, 'Your own walk engine')"
             )
         if not _mujoco_installed():
             raise DriverError(
-                "--driver sim walks in MuJoCo, which is not installed: pip install "
+                f"--driver {spec} walks in MuJoCo, which is not installed: pip install "
                 "'gaitopt[sim]' (a robot run needs it only for the simulated robot)"
             )
+        if spec == "standin":
+            return "driver:standin", standin(trial)
         return "driver:sim", SimulatedRobot(trial)
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:
-        raise DriverError(f"--driver must be 'sim' or MODULE:CLASS, got {spec!r}")
+        raise DriverError(f"--driver must be 'sim', 'standin' or MODULE:CLASS, got {spec!r}")
     cwd = str(Path.cwd())
     if cwd not in sys.path:
         sys.path.insert(0, cwd)
