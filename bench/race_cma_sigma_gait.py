@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.experiments import reevaluate
-from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.store import StoreError
 from gaitopt.report import stats
 from gaitopt.report import team as teams
 

@@ -27,7 +27,7 @@ import numpy as np
 from gaitopt.experiments import archive
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.objectives import make_objective
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 
 COMPARED = ("fitness", "distance_m", "time_s", "fell", "reached", "reason", "speed_mps")
 STUDY = Path(__file__).resolve().parents[1] / "docs" / "data" / "study"

@@ -21,7 +21,7 @@ import numpy as np
 
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.objectives import make_objective
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.versions import library_versions
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from gaitopt import columns
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 
 
 def test_the_trial_tables_hold_the_outcome_columns_in_order(tmp_path):

@@ -1,7 +1,7 @@
 """The columns of a stored trial, declared once.
 
 The store's trial tables (``trials`` and ``extra_reevals`` of
-:mod:`gaitopt.experiments.store`) hold a trial's outcome in the columns of
+:mod:`gaitopt.experiments.schema`) hold a trial's outcome in the columns of
 :data:`OUTCOME`, in this order and with these SQL types; the whole outcome is kept
 besides as JSON (column ``outcome``), with any field that has no column (``wall_s``,
 ``message``, what a robot's outcome adds). The store writes and reads these

@@ -15,7 +15,8 @@ from gaitopt.definition.robot import RobotChoice
 from gaitopt.definition.table import definition_from_table
 from gaitopt.definition.trial import TrialDefinition, changes
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.store import StoreError
 
 HEAVY_PUSHED = """
 [[configuration]]

@@ -14,7 +14,7 @@ from gaitopt.experiments import archive, archive_rows
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 
 from .conftest import write_synthetic
 from .helpers import Stop, StopAfter

@@ -14,7 +14,9 @@ from gaitopt.cli import main
 from gaitopt.experiments import archive, archive_rows, seeds
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.objectives import make_objective
-from gaitopt.experiments.store import REEVAL, SEARCH, TrialRecord, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.records import TrialRecord
+from gaitopt.experiments.schema import REEVAL, SEARCH
 
 ROBOT_TOML = """
 [[configuration]]

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 
 from .conftest import write_synthetic
 

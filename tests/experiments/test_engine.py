@@ -5,7 +5,7 @@ import pytest
 
 from gaitopt.experiments.engine import Engine, RunPlan
 from gaitopt.experiments.executors import ProcessExecutor, SerialExecutor
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 
 from .helpers import NoisySphere, Stop, StopAfter, tiny_config, tiny_factory
 

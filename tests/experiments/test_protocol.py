@@ -5,7 +5,7 @@ import math
 import pytest
 
 from gaitopt.experiments.protocol import summarize, top_individuals
-from gaitopt.experiments.store import TrialRecord
+from gaitopt.experiments.records import TrialRecord
 
 
 def _trial(index: int, x: tuple[float, ...], fitness: float) -> TrialRecord:

@@ -16,8 +16,8 @@ from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine, RunPlan, registry_optimizer
 from gaitopt.experiments.executors import SerialExecutor
+from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.protocol import top_individuals
-from gaitopt.experiments.store import open_store
 
 from .helpers import NoisySphere, Stop, StopAfter, tiny_config, tiny_factory
 

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.params import DEFAULTS, P1
 
 pytest.importorskip("mujoco")

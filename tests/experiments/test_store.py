@@ -6,7 +6,10 @@ import time
 
 import pytest
 
-from gaitopt.experiments.store import SCHEMA_VERSION, StoreError, TrialRecord, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.records import TrialRecord
+from gaitopt.experiments.schema import SCHEMA_VERSION
+from gaitopt.experiments.store import StoreError
 
 
 def _digest(path):
@@ -278,7 +281,7 @@ def test_recent_trial_times_are_the_newest_up_to_a_pause(tmp_path, monkeypatch):
     stamps = iter([0, 0, 1, 2, 702, 703, 705])
     monkeypatch.setattr(
         store_module,
-        "_utc",
+        "utc_now",
         lambda: time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(1.8e9 + next(stamps))),
     )
     with open_store(tmp_path / "a.sqlite") as store:

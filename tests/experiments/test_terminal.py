@@ -20,8 +20,9 @@ import pytest
 from gaitopt.cli import main
 from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import status
+from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.progress import ProgressBar
-from gaitopt.experiments.store import RunInfo, open_store
+from gaitopt.experiments.records import RunInfo
 
 from .conftest import write_synthetic
 
@@ -117,7 +118,7 @@ def test_status_of_a_run_another_process_holds_says_running(tmp_path, capsys, mo
             sys.executable,
             "-c",
             "import sys, time\n"
-            "from gaitopt.experiments.store import open_store\n"
+            "from gaitopt.experiments.opening import open_store\n"
             "with open_store(sys.argv[1]) as s, s.exclusive():\n"
             "    print('held', flush=True); time.sleep(60)\n",
             str(db),

@@ -18,7 +18,7 @@ from gaitopt.cli import main
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments import seeds, status
 from gaitopt.experiments.objectives import make_objective, start_vector
-from gaitopt.experiments.store import RunInfo
+from gaitopt.experiments.records import RunInfo
 
 ONE = """
 [[configuration]]

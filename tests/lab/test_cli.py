@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.track import format_csv
 from tests.lab.helpers import D_EXP_M, TRIALS, dump, simulate_to_csv, stored_trials

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from gaitopt.cli import build_parser, main
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.lab.driver import RobotDriver, load_driver
 from gaitopt.lab.measurement import Measurement
 

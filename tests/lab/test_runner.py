@@ -8,7 +8,7 @@ import pytest
 
 from gaitopt.cli import main
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.driver import DiscardTrial, RobotDriver, SimulatedRobot
 from gaitopt.lab.measurement import Measurement

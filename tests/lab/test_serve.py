@@ -253,7 +253,7 @@ def test_status_follows_a_record_made_by_the_cli_beside_the_server(served):
 
 
 def test_a_busy_database_is_503_and_the_same_post_goes_through_after(served):
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
 
     body = _walked(served, 1)
     with open_store(served.db, create=False) as store, store.exclusive():  # another writer

@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import registry_optimizer
-from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.store import StoreError
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import Measurement, RecordError
 from gaitopt.lab.request import make_request, write_json

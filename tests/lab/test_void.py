@@ -12,7 +12,7 @@ import dataclasses
 import pytest
 
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import Measurement
 from gaitopt.lab.session import Session, SessionError

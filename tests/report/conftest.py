@@ -48,7 +48,7 @@ def tiny_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="session")
 def base_run(tiny_db: Path):
     """The tiny experiment's first run (report.data.RunData), to craft runs from."""
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
     from gaitopt.report import data
 
     with open_store(tiny_db, create=False) as store:

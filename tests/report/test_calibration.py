@@ -55,7 +55,7 @@ def test_findings_says_how_sure_race_cma_was_once_its_recommendations_are_re_eva
 ):
     from gaitopt.cli import main
     from gaitopt.experiments import reevaluate
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
 
     db = run_group(tmp_path, "peers", CALIBRATION_TOML)  # a group findings reads
     assert HEADING not in findings_of(db, capsys)  # nothing re-evaluated yet: no section

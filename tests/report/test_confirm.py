@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.report import confirm, stats, team
 from tests.report.helpers import findings_of, run_group
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.params import GaitParams
 from gaitopt.report import data
 from gaitopt.report.labels import label_for

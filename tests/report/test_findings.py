@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
+from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.results import RunResult
-from gaitopt.experiments.store import open_store
 from gaitopt.report import costs, data, findings, stats, team
 from tests.report.helpers import findings_of, run_group
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gaitopt import params as gait_params
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.report import moves
 from tests.report.helpers import findings_of, run_group
 

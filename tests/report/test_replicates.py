@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.report import data, replicates, stats
 from tests.report.helpers import findings_of, run_group
 

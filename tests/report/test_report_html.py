@@ -74,7 +74,7 @@ def _notes_match_the_data(page_text: str, db: Path) -> None:
     """The page's notes say what its data are: E, the notches, the running best."""
     import math
 
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
     from gaitopt.report import data, figures
 
     with open_store(db, create=False) as store:
@@ -247,7 +247,7 @@ def test_the_optimisers_own_recommendations_appear_once_re_evaluated(tiny_db, tm
     need_module("matplotlib")
     from gaitopt.cli import main
     from gaitopt.experiments import reevaluate
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
     from gaitopt.report import team
 
     db = tmp_path / "rec.sqlite"

@@ -39,7 +39,7 @@ def test_the_pages_generated_blocks_are_what_the_committed_archives_give(restore
 def test_every_run_of_the_study_is_finished_at_the_papers_size(restored):
     # issue 12: every run of its four groups finished at E = 10 episodes of 1000 trials
     # (race-cma-200: 200), K = R = 10, its E x K x R re-evaluations stored
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
     from gaitopt.report import data
 
     with open_store(restored, read_only=True) as store:

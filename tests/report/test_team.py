@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 from gaitopt.report import stats, team
 
 E = 10  # episodes per method

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.experiments.store import open_store
+from gaitopt.experiments.opening import open_store
 
 
 class Terminal:

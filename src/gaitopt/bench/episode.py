@@ -126,7 +126,7 @@ def episode_schedule_bound(
     (W * makespan): what a quiet machine with W free cores would reach at most.
     """
     from gaitopt.experiments import config as cfg
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
 
     [reference] = cfg.resolve("pgrl2").configurations
     config = reference.with_overrides(budget_trials=n_trials, episodes=1)

@@ -66,7 +66,8 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments import archive_rows
-from gaitopt.experiments.store import EXTRA_TABLE, SCHEMA_VERSION, Store, identity_differences
+from gaitopt.experiments.schema import EXTRA_TABLE, SCHEMA_VERSION
+from gaitopt.experiments.store import Store, identity_differences
 
 FORMAT = "gaitopt-archive"
 VERSION = 2

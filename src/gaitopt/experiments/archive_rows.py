@@ -39,7 +39,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from gaitopt.columns import FLAG_COLUMNS, OUTCOME_COLUMNS
-from gaitopt.experiments.store import REEVAL, SEARCH
+from gaitopt.experiments.schema import REEVAL, SEARCH
 
 TIMING_DIGITS = 4
 """Decimals kept of ``duration_s`` and the outcome's ``wall_s`` (seconds): 0.1 ms."""

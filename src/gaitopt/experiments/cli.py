@@ -34,10 +34,11 @@ from gaitopt.experiments.engine import (
 from gaitopt.experiments.executors import ExecutorError, make_executor
 from gaitopt.experiments.export import FORMATS, ExportError, export
 from gaitopt.experiments.objectives import base_gait, make_objective
+from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.progress import ProgressBar
 from gaitopt.experiments.protocol import Summary
 from gaitopt.experiments.results import run_result
-from gaitopt.experiments.store import StoreError, open_store
+from gaitopt.experiments.store import StoreError
 from gaitopt.numbering import shown
 from gaitopt.outputs import OutputError, check_file
 from gaitopt.params import PARAMETER_BY_NAME, GaitParams

@@ -29,7 +29,9 @@ from gaitopt.experiments.config import ConfigError, Configuration
 from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import Objective, start_vector
 from gaitopt.experiments.protocol import top_individuals
-from gaitopt.experiments.store import REEVAL, SEARCH, Individual, Store, TrialRecord
+from gaitopt.experiments.records import Individual, TrialRecord
+from gaitopt.experiments.schema import REEVAL, SEARCH
+from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
 from gaitopt.optim.base import Optimizer, Request
 

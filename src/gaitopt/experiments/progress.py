@@ -16,7 +16,8 @@ import time
 from typing import TextIO
 
 from gaitopt.experiments.engine import Listener, RunPlan
-from gaitopt.experiments.store import SEARCH, TrialRecord
+from gaitopt.experiments.records import TrialRecord
+from gaitopt.experiments.schema import SEARCH
 
 
 def format_duration(seconds: float) -> str:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitopt.experiments.store import Individual, TrialRecord
+from gaitopt.experiments.records import Individual, TrialRecord
 
 
 @dataclass(frozen=True)

@@ -46,13 +46,9 @@ from gaitopt.experiments.engine import (
 from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import make_objective
 from gaitopt.experiments.protocol import Summary, summarize, top_individuals
-from gaitopt.experiments.store import (
-    ExtraReeval,
-    RunInfo,
-    Store,
-    TrialRecord,
-    counts_as_fall,
-)
+from gaitopt.experiments.records import ExtraReeval, RunInfo, TrialRecord
+from gaitopt.experiments.schema import counts_as_fall
+from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
 from gaitopt.optim.base import Optimizer
 

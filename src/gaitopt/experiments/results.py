@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitopt.experiments.protocol import Summary, summarize
-from gaitopt.experiments.store import Individual, Store
+from gaitopt.experiments.records import Individual
+from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
 
 

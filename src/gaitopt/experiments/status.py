@@ -12,7 +12,7 @@ from typing import Any
 from gaitopt.definition.trial import changes as trial_changes
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.progress import format_duration
-from gaitopt.experiments.store import RunInfo
+from gaitopt.experiments.records import RunInfo
 
 
 def status_row(info: RunInfo, holder: int | None = None) -> dict[str, Any]:

@@ -6,131 +6,45 @@ Ctrl-C or ``kill -9`` loses at most trials that were still running. WAL mode let
 ``gaitopt status`` read while a run writes. Only the driver process opens the
 database; workers never see it.
 
-A file of another schema version (or not a gaitopt database at all: an empty file, a
-file whose tables lack a column or have others) is refused by :func:`open_store`
-before anything is written to it.
+A store is opened with :func:`gaitopt.experiments.opening.open_store`, which refuses
+a file that is no gaitopt database of this schema version
+(:mod:`gaitopt.experiments.schema`) before anything is written to it; the values
+read and written are those of :mod:`gaitopt.experiments.records`.
 
-The table ``extra_reevals`` (``gaitopt reevaluate``) is created on demand, by the
-first command that writes to it (:meth:`Store.ensure_extra_reevals`); it only adds to
-schema version 1, and a file without it reads as one without extra re-evaluations.
+This module is long because :class:`Store` is one concept: every query of the
+database's tables, each a short method, and the run lock that guards writing them.
 """
 
 from __future__ import annotations
 
 import contextlib
-import datetime
 import fcntl
-import functools
 import json
 import os
 import sqlite3
 import time
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from gaitopt.columns import OUTCOME_COLUMNS, outcome_sql, stored_values
+from gaitopt.columns import OUTCOME_COLUMNS, stored_values
 from gaitopt.experiments.config import PHYSICS_KEY, upgrade_identity
-
-SCHEMA_VERSION = 1
-SEARCH = "search"
-REEVAL = "reeval"
-SEARCH_ONLY_KEY = "search_only:"
-"""``meta`` key prefix: ``search_only:RUN`` marks a run that ``gaitopt optimize`` made
-(its episodes only; it plans no re-evaluations until ``gaitopt experiment`` plays it)."""
-
-
-def counts_as_fall(fell: Any, reason: Any) -> bool:
-    """Whether a stored trial counts as a fall: the robot fell, or the simulation became
-    unstable (stores written before the trial function set ``fell`` for it say so only
-    in ``reason``). ``_FALL_SQL`` is the same test in SQL."""
-    return bool(fell) or reason == "unstable"
-
-
-_FALL_SQL = "(fell=1 OR reason='unstable')"
-
-_SCHEMA = (
-    """
-CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE runs (
-    name TEXT PRIMARY KEY,
-    configuration TEXT NOT NULL,
-    source TEXT NOT NULL,
-    identity TEXT NOT NULL,
-    identity_hash TEXT NOT NULL,
-    episodes_planned INTEGER NOT NULL,
-    created_utc TEXT NOT NULL
-);
-CREATE TABLE episodes (
-    run TEXT NOT NULL REFERENCES runs(name),
-    episode INTEGER NOT NULL,
-    status TEXT NOT NULL,
-    n_trials INTEGER NOT NULL,
-    best_x TEXT,
-    best_mean REAL,
-    best_samples INTEGER,
-    optimizer_state TEXT,
-    updated_utc TEXT NOT NULL,
-    PRIMARY KEY (run, episode)
-);
-CREATE TABLE trials (
-    run TEXT NOT NULL REFERENCES runs(name),
-    phase TEXT NOT NULL,
-    episode INTEGER NOT NULL,
-    trial_index INTEGER,
-    individual INTEGER,
-    repetition INTEGER,
-    x TEXT NOT NULL,
-    params TEXT,
-    seed INTEGER NOT NULL,
-"""
-    + outcome_sql()
-    + """    outcome TEXT NOT NULL,
-    duration_s REAL NOT NULL,
-    worker TEXT NOT NULL,
-    finished_utc TEXT NOT NULL
-);
-CREATE UNIQUE INDEX trials_search ON trials (run, episode, trial_index) WHERE phase = 'search';
-CREATE UNIQUE INDEX trials_reeval ON trials (run, individual, repetition) WHERE phase = 'reeval';
-CREATE TABLE individuals (
-    run TEXT NOT NULL REFERENCES runs(name),
-    individual INTEGER NOT NULL,
-    episode INTEGER NOT NULL,
-    rank INTEGER NOT NULL,
-    x TEXT NOT NULL,
-    params TEXT,
-    episode_mean REAL NOT NULL,
-    episode_samples INTEGER NOT NULL,
-    PRIMARY KEY (run, individual)
-);
-"""
+from gaitopt.experiments.records import (
+    ExtraReeval,
+    Individual,
+    RunInfo,
+    TrialRecord,
+    utc_now,
+    utc_seconds,
 )
-
-EXTRA_TABLE = "extra_reevals"
-_EXTRA_SCHEMA = (
-    """
-CREATE TABLE IF NOT EXISTS extra_reevals (
-    run TEXT NOT NULL REFERENCES runs(name),
-    kind TEXT NOT NULL,
-    at_trials INTEGER NOT NULL,
-    episode INTEGER NOT NULL,
-    rank INTEGER NOT NULL,
-    repetition INTEGER NOT NULL,
-    x TEXT NOT NULL,
-    params TEXT,
-    seed INTEGER NOT NULL,
-    chosen_mean REAL,
-    chosen_samples INTEGER NOT NULL,
-"""
-    + outcome_sql()
-    + """    outcome TEXT NOT NULL,
-    duration_s REAL NOT NULL,
-    worker TEXT NOT NULL,
-    finished_utc TEXT NOT NULL,
-    PRIMARY KEY (run, kind, at_trials, episode, rank, repetition)
-)
-"""
+from gaitopt.experiments.schema import (
+    EXTRA_SCHEMA,
+    EXTRA_TABLE,
+    FALL_SQL,
+    SCHEMA,
+    SCHEMA_VERSION,
+    SEARCH,
+    SEARCH_ONLY_KEY,
 )
 
 
@@ -138,366 +52,7 @@ class StoreError(RuntimeError):
     """The database cannot be used as asked; the message says why. Nothing was written."""
 
 
-@dataclass(frozen=True)
-class TrialRecord:
-    """One stored trial.
-
-    Attributes:
-        phase: ``search`` (asked by the optimiser) or ``reeval`` (protocol).
-        episode: the episode (for re-evaluations: the individual's episode).
-        trial_index: position in the episode, 0..budget-1 (search only).
-        individual, repetition: which individual and which of its R trials (reeval only).
-        x: the normalised vector, shape (N,).
-        params: physical values of all gait parameters (None for synthetic problems).
-        seed: the trial's seed.
-        outcome: the trial function's dict (``fitness`` at least).
-        duration_s: wall time of the trial on its worker.
-        worker: where it ran (``host:pid``).
-    """
-
-    phase: str
-    episode: int
-    x: tuple[float, ...]
-    seed: int
-    outcome: dict[str, Any]
-    duration_s: float = 0.0
-    worker: str = ""
-    trial_index: int | None = None
-    individual: int | None = None
-    repetition: int | None = None
-    params: dict[str, float] | None = None
-
-    @property
-    def fitness(self) -> float:
-        return float(self.outcome["fitness"])
-
-
-@dataclass(frozen=True)
-class Individual:
-    """One of the K best of an episode, chosen for re-evaluation."""
-
-    individual: int
-    episode: int
-    rank: int
-    x: tuple[float, ...]
-    episode_mean: float
-    episode_samples: int
-    params: dict[str, float] | None = None
-
-
-@dataclass(frozen=True)
-class ExtraReeval:
-    """One extra re-evaluation (``gaitopt reevaluate``) of a vector chosen from an episode.
-
-    Attributes:
-        kind: ``recommended`` (the optimiser's recommendation) or ``top-k`` (one of the
-            protocol's K best by mean fitness), chosen after ``at_trials`` search trials.
-        at_trials: n, the search trials of the episode the choice may use.
-        episode: the episode it was chosen from.
-        rank: 0 for the recommendation; the rank among the K best for ``top-k``.
-        repetition: which of its R trials, 0..R-1.
-        x: the normalised vector, shape (N,).
-        seed: the trial's seed (``seeds.extra_reeval_seed``).
-        outcome: the trial function's dict (``fitness`` at least).
-        chosen_mean: the chooser's own estimate (the recommendation's mean, the mean of
-            the vector's search trials), None where there is none.
-        chosen_samples: the trials that estimate rests on.
-        params: physical values of all gait parameters (None for synthetic problems).
-        duration_s, worker: wall time and where it ran.
-    """
-
-    kind: str
-    at_trials: int
-    episode: int
-    rank: int
-    repetition: int
-    x: tuple[float, ...]
-    seed: int
-    outcome: dict[str, Any]
-    chosen_mean: float | None
-    chosen_samples: int
-    params: dict[str, float] | None = None
-    duration_s: float = 0.0
-    worker: str = ""
-
-    @property
-    def fitness(self) -> float:
-        return float(self.outcome["fitness"])
-
-    @property
-    def key(self) -> tuple[str, int, int, int, int]:
-        """(kind, at_trials, episode, rank, repetition): its place, unique within a run."""
-        return (self.kind, self.at_trials, self.episode, self.rank, self.repetition)
-
-
-@dataclass
-class RunInfo:
-    """What :meth:`Store.runs` reports about one run (``search_only``: made by
-    ``gaitopt optimize``, it plans no re-evaluations)."""
-
-    name: str
-    configuration: str
-    source: str
-    identity: dict[str, Any]
-    episodes_planned: int = 0
-    episodes_done: int = 0
-    episodes_started: int = 0
-    search_trials: int = 0
-    reeval_trials: int = 0
-    individuals: int = 0
-    best_search_fitness: float | None = None
-    episode_trials: dict[int, int] = field(default_factory=dict)
-    extra_reevals: int = 0
-    search_only: bool = False
-
-
-def _utc() -> str:
-    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-
-
-def utc_seconds(utc: str) -> float:
-    """A time as the store writes it (``2026-12-17T18:27:46Z``) in UTC epoch seconds."""
-    return datetime.datetime.fromisoformat(utc).timestamp()
-
-
-def _connect_read_only(path: Path) -> sqlite3.Connection:
-    """A connection that can neither write ``path`` nor leave files beside it.
-
-    Without a ``-wal`` (or ``-journal``) file beside it every commit is in the file
-    itself, and ``immutable`` reads it without creating the ``-wal`` and ``-shm``
-    files a plain read-only reader of a WAL database leaves behind. With one (a run
-    in progress, or one that was killed) the reader must see it, so it reads as
-    WAL readers do.
-    """
-    uri = path.resolve().as_uri() + "?mode=ro"
-    if not any(path.with_name(path.name + s).exists() for s in ("-wal", "-journal")):
-        uri += "&immutable=1"
-    return sqlite3.connect(uri, uri=True, isolation_level=None)
-
-
-def _read_version(path: Path, tables: str = "") -> int | None:
-    """Schema version of an existing file, read without writing to it; None for a file
-    without tables. Its tables are checked against this gaitopt's (:func:`_check_tables`).
-    """
-    try:
-        conn = _connect_read_only(path)
-    except sqlite3.Error as exc:
-        raise StoreError(f"{path}: cannot open: {exc}") from None
-    try:
-        names = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        if not names:
-            return None
-        _check_intact(conn, path)
-        if "meta" not in names:
-            raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
-        row = conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
-        if row is None:
-            raise StoreError(f"{path}: not a gaitopt database (no schema version); left untouched")
-        version = int(row[0])
-        if version == SCHEMA_VERSION:
-            _check_tables(conn, path, names, tables)
-        return version
-    except sqlite3.DatabaseError as exc:
-        raise StoreError(f"{path}: not an SQLite database ({exc}); left untouched") from None
-    finally:
-        conn.close()
-
-
-_CORE_TABLES = ("meta", "runs", "episodes", "trials", "individuals")
-
-
-@functools.lru_cache(maxsize=8)
-def _reference_columns(schema: str) -> dict[str, tuple[tuple[Any, ...], ...]]:
-    """Every table ``schema`` (CREATE TABLE statements) creates -> its ``PRAGMA
-    table_info`` rows (position, name, type, not null, default, primary key)."""
-    conn = sqlite3.connect(":memory:")
-    try:
-        for statement in schema.split(";"):
-            if statement.strip():
-                conn.execute(statement)
-        names = [r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")]
-        return {n: tuple(conn.execute(f"PRAGMA table_info('{n}')").fetchall()) for n in names}
-    finally:
-        conn.close()
-
-
-def _check_tables(conn: sqlite3.Connection, path: Path, names: set[str], tables: str) -> None:
-    """Raise StoreError unless the file has every table of schema version 1 with exactly
-    its columns, and those of ``extra_reevals`` and of ``tables`` (a module's own, the
-    lab's) that it has, too. A damage found here is found before anything is written
-    (before a first trial, a first walk of the robot). Tables of other names are ignored.
-    """
-    missing = [n for n in _CORE_TABLES if n not in names]
-    if missing:
-        raise StoreError(
-            f"{path}: damaged database (no table {', '.join(missing)}); left untouched "
-            "(restore a copy, or use another --db)"
-        )
-    reference = _reference_columns(_SCHEMA + ";" + _EXTRA_SCHEMA + ";" + tables)
-    for name, expected in reference.items():
-        if name not in names:
-            continue
-        found = tuple(conn.execute(f"PRAGMA table_info('{name}')").fetchall())
-        if found == expected:
-            continue
-        want, have = [c[1] for c in expected], [c[1] for c in found]
-        if want == have:
-            detail = "its columns have other types or constraints"
-        else:
-            lost = [c for c in want if c not in have]
-            added = [c for c in have if c not in want]
-            detail = "; ".join(
-                part
-                for part in (
-                    f"no column {', '.join(lost)}" if lost else "",
-                    f"unknown column {', '.join(added)}" if added else "",
-                    "its columns in another order" if not lost and not added else "",
-                )
-                if part
-            )
-        raise StoreError(
-            f"{path}: damaged database (table {name}: {detail}); left untouched "
-            "(restore a copy, or use another --db)"
-        )
-
-
-def _is_empty_file(path: Path) -> bool:
-    """A file of 0 bytes with no committed pages beside it in a ``-wal`` file."""
-    if path.stat().st_size > 0:
-        return False
-    wal = path.with_name(path.name + "-wal")
-    return not (wal.exists() and wal.stat().st_size > 0)
-
-
-QUICK_CHECK_MAX_BYTES = 1 << 30
-"""Files up to this size get SQLite's ``quick_check`` when opened (it reads the whole file)."""
-
-
-def _check_intact(conn: sqlite3.Connection, path: Path) -> None:
-    """Raise StoreError unless SQLite's own ``quick_check`` finds the file intact.
-
-    Skipped for files over :data:`QUICK_CHECK_MAX_BYTES`, where it is not cheap.
-    """
-    if path.stat().st_size > QUICK_CHECK_MAX_BYTES:
-        return
-    rows = [r[0] for r in conn.execute("PRAGMA quick_check(3)")]
-    if rows != ["ok"]:
-        detail = "; ".join(" ".join(str(r).split()) for r in rows)  # one line
-        raise StoreError(
-            f"{path}: damaged database (SQLite's quick_check: {detail}); left untouched "
-            "(restore a copy, or use another --db)"
-        )
-
-
-def open_store(
-    path: Path | str, *, create: bool = True, read_only: bool = False, tables: str = ""
-) -> Store:
-    """Open (or create) the database at ``path``.
-
-    An existing file must be a regular file holding a gaitopt database that SQLite's
-    ``quick_check`` finds intact, whose tables have this gaitopt's columns (those of
-    ``tables`` too, a module's own CREATE TABLE statements, where the file has them).
-    An empty file (0 bytes) is no database: a copy that failed, a name mistyped onto
-    another file; it is refused, not taken for a new database.
-
-    With ``read_only`` the file must exist and nothing is ever written to it or
-    created beside it (``status``, ``export``, ``report``, ``walk --run``, ``robot
-    status``, ``experiment --dry-run``); a SQLite file without tables yet reads as an
-    empty database, as a run would start it, and a file the user may only read works.
-
-    A database this call creates is removed again (with the folders made for it and
-    its lock file) when the ``with`` block around the store ends in an exception
-    before any run was stored in it: a refused command leaves no file behind.
-
-    Raises:
-        StoreError: the file is missing (with ``create=False`` or ``read_only``), is
-            empty, is no gaitopt database, is damaged, or has another schema version.
-            The file is not modified.
-    """
-    path = Path(path)
-    version = None
-    created: list[Path] = []
-    if path.exists() and not path.is_file():
-        raise StoreError(f"{path}: not a regular file, so not a gaitopt database; left untouched")
-    if path.exists():
-        if _is_empty_file(path):
-            raise StoreError(
-                f"{path}: empty file (0 bytes), not a gaitopt database; left untouched "
-                "(a copy that failed? remove it to start a new database there, or use "
-                "another --db)"
-            )
-        version = _read_version(path, tables)
-        if version is not None and version != SCHEMA_VERSION:
-            raise StoreError(
-                f"{path}: database has schema version {version}, this gaitopt uses "
-                f"{SCHEMA_VERSION}; left untouched (use another --db)"
-            )
-    elif read_only or not create:
-        raise StoreError(f"{path}: no such database")
-    else:
-        missing = [p for p in path.absolute().parents if not p.exists()]
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if _create(path):
-            created = [path, *missing]  # the file, then its new folders, innermost first
-    if read_only:
-        return _open_read_only(path, empty=version is None)
-    try:
-        conn = sqlite3.connect(path, isolation_level=None, timeout=30.0)
-        conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=NORMAL")
-        conn.execute("PRAGMA foreign_keys=ON")
-    except sqlite3.Error as exc:
-        _remove_created(created)
-        raise StoreError(f"{path}: cannot open: {exc}") from None
-    store = Store(conn, path, created=created)
-    store._ensure_schema()
-    return store
-
-
-def _create(path: Path) -> bool:
-    """Create an empty gaitopt database at ``path`` at once: made beside it under a
-    temporary name, then linked into place, so no process ever sees a file there that
-    is half made (an empty file, a schema without its version), whenever this one is
-    killed. Returns False if another process created ``path`` first.
-
-    Raises:
-        StoreError: the folder cannot be written.
-    """
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.new")
-    try:
-        conn = sqlite3.connect(tmp, isolation_level=None)
-        try:
-            conn.execute("PRAGMA journal_mode=WAL")
-            Store(conn, tmp)._ensure_schema()
-        finally:
-            conn.close()
-        _link_or_move(tmp, path)
-    except FileExistsError:
-        return False
-    except (OSError, sqlite3.Error) as exc:
-        raise StoreError(f"{path}: cannot create: {exc}") from None
-    finally:
-        for suffix in ("", "-wal", "-shm", "-journal"):
-            with contextlib.suppress(FileNotFoundError):
-                tmp.with_name(tmp.name + suffix).unlink()
-    return True
-
-
-def _link_or_move(tmp: Path, path: Path) -> None:
-    """Put the file ``tmp`` at ``path``, which must not exist (FileExistsError): a hard
-    link where the file system has them; else (FAT, some network shares) a rename
-    after a last look, which a process creating ``path`` in that instant could race."""
-    try:
-        os.link(tmp, path)
-    except FileExistsError:
-        raise
-    except OSError:
-        if path.exists():
-            raise FileExistsError(path) from None
-        os.replace(tmp, path)
-
-
-def _remove_created(created: Sequence[Path]) -> None:
+def remove_created(created: Sequence[Path]) -> None:
     """Remove a database this process created (and its side files), then the folders
     made for it (innermost first, only while they are empty)."""
     if not created:
@@ -511,23 +66,6 @@ def _remove_created(created: Sequence[Path]) -> None:
             folder.rmdir()
         except OSError:
             break
-
-
-def _open_read_only(path: Path, *, empty: bool) -> Store:
-    """A store on ``path`` that refuses every write (``PRAGMA query_only``).
-
-    ``empty``: the file has no tables yet; its store is an empty one in memory.
-    """
-    try:
-        if empty:
-            store = Store(sqlite3.connect(":memory:", isolation_level=None), path)
-            store._ensure_schema()
-        else:
-            store = Store(_connect_read_only(path), path)
-        store.connection.execute("PRAGMA query_only=ON")
-    except sqlite3.Error as exc:
-        raise StoreError(f"{path}: cannot open: {exc}") from None
-    return store
 
 
 class Store:
@@ -555,7 +93,7 @@ class Store:
                 remove = False
         self.close()
         if remove:
-            _remove_created(self._created)
+            remove_created(self._created)
 
     @contextlib.contextmanager
     def exclusive(self) -> Iterator[None]:
@@ -608,14 +146,16 @@ class Store:
             fcntl.flock(lock, fcntl.LOCK_UN)
             return None
 
-    def _ensure_schema(self) -> None:
+    def ensure_schema(self) -> None:
+        """Create the tables of schema version 1 (one commit) in a file that has no
+        ``meta`` table yet; a file that has one is left as it is."""
         tables = {
             r[0] for r in self._conn.execute("SELECT name FROM sqlite_master WHERE type='table'")
         }
         if "meta" in tables:
             return
         with self._transaction():
-            for statement in _SCHEMA.split(";"):
+            for statement in SCHEMA.split(";"):
                 if statement.strip():
                     self._conn.execute(statement)
             self._conn.execute(
@@ -682,7 +222,7 @@ class Store:
                         json.dumps(identity, sort_keys=True),
                         identity_hash,
                         episodes_planned,
-                        _utc(),
+                        utc_now(),
                     ),
                 )
                 if search_only:
@@ -803,7 +343,7 @@ class Store:
                     best_mean,
                     best_samples,
                     None if optimizer_state is None else json.dumps(optimizer_state),
-                    _utc(),
+                    utc_now(),
                 ),
             )
             for ind in individuals:
@@ -869,7 +409,7 @@ class Store:
                     json.dumps(o, sort_keys=True, default=_jsonable),
                     trial.duration_s,
                     trial.worker,
-                    _utc(),
+                    utc_now(),
                 ),
             )
 
@@ -929,7 +469,7 @@ class Store:
             (i, r)
             for i, r in self._conn.execute(
                 "SELECT individual, repetition FROM trials WHERE run=? AND phase='reeval' "
-                f"AND {_FALL_SQL}",
+                f"AND {FALL_SQL}",
                 (run,),
             )
         }
@@ -976,10 +516,10 @@ class Store:
         if self.has_extra_reevals():
             return
         if self._conn.in_transaction:
-            self._conn.execute(_EXTRA_SCHEMA)
+            self._conn.execute(EXTRA_SCHEMA)
             return
         with self._transaction():
-            self._conn.execute(_EXTRA_SCHEMA)
+            self._conn.execute(EXTRA_SCHEMA)
 
     def record_extra_reeval(self, run: str, trial: ExtraReeval) -> None:
         """Store one extra re-evaluation and commit it (:meth:`ensure_extra_reevals` first)."""
@@ -1009,7 +549,7 @@ class Store:
                     json.dumps(o, sort_keys=True, default=_jsonable),
                     trial.duration_s,
                     trial.worker,
-                    _utc(),
+                    utc_now(),
                 ),
             )
 

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.experiments.store import TrialRecord
+from gaitopt.experiments.records import TrialRecord
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import (
     Measurement,

@@ -24,7 +24,9 @@ from gaitopt.argtypes import seed as seed_type
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
-from gaitopt.experiments.store import Store, StoreError, TrialRecord, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.records import TrialRecord
+from gaitopt.experiments.store import Store, StoreError
 from gaitopt.lab import journal
 from gaitopt.lab.driver import DriverError, load_driver
 from gaitopt.lab.measurement import Measurement, RecordError, TrackedTrial, check_measurement

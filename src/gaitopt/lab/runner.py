@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from gaitopt.experiments.store import TrialRecord
+from gaitopt.experiments.records import TrialRecord
 from gaitopt.lab.driver import DiscardTrial, RobotDriver
 from gaitopt.lab.measurement import RecordError
 from gaitopt.lab.session import Session, SessionError

@@ -43,7 +43,8 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt.experiments.engine import ReplayError
-from gaitopt.experiments.store import Store, StoreError, open_store
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.store import Store, StoreError
 from gaitopt.lab import bridge, journal
 from gaitopt.lab.measurement import RecordError
 from gaitopt.lab.request import retire_request_file

@@ -65,7 +65,9 @@ from gaitopt.experiments.engine import (
 )
 from gaitopt.experiments.objectives import base_gait
 from gaitopt.experiments.protocol import top_individuals
-from gaitopt.experiments.store import SEARCH, Store, TrialRecord, identity_differences
+from gaitopt.experiments.records import TrialRecord
+from gaitopt.experiments.schema import SEARCH
+from gaitopt.experiments.store import Store, identity_differences
 from gaitopt.lab import journal
 from gaitopt.lab.measurement import (
     Measurement,

@@ -103,7 +103,7 @@ def calibrations(store: Any, runs: Sequence[str] | None = None) -> list[Calibrat
     """
     from gaitopt.experiments.engine import ReplayError, same_request
     from gaitopt.experiments.reevaluate import RECOMMENDED, recommendations, target
-    from gaitopt.experiments.store import counts_as_fall
+    from gaitopt.experiments.schema import counts_as_fall
 
     def falls(rows: Sequence[Any]) -> int:
         return sum(counts_as_fall(r.outcome.get("fell"), r.outcome.get("reason")) for r in rows)

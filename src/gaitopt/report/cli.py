@@ -260,7 +260,8 @@ def walk_title(params: Any, settings: Any, seed: int) -> str:
 
 
 def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, Any, int, str]:
-    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.experiments.store import StoreError
     from gaitopt.params import GaitParams
     from gaitopt.report.data import GaitLookupError, stored_gait
 
@@ -363,7 +364,8 @@ def report_command(args: argparse.Namespace) -> int:
 
     if not args.no_video:
         select_headless_gl()  # before anything imports mujoco
-    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.experiments.store import StoreError
     from gaitopt.report.html import ReportSettings, write_report
     from gaitopt.report.video import VideoError
 
@@ -404,7 +406,8 @@ def findings_command(args: argparse.Namespace) -> int:
     """``gaitopt findings``: the verdict table of docs/reproduction.md, as markdown."""
     from gaitopt.experiments.config import ConfigError
     from gaitopt.experiments.engine import ReplayError
-    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.experiments.store import StoreError
     from gaitopt.report import calibration, confirm, findings, moves, replicates
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams

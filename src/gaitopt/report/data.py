@@ -19,8 +19,10 @@ import numpy as np
 
 from gaitopt import params as gait_params
 from gaitopt.experiments import config as cfg
+from gaitopt.experiments.records import utc_seconds
 from gaitopt.experiments.results import RunResult, run_result
-from gaitopt.experiments.store import REEVAL, SEARCH, Store, counts_as_fall, utc_seconds
+from gaitopt.experiments.schema import REEVAL, SEARCH, counts_as_fall
+from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
 from gaitopt.report.labels import label_for
 from gaitopt.space import space_from_json

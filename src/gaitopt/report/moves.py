@@ -12,7 +12,7 @@ near the start; one that the episodes leave near the start, in no common directi
 does not, or not enough for the search to find a direction in its budget.
 
 Nothing here reads a database: ``gaitopt findings`` (cli) passes each run's stored
-K best (:class:`gaitopt.experiments.store.Individual`).
+K best (:class:`gaitopt.experiments.records.Individual`).
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ def run_moves(identity: Mapping[str, Any], best_x: Sequence[Sequence[float]]) ->
 
 def best_of_each_episode(individuals: Sequence[Any]) -> list[tuple[float, ...]]:
     """The rank-1 individual's vector of each episode, in episode order
-    (``individuals``: :class:`gaitopt.experiments.store.Individual`)."""
+    (``individuals``: :class:`gaitopt.experiments.records.Individual`)."""
     first = {i.episode: tuple(i.x) for i in individuals if i.rank == 0}
     return [first[e] for e in sorted(first)]
 

@@ -101,7 +101,8 @@ def recommended(
     """
     from gaitopt.experiments import config as cfg
     from gaitopt.experiments import reevaluate
-    from gaitopt.experiments.store import StoreError, open_store
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.experiments.store import StoreError
 
     try:
         with open_store(db, create=False, read_only=True) as store:
