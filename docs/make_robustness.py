@@ -91,7 +91,8 @@ def render(page: str) -> str:
             continue
         body = table(json.loads(path.read_text(encoding="utf-8")))
         pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
-        page = pattern.sub(lambda _m: f"{start}\n{body}\n{end}", page)
+        block = f"{start}\n{body}\n{end}"
+        page = pattern.sub(lambda _m, block=block: block, page)
     return page
 
 

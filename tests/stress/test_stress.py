@@ -186,7 +186,7 @@ def test_a_stored_runs_recommendations_are_walked_by_episode(tmp_path, capsys):
     """--run takes each finished episode's recommendation, as gaitopt reevaluate does."""
     from gaitopt.experiments import config as cfg
     from gaitopt.experiments import reevaluate
-    from gaitopt.experiments.store import open_store
+    from gaitopt.experiments.opening import open_store
     from gaitopt.stress.gaits import recommended
 
     toml = tmp_path / "tiny.toml"
