@@ -4,15 +4,15 @@
 #     scripts/robust.sh DB        # resumable: run it again after a stop, on any machine
 #
 # A DB that does not exist yet is first filled from docs/data/study/*.jsonl.xz (the
-# study's race-cma and pgrl2 are the arms with the paper's objective; a committed
-# robust.jsonl.xz holds what the group had stored). Then, in turn:
+# study's race-cma and pgrl2 are the arms with the paper's objective) and from
+# docs/data/robust/robust.jsonl.xz (what the group had stored). Then, in turn:
 # 1. gaitopt experiment robust (3 x 10 episodes x 1000 trials and their K x R
 #    re-evaluations; about 5.5 core-hours by its dry run, 3 h on 2 idle cores);
 # 2. gaitopt reevaluate --group robust --at 200 1000 (each recommendation, R = 10);
 # 3. gaitopt stress of every episode's recommendation after 1000 and after 200 trials,
 #    robust against paper objective, into docs/data/robust/stress-{1000,200}.json.
 # Before a session ends, commit what the group has stored:
-#     gaitopt export --db DB --group robust --out docs/data/study/robust.jsonl.xz
+#     gaitopt export --db DB --group robust --out docs/data/robust/robust.jsonl.xz
 # To keep later commits from changing the code of a run under way, start it from a
 # pinned checkout, niced:
 #     nohup scripts/robust.sh DB > robust.log 2>&1 &
@@ -24,7 +24,12 @@ WORKERS=${WORKERS:-2}
 OUT=docs/data/robust
 source scripts/study-lib.sh
 require_pinned_mujoco
-restore_db "$DB"
+if [ ! -e "$DB" ]; then
+    restore_db "$DB"
+    if [ -e docs/data/robust/robust.jsonl.xz ]; then
+        "$GAITOPT" import docs/data/robust/robust.jsonl.xz --db "$DB"
+    fi
+fi
 run() { echo "[robust] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
 run experiment robust --workers "$WORKERS" --db "$DB"
 run reevaluate --group robust --at 200 1000 --workers "$WORKERS" --db "$DB"

@@ -153,7 +153,10 @@ def test_recorded_twice_no_pending_and_unknown_runs_are_refused(tmp_path, capsys
             "other settings (changed: budget_trials, trial.d_exp_m)",
         ),
         (["start", "other", "--config", "fig2"], "holds several configurations"),
-        (["run", "jupp", "--driver", "nomodule"], "--driver must be 'sim' or MODULE:CLASS"),
+        (
+            ["run", "jupp", "--driver", "nomodule"],
+            "--driver must be 'sim', 'standin' or MODULE:CLASS",
+        ),
         (["run", "jupp", "--driver", "no_such_module_xyz:Robot"], "cannot import"),
     ]
     for argv, message in cases:
