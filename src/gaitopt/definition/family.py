@@ -35,7 +35,9 @@ class Family:
     world: tuple[tuple[str, float, float], ...]
     summary: str
 
-    def draw(self, base_robot: RobotChoice, base_world: worlds.World, seed: int):  # noqa: ANN201
+    def draw(
+        self, base_robot: RobotChoice, base_world: worlds.World, seed: int
+    ) -> tuple[RobotChoice, worlds.World]:
         """(robot, world) of one walk: each range drawn uniformly from ``seed``.
 
         The draw has its own stream (``(seed, 0xFA317)``), so the walk's own random

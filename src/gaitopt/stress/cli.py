@@ -15,6 +15,7 @@ import argparse
 import json
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from gaitopt import limits
@@ -220,7 +221,7 @@ def _check_plotting() -> None:
         raise ImportError("--plot needs matplotlib: pip install -e '.[report]'") from None
 
 
-def _progress(total: int, terminal: bool):  # type: ignore[no-untyped-def]
+def _progress(total: int, terminal: bool) -> Callable[[int, int], None]:
     """``stress: done/total walks`` on stderr: one line kept up to date on a terminal,
     a line per tenth of the work into a file."""
     step = max(1, total // 10)
