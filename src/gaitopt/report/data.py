@@ -443,7 +443,7 @@ class StoredGait:
         run, episode, individual: where it comes from (individual None: an episode's
             search best without re-evaluations).
         params: all 13 parameters, physical units.
-        trial: the run's trial settings (``TrialSpec`` as stored).
+        trial: the run's trial definition as stored (``TrialDefinition.identity``).
         seed: the seed of the stored trial to replay.
         stored_fitness: that trial's stored fitness (None if none was stored).
         mean_fitness: mean over the individual's re-evaluations (or episode trials).
