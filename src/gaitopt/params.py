@@ -307,7 +307,6 @@ def check_value(param: Parameter, value: float) -> None:
         )
 
 
-_FIELD_NAMES = tuple(f.name for f in dataclasses.fields(GaitParams))
 _TABLE_I_NAMES = tuple(p.name for p in TABLE_I)
 _EXTENSION_NAMES = tuple(p.name for p in PARAMETERS if p.extension)
 

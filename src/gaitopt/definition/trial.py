@@ -161,10 +161,6 @@ ADDED_SINCE = {"step_feedback": False}
 """Fields added to the definition after it was first stored, with the value that
 stored runs had (the step adjustment did not exist, so it was off)."""
 
-LEGACY_KEYS = frozenset({"d_exp_m", "gyro_feedback", "phase_reset", "disturbances", "extra"})
-"""The trial entry of run identities stored before the trial definition: these keys,
-``physics_steps_per_tick`` from some point on, and no robot, world or objective."""
-
 
 def upgrade_trial_identity(trial: Mapping[str, Any], *, simulated: bool = True) -> dict[str, Any]:
     """A stored run's trial entry in today's form (a no-op for one stored in it).
