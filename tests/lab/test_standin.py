@@ -11,6 +11,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from gaitopt.cli import main
 from gaitopt.experiments import config as cfg
 from gaitopt.lab import driver
@@ -65,6 +67,19 @@ def test_the_stand_in_is_not_the_model_and_is_seeded():
     assert 0.005 < float(noise.std()) < 0.02  # the scanner's 1 cm, per sample
     model, _ = driver.SimulatedRobot(real, tracker_rate_hz=10.0).simulate(_request())
     assert model.x_m.tolist() != clean.x_m.tolist()  # another body, another floor
+
+
+def test_the_stand_in_tracker_reports_millimetres_and_milliseconds():
+    standin = driver.standin()
+    track, _ = standin.simulate(_request())
+    exact, _ = dataclasses.replace(standin, tracker_resolution_m=0.0, tracker_clock_s=0.0).simulate(
+        _request()
+    )
+    for got, raw in ((track.x_m, exact.x_m), (track.y_m, exact.y_m), (track.time_s, exact.time_s)):
+        thousandths = got * 1000.0
+        assert np.allclose(thousandths, np.round(thousandths), rtol=0.0, atol=1e-6)
+        assert np.all(np.abs(got - raw) <= 0.0005 + 1e-12)  # rounded, not shifted
+        assert got.tolist() != raw.tolist()
 
 
 def _stored(db: Path) -> int:

@@ -79,12 +79,17 @@ class SimulatedRobot:
         overshoot: how much further than d_exp the simulation runs.
         tracker_noise_m: standard deviation of the tracker's position noise, per
             sample and axis (drawn from the trial's seed, a stream of its own).
+        tracker_resolution_m: the tracker reports positions rounded to this (m);
+            0: exact.
+        tracker_clock_s: the tracker stamps its samples rounded to this (s); 0: exact.
     """
 
     trial: TrialDefinition | None = None
     tracker_rate_hz: float = 25.0
     overshoot: float = 1.5
     tracker_noise_m: float = 0.0
+    tracker_resolution_m: float = 0.0
+    tracker_clock_s: float = 0.0
 
     def run_trial(self, request: TrialRequest) -> TrackedTrial:
         track, fell = self.simulate(request)
@@ -113,9 +118,21 @@ class SimulatedRobot:
         if self.tracker_noise_m > 0.0:
             noise = np.random.default_rng([int(request.seed), TRACKER_STREAM])
             xy = xy + noise.normal(0.0, self.tracker_noise_m, xy.shape)
-        track = Track(t[keep].copy(), xy[:, 0].copy(), xy[:, 1].copy())
+        xy = _rounded(xy, self.tracker_resolution_m)
+        stamps = _rounded(t[keep], self.tracker_clock_s)
+        track = Track(stamps, xy[:, 0].copy(), xy[:, 1].copy())
         reached = project(track, heading_deg=request.heading_deg, d_exp_m=request.d_exp_m).reached
         return track, bool(outcome.fell and not reached)
+
+
+def _rounded(values: np.ndarray, resolution: float) -> np.ndarray:
+    """``values`` rounded to multiples of ``resolution`` (a copy; exact if 0)."""
+    if resolution <= 0.0:
+        return values.copy()
+    digits = -int(round(math.log10(resolution)))
+    if math.isclose(10.0**-digits, resolution):
+        return np.round(values, digits)  # prints as its decimal digits (a smaller store)
+    return np.round(values / resolution) * resolution
 
 
 TRACKER_STREAM = 0x7AC4
@@ -139,7 +156,10 @@ STANDIN_FLOOR = (0.55, 0.8)
 
 STANDIN_TRACKER_RATE_HZ = 10.0
 STANDIN_TRACKER_NOISE_M = 0.01
-"""A laser scanner's view of the stand-in: 10 Hz, 1 cm of noise per sample and axis."""
+STANDIN_TRACKER_RESOLUTION_M = 0.001
+STANDIN_TRACKER_CLOCK_S = 0.001
+"""A laser scanner's view of the stand-in: 10 Hz, 1 cm of noise per sample and axis,
+positions in mm and time stamps in ms (as a scanner reports them)."""
 
 
 def standin(trial: TrialDefinition | None = None) -> SimulatedRobot:
@@ -152,6 +172,8 @@ def standin(trial: TrialDefinition | None = None) -> SimulatedRobot:
         trial=base.replace(robot=STANDIN_ROBOT, world=world),
         tracker_rate_hz=STANDIN_TRACKER_RATE_HZ,
         tracker_noise_m=STANDIN_TRACKER_NOISE_M,
+        tracker_resolution_m=STANDIN_TRACKER_RESOLUTION_M,
+        tracker_clock_s=STANDIN_TRACKER_CLOCK_S,
     )
 
 
