@@ -1,0 +1,100 @@
+"""docs/reproduction.md's Sec. IX block comes from the committed stand-in archives."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from gaitopt.cli import main
+from tests.repo_scripts import load_script
+
+
+def _make():
+    return load_script("docs/make_sec9.py")
+
+
+def _trials(make, rows):
+    """rows: (fell, reached, top speed cm/s or None), numbered from 1."""
+    return [
+        make.Trial(i, 1.2 if reached else 0.1, reached, fell, None if top is None else top / 100)
+        for i, (fell, reached, top) in enumerate(rows, start=1)
+    ]
+
+
+def test_trials_to_a_gain_is_the_first_trial_where_the_last_ten_reached_medians_it(monkeypatch):
+    make = _make()
+    monkeypatch.setattr(make, "WINDOW", 3)
+    rows = [
+        (False, True, 20.0),
+        (True, False, None),  # a fall: not a top speed, but a fall spent
+        (False, True, 30.0),
+        (False, True, 33.0),  # last three reached: 20, 30, 33 -> median 30
+        (False, True, 35.0),  # 30, 33, 35 -> 33
+        (True, False, None),
+        (False, True, 40.0),  # 33, 35, 40 -> 35
+    ]
+    trials = _trials(make, rows)
+    assert make.trials_to(trials, 0.30) == 4
+    assert make.trials_to(trials, 0.31) == 5
+    assert make.trials_to(trials, 0.35) == 7
+    assert make.trials_to(trials, 0.36) is None
+    assert make.falls_until(trials, 5) == 1
+    assert make.falls_until(trials, None) == 2
+
+
+def test_a_gaits_speeds_are_medians_of_its_rewalks_and_a_fall_has_no_top_speed():
+    make = _make()
+    walks = [
+        {"distance_m": 3.0, "time_s": 15.0, "fell": False, "reached": True, "top_speed_mps": 0.3},
+        {"distance_m": 3.0, "time_s": 10.0, "fell": False, "reached": True, "top_speed_mps": 0.4},
+        {"distance_m": 1.0, "time_s": 10.0, "fell": True, "reached": False, "top_speed_mps": 0.9},
+    ]
+    s = make.speeds({"walks": walks})
+    assert s.top_mps == pytest.approx(0.35)
+    assert s.average_mps == pytest.approx(0.2)
+    assert (s.falls, s.walks) == (1, 3)
+
+
+def test_the_block_is_rebuilt_from_a_stand_in_archive_and_checked(tmp_path, monkeypatch):
+    make = _make()
+    monkeypatch.setattr(make, "REWALK_SEEDS", 2)
+    db, data = tmp_path / "sec9.sqlite", tmp_path / "data"
+    data.mkdir()
+    run = "sec9-race-cma-200-1"
+    robot = ["robot", "start", run, "--config", "real-race-cma", "--trials", "3"]
+    assert main([*robot, "--d-exp", "0.4", "--db", str(db)]) == 0
+    assert main(["robot", "run", run, "--driver", "standin", "--db", str(db), "--quiet"]) == 0
+    assert (
+        main(["export", "--db", str(db), "--run", run, "--out", str(data / f"{run}.jsonl.xz")]) == 0
+    )
+    page = tmp_path / "page.md"
+    page.write_text("before\n<!-- generated: sec9 -->\nold\n<!-- end: sec9 -->\nafter\n")
+    assert make.build(data=data, page_path=page, figure=tmp_path / "fig5.png") == 0
+    text = page.read_text()
+    assert text.startswith("before\n") and text.endswith("after\n") and "old" not in text
+    row = next(line for line in text.splitlines() if line.startswith(f"| {run} |"))
+    assert "| 3/3 |" in row
+    walks = (data / "rewalks.json").read_text()
+    assert walks.count('"seed"') in (2, 4)  # start and end gait, 2 walks each (1 if equal)
+    assert (tmp_path / "fig5.png").stat().st_size > 0
+
+    def no_walking(*_args, **_kwargs):
+        raise AssertionError("--check walks nothing")
+
+    monkeypatch.setattr(make, "walk_once", no_walking)
+    assert make.build(data=data, page_path=page, figure=None, check=True) == 0
+    page.write_text(text.replace("| 3/3 |", "| 2/3 |"))
+    assert make.build(data=data, page_path=page, figure=None, check=True) == 1
+
+
+def test_the_reproduction_page_is_current_with_the_committed_stand_in_runs():
+    make = _make()
+    if not sorted(make.DATA.glob("*.jsonl.xz")):
+        pytest.skip("no stand-in run committed")
+    assert make.build(figure=None, check=True) == 0, "run python docs/make_sec9.py"
+
+
+def test_the_page_has_the_block():
+    text = Path(_make().PAGE).read_text(encoding="utf-8")
+    assert "<!-- generated: sec9 -->" in text and "<!-- end: sec9 -->" in text
