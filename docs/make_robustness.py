@@ -8,7 +8,10 @@ replaces the page's block between ``<!-- generated: NAME -->`` and ``<!-- end: N
 -->``. Gaits named ``RUN eN`` (a run's episodes) are summarised per run: the range of
 their falls over the episodes, how many episodes fell in at most 2 of 20 walks, and
 the median of their speed as a multiple of the hand-tuned gait's in the same
-condition. tests/report/test_robustness_page.py checks that the page is current.
+condition. A block between ``<!-- goal: NAME -->`` and ``<!-- end goal: NAME -->``
+gets the goal's verdict per run and the episode-level tests of the robust runs against
+the runs with the paper's objective (:func:`goal_table`).
+tests/report/test_robustness_page.py checks that the page is current.
 """
 
 from __future__ import annotations
@@ -27,6 +30,28 @@ DATA = ROOT / "docs" / "data" / "robust"
 HAND_TUNED = "hand-tuned"
 SAFE_FALLS = 2
 """The goal's bound: at most 2 falls in 20 walks."""
+NOMINAL = "model"
+GOAL_CONDITIONS = (
+    "model",
+    "pushes 2x",
+    "payload 0.1 kg",
+    "servos 20% weaker",
+    "gear play 2 deg",
+    "friction 0.5",
+    "robot B",
+)
+"""The goal's family: each difference up to its bound, and robot B (all but the pushes
+at once). Pushes 3.3x and robot B with pushes 2x lie beyond it."""
+NOMINAL_RATIO = 1.6
+"""The goal: on the model, at least 1.6 times the hand-tuned gait's speed."""
+CONDITION_RATIO = 1.4
+"""... and in every condition of the family at least 1.4 times its speed there."""
+PAIRS = (
+    ("race-cma-robust", "race-cma"),
+    ("race-cma-robust-step", "race-cma"),
+    ("pgrl2-robust", "pgrl2"),
+)
+"""Robust objective against the paper's objective, same method: the group's tests."""
 
 
 def _group(gait: str) -> str:
@@ -82,17 +107,108 @@ def table(result: dict) -> str:
     return "\n".join(lines)
 
 
+def _episodes(result: dict) -> dict[str, dict[str, dict[str, dict]]]:
+    """{run: {episode gait: {condition: cell}}}; the hand-tuned gait under its own name."""
+    out: dict[str, dict[str, dict[str, dict]]] = defaultdict(lambda: defaultdict(dict))
+    for c in result["cells"]:
+        out[_group(c["gait"])][c["gait"]][c["condition"]] = c
+    return out
+
+
+def meets_goal(cells: dict[str, dict], reference: dict[str, dict]) -> dict[str, bool]:
+    """Which parts of the goal one gait meets: its ``cells`` and the hand-tuned gait's,
+    by condition. Keys: ``speed`` (nominal), ``falls``, ``speed in each``, ``all``."""
+    speed = (
+        cells[NOMINAL]["median_speed_mps"] >= NOMINAL_RATIO * reference[NOMINAL]["median_speed_mps"]
+    )
+    family = [c for c in GOAL_CONDITIONS if c in cells]
+    falls = all(cells[c]["falls"] <= SAFE_FALLS for c in family)
+    each = all(
+        cells[c]["median_speed_mps"] >= CONDITION_RATIO * reference[c]["median_speed_mps"]
+        for c in family
+    )
+    return {"speed": speed, "falls": falls, "speed in each": each, "all": speed and falls and each}
+
+
+def goal_table(result: dict) -> str:
+    """Per run: how many episodes meet the goal and each of its parts; then the
+    episode-level U tests of :data:`PAIRS` (falls summed over the ladder, nominal speed)."""
+    from gaitopt.report import stats
+
+    runs = _episodes(result)
+    reference = runs[HAND_TUNED][HAND_TUNED]
+    lines = [
+        f"| run | episodes | meet the goal | {NOMINAL_RATIO:g}x on the model | "
+        f"<= {SAFE_FALLS} falls in each | {CONDITION_RATIO:g}x in each |",
+        "|---" * 6 + "|",
+    ]
+    for run, episodes in runs.items():
+        if run == HAND_TUNED:
+            continue
+        parts = [meets_goal(cells, reference) for cells in episodes.values()]
+        n = len(parts)
+        counts = [sum(p[k] for p in parts) for k in ("all", "speed", "falls", "speed in each")]
+        lines.append(f"| {run} | {n} | " + " | ".join(f"{k}/{n}" for k in counts) + " |")
+    lines.append("")
+    lines.append(
+        f"The goal's family: {', '.join(GOAL_CONDITIONS)}. "
+        "Episode-level tests (exact U where nothing ties, two-sided), robust objective "
+        "against the paper's:"
+    )
+    rows = []
+    against = dict(PAIRS)
+    for a in runs:
+        match = re.fullmatch(r"(.+?)( @\d+)?", a)
+        base, suffix = match.group(1), match.group(2) or ""
+        b = against.get(base, "") + suffix
+        if b not in runs:
+            continue
+        falls = {
+            r: [sum(c["falls"] for c in cells.values()) for cells in runs[r].values()]
+            for r in (a, b)
+        }
+        speed = {
+            r: [100 * cells[NOMINAL]["median_speed_mps"] for cells in runs[r].values()]
+            for r in (a, b)
+        }
+        tf = stats.mann_whitney_u(falls[a], falls[b], name_a=a, name_b=b, exact=True)
+        ts = stats.mann_whitney_u(speed[a], speed[b], name_a=a, name_b=b, exact=True)
+        rows.append(
+            f"| {a} against {b} | {tf.median_a:g} against {tf.median_b:g} | "
+            f"{tf.p_a_beats_b:.2f} | {stats.format_p(tf.p_value)} | "
+            f"{ts.median_a:.1f} against {ts.median_b:.1f} | {ts.p_a_beats_b:.2f} | "
+            f"{stats.format_p(ts.p_value)} |"
+        )
+    if not rows:
+        return "\n".join([*lines, "none here (no run with the robust objective)."])
+    lines.append("")
+    lines.append(
+        "| A against B | falls over the ladder, medians | P(A > B) | p "
+        "| speed on the model (cm/s), medians | P(A > B) | p |"
+    )
+    lines.append("|---" * 7 + "|")
+    return "\n".join(lines + rows)
+
+
+def _replace(page: str, start: str, end: str, body: str) -> str:
+    pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
+    block = f"{start}\n{body}\n{end}"
+    return pattern.sub(lambda _m: block, page)
+
+
 def render(page: str) -> str:
     """``page`` with every generated block replaced from its data file."""
     for path in sorted(DATA.glob("*.json")):
         name = path.stem
         start, end = f"<!-- generated: {name} -->", f"<!-- end: {name} -->"
-        if start not in page:
+        goal_start, goal_end = f"<!-- goal: {name} -->", f"<!-- end goal: {name} -->"
+        if start not in page and goal_start not in page:
             continue
-        body = table(json.loads(path.read_text(encoding="utf-8")))
-        pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
-        block = f"{start}\n{body}\n{end}"
-        page = pattern.sub(lambda _m, block=block: block, page)
+        result = json.loads(path.read_text(encoding="utf-8"))
+        if start in page:
+            page = _replace(page, start, end, table(result))
+        if goal_start in page:
+            page = _replace(page, goal_start, goal_end, goal_table(result))
     return page
 
 
