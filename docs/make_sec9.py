@@ -29,9 +29,7 @@ Definitions (fixed before the first stand-in trial):
 from __future__ import annotations
 
 import argparse
-import contextlib
 import csv
-import io
 import json
 import re
 import statistics
@@ -43,6 +41,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "docs"))
+from make_reproduction import gaitopt  # noqa: E402  (the command line, in this process)
+
 PAGE = ROOT / "docs" / "reproduction.md"
 DATA = ROOT / "docs" / "data" / "sec9"
 REWALKS = DATA / "rewalks.json"
@@ -65,18 +66,6 @@ CONFIGURATIONS = (
     ("race-cma, 200 trials, from the model's race-cma gait", "sec9-model-race-cma-200-"),
     ("race-cma, 1000 trials, from the model's race-cma gait", "sec9-model-race-cma-1000-"),
 )
-
-
-def gaitopt(*args: str) -> str:
-    """``gaitopt ARGS`` in this process; its standard output. Raises on a non-zero exit."""
-    from gaitopt.cli import main
-
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = main(list(args))
-    if code != 0:
-        raise RuntimeError(f"gaitopt {' '.join(args)} exited {code}")
-    return out.getvalue()
 
 
 @dataclass(frozen=True)
