@@ -12,7 +12,9 @@ the same), and the tests fail on
 - a module that belongs to no layer (place it in the table),
 - an import of a layer the importer's layer may not import (an upward import, or
   one between independent layers such as ``sim`` and ``optim``),
-- a circle of imports between modules, or between packages.
+- a circle of imports between modules, or between packages,
+- an ``import argparse`` outside the command-line package ``gaitopt.cli``, or an
+  import of that package from outside its layer.
 
 The checks themselves are tested on small made-up graphs and a made-up package, so
 that a broken check cannot pass silently.
@@ -41,7 +43,7 @@ class Layer:
         modules: dotted module names relative to the package (``"params"``,
             ``"sim"``); a package stands for all of its modules. A module whose own
             name is given belongs to that layer even inside a package of another
-            (``"optim.cli"`` is in ``cli``, not ``optim``).
+            (``"lab.serve"`` is in ``cli``, not ``lab``).
         what: what the layer is, in one sentence.
         may_import: the other layers its modules may import.
     """
@@ -148,21 +150,10 @@ LAYERS = (
     ),
     Layer(
         "cli",
-        (
-            "cli",
-            "walk_options",
-            "argtypes",
-            "optim.cli",
-            "experiments.cli",
-            "lab.cli",
-            "report.cli",
-            "stress.cli",
-            "lab.bridge",
-            "lab.serve",
-        ),
-        "The ways in: the ``gaitopt`` command (each subcommand's arguments and printed "
-        "results) and the field server (``gaitopt robot serve``: its JSON steps over "
-        "HTTP); the work is in the layers below.",
+        ("cli", "lab.bridge", "lab.serve"),
+        "The ways in: the ``gaitopt`` command (the package ``cli``: each subcommand's "
+        "arguments and printed results) and the field server (``gaitopt robot serve``: "
+        "its JSON steps over HTTP); the work is in the layers below.",
         (*_ENGINE, "lab", "bench", "stress", "report"),
     ),
 )
@@ -224,6 +215,23 @@ def import_graph(src: Path, package: str) -> dict[str, set[str]]:
         targets.discard(module)
         graph[module] = targets
     return graph
+
+
+def importers(src: Path, package: str, name: str) -> set[str]:
+    """The modules of ``package`` whose source imports the module ``name`` or one of
+    its submodules (``import argparse``, ``from argparse import X``), anywhere in it."""
+    found = set()
+    for module, path in module_files(src, package).items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and not node.level:
+                names = [node.module or ""]
+            else:
+                continue
+            if any(n == name or n.startswith(name + ".") for n in names):
+                found.add(module)
+    return found
 
 
 # --- the checks ------------------------------------------------------------------------
@@ -319,8 +327,8 @@ def package_graph(
 ) -> dict[str, set[str]]:
     """``graph`` with each module of a subpackage merged into the subpackage
     (``gaitopt.sim.trial`` -> ``gaitopt.sim``); top-level modules stay themselves, and
-    so does a module of another layer than its package's (``gaitopt.lab.cli``, until
-    the command line is a package of its own)."""
+    so does a module of another layer than its package's (as
+    is ``gaitopt.lab.serve``, the field server in the package of the lab)."""
     layers = tuple(layers)
 
     def unit(module: str) -> str:
@@ -387,7 +395,7 @@ def test_no_import_circle_between_packages(graph):
 def test_the_optimisers_know_no_robot(graph):
     """Said by optim's own docstring; the table says it too (``optim`` imports ``base`` only)."""
     optim = [m for m in graph if layer_of(m, LAYERS) == "optim"]
-    assert "gaitopt.optim.base" in optim and "gaitopt.optim.cli" not in optim
+    assert "gaitopt.optim.base" in optim
     reached = set(optim)
     todo = list(optim)
     while todo:  # everything an optimiser module imports, directly or not
@@ -396,6 +404,30 @@ def test_the_optimisers_know_no_robot(graph):
                 reached.add(target)
                 todo.append(target)
     assert {layer_of(m, LAYERS) for m in reached} <= {"optim", "base"}
+
+
+def _in_cli_package(module: str) -> bool:
+    return module == f"{PACKAGE}.cli" or module.startswith(f"{PACKAGE}.cli.")
+
+
+def test_only_the_command_line_package_parses_arguments():
+    """argparse is imported in ``gaitopt.cli`` and nowhere else: every subcommand's
+    parser is there, the layers below take typed arguments."""
+    parsing = importers(SRC, PACKAGE, "argparse")
+    assert {f"{PACKAGE}.cli", f"{PACKAGE}.cli.options"} <= parsing  # the scan found them
+    assert sorted(m for m in parsing if not _in_cli_package(m)) == []
+
+
+def test_nothing_below_the_command_line_imports_it(graph):
+    assert layer_of(f"{PACKAGE}.cli.walk", LAYERS) == "cli"
+    callers = {
+        (module, target)
+        for module, targets in graph.items()
+        for target in targets
+        if _in_cli_package(target) and not _in_cli_package(module)
+    }
+    assert sorted(c for c in callers if layer_of(c[0], LAYERS) != "cli") == []
+    assert not any(m.endswith(".cli") and not _in_cli_package(m) for m in graph)
 
 
 # --- the checks, tested -------------------------------------------------------------------
@@ -505,3 +537,18 @@ def test_the_graph_counts_every_kind_of_import(tmp_path):
     assert circles(import_graph(tmp_path, "toy")) == [
         ["toy.a", "toy.b", "toy.c", "toy.sub", "toy.sub.deep"]
     ]
+
+
+def test_importers_finds_every_import_of_a_module(tmp_path):
+    files = {
+        "__init__.py": "",
+        "a.py": "import argparse\n",
+        "b.py": "def f():\n    from argparse import Namespace\n",
+        "c.py": "import argparsefake\nfrom . import argparse\n",
+        "d.py": "import os, argparse.x\n",
+    }
+    for name, text in files.items():
+        path = tmp_path / "toy" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    assert importers(tmp_path, "toy", "argparse") == {"toy.a", "toy.b", "toy.d"}

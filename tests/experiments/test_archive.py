@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from gaitopt.cli import experiment as experiment_cli
 from gaitopt.cli import main
 from gaitopt.experiments import archive, archive_rows
-from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine
 from gaitopt.experiments.opening import open_store
@@ -96,8 +96,8 @@ def play_part(name: str, db: Path, n_trials: int, **overrides) -> None:
     """Run the group ``name`` as ``gaitopt experiment`` would, stopping after ``n_trials``."""
     group = cfg.resolve(name)
     full = {"budget_trials": None, "episodes": None, "top_k": None, "reevals": None}
-    plans = experiments_cli._plans(
-        group, None, search_only=False, overrides={**full, "seed": None, **overrides}
+    plans = experiment_cli.plans(
+        group, search_only=False, overrides={**full, "seed": None, **overrides}
     )
     with open_store(db) as store, pytest.raises(Stop):
         Engine(store, StopAfter(n_trials), plans).run()

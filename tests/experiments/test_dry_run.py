@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from gaitopt.cli import experiment as experiment_cli
 from gaitopt.cli import main
-from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments.engine import Listener
 
 from .conftest import write_synthetic
@@ -22,8 +22,8 @@ def nothing_may_start(monkeypatch):
     def forbidden(*args, **kwargs):
         raise AssertionError("a dry run started an executor or opened the database")
 
-    monkeypatch.setattr(experiments_cli, "make_executor", forbidden)
-    monkeypatch.setattr(experiments_cli, "open_store", forbidden)
+    monkeypatch.setattr(experiment_cli, "make_executor", forbidden)
+    monkeypatch.setattr(experiment_cli, "open_store", forbidden)
 
 
 def test_dry_run_prints_an_estimate_and_writes_nothing(
@@ -73,14 +73,14 @@ def _no_executor(*args, **kwargs):
 @pytest.fixture(autouse=True)
 def no_executor_in_a_dry_run(monkeypatch):
     """While a dry run runs, starting an executor fails the test (the real runs may)."""
-    dry_run = experiments_cli._dry_run
+    dry_run = experiment_cli._dry_run
 
     def guarded(*args):
         with pytest.MonkeyPatch.context() as m:
-            m.setattr(experiments_cli, "make_executor", _no_executor)
+            m.setattr(experiment_cli, "make_executor", _no_executor)
             return dry_run(*args)
 
-    monkeypatch.setattr(experiments_cli, "_dry_run", guarded)
+    monkeypatch.setattr(experiment_cli, "_dry_run", guarded)
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -131,7 +131,7 @@ def test_dry_run_after_an_interrupted_run_subtracts_exactly_the_stored_trials(
             pass
 
     with monkeypatch.context() as m:
-        m.setattr(experiments_cli, "ProgressBar", CtrlC)
+        m.setattr(experiment_cli, "ProgressBar", CtrlC)
         args = ["experiment", str(toml), "--db", str(db), "--workers", "1"]
         assert main(args) == 130
     result = _dry_run(toml, db, capsys)

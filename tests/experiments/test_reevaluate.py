@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gaitopt.cli import experiment as experiment_cli
 from gaitopt.cli import main
 from gaitopt.experiments import archive, archive_rows, reevaluate, seeds
-from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine, RunPlan, registry_optimizer
 from gaitopt.experiments.executors import SerialExecutor
@@ -391,8 +391,8 @@ def test_the_command_leaves_out_unfinished_episodes_with_a_note(tmp_path, capsys
     db = tmp_path / "part.sqlite"
     assert gaitopt("experiment", str(toml), "--db", str(db), "--episodes", "1") == 0
     overrides = dict.fromkeys(("budget_trials", "top_k", "reevals", "seed"))
-    plans = experiments_cli._plans(
-        cfg.resolve(str(toml)), None, search_only=False, overrides={**overrides, "episodes": 2}
+    plans = experiment_cli.plans(
+        cfg.resolve(str(toml)), search_only=False, overrides={**overrides, "episodes": 2}
     )
     with open_store(db) as store, pytest.raises(Stop):  # episode 2 of r-pso begins
         Engine(store, StopAfter(5), [p for p in plans if p.run == "r-pso"]).run()

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from gaitopt.cli import experiment as experiment_cli
 from gaitopt.cli import main
-from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import status
 from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.progress import ProgressBar
@@ -76,7 +76,7 @@ def _interrupted(toml: Path, db: Path, monkeypatch, after: int = 40) -> list[str
 
     args = ["experiment", str(toml), "--db", str(db), "--workers", "1"]
     with monkeypatch.context() as m:
-        m.setattr(experiments_cli, "ProgressBar", CtrlC)
+        m.setattr(experiment_cli, "ProgressBar", CtrlC)
         assert main(args) == 130
     return args
 

@@ -118,9 +118,9 @@ def test_optimize_names_its_three_numbers_and_warns_below_the_start(
 
 
 def test_the_parameter_table_names_every_column():
-    from gaitopt.experiments.cli import _params_table
+    from gaitopt.experiments.tables import params_table
     from gaitopt.params import DEFAULTS
 
-    table = _params_table(DEFAULTS.as_dict(), ("psi",), DEFAULTS).splitlines()
+    table = params_table(DEFAULTS.as_dict(), ("psi",), DEFAULTS).splitlines()
     assert table[0].split() == ["parameter", "value", "unit", "start", "searched"]
     assert table[2].split()[-1] == "yes" and table[3].split()[-1] != "yes"

@@ -74,8 +74,8 @@ def test_video_settings_refuse_what_cannot_be_filmed():
 
 
 def test_walk_title_names_what_set_changed():
+    from gaitopt.cli.walk import walk_title
     from gaitopt.params import DEFAULTS, with_overrides
-    from gaitopt.report.cli import walk_title
 
     assert walk_title(DEFAULTS, TrialDefinition(), 0) == "gaitopt walk: hand-tuned gait, seed 0"
     changed = with_overrides(DEFAULTS, {"psi": 1.8})

@@ -8,6 +8,11 @@ Each TOML file under ``configs/`` is a *group* (its file stem: ``fig2``, ``fig3`
 
 Only data is read: no code runs, nothing is unpickled. Every field is checked,
 and a mistake raises :class:`ConfigError` naming the file and the field.
+
+This module is long because a configuration is one concept: its dataclasses, the
+reading and checking of each of its TOML fields (each a short function), and its
+identity, the stored form that names a run and is read back (and upgraded from
+older stores) by :func:`from_identity`.
 """
 
 from __future__ import annotations

@@ -13,33 +13,24 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 from gaitopt import limits
-from gaitopt.argtypes import EXIT_USAGE, fail, ranged
-from gaitopt.argtypes import seed as seed_type
-
-DEFAULT_DB = Path("runs") / "gaitopt.sqlite"
+from gaitopt.cli import options
+from gaitopt.cli.argtypes import fail, ranged
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register ``stress`` on the top-level ``gaitopt`` subparsers."""
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``stress`` to the ``gaitopt`` parser."""
     p = subparsers.add_parser(
         "stress",
         help="walk gaits over pushes, robot variants and floors: falls and speed per condition",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a gait: the hand-tuned one with these values (physical units)",
-    )
+    options.add_gait_values(p, of="a gait walked besides the hand-tuned one")
     p.add_argument(
         "--gaits",
         type=Path,
@@ -53,60 +44,25 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         metavar="NAME",
         help="a stored run: its optimiser's recommendation of each finished episode",
     )
-    p.add_argument(
-        "--episode",
-        type=ranged(limits.EPISODES),
-        metavar="N",
-        help="with --run: only episode N (from 1)",
-    )
+    options.add_episode(p, "the recommendation")
     p.add_argument(
         "--at",
         type=ranged(limits.TRIALS),
         metavar="N",
         help="with --run: the recommendation after N trials (default: the budget)",
     )
-    p.add_argument(
-        "--db",
-        type=Path,
-        default=DEFAULT_DB,
-        help=f"SQLite database of --run (default: {DEFAULT_DB})",
-    )
+    options.add_db(p, of=" of --run")
     p.add_argument(
         "--family",
         type=Path,
         metavar="FILE.toml",
         help="conditions of your own (default: the built-in ladder, docs/robustness.md)",
     )
-    p.add_argument(
-        "--seeds",
-        type=ranged(limits.SEEDS),
-        default=20,
-        help="walks per gait and condition (default 20)",
-    )
-    p.add_argument(
-        "--first-seed",
-        type=seed_type,
-        default=0,
-        help="seeds FIRST .. FIRST+SEEDS-1, the same for every gait (default 0)",
-    )
-    p.add_argument(
-        "--d-exp",
-        type=ranged(limits.D_EXP_M),
-        default=4.5,
-        help="distance of each walk in m (default 4.5, the fitness's)",
-    )
-    p.add_argument(
-        "--step-feedback",
-        action="store_true",
-        help="walk with the step adjustment on (a no-op for gaits without its gains)",
-    )
-    p.add_argument(
-        "--workers",
-        type=ranged(limits.WORKERS),
-        default=os.cpu_count() or 1,
-        help="processes (default: every core)",
-    )
-    p.add_argument("--json", action="store_true", help="print the cells as JSON on stdout")
+    options.add_seed_range(p, count=20, per="gait and condition", same="gait")
+    options.add_d_exp(p)
+    options.add_step_feedback(p)
+    options.add_workers(p)
+    options.add_json(p, "the cells")
     p.add_argument(
         "--out",
         type=Path,
@@ -125,7 +81,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="leave the hand-tuned gait out (it is the speed reference otherwise)",
     )
     p.set_defaults(func=stress_command)
-    return p
 
 
 def stress_command(args: argparse.Namespace) -> int:
@@ -234,6 +189,3 @@ def _progress(total: int, terminal: bool) -> Callable[[int, int], None]:
             print(f"stress: {done}/{total} walks", file=sys.stderr, flush=True)
 
     return show
-
-
-__all__ = ["EXIT_USAGE", "add_parser"]

@@ -9,9 +9,11 @@ the range.
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
 from collections.abc import Callable
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from gaitopt import limits
 
@@ -21,7 +23,7 @@ EXIT_USAGE = 2
 
 class UsageError(Exception):
     """Bad input from the user: raised where the input is checked, printed by
-    ``gaitopt.cli.main`` as one line, exit code :data:`EXIT_USAGE`."""
+    :func:`gaitopt.cli.main` as one line, exit code :data:`EXIT_USAGE`."""
 
 
 def fail(message: str, prog: str = "gaitopt") -> int:
@@ -90,3 +92,35 @@ seed = ranged(limits.SEED)
 
 physics_steps_per_tick = ranged(limits.PHYSICS_STEPS_PER_TICK)
 """``--physics-steps-per-tick``: MuJoCo steps per 83 Hz control tick (3: 4.016 ms)."""
+
+
+def size(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` (``640x360``) -> ``(width, height)`` in pixels."""
+    width, sep, height = text.lower().partition("x")
+    try:
+        if not sep:
+            raise ValueError
+        return int(width), int(height)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT, e.g. 640x360, got {text!r}"
+        ) from None
+
+
+def setting(text: str) -> tuple[str, Any]:
+    """``NAME=VALUE`` of an optimiser setting: the value as JSON where it parses
+    (``0.2``, ``true``, ``[1, 2]``), else as a bare string (``eta_unit=box``); never
+    NaN or infinite."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    try:
+        value = json.loads(raw)
+    except json.JSONDecodeError:
+        try:
+            value = float(raw)  # nan, inf, ...
+        except ValueError:
+            value = raw  # a bare string such as eta_unit=box
+    if isinstance(value, float) and not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{key} must be finite, got {raw}")
+    return key, value

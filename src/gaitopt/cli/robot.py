@@ -1,9 +1,10 @@
 """``gaitopt robot ...``: the operator's commands and program mode.
 
-Argument parsing and printing only. Every refusal (bad values, a record that does not
-answer the pending request, a malformed track, an unknown run) is one line on stderr
-and exit code 2, and leaves the database as it was: values are checked before the
-database is opened, and the run's own checks before anything is written.
+Argument parsing and printing only; the run itself is :mod:`gaitopt.lab`. Every
+refusal (bad values, a record that does not answer the pending request, a malformed
+track, an unknown run) is one line on stderr and exit code 2, and leaves the
+database as it was: values are checked before the database is opened, and the
+run's own checks before anything is written.
 """
 
 from __future__ import annotations
@@ -19,10 +20,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from gaitopt import limits
-from gaitopt.argtypes import fail, ranged
-from gaitopt.argtypes import seed as seed_type
+from gaitopt.cli import options
+from gaitopt.cli.argtypes import fail, ranged
+from gaitopt.cli.options import DEFAULT_DB
 from gaitopt.experiments import config as cfg
-from gaitopt.experiments.cli import DEFAULT_DB
 from gaitopt.experiments.engine import ReplayError
 from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.records import TrialRecord
@@ -107,9 +108,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     def add(name: str, help_text: str) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.add_argument("name", metavar="NAME", help="the run's name")
-        p.add_argument(
-            "--db", type=Path, default=DEFAULT_DB, help=f"SQLite database (default: {DEFAULT_DB})"
-        )
+        options.add_db(p)
         return p
 
     p = add("start", "begin a run (again with the same settings: nothing happens)")
@@ -119,13 +118,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="configuration name or TOML file (default: real: the starred parameters, "
         "d_exp = 3 m, PGRL 2 from the hand-tuned gait)",
     )
-    p.add_argument(
-        "--trials", type=ranged(limits.TRIALS), default=None, help="budget (default: 1000)"
-    )
-    p.add_argument(
-        "--d-exp", type=ranged(limits.D_EXP_M), default=None, help="d_exp (default: 3 m)"
-    )
-    p.add_argument("--seed", type=seed_type, default=None, help="seed of the optimiser")
+    options.add_trials(p, "budget (default: 1000)")
+    options.add_d_exp(p, None, note="3 m")
+    options.add_seed(p, "seed of the optimiser", default=None)
     p.add_argument(
         "--heading-deg",
         type=ranged(limits.HEADING_DEG),
@@ -142,7 +137,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="request file (default: next to --db, NAME.next.json)",
     )
-    p.add_argument("--json", action="store_true", help="print the request file's JSON")
+    options.add_json(p, "the request file")
     p.set_defaults(func=next_command)
 
     p = add("record", "store the pending trial's result")
@@ -192,7 +187,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--plot", type=Path, default=None, help="PNG to write (default: next to --db, NAME.png)"
     )
     p.add_argument("--no-plot", action="store_true", help="write no plot")
-    p.add_argument("--json", action="store_true", help="print the progress as JSON")
+    options.add_json(p, "the progress")
     p.set_defaults(func=status_command)
 
     p = add("run", "program mode: a driver runs the trials, unattended")
