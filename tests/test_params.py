@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import pytest
@@ -90,3 +91,21 @@ def test_set_edits_for_parameter_selection():
     assert "t_trans" not in P1.without("t_trans").names
     with pytest.raises(KeyError):
         P1.without("a_arms")
+
+
+def test_set_values_are_read_by_name_and_each_mistake_is_named():
+    from gaitopt.params import parse_assignments
+
+    assert parse_assignments(["psi=1.8", "K^r=0.1"]) == {"psi": 1.8, "k_r": 0.1}
+    assert parse_assignments([]) == {}
+    for items, message in [
+        (["psi"], "expects NAME=VALUE"),
+        (["=1"], "expects NAME=VALUE"),
+        (["nope=1"], "unknown parameter 'nope'"),
+        (["psi=fast"], "'fast' is not a number"),
+        (["psi=nan"], "finite"),
+        (["psi=9"], "outside its range"),
+        (["psi=1.8", "PSI=2.0"], "psi given twice (1.8 and 2)"),
+    ]:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            parse_assignments(items)

@@ -1,7 +1,8 @@
 """gaitopt: stochastic optimisation of bipedal walking (Faber and Behnke).
 
-The package is layered; data flows one way, from the command line (``cli``) down:
-the store and the protocol (:mod:`gaitopt.experiments`, with :mod:`gaitopt.lab`,
+The package is layered; data flows one way, from the command line
+(:mod:`gaitopt.cli`, the only package that parses arguments) down: the store and
+the protocol (:mod:`gaitopt.experiments`, with :mod:`gaitopt.lab`,
 :mod:`gaitopt.bench` and :mod:`gaitopt.report` on top of it) drive the optimisers
 (:mod:`gaitopt.optim`, independent of the robot) on trials of the simulated robot
 (:mod:`gaitopt.sim`), which walks with the gait engine (:mod:`gaitopt.gait`, pure

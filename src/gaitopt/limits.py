@@ -1,6 +1,6 @@
 """The physically sensible range of every number a user gives, in one place.
 
-The command line (``gaitopt.argtypes``) and the TOML files
+The command line (``gaitopt.cli.argtypes``) and the TOML files
 (``gaitopt.experiments.config``) check against the same ranges, and the message
 names the range, so a typing error (``--time 1e300``, ``d_exp_m = nan``) is one
 line before anything runs. The bounds keep any single command from running for

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -305,6 +305,34 @@ def check_value(param: Parameter, value: float) -> None:
             f"{param.name} = {value:g} is outside its range "
             f"[{param.low:g}, {param.high:g}] {param.unit}"
         )
+
+
+def parse_assignments(items: Sequence[str]) -> dict[str, float]:
+    """``--set`` values, ``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``
+    (names as in ``gaitopt params``, the paper's spellings too), each checked against
+    its range. Raises ValueError naming the item: not NAME=VALUE, an unknown name, not
+    a number, out of range, a parameter given twice."""
+    values: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--set expects NAME=VALUE, got {item!r}")
+        try:
+            param = lookup(name)
+        except KeyError as err:
+            raise ValueError(err.args[0]) from None
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"--set {param.name}: {text!r} is not a number") from None
+        check_value(param, value)
+        if param.name in values:
+            raise ValueError(
+                f"--set {param.name} given twice ({values[param.name]:g} and {value:g}); "
+                "give each parameter once"
+            )
+        values[param.name] = value
+    return values
 
 
 _TABLE_I_NAMES = tuple(p.name for p in TABLE_I)

@@ -273,33 +273,14 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
 
 
 def parse_assignments(items: Sequence[str]) -> dict[str, float]:
-    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``, each checked."""
-    from gaitopt.params import check_value, lookup
+    """``--set`` values by parameter name (:func:`gaitopt.params.parse_assignments`);
+    a bad one is a :class:`UsageError`."""
+    from gaitopt.params import parse_assignments as parsed
 
-    values: dict[str, float] = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        if not sep or not name.strip():
-            raise UsageError(f"--set expects NAME=VALUE, got {item!r}")
-        try:
-            param = lookup(name)
-        except KeyError as err:
-            raise UsageError(err.args[0]) from None
-        try:
-            value = float(text)
-        except ValueError:
-            raise UsageError(f"--set {param.name}: {text!r} is not a number") from None
-        try:
-            check_value(param, value)
-        except ValueError as err:
-            raise UsageError(str(err)) from None
-        if param.name in values:
-            raise UsageError(
-                f"--set {param.name} given twice ({values[param.name]:g} and {value:g}); "
-                "give each parameter once"
-            )
-        values[param.name] = value
-    return values
+    try:
+        return parsed(items)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
 
 
 def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:

@@ -8,8 +8,8 @@ Public API::
 
 Modules: ``base`` (protocol, run loop), ``pgrl``, ``pso``, ``random_search``,
 ``race_cma`` (gaitopt's own) with ``fall_model``,
-``peers`` (optional extra ``[peers]``), ``problems``, ``registry``, ``evaluate``,
-``cli`` (the ``gaitopt optimize`` subcommand).
+``peers`` (optional extra ``[peers]``), ``problems``, ``registry``, ``evaluate``
+(one run on a synthetic problem, as ``gaitopt optimize --problem`` runs it).
 """
 
 from gaitopt.optim.base import (

@@ -25,25 +25,12 @@ class GaitSourceError(ValueError):
 
 
 def parse_assignments(items: Sequence[str]) -> dict[str, float]:
-    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}`` (names as in
-    ``gaitopt params``, the paper's spellings too); a name given twice is refused."""
-    values: dict[str, float] = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        if not sep or not name.strip():
-            raise GaitSourceError(f"--set expects NAME=VALUE, got {item!r}")
-        try:
-            param = gait_params.lookup(name)
-            value = float(text)
-            gait_params.check_value(param, value)
-        except KeyError as err:
-            raise GaitSourceError(err.args[0]) from None
-        except ValueError as err:
-            raise GaitSourceError(f"--set {name}: {err}") from None
-        if param.name in values:
-            raise GaitSourceError(f"--set {param.name} given twice")
-        values[param.name] = value
-    return values
+    """``--set`` values by parameter name (:func:`gaitopt.params.parse_assignments`);
+    a bad one is a :class:`GaitSourceError`."""
+    try:
+        return gait_params.parse_assignments(items)
+    except ValueError as err:
+        raise GaitSourceError(str(err)) from None
 
 
 def hand_tuned(assignments: Mapping[str, float] | None = None) -> Gait:
