@@ -40,7 +40,7 @@ from gaitopt.cli import (
     stress,
     walk,
 )
-from gaitopt.cli.argtypes import EXIT_USAGE, OneLineParser, UsageError
+from gaitopt.cli.argtypes import EXIT_INTERRUPTED, EXIT_USAGE, OneLineParser, UsageError
 
 EXIT_OK = 0
 
@@ -105,7 +105,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("gaitopt: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         # `gaitopt status --json | head`: the reader left. Stored results are
         # committed as they come; send the rest of the output nowhere, and exit as a

@@ -20,6 +20,9 @@ from gaitopt import limits
 EXIT_USAGE = 2
 """Exit code for bad input."""
 
+EXIT_INTERRUPTED = 130
+"""Exit code after Ctrl-C (128 + SIGINT, as the shell reports it)."""
+
 
 class UsageError(Exception):
     """Bad input from the user: raised where the input is checked, printed by

@@ -14,7 +14,7 @@ import sqlite3
 import sys
 from collections.abc import Callable
 
-from gaitopt.cli.argtypes import fail
+from gaitopt.cli.argtypes import EXIT_INTERRUPTED, fail
 from gaitopt.experiments import archive, reevaluate
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import ReplayError, TrialError
@@ -24,7 +24,6 @@ from gaitopt.experiments.store import StoreError
 from gaitopt.outputs import OutputError
 
 EXIT_TRIAL_FAILED = 1
-EXIT_INTERRUPTED = 130
 
 EXPECTED = (
     cfg.ConfigError,

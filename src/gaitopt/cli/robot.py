@@ -21,7 +21,7 @@ from pathlib import Path
 
 from gaitopt import limits
 from gaitopt.cli import options
-from gaitopt.cli.argtypes import fail, ranged
+from gaitopt.cli.argtypes import EXIT_INTERRUPTED, fail, ranged
 from gaitopt.cli.options import DEFAULT_DB
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import ReplayError
@@ -48,7 +48,6 @@ from gaitopt.terminal import counted
 
 DEFAULT_CONFIG = "real"
 EXIT_DRIVER_FAILED = 1
-EXIT_INTERRUPTED = 130
 
 _EXPECTED = (
     cfg.ConfigError,
@@ -145,24 +144,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--time", default=None, metavar="S", help="duration of the trial (s)")
     p.add_argument("--track", type=Path, default=None, help="tracker CSV: t, x, y rows (s, m)")
     p.add_argument("--fell", action="store_true", help="the robot fell before d_exp")
-    p.add_argument(
-        "--trial",
-        type=ranged(limits.TRIALS),
-        default=None,
-        help="refuse unless this trial is pending",
-    )
-    _answered_file_option(p)
+    _answer_options(p)
     p.set_defaults(func=record_command)
 
     p = add("discard", "drop the pending trial (not the gait's fault); it is asked again")
     p.add_argument("--why", required=True, help="the reason, kept in the log")
-    p.add_argument(
-        "--trial",
-        type=ranged(limits.TRIALS),
-        default=None,
-        help="refuse unless this trial is pending",
-    )
-    _answered_file_option(p)
+    _answer_options(p)
     p.set_defaults(func=discard_command)
 
     p = add(
@@ -220,6 +207,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "$GAITOPT_FIELD_TOKEN); needed for a --host other than the loopback",
     )
     p.set_defaults(func=serve_command)
+
+
+def _answer_options(p: argparse.ArgumentParser) -> None:
+    """``--trial N`` and ``--out FILE`` of the commands that answer the pending trial."""
+    p.add_argument(
+        "--trial",
+        type=ranged(limits.TRIALS),
+        default=None,
+        help="refuse unless this trial is pending",
+    )
+    _answered_file_option(p)
 
 
 def _answered_file_option(p: argparse.ArgumentParser) -> None:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from gaitopt import limits
 from gaitopt.cli import options
-from gaitopt.cli.argtypes import fail, ranged
+from gaitopt.cli.argtypes import EXIT_INTERRUPTED, fail, ranged
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -127,7 +127,7 @@ def stress_command(args: argparse.Namespace) -> int:
             cells = stress(gaits, family, seeds, base=base, progress=progress)
     except KeyboardInterrupt:
         print("\ngaitopt: interrupted; nothing was written", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     if args.plot is not None:
         from gaitopt.report.stress_plot import draw
 
