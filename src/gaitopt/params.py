@@ -290,9 +290,11 @@ class GaitParams:
     def replace(self, **changes: float) -> GaitParams:
         return dataclasses.replace(self, **changes)
 
-    def validate(self) -> None:
-        """Raise ``ValueError`` if any value is NaN, infinite or out of its range."""
-        for p in PARAMETERS:
+    def validate(self, parameters: tuple[Parameter, ...] | None = None) -> None:
+        """Raise ``ValueError`` if any value is NaN, infinite or out of its range
+        (``parameters``: the ranges, a robot's :func:`scaled_parameters`; default
+        Table I's)."""
+        for p in parameters or PARAMETERS:
             check_value(p, getattr(self, p.name))
 
 
@@ -314,11 +316,109 @@ DEFAULTS = GaitParams(**{p.name: p.default for p in PARAMETERS})
 """The hand-tuned gait."""
 
 
-def with_overrides(base: GaitParams, overrides: Mapping[str, float]) -> GaitParams:
-    """``base`` with some values replaced by name, each checked against its range."""
+REFERENCE_LEG_LENGTH_M = 0.26
+"""Jupp's leg (hip axes to ankle axes), the robot Table I's ranges are for."""
+REFERENCE_HIP_HALF_WIDTH_M = 0.045
+"""Half the distance between Jupp's hips."""
+
+TIME_EXPONENTS: dict[str, int] = {
+    "psi": -1,
+    "k_r": 1,
+    "k_p": 1,
+    "t_trans": 1,
+    "k_step_p": 1,
+    "k_step_r": 1,
+}
+"""The parameters whose unit holds time, and its power: their ranges and defaults
+scale with the robot's time scale (``psi`` inversely)."""
+
+LATERAL_PARAMETERS = ("a_shift", "lambda_legspread")
+"""The leg roll angles that carry the weight over a foot: they scale with the hips'
+width over the leg's length."""
+
+
+@dataclass(frozen=True)
+class GaitScale:
+    """How a robot's gait ranges differ from Jupp's (Table I's).
+
+    Attributes:
+        time: ``sqrt(leg_length / 0.26 m)``: a pendulum of the robot's leg swings this
+            many times slower than Jupp's (equal Froude number), so the step frequency
+            is divided by it and the gains and times in seconds multiplied.
+        lateral: ``(hip_half_width / leg_length) / (0.045 m / 0.26 m)``: the leg roll
+            that moves the trunk over a foot, relative to Jupp's.
+    """
+
+    time: float = 1.0
+    lateral: float = 1.0
+
+    @property
+    def is_reference(self) -> bool:
+        return self.time == 1.0 and self.lateral == 1.0
+
+
+def scale_for(leg_length_m: float, hip_half_width_m: float) -> GaitScale:
+    """The scale of a robot with legs ``leg_length_m`` long and hips
+    ``2 * hip_half_width_m`` apart (Jupp: exactly 1, 1)."""
+    if leg_length_m == REFERENCE_LEG_LENGTH_M and hip_half_width_m == REFERENCE_HIP_HALF_WIDTH_M:
+        return GaitScale()
+    time = math.sqrt(leg_length_m / REFERENCE_LEG_LENGTH_M)
+    lateral = (hip_half_width_m / leg_length_m) / (
+        REFERENCE_HIP_HALF_WIDTH_M / REFERENCE_LEG_LENGTH_M
+    )
+    return GaitScale(round(time, 6), round(lateral, 6))
+
+
+def _scaled(p: Parameter, scale: GaitScale) -> Parameter:
+    factor = 1.0
+    if p.name in TIME_EXPONENTS:
+        factor = scale.time ** TIME_EXPONENTS[p.name]
+    elif p.name in LATERAL_PARAMETERS:
+        factor = scale.lateral
+    if factor == 1.0:
+        return p
+    return dataclasses.replace(
+        p, low=p.low * factor, high=p.high * factor, default=p.default * factor
+    )
+
+
+_SCALED: dict[GaitScale, tuple[Parameter, ...]] = {}
+
+
+def scaled_parameters(scale: GaitScale | None = None) -> tuple[Parameter, ...]:
+    """Every parameter with its range and default for a robot of ``scale`` (None or
+    Jupp's: :data:`PARAMETERS` itself). Only those of :data:`TIME_EXPONENTS` and
+    :data:`LATERAL_PARAMETERS` change; angles and fractions are the same on any robot."""
+    if scale is None or scale.is_reference:
+        return PARAMETERS
+    table = _SCALED.get(scale)
+    if table is None:
+        table = _SCALED[scale] = tuple(_scaled(p, scale) for p in PARAMETERS)
+    return table
+
+
+def _scaled_by_name(scale: GaitScale) -> dict[str, Parameter]:
+    return {p.name: p for p in scaled_parameters(scale)}
+
+
+def scaled_defaults(scale: GaitScale | None = None) -> GaitParams:
+    """The hand-tuned gait scaled to a robot (:data:`DEFAULTS` for Jupp)."""
+    if scale is None or scale.is_reference:
+        return DEFAULTS
+    return GaitParams(**{p.name: p.default for p in scaled_parameters(scale)})
+
+
+def with_overrides(
+    base: GaitParams,
+    overrides: Mapping[str, float],
+    parameters: tuple[Parameter, ...] | None = None,
+) -> GaitParams:
+    """``base`` with some values replaced by name, each checked against its range
+    (in ``parameters``, a robot's :func:`scaled_parameters`; default Table I's)."""
+    table = {p.name: p for p in parameters or PARAMETERS}
     changes: dict[str, float] = {}
     for name, value in overrides.items():
-        param = lookup(name)
+        param = table[lookup(name).name]
         check_value(param, float(value))
         changes[param.name] = float(value)
     return base.replace(**changes)
@@ -333,6 +433,8 @@ class ParameterSet:
 
     name: str
     names: tuple[str, ...]
+    scale: GaitScale | None = None
+    """The robot's scale of the ranges (None: Table I's, Jupp's)."""
 
     def __post_init__(self) -> None:
         for n in self.names:
@@ -347,7 +449,8 @@ class ParameterSet:
 
     @property
     def parameters(self) -> tuple[Parameter, ...]:
-        return tuple(PARAMETER_BY_NAME[n] for n in self.names)
+        table = PARAMETER_BY_NAME if self.scale is None else _scaled_by_name(self.scale)
+        return tuple(table[n] for n in self.names)
 
     def to_physical(self, x: Iterable[float], base: GaitParams = DEFAULTS) -> GaitParams:
         """Unit vector, shape (n_dims,), in [0, 1] -> full physical parameters.
@@ -372,13 +475,15 @@ class ParameterSet:
         return np.array([p.to_unit(getattr(params, p.name)) for p in self.parameters])
 
     def with_added(self, name: str) -> ParameterSet:
-        return ParameterSet(f"{self.name}+{name}", (*self.names, lookup(name).name))
+        return ParameterSet(f"{self.name}+{name}", (*self.names, lookup(name).name), self.scale)
 
     def without(self, name: str) -> ParameterSet:
         removed = lookup(name).name
         if removed not in self.names:
             raise KeyError(f"{removed!r} is not in set {self.name!r}")
-        return ParameterSet(f"{self.name}-{removed}", tuple(n for n in self.names if n != removed))
+        return ParameterSet(
+            f"{self.name}-{removed}", tuple(n for n in self.names if n != removed), self.scale
+        )
 
 
 P1 = ParameterSet(

@@ -58,7 +58,7 @@ class Family:
                 changes[name] = (min(pair), max(pair))
             else:
                 changes[field] = value
-        robot = RobotChoice(base_robot.name, tuple(sorted(overrides.items())))
+        robot = replace(base_robot, overrides=tuple(sorted(overrides.items())))
         return robot, replace(base_world, **changes)
 
 

@@ -1,4 +1,5 @@
-"""Which robot a trial walks: a robot of the registry and overrides of its numbers."""
+"""Which robot a trial walks: a robot of the registry and overrides of its numbers,
+or a team's own robot from its description file."""
 
 from __future__ import annotations
 
@@ -6,42 +7,83 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from gaitopt.robots import DEFAULT_ROBOT, describe
+from gaitopt.robots import DEFAULT_ROBOT, describe, describe_file, own
 from gaitopt.robots.description import RobotDescription
 
 
 @dataclass(frozen=True)
 class RobotChoice:
-    """A robot by name, with some of its numbers changed.
+    """A robot by name, with some of its numbers changed; or a description file.
 
     Attributes:
-        name: a robot of ``gaitopt.robots.ROBOTS``.
+        name: a robot of ``gaitopt.robots.ROBOTS``, or a file robot's own name.
         overrides: ``(field, value)`` pairs sorted by field, in the description's
             units (``trunk_payload_kg``, ``leg_servo.stall_torque_nm``).
+        file: a team's robot description (TOML beside its MJCF; ``gaitopt.robots.own``),
+            as the user gave its path; empty for a robot of the registry.
+        sha256: the digest of that file and its model: an edited file is another
+            robot, and a stored run's robot must still be its file's.
     """
 
     name: str = DEFAULT_ROBOT
     overrides: tuple[tuple[str, float], ...] = ()
+    file: str = ""
+    sha256: str = ""
 
     def description(self) -> RobotDescription:
-        """The described robot. Raises ValueError for a bad name or override."""
+        """The described robot. Raises ValueError for a bad name, override or file."""
+        if self.file:
+            if self.overrides:
+                raise ValueError(f"robot file {self.file}: overrides are for the built-in robots")
+            return describe_file(self.file, self.sha256)
         return describe(self.name, self.overrides)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "overrides": [list(p) for p in self.overrides]}
+        out: dict[str, Any] = {"name": self.name, "overrides": [list(p) for p in self.overrides]}
+        if self.file:
+            out.update(file=self.file, sha256=self.sha256)
+        return out
 
 
 NOMINAL = RobotChoice()
 """Jupp as built: the robot of the paper's study."""
 
 
+def robot_from_file(path: str) -> RobotChoice:
+    """The choice of the description file ``path`` as it is now (its name and digest).
+
+    Raises:
+        ValueError: the file is no robot description (one line, names what to fix).
+    """
+    robot = own.read(path)
+    choice = RobotChoice(robot.name, (), str(path), robot.digest)
+    choice.description()
+    return choice
+
+
 def robot_from_dict(values: Mapping[str, Any]) -> RobotChoice:
-    """A choice from ``{"name": ..., FIELD: value, ...}`` (a TOML table) or from its
-    stored form ``{"name": ..., "overrides": [[field, value], ...]}``; checked.
+    """A choice from ``{"name": ..., FIELD: value, ...}`` (a TOML table), from
+    ``{"file": PATH}`` (a team's description file), or from its stored form
+    ``{"name": ..., "overrides": [[field, value], ...]}`` (with ``file`` and ``sha256``
+    for a file robot); checked.
 
     Raises:
         ValueError: an unknown robot or field, or a value that makes no robot.
     """
+    if "file" in values:
+        path = values["file"]
+        if not isinstance(path, str) or not path:
+            raise ValueError(f"file must be a path, got {path!r}")
+        if "sha256" in values:  # a stored run's: its file must still be that robot
+            extra = set(values) - {"name", "overrides", "file", "sha256"}
+            if extra or values.get("overrides"):
+                raise ValueError("a stored file robot has no overrides")
+            choice = RobotChoice(str(values.get("name", "")), (), path, str(values["sha256"]))
+            choice.description()
+            return choice
+        if set(values) - {"file"}:
+            raise ValueError("a robot file takes no other keys (its numbers are in the file)")
+        return robot_from_file(path)
     name = values.get("name", DEFAULT_ROBOT)
     if not isinstance(name, str):
         raise ValueError(f"name must be a string, got {name!r}")

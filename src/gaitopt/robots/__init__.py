@@ -3,7 +3,9 @@
 A configuration names its robot (``jupp``) and may override numbers of its
 description (a payload on the trunk, weaker servos, more gear play): :func:`describe`
 turns that choice into a :class:`~gaitopt.robots.description.RobotDescription`.
-Nothing here imports MuJoCo.
+A team's own robot is a description file beside its model (:mod:`.own`), which
+:func:`describe_file` makes walkable (:mod:`.own_model`, the only module here that
+imports MuJoCo).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from gaitopt.robots import jupp
+from gaitopt.robots import jupp, own, own_model
 from gaitopt.robots.description import RobotDescription
 
 Overrides = tuple[tuple[str, float], ...]
@@ -52,4 +54,51 @@ def describe(name: str = DEFAULT_ROBOT, overrides: Overrides = ()) -> RobotDescr
     return entry.build(tuple(overrides))
 
 
-__all__ = ["DEFAULT_ROBOT", "ROBOTS", "RobotDescription", "describe"]
+_BUILT: dict[str, own_model.BuiltRobot] = {}
+
+
+def build_file(path: str, sha256: str = "") -> own_model.BuiltRobot:
+    """The walkable model of the description file ``path`` (built once per content).
+
+    Raises:
+        RobotFileError: a bad description or model, or (``sha256`` given) a file whose
+            content is no longer that digest's.
+    """
+    robot = own.read(path)
+    if sha256 and robot.digest != sha256:
+        raise own.RobotFileError(
+            f"{path}: the robot description or its model changed since this run was "
+            f"stored (digest {robot.digest[:12]}, the run's {sha256[:12]})"
+        )
+    built = _BUILT.get(robot.digest)
+    if built is None:
+        built = _BUILT[robot.digest] = own_model.build(robot)
+    return built
+
+
+def describe_file(path: str, sha256: str = "") -> RobotDescription:
+    """The team's robot of the description file ``path`` (:func:`build_file`)."""
+    built = build_file(path, sha256)
+    return RobotDescription(
+        name=built.file.name,
+        mjcf=lambda steps_per_tick: own_model.xml_for(built, steps_per_tick),
+        actuator_names=built.actuator_names,
+        gyro_sensor=own_model.GYRO,
+        fsr_sensors={side: own_model.fsr_names(side) for side in own.SIDES},
+        trunk_body=built.trunk_body,
+        pelvis_body=built.root_body,
+        root_joint=built.root_joint,
+        floor_geom=own_model.FLOOR,
+        sole_geoms={side: built.legs[side].sole_geom for side in own.SIDES},
+        sole_sites={side: own_model.sole_site(side) for side in own.SIDES},
+        gyro_range_radps=built.file.gyro_range_radps,
+        control_rate_hz=own_model.CONTROL_RATE_HZ,
+        leg_length_m=built.leg_length_m,
+        mass_kg=built.mass_kg,
+        key=(("sha256", built.file.digest),),
+        hip_half_width_m=built.hip_half_width_m,
+        servo_map=built.servo_map,
+    )
+
+
+__all__ = ["DEFAULT_ROBOT", "ROBOTS", "RobotDescription", "build_file", "describe", "describe_file"]

@@ -13,6 +13,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from gaitopt.params import GaitScale, Parameter, scale_for, scaled_parameters
+
 SIDES = ("left", "right")
 
 
@@ -24,8 +26,8 @@ class RobotDescription:
         name: the robot's name, as a configuration chooses it (``jupp``).
         mjcf: ``mjcf(steps_per_tick) -> str``, the model's MJCF text with the
             physics timestep of that many steps per control tick.
-        actuator_names: the servos in the order of the gait engine's targets; each
-            actuator drives the joint of the same name.
+        actuator_names: the servos in the model's order (Jupp's: the gait engine's
+            targets, each driving the joint of the same name).
         gyro_sensor: the trunk gyro (3 axes, rad/s).
         fsr_sensors: per side (``left``, ``right``) the heel force sensors whose
             readings are summed (N).
@@ -39,6 +41,14 @@ class RobotDescription:
         control_rate_hz: the rate at which the gait engine sends targets.
         leg_length_m: hip axes to ankle axes, leg straight.
         mass_kg: the whole robot.
+        hip_half_width_m: half the distance between the two hips' pitch axes (the
+            lateral scale of the gait's parameters, :func:`gaitopt.params.scale_for`).
+        servo_map: None when the actuators are the gait engine's targets in order
+            (Jupp); else per actuator ``(target, sign, offset_rad)``: the index of the
+            engine's target it follows (-1: none, it holds ``offset_rad``), and the
+            joint angle ``sign * target + offset_rad`` it is sent.
+        key: the choice it was built from (the robot's overrides, or its file's
+            digest): what tells two descriptions apart.
     """
 
     name: str
@@ -56,8 +66,17 @@ class RobotDescription:
     control_rate_hz: float
     leg_length_m: float
     mass_kg: float
-    key: tuple[tuple[str, float], ...] = ()
-    """The choice it was built from (name's overrides): what tells two descriptions apart."""
+    key: tuple[tuple[str, float | str], ...] = ()
+    hip_half_width_m: float = 0.045
+    servo_map: tuple[tuple[int, float, float], ...] | None = None
+
+    def gait_scale(self) -> GaitScale:
+        """How this robot's gait ranges differ from Jupp's (:func:`gaitopt.params.scale_for`)."""
+        return scale_for(self.leg_length_m, self.hip_half_width_m)
+
+    def parameters(self) -> tuple[Parameter, ...]:
+        """The gait parameters with their ranges and defaults scaled to this robot."""
+        return scaled_parameters(self.gait_scale())
 
     def physics_timestep_s(self, steps_per_tick: int) -> float:
         """The timestep (s) of ``steps_per_tick`` physics steps per control tick.

@@ -506,6 +506,7 @@ def description(
         leg_length_m=spec.leg_length_m,
         mass_kg=spec.total_mass_kg,
         key=key,
+        hip_half_width_m=spec.hip_offset_y_m,
     )
 
 

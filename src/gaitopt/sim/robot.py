@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -30,6 +30,29 @@ class SensorAddresses:
     fsr_right: tuple[int, int]
 
 
+def _identity(targets: list[float]) -> list[float]:
+    return targets
+
+
+def _servo_targets(
+    servo_map: tuple[tuple[int, float, float], ...] | None,
+) -> Callable[[list[float]], list[float]]:
+    """The function from the gait engine's targets to the servos' (one per actuator).
+
+    The identity for a robot whose actuators are the engine's targets in order (Jupp:
+    the control loop pays one call); else ``sign * target + offset`` per actuator, and
+    the offset alone for an actuator that follows no target.
+    """
+    if servo_map is None:
+        return _identity
+    entries = tuple((int(i), float(s), float(o)) for i, s, o in servo_map)
+
+    def mapped(targets: list[float]) -> list[float]:
+        return [o if i < 0 else s * targets[i] + o for i, s, o in entries]
+
+    return mapped
+
+
 class SimRobot:
     """One robot's model and state, reusable across trials (see :meth:`reset`).
 
@@ -39,7 +62,9 @@ class SimRobot:
     Attributes:
         description: the robot (default: Jupp as built).
         model, data: the MuJoCo model and data.
-        actuator_names: the servos, in the order of the gait engine's targets.
+        actuator_names: the servos, in the model's order.
+        servo_targets: the engine's targets (``TARGET_ROLES`` order) -> the servos'
+            (actuator order, joint angles of the model); the identity for Jupp.
     """
 
     def __init__(
@@ -56,7 +81,7 @@ class SimRobot:
         for i, name in enumerate(self.actuator_names):
             if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name) != i:
                 raise RuntimeError(f"actuator {name!r} is not at index {i} in the model")
-        self.joint_qpos = np.array([m.joint(n).qposadr[0] for n in self.actuator_names])
+        self.joint_qpos = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
         self.sensors = SensorAddresses(
             gyro=self._sensor_slice(robot.gyro_sensor),
             fsr_left=tuple(m.sensor(n).adr[0] for n in robot.fsr_sensors["left"]),
@@ -94,6 +119,8 @@ class SimRobot:
         self._gyro_x = int(self.sensors.gyro.start)
         self._fsr_left = tuple(int(i) for i in self.sensors.fsr_left)
         self._fsr_right = tuple(int(i) for i in self.sensors.fsr_right)
+        self.servo_targets = _servo_targets(robot.servo_map)
+        self.parameters = robot.parameters()  # the gait's ranges on this robot
         self.steps_per_tick = steps_per_tick
         self.set_steps_per_tick(steps_per_tick)
 

@@ -165,13 +165,13 @@ def simulate_walk(
     objective scores it: :meth:`TrialDefinition.score`). Arguments as :func:`run_trial`."""
     wall_start = time.perf_counter()
     try:
-        params.validate()
-    except ValueError as err:
-        return _failed(seed, "invalid", str(err))
-    try:
         robot = robot or shared_robot(settings.robot)
         robot.set_steps_per_tick(settings.physics_steps_per_tick)
     except (TypeError, ValueError) as err:
+        return _failed(seed, "invalid", str(err))
+    try:
+        params.validate(robot.parameters)
+    except ValueError as err:
         return _failed(seed, "invalid", str(err))
     rng = np.random.default_rng(seed)
     world = settings.world
@@ -196,7 +196,7 @@ def simulate_walk(
     dist.apply_to_model(robot, draw)
     try:
         first = engine.tick(Sensors(), 0.0)
-        robot.reset(first)
+        robot.reset(robot.servo_targets(first))
         # Everything the loop needs, looked up once, and plain Python floats in the
         # loop (no numpy calls where a list will do): a tick's physics is about
         # 100 us, and its Python must stay within a tenth of that (docs/BENCHMARKS.md).
@@ -219,12 +219,13 @@ def simulate_walk(
         t = 0.0
         ticks = 0
         targets = first
+        servo_targets = robot.servo_targets
         for tick in range(n_ticks):
             force = pushes.get(tick)
             if force is not push:  # xfrc_applied keeps its value between ticks
                 xfrc[:3] = 0.0 if force is None else force
                 push = force
-            robot.step(list(map(add, targets, offsets)))  # the servos' calibration errors
+            robot.step(list(map(add, servo_targets(targets), offsets)))  # calibration errors
             ticks = tick + 1
             t = ticks * dt
             if robot.is_unstable():
