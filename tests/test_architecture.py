@@ -151,6 +151,7 @@ LAYERS = (
         (
             "cli",
             "walk_options",
+            "own_robot_cli",
             "argtypes",
             "optim.cli",
             "experiments.cli",

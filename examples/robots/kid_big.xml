@@ -1,5 +1,5 @@
 <mujoco model="kid_big">
-  <!-- A larger kid-size humanoid written for gaitopt's tests: 0.87 m, 5.3 kg.
+  <!-- A larger kid-size humanoid written for gaitopt's tests: 0.87 m, 5.35 kg.
        Joint names, order and axes are its own: the right leg is declared first, the
        knees turn about -y and the right leg's roll joints about -x. -->
   <compiler angle="radian" autolimits="true"/>
@@ -12,7 +12,7 @@
       <body name="chest" pos="0 0 0.05">
         <joint name="waist_pitch" axis="0 1 0" range="-0.5 0.5"/>
         <geom name="chest" type="box" size="0.06 0.10 0.15" pos="0 0 0.16" mass="1.2"/>
-        <geom name="head" type="sphere" size="0.06" pos="0 0 0.38" mass="0.25"/>
+        <geom name="head" type="sphere" size="0.05" pos="0 0 0.33" mass="0.25"/>
         <site name="imu" pos="0 0 0.12"/>
         <body name="r_upper_arm" pos="0 -0.13 0.27">
           <joint name="r_sho_pitch" axis="0 1 0" range="-2.5 2.5"/>

@@ -14,7 +14,7 @@ import sqlite3
 import sys
 from collections.abc import Callable, Sequence
 
-from gaitopt import limits
+from gaitopt import limits, own_robot_cli
 from gaitopt.argtypes import (
     EXIT_USAGE,
     OneLineParser,
@@ -116,10 +116,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_params(args: argparse.Namespace) -> int:
-    from gaitopt.params import PARAMETER_SETS, PARAMETERS
+    from gaitopt.own_robot_cli import parameters_of
+    from gaitopt.params import PARAMETER_SETS
 
+    parameters, scaled = parameters_of(args)  # Table I's, or scaled to --robot's robot
     rows = []
-    for p in PARAMETERS:
+    for p in parameters:
         sets = [s.name for s in PARAMETER_SETS.values() if p.name in s.names]
         rows.append(
             {
@@ -137,7 +139,7 @@ def _cmd_params(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
-    print(params_text(rows))
+    print(params_text(rows) + (f"\n{scaled}" if scaled else ""))
     return EXIT_OK
 
 
@@ -234,6 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--json", action="store_true", help="print one JSON object")
     _add_physics_option(walk)
     walk.set_defaults(func=_cmd_walk)
+    own_robot_cli.add_robot_option(walk)
     report_cli.extend_walk(walk)  # --video, --viewer, --db/--run
 
     ablation = sub.add_parser(
@@ -271,6 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     params = sub.add_parser("params", help="list the gait parameters of Table I")
     params.add_argument("--json", action="store_true", help="print the parameters as a JSON list")
     params.set_defaults(func=_cmd_params)
+    own_robot_cli.add_robot_option(params)
 
     bench = sub.add_parser(
         "bench",
@@ -335,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     experiments_cli.register(sub)
     lab_cli.register(sub)
     report_cli.register(sub)
+    own_robot_cli.register(sub)
     return parser
 
 

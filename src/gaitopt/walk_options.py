@@ -16,12 +16,21 @@ from gaitopt.argtypes import UsageError
 
 if TYPE_CHECKING:
     from gaitopt.definition.trial import TrialDefinition
-    from gaitopt.params import GaitParams
+    from gaitopt.params import GaitParams, Parameter
 
 
-def parse_assignments(items: Sequence[str]) -> dict[str, float]:
-    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``, each checked."""
-    from gaitopt.params import check_value, lookup
+def parse_assignments(
+    items: Sequence[str], parameters: tuple[Parameter, ...] | None = None
+) -> dict[str, float]:
+    """``["psi=1.8", "K^r=0.1"]`` -> ``{"psi": 1.8, "k_r": 0.1}``, each checked (against
+    ``parameters``' ranges: a robot's scaled ones; default Table I's)."""
+    from gaitopt.params import PARAMETERS, check_value
+    from gaitopt.params import lookup as lookup_any
+
+    table = {p.name: p for p in parameters or PARAMETERS}
+
+    def lookup(name: str) -> Parameter:
+        return table[lookup_any(name).name]
 
     values: dict[str, float] = {}
     for item in items:
@@ -53,9 +62,13 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
     """The gait and trial definition that ``gaitopt walk``'s options describe."""
     from gaitopt.definition import world
     from gaitopt.definition.trial import TrialDefinition
-    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.own_robot_cli import robot_of
+    from gaitopt.params import scaled_defaults, with_overrides
 
-    params = with_overrides(DEFAULTS, parse_assignments(args.set))
+    robot = robot_of(args)  # Jupp without --robot
+    table = robot.description().parameters()
+    start = scaled_defaults(robot.description().gait_scale())
+    params = with_overrides(start, parse_assignments(args.set, table), table)
     for option, value, allowed in (
         ("--d-exp", args.d_exp, limits.D_EXP_M),
         ("--time-limit", args.time_limit, limits.TIME_LIMIT_S),
@@ -64,6 +77,7 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
         if why is not None:
             raise UsageError(f"{option} {why}")
     settings = TrialDefinition(
+        robot=robot,
         d_exp_m=args.d_exp,
         time_limit_s=args.time_limit,
         gyro_feedback=not args.no_gyro,
