@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from gaitopt.params import GaitScale, Parameter, scaled_parameters
 from gaitopt.robots import DEFAULT_ROBOT, describe, describe_file, own
 from gaitopt.robots.description import RobotDescription
 
@@ -38,12 +39,27 @@ class RobotChoice:
             return describe_file(self.file, self.sha256)
         return describe(self.name, self.overrides)
 
+    def gait_scale(self) -> GaitScale:
+        """How this robot's gait ranges differ from Table I's (computed once per choice).
+
+        Raises ValueError as :meth:`description`."""
+        scale = _SCALES.get(self)
+        if scale is None:
+            scale = _SCALES[self] = self.description().gait_scale()
+        return scale
+
+    def parameters(self) -> tuple[Parameter, ...]:
+        """The gait parameters with ranges and defaults scaled to this robot."""
+        return scaled_parameters(self.gait_scale())
+
     def as_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"name": self.name, "overrides": [list(p) for p in self.overrides]}
         if self.file:
             out.update(file=self.file, sha256=self.sha256)
         return out
 
+
+_SCALES: dict[RobotChoice, GaitScale] = {}
 
 NOMINAL = RobotChoice()
 """Jupp as built: the robot of the paper's study."""

@@ -211,7 +211,8 @@ def changes(trial: Mapping[str, Any]) -> list[str]:
             continue
         if key == "robot":
             pairs = ", ".join(f"{k} {v:g}" for k, v in value.get("overrides", []))
-            out.append(f"robot {value.get('name')}" + (f": {pairs}" if pairs else ""))
+            source = f" (file {value['file']})" if value.get("file") else ""
+            out.append(f"robot {value.get('name')}{source}" + (f": {pairs}" if pairs else ""))
         elif key == "objective":
             pairs = ", ".join(f"{k} {v}" for k, v in value.get("settings", []))
             out.append(f"objective {value.get('name')}" + (f": {pairs}" if pairs else ""))

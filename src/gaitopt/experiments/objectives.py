@@ -59,7 +59,9 @@ class RobotObjective:
     def gait(self, x: Sequence[float]) -> gait_params.GaitParams:
         if self.space is not None:
             return self.space.gait(self.space.values(x), self.base)
-        pset = gait_params.ParameterSet("searched", self.parameter_set)
+        pset = gait_params.ParameterSet(
+            "searched", self.parameter_set, _scale(self.trial.robot.gait_scale())
+        )
         return pset.to_physical(np.clip(np.asarray(x, dtype=float), 0.0, 1.0), self.base)
 
     def physical(self, x: Sequence[float]) -> dict[str, float]:
@@ -78,6 +80,11 @@ class RobotObjective:
         problems = self.trial.problems()
         if problems:
             raise ConfigError(f"trial: {problems[0]}")
+        from gaitopt.sim.robot_check import stand_problem
+
+        why = stand_problem(self.trial.robot)  # a team's robot that cannot stand
+        if why is not None:
+            raise ConfigError(f"trial: {why}")
 
     def __call__(self, x: Sequence[float], seed: int) -> dict[str, Any]:
         from gaitopt.sim.trial import run_trial
@@ -134,7 +141,17 @@ def base_gait(config: Configuration) -> gait_params.GaitParams:
         space = walkable_space(config)
         defaults = {p.name: p.default if p.searched else p.fixed for p in space.parameters}
         return gait_params.DEFAULTS.replace(**defaults)
+    if config.problem is None:  # a robot's: the hand-tuned gait scaled to it
+        scale = config.trial.robot.gait_scale()
+        start = gait_params.scaled_defaults(scale)
+        table = gait_params.scaled_parameters(scale)
+        return gait_params.with_overrides(start, dict(config.base), table)
     return gait_params.with_overrides(gait_params.DEFAULTS, dict(config.base))
+
+
+def _scale(scale: gait_params.GaitScale) -> gait_params.GaitScale | None:
+    """None for Jupp's (Table I's ranges), else the robot's."""
+    return None if scale.is_reference else scale
 
 
 def walkable_space(config: Configuration) -> ParameterSpace:
@@ -183,5 +200,6 @@ def start_vector(config: Configuration) -> np.ndarray | None:
     if config.problem is not None:
         p = config.problem
         return np.clip(SyntheticObjective(p.name, p.n_dims, p.settings).start(), 0.0, 1.0)
-    pset = gait_params.ParameterSet("searched", config.parameter_set)
+    scale = _scale(config.trial.robot.gait_scale())
+    pset = gait_params.ParameterSet("searched", config.parameter_set, scale)
     return np.clip(pset.to_unit(base_gait(config)), 0.0, 1.0)

@@ -250,13 +250,17 @@ def read(path: Path | str) -> RobotFile:
         raise RobotFileError(str(exc)) from None
     unknown = set(values) - _TABLES
     if unknown:
-        raise _fail(path, f"unknown table {sorted(unknown)[0]!r}; known: {', '.join(sorted(_TABLES))}")
+        raise _fail(
+            path, f"unknown table {sorted(unknown)[0]!r}; known: {', '.join(sorted(_TABLES))}"
+        )
     robot = values.get("robot")
     if not isinstance(robot, dict):
         raise _fail(path, "has no [robot] table (model = FILE, trunk_body = NAME)")
     bad = set(robot) - _ROBOT_KEYS
     if bad:
-        raise _fail(path, f"robot: unknown key {sorted(bad)[0]!r}; known: {', '.join(sorted(_ROBOT_KEYS))}")
+        raise _fail(
+            path, f"robot: unknown key {sorted(bad)[0]!r}; known: {', '.join(sorted(_ROBOT_KEYS))}"
+        )
     for key in ("model", "trunk_body"):
         if key not in robot:
             raise _fail(path, f"robot.{key} is missing")

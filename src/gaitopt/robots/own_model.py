@@ -155,9 +155,7 @@ def _servo_numbers(robot: RobotFile, mass_kg: float, leg_m: float) -> tuple[dict
     time = math.sqrt(leg_m / JUPP_LEG_LENGTH_M)
 
     def scaled(base: dict[str, float], given: tuple[tuple[str, float], ...]) -> dict[str, float]:
-        out = {
-            k: v / time if k == "no_load_speed_radps" else v * torque for k, v in base.items()
-        }
+        out = {k: v / time if k == "no_load_speed_radps" else v * torque for k, v in base.items()}
         out.update(dict(given))
         return out
 
@@ -181,7 +179,8 @@ def _root(mujoco, spec, model, robot: RobotFile, added: list[str]) -> tuple[str,
     if trunk < 0:
         names = [model.body(i).name for i in range(1, model.nbody)]
         raise _fail(
-            robot, f"robot.trunk_body: the model has no body {robot.trunk_body!r} ({', '.join(names)})"
+            robot,
+            f"robot.trunk_body: the model has no body {robot.trunk_body!r} ({', '.join(names)})",
         )
     root = trunk
     while model.body_parentid[root] != 0:
@@ -222,7 +221,9 @@ def _check_joints(mujoco, model, robot: RobotFile) -> None:  # type: ignore[no-u
             )
         if model.jnt_type[jid] != hinge:
             kind = kinds.get(int(model.jnt_type[jid]), "other")
-            raise _fail(robot, f"{j.role}: joint {j.joint!r} is a {kind} joint; a role needs a hinge")
+            raise _fail(
+                robot, f"{j.role}: joint {j.joint!r} is a {kind} joint; a role needs a hinge"
+            )
 
 
 def _engine_zero(mujoco, model, robot: RobotFile):  # type: ignore[no-untyped-def]
@@ -269,7 +270,9 @@ def _leg(mujoco, model, data, robot: RobotFile, side: str) -> Leg:  # type: igno
     else:
         geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in _subtree(model, foot)]
         if not geoms:
-            raise _fail(robot, f"the {side} foot (body {model.body(foot).name!r}) has no geom to stand on")
+            raise _fail(
+                robot, f"the {side} foot (body {model.body(foot).name!r}) has no geom to stand on"
+            )
         gid = min(geoms, key=lambda g: float(_corners(model, data, g)[:, 2].min()))
     c = _corners(model, data, gid)
     bottom_normal = data.geom_xmat[gid].reshape(3, 3)[:, 2]
@@ -366,7 +369,7 @@ def _floor(mujoco, spec, model, added: list[str]) -> None:  # type: ignore[no-un
 
 def _add_servo(mujoco, spec, model, name: str, joint: str, servo: dict[str, float]) -> None:  # type: ignore[no-untyped-def]
     jid = model.joint(joint).id
-    lo, hi = (model.jnt_range[jid] if model.jnt_limited[jid] else (-math.pi, math.pi))
+    lo, hi = model.jnt_range[jid] if model.jnt_limited[jid] else (-math.pi, math.pi)
     stall = servo["stall_torque_nm"]
     act = spec.add_actuator(name=name, target=joint)
     act.trntype = mujoco.mjtTrn.mjTRN_JOINT
@@ -411,7 +414,9 @@ def build(robot: RobotFile) -> BuiltRobot:
     try:
         spec = mujoco.MjSpec.from_file(str(robot.model_path))
     except Exception as exc:
-        raise _fail(robot, f"model {robot.model_path.name} does not compile: {_first_line(exc)}") from None
+        raise _fail(
+            robot, f"model {robot.model_path.name} does not compile: {_first_line(exc)}"
+        ) from None
     model_dir = robot.model_path.parent
     spec.meshdir = str(model_dir / spec.meshdir) if spec.meshdir else str(model_dir)
     spec.texturedir = str(model_dir / spec.texturedir) if spec.texturedir else str(model_dir)
@@ -427,8 +432,11 @@ def build(robot: RobotFile) -> BuiltRobot:
     _floor(mujoco, spec, model, added)
     imu_site, imu_body = _imu(mujoco, spec, model, robot, added)
     spec.add_sensor(
-        name=GYRO, type=mujoco.mjtSensor.mjSENS_GYRO, objname=imu_site,
-        objtype=mujoco.mjtObj.mjOBJ_SITE, cutoff=robot.gyro_range_radps,
+        name=GYRO,
+        type=mujoco.mjtSensor.mjSENS_GYRO,
+        objname=imu_site,
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
+        cutoff=robot.gyro_range_radps,
     )
     _set_options(mujoco, spec, PHYSICS_STEPS_PER_TICK)
     model = _compile(mujoco, spec, robot, "the model with its floor and gyro")
@@ -442,7 +450,10 @@ def build(robot: RobotFile) -> BuiltRobot:
     mass = float(np.sum(model.body_mass))
     leg_m = 0.5 * (legs["left"].length_m + legs["right"].length_m)
     if leg_m <= 0.01:
-        raise _fail(robot, f"the legs are {leg_m * 1000:.1f} mm long: the hip, knee and ankle joints sit together")
+        raise _fail(
+            robot,
+            f"the legs are {leg_m * 1000:.1f} mm long: the hip, knee and ankle joints sit together",
+        )
     leg_servo, arm_servo = _servo_numbers(robot, mass, leg_m)
     names, servo_map = [], []
     for j in robot.joints:

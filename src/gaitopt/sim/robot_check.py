@@ -165,9 +165,9 @@ def _static_problems(built: BuiltRobot, robot: SimRobot) -> list[str]:
     for side, leg in built.legs.items():
         if leg.sole_tilt_rad > math.radians(3):
             out.append(
-                f"the {side} sole ({leg.sole_geom}) is tilted {math.degrees(leg.sole_tilt_rad):.0f} "
-                f"deg at the gait's zero pose: set the {side} ankle joints' offset_rad so "
-                "that it is flat"
+                f"the {side} sole ({leg.sole_geom}) is tilted "
+                f"{math.degrees(leg.sole_tilt_rad):.0f} deg at the gait's zero pose: "
+                f"set the {side} ankle joints' offset_rad so that it is flat"
             )
     left, right = built.legs["left"], built.legs["right"]
     if abs(left.length_m - right.length_m) > 0.02 * max(left.length_m, right.length_m):
@@ -275,7 +275,8 @@ def stand_problem(choice: RobotChoice) -> str | None:
     problems = [p for p in problems if not p.startswith("the heel sensors")]
     if not problems:
         return None
-    return f"{choice.file}: robot {built.file.name} cannot stand: {problems[0]}; see gaitopt robot-check"
+    name = built.file.name
+    return f"{choice.file}: robot {name} cannot stand: {problems[0]}; see gaitopt robot-check"
 
 
 def check(path: str) -> CheckReport:
