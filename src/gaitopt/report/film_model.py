@@ -145,9 +145,10 @@ class FilmModel:
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self.floor = m.geom("floor").id
+        names = robot.description  # the robot's own names of its floor and soles
+        self.floor = m.geom(names.floor_geom).id
         self.robot_floor = robot.floor_geom
-        self.sole_geoms = (m.geom("sole_left").id, m.geom("sole_right").id)
+        self.sole_geoms = tuple(m.geom(names.sole_geoms[side]).id for side in ("left", "right"))
         self.marks = [m.geom(n).id for n in ("film_start", *(mark[0] for mark in marks))]
         posed = mujoco.MjData(m)
         mujoco.mj_forward(m, posed)  # where the world geoms lie on a level floor

@@ -157,7 +157,7 @@ def render_trial(
     cut = cut_at is not None and cut_at < settings.time_limit_s
     if cut:
         settings = dataclasses.replace(settings, time_limit_s=cut_at)
-    robot = robot or SimRobot()
+    robot = robot or SimRobot(settings.robot.description())  # the trial's robot
     trace = TrialTrace()
     plain = run_trial(params, settings, seed, robot=robot, trace=trace)
     cycle = gait_cycle(trace.contacts, plain.time_s)

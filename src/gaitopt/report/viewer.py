@@ -36,7 +36,7 @@ def show_trial(params: Any, settings: Any, seed: int, *, real_time: bool = True)
     from gaitopt.sim.robot import SimRobot
     from gaitopt.sim.trial import run_trial
 
-    robot = SimRobot()
+    robot = SimRobot(settings.robot.description())  # the trial's robot
     try:
         handle = mujoco.viewer.launch_passive(robot.model, robot.data)
     except Exception as exc:  # a window that cannot open, for any reason
