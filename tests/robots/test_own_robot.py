@@ -406,3 +406,39 @@ def test_a_quiet_trial_on_the_file_robot_does_not_depend_on_the_seed():
 
 def test_the_registry_robot_choice_is_unchanged():
     assert RobotChoice().as_dict() == {"name": "jupp", "overrides": []}
+
+
+def test_an_experiment_on_a_robot_that_cannot_stand_is_refused_and_writes_nothing(tmp_path, capsys):
+    path = _variant(
+        tmp_path, BIG, _replace("[joints]", "[servo]\nstall_torque_nm = 0.3\n\n[joints]")
+    )
+    config = tmp_path / "weak.toml"
+    config.write_text(
+        '[[configuration]]\nname = "weak"\nbudget_trials = 2\n'
+        'optimizer = { method = "random" }\n'
+        "protocol = { episodes = 1, top_k = 1, reevals = 1 }\n"
+        f'[configuration.trial.robot]\nfile = "{path}"\n'
+    )
+    db = tmp_path / "weak.sqlite"
+    assert main(["experiment", str(config), "--db", str(db), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "cannot stand" in err
+    assert not db.exists()
+
+
+def test_the_optimisation_check_keeps_to_300_trials_and_a_good_file(tmp_path, capsys, monkeypatch):
+    import importlib.util
+    import sys
+
+    from tests.repo_scripts import ROOT
+
+    spec = importlib.util.spec_from_file_location(
+        "own_robot_optimise", ROOT / "bench" / "own_robot_optimise.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "own_robot_optimise", bench)  # its dataclass needs it
+    spec.loader.exec_module(bench)
+    assert bench.main(["--robot", str(BIG), "--trials", "301"]) == 2
+    assert "[1, 300]" in capsys.readouterr().err
+    assert bench.main(["--robot", str(tmp_path / "none.toml")]) == 2
+    assert "no such robot description" in capsys.readouterr().err
