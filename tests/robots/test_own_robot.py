@@ -442,3 +442,12 @@ def test_the_optimisation_check_keeps_to_300_trials_and_a_good_file(tmp_path, ca
     assert "[1, 300]" in capsys.readouterr().err
     assert bench.main(["--robot", str(tmp_path / "none.toml")]) == 2
     assert "no such robot description" in capsys.readouterr().err
+
+
+def test_a_robust_objective_on_a_file_robot_is_a_problem_of_the_definition():
+    from gaitopt.definition.objective import ObjectiveSpec
+
+    choice = robot_from_file(str(BIG))
+    robust = TrialDefinition(robot=choice, objective=ObjectiveSpec("robust"))
+    assert any("overrides are for the built-in robots" in p for p in robust.problems())
+    assert TrialDefinition(robot=choice).problems() == []

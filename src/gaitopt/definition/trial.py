@@ -102,6 +102,12 @@ class TrialDefinition:
                 check()
             except ValueError as exc:
                 out.append(f"{label}: {exc}")
+        if self.robot.file and not out:  # a family draws overrides a file robot has not
+            try:
+                for planned, _ in self.scorer.plan(self, 0):
+                    planned.robot.description()
+            except ValueError as exc:
+                out.append(f"objective {self.objective.name}: {exc}")
         return out
 
     def identity(self) -> dict[str, Any]:
