@@ -451,3 +451,43 @@ def test_a_robust_objective_on_a_file_robot_is_a_problem_of_the_definition():
     robust = TrialDefinition(robot=choice, objective=ObjectiveSpec("robust"))
     assert any("overrides are for the built-in robots" in p for p in robust.problems())
     assert TrialDefinition(robot=choice).problems() == []
+
+
+def test_the_film_of_a_file_robot_is_its_trial(tmp_path):
+    """A film walks the robot of the definition, not Jupp: the filmed trial is the plain
+    one, bit for bit."""
+    import json
+    import subprocess
+
+    from tests.report.conftest import gaitopt_command, headless_env, need_module
+
+    need_module("imageio_ffmpeg")
+    trial = ("--robot", str(OFFSET), "--d-exp", "0.12", "--time-limit", "6", "--no-disturbances")
+    out = tmp_path / "kid.mp4"
+    runs = []
+    for extra in (("--video", str(out), "--size", "320x180", "--fps", "5"), ()):
+        done = subprocess.run(
+            gaitopt_command("walk", "--json", *trial, *extra),
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env=headless_env(),
+        )
+        assert done.returncode == 0, done.stderr
+        runs.append(json.loads(done.stdout))
+    filmed, plain = runs
+    for key in ("reason", "distance_m", "time_s", "fitness"):
+        assert filmed[key] == plain[key], key
+    assert filmed["reason"] == "reached" and out.stat().st_size > 0
+
+
+def test_jupps_servo_targets_are_the_engines_own_list():
+    from gaitopt.sim.trial import shared_robot
+
+    targets = [0.1] * 19
+    assert shared_robot().servo_targets(targets) is targets  # no copy in Jupp's loop
+    kid = shared_robot(robot_from_file(str(BIG)))
+    mapped = kid.servo_targets([float(i) for i in range(19)])
+    by_name = dict(zip(kid.actuator_names, mapped, strict=True))
+    assert by_name["gaitopt_knee_left"] == -float(TARGET_ROLES.index("knee_left"))
+    assert by_name["gaitopt_hip_yaw_right"] == float(TARGET_ROLES.index("hip_yaw_right"))
