@@ -5,7 +5,8 @@ drives it: the MJCF to compile, the actuators in the order of the gait engine's
 targets (``gaitopt.gait.engine.TARGET_ROLES``), the names of its sensors and bodies,
 and the few numbers the trial loop reads (gyro range, control rate). The simulated
 robot (``gaitopt.sim.robot.SimRobot``) reads nothing else; a robot is described by
-a module of this package (Jupp: :mod:`gaitopt.robots.jupp`).
+a module of this package (Jupp: :mod:`gaitopt.robots.jupp`) or by a team's own
+description file (:mod:`gaitopt.robots.own`).
 """
 
 from __future__ import annotations

@@ -26,12 +26,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from gaitopt.physics import PHYSICS_STEPS_PER_TICK
-from gaitopt.robots.own import SIDES, JointRole, RobotFile, RobotFileError
+from gaitopt.robots.own import SIDES, RobotFile, RobotFileError
 
 CONTROL_RATE_HZ = 83.0
 """The gait engine's rate, as on Jupp."""
@@ -512,11 +511,3 @@ def xml_for(built: BuiltRobot, steps_per_tick: int) -> str:
         _set_options(mujoco, spec, steps_per_tick)
         text = _XML[key] = spec.to_xml()
     return text
-
-
-def roles_by_joint(robot: RobotFile) -> dict[str, JointRole]:
-    return {j.joint: j for j in robot.joints}
-
-
-def model_dir(robot: RobotFile) -> Path:
-    return robot.model_path.parent
