@@ -10,6 +10,8 @@ below. One module per subcommand or family of subcommands, each with a
 - :mod:`~gaitopt.cli.experiment`: the paper's protocol, and the shipped configurations;
 - :mod:`~gaitopt.cli.runs`: what a database holds (status, export, import, reevaluate);
 - :mod:`~gaitopt.cli.robot`: ``gaitopt robot ...``, the real robot;
+- :mod:`~gaitopt.cli.own_robot`: ``gaitopt robot-check FILE`` and ``--robot FILE``, a
+  team's own robot;
 - :mod:`~gaitopt.cli.report`: the HTML report and the findings;
 
 and what they share: :mod:`~gaitopt.cli.options` (the option groups, each written
@@ -33,6 +35,7 @@ from gaitopt.cli import (
     bench,
     experiment,
     optimize,
+    own_robot,
     params,
     report,
     robot,
@@ -73,6 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
         family.register(sub)
     experiment.register_configs(sub)
     robot.register(sub)
+    own_robot.register(sub)
     report.register(sub)
     return parser
 

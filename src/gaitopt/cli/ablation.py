@@ -27,6 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--set k_step_r=...)",
     )
     options.add_physics(p)
+    options.add_robot(p)
     p.set_defaults(func=ablation_command)
 
 
@@ -34,19 +35,24 @@ def ablation_command(args: argparse.Namespace) -> int:
     """Every variant on the seeds, in worker processes; the table (or JSON) on stdout."""
     from concurrent.futures import ProcessPoolExecutor
 
+    from gaitopt.cli.own_robot import robot_of
     from gaitopt.definition.trial import TrialDefinition
-    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.params import scaled_defaults, with_overrides
     from gaitopt.sim.ablation import STEP_VARIANTS, VARIANTS, format_table, run_ablation
 
     if args.seeds < 1 or args.workers < 1:
         raise UsageError("--seeds and --workers must be at least 1")
-    params = with_overrides(DEFAULTS, parse_assignments(args.set))
+    choice = robot_of(args)  # Jupp without --robot; its hand-tuned gait scaled to it
+    table = choice.description().parameters()
+    start = scaled_defaults(choice.description().gait_scale())
+    params = with_overrides(start, parse_assignments(args.set, table), table)
+    definition = TrialDefinition(robot=choice, physics_steps_per_tick=args.physics_steps_per_tick)
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         summaries, _ = run_ablation(
             params,
             seeds,
-            settings=TrialDefinition(physics_steps_per_tick=args.physics_steps_per_tick),
+            settings=definition,
             executor=pool,
             progress=None if args.json else count_printer("ablation"),
             variants=STEP_VARIANTS if args.step else VARIANTS,
@@ -54,7 +60,7 @@ def ablation_command(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps([s.__dict__ for s in summaries]))
     else:
-        robot = TrialDefinition().robot.description()
+        robot = choice.description()
         timestep_ms = 1000 * robot.physics_timestep_s(args.physics_steps_per_tick)
         print(
             f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on, "

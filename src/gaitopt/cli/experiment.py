@@ -18,6 +18,7 @@ from gaitopt import limits
 from gaitopt.cli import options
 from gaitopt.cli.argtypes import ranged
 from gaitopt.cli.guards import guarded
+from gaitopt.cli.own_robot import robot_override
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine, RunPlan, check_optimizer, resolved_settings
 from gaitopt.experiments.executors import make_executor
@@ -33,7 +34,7 @@ from gaitopt.terminal import count_printer, counted
 def add_execution(parser: argparse.ArgumentParser, *, seed: str) -> None:
     """Where a run is stored and run, and how: ``--db``, ``--workers`` or
     ``--scheduler``, ``--seed`` (``seed`` says its default), ``--json``, ``--quiet``,
-    ``--physics-steps-per-tick``."""
+    ``--physics-steps-per-tick``, ``--robot``."""
     options.add_db(parser)
     options.add_workers_or_scheduler(parser)
     options.add_seed(
@@ -42,6 +43,7 @@ def add_execution(parser: argparse.ArgumentParser, *, seed: str) -> None:
     options.add_json(parser)
     options.add_quiet(parser)
     options.add_physics(parser, from_config=True)
+    options.add_robot(parser, from_config=True)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -148,6 +150,7 @@ def experiment_command(args: argparse.Namespace) -> int:
         "reevals": args.reevals,
         "seed": args.seed,
         "physics_steps_per_tick": args.physics_steps_per_tick,
+        "robot": robot_override(args),
     }
     planned = plans(group, search_only=False, overrides=overrides)
     if args.dry_run:

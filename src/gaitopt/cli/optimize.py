@@ -19,6 +19,7 @@ from gaitopt.cli import options
 from gaitopt.cli.argtypes import fail, ranged, setting
 from gaitopt.cli.experiment import execute, plans
 from gaitopt.cli.guards import guarded
+from gaitopt.cli.own_robot import robot_override
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import RunPlan
 from gaitopt.experiments.objectives import base_gait
@@ -93,6 +94,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     options.add_workers_or_scheduler(p)
     options.add_quiet(p)
     options.add_physics(p, from_config=True)
+    options.add_robot(p, from_config=True)
     p.set_defaults(func=optimize_command)
 
 
@@ -194,6 +196,7 @@ def config_command(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "episodes": 1,
         "physics_steps_per_tick": args.physics_steps_per_tick,
+        "robot": robot_override(args),
     }
     [plan] = plans(group, search_only=True, overrides=overrides)
     if plan.config.is_reference:

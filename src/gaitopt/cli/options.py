@@ -178,6 +178,18 @@ def add_physics(parser: argparse.ArgumentParser, *, from_config: bool = False) -
     )
 
 
+def add_robot(parser: argparse.ArgumentParser, *, from_config: bool = False) -> None:
+    """``--robot FILE``: a team's robot description (TOML beside its MJCF) instead of
+    Jupp, or instead of the configuration's robot (``from_config``)."""
+    instead = "the configuration's robot (another robot is another run)" if from_config else "Jupp"
+    parser.add_argument(
+        "--robot",
+        metavar="FILE",
+        default=None,
+        help=f"a robot description (TOML beside its MJCF; docs/own-robot.md) instead of {instead}",
+    )
+
+
 def add_trials(parser: argparse.ArgumentParser, what: str, default: int | None = None) -> None:
     """``--trials N``: a trial budget; ``what`` says whose and its default."""
     parser.add_argument("--trials", type=ranged(limits.TRIALS), default=default, help=what)

@@ -13,15 +13,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``params`` to the ``gaitopt`` parser."""
     p = subparsers.add_parser("params", help="list the gait parameters of Table I")
     options.add_json(p, "the parameters (a list)")
+    options.add_robot(p)
     p.set_defaults(func=params_command)
 
 
 def params_command(args: argparse.Namespace) -> int:
     """Every parameter: name, symbol, unit, range, default, sets, description."""
-    from gaitopt.params import PARAMETER_SETS, PARAMETERS
+    from gaitopt.cli.own_robot import parameters_of
+    from gaitopt.params import PARAMETER_SETS
 
+    parameters, scaled = parameters_of(args)  # Table I's, or scaled to --robot's robot
     rows = []
-    for p in PARAMETERS:
+    for p in parameters:
         sets = [s.name for s in PARAMETER_SETS.values() if p.name in s.names]
         rows.append(
             {
@@ -39,7 +42,7 @@ def params_command(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
-    print(params_text(rows))
+    print(params_text(rows) + (f"\n{scaled}" if scaled else ""))
     return 0
 
 

@@ -28,7 +28,7 @@ from gaitopt.terminal import TrialProgress
 
 if TYPE_CHECKING:
     from gaitopt.definition.trial import TrialDefinition
-    from gaitopt.params import GaitParams
+    from gaitopt.params import GaitParams, Parameter
 
 EXIT_OK = 0
 
@@ -48,6 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     options.add_json(p, "the trial's result")
     options.add_physics(p)
+    options.add_robot(p)
     p.add_argument(
         "--video", type=Path, metavar="FILE.mp4", help="film the trial offscreen to an MP4 file"
     )
@@ -272,24 +273,31 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
     )
 
 
-def parse_assignments(items: Sequence[str]) -> dict[str, float]:
-    """``--set`` values by parameter name (:func:`gaitopt.params.parse_assignments`);
-    a bad one is a :class:`UsageError`."""
+def parse_assignments(
+    items: Sequence[str], parameters: Sequence[Parameter] | None = None
+) -> dict[str, float]:
+    """``--set`` values by parameter name (:func:`gaitopt.params.parse_assignments`,
+    checked against ``parameters``' ranges, default Table I's); a bad one is a
+    :class:`UsageError`."""
     from gaitopt.params import parse_assignments as parsed
 
     try:
-        return parsed(items)
+        return parsed(items, parameters)
     except ValueError as err:
         raise UsageError(str(err)) from None
 
 
 def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
     """The gait and trial definition that ``gaitopt walk``'s options describe."""
+    from gaitopt.cli.own_robot import robot_of
     from gaitopt.definition import world
     from gaitopt.definition.trial import TrialDefinition
-    from gaitopt.params import DEFAULTS, with_overrides
+    from gaitopt.params import scaled_defaults, with_overrides
 
-    params = with_overrides(DEFAULTS, parse_assignments(args.set))
+    robot = robot_of(args)  # Jupp without --robot
+    table = robot.description().parameters()
+    start = scaled_defaults(robot.description().gait_scale())
+    params = with_overrides(start, parse_assignments(args.set, table), table)
     for option, value, allowed in (
         ("--d-exp", args.d_exp, limits.D_EXP_M),
         ("--time-limit", args.time_limit, limits.TIME_LIMIT_S),
@@ -298,6 +306,7 @@ def walk_inputs(args: argparse.Namespace) -> tuple[GaitParams, TrialDefinition]:
         if why is not None:
             raise UsageError(f"{option} {why}")
     settings = TrialDefinition(
+        robot=robot,
         d_exp_m=args.d_exp,
         time_limit_s=args.time_limit,
         gyro_feedback=not args.no_gyro,

@@ -24,7 +24,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gaitopt import inputs, limits
 from gaitopt import params as gait_params
@@ -37,6 +37,9 @@ from gaitopt.definition.trial import (
     upgrade_trial_identity,
 )
 from gaitopt.physics import PHYSICS_STEPS_PER_TICK
+
+if TYPE_CHECKING:
+    from gaitopt.definition.robot import RobotChoice
 
 Scalar = bool | int | float | str
 Settings = tuple[tuple[str, Scalar], ...]
@@ -178,8 +181,10 @@ class Configuration:
         reevals: int | None = None,
         seed: int | None = None,
         physics_steps_per_tick: int | None = None,
+        robot: RobotChoice | None = None,
     ) -> Configuration:
-        """A copy with the command line's options applied (None keeps a value)."""
+        """A copy with the command line's options applied (None keeps a value); a
+        ``robot`` replaces the trial's (a synthetic problem has none)."""
         protocol = dataclasses.replace(
             self.protocol,
             **{
@@ -196,6 +201,9 @@ class Configuration:
         )
         if physics_steps_per_tick is not None and self.problem is None:
             trial = dataclasses.replace(self.trial, physics_steps_per_tick=physics_steps_per_tick)
+            changed = dataclasses.replace(changed, trial=trial)
+        if robot is not None and self.problem is None:
+            trial = dataclasses.replace(changed.trial, robot=robot)
             changed = dataclasses.replace(changed, trial=trial)
         _check_numbers(changed, "command line")
         return changed
@@ -234,6 +242,8 @@ def run_name(config: Configuration, reference: Configuration) -> str:
     steps = config.trial.physics_steps_per_tick
     if steps != reference.trial.physics_steps_per_tick:
         changes.append(f"{PHYSICS_KEY}={steps}")
+    if config.trial.robot != reference.trial.robot:
+        changes.append(f"robot={config.trial.robot.name}")
     return f"{config.name}[{','.join(changes)}]" if changes else config.name
 
 
