@@ -11,7 +11,7 @@ import pytest
 from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.results import RunResult
-from gaitopt.report import costs, data, findings, stats, team
+from gaitopt.report import costs, data, equivalence, findings, stats, team
 from tests.report.helpers import findings_of, run_group
 
 E, K, R = 10, 2, 2
@@ -148,15 +148,31 @@ def test_verdict_rules_for_each_claim():
     ahead = stats.mann_whitney_u(high, low, exact=True)
     behind = stats.mann_whitney_u(low, high, exact=True)
     none = dataclasses.replace(ahead, p_holm=0.5)
+    close = [1.0, 1.01, 1.02, 1.03, 1.04, 1.05, 1.06, 1.07, 1.08, 1.09]
+    same = equivalence.tost(close, close, margin=0.5)  # shown: p = 1/184756
+    wide = equivalence.tost(close, close, margin=0.001)  # not shown
+    assert equivalence.shown(same) and not equivalence.shown(wide)
     assert findings.verdict("ahead", ahead, None)[0] == "reproduced"
     assert findings.verdict("ahead", behind, None)[0] == "contradicted"
-    assert findings.verdict("not-behind", none, None)[0] == "reproduced"
-    assert findings.verdict("not-behind", behind, None)[0] == "contradicted"
-    assert findings.verdict("no-difference", none, None)[0] == "reproduced"
-    assert findings.verdict("no-difference", ahead, None)[0] == "contradicted"
+    # a claim of no difference is reproduced only where equivalence is shown
+    assert findings.verdict("no-difference", none, None, same)[0] == "reproduced"
+    assert findings.verdict("no-difference", none, None, wide)[0] == findings.UNDECIDED
+    assert findings.verdict("no-difference", ahead, None, wide)[0] == "contradicted"
+    # a difference within the margin still is equivalence
+    word, note = findings.verdict("no-difference", ahead, None, same)
+    assert word == "reproduced" and "the U test finds A ahead" in note
+    not_behind = dataclasses.replace(same, one_sided=True)
+    assert findings.verdict("not-behind", none, None, not_behind)[0] == "reproduced"
+    assert findings.verdict("not-behind", none, None, wide)[0] == findings.UNDECIDED
+    assert findings.verdict("not-behind", behind, None, wide)[0] == "contradicted"
+    assert findings.verdict("not-behind", ahead, None, wide)[0] == "reproduced"
+    with pytest.raises(ValueError):  # an equivalence claim needs its test
+        findings.verdict("no-difference", none, None)
     # a difference only the pooled test sees qualifies, never decides
     word, note = findings.verdict("ahead", none, ahead)
     assert word == "not reproduced" and "only the pooled test" in note and "A ahead" in note
+    word, note = findings.verdict("no-difference", none, ahead, wide)
+    assert word == findings.UNDECIDED and "only the pooled test" in note
     with pytest.raises(ValueError):
         findings.verdict("best-about", ahead, None)
 

@@ -15,9 +15,15 @@ of two configurations is tested twice, two-sided Mann-Whitney U:
 The verdict follows the episode-level test (:func:`verdict`): *reproduced* where it
 finds the paper's direction (p_Holm < :data:`ALPHA`), *contradicted* where it finds
 the opposite one, *not reproduced* otherwise, with what the pooled test alone finds
-said beside it. A claim of "no difference" (T_Trans does not matter) is reproduced
-where the episode-level test finds none, with that test's power left to the reader
-(the smallest p it can give is printed). A claim about a best individual's value is
+said beside it. A claim of "no difference" (T_Trans does not matter) or "nearly as
+good" (PGRL 2 against PSO 2) is not shown by a U test that finds no difference: it
+is tested for equivalence on the same episode values
+(:mod:`gaitopt.report.equivalence`: the two one-sided tests within
+:data:`~gaitopt.report.equivalence.MARGIN_FITNESS`; non-inferiority for "nearly as
+good"), Holm over the group's equivalence claims. *Reproduced* where equivalence is
+shown, *contradicted* where the U test finds a difference and equivalence is not
+shown, and *no difference found, equivalence not shown* where neither test can tell.
+A claim about a best individual's value is
 checked against the paper's figure within :data:`BEST_TOLERANCE`; the two robots
 differ (docs/reproduction.md), so such a row is a comparison of scales, not a test.
 
@@ -35,6 +41,7 @@ from dataclasses import dataclass
 from gaitopt.experiments.protocol import Summary
 from gaitopt.report import costs, stats
 from gaitopt.report import data as rdata
+from gaitopt.report import equivalence as equiv
 from gaitopt.report import team as teams
 from gaitopt.report.paper_findings import BEST_TOLERANCE, PAPER_FINDINGS, Claim, Finding
 from gaitopt.report.stats import ALPHA, format_p
@@ -67,6 +74,9 @@ class Result:
         verdict: ``reproduced``, ``not reproduced``, ``contradicted`` or
             ``no verdict yet`` (a side has not finished its episodes).
         note: what qualifies the verdict (the pooled test alone, missing runs).
+        equivalence: for a claim of no difference (or not behind), the equivalence
+            test of the episode values within the margin, Holm-adjusted over the
+            group's such claims (None for other claims, or without values).
     """
 
     finding: Finding
@@ -77,6 +87,14 @@ class Result:
     smallest_p: float | None
     verdict: str
     note: str
+    equivalence: equiv.Equivalence | None = None
+
+
+EQUIVALENCE_CLAIMS = ("not-behind", "no-difference")
+"""The claims an equivalence test decides (non-inferiority for ``not-behind``)."""
+
+UNDECIDED = "no difference found, equivalence not shown"
+"""The verdict of an equivalence claim where neither test can tell."""
 
 
 def side(configuration: str, runs: Mapping[str, rdata.RunData]) -> Side:
@@ -100,11 +118,18 @@ def is_complete(s: Side) -> bool:
     return s.run is not None and s.episodes_planned > 0 and s.episodes_done >= s.episodes_planned
 
 
-def verdict(claim: Claim, episodes: stats.UTest, pooled: stats.UTest | None) -> tuple[str, str]:
+def verdict(
+    claim: Claim,
+    episodes: stats.UTest,
+    pooled: stats.UTest | None,
+    equivalence: equiv.Equivalence | None = None,
+) -> tuple[str, str]:
     """(verdict, note) of a comparison from its Holm-adjusted tests (A = the claim's a).
 
-    The episode-level test decides; the pooled test only qualifies a verdict that the
-    episode-level test did not give.
+    The episode-level test decides an ``ahead`` claim; the equivalence test (required
+    for ``not-behind`` and ``no-difference``) decides those, the U test only
+    contradicting where equivalence is not shown. The pooled test only qualifies a
+    verdict that the episode-level tests did not give.
     """
     ep_sig = episodes.p_holm < ALPHA
     a_ahead = episodes.median_a > episodes.median_b
@@ -118,15 +143,32 @@ def verdict(claim: Claim, episodes: stats.UTest, pooled: stats.UTest | None) -> 
         if ep_sig:
             return ("reproduced", "") if a_ahead else ("contradicted", "B ahead")
         return "not reproduced", pooled_note or "no difference found"
-    if claim == "not-behind":
-        if ep_sig and not a_ahead:
-            return "contradicted", "B ahead"
-        return "reproduced", ("A ahead" if ep_sig else pooled_note or "no difference found")
-    if claim == "no-difference":
-        if ep_sig:
-            return "contradicted", ("A ahead" if a_ahead else "B ahead")
-        return "reproduced", pooled_note or "no difference found"
-    raise ValueError(f"claim {claim!r} is not a comparison")
+    if claim not in EQUIVALENCE_CLAIMS:
+        raise ValueError(f"claim {claim!r} is not a comparison")
+    if equivalence is None:
+        raise ValueError(f"a {claim!r} claim needs its equivalence test")
+    within = f"within {equivalence.margin:g}"
+    if equiv.shown(equivalence):
+        what = "A not behind by the margin" if claim == "not-behind" else "equivalent"
+        found = f"; the U test finds {'A' if a_ahead else 'B'} ahead" if ep_sig else ""
+        return "reproduced", f"{what} {within}{found}"
+    needs = f"shown from {equivalence.smallest_margin:.3f}"
+    if ep_sig and (claim == "no-difference" or not a_ahead):
+        return "contradicted", f"{'A' if a_ahead else 'B'} ahead; not {within}, {needs}"
+    if claim == "not-behind" and ep_sig:  # A found ahead: not behind, whatever the margin
+        return "reproduced", "A ahead"
+    return UNDECIDED, "; ".join(x for x in (pooled_note, f"not {within}, {needs}") if x)
+
+
+def _difference(episodes: stats.UTest, pooled: stats.UTest | None) -> tuple[str, str]:
+    """("A ahead" / "B ahead" / "", note): what the episode-level U test finds, and what
+    the pooled test alone finds where it does not."""
+    word, note = verdict("ahead", episodes, pooled)
+    if word == "reproduced":
+        return "A ahead", ""
+    if word == "contradicted":
+        return "B ahead", ""
+    return "", "" if note == "no difference found" else note
 
 
 def evaluate(
@@ -167,18 +209,41 @@ def evaluate(
         waiting = [1.0] * (sum(f.is_comparison for f in members) - len(tested))
         p_episodes = stats.holm([t[3].p_value for t in tested] + waiting)
         p_pooled = stats.holm([t[4].p_value for t in tested] + waiting)
+        equivalent = _equivalences(members, tested)
         for (f, a, b, episodes, pooled), pe, pp in zip(
             tested, p_episodes[: len(tested)], p_pooled[: len(tested)], strict=True
         ):
             episodes = stats.with_holm(episodes, pe)
             pooled = stats.with_holm(pooled, pp)
             floor = stats.smallest_exact_p(episodes.n_a, episodes.n_b)
+            same = equivalent.get(f.key)
             if is_complete(a) and is_complete(b):
-                word, note = verdict(f.claim, episodes, pooled)
+                word, note = verdict(f.claim, episodes, pooled, same)
             else:
                 word, note = "no verdict yet", missing_note(a, b, group)
-            results[f.key] = Result(f, a, b, episodes, pooled, floor, word, note)
+            results[f.key] = Result(f, a, b, episodes, pooled, floor, word, note, same)
     return [results[f.key] for f in findings]
+
+
+def _equivalences(
+    members: Sequence[Finding], tested: Sequence[tuple[Finding, Side, Side, object, object]]
+) -> dict[str, equiv.Equivalence]:
+    """By finding key: the equivalence test of each equivalence claim among ``tested``,
+    Holm over the group's equivalence claims (one still waiting counts with p = 1)."""
+    tests = {
+        f.key: equiv.tost(
+            a.episode_medians,
+            b.episode_medians,
+            name_a=f.a,
+            name_b=f.b,
+            one_sided=f.claim == "not-behind",
+        )
+        for f, a, b, *_ in tested
+        if f.claim in EQUIVALENCE_CLAIMS
+    }
+    family = sum(f.claim in EQUIVALENCE_CLAIMS for f in members)
+    adjusted = stats.holm([t.p_value for t in tests.values()] + [1.0] * (family - len(tests)))
+    return {k: equiv.with_holm(t, p) for (k, t), p in zip(tests.items(), adjusted, strict=False)}
 
 
 def missing_note(a: Side, b: Side | None, group: str) -> str:
@@ -261,7 +326,7 @@ def markdown_table(results: Sequence[Result]) -> str:
     return "\n".join(lines)
 
 
-VERDICTS = ("reproduced", "not reproduced", "contradicted", "no verdict yet")
+VERDICTS = ("reproduced", "not reproduced", UNDECIDED, "contradicted", "no verdict yet")
 """Every verdict a finding can get, in the order a tally names them."""
 
 
@@ -273,6 +338,44 @@ def tally(results: Sequence[Result]) -> str:
         if keys:
             parts.append(f"{len(keys)} {word} ({', '.join(keys)})")
     return f"Of {len(results)} findings: " + "; ".join(parts) + "."
+
+
+def equivalence_table(results: Sequence[Result]) -> str:
+    """Per equivalence claim with a test: the shift of A against B, its interval, the
+    two one-sided p's and the verdict (markdown); empty where none is tested yet."""
+    tested = [r for r in results if r.equivalence is not None]
+    if not tested:
+        return ""
+    lines = [
+        "| | paper | test | shift A - B (Hodges-Lehmann) [90 % interval] | p: A + m above B, "
+        "B + m above A | p (Holm) | margin m | smallest margin shown | verdict |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in tested:
+        q = r.equivalence
+        test = "non-inferiority (lower test)" if q.one_sided else "TOST (both tests)"
+        lines.append(
+            f"| {r.finding.key} | {r.finding.statement} | {test} | {q.shift:+.3f} "
+            f"[{q.low:+.3f}, {q.high:+.3f}] | {format_p(q.p_lower)}, {format_p(q.p_upper)} | "
+            f"{format_p(q.p_holm)} | {q.margin:g} | {q.smallest_margin:.3f} | {r.verdict} |"
+        )
+    return "\n".join(lines)
+
+
+EQUIVALENCE_NOTE = (
+    "A U test that finds no difference does not show that there is none, so a claim of "
+    "no difference (C3) or of nearly as good (A8) is tested for what it says: one-sided "
+    "Mann-Whitney U tests of the episode values shifted by the margin m (exact p), both "
+    "for equivalence, the lower one alone for non-inferiority; Holm over each group's "
+    "such claims (one per group here). The margin is "
+    f"{equiv.MARGIN_FITNESS:g} in fitness, {equiv.MARGIN_SPEED_MPS * 100:g} cm/s of "
+    "walking speed (f = 1 + v / v_max, v_max = 0.5 m/s): 5 % of the 0.2 m/s these gaits "
+    "walk, and under a quarter of what separates the paper's methods from random search. "
+    "The test shows equivalence within m exactly where the 90 % interval lies inside "
+    "(-m, m); the smallest margin shown is what these episodes could have shown. "
+    f"*{UNDECIDED}*: neither the U test nor the equivalence test can tell."
+)
+"""How to read :func:`equivalence_table`, and why its margin."""
 
 
 POWER = 0.8
@@ -411,14 +514,12 @@ def against_reference(
                 )
             )
             continue
-        word, note = verdict("no-difference", episodes, pooled)
-        if word == "contradicted":  # the test finds a difference: say which way
-            word = f"{'ahead of' if note == 'A ahead' else 'behind'} {reference}"
-            note = ""
+        found, note = _difference(episodes, pooled)
+        if found:  # the test finds a difference: say which way
+            word = f"{'ahead of' if found == 'A ahead' else 'behind'} {reference}"
         else:
             word = f"level with {reference}"
-            note = "" if note == "no difference found" else note.replace("A ahead", name)
-            note = note.replace("B ahead", f"{reference} ahead")
+            note = note.replace("A ahead", name).replace("B ahead", f"{reference} ahead")
         rows.append(Against(a, episodes, pooled, word, note))
     return ref, rows
 
@@ -474,6 +575,10 @@ def page(
     :func:`gaitopt.report.costs.costs_table`)."""
     results = evaluate(findings, runs_by_group(experiments))
     parts = ["## Findings\n\n" + markdown_table(results), tally(results), family_note(results)]
+    same = equivalence_table(results)
+    if same:
+        parts.append("### Equivalence where the paper claims no difference\n\n" + same)
+        parts.append(EQUIVALENCE_NOTE)
     sizes = power_table(results)
     if sizes:
         parts.append("### How many episodes each comparison would need\n\n" + sizes)

@@ -15,6 +15,7 @@ Pure numpy and ``math``; no SciPy needed.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -71,13 +72,16 @@ def _ranks(values: np.ndarray) -> tuple[np.ndarray, float]:
     return ranks, tie_term
 
 
-def exact_p_value(u_a: float, n_a: int, n_b: int) -> float:
-    """Two-sided exact p of U_A = ``u_a`` for samples of ``n_a`` and ``n_b`` without ties.
+def u_null_distribution(n_a: int, n_b: int) -> np.ndarray:
+    """P(U_A = u) for u = 0 .. n_a n_b under H0 (no ties, every split of the ranks
+    equally likely), shape (n_a n_b + 1,); by the recurrence
+    N(n, m, u) = N(n - 1, m, u - m) + N(n, m - 1, u)."""
+    return np.asarray(_u_counts(n_a, n_b)) / math.comb(n_a + n_b, n_a)
 
-    P(|U - n_a n_b / 2| >= |u_a - n_a n_b / 2|) under H0, every split of the ranks
-    equally likely; the distribution by the recurrence
-    N(n, m, u) = N(n - 1, m, u - m) + N(n, m - 1, u).
-    """
+
+@functools.lru_cache(maxsize=64)
+def _u_counts(n_a: int, n_b: int) -> tuple[int, ...]:
+    """The number of splits of the ranks with U_A = u, for u = 0 .. n_a n_b."""
     # counts[m][u]: arrangements of the current n values of A among m values of B
     counts = [[1] + [0] * (n_a * n_b) for _ in range(n_b + 1)]  # n = 0: U = 0 only
     for _ in range(n_a):
@@ -88,8 +92,16 @@ def exact_p_value(u_a: float, n_a: int, n_b: int) -> float:
                 # the largest value is A's (it beats all m values of B) or B's
                 new[m][u] = (counts[m][u - m] if u >= m else 0) + new[m - 1][u]
         counts = new
-    dist = np.asarray(counts[n_b], dtype=float)
-    dist /= dist.sum()
+    return tuple(counts[n_b])
+
+
+def exact_p_value(u_a: float, n_a: int, n_b: int) -> float:
+    """Two-sided exact p of U_A = ``u_a`` for samples of ``n_a`` and ``n_b`` without ties.
+
+    P(|U - n_a n_b / 2| >= |u_a - n_a n_b / 2|) under H0
+    (:func:`u_null_distribution`).
+    """
+    dist = u_null_distribution(n_a, n_b)
     mean = n_a * n_b / 2.0
     u = np.arange(dist.size)
     return float(min(1.0, dist[np.abs(u - mean) >= abs(u_a - mean) - 1e-9].sum()))
@@ -218,3 +230,31 @@ def episodes_for_power(
         return None
     z = NormalDist().inv_cdf(1.0 - alpha / 2.0) + NormalDist().inv_cdf(power)
     return math.ceil(z * z / (6.0 * gap * gap))
+
+
+def p_greater(a: Sequence[float], b: Sequence[float], *, exact: bool = True) -> float:
+    """One-sided Mann-Whitney p that ``a`` lies above ``b``: P(U >= U_A) under H0.
+
+    ``exact``: from :func:`u_null_distribution` where no value ties and
+    n_a n_b <= :data:`EXACT_MAX_PAIRS`; otherwise the normal approximation with tie and
+    continuity correction.
+
+    Raises:
+        ValueError: a sample is empty or holds a value that is not finite.
+    """
+    x = np.asarray(a, dtype=float)
+    y = np.asarray(b, dtype=float)
+    if x.size == 0 or y.size == 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError("one-sided U test: both samples need finite values")
+    n_a, n_b = x.size, y.size
+    n = n_a + n_b
+    ranks, tie_term = _ranks(np.concatenate([x, y]))
+    u_a = float(ranks[:n_a].sum() - n_a * (n_a + 1) / 2.0)
+    if exact and tie_term == 0.0 and n_a * n_b <= EXACT_MAX_PAIRS:
+        dist = u_null_distribution(n_a, n_b)
+        return float(min(1.0, dist[np.arange(dist.size) >= u_a - 1e-9].sum()))
+    var_u = n_a * n_b / 12.0 * ((n + 1) - tie_term / (n * (n - 1))) if n > 1 else 0.0
+    if var_u <= 0.0:
+        return 1.0
+    z = (u_a - n_a * n_b / 2.0 - 0.5) / math.sqrt(var_u)
+    return float(0.5 * math.erfc(z / math.sqrt(2.0)))  # 1 - Phi(z)
