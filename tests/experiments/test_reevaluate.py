@@ -247,6 +247,12 @@ def test_running_it_again_stores_nothing(finished, capsys):
     counts = {(r["run"], r["kind"], r["at_trials"]): r["summary"]["n"] for r in table}
     assert counts[("r-pso", "top-k", 60)] == counts[("r-pso", "top-k", 20)] == 12
     assert counts[("r-pso", "recommended", 20)] == 4
+    # beside the median: the mean of the same values and the falls among them
+    with open_store(db, read_only=True) as store:
+        top = reevaluate.reevaluated(store, "r-pso", "top-k", 20)
+    [row] = [r for r in table if (r["run"], r["kind"], r["at_trials"]) == ("r-pso", "top-k", 20)]
+    assert row["mean"] == pytest.approx(np.mean([r.fitness for r in top]))
+    assert row["falls"] == sum(r.fell for r in top)
 
 
 @pytest.mark.parametrize("cut", [1, 23, 61])

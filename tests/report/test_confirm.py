@@ -128,6 +128,25 @@ def test_findings_answers_the_questions_once_the_recommendations_are_re_evaluate
     )
     assert expected.verdict != "no verdict yet"
     assert f"**{expected.verdict}**" in d2
+    # beside the questions: each run's K best by the median and by the mean, with falls
+    with open_store(db, read_only=True) as store:
+        top = reevaluate.reevaluated(store, D2.own, "top-k", 200)
+    means = team.episode_values("top-k-mean", top)
+    [line] = [
+        x for x in section.splitlines() if x.startswith(f"| 200 | {D2.own} | ") and "(mean)" in x
+    ]
+    assert f"| {np.mean(means):.3f} | {sum(r.fell for r in top)} of {len(top)} |" in line
+
+
+def test_the_readings_table_shows_every_reading_of_the_group_only():
+    rec = entry(D1.own, HIGH)
+    top = entry(D1.own, LOW, kind="top-k-mean")
+    other = entry("pgrl", LOW, group="fig2")
+    table = confirm.readings_table([top, other, rec])
+    lines = table.splitlines()[2:]
+    assert len(lines) == 2 and "its recommendation" in lines[0] and "(mean)" in lines[1]
+    assert f"| {np.mean(LOW):.3f} |" in lines[1]
+    assert confirm.readings_table([other]) == ""
 
 
 def test_the_findings_page_has_no_confirm_section_without_its_runs(tiny_db, capsys):

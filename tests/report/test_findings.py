@@ -272,8 +272,11 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
 
     db = run_group(tmp_path, "peers", PEERS_TOML)
     before = findings_of(db, capsys)  # the protocol's own: the K best at the budget only
-    assert len([line for line in before.splitlines() if line.startswith("| 2")]) == 2
-    assert "| 240 | the protocol's K best | pso2 " in before
+    # the K best at the budget, read by the median and by the mean of their K*R walks
+    assert len([line for line in before.splitlines() if line.startswith("| 2")]) == 4
+    assert "| 240 | the protocol's K best (median) | pso2 " in before
+    assert "| 240 | the protocol's K best (mean) | pso2 " in before
+    assert team.READING_NOTE in before
     config = tmp_path / "peers.toml"  # written by run_group
     again = ["reevaluate", "--db", str(db), "--group", str(config), "--at", "200", "240"]
     assert main([*again, "--quiet"]) == 0
@@ -282,8 +285,8 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     out = capsys.readouterr().out
     table = out.split("## Which method should a team use")[1].split("## The runs")[0]
     rows = [line for line in table.splitlines() if line.startswith("| 2")]
-    # two methods x two ways of choosing x two budgets, each with one leader
-    assert len(rows) == 8 and sum("**leader**" in row for row in rows) == 4
+    # two methods x three readings x two budgets, each reading and budget with one leader
+    assert len(rows) == 12 and sum("**leader**" in row for row in rows) == 6
     with open_store(db, read_only=True) as store:
         rec = reevaluate.reevaluated(store, "pso2", "recommended", 200)
         top = reevaluate.reevaluated(store, "pso2", "top-k", 240)
@@ -294,6 +297,13 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     assert team.episode_values("top-k", top) == pytest.approx(
         tuple(np.median([r.fitness for r in top if r.episode == e]) for e in range(3))
     )
+    means = team.episode_values("top-k-mean", top)
+    assert means == pytest.approx(
+        tuple(np.mean([r.fitness for r in top if r.episode == e]) for e in range(3))
+    )
+    [row] = [r for r in rows if r.startswith("| 240 | the protocol's K best (mean) | pso2 ")]
+    falls = sum(r.fell for r in top)
+    assert f"{np.median(means):.3f} [" in row and f"| {falls} of {len(top)} |" in row
     [row] = [r for r in rows if r.startswith("| 200 | its recommendation | pso2 ")]
     assert f"{np.median(values):.3f} [" in row
     # the chooser's own estimate against what its gait did again: the winner's curse

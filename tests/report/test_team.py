@@ -3,6 +3,7 @@ and the best paper method against gaitopt's own, the falls and the winner's curs
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -35,7 +36,8 @@ def test_team_summary_names_the_leader_those_behind_it_and_those_level():
     assert tests["slow"].test.p_holm < stats.ALPHA <= tests["near"].test.p_holm
     lines = team.team_summary([behind, leader, level, early]).splitlines()
     assert lines == [
-        f"- 1000 trials, the protocol's K best: **lead** leads (median {leader.median:.3f}); "
+        "- 1000 trials, the protocol's K best (median): **lead** leads "
+        f"(median {leader.median:.3f}); "
         "behind it: slow; not separated from it: near.",
         f"- 200 trials, its recommendation: **slow** leads (median {early.median:.3f}); "
         "behind it: none; not separated from it: none.",
@@ -123,3 +125,30 @@ def test_a_configuration_of_own_method_with_another_budget_is_own_not_a_peer():
     assert all(r.peer is cma for r in rows)  # never the best "peer" of the other
     table = team.own_table([read_off, own_200, cma]).splitlines()
     assert table[3].startswith(f"| 200 | its recommendation | race-cma-200: {own_200.median:.3f} |")
+
+
+def test_the_k_best_are_read_by_the_median_and_by_the_mean_with_their_falls():
+    from gaitopt.experiments.reevaluate import Reevaluated
+
+    # one episode: 10 walks, 4 of them falls (fitness 0.3): the median stays at the
+    # walks that do not fall, the mean counts the falls
+    walks = [1.4, 1.41, 1.42, 1.43, 1.44, 1.45, 0.3, 0.3, 0.3, 0.3]
+    rows = [Reevaluated(0, i // 2, i % 2, (0.0,), f, f < 1.0, 1.5) for i, f in enumerate(walks)]
+    median, mean = team.entries_of(
+        "top-k", rows, run="r", at_trials=200, group="fig2", method="pgrl"
+    )
+    assert (median.kind, mean.kind) == ("top-k", "top-k-mean")
+    assert median.values == pytest.approx((np.median(walks),)) and median.values[0] > 1.0
+    assert mean.values == pytest.approx((np.mean(walks),)) and mean.values[0] < 1.0
+    assert (median.falls, mean.falls, mean.reevals) == (4, 4, 10)
+    [rec] = team.entries_of("recommended", rows, run="r", at_trials=200, group="", method="")
+    assert rec.values == mean.values
+    assert team.entries_of("top-k", [], run="r", at_trials=200, group="", method="") == []
+    with pytest.raises(ValueError):
+        team.episode_values("top-k-median", rows)
+    two = rows + [dataclasses.replace(r, episode=1) for r in rows]  # the table wants two
+    table = team.team_table(
+        team.entries_of("top-k", two, run="r", at_trials=200, group="fig2", method="pgrl")
+    )
+    assert "the protocol's K best (median)" in table and "the protocol's K best (mean)" in table
+    assert table.count("| 8 of 20 |") == 2  # the falls beside each reading

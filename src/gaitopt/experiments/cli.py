@@ -941,14 +941,15 @@ def summary_table(rows: list[tuple[str, Summary | None, float | None, float | No
 REEVALUATION_NOTE = (
     "recommended: the optimiser's recommendation after n trials, re-evaluated R times per "
     "episode; top-k: the K best by mean fitness of the first n trials, R times each (at "
-    "the budget: the protocol's own)"
+    "the budget: the protocol's own); median and mean of the values, falls among them "
+    "(the mean counts every fall: what a gait does when walked again)"
 )
 
 
 def reevaluation_table(rows: Sequence[reevaluate.Row]) -> str:
     """Per run, kind and n: episodes, values, median and quartiles of the re-evaluations."""
     table: list[tuple[str, ...]] = [
-        ("run", "kind", "n", "episodes", "values", "median", "q1", "q3")
+        ("run", "kind", "n", "episodes", "values", "median", "q1", "q3", "mean", "falls")
     ]
     for r in rows:
         s = r.summary
@@ -956,6 +957,7 @@ def reevaluation_table(rows: Sequence[reevaluate.Row]) -> str:
         table.append(
             (r.run, r.kind, str(r.at_trials), str(r.episodes), str(0 if s is None else s.n))
             + tuple(numbers)
+            + ("-" if r.mean is None else f"{r.mean:.3f}", str(r.falls))
         )
     return status.format_table(table)
 

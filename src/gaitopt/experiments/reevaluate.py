@@ -31,6 +31,8 @@ import math
 from collections.abc import Hashable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments import seeds
 from gaitopt.experiments.engine import (
@@ -550,6 +552,10 @@ class Row:
     at_trials: int
     episodes: int
     summary: Summary | None
+    mean: float | None = None
+    """The mean of the re-evaluations (every fall counted; None without any)."""
+    falls: int = 0
+    """Re-evaluations in which the robot fell, of ``summary.n``."""
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -558,16 +564,21 @@ class Row:
             "at_trials": self.at_trials,
             "episodes": self.episodes,
             "summary": None if self.summary is None else self.summary.as_dict(),
+            "mean": self.mean,
+            "falls": self.falls,
         }
 
 
 def rows(store: Store, targets: Sequence[Target], at: Mapping[str, Sequence[int]]) -> list[Row]:
-    """Per run, kind and n: episodes with values, and the values' summary."""
+    """Per run, kind and n: episodes with values, the values' summary, mean and falls."""
     out = []
     for t in targets:
         for kind in KINDS:
             for n in at[t.run]:
                 values = reevaluated(store, t.run, kind, n)
                 episodes = len({v.episode for v in values})
-                out.append(Row(t.run, kind, n, episodes, summarize([v.fitness for v in values])))
+                fitness = [v.fitness for v in values]
+                mean = float(np.mean(fitness)) if fitness else None
+                falls = sum(v.fell for v in values)
+                out.append(Row(t.run, kind, n, episodes, summarize(fitness), mean, falls))
     return out

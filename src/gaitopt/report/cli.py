@@ -424,9 +424,7 @@ def findings_command(args: argparse.Namespace) -> int:
             everything = rdata.load_experiments(store)
             progress("reading the re-evaluations (the team's tables)")
             team = _team_entries(store, everything)
-            confirming = _team_entries(
-                store, everything, (confirm.GROUP,), early=(), kinds=(confirm.KIND,)
-            )
+            confirming = _team_entries(store, everything, (confirm.GROUP,), early=())
             extra = _extra_costs(store, everything)
             moved = {
                 run.configuration: moves.run_moves(
@@ -464,9 +462,7 @@ def findings_command(args: argparse.Namespace) -> int:
         episodes = {name: (r.episodes_done, r.episodes_planned) for name, r in runs.items()}
         sections.append(
             "## race-cma's lead on episodes of its own (group confirm)\n\n"
-            + confirm.table(confirm.answers(confirming, episodes))
-            + "\n\n"
-            + confirm.NOTE
+            + confirm.section(confirming, episodes)
         )
     if calibrated:
         sections.append(
@@ -522,20 +518,12 @@ def _team_entries(
                         if n >= budget and not at_own_budget:
                             continue
                         rows = reevaluate.reevaluated(store, run.name, kind, n)
-                        if rows:
-                            values = teams.episode_values(kind, rows)
-                            falls = sum(r.fell for r in rows)
-                            entries.append(
-                                teams.TeamEntry(
-                                    run.name,
-                                    kind,
-                                    n,
-                                    values,
-                                    group=e.name,
-                                    falls=falls,
-                                    reevals=len(rows),
-                                    optimism=teams.estimate_optimism(rows),
-                                    method=run.identity["optimizer"]["method"],
-                                )
-                            )
+                        entries += teams.entries_of(
+                            kind,
+                            rows,
+                            run=run.name,
+                            at_trials=n,
+                            group=e.name,
+                            method=run.identity["optimizer"]["method"],
+                        )
     return entries

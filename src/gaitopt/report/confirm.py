@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitopt.report import stats
+from gaitopt.report import team as teams
 from gaitopt.report.stats import ALPHA, format_p
 from gaitopt.report.team import TeamEntry
 
@@ -185,3 +186,34 @@ NOTE = (
     f"{stats.EXACT_MAX_PAIRS} pairs of episodes, the normal approximation beyond), at "
     f"{ALPHA} without an adjustment across the two."
 )
+
+
+def readings_table(entries: Sequence[TeamEntry]) -> str:
+    """Every run of the group read every way (its recommendation; its K best by the
+    median and by the mean of their K*R walks), with the falls beside each (markdown):
+    only the recommendation is the questions' reading, the others are shown beside it.
+    Empty without entries of the group."""
+    mine = [e for e in entries if e.group == GROUP and e.values]
+    if not mine:
+        return ""
+    lines = [
+        "| budget | run | gait chosen by | episodes | median of episode values [quartiles] "
+        "| mean of episode values | falls in the re-evaluations |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    order = {kind: i for i, kind in enumerate((teams.RECOMMENDED, teams.TOP_K, teams.TOP_K_MEAN))}
+    for e in sorted(mine, key=lambda e: (e.at_trials, e.run, order.get(e.kind, 9))):
+        q1, q3 = np.percentile(e.values, [25, 75])
+        lines.append(
+            f"| {e.at_trials} | {e.run} | {teams.chosen_by(e.kind)} | {len(e.values)} | "
+            f"{e.median:.3f} [{q1:.3f}, {q3:.3f}] | {np.mean(e.values):.3f} | "
+            f"{e.falls} of {e.reevals} |"
+        )
+    return "\n".join(lines)
+
+
+def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
+    """The page's section body: the answers (:func:`table`), :data:`NOTE`, and every
+    run's readings (:func:`readings_table`) where it has any."""
+    parts = [table(answers(entries, episodes)), NOTE, readings_table(entries)]
+    return "\n\n".join(p for p in parts if p)

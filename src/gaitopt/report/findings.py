@@ -589,6 +589,8 @@ def page(
             + teams.team_table(team)
             + "\n\n"
             + teams.team_summary(team)
+            + "\n\n"
+            + teams.READING_NOTE
         )
         own = teams.own_table(team)
         if own:

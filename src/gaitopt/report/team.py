@@ -8,7 +8,12 @@ at the runs' own budget and at 200 trials (``gaitopt reevaluate --at 200 1000``)
 
 - ``recommended``: the optimiser's recommendation, re-evaluated R times; one value per
   episode, the mean of its R;
-- ``top-k``: the protocol's K best, one value per episode, the median of its K*R.
+- ``top-k``: the protocol's K best, one value per episode, the median of its K*R;
+- ``top-k-mean``: the same K*R re-evaluations, one value per episode, their mean.
+
+Both readings of the K best stand beside their falls, because they answer different
+questions: the median of an episode's K*R walks does not move while fewer than half
+of them fall, the mean counts every fall (:data:`READING_NOTE`).
 
 At each budget and way of choosing, the leader (highest median episode value) is
 tested against every other method (exact U on the episode values, Holm over those
@@ -52,6 +57,30 @@ def is_own(entry: TeamEntry, own: str = OWN_METHOD) -> bool:
 
 PAPER_GROUP, PEERS_GROUP = TEAM_GROUPS
 
+RECOMMENDED, TOP_K, TOP_K_MEAN = "recommended", "top-k", "top-k-mean"
+"""The team's ways of reading a run: its recommendation (the mean of its R walks), the
+protocol's K best by the median of their K*R walks, and the same by their mean."""
+
+READINGS: dict[str, tuple[str, ...]] = {RECOMMENDED: (RECOMMENDED,), TOP_K: (TOP_K, TOP_K_MEAN)}
+"""For each kind of stored re-evaluation (``gaitopt reevaluate``), the readings of it."""
+
+READING_NOTE = (
+    "The K best are read two ways, each beside the falls among their re-evaluations: "
+    "by the median of each episode's K*R walks (the paper's box plots) and by their mean. "
+    "The mean answers a team's question, what the gait it gets will do when it walks it "
+    "again: every walk counts, a fall with the little fitness it leaves, while the "
+    "median does not move as long as fewer than half of the walks fall."
+)
+"""Which reading of the K best answers a team's question, and why."""
+
+
+def chosen_by(kind: str) -> str:
+    """How the table names a reading: ``its recommendation``, ``the protocol's K best
+    (median)`` or ``(mean)``."""
+    if kind == RECOMMENDED:
+        return "its recommendation"
+    return f"the protocol's K best ({'mean' if kind == TOP_K_MEAN else 'median'})"
+
 
 @dataclass(frozen=True)
 class TeamEntry:
@@ -87,13 +116,47 @@ def episode_values(kind: str, reevaluated: Sequence[Reevaluated]) -> tuple[float
     """One value per episode from ``gaitopt.experiments.reevaluate.reevaluated``'s rows.
 
     ``recommended``: the mean of the episode's R re-evaluations of its one vector;
-    ``top-k``: the median of its K*R (as :func:`gaitopt.report.data.episode_medians`).
+    ``top-k``: the median of its K*R (as :func:`gaitopt.report.data.episode_medians`);
+    ``top-k-mean``: the mean of its K*R.
     """
+    if kind not in (RECOMMENDED, TOP_K, TOP_K_MEAN):
+        raise ValueError(f"unknown reading {kind!r}")
     by_episode: dict[int, list[float]] = {}
     for r in reevaluated:
         by_episode.setdefault(r.episode, []).append(r.fitness)
-    pick = np.mean if kind == "recommended" else np.median
+    pick = np.median if kind == TOP_K else np.mean
     return tuple(float(pick(v)) for _, v in sorted(by_episode.items()))
+
+
+def entries_of(
+    stored: str,
+    reevaluated: Sequence[Reevaluated],
+    *,
+    run: str,
+    at_trials: int,
+    group: str,
+    method: str,
+) -> list[TeamEntry]:
+    """A :class:`TeamEntry` per reading (:data:`READINGS`) of the re-evaluations of
+    kind ``stored`` of ``run`` after ``at_trials`` trials; empty without rows."""
+    if not reevaluated:
+        return []
+    falls = sum(r.fell for r in reevaluated)
+    optimism = estimate_optimism(reevaluated)
+    return [
+        TeamEntry(
+            run,
+            kind,
+            at_trials,
+            episode_values(kind, reevaluated),
+            group=group,
+            falls=falls,
+            reevals=len(reevaluated),
+            optimism=optimism,
+            method=method,
+        )
+        for kind in READINGS[stored]
+    ]
 
 
 def estimate_optimism(reevaluated: Sequence[Reevaluated]) -> float | None:
@@ -212,9 +275,8 @@ def own_table(entries: Sequence[TeamEntry], own: str = OWN_METHOD) -> str:
         return f"{e.run}: {e.median:.3f} | {tests}"
 
     for r in rows:
-        how = "its recommendation" if r.own.kind == "recommended" else "the protocol's K best"
         lines.append(
-            f"| {r.own.at_trials} | {how} | "
+            f"| {r.own.at_trials} | {chosen_by(r.own.kind)} | "
             + (f"{r.own.run}: " if named else "")
             + f"{r.own.median:.3f} | "
             f"{other(r.peer, r.versus_peer)} | {other(r.paper, r.versus_paper)} |"
@@ -233,9 +295,9 @@ def team_summary(entries: Sequence[TeamEntry]) -> str:
         leader = mine[0].leader
         behind = [t.entry.run for t in mine if t.test is not None and t.test.p_holm < ALPHA]
         level = [t.entry.run for t in mine if t.test is not None and t.test.p_holm >= ALPHA]
-        how = "its recommendation" if key[0] == "recommended" else "the protocol's K best"
         lines.append(
-            f"- {key[1]} trials, {how}: **{leader.run}** leads (median {leader.median:.3f}); "
+            f"- {key[1]} trials, {chosen_by(key[0])}: **{leader.run}** leads "
+            f"(median {leader.median:.3f}); "
             f"behind it: {', '.join(behind) or 'none'}; "
             f"not separated from it: {', '.join(level) or 'none'}."
         )
@@ -255,9 +317,8 @@ def team_table(entries: Sequence[TeamEntry]) -> str:
         e = t.entry
         q1, q3 = np.percentile(e.values, [25, 75])
         versus = "**leader**" if t.test is None else format_p(t.test.p_holm)
-        how = "its recommendation" if e.kind == "recommended" else "the protocol's K best"
         lines.append(
-            f"| {e.at_trials} | {how} | {e.run} | {len(e.values)} | "
+            f"| {e.at_trials} | {chosen_by(e.kind)} | {e.run} | {len(e.values)} | "
             f"{e.median:.3f} [{q1:.3f}, {q3:.3f}] | {e.falls} of {e.reevals} | "
             f"{'–' if e.optimism is None else f'{e.optimism:+.3f}'} | {versus} |"
         )
