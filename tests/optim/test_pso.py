@@ -5,7 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitopt.optim.pso import PRESETS, PSO, PSOSettings, clip_to_box, pso_velocity, swarm_spread
+from gaitopt.optim.pso import (
+    PRESETS,
+    PSO,
+    PSOSettings,
+    clip_to_box,
+    pso_velocity,
+    seeded_swarm,
+    swarm_spread,
+)
 
 
 def test_velocity_by_hand():
@@ -130,3 +138,40 @@ def test_it_says_its_generation_and_restarts():
             opt.tell(request.id, float(-np.sum((request.x - 0.5) ** 2) + 0.01 * rng.normal()))
     assert opt.stage().startswith(f"PSO generation {opt.iteration + 1}: 4 particles")
     assert "(1 restart: " in opt.stage()
+
+
+def test_a_swarm_seeded_around_the_start_has_its_first_particle_there():
+    x0 = np.array([0.2, 0.5, 0.98])
+    st = PSOSettings(J=6, start_spread=0.05)
+    opt = PSO(3, seed=4, settings=st, x0=x0)
+    first = np.array([r.x for r in opt.ask(1000)][:: st.samples_per_vector])
+    expected = seeded_swarm(x0, 6, 0.05, np.random.default_rng(4))
+    np.testing.assert_allclose(first, expected)
+    np.testing.assert_array_equal(first[0], x0)
+    assert np.all((first >= 0.0) & (first <= 1.0))  # clipped to the box (x0[2] near a wall)
+    assert np.max(np.abs(first - x0)) < 0.3  # around the start, not across the box
+    # a restart still draws a uniform swarm, as in the paper
+    restarting = PSO(3, seed=4, settings=PSOSettings(J=6, start_spread=0.05, tau=1e9), x0=x0)
+    _one_iteration(restarting, lambda x: float(x[0]))
+    restarting.ask(1)
+    assert restarting.restarts == 1 and np.max(np.abs(restarting.x - x0)) > 0.3
+
+
+def test_without_a_spread_the_start_is_ignored_and_the_swarm_uniform():
+    plain = PSO(3, seed=4, settings=PSOSettings(J=6))
+    given = PSO(3, seed=4, settings=PSOSettings(J=6), x0=np.full(3, 0.5))
+    plain.ask(1)
+    given.ask(1)
+    np.testing.assert_array_equal(plain.x, given.x)
+    with pytest.raises(ValueError, match="x0"):
+        PSO(3, seed=4, settings=PSOSettings(start_spread=0.1))
+    with pytest.raises(ValueError):
+        PSOSettings(start_spread=-0.1)
+
+
+def test_a_spread_at_its_default_is_not_part_of_a_runs_identity():
+    from gaitopt.optim.base import identity_settings
+
+    assert "start_spread" not in identity_settings(PRESETS["pso1"])
+    seeded = identity_settings(PSOSettings(start_spread=0.05))
+    assert seeded["start_spread"] == 0.05

@@ -96,10 +96,11 @@ def resolved_settings(config: Configuration) -> dict[str, Any] | None:
     if config.is_reference:
         return None
     from gaitopt.optim import registry
+    from gaitopt.optim.base import identity_settings
 
     spec = config.optimizer
     settings = registry.make_settings(spec.method, spec.preset, **spec.settings_dict())
-    return dataclasses.asdict(settings) if dataclasses.is_dataclass(settings) else None
+    return identity_settings(settings) if dataclasses.is_dataclass(settings) else None
 
 
 def check_optimizer(config: Configuration, factory: OptimizerFactory = registry_optimizer) -> None:

@@ -25,6 +25,7 @@ optimiser on an objective for an exact trial budget through any
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from concurrent.futures import Executor
@@ -93,6 +94,24 @@ class Optimizer(Protocol):
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+IDENTITY = "identity"
+"""Metadata key of a settings field: how a run's identity stores it."""
+
+OMIT_DEFAULT = "omit-default"
+"""A settings field (metadata ``{IDENTITY: OMIT_DEFAULT}``) that a run's identity leaves
+out at its default value, so that runs stored before the field existed keep theirs."""
+
+
+def identity_settings(settings: Any) -> dict[str, Any]:
+    """``dataclasses.asdict(settings)`` less the fields marked :data:`OMIT_DEFAULT`
+    that hold their default (what a run's identity stores of its optimiser)."""
+    out = dataclasses.asdict(settings)
+    for f in dataclasses.fields(settings):
+        if f.metadata.get(IDENTITY) == OMIT_DEFAULT and out[f.name] == f.default:
+            del out[f.name]
+    return out
 
 
 def check_unit_vector(x: np.ndarray | None, n_dims: int, *, name: str = "x0") -> np.ndarray | None:

@@ -19,18 +19,28 @@ Decisions on what the paper leaves open (also in ``docs/optimizers.md``):
   pure attraction to the bests).
 - **Boundaries**: a position leaving [0, 1] is clipped onto the wall and that
   velocity component is set to zero (:func:`clip_to_box`).
-- **x0** is not used: the swarm starts random, as in the paper.
+- **x0** is not used by default: the swarm starts random, as in the paper. With
+  ``start_spread`` > 0 (and a start vector, ``start = "hand-tuned"``) the first swarm
+  is seeded around x0 instead: particle 0 at x0, the others at x0 plus Gaussian
+  noise of that standard deviation per dimension, clipped to the box
+  (:func:`seeded_swarm`); restarts stay uniform, as in the paper.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
-from gaitopt.optim.base import BatchOptimizer, check_positive_int
+from gaitopt.optim.base import (
+    IDENTITY,
+    OMIT_DEFAULT,
+    BatchOptimizer,
+    check_positive_int,
+    check_unit_vector,
+)
 
 
 @dataclass(frozen=True)
@@ -45,6 +55,10 @@ class PSOSettings:
         tau: restart threshold on q (sum of the particles' Euclidean distances to
             p^g, in units of the box).
         samples_per_vector: trials averaged for a particle's fitness.
+        start_spread: 0 (the paper's): the first swarm is uniform in the box; > 0: it
+            is seeded around the start vector with this standard deviation (units of
+            the box). Left out of a run's identity at 0, so runs from before it keep
+            theirs.
     """
 
     J: int = 20
@@ -53,11 +67,12 @@ class PSOSettings:
     c2: float = 0.5
     tau: float = 0.3
     samples_per_vector: int = 3
+    start_spread: float = field(default=0.0, metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         check_positive_int(self.J, "J")
         check_positive_int(self.samples_per_vector, "samples_per_vector")
-        for name in ("w", "c1", "c2", "tau"):
+        for name in ("w", "c1", "c2", "tau", "start_spread"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
                 raise ValueError(f"{name} must be a finite number, got {v!r}")
@@ -101,6 +116,16 @@ def clip_to_box(x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return clipped, v
 
 
+def seeded_swarm(
+    x0: np.ndarray, n_particles: int, spread: float, rng: np.random.Generator
+) -> np.ndarray:
+    """A swarm around ``x0`` (N,): particle 0 at x0, the others at x0 plus N(0, spread^2)
+    per dimension, clipped to [0, 1]. Returns (n_particles, N)."""
+    x = np.clip(x0[None, :] + rng.normal(0.0, spread, size=(n_particles, x0.size)), 0.0, 1.0)
+    x[0] = x0
+    return x
+
+
 def swarm_spread(x: np.ndarray, p_g: np.ndarray) -> float:
     """``q_PSO = sum_i |x^i - p^g|``: Euclidean distances (J, N) -> scalar."""
     return float(np.linalg.norm(x - p_g[None, :], axis=1).sum())
@@ -114,9 +139,25 @@ class PSO(BatchOptimizer):
 
     kind = "pso"
 
-    def __init__(self, n_dims: int, *, seed: int, settings: PSOSettings | None = None) -> None:
+    def __init__(
+        self,
+        n_dims: int,
+        *,
+        seed: int,
+        settings: PSOSettings | None = None,
+        x0: np.ndarray | None = None,
+    ) -> None:
+        """``x0`` (N,) in [0, 1]: the start vector; used only where the settings'
+        ``start_spread`` is > 0, and required there.
+
+        Raises:
+            ValueError: ``start_spread`` > 0 without ``x0``, or a bad ``x0``.
+        """
         super().__init__(n_dims, seed=seed)
         self.settings = settings or PRESETS[DEFAULT_PRESET]
+        self.x0 = check_unit_vector(x0, n_dims)
+        if self.settings.start_spread > 0.0 and self.x0 is None:
+            raise ValueError("start_spread > 0 seeds the swarm around a start vector: give x0")
         self.min_recommend_samples = self.settings.samples_per_vector
         J, N = self.settings.J, self.n_dims
         self.x = np.zeros((J, N))
@@ -135,9 +176,12 @@ class PSO(BatchOptimizer):
         """Index of the particle holding the swarm's global best (first on ties)."""
         return int(np.argmax(self.p_val))
 
-    def _new_swarm(self) -> None:
+    def _new_swarm(self, *, first: bool = False) -> None:
         J, N = self.settings.J, self.n_dims
-        self.x = self.rng.uniform(0.0, 1.0, size=(J, N))
+        if first and self.settings.start_spread > 0.0 and self.x0 is not None:
+            self.x = seeded_swarm(self.x0, J, self.settings.start_spread, self.rng)
+        else:
+            self.x = self.rng.uniform(0.0, 1.0, size=(J, N))
         self.v = np.zeros((J, N))
         self.p = self.x.copy()
         self.p_val = np.full(J, -np.inf)
@@ -146,7 +190,7 @@ class PSO(BatchOptimizer):
     def _advance(self) -> None:
         st = self.settings
         if not self.started:
-            self._new_swarm()
+            self._new_swarm(first=True)
             self.started = True
         else:
             means = self._sum / self._n

@@ -49,7 +49,7 @@ def _build_pgrl(n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: 
 
 
 def _build_pso(n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: Any) -> Optimizer:
-    return pso.PSO(n_dims, seed=seed, settings=st)
+    return pso.PSO(n_dims, seed=seed, settings=st, x0=x0 if st.start_spread > 0.0 else None)
 
 
 def _build_race_cma(
@@ -59,7 +59,9 @@ def _build_race_cma(
 
 
 def _build_random(n_dims: int, budget: int, seed: int, x0: np.ndarray | None, st: Any) -> Optimizer:
-    return random_search.RandomSearch(n_dims, seed=seed, settings=st)
+    return random_search.RandomSearch(
+        n_dims, seed=seed, settings=st, x0=x0 if st.start_spread > 0.0 else None
+    )
 
 
 def _peer(cls: type[peers.PeerOptimizer]) -> Callable[..., Optimizer]:
@@ -189,8 +191,9 @@ def create(
             the caller still counts and stops the trials).
         seed: seeds the optimiser's own generator (and the peer library's).
         x0: start vector, shape (N,), in [0, 1] (the hand-tuned gait): PGRL's
-            first policy, CMA-ES's mean, Optuna's first trial, Nevergrad's init.
-            PSO and random search ignore it.
+            first policy, CMA-ES's mean, Optuna's first trial, Nevergrad's init;
+            PSO's and random search's centre where their ``start_spread`` is > 0
+            (they ignore it otherwise, as in the paper).
         preset: a preset of ``method`` (:func:`presets`); None = the default.
         **settings: overrides of the settings' fields.
 
