@@ -16,6 +16,7 @@ def test_builtin_groups_are_the_papers():
         "real-race-cma",
         "peers",
         "confirm",
+        "fair",
         "tuning",
         "robust",
     }

@@ -408,7 +408,7 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.experiments.engine import ReplayError
     from gaitopt.experiments.opening import open_store
     from gaitopt.experiments.store import StoreError
-    from gaitopt.report import calibration, confirm, findings, moves, replicates
+    from gaitopt.report import calibration, confirm, fair, findings, moves, replicates
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams
 
@@ -424,7 +424,7 @@ def findings_command(args: argparse.Namespace) -> int:
             everything = rdata.load_experiments(store)
             progress("reading the re-evaluations (the team's tables)")
             team = _team_entries(store, everything)
-            confirming = _team_entries(store, everything, (confirm.GROUP,), early=())
+            confirming = _team_entries(store, everything, (confirm.GROUP, fair.GROUP), early=())
             extra = _extra_costs(store, everything)
             moved = {
                 run.configuration: moves.run_moves(
@@ -442,7 +442,7 @@ def findings_command(args: argparse.Namespace) -> int:
     except (StoreError, ReplayError, ConfigError) as exc:
         return fail(str(exc))
     progress("testing the findings")
-    groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP]
+    groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP, fair.GROUP]
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
         print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")
@@ -464,6 +464,14 @@ def findings_command(args: argparse.Namespace) -> int:
             "## race-cma's lead on episodes of its own (group confirm)\n\n"
             + confirm.section(confirming, episodes)
         )
+    fairs = {
+        r.name: (r.episodes_done, r.episodes_planned)
+        for e in experiments
+        if e.name == fair.GROUP
+        for r in e.runs
+    }
+    if fairs:
+        sections.append(fair.section(confirming, fairs))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

@@ -188,12 +188,12 @@ NOTE = (
 )
 
 
-def readings_table(entries: Sequence[TeamEntry]) -> str:
+def readings_table(entries: Sequence[TeamEntry], group: str = GROUP) -> str:
     """Every run of the group read every way (its recommendation; its K best by the
     median and by the mean of their K*R walks), with the falls beside each (markdown):
     only the recommendation is the questions' reading, the others are shown beside it.
-    Empty without entries of the group."""
-    mine = [e for e in entries if e.group == GROUP and e.values]
+    Empty without entries of ``group``."""
+    mine = [e for e in entries if e.group == group and e.values]
     if not mine:
         return ""
     lines = [

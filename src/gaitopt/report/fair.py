@@ -1,0 +1,210 @@
+"""Equal footing at 200 trials: race-cma against every paper method started as it is.
+
+The ``confirm`` group's D2 (:mod:`gaitopt.report.confirm`) compared race-cma, which
+starts from the hand-tuned gait, with PSO 1, which starts at random as in the paper:
+the start, not the method, may have made its difference. The ``fair`` group
+(src/gaitopt/experiments/configs/fair.toml) starts every method from the hand-tuned
+gait (PSO's first swarm and random search's samples around it,
+``start_spread = 0.05``, race-cma's own first step size) with a budget of 200 trials,
+10 episodes each, on seeds of its own.
+
+The test, fixed with the configuration before its first trial:
+
+- the value of an episode: the mean of the R = 10 re-evaluations of its
+  recommendation after 200 trials (``gaitopt reevaluate --group fair``;
+  :func:`gaitopt.report.team.episode_values`, ``recommended``);
+- per paper method: the two-sided exact Mann-Whitney U test of race-cma's episode
+  values against the method's, Holm over the six, at
+  :data:`gaitopt.report.stats.ALPHA`;
+- per pair: *race-cma ahead* where the adjusted p is below alpha and P(race-cma >
+  method) > 1/2, *race-cma behind* where it is below alpha the other way, *level*
+  otherwise (no difference found: not equivalence);
+- overall: *race-cma leads* where it is ahead of all six, *race-cma behind* where any
+  method is ahead of it, *not shown to lead* otherwise; *no verdict yet* until every
+  run has finished its episodes and every recommendation is re-evaluated.
+
+The K best (by the median and by the mean of their re-evaluations, with their falls)
+are shown beside it by :func:`gaitopt.report.confirm.readings_table`'s rule, with no
+verdict: the question is asked of the gait a team gets.
+
+Nothing here reads a database: ``gaitopt findings`` (cli) builds the
+:class:`~gaitopt.report.team.TeamEntry` values from the store.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitopt.report import stats
+from gaitopt.report.stats import ALPHA, format_p
+from gaitopt.report.team import RECOMMENDED, TeamEntry
+
+GROUP = "fair"
+"""The group of the runs (src/gaitopt/experiments/configs/fair.toml)."""
+
+AT_TRIALS = 200
+"""The budget every run is told, and the reading's."""
+
+OWN = "fair-race-cma"
+"""race-cma's configuration in the group."""
+
+OTHERS: tuple[tuple[str, str], ...] = (
+    ("F1", "fair-pgrl"),
+    ("F2", "fair-pgrl1"),
+    ("F3", "fair-pgrl2"),
+    ("F4", "fair-pso1"),
+    ("F5", "fair-pso2"),
+    ("F6", "fair-random"),
+)
+"""(key, configuration) of each paper method, in the page's order; Holm runs over all."""
+
+EPISODES = 10
+"""Episodes per configuration, planned."""
+
+
+@dataclass(frozen=True)
+class Pair:
+    """race-cma against one paper method.
+
+    Attributes:
+        key: ``F1`` .. ``F6``.
+        other: the paper method's configuration.
+        own, theirs: the two entries (None: not re-evaluated yet).
+        test: the U test of race-cma against it, Holm-adjusted over the six (None
+            until both have two values).
+        reading: ``race-cma ahead``, ``race-cma behind``, ``level`` or
+            ``no verdict yet``.
+        note: why there is no verdict yet.
+    """
+
+    key: str
+    other: str
+    own: TeamEntry | None
+    theirs: TeamEntry | None
+    test: stats.UTest | None
+    reading: str
+    note: str
+
+
+def _waiting(name: str, entry: TeamEntry | None, episodes: Mapping[str, tuple[int, int]]) -> str:
+    if name not in episodes:
+        return f"{name}: no run (gaitopt experiment {GROUP})"
+    done, planned = episodes[name]
+    if done < planned:
+        return f"{name}: {done}/{planned} episodes"
+    got = 0 if entry is None else len(entry.values)
+    if got < done:
+        return (
+            f"{name}: {got}/{done} recommendations re-evaluated "
+            f"(gaitopt reevaluate --group {GROUP})"
+        )
+    return ""
+
+
+def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> list[Pair]:
+    """Every pair of :data:`OTHERS`, tested and read (see the module's rule).
+
+    ``episodes``: per configuration, (episodes finished, episodes planned) of its run;
+    one without a run is missing from it.
+    """
+    found = {
+        e.run: e
+        for e in entries
+        if e.group == GROUP and e.kind == RECOMMENDED and e.at_trials == AT_TRIALS
+    }
+    own = found.get(OWN)
+    raw: dict[str, stats.UTest] = {}
+    for _, name in OTHERS:
+        theirs = found.get(name)
+        if own is not None and theirs is not None and min(len(own.values), len(theirs.values)) >= 2:
+            raw[name] = stats.mann_whitney_u(
+                own.values, theirs.values, name_a=OWN, name_b=name, exact=True
+            )
+    # the family is all six, tested or not: one still waiting counts with p = 1
+    adjusted = stats.holm([raw[n].p_value if n in raw else 1.0 for _, n in OTHERS])
+    out = []
+    for (key, name), p in zip(OTHERS, adjusted, strict=True):
+        theirs = found.get(name)
+        test = stats.with_holm(raw[name], p) if name in raw else None
+        notes = [w for w in (_waiting(OWN, own, episodes), _waiting(name, theirs, episodes)) if w]
+        if notes or test is None:
+            out.append(Pair(key, name, own, theirs, test, "no verdict yet", "; ".join(notes)))
+            continue
+        if test.p_holm >= ALPHA:
+            reading = "level"
+        else:
+            reading = "race-cma ahead" if test.p_a_beats_b > 0.5 else "race-cma behind"
+        out.append(Pair(key, name, own, theirs, test, reading, ""))
+    return out
+
+
+def overall(rows: Sequence[Pair]) -> str:
+    """The group's verdict from its pairs: ``race-cma leads``, ``race-cma behind``,
+    ``not shown to lead`` or ``no verdict yet``."""
+    readings = [r.reading for r in rows]
+    if not readings or "no verdict yet" in readings:
+        return "no verdict yet"
+    if "race-cma behind" in readings:
+        return "race-cma behind"
+    if all(r == "race-cma ahead" for r in readings):
+        return "race-cma leads"
+    return "not shown to lead"
+
+
+def _side(name: str, entry: TeamEntry | None) -> str:
+    if entry is None or not entry.values:
+        return f"{name}: –"
+    q1, q3 = np.percentile(entry.values, [25, 75])
+    return (
+        f"{name}: {entry.median:.3f} [{q1:.3f}, {q3:.3f}], {len(entry.values)} ep., "
+        f"falls {entry.falls} of {entry.reevals}"
+    )
+
+
+def table(rows: Sequence[Pair]) -> str:
+    """The pairs as markdown, then the overall verdict."""
+    lines = [
+        "| | race-cma: median of episode values [quartiles] | paper method: the same "
+        "| P(race-cma > it), p, p (Holm over six) | reading |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        t = r.test
+        test = (
+            "–"
+            if t is None
+            else f"{t.p_a_beats_b:.2f}, {format_p(t.p_value)}, {format_p(t.p_holm)}"
+        )
+        word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
+        lines.append(
+            f"| {r.key} | {_side(OWN, r.own)} | {_side(r.other, r.theirs)} | {test} | {word} |"
+        )
+    lines.append(f"\nOverall: **{overall(rows)}**.")
+    return "\n".join(lines)
+
+
+NOTE = (
+    f"Asked before its runs (group {GROUP}, new seeds): every method told {AT_TRIALS} trials "
+    "and started from the hand-tuned gait (PSO's first swarm and random search's samples "
+    "around it, start_spread 0.05). Per paper method, a two-sided exact Mann-Whitney U "
+    "test on the episode values (the mean of the R re-evaluations of each episode's "
+    f"recommendation), Holm over the six, at {ALPHA}; race-cma leads where it is ahead "
+    "of all six. Level means no difference found, not equivalence."
+)
+
+
+HEADING = "Equal footing at 200 trials (group fair)"
+"""The page's heading of the group's section."""
+
+
+def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
+    """The page's section: heading, :func:`table`, :data:`NOTE`, and every run's
+    readings (its recommendation, its K best by the median and by the mean, falls)."""
+    from gaitopt.report import confirm
+
+    readings = confirm.readings_table([e for e in entries if e.group == GROUP], group=GROUP)
+    parts = [f"## {HEADING}", table(pairs(entries, episodes)), NOTE, readings]
+    return "\n\n".join(p for p in parts if p)
