@@ -58,3 +58,54 @@ def test_unknown_problem():
         make_problem("nope", 3)
     with pytest.raises(ValueError, match="n_dims"):
         make_problem("sphere", 0)
+
+
+def test_a_shaped_cliff_at_its_defaults_is_the_cliff():
+    from gaitopt.optim.problems import ShapedCliff
+
+    rng = np.random.default_rng(3)
+    plain, shaped = Cliff(8), ShapedCliff(8)
+    for x in rng.uniform(0.3, 0.7, (20, 8)):
+        assert shaped.value(x) == pytest.approx(plain.value(x))
+
+
+def test_the_ellipse_is_long_along_its_first_axis_and_short_along_its_last():
+    from gaitopt.optim.problems import _rotation
+
+    prob = make_problem("cliff-ellipse", 8)
+    q = _rotation(8)
+    np.testing.assert_allclose(q.T @ q, np.eye(8), atol=1e-12)
+    long_axis, short_axis = q[:, 0], q[:, -1]
+    # 0.2 from the start: inside along the long semi-axis (0.35), outside along the
+    # short one (0.35 / 4)
+    assert prob._parts(prob.x_init + 0.2 * long_axis)[0] < 0.01
+    assert prob._parts(prob.x_init + 0.2 * short_axis)[0] > 0.99
+
+
+def test_the_second_basin_is_stable_and_holds_the_fast_gaits():
+    prob = make_problem("cliff-two-basins", 8)
+    centre = prob.x_init + prob.basin_distance * prob.basin_direction
+    assert prob._parts(centre)[0] < 0.01  # stable
+    far_side = centre + 0.5 * prob.radius * prob.basin_direction
+    assert prob.value(far_side) > prob.value(prob.x_init) + 0.3
+
+
+def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
+    heavy = make_problem("cliff-heavy-tail", 8)
+    rng = np.random.default_rng(5)
+    x = heavy.x_init  # stable: every trial walks
+    noise = np.array([heavy(x, rng) for _ in range(4000)]) - heavy.value(x)
+    # Student t with 2 degrees of freedom: P(|T| > 5) = 1 - 5 / sqrt(27), about 0.038;
+    # a Gaussian's is 6e-7
+    outliers = np.mean(np.abs(noise) > 5 * heavy.noise_sd)
+    assert 0.02 < outliers < 0.06
+    assert abs(np.median(noise)) < 0.01
+
+
+def test_the_held_out_problems_are_known_by_name():
+    from gaitopt.optim.problems import HELD_OUT
+
+    assert set(HELD_OUT) <= set(problem_names())
+    assert problem_names()[-len(HELD_OUT) :] == list(HELD_OUT)
+    with pytest.raises(ValueError, match="cliff-ellipse"):
+        make_problem("no-such-problem", 4)

@@ -187,6 +187,97 @@ class Cliff(Problem):
         return 1.0 + speed + self.noise_sd * float(rng.standard_normal())
 
 
+def _rotation(n: int) -> np.ndarray:
+    """A fixed orthogonal matrix (n, n), the same for every run (QR of a pattern)."""
+    m = np.stack([_pattern(n, 0.37 * (i + 1)) + (i + 1) * np.eye(n)[i] for i in range(n)])
+    q, r = np.linalg.qr(m)
+    return q * np.sign(np.diag(r))[None, :]
+
+
+@dataclass(frozen=True)
+class ShapedCliff(Cliff):
+    """A cliff problem whose stable region, basins or noise differ from :class:`Cliff`'s.
+
+    Held out from race-cma's design and tuning (which used :class:`Cliff` and the other
+    problems above): each changes one thing a real gait may have.
+
+    Attributes:
+        axes_ratio: > 1: the stable region is an ellipsoid, rotated by a fixed
+            orthogonal matrix, its semi-axes ``radius`` down to ``radius / axes_ratio``
+            (geometric); 1: the ball of :class:`Cliff`.
+        second_basin: a second stable ball, of radius ``radius`` about
+            ``x_init + basin_distance * d2`` (d2 a fixed unit vector), overlapping the
+            first where ``basin_distance < 2 radius``: a non-convex stable region
+            whose fast gaits lie at the far side of the second ball (the speed peak
+            0.25 beyond it), away from the start.
+        basin_distance: the distance of the second basin's centre from ``x_init``.
+        tail_df: > 0: a walking trial's noise is Student t with this many degrees of
+            freedom, scaled by ``noise_sd`` (heavy tails; 2: infinite variance, mean 0,
+            so the noise-free value is unchanged); 0: Gaussian.
+    """
+
+    axes_ratio: float = 1.0
+    second_basin: bool = False
+    basin_distance: float = 0.45
+    tail_df: float = 0.0
+
+    name = "shaped-cliff"
+
+    @property
+    def basin_direction(self) -> np.ndarray:
+        d = _pattern(self.n_dims, 4.1)
+        return d / np.linalg.norm(d)
+
+    @property
+    def peak(self) -> np.ndarray:
+        """The speed peak: beyond the stable edge along ``direction`` (or beyond the
+        second basin's far side)."""
+        if self.second_basin:
+            centre = self.x_init + self.basin_distance * self.basin_direction
+            return centre + (self.radius + 0.25) * self.basin_direction
+        return self.x_init + self.peak_distance * self.direction
+
+    def distance(self, x: np.ndarray) -> float:
+        """The effective distance from the stable region's centre, in box units: the
+        region is ``distance < radius``."""
+        dx = x - self.x_init
+        if self.axes_ratio != 1.0:
+            n = self.n_dims
+            axes = self.radius * self.axes_ratio ** (-np.arange(n) / max(1, n - 1))
+            return self.radius * float(np.linalg.norm((_rotation(n).T @ dx) / axes))
+        r = float(np.linalg.norm(dx))
+        if self.second_basin:
+            centre = self.x_init + self.basin_distance * self.basin_direction
+            r = min(r, float(np.linalg.norm(x - centre)))
+        return r
+
+    def _parts(self, x: np.ndarray) -> tuple[float, float, float]:
+        x = _check_x(x, self.n_dims)
+        r = self.distance(x)
+        speed = math.exp(-float(np.sum((x - self.peak) ** 2)) / (2.0 * self.speed_width**2))
+        z = (r - self.radius) / self.edge
+        p_fall = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
+        reach = math.exp(-max(0.0, r - self.radius) / self.reach_length)
+        return p_fall, speed, reach
+
+    def __call__(self, x: np.ndarray, rng: np.random.Generator) -> float:
+        p_fall, speed, reach = self._parts(x)
+        if rng.random() < p_fall:
+            return speed * reach * float(rng.random())
+        noise = rng.standard_t(self.tail_df) if self.tail_df > 0 else rng.standard_normal()
+        return 1.0 + speed + self.noise_sd * float(noise)
+
+
+HELD_OUT: dict[str, dict[str, object]] = {
+    "cliff-ellipse": {"axes_ratio": 4.0, "radius": 0.35},
+    "cliff-two-basins": {"second_basin": True, "radius": 0.3},
+    "cliff-heavy-tail": {"tail_df": 2.0, "noise_sd": 0.1},
+}
+"""The held-out suite (:class:`ShapedCliff`'s settings by name): problems added after
+race-cma's design, never used to tune it; docs/optimizers.md, "On problems it was not
+tuned on"."""
+
+
 #: name -> (class, noise_sd); noise levels are about a tenth of the value range
 #: near the start vector.
 _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
@@ -202,14 +293,16 @@ _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
 
 
 def problem_names() -> list[str]:
-    """The names :func:`make_problem` knows."""
-    return list(_PROBLEMS)
+    """The names :func:`make_problem` knows (the held-out suite last)."""
+    return [*_PROBLEMS, *HELD_OUT]
 
 
 def make_problem(name: str, n_dims: int) -> Problem:
     """The synthetic problem ``name`` in ``n_dims`` dimensions. Unknown name -> ValueError."""
+    if name in HELD_OUT:
+        return ShapedCliff(n_dims, **HELD_OUT[name])  # type: ignore[arg-type]
     if name not in _PROBLEMS:
-        raise ValueError(f"unknown problem {name!r}; known: {', '.join(_PROBLEMS)}")
+        raise ValueError(f"unknown problem {name!r}; known: {', '.join(problem_names())}")
     cls, noise_sd = _PROBLEMS[name]
     if noise_sd is None:
         return cls(n_dims)
