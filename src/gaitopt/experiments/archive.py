@@ -51,6 +51,10 @@ compared as version 2 writes them, their timings rounded, so the archive goes ba
 into the store it came from); a run it holds with anything else (another
 configuration, more or fewer trials, any other value) is refused and nothing is
 written.
+
+The module is about 600 lines because the format is one concept: writing and reading
+share the table headers, the checksums and the version rules; the compact rows are
+in :mod:`gaitopt.experiments.archive_rows`.
 """
 
 from __future__ import annotations

@@ -3,8 +3,9 @@
 A configuration (Sec. VIII) is an optimiser with its settings, a parameter set, the
 feedback switches and trial settings, the budget, and the protocol's E, K and R.
 Each TOML file under ``configs/`` is a *group* (its file stem: ``fig2``, ``fig3``,
-``params``, ``peers``, ``confirm``, ``real``): an optional ``[defaults]`` table merged into each
-``[[configuration]]`` table. Users copy a file, edit it and pass its path.
+``params``, ``peers``, ``confirm``, ``fair``, ``robust``, ``real``, ...; ``gaitopt configs``
+lists them): an optional ``[defaults]`` table merged into each ``[[configuration]]``
+table. Users copy a file, edit it and pass its path.
 
 Only data is read: no code runs, nothing is unpickled. Every field is checked,
 and a mistake raises :class:`ConfigError` naming the file and the field.
