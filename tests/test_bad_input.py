@@ -126,6 +126,7 @@ MINIMAL: dict[tuple[str, ...], list[str]] = {
     ("robot", "status"): ["r", "--db", "robot.sqlite", "--no-plot"],
     ("robot", "run"): ["r", "--db", "robot.sqlite", "--driver", "sim"],
     ("robot", "serve"): ["r", "--db", "robot.sqlite"],
+    ("robot-check",): ["robot.toml"],
 }
 
 BAD_NUMBERS = ("abc", "nan", "inf", "1e300", "-1e300", "100000000000000000000")

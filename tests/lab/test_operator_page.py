@@ -85,6 +85,18 @@ def _message(page, starts: str) -> str:
     )
 
 
+def _rows(page, selector: str) -> list[tuple[str, str]]:
+    """(data-name, text) of the rows ``selector`` matches, read in one script: the page
+    redraws its table when it polls, which would leave elements found one by one
+    stale between two reads."""
+    found = page.execute_script(
+        "return Array.from(document.querySelectorAll(arguments[0]),"
+        " r => [r.getAttribute('data-name'), r.innerText]);",
+        selector,
+    )
+    return [(name, text) for name, text in found]
+
+
 def test_the_page_records_discards_voids_and_survives_a_restart(page_on_a_run):
     page, server, config = page_on_a_run
     db = server.db
@@ -92,9 +104,9 @@ def test_the_page_records_discards_voids_and_survives_a_restart(page_on_a_run):
     # trial 1: the gait, every parameter with its unit; nothing to compare with yet
     _shows_trial(page, 1)
     gait = _pending(server)["params"]
-    rows = page.find_elements("css selector", "#params tbody tr")
-    assert [r.get_attribute("data-name") for r in rows] == list(gait)
-    assert "(not searched)" in rows[3].text and "rad" in rows[3].text
+    rows = _rows(page, "#params tbody tr")
+    assert [name for name, _ in rows] == list(gait)
+    assert "(not searched)" in rows[3][1] and "rad" in rows[3][1]
     _record_on_the_page(page, gait)
     assert "trial 1 recorded" in _message(page, "trial 1 recorded")
 
@@ -111,10 +123,7 @@ def test_the_page_records_discards_voids_and_survives_a_restart(page_on_a_run):
 
     # trial 2: what changed from trial 1 is marked
     previous, gait = gait, _pending(server)["params"]
-    changed = {
-        r.get_attribute("data-name")
-        for r in page.find_elements("css selector", "#params tbody tr.changed")
-    }
+    changed = {name for name, _ in _rows(page, "#params tbody tr.changed")}
     assert changed == {k for k in gait if gait[k] != previous[k]}
     _record_on_the_page(page, gait)
     _message(page, "trial 2 recorded")
