@@ -33,15 +33,44 @@ def _outcome(reason: str, **kw: float) -> TrialOutcome:
     )
 
 
-def test_the_closing_text_says_how_the_trial_ended():
-    reached = overlay.outcome_lines(_outcome("reached", distance_m=4.5), d_exp_m=4.5, cut=False)
-    assert reached == ["REACHED d_exp = 4.5 m in 12.3 s", "fitness f = 0.567"]
-    fell = overlay.outcome_lines(_outcome("fell"), d_exp_m=4.5, cut=False)
+def _read(lines: list[str]) -> list[str]:
+    return [line.replace(overlay.NBSP, " ") for line in lines]
+
+
+def test_the_end_card_says_the_outcome_the_speed_and_what_the_fitness_means():
+    reached = _read(
+        overlay.outcome_lines(_outcome("reached", distance_m=4.5), d_exp_m=4.5, cut=False)
+    )
+    assert reached[0] == "REACHED the finish (4.5 m) in 12.3 s"
+    assert reached[1] == "average speed 10.0 cm/s"  # speed_mps = 0.1
+    assert reached[2].startswith("fitness 0.567 (higher is better; 1 or more")
+    fell = _read(overlay.outcome_lines(_outcome("fell"), d_exp_m=4.5, cut=False))
     assert fell[0] == "FELL after 12.3 s, 1.23 m from the start"
+    assert "below 1: it did not reach the finish" in fell[2]
     timeout = overlay.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=False)
-    assert timeout[0].startswith("TIME LIMIT")
-    cut = overlay.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=True)
-    assert cut[0].startswith("FILM CUT") and "no fitness" in cut[1]  # not the trial's own
+    assert _read(timeout)[0].startswith("TIME LIMIT")
+    cut = _read(overlay.outcome_lines(_outcome("timeout"), d_exp_m=4.5, cut=True))
+    assert cut[0].startswith("FILM CUT") and "no fitness" in cut[2]  # not the trial's own
+    assert not any("0.567" in line for line in cut)
+
+
+def test_the_end_card_goes_beside_the_robot_and_keeps_its_phrases_whole():
+    ov = overlay.Overlay(270)
+    lines = overlay.outcome_lines(_outcome("fell"), d_exp_m=4.5, cut=False)
+    top = ov.text_top_px(2)
+    for robot in [
+        (200, 80, 300, 220),
+        (20, 90, 120, 200),
+        (330, 60, 470, 230),
+        (40, 150, 440, 215),
+    ]:
+        card = ov.place_card(lines, robot, 480, 270, top_px=top)
+        x0, y0, x1, y1 = card.box
+        assert not (x0 < robot[2] and robot[0] < x1 and y0 < robot[3] and robot[1] < y1), robot
+        assert 0 <= x0 < x1 <= 480 and top <= y0 < y1 <= ov.text_bottom_px(270), (robot, card)
+        text = " ".join(card.lines)
+        assert "1.23" + overlay.NBSP + "m" in text  # a phrase is never broken
+        assert text.replace(overlay.NBSP, " ") == " ".join(_read(lines))  # nothing lost
 
 
 def test_contact_is_what_the_heel_fsrs_read():
@@ -134,3 +163,20 @@ def test_a_long_title_is_wrapped_inside_the_figure():
         assert page.x0 <= box.x0 and box.x1 <= page.x1  # no letter cut at either edge
     assert figures.title_lines(long, 5.0).replace("\n", " ") == long  # nothing dropped
     assert figures.title_lines("Fig. 2", 5.0) == "Fig. 2"
+
+
+def test_the_camera_projection_puts_the_look_point_in_the_middle():
+    from gaitopt.report.film_view import CameraView
+
+    view = CameraView((1.0, 2.0, 0.25), 1.5, 135.0, -20.0, 45.0, 480, 270)
+    [[x, y]], [depth] = view.project(np.array([[1.0, 2.0, 0.25]]))
+    assert (x, y) == pytest.approx((240.0, 135.0)) and depth == pytest.approx(1.5)
+    [[_, y_up]], _ = view.project(np.array([[1.0, 2.0, 0.45]]))
+    assert y_up < 135.0  # higher in the world: higher in the picture
+    # 45 degrees of vertical view: a point tan(22.5 deg) * depth up lies at the top edge
+    eye, forward, up, _ = view.axes()
+    edge = eye + 2.0 * forward + 2.0 * math.tan(math.radians(22.5)) * up
+    [[_, y_edge]], _ = view.project(edge[None, :])
+    assert y_edge == pytest.approx(0.0, abs=1e-9)
+    box = view.sphere_box(np.array([[1.0, 2.0, 0.25]]), np.array([0.1]))
+    assert box[0] < 240.0 < box[2] and box[1] < 135.0 < box[3]

@@ -283,7 +283,7 @@ def _stored(args: argparse.Namespace, defaults: dict[str, Any]) -> tuple[Any, An
         GaitParams(**gait.params),
         gait.trial_settings(),
         seed,
-        f"{args.run}, {where}, seed {seed}",
+        f"{gait.label or args.run}: best gait, {where}",
     )
 
 

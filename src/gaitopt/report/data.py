@@ -448,6 +448,7 @@ class StoredGait:
         stored_fitness: that trial's stored fitness (None if none was stored).
         mean_fitness: mean over the individual's re-evaluations (or episode trials).
         samples: how many trials that mean rests on.
+        label: the run's configuration as the paper names it (``PSO 1``).
     """
 
     run: str
@@ -459,6 +460,7 @@ class StoredGait:
     stored_fitness: float | None
     mean_fitness: float | None
     samples: int
+    label: str = ""
 
     def trial_settings(self) -> Any:
         """The ``TrialDefinition`` the run's trials used."""
@@ -518,6 +520,7 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             typical.fitness,
             mean,
             len(values),
+            data.label,
         )
     episodes = sorted(data.search) if episode is None else [episode]
     for e in episodes:
@@ -546,6 +549,7 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             float(first["fitness"]) if first else None,
             mean,
             samples or 0,
+            data.label,
         )
     where = f"episode {shown(episode)} of run {run!r}" if episode is not None else f"run {run!r}"
     raise GaitLookupError(f"{where} has no trials in {store.path} yet")

@@ -135,6 +135,12 @@ class FilmModel:
             geom.rgba = rgba
             geom.contype = geom.conaffinity = 0
             geom.pos = [float(start_xy[0]), float(start_xy[1]), 0.0002]
+        sky = spec.add_texture()  # a flat sky: nothing is left undrawn above the horizon
+        sky.name = "film_sky"
+        sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
+        sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_FLAT
+        sky.rgb1 = sky.rgb2 = [c / 255.0 for c in SKY_RGB]
+        sky.width = sky.height = 8
         start = spec.worldbody.add_geom()
         start.name = "film_start"
         start.type = mujoco.mjtGeom.mjGEOM_CYLINDER
@@ -148,6 +154,8 @@ class FilmModel:
         self.floor = m.geom("floor").id
         self.robot_floor = robot.floor_geom
         self.sole_geoms = (m.geom("sole_left").id, m.geom("sole_right").id)
+        self.robot_geoms = np.flatnonzero(m.geom_bodyid != 0)
+        """The robot's geoms (those not on the world body: floor and marks are)."""
         self.marks = [m.geom(n).id for n in ("film_start", *(mark[0] for mark in marks))]
         posed = mujoco.MjData(m)
         mujoco.mj_forward(m, posed)  # where the world geoms lie on a level floor

@@ -11,13 +11,17 @@ from typing import Any
 
 import numpy as np
 
-from gaitopt.report.film_model import SKY_RGB, FilmModel, offscreen_renderer, segment_geom
+from gaitopt.report.film_model import FilmModel, offscreen_renderer, segment_geom
 from gaitopt.report.film_settings import Still, VideoSettings
-from gaitopt.report.overlay import Overlay, contact_state, outcome_lines
+from gaitopt.report.film_view import Box, CameraView, overlap, union
+from gaitopt.report.overlay import Card, Overlay, contact_state, outcome_lines
 
 _SOLE_LIT = (1.0, 0.85, 0.1, 1.0)
 _TRAIL = (1.0, 0.55, 0.1, 0.9)
 _TRAIL_EVERY_S = 0.4
+_UPRIGHT_RAD = 0.5  # the camera turns with the trunk's heading only while it is this upright
+_REST_MPS, _REST_RADPS, _REST_FOR_S = 0.02, 0.2, 0.3  # at rest: this slow for this long
+_SETTLE_MAX_S = 4.0  # a fall is filmed on until the robot rests, at most this long
 
 
 def gait_cycle(
@@ -67,6 +71,7 @@ class Filmer:
         import mujoco
 
         self.mujoco = mujoco
+        self._robot = robot
         self.video = video
         self.film: FilmModel | None = None  # made at the first tick, around the start
         self.renderer: Any = None
@@ -98,6 +103,8 @@ class Filmer:
         self.distance_m = 0.0
         self.speed_mps = 0.0
         self.end_s: float | None = None
+        self.end_frames: list[tuple[float, Box, Box | None]] = []
+        """After the trial's end: per frame (time s, the card's box, the robot's box)."""
 
     # --- following the robot ---
 
@@ -116,9 +123,12 @@ class Filmer:
             self.trail.append(xy.copy())
         dt = t_s - self.last_t
         alpha = 1.0 - math.exp(-dt / self.video.smoothing_s)
-        self.look_xy = self.look_xy + alpha * (xy - self.look_xy)
-        turn = (yaw - self.heading_rad + math.pi) % (2.0 * math.pi) - math.pi
-        self.heading_rad += (1.0 - math.exp(-dt / self.video.heading_smoothing_s)) * turn
+        if self.end_s is None:  # after the end the camera stays put: a still picture
+            self.look_xy = self.look_xy + alpha * (xy - self.look_xy)
+        if self.end_s is None and robot.torso_tilt_rad() < _UPRIGHT_RAD:
+            # a tilted or fallen trunk's heading means nothing: the view stays put
+            turn = (yaw - self.heading_rad + math.pi) % (2.0 * math.pi) - math.pi
+            self.heading_rad += (1.0 - math.exp(-dt / self.video.heading_smoothing_s)) * turn
         self.last_t = t_s
         self.history.append((t_s, float(xy[0]), float(xy[1])))
         while self.history and self.history[0][0] < t_s - 1.0:
@@ -153,30 +163,107 @@ class Filmer:
             self.poster = frame
 
     def after_end(self, robot: Any, outcome: Any, *, cut: bool) -> None:
-        """Film ``after_end_s`` more with the outcome written across the picture.
+        """Film past the trial's end with the end card beside the robot.
 
         Outside the trial (its result is fixed): after a fall the robot is simulated on,
-        its servos holding their last command, so that the fall is seen to its end.
+        its servos holding their last command, until it lies at rest (at most
+        ``_SETTLE_MAX_S``) and then ``after_end_s`` more, so that the fall is seen to
+        its end and the last ``after_end_s`` show it at rest; after any other end the
+        last picture is held for ``after_end_s``. The card stays in one place, beside
+        every pose the robot takes in those frames.
         """
-        banner = outcome_lines(outcome, d_exp_m=self.d_exp_m, cut=cut)
+        text = outcome_lines(outcome, d_exp_m=self.d_exp_m, cut=cut)
         t_end = self.end_s = outcome.time_s
+        states = self._after_states(robot, simulate=outcome.reason == "fell")
+        boxes = []
+        for state in states:
+            self._pose(robot, state)
+            boxes.append(self.robot_box(self._main_view()))
+        top = self.overlay.text_top_px(2)
+        card = self.overlay.place_card(
+            text, union(boxes), self.video.width_px, self.video.height_px, top_px=top
+        )
+        for state, box in zip(states, boxes, strict=True):
+            self._pose(robot, state)
+            frame = self._frame(robot, state[0], card=card)
+            self.end_frames.append((state[0], card.box, box))
+            if self.poster is None and state[0] <= t_end:
+                self.poster = frame
+        if self.poster is None:
+            self._pose(robot, states[0])
+            self.poster = self._frame(robot, t_end, card=card, encode=False)
+
+    def _after_states(
+        self, robot: Any, *, simulate: bool
+    ) -> list[tuple[float, np.ndarray, np.ndarray, np.ndarray, float]]:
+        """The frames after the end: (time, qpos, qvel, camera look point, heading)."""
+        data = robot.data
+        t_end = self.end_s
         dt = robot.control_dt_s
-        ctrl = robot.data.ctrl.copy()
-        # a fall is filmed to its end, the servos holding their last command; any other
-        # end holds its last picture (without the gait the robot would topple over)
-        hold = outcome.reason != "fell"
-        self._frame(robot, t_end, banner=banner)
-        self.next_frame_s = t_end + self.frame_dt_s
-        for k in range(1, int(round(self.video.after_end_s / dt)) + 1):
+
+        def state(t: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, float]:
+            return (t, data.qpos.copy(), data.qvel.copy(), self.look_xy.copy(), self.heading_rad)
+
+        states = [state(t_end)]
+        next_frame = t_end + self.frame_dt_s
+        hold_s = self.video.after_end_s
+        ctrl = data.ctrl.copy()
+        t, rest_since, stop = t_end, None, t_end + hold_s
+        if simulate:
+            stop = t_end + _SETTLE_MAX_S + hold_s
+        k = 0
+        while t + 1e-9 < stop:
+            k += 1
             t = t_end + k * dt
-            if not hold:
+            if simulate:
                 robot.step(ctrl)
                 self._follow(robot, t)
-            if t + 1e-9 >= self.next_frame_s:
-                self.next_frame_s += self.frame_dt_s
-                self._frame(robot, t, banner=banner)
-        if self.poster is None:
-            self.poster = self._frame(robot, t_end, banner=banner, encode=False)
+                still = (
+                    float(np.linalg.norm(data.qvel[:3])) < _REST_MPS
+                    and float(np.linalg.norm(data.qvel[3:6])) < _REST_RADPS
+                )
+                rest_since = (rest_since if rest_since is not None else t) if still else None
+                if rest_since is not None and t - rest_since >= _REST_FOR_S:
+                    stop = min(stop, rest_since + hold_s)
+            if t + 1e-9 >= next_frame:
+                next_frame += self.frame_dt_s
+                states.append(state(t))
+        return states
+
+    def _pose(
+        self, robot: Any, state: tuple[float, np.ndarray, np.ndarray, np.ndarray, float]
+    ) -> None:
+        """Put the robot and the camera back where they were at one frame after the end."""
+        _, qpos, qvel, look, heading = state
+        robot.data.qpos[:] = qpos
+        robot.data.qvel[:] = qvel
+        self.mujoco.mj_forward(robot.model, robot.data)
+        self.look_xy, self.heading_rad = look.copy(), heading
+
+    # --- where things are on screen ---
+
+    def _main_view(self) -> CameraView:
+        self._camera_at(self.camera, self.video.camera_azimuth_deg, self.video.camera_distance_m)
+        return self._view(self.camera, self.video.width_px, self.video.height_px)
+
+    def _view(self, camera: Any, width_px: int, height_px: int) -> CameraView:
+        return CameraView(
+            tuple(float(v) for v in camera.lookat),
+            float(camera.distance),
+            float(camera.azimuth),
+            float(camera.elevation),
+            float(self.film.model.vis.global_.fovy),
+            width_px,
+            height_px,
+        )
+
+    def robot_box(self, view: CameraView) -> Box | None:
+        """The robot's box on screen as posed now (each of its geoms as its bounding
+        sphere; the film's drawing model, posed from the robot)."""
+        film = self.film
+        film.sync(self._robot)
+        ids = film.robot_geoms
+        return view.sphere_box(film.data.geom_xpos[ids], film.model.geom_rbound[ids])
 
     # --- drawing ---
 
@@ -187,7 +274,7 @@ class Filmer:
         camera.distance = distance_m
         camera.elevation = self.video.camera_elevation_deg
 
-    def _scene(self, renderer: Any, robot: Any, *, labels: bool = True) -> Any:
+    def _scene(self, renderer: Any, robot: Any, *, keep_clear: Sequence[Box] = ()) -> Any:
         mujoco = self.mujoco
         self.film.sync(robot)
         renderer.update_scene(self.film.data, self.camera, self.option)
@@ -196,34 +283,34 @@ class Filmer:
         scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = 1
         self._light_soles(scene, robot)
-        self._floor_marks(scene, labels=labels)
+        self._floor_marks(scene, keep_clear=keep_clear)
         return scene
 
     def _render(self, renderer: Any) -> np.ndarray:
-        rgb = renderer.render()
-        sky = rgb.max(axis=2) == 0  # nothing drawn there: above the horizon
-        rgb[sky] = SKY_RGB
-        return rgb
+        return renderer.render()  # the film's model has a sky: every pixel is drawn
 
     def _frame(
-        self, robot: Any, t_s: float, *, banner: list[str] | None = None, encode: bool = True
+        self, robot: Any, t_s: float, *, card: Card | None = None, encode: bool = True
     ) -> np.ndarray:
-        self._camera_at(self.camera, self.video.camera_azimuth_deg, self.video.camera_distance_m)
-        self._scene(self.renderer, robot)
+        view = self._main_view()
+        robot_box = self.robot_box(view)
+        clear = [b for b in (robot_box, card.box if card else None) if b is not None]
+        self._scene(self.renderer, robot, keep_clear=clear)
         rgb = self._render(self.renderer)
-        # after the end the clock stops at the trial's end: what the trial measured
-        shown_t = t_s if self.end_s is None else min(t_s, self.end_s)
-        lines = [
-            self.video.title,
-            f"t = {shown_t:5.2f} s   d = {self.distance_m:4.2f} m   "
-            f"v = {self.speed_mps * 100:4.1f} cm/s (last 1 s)",
-        ]
+        speed = f"v = {self.speed_mps * 100:4.1f} cm/s (last 1 s)"
+        if self.end_s is None or t_s <= self.end_s + 1e-9:
+            clock = f"t = {t_s:5.2f} s   d = {self.distance_m:4.2f} m   {speed}"
+        else:  # the trial's clock has stopped; the film's goes on
+            clock = (
+                f"trial over at t = {self.end_s:.2f} s, d = {self.distance_m:.2f} m"
+                f"   (film +{t_s - self.end_s:.1f} s)"
+            )
         frame = self.overlay.draw(
             rgb,
-            lines,
+            [self.video.title, clock],
             corner=self.video.view,
             progress=(self.distance_m, self.d_exp_m, self.video.marks_every_m),
-            banner=banner,
+            card=card,
         )
         if encode:
             self.writer.send(np.ascontiguousarray(frame))
@@ -240,7 +327,7 @@ class Filmer:
         self.camera = camera
         self._camera_at(camera, 90.0, 1.0)  # from the robot's right, level-ish
         camera.elevation = -8.0
-        self._scene(self.still_renderer, robot, labels=False)
+        self._scene(self.still_renderer, robot, keep_clear=[(0.0, 0.0, 1e9, 1e9)])
         self.camera = saved
         rgb = self._render(self.still_renderer)
         image = self.still_overlay.draw(rgb, [f"t = {t_s:.2f} s", contact])
@@ -266,8 +353,11 @@ class Filmer:
         scene.ngeom += 1
         return scene.geoms[scene.ngeom - 1]
 
-    def _floor_marks(self, scene: Any, *, labels: bool = True) -> None:
-        """The rings' labels and the trunk's path (the rings are in the film's model)."""
+    def _floor_marks(self, scene: Any, *, keep_clear: Sequence[Box] = ()) -> None:
+        """The rings' labels and the trunk's path (the rings are in the film's model).
+
+        A label whose text would lie on a box of ``keep_clear`` (the robot's on screen,
+        the end card's) is left out: MuJoCo draws labels over everything."""
         mujoco = self.mujoco
         film = self.film
         start = self.start_xy
@@ -278,12 +368,18 @@ class Filmer:
         texts = [(float(r), f"{r:g} m") for r in range(1, int(self.d_exp_m) + 1) if every > 0]
         texts = [lab for lab in texts if abs(lab[0] - self.d_exp_m) > 0.2]
         texts.append((self.d_exp_m, f"finish {self.d_exp_m:g} m"))
-        for radius, text in texts if labels else ():
+        view = self._view(self.camera, self.video.width_px, self.video.height_px)
+        size = self.overlay.size
+        for radius, text in texts:
+            angle = bearing + 0.35 / radius
+            pos = start + radius * np.array([math.cos(angle), math.sin(angle)])
+            [[x, y]], _ = view.project(np.array([[pos[0], pos[1], film.floor_z(pos)]]))
+            label = (x - size, y - 1.5 * size, x + 0.6 * size * len(text) + size, y + size)
+            if any(overlap(label, box) for box in keep_clear):
+                continue
             geom = self._add(scene)
             if geom is None:
                 return
-            angle = bearing + 0.35 / radius
-            pos = start + radius * np.array([math.cos(angle), math.sin(angle)])
             mujoco.mjv_initGeom(
                 geom,
                 mujoco.mjtGeom.mjGEOM_SPHERE,

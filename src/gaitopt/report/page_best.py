@@ -75,10 +75,7 @@ def best_section(
     ]
     video_path = None
     if settings.video is not None:
-        title = (
-            f"{experiment.name}: best gait of {best.label}, episode "
-            f"{shown_number(gait.episode)}, seed {gait.seed}"
-        )
+        title = f"{best.label}: best gait, episode {shown_number(gait.episode)}"
         video_html, video_path, strip = _video_html(
             gait,
             params,

@@ -4,11 +4,12 @@ The trial is the same pure function as everywhere (``run_trial``). It is run twi
 once plainly, which gives the outcome and the heel strikes the filmstrip is timed
 by, and once with a frame callback that renders the robot after the control ticks
 that fall on the video's frame times. The two outcomes must agree to the bit (a
-film that changed its trial raises). The film goes on ``after_end_s`` past the
-trial's end, outside the trial and its result: after a fall the robot is simulated
-on (its servos holding their last command) so that the fall is seen to its end;
-after any other end the last picture is held. Those last frames say the outcome
-and the fitness.
+film that changed its trial raises). The film goes on past the trial's end,
+outside the trial and its result: after a fall the robot is simulated on (its
+servos holding their last command) until it lies at rest, and ``after_end_s`` more,
+so that the fall is seen to its end;
+after any other end the last picture is held. Those last frames carry the end
+card beside the robot: the outcome, the average speed and the fitness in words.
 
 What the picture shows:
 
@@ -98,6 +99,9 @@ class VideoResult:
             (over the whole trial when it has no two left heel strikes).
         cycle_s: (start, end) of that cycle; None where the strip spans the trial.
         poster: the film's frame nearest the middle of the trial, RGB.
+        end_frames: per frame after the trial's end (the end itself first): its time
+            (s), the end card's box and the robot's box on screen ((left, top, right,
+            bottom) pixels; the robot's None where it is out of view).
     """
 
     path: Path
@@ -107,6 +111,7 @@ class VideoResult:
     stills: tuple[Still, ...]
     cycle_s: tuple[float, float] | None
     poster: np.ndarray | None
+    end_frames: tuple[tuple[float, Any, Any], ...] = ()
 
 
 DEFAULT_VIDEO = VideoSettings()
@@ -160,7 +165,10 @@ def render_trial(
     robot = robot or SimRobot()
     trace = TrialTrace()
     plain = run_trial(params, settings, seed, robot=robot, trace=trace)
-    cycle = gait_cycle(trace.contacts, plain.time_s)
+    # the gait engine stamps a heel strike with its clock before the tick whose reading
+    # showed it; the trial (and the film) saw that reading one control period later
+    dt = robot.control_dt_s
+    cycle = gait_cycle([(t + dt, sign, phi) for t, sign, phi in trace.contacts], plain.time_s)
     stills_at = still_times(cycle, plain.time_s, video.strip_frames)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -202,6 +210,7 @@ def render_trial(
         tuple(filmer.stills),
         cycle,
         filmer.poster,
+        tuple(filmer.end_frames),
     )
 
 
