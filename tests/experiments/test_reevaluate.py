@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gaitopt.cli import experiment as experiment_cli
 from gaitopt.cli import main
 from gaitopt.experiments import archive, archive_rows, reevaluate, seeds
-from gaitopt.experiments import cli as experiments_cli
 from gaitopt.experiments import config as cfg
 from gaitopt.experiments.engine import Engine, RunPlan, registry_optimizer
 from gaitopt.experiments.executors import SerialExecutor
@@ -247,6 +247,12 @@ def test_running_it_again_stores_nothing(finished, capsys):
     counts = {(r["run"], r["kind"], r["at_trials"]): r["summary"]["n"] for r in table}
     assert counts[("r-pso", "top-k", 60)] == counts[("r-pso", "top-k", 20)] == 12
     assert counts[("r-pso", "recommended", 20)] == 4
+    # beside the median: the mean of the same values and the falls among them
+    with open_store(db, read_only=True) as store:
+        top = reevaluate.reevaluated(store, "r-pso", "top-k", 20)
+    [row] = [r for r in table if (r["run"], r["kind"], r["at_trials"]) == ("r-pso", "top-k", 20)]
+    assert row["mean"] == pytest.approx(np.mean([r.fitness for r in top]))
+    assert row["falls"] == sum(r.fell for r in top)
 
 
 @pytest.mark.parametrize("cut", [1, 23, 61])
@@ -391,8 +397,8 @@ def test_the_command_leaves_out_unfinished_episodes_with_a_note(tmp_path, capsys
     db = tmp_path / "part.sqlite"
     assert gaitopt("experiment", str(toml), "--db", str(db), "--episodes", "1") == 0
     overrides = dict.fromkeys(("budget_trials", "top_k", "reevals", "seed"))
-    plans = experiments_cli._plans(
-        cfg.resolve(str(toml)), None, search_only=False, overrides={**overrides, "episodes": 2}
+    plans = experiment_cli.plans(
+        cfg.resolve(str(toml)), search_only=False, overrides={**overrides, "episodes": 2}
     )
     with open_store(db) as store, pytest.raises(Stop):  # episode 2 of r-pso begins
         Engine(store, StopAfter(5), [p for p in plans if p.run == "r-pso"]).run()

@@ -11,7 +11,7 @@ import pytest
 from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.protocol import summarize
 from gaitopt.experiments.results import RunResult
-from gaitopt.report import costs, data, findings, stats, team
+from gaitopt.report import costs, data, equivalence, findings, stats, team
 from tests.report.helpers import findings_of, run_group
 
 E, K, R = 10, 2, 2
@@ -148,15 +148,31 @@ def test_verdict_rules_for_each_claim():
     ahead = stats.mann_whitney_u(high, low, exact=True)
     behind = stats.mann_whitney_u(low, high, exact=True)
     none = dataclasses.replace(ahead, p_holm=0.5)
+    close = [1.0, 1.01, 1.02, 1.03, 1.04, 1.05, 1.06, 1.07, 1.08, 1.09]
+    same = equivalence.tost(close, close, margin=0.5)  # shown: p = 1/184756
+    wide = equivalence.tost(close, close, margin=0.001)  # not shown
+    assert equivalence.shown(same) and not equivalence.shown(wide)
     assert findings.verdict("ahead", ahead, None)[0] == "reproduced"
     assert findings.verdict("ahead", behind, None)[0] == "contradicted"
-    assert findings.verdict("not-behind", none, None)[0] == "reproduced"
-    assert findings.verdict("not-behind", behind, None)[0] == "contradicted"
-    assert findings.verdict("no-difference", none, None)[0] == "reproduced"
-    assert findings.verdict("no-difference", ahead, None)[0] == "contradicted"
+    # a claim of no difference is reproduced only where equivalence is shown
+    assert findings.verdict("no-difference", none, None, same)[0] == "reproduced"
+    assert findings.verdict("no-difference", none, None, wide)[0] == findings.UNDECIDED
+    assert findings.verdict("no-difference", ahead, None, wide)[0] == "contradicted"
+    # a difference within the margin still is equivalence
+    word, note = findings.verdict("no-difference", ahead, None, same)
+    assert word == "reproduced" and "the U test finds A ahead" in note
+    not_behind = dataclasses.replace(same, one_sided=True)
+    assert findings.verdict("not-behind", none, None, not_behind)[0] == "reproduced"
+    assert findings.verdict("not-behind", none, None, wide)[0] == findings.UNDECIDED
+    assert findings.verdict("not-behind", behind, None, wide)[0] == "contradicted"
+    assert findings.verdict("not-behind", ahead, None, wide)[0] == "reproduced"
+    with pytest.raises(ValueError):  # an equivalence claim needs its test
+        findings.verdict("no-difference", none, None)
     # a difference only the pooled test sees qualifies, never decides
     word, note = findings.verdict("ahead", none, ahead)
     assert word == "not reproduced" and "only the pooled test" in note and "A ahead" in note
+    word, note = findings.verdict("no-difference", none, ahead, wide)
+    assert word == findings.UNDECIDED and "only the pooled test" in note
     with pytest.raises(ValueError):
         findings.verdict("best-about", ahead, None)
 
@@ -256,8 +272,11 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
 
     db = run_group(tmp_path, "peers", PEERS_TOML)
     before = findings_of(db, capsys)  # the protocol's own: the K best at the budget only
-    assert len([line for line in before.splitlines() if line.startswith("| 2")]) == 2
-    assert "| 240 | the protocol's K best | pso2 " in before
+    # the K best at the budget, read by the median and by the mean of their K*R walks
+    assert len([line for line in before.splitlines() if line.startswith("| 2")]) == 4
+    assert "| 240 | the protocol's K best (median) | pso2 " in before
+    assert "| 240 | the protocol's K best (mean) | pso2 " in before
+    assert team.READING_NOTE in before
     config = tmp_path / "peers.toml"  # written by run_group
     again = ["reevaluate", "--db", str(db), "--group", str(config), "--at", "200", "240"]
     assert main([*again, "--quiet"]) == 0
@@ -266,8 +285,8 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     out = capsys.readouterr().out
     table = out.split("## Which method should a team use")[1].split("## The runs")[0]
     rows = [line for line in table.splitlines() if line.startswith("| 2")]
-    # two methods x two ways of choosing x two budgets, each with one leader
-    assert len(rows) == 8 and sum("**leader**" in row for row in rows) == 4
+    # two methods x three readings x two budgets, each reading and budget with one leader
+    assert len(rows) == 12 and sum("**leader**" in row for row in rows) == 6
     with open_store(db, read_only=True) as store:
         rec = reevaluate.reevaluated(store, "pso2", "recommended", 200)
         top = reevaluate.reevaluated(store, "pso2", "top-k", 240)
@@ -278,6 +297,13 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     assert team.episode_values("top-k", top) == pytest.approx(
         tuple(np.median([r.fitness for r in top if r.episode == e]) for e in range(3))
     )
+    means = team.episode_values("top-k-mean", top)
+    assert means == pytest.approx(
+        tuple(np.mean([r.fitness for r in top if r.episode == e]) for e in range(3))
+    )
+    [row] = [r for r in rows if r.startswith("| 240 | the protocol's K best (mean) | pso2 ")]
+    falls = sum(r.fell for r in top)
+    assert f"{np.median(means):.3f} [" in row and f"| {falls} of {len(top)} |" in row
     [row] = [r for r in rows if r.startswith("| 200 | its recommendation | pso2 ")]
     assert f"{np.median(values):.3f} [" in row
     # the chooser's own estimate against what its gait did again: the winner's curse

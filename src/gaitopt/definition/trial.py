@@ -102,6 +102,12 @@ class TrialDefinition:
                 check()
             except ValueError as exc:
                 out.append(f"{label}: {exc}")
+        if self.robot.file and not out:  # a family draws overrides a file robot has not
+            try:
+                for planned, _ in self.scorer.plan(self, 0):
+                    planned.robot.description()
+            except ValueError as exc:
+                out.append(f"objective {self.objective.name}: {exc}")
         return out
 
     def identity(self) -> dict[str, Any]:
@@ -211,7 +217,8 @@ def changes(trial: Mapping[str, Any]) -> list[str]:
             continue
         if key == "robot":
             pairs = ", ".join(f"{k} {v:g}" for k, v in value.get("overrides", []))
-            out.append(f"robot {value.get('name')}" + (f": {pairs}" if pairs else ""))
+            source = f" (file {value['file']})" if value.get("file") else ""
+            out.append(f"robot {value.get('name')}{source}" + (f": {pairs}" if pairs else ""))
         elif key == "objective":
             pairs = ", ".join(f"{k} {v}" for k, v in value.get("settings", []))
             out.append(f"objective {value.get('name')}" + (f": {pairs}" if pairs else ""))

@@ -8,6 +8,11 @@ Each TOML file under ``configs/`` is a *group* (its file stem: ``fig2``, ``fig3`
 
 Only data is read: no code runs, nothing is unpickled. Every field is checked,
 and a mistake raises :class:`ConfigError` naming the file and the field.
+
+This module is long because a configuration is one concept: its dataclasses, the
+reading and checking of each of its TOML fields (each a short function), and its
+identity, the stored form that names a run and is read back (and upgraded from
+older stores) by :func:`from_identity`.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gaitopt import inputs, limits
 from gaitopt import params as gait_params
@@ -32,6 +37,9 @@ from gaitopt.definition.trial import (
     upgrade_trial_identity,
 )
 from gaitopt.physics import PHYSICS_STEPS_PER_TICK
+
+if TYPE_CHECKING:
+    from gaitopt.definition.robot import RobotChoice
 
 Scalar = bool | int | float | str
 Settings = tuple[tuple[str, Scalar], ...]
@@ -173,8 +181,10 @@ class Configuration:
         reevals: int | None = None,
         seed: int | None = None,
         physics_steps_per_tick: int | None = None,
+        robot: RobotChoice | None = None,
     ) -> Configuration:
-        """A copy with the command line's options applied (None keeps a value)."""
+        """A copy with the command line's options applied (None keeps a value); a
+        ``robot`` replaces the trial's (a synthetic problem has none)."""
         protocol = dataclasses.replace(
             self.protocol,
             **{
@@ -191,6 +201,9 @@ class Configuration:
         )
         if physics_steps_per_tick is not None and self.problem is None:
             trial = dataclasses.replace(self.trial, physics_steps_per_tick=physics_steps_per_tick)
+            changed = dataclasses.replace(changed, trial=trial)
+        if robot is not None and self.problem is None:
+            trial = dataclasses.replace(changed.trial, robot=robot)
             changed = dataclasses.replace(changed, trial=trial)
         _check_numbers(changed, "command line")
         return changed
@@ -229,6 +242,8 @@ def run_name(config: Configuration, reference: Configuration) -> str:
     steps = config.trial.physics_steps_per_tick
     if steps != reference.trial.physics_steps_per_tick:
         changes.append(f"{PHYSICS_KEY}={steps}")
+    if config.trial.robot != reference.trial.robot:
+        changes.append(f"robot={config.trial.robot.name}")
     return f"{config.name}[{','.join(changes)}]" if changes else config.name
 
 
