@@ -75,7 +75,7 @@ def _notes_match_the_data(page_text: str, db: Path) -> None:
     import math
 
     from gaitopt.experiments.opening import open_store
-    from gaitopt.report import data, figures
+    from gaitopt.report import box_figure, data, figures
 
     with open_store(db, create=False) as store:
         [experiment] = data.load_experiments(store)
@@ -86,9 +86,9 @@ def _notes_match_the_data(page_text: str, db: Path) -> None:
         if ("Drawn without a notch" in page_text)
         else ""
     )
-    for r in runs:
-        listed = f"{r.label} (n = {len(r.reeval_fitness)})" in no_notch
-        assert listed == (not figures.notch_fits(r.reeval_fitness)), r.label
+    for r, box in zip(runs, box_figure.box_layout(experiment).boxes, strict=True):
+        listed = f"{r.label} (n = {box.values.size})" in no_notch
+        assert listed == (box.values.size > 0 and not figures.notch_fits(box.values)), r.label
     # the episode-level test: shown only with >= 2 episodes per configuration
     episodes = {len(data.episode_medians(r)) for r in runs}
     if min(episodes) < 2:

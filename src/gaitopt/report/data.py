@@ -337,20 +337,29 @@ def episode_best_individual(run: RunData, episode: int) -> tuple[int, list[float
     return best
 
 
+def reeval_episodes(run: RunData) -> list[int]:
+    """The episode (stored index) of each re-evaluation, aligned with
+    ``run.reeval_fitness``; the hand-tuned reference's repetitions are cut into groups
+    of K x R in repetition order, the same sizes as a search's episodes."""
+    protocol = run.identity["protocol"]
+    group_size = int(protocol["top_k"]) * int(protocol["reevals"])
+    reference = run.identity["optimizer"]["method"] == cfg.REFERENCE_METHOD
+    return [
+        t.repetition // group_size if reference else _episode_of(run, t.individual)
+        for t in run.reevals
+    ]
+
+
 def episode_medians(run: RunData) -> list[float]:
     """The median re-evaluated fitness of each episode, in episode order.
 
     An episode is the independent unit of the protocol: its K individuals come from
     one search, so its K x R re-evaluations are not independent draws. The
     hand-tuned reference (one gait, E x K x R repetitions) is cut into E groups of
-    K x R repetitions in repetition order, the same sizes as a search's.
+    K x R repetitions (:func:`reeval_episodes`).
     """
-    protocol = run.identity["protocol"]
-    group_size = int(protocol["top_k"]) * int(protocol["reevals"])
     groups: dict[int, list[float]] = defaultdict(list)
-    reference = run.identity["optimizer"]["method"] == cfg.REFERENCE_METHOD
-    for t in run.reevals:
-        episode = t.repetition // group_size if reference else _episode_of(run, t.individual)
+    for episode, t in zip(reeval_episodes(run), run.reevals, strict=True):
         groups[episode].append(t.fitness)
     return [float(np.median(groups[e])) for e in sorted(groups)]
 

@@ -3,7 +3,7 @@
 - :func:`box_plot`: Fig. 2 / Fig. 3 / Sec. VIII-C, one box per configuration over
   its E*K*R re-evaluated fitness values, notched (median +- 1.57 IQR / sqrt n, as
   ``gaitopt.experiments.protocol.summarize``) only where the notch lies inside the
-  box (:func:`notch_fits`), every value drawn as a dot, a legend for the colours.
+  box (:func:`notch_fits`); drawn by :mod:`gaitopt.report.box_figure`.
 - :func:`evolution_plot`: Fig. 5, the fitness of every trial of a run's episodes,
   falls marked, with the running best and the re-evaluated best, on a y range that
   can be shared by all runs of an experiment (:func:`fitness_limits`).
@@ -30,7 +30,6 @@ from gaitopt.report.data import (
     episode_best_individual,
     running_best,
 )
-from gaitopt.report.labels import is_reference
 from gaitopt.report.phase import PhaseResetTraces, largest_reset
 
 DPI = 110
@@ -39,7 +38,6 @@ SAVE_DPI = 2 * DPI
 """Dots per inch they are saved at: sharp on a high-density screen shown at ``DPI``."""
 _GREEK = {"ψ": r"\psi", "λ": r"\lambda", "ρ": r"\rho", "Φ": r"\Phi"}
 _SYMBOLS = {p.symbol for p in PARAMETERS}
-_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
 _SHORT = ("timeout", "stopped")
 """Ends short of d_exp without a fall: the simulator's time limit, a robot stopped."""
 
@@ -109,108 +107,26 @@ def notch_fits(values: Any) -> bool:
     return bool(q3 > q1 and median - half >= q1 and median + half <= q3)
 
 
-_LEGEND = {
-    "#7fa7d8": "phase reset",
-    "#f0c27f": "no phase reset",
-    "#bbbbbb": "P1 (reference)",
-    "#7fbf7f": "P1 with a parameter added",
-    "#e8a07f": "P1 with a parameter removed",
-}
+EPISODE_COLOURS = (
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+    "#393b79", "#8c6d31", "#637939", "#843c39", "#7b4173", "#000000",
+)  # fmt: skip
+"""One colour per episode (stored index modulo 16), in the box plot's dots and Fig. 5's
+lines: matplotlib's tab10, then six darker ones, so that 10 episodes (the paper's E)
+and up to 16 never share a colour."""
+
+
+def episode_colour(episode: int) -> str:
+    """The colour of a stored episode index, the same in every figure."""
+    return EPISODE_COLOURS[episode % len(EPISODE_COLOURS)]
 
 
 def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = None) -> Path:
-    """Box plots of the re-evaluated fitness, one per run, in the paper's order.
+    """Fig. 2 / Fig. 3 / Sec. VIII-C's box plots: :func:`gaitopt.report.box_figure.box_plot`."""
+    from gaitopt.report.box_figure import box_plot as draw
 
-    Boxes are notched where :func:`notch_fits` (the tick label says "no notch"
-    otherwise); every value is a dot in front of its box. Runs without
-    re-evaluations yet get an empty slot labelled "(none yet)". A reference run
-    (P1 in Sec. VIII-C) is drawn grey, and its median (and notch, where it fits)
-    run across the plot so that the added and removed sets read against it.
-    """
-    from matplotlib.patches import Patch
-
-    runs = list(experiment.runs)
-    width_in = max(5.0, 1.0 + 0.9 * len(runs))
-    fig = _figure(width_in, 4.2)
-    ax = fig.add_subplot()
-    data = [np.asarray(r.reeval_fitness, dtype=float) for r in runs]
-    colours = ["#bbbbbb" if is_reference(r.configuration) else _box_colour(r) for r in runs]
-    fits = [notch_fits(d) for d in data]
-    for notched in (True, False):
-        chosen = [i for i, d in enumerate(data) if d.size and fits[i] == notched]
-        if not chosen:
-            continue
-        boxes = ax.boxplot(
-            [data[i] for i in chosen],
-            positions=[i + 1 for i in chosen],
-            notch=notched,
-            widths=0.55,
-            patch_artist=True,
-            showfliers=False,
-            medianprops={"color": "black", "linewidth": 1.5, "zorder": 2},
-        )
-        for patch, i in zip(boxes["boxes"], chosen, strict=True):
-            patch.set_facecolor(colours[i])
-            patch.set_alpha(0.75)
-    rng = np.random.default_rng(0)  # fixed jitter: the same picture every time
-    for i, d in enumerate(data):
-        if d.size:
-            ax.plot(
-                i + 1 + rng.uniform(-0.15, 0.15, d.size),
-                d,
-                "o",
-                color="black",
-                markeredgecolor="white",
-                markeredgewidth=0.6,
-                alpha=0.8,
-                markersize=4.5 if d.size <= 50 else 3.0,
-                zorder=3,
-            )
-    for i, run in enumerate(runs):
-        if is_reference(run.configuration) and data[i].size:
-            s = np.percentile(data[i], [25, 50, 75])
-            if fits[i]:
-                half = 1.57 * (s[2] - s[0]) / math.sqrt(data[i].size)
-                ax.axhspan(s[1] - half, s[1] + half, color="#999999", alpha=0.15, zorder=0)
-            ax.axhline(s[1], color="#666666", linestyle="--", linewidth=1, zorder=0)
-    labels = []
-    for r, d, fit in zip(runs, data, fits, strict=True):
-        text = axis_label(r.label)
-        if not d.size:
-            labels.append(text + "\n(none yet)")
-            continue
-        labels.append(text + f"\nn = {d.size}" + ("" if fit else "\nno notch"))
-    ax.set_xticks(range(1, len(runs) + 1), labels, fontsize=8)
-    ax.set_xlim(0.4, len(runs) + 0.6)
-    ax.set_ylabel("fitness f(d, v) of the re-evaluations")
-    filled = [d for d in data if d.size]
-    if filled and min(d.min() for d in filled) < 1.0 < max(d.max() for d in filled):
-        # f > 1 exactly for the trials without a fall (Sec. VI)
-        ax.axhline(1.0, color="#cc4444", linewidth=0.8, linestyle=":")
-        ax.text(0.45, 1.0, " no fall above", color="#cc4444", fontsize=7, va="bottom")
-    used = [c for c in dict.fromkeys(c for c, d in zip(colours, data, strict=True) if d.size)]
-    if len(used) > 1 or (used and used[0] in ("#7fa7d8", "#f0c27f")):
-        ax.legend(
-            handles=[Patch(facecolor=c, alpha=0.75, label=_LEGEND[c]) for c in used],
-            fontsize=7,
-            loc="best",
-            framealpha=0.9,
-        )
-    ax.grid(axis="y", alpha=0.3)
-    ax.set_title(
-        title_lines(title or experiment.description or experiment.name, width_in), fontsize=9
-    )
-    return _save(fig, path)
-
-
-def _box_colour(run: RunData) -> str:
-    name = run.configuration
-    if name.startswith("P1+"):
-        return "#7fbf7f"  # a parameter added
-    if name.startswith("P1-"):
-        return "#e8a07f"  # a parameter removed
-    trial = run.identity.get("trial", {})
-    return "#7fa7d8" if trial.get("phase_reset", True) else "#f0c27f"
+    return draw(experiment, path, title=title)
 
 
 def fitness_limits(runs: Sequence[RunData]) -> tuple[float, float]:
@@ -283,8 +199,8 @@ def evolution_plot(
     lo, hi = limits if limits is not None else (-math.inf, math.inf)
     occurs = {"walked": False, "fell": False, "late": False, "clipped": False}
     line_label = running_best_label(run)
-    for k, episode in enumerate(episodes):
-        colour = _COLOURS[k % len(_COLOURS)]
+    for episode in episodes:
+        colour = episode_colour(episode)
         points = run.search[episode]
         idx = np.array([p.trial_index + first_trial for p in points])
         fit = np.array([p.fitness for p in points])
@@ -353,7 +269,7 @@ def evolution_plot(
     ax.grid(alpha=0.3)
     n_entries = len(episodes) + (len(episodes) > 1) + sum(occurs.values()) + bool(run.reevals)
     fig.legend(fontsize=7, loc="outside lower center", ncols=min(n_entries, 6))
-    ax.set_title(f"{axis_label(run.label)} ({run.name}): fitness during the search", fontsize=9)
+    ax.set_title(f"{axis_label(run.label)}: fitness during the search", fontsize=9)
     return _save(fig, path)
 
 

@@ -1,7 +1,9 @@
 """``gaitopt report``: one self-contained HTML page per experiment, plus its PNGs.
 
 For every experiment in the store (the runs of one configuration file) the page
-holds, in this order: the runs with their progress and how long they took; the
+holds, in this order: the answer (which configuration leads, by how much, and how
+sure the test with the episode as its unit is, :mod:`~gaitopt.report.page_answer`);
+the runs with their progress and how long they took; the
 notched box plot with its summary table and the pairwise U tests; the best gait
 (its video, a filmstrip of it, Table II and Fig. 1 drawn from it); Fig. 5 for every
 run; the configurations as stored. Images and the video are embedded as data
@@ -29,6 +31,7 @@ from gaitopt.report import html_parts as h
 from gaitopt.report import page_best as best
 from gaitopt.report import page_results as results
 from gaitopt.report.html_parts import Progress, ReportSettings
+from gaitopt.report.page_answer import answer, answer_html
 
 __all__ = ["Page", "Progress", "ReportSettings", "write_page", "write_report"]
 
@@ -76,6 +79,7 @@ def write_page(
     body = [
         f"<h1>{h.esc(experiment.name)}</h1>",
         f"<p>{h.esc(experiment.description)}</p>" if experiment.description else "",
+        answer_html(answer(experiment)),
         f'<p class="note">Database <code>{h.esc(store.path)}</code>; written '
         f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())} by "
         f"<code>gaitopt report</code>; {len(experiment.runs)} runs, {_when(experiment.runs)}. "

@@ -44,6 +44,7 @@ th, td { border: 1px solid #ccc; padding: 2px 7px; text-align: right; }
 th { background: #f0f0f0; } td.l, th.l { text-align: left; }
 img { max-width: 100%; border: 1px solid #eee; } video { max-width: 100%; }
 .note { color: #555; font-size: 0.85em; } .sig { font-weight: bold; }
+.answer { background: #f3f6fa; border-left: 4px solid #4a78b0; padding: 0.6em 0.9em; }
 pre { background: #f7f7f7; padding: 0.6em; font-size: 0.8em; overflow-x: auto; }
 """
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,6 +16,10 @@ from gaitopt.experiments.store import Store
 from gaitopt.report import data as rdata
 from gaitopt.report import html_parts as h
 from gaitopt.report import stats
+from gaitopt.report.page_answer import MIN_EPISODES
+
+if TYPE_CHECKING:
+    from gaitopt.report.box_figure import BoxLayout
 
 
 def runs_section(experiment: rdata.Experiment) -> str:
@@ -61,17 +66,19 @@ def runs_section(experiment: rdata.Experiment) -> str:
 
 
 def box_section(experiment: rdata.Experiment, image: str) -> str:
-    from gaitopt.report.figures import notch_fits
+    from gaitopt.report.box_figure import DOTS_BELOW_N, box_layout
 
+    layout = box_layout(experiment)
+    split = layout.split
     rows = []
     no_notch = []
-    for r in experiment.runs:
+    for r, box in zip(experiment.runs, layout.boxes, strict=True):
         s = summarize(r.reeval_fitness)
         if s is None:
             rows.append([h.esc(r.label), "0"] + ["–"] * 7)
             continue
-        if not notch_fits(r.reeval_fitness):
-            no_notch.append(f"{h.esc(r.label)} (n = {s.n})")
+        if box.values.size and not box.notched:
+            no_notch.append(f"{h.esc(r.label)} (n = {box.values.size})")
         falls = sum(1 for v in r.reeval_fitness if v < 1.0)
         rows.append(
             [
@@ -101,10 +108,20 @@ def box_section(experiment: rdata.Experiment, image: str) -> str:
         rows,
     )
     box_note = (
-        "One box per configuration over its E·K·R re-evaluations: median, quartiles, "
-        "whiskers at 1.5 IQR, every value a dot; colours as the legend says. Notch: "
-        "median ± 1.57 IQR / √n (boxes whose notches do not overlap differ at about the "
-        "5 % level), drawn only where it lies inside the box. "
+        "One box per configuration over its E·K·R re-evaluations"
+        + (
+            " that reached d_exp (f ≥ 1); the others (f &lt; 1: a fall or the time limit) "
+            "are counted in red below each box, so that the axis shows the differences "
+            "among the walks (the table below is over all n, falls included)"
+            if split
+            else ""
+        )
+        + ": median, quartiles, whiskers at 1.5 IQR; "
+        + _dots_note(layout, DOTS_BELOW_N)
+        + "Notch: median ± 1.57 "
+        "IQR / √n (boxes whose notches do not overlap differ at about the 5 % level if "
+        "the values were independent, which the re-evaluations of one search are not: "
+        "the tests on episodes below decide), drawn only where it lies inside the box. "
     )
     if no_notch:
         box_note += (
@@ -131,8 +148,30 @@ NO_REEVALS_YET = (
 )
 """What the page says in place of the box plots while no run has re-evaluations."""
 
-MIN_EPISODES_FOR_TEST = 2
+MIN_EPISODES_FOR_TEST = MIN_EPISODES
 """The episode-level U test is shown only between configurations with this many."""
+
+
+def _dots_note(layout: BoxLayout, below: int) -> str:
+    """What the caption says of the dots and the legends of the box plot."""
+    boxes = layout.boxes
+    dotted = [b for b in boxes if b.dots]
+    many = [b for b in boxes if b.n >= below]
+    if not dotted:
+        note = f"with {below} values or more a box shows no dots (they would hide it). "
+    else:
+        note = f"with fewer than {below} values every value is a dot" + (
+            ", coloured by its episode (the key beside the plot)" if layout.episode_key else ""
+        )
+        note += (
+            f"; at {below} or more (here {len(many)} box{'es' if len(many) != 1 else ''}) "
+            "none, as they would hide the box. "
+            if many
+            else ". "
+        )
+    if layout.legend:
+        note += "Colours of the boxes as the legend says. "
+    return note
 
 
 def _tests_section(experiment: rdata.Experiment) -> str:
@@ -149,6 +188,8 @@ def _tests_section(experiment: rdata.Experiment) -> str:
     enough = {k: v for k, v in episodes.items() if len(v) >= MIN_EPISODES_FOR_TEST}
     few = [f"{h.esc(k)} ({len(v)})" for k, v in episodes.items() if len(v) < MIN_EPISODES_FOR_TEST]
     shown_episodes = len(enough) >= 2
+    episode_tests = stats.pairwise(enough, exact=True) if shown_episodes else []
+    agreed = {(t.a, t.b) for t in episode_tests if t.p_holm < 0.05}
     independence = (
         "These count every re-evaluation as independent, but the K·R of one episode come "
         "from one search: "
@@ -159,11 +200,13 @@ def _tests_section(experiment: rdata.Experiment) -> str:
         )
     )
     parts = [
-        _tests_table(tests, "n A / B"),
+        _tests_table(tests, "n A / B", agreed=agreed),
         '<p class="note">Two-sided Mann-Whitney U tests of the re-evaluated fitness, '
         "normal approximation with tie and continuity correction; p (Holm): adjusted over "
-        f"the {len(tests)} pair{'s' if len(tests) != 1 else ''} of this figure, bold where "
-        "below 0.05. P(A &gt; B): the probability that a re-evaluation of A beats one of B "
+        f"the {len(tests)} pair{'s' if len(tests) != 1 else ''} of this figure, bold only "
+        "where it is below 0.05 and the test on episodes below agrees (its p (Holm) below "
+        f"0.05 too){_disagree(tests, agreed, shown_episodes)}. P(A &gt; B): the "
+        "probability that a re-evaluation of A beats one of B "
         f"(ties half), 0.5 = no difference; r = 2 P(A &gt; B) − 1. {independence}</p>",
         "<h3>Episodes as the unit</h3>",
     ]
@@ -175,7 +218,6 @@ def _tests_section(experiment: rdata.Experiment) -> str:
             "(<code>gaitopt experiment ... --episodes N</code>) and report again.</p>"
         )
         return "".join(parts)
-    episode_tests = stats.pairwise(enough, exact=True)
     sizes = sorted({len(v) for v in enough.values()})
     floor = min(stats.smallest_exact_p(t.n_a, t.n_b) for t in episode_tests)
     each = (
@@ -201,8 +243,23 @@ def _tests_section(experiment: rdata.Experiment) -> str:
     return "".join(parts)
 
 
-def _tests_table(tests: list[stats.UTest], sizes: str) -> str:
-    """The pairwise U tests as a table; ``sizes``: the header of the sample sizes."""
+def _disagree(tests: list[stats.UTest], agreed: set[tuple[str, str]], episodes: bool) -> str:
+    """What the note says of pooled p values below 0.05 left unbold."""
+    unbold = [t for t in tests if t.p_holm < 0.05 and (t.a, t.b) not in agreed]
+    if not unbold:
+        return ""
+    if not episodes:
+        return (
+            f"; here there is no test on episodes, so none of the {len(unbold)} below 0.05 is bold"
+        )
+    return f"; {len(unbold)} below 0.05 that the episode-level test does not confirm are plain"
+
+
+def _tests_table(
+    tests: list[stats.UTest], sizes: str, *, agreed: set[tuple[str, str]] | None = None
+) -> str:
+    """The pairwise U tests as a table; ``sizes``: the header of the sample sizes;
+    ``agreed``: the pairs whose p (Holm) may be bold (None: every pair)."""
     rows = [
         [
             h.esc(t.a),
@@ -212,7 +269,7 @@ def _tests_table(tests: list[stats.UTest], sizes: str) -> str:
             h.num(t.u_a, 1),
             h.num(t.z, 2),
             h.p_value(t.p_value),
-            h.p_value(t.p_holm, mark=True),
+            h.p_value(t.p_holm, mark=agreed is None or (t.a, t.b) in agreed),
             h.num(t.p_a_beats_b, 2),
             h.num(t.rank_biserial, 2),
         ]
