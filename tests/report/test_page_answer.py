@@ -197,3 +197,17 @@ def test_the_box_plot_draws_with_falls_and_many_values(base_run, tmp_path):
     path = box_plot(experiment_of(*runs), tmp_path / "box.png")
     pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
     assert pixels.shape[0] > 200 and pixels.std() > 10
+
+
+def test_every_shipped_configuration_is_labelled_by_its_method_not_its_run_id():
+    from gaitopt.experiments import config as cfg
+    from gaitopt.report.labels import label_for
+
+    own_name = {"race-cma", "hand-tuned", "P1"}  # the paper's name is the configuration's
+    for group in cfg.builtin_groups().values():
+        labels = [label_for(c.name) for c in group.configurations]
+        assert len(set(labels)) == len(labels), group.name  # one file: distinct labels
+        for c, label in zip(group.configurations, labels, strict=True):
+            assert label != c.name or c.name in own_name, (group.name, c.name)
+    assert label_for("cmaes") == "CMA-ES"
+    assert label_for("confirm-pso1-200") == "PSO 1, 200 trials"

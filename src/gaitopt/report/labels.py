@@ -2,8 +2,11 @@
 
 Fig. 2 names the metaheuristics; Fig. 3 names phase resetting (PR), sequential
 sampling (SS) and the adaptive step size (AS); Sec. VIII-C's sets are P1 with one
-parameter added or removed, written with the paper's symbols. A configuration of a
-user's own file keeps its name.
+parameter added or removed, written with the paper's symbols. The shipped files
+beyond the paper (peers, confirm, fair, tuning, robust, real-race-cma) name each
+method as its documentation does, with what sets it apart within its file (a budget,
+the objective); the run's own name stays in the tables beside it. A configuration of
+a user's own file keeps its name.
 """
 
 from __future__ import annotations
@@ -29,6 +32,31 @@ PAPER_LABELS: dict[str, str] = {
     "pgrl-ss-as-nopr": "SS, AS, no PR",
     # Sec. IX
     "real-robot": "PGRL 2, real set",
+    # peers.toml
+    "cmaes": "CMA-ES",
+    "optuna-tpe": "Optuna TPE",
+    "nevergrad-tbpsa": "Nevergrad TBPSA",
+    "race-cma": "race-cma",
+    "race-cma-200": "race-cma, 200 trials",
+    # confirm.toml
+    "confirm-race-cma": "race-cma",
+    "confirm-pgrl": "PGRL",
+    "confirm-race-cma-200": "race-cma, 200 trials",
+    "confirm-pso1-200": "PSO 1, 200 trials",
+    # fair.toml: every method at 200 trials from the hand-tuned gait
+    "fair-race-cma": "race-cma",
+    "fair-pgrl": "PGRL",
+    "fair-pgrl1": "PGRL 1",
+    "fair-pgrl2": "PGRL 2",
+    "fair-pso1": "PSO 1",
+    "fair-pso2": "PSO 2",
+    "fair-random": "Random",
+    # tuning.toml, robust.toml, real-race-cma.toml
+    "race-cma-sigma003": "race-cma, σ0 = 0.03",
+    "race-cma-robust": "race-cma, robust",
+    "pgrl2-robust": "PGRL 2, robust",
+    "race-cma-robust-step": "race-cma, robust, step",
+    "real-race-cma": "race-cma, real set",
 }
 
 
