@@ -211,3 +211,44 @@ def test_every_shipped_configuration_is_labelled_by_its_method_not_its_run_id():
             assert label != c.name or c.name in own_name, (group.name, c.name)
     assert label_for("cmaes") == "CMA-ES"
     assert label_for("confirm-pso1-200") == "PSO 1, 200 trials"
+
+
+def test_the_hand_tuned_row_counts_its_episodes_as_the_episode_test_does(base_run):
+    from gaitopt.report.page_results import episodes_text, runs_section
+
+    identity = {
+        **base_run.identity,
+        "name": "hand-tuned",
+        "optimizer": {"method": "reference"},
+        "protocol": {"episodes": 10, "top_k": 2, "reevals": 2},
+    }
+    trials = tuple(data.StoredTrial(0, i, i, 1.3 + 0.001 * i, None, 0.1) for i in range(10 * 2 * 2))
+    # stored as one episode of E x K x R repetitions
+    ref = dataclasses.replace(
+        base_run,
+        name="hand-tuned",
+        configuration="hand-tuned",
+        label="hand-tuned",
+        identity=identity,
+        episodes_planned=10,
+        episodes_done=1,
+        reevals=trials,
+    )
+    assert len(data.episode_medians(ref)) == 10
+    assert episodes_text(ref) == "10/10"
+    half = dataclasses.replace(ref, reevals=trials[:21])  # 5 groups of 4 and one started
+    assert episodes_text(half) == "5/10"
+    assert "<td>10/10</td>" in runs_section(experiment_of(ref)).replace(' class="l"', "")
+
+
+def test_the_index_explains_best_and_counts_episodes_as_the_pages_do(tiny_db, tmp_path):
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.report import html
+
+    with open_store(tiny_db, create=False) as store:
+        experiments = data.load_experiments(store)
+        pages = [html.Page(e.name, tmp_path / f"{e.name}.html", (), None) for e in experiments]
+        index = html._index_html(store, experiments, pages)
+    assert "<th>best</th>" in index and "<th>median</th>" in index
+    assert html.INDEX_NOTE in index and "Best: the highest mean fitness" in index
+    assert "<td>1/1</td>" in index  # the tiny experiment: one episode of one planned

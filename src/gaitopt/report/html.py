@@ -140,6 +140,17 @@ def _when(runs: tuple[rdata.RunData, ...]) -> str:
     return f"trials from {first} to {last} UTC"
 
 
+INDEX_NOTE = (
+    "Median: of all the configuration's re-evaluated fitness values (E·K·R of them). "
+    "Best: the highest mean fitness of any one re-evaluated individual (of its E·K), "
+    "over that individual's R re-evaluations (on the simulated robot, the highest of "
+    "the page's runs is its filmed best gait). It is the largest of E·K noisy means, "
+    "so it is above what the method typically gives, and the more episodes the higher; "
+    "compare configurations on their page, which opens with the comparison by episodes."
+)
+"""The index page's note under its tables: what "median" and "best" are."""
+
+
 def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[Page]) -> str:
     """The index: every experiment with its title, when it ran, and its runs."""
     parts = [
@@ -150,15 +161,16 @@ def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[P
     if not pages:
         parts.append("<p>No experiments stored yet.</p>")
     for e, page in zip(experiments, pages, strict=True):
-        done = sum(r.episodes_done for r in e.runs)
-        planned = sum(r.episodes_planned for r in e.runs)
+        done = sum(results.episodes_done(r)[0] for r in e.runs)
+        planned = sum(results.episodes_done(r)[1] for r in e.runs)
         rows = [
             [
                 h.esc(r.label),
                 f"<code>{h.esc(r.name)}</code>",
-                f"{r.episodes_done}/{r.episodes_planned}",
+                results.episodes_text(r),
                 str(r.n_search),
                 str(len(r.reevals)),
+                h.num(r.result.summary.median if r.result.summary else None),
                 h.num(r.result.best_mean),
             ]
             for r in e.runs
@@ -170,11 +182,21 @@ def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[P
             f"{done}/{planned} episodes done, {_when(e.runs)}; from "
             f"<code>{h.esc(e.source)}</code>.</p>"
             + h.table(
-                ["configuration", "run", "episodes", "search trials", "re-evaluations", "best"],
+                [
+                    "configuration",
+                    "run",
+                    "episodes",
+                    "search trials",
+                    "re-evaluations",
+                    "median",
+                    "best",
+                ],
                 rows,
                 left=2,
             )
         )
+    if pages:
+        parts.append(f'<p class="note">{INDEX_NOTE}</p>')
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>gaitopt report</title><style>{h.CSS}</style></head><body>"

@@ -22,17 +22,38 @@ if TYPE_CHECKING:
     from gaitopt.report.box_figure import BoxLayout
 
 
+def episodes_done(run: rdata.RunData) -> tuple[int, int]:
+    """A run's episodes (done, planned) as every table writes them.
+
+    A search counts its episodes from the store. The hand-tuned reference has no
+    search: it is stored as one episode of E x K x R repetitions, and counted as the
+    episode-level test counts it, in groups of K x R repetitions
+    (:func:`~gaitopt.report.data.episode_medians`): done, the groups complete.
+    """
+    if not run.is_reference:
+        return run.episodes_done, run.episodes_planned
+    protocol = run.identity.get("protocol", {})
+    group = int(protocol.get("top_k", 1)) * int(protocol.get("reevals", 1))
+    return min(run.episodes_planned, len(run.reevals) // max(1, group)), run.episodes_planned
+
+
+def episodes_text(run: rdata.RunData) -> str:
+    """``done/planned`` (:func:`episodes_done`), written the same way in every table."""
+    done, planned = episodes_done(run)
+    return f"{done}/{planned}"
+
+
 def runs_section(experiment: rdata.Experiment) -> str:
     rows = []
     for r in experiment.runs:
-        reference = r.identity.get("optimizer", {}).get("method") == "reference"
+        reference = r.is_reference
         protocol = r.identity.get("protocol", {})
         planned = r.episodes_planned * protocol.get("top_k", 0) * protocol.get("reevals", 0)
         rows.append(
             [
                 h.esc(r.label),
                 f"<code>{h.esc(r.name)}</code>",
-                f"{r.episodes_done}/{r.episodes_planned}",
+                episodes_text(r),
                 "–" if reference else f"{r.n_search}",
                 f"{len(r.reevals)}/{planned}",
                 h.duration(r.elapsed_s),
