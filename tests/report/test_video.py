@@ -183,3 +183,14 @@ def test_the_robot_box_holds_every_pixel_of_the_robot():
     assert box[0] - 1 <= x_min and x_max <= box[2] and box[1] - 1 <= y_min and y_max <= box[3]
     drawn = (x_max - x_min) * (y_max - y_min)
     assert (box[2] - box[0]) * (box[3] - box[1]) < 4 * drawn  # and not much more
+
+
+def test_walk_episode_counts_from_1_as_docs_report_says(tiny_db, capsys):
+    from pathlib import Path
+
+    from gaitopt.cli import main
+
+    doc = (Path(__file__).parents[2] / "docs" / "report.md").read_text()
+    assert "`--episode N` takes the best gait of one episode,\nnumbered from 1" in doc
+    assert main(["walk", "--db", str(tiny_db), "--run", "pgrl-pr", "--episode", "0"]) == 2
+    assert "--episode: must be in [1," in capsys.readouterr().err
