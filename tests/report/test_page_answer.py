@@ -252,3 +252,15 @@ def test_the_index_explains_best_and_counts_episodes_as_the_pages_do(tiny_db, tm
     assert "<th>best</th>" in index and "<th>median</th>" in index
     assert html.INDEX_NOTE in index and "Best: the highest mean fitness" in index
     assert "<td>1/1</td>" in index  # the tiny experiment: one episode of one planned
+
+
+def test_runs_of_one_configuration_with_other_overrides_get_distinct_labels():
+    from gaitopt.report.labels import distinct_labels
+
+    runs = [
+        ("pgrl-pr[budget_trials=20]", "pgrl-pr", "PR"),
+        ("pgrl-pr[budget_trials=40]", "pgrl-pr", "PR"),
+        ("pgrl-nopr", "pgrl-nopr", "no PR"),
+    ]
+    assert distinct_labels(runs) == ["PR [budget_trials=20]", "PR [budget_trials=40]", "no PR"]
+    assert distinct_labels([("a", "a", "A"), ("b", "b", "A")]) == ["A (a)", "A (b)"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +24,7 @@ from gaitopt.experiments.results import RunResult, run_result
 from gaitopt.experiments.schema import REEVAL, SEARCH, counts_as_fall
 from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
-from gaitopt.report.labels import label_for
+from gaitopt.report.labels import distinct_labels, label_for
 from gaitopt.space import space_from_json
 
 
@@ -198,7 +198,10 @@ def load_experiments(store: Store) -> list[Experiment]:
                 return order.index(run.configuration), run.name
             return len(order), run.name
 
-        experiments.append(Experiment(name, description, source, tuple(sorted(runs, key=position))))
+        ordered = sorted(runs, key=position)
+        labels = distinct_labels([(r.name, r.configuration, r.label) for r in ordered])
+        ordered = [replace(r, label=label) for r, label in zip(ordered, labels, strict=True)]
+        experiments.append(Experiment(name, description, source, tuple(ordered)))
     return _unique_names(experiments)
 
 

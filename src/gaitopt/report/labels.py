@@ -81,3 +81,24 @@ def shown_number(index: int) -> int:
     are stored from 0 and shown from 1 (episode 0 is "episode 1"); the project's one
     convention, :func:`gaitopt.numbering.shown`."""
     return shown(index)
+
+
+def distinct_labels(runs: list[tuple[str, str, str]]) -> list[str]:
+    """One label per run of an experiment, no two alike.
+
+    ``runs``: each run's (name in the store, configuration, label). Where runs of one
+    configuration share a label (the same file run again with other overrides:
+    ``pgrl-pr[budget_trials=20]`` and ``pgrl-pr[budget_trials=40]``), each gets what
+    its name adds to the configuration (``PR [budget_trials=20]``); the tests and
+    tables key their rows by label, so two alike would merge two runs.
+    """
+    count: dict[str, int] = {}
+    for _, _, label in runs:
+        count[label] = count.get(label, 0) + 1
+    out = []
+    for name, configuration, label in runs:
+        extra = name.removeprefix(configuration).strip() if count[label] > 1 else ""
+        out.append(f"{label} {extra}" if extra else label)
+    if len(set(out)) < len(out):  # still alike (names that add nothing): the names
+        return [f"{label} ({name})" for (name, _, label) in runs]
+    return out
