@@ -71,7 +71,7 @@ def test_the_answer_names_the_leader_and_the_episode_level_p(base_run):
     text = answer_html(found)
     assert text.startswith('<p class="answer"><b>fast</b> leads')
     assert f"U test p = {stats.format_p(expected.p_value)}" in text
-    assert "the lead is a finding" in text
+    assert "the lead is a finding" in text and "(10 episodes each, one value per episode)" in text
 
 
 def test_the_answer_says_plainly_when_two_episodes_cannot_reach_005(base_run):

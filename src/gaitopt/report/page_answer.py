@@ -152,11 +152,11 @@ def answer_html(found: Answer | None) -> str:
         )
     else:
         p = stats.format_p(t.p_holm)
-        counts = f"E = {t.n_a} and {t.n_b} episodes"
+        counts = f"{t.n_a} episodes each" if t.n_a == t.n_b else f"{t.n_a} and {t.n_b} episodes"
         if t.p_holm < 0.05:
             verdict = (
                 f" <b>How sure: the lead is a finding</b> by the test on episodes ({counts}, "
-                f"one value each): U test p = {p} (Holm over the page's pairs)."
+                f"one value per episode): U test p = {p} (Holm over the page's pairs)."
             )
         else:
             floor = (
@@ -168,7 +168,7 @@ def answer_html(found: Answer | None) -> str:
             )
             verdict = (
                 f" <b>How sure: not separable</b> from {e(found.runner_up)} by the test on "
-                f"episodes ({counts}, one value each): U test p = {p} (Holm over the "
+                f"episodes ({counts}, one value per episode): U test p = {p} (Holm over the "
                 f"page's pairs){floor}. Read the lead as a tendency, not a finding."
             )
         sure = verdict
