@@ -264,3 +264,13 @@ def test_runs_of_one_configuration_with_other_overrides_get_distinct_labels():
     ]
     assert distinct_labels(runs) == ["PR [budget_trials=20]", "PR [budget_trials=40]", "no PR"]
     assert distinct_labels([("a", "a", "A"), ("b", "b", "A")]) == ["A (a)", "A (b)"]
+
+
+def test_a_synthetic_problem_has_no_falls_to_count_apart(base_run):
+    rng = np.random.default_rng(11)
+    values = around(rng, np.linspace(0.8, 1.2, 10))  # across 1.0, but no d_exp to reach
+    run = crafted(base_run, "cliff", values)
+    synthetic = dataclasses.replace(run, identity={**run.identity, "problem": {"name": "cliff"}})
+    assert box_layout(experiment_of(run)).split
+    layout = box_layout(experiment_of(synthetic))
+    assert not layout.split and layout.boxes[0].values.size == 40

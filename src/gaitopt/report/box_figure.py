@@ -4,7 +4,8 @@ E*K*R re-evaluated fitness values.
 What is drawn is decided by :func:`box_layout` (no matplotlib), so that the page's
 caption and the tests read the same decisions the picture is drawn from:
 
-- where some values reach d_exp (f >= 1) and some do not, a box spans only its walks
+- where some values reach d_exp (f >= 1) and some do not (the robot's fitness of
+  Sec. VI; a synthetic problem's values have no such line), a box spans only its walks
   that reached d_exp and the others (f < 1: a fall, the time limit) are a count
   written under it, so that the y axis shows the differences among the walks instead
   of being stretched down to the falls near 0;
@@ -99,7 +100,8 @@ def box_layout(experiment: Experiment) -> BoxLayout:
     """What :func:`box_plot` draws for ``experiment`` (see the module's docstring)."""
     every = [np.asarray(r.reeval_fitness, dtype=float) for r in experiment.runs]
     pooled = np.concatenate(every) if every else np.zeros(0)
-    split = bool(np.any(pooled >= 1.0) and np.any(pooled < 1.0))
+    robot = all(r.is_robot for r in experiment.runs if r.reeval_fitness)  # f >= 1: reached
+    split = robot and bool(np.any(pooled >= 1.0) and np.any(pooled < 1.0))
     boxes = []
     for run, v in zip(experiment.runs, every, strict=True):
         keep = v >= 1.0 if split else np.ones(v.size, dtype=bool)
