@@ -92,7 +92,7 @@ def test_the_answer_with_one_episode_each_is_not_testable(base_run):
     slow = crafted(base_run, "slow", around(rng, [1.30]))
     text = answer_html(answer(experiment_of(fast, slow)))
     assert "not testable yet" in text
-    assert "fast has 1 episode and slow 1 episode" in text
+    assert "There is 1 episode of fast and 1 of slow" in text
     assert "smallest p it can give is 0.33" in text
 
 

@@ -142,10 +142,11 @@ def answer_html(found: Answer | None) -> str:
     t = found.episode_test
     if t is None:
         sure = (
-            f" <b>How sure: not testable yet.</b> {e(found.leader)} has "
-            f"{_episodes(found.episodes_leader)} and {e(found.runner_up)} "
-            f"{_episodes(found.episodes_runner_up)}; the test with the episode as its unit "
-            f"needs at least {MIN_EPISODES} each, and even at {MIN_EPISODES} each the "
+            " <b>How sure: not testable yet.</b> There "
+            f"{'is' if found.episodes_leader == 1 else 'are'} "
+            f"{_episodes(found.episodes_leader)} of {e(found.leader)} and "
+            f"{found.episodes_runner_up} of {e(found.runner_up)}; the test with the episode "
+            f"as its unit needs at least {MIN_EPISODES} each, and even at {MIN_EPISODES} each the "
             f"smallest p it can give is {found.smallest_p:.2g}. The re-evaluations of one "
             "episode all come from one search, so the pooled test below compares searches, "
             "not methods. Run more episodes (<code>gaitopt experiment ... --episodes N</code>)."
