@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +24,7 @@ from gaitopt.experiments.results import RunResult, run_result
 from gaitopt.experiments.schema import REEVAL, SEARCH, counts_as_fall
 from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
-from gaitopt.report.labels import label_for
+from gaitopt.report.labels import distinct_labels, label_for
 from gaitopt.space import space_from_json
 
 
@@ -198,7 +198,10 @@ def load_experiments(store: Store) -> list[Experiment]:
                 return order.index(run.configuration), run.name
             return len(order), run.name
 
-        experiments.append(Experiment(name, description, source, tuple(sorted(runs, key=position))))
+        ordered = sorted(runs, key=position)
+        labels = distinct_labels([(r.name, r.configuration, r.label) for r in ordered])
+        ordered = [replace(r, label=label) for r, label in zip(ordered, labels, strict=True)]
+        experiments.append(Experiment(name, description, source, tuple(ordered)))
     return _unique_names(experiments)
 
 
@@ -337,20 +340,29 @@ def episode_best_individual(run: RunData, episode: int) -> tuple[int, list[float
     return best
 
 
+def reeval_episodes(run: RunData) -> list[int]:
+    """The episode (stored index) of each re-evaluation, aligned with
+    ``run.reeval_fitness``; the hand-tuned reference's repetitions are cut into groups
+    of K x R in repetition order, the same sizes as a search's episodes."""
+    protocol = run.identity["protocol"]
+    group_size = int(protocol["top_k"]) * int(protocol["reevals"])
+    reference = run.identity["optimizer"]["method"] == cfg.REFERENCE_METHOD
+    return [
+        t.repetition // group_size if reference else _episode_of(run, t.individual)
+        for t in run.reevals
+    ]
+
+
 def episode_medians(run: RunData) -> list[float]:
     """The median re-evaluated fitness of each episode, in episode order.
 
     An episode is the independent unit of the protocol: its K individuals come from
     one search, so its K x R re-evaluations are not independent draws. The
     hand-tuned reference (one gait, E x K x R repetitions) is cut into E groups of
-    K x R repetitions in repetition order, the same sizes as a search's.
+    K x R repetitions (:func:`reeval_episodes`).
     """
-    protocol = run.identity["protocol"]
-    group_size = int(protocol["top_k"]) * int(protocol["reevals"])
     groups: dict[int, list[float]] = defaultdict(list)
-    reference = run.identity["optimizer"]["method"] == cfg.REFERENCE_METHOD
-    for t in run.reevals:
-        episode = t.repetition // group_size if reference else _episode_of(run, t.individual)
+    for episode, t in zip(reeval_episodes(run), run.reevals, strict=True):
         groups[episode].append(t.fitness)
     return [float(np.median(groups[e])) for e in sorted(groups)]
 
@@ -448,6 +460,7 @@ class StoredGait:
         stored_fitness: that trial's stored fitness (None if none was stored).
         mean_fitness: mean over the individual's re-evaluations (or episode trials).
         samples: how many trials that mean rests on.
+        label: the run's configuration as the paper names it (``PSO 1``).
     """
 
     run: str
@@ -459,6 +472,7 @@ class StoredGait:
     stored_fitness: float | None
     mean_fitness: float | None
     samples: int
+    label: str = ""
 
     def trial_settings(self) -> Any:
         """The ``TrialDefinition`` the run's trials used."""
@@ -518,6 +532,7 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             typical.fitness,
             mean,
             len(values),
+            data.label,
         )
     episodes = sorted(data.search) if episode is None else [episode]
     for e in episodes:
@@ -546,6 +561,7 @@ def stored_gait(store: Store, run: str, episode: int | None = None) -> StoredGai
             float(first["fitness"]) if first else None,
             mean,
             samples or 0,
+            data.label,
         )
     where = f"episode {shown(episode)} of run {run!r}" if episode is not None else f"run {run!r}"
     raise GaitLookupError(f"{where} has no trials in {store.path} yet")

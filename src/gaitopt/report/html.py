@@ -1,7 +1,9 @@
 """``gaitopt report``: one self-contained HTML page per experiment, plus its PNGs.
 
 For every experiment in the store (the runs of one configuration file) the page
-holds, in this order: the runs with their progress and how long they took; the
+holds, in this order: the answer (which configuration leads, by how much, and how
+sure the test with the episode as its unit is, :mod:`~gaitopt.report.page_answer`);
+the runs with their progress and how long they took; the
 notched box plot with its summary table and the pairwise U tests; the best gait
 (its video, a filmstrip of it, Table II and Fig. 1 drawn from it); Fig. 5 for every
 run; the configurations as stored. Images and the video are embedded as data
@@ -29,6 +31,7 @@ from gaitopt.report import html_parts as h
 from gaitopt.report import page_best as best
 from gaitopt.report import page_results as results
 from gaitopt.report.html_parts import Progress, ReportSettings
+from gaitopt.report.page_answer import answer, answer_html
 
 __all__ = ["Page", "Progress", "ReportSettings", "write_page", "write_report"]
 
@@ -76,6 +79,7 @@ def write_page(
     body = [
         f"<h1>{h.esc(experiment.name)}</h1>",
         f"<p>{h.esc(experiment.description)}</p>" if experiment.description else "",
+        answer_html(answer(experiment)),
         f'<p class="note">Database <code>{h.esc(store.path)}</code>; written '
         f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())} by "
         f"<code>gaitopt report</code>; {len(experiment.runs)} runs, {_when(experiment.runs)}. "
@@ -136,6 +140,17 @@ def _when(runs: tuple[rdata.RunData, ...]) -> str:
     return f"trials from {first} to {last} UTC"
 
 
+INDEX_NOTE = (
+    "Median: of all the configuration's re-evaluated fitness values (E·K·R of them). "
+    "Best: the highest mean fitness of any one re-evaluated individual (of its E·K), "
+    "over that individual's R re-evaluations (on the simulated robot, the highest of "
+    "the page's runs is its filmed best gait). It is the largest of E·K noisy means, "
+    "so it is above what the method typically gives, and the more episodes the higher; "
+    "compare configurations on their page, which opens with the comparison by episodes."
+)
+"""The index page's note under its tables: what "median" and "best" are."""
+
+
 def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[Page]) -> str:
     """The index: every experiment with its title, when it ran, and its runs."""
     parts = [
@@ -146,15 +161,16 @@ def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[P
     if not pages:
         parts.append("<p>No experiments stored yet.</p>")
     for e, page in zip(experiments, pages, strict=True):
-        done = sum(r.episodes_done for r in e.runs)
-        planned = sum(r.episodes_planned for r in e.runs)
+        done = sum(results.episodes_done(r)[0] for r in e.runs)
+        planned = sum(results.episodes_done(r)[1] for r in e.runs)
         rows = [
             [
                 h.esc(r.label),
                 f"<code>{h.esc(r.name)}</code>",
-                f"{r.episodes_done}/{r.episodes_planned}",
+                results.episodes_text(r),
                 str(r.n_search),
                 str(len(r.reevals)),
+                h.num(r.result.summary.median if r.result.summary else None),
                 h.num(r.result.best_mean),
             ]
             for r in e.runs
@@ -166,11 +182,21 @@ def _index_html(store: Store, experiments: list[rdata.Experiment], pages: list[P
             f"{done}/{planned} episodes done, {_when(e.runs)}; from "
             f"<code>{h.esc(e.source)}</code>.</p>"
             + h.table(
-                ["configuration", "run", "episodes", "search trials", "re-evaluations", "best"],
+                [
+                    "configuration",
+                    "run",
+                    "episodes",
+                    "search trials",
+                    "re-evaluations",
+                    "median",
+                    "best",
+                ],
                 rows,
                 left=2,
             )
         )
+    if pages:
+        parts.append(f'<p class="note">{INDEX_NOTE}</p>')
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>gaitopt report</title><style>{h.CSS}</style></head><body>"
