@@ -124,11 +124,82 @@ def test_an_edited_file_is_another_robot_and_a_stored_one_must_still_be_its_file
         robot_from_dict(stored)
 
 
-def test_a_configuration_names_a_robot_file(tmp_path):
+def test_a_configuration_names_a_robot_file_and_the_numbers_it_changes(tmp_path):
     choice = robot_from_dict({"file": str(BIG)})
-    assert choice.name == "kid-big" and choice.file == str(BIG)
-    with pytest.raises(ValueError, match="takes no other keys"):
-        robot_from_dict({"file": str(BIG), "trunk_payload_kg": 0.1})
+    assert choice.name == "kid-big" and choice.file == str(BIG) and choice.overrides == ()
+    heavy = robot_from_dict({"file": str(BIG), "trunk_payload_kg": 0.1})
+    assert heavy.overrides == (("trunk_payload_kg", 0.1),) and heavy.sha256 == choice.sha256
+    with pytest.raises(ValueError, match="name is in the file"):
+        robot_from_dict({"file": str(BIG), "name": "jupp"})
+    with pytest.raises(ValueError, match="robot kid-big has no field 'wings'"):
+        robot_from_dict({"file": str(BIG), "wings": 2.0})
+
+
+# --- variants of a file robot: its numbers changed -----------------------------------
+
+PLAY_RAD = math.radians(2.0)
+
+
+def test_a_variant_changes_the_servos_and_adds_a_payload_on_the_files_model():
+    import mujoco
+
+    base = build_file(str(BIG))
+    variant = build_file(
+        str(BIG), "", (("leg_servo.stall_torque_nm", 5.0), ("trunk_payload_kg", 0.2))
+    )
+    assert variant.mass_kg == pytest.approx(base.mass_kg + 0.2)
+    # the servos are scaled from the robot without its payload; the arms keep theirs
+    assert variant.leg_servo == {**base.leg_servo, "stall_torque_nm": 5.0}
+    assert variant.arm_servo == base.arm_servo
+    model = mujoco.MjModel.from_xml_string(variant.xml)
+    assert list(model.actuator("gaitopt_knee_left").forcerange) == [-5.0, 5.0]
+    elbow = model.actuator("gaitopt_elbow_left").forcerange[1]
+    assert elbow == pytest.approx(base.arm_servo["stall_torque_nm"], rel=1e-4)
+    payload = model.body("gaitopt_payload")
+    assert model.body(int(payload.parentid[0])).name == "chest"
+    assert float(payload.mass[0]) == pytest.approx(0.2)
+    assert int(model.geom("gaitopt_payload").contype[0]) == 0  # it touches nothing
+    assert "gaitopt_payload" not in base.xml and "_gaitopt_play" not in base.xml
+
+
+def test_gear_play_is_a_passive_hinge_right_after_each_servos_joint():
+    import mujoco
+
+    variant = build_file(
+        str(BIG), "", (("arm_servo.backlash_rad", PLAY_RAD), ("leg_servo.backlash_rad", PLAY_RAD))
+    )
+    model = mujoco.MjModel.from_xml_string(variant.xml)
+    for role in read(BIG).joints:
+        joint, play = model.joint(role.joint), model.joint(role.joint + "_gaitopt_play")
+        assert play.id == joint.id + 1 and play.bodyid == joint.bodyid, role.role
+        assert list(play.axis) == list(joint.axis) and list(play.pos) == list(joint.pos)
+        assert list(play.range) == pytest.approx([-PLAY_RAD / 2, PLAY_RAD / 2])
+    # two joints in one body: the shoulder's pitch, its play, then its roll
+    ids = [model.joint(n).id for n in ("l_sho_pitch", "l_sho_pitch_gaitopt_play", "l_sho_roll")]
+    assert ids == [ids[0], ids[0] + 1, ids[0] + 2]
+    assert model.nu == mujoco.MjModel.from_xml_string(build_file(str(BIG)).xml).nu  # no servo
+
+
+def test_a_variant_keeps_the_files_digest_and_is_another_robot():
+    from gaitopt.definition.robot import robot_variant
+    from gaitopt.sim.trial import run_trial
+
+    plain = robot_from_file(str(BIG))
+    worn = robot_variant(plain, {"leg_servo.backlash_rad": PLAY_RAD})
+    assert (worn.file, worn.sha256, worn.name) == (plain.file, plain.sha256, plain.name)
+    assert worn.description().key == (
+        ("sha256", plain.sha256),
+        ("leg_servo.backlash_rad", PLAY_RAD),
+    )
+    assert robot_from_dict(worn.as_dict()) == worn
+    assert TrialDefinition(robot=worn).identity() != TrialDefinition(robot=plain).identity()
+    # the play is walked: a quiet walk differs from the file robot's
+    gait = gait_params.scaled_defaults(plain.gait_scale())
+    walks = [run_trial(gait, TrialDefinition(robot=r, world=worlds.NONE, d_exp_m=0.3), 0)
+             for r in (plain, worn)]  # fmt: skip
+    assert walks[0].distance_m != walks[1].distance_m or walks[0].time_s != walks[1].time_s
+    with pytest.raises(ValueError, match="leg_servo.kp_nm_per_rad must be above 0"):
+        robot_variant(plain, {"leg_servo.kp_nm_per_rad": 0.0})
 
 
 # --- the gait's ranges scaled to the robot ------------------------------------------
@@ -449,7 +520,7 @@ def test_a_robust_objective_on_a_file_robot_is_a_problem_of_the_definition():
 
     choice = robot_from_file(str(BIG))
     robust = TrialDefinition(robot=choice, objective=ObjectiveSpec("robust"))
-    assert any("overrides are for the built-in robots" in p for p in robust.problems())
+    assert any("draws Jupp's numbers" in p for p in robust.problems()), robust.problems()
     assert TrialDefinition(robot=choice).problems() == []
 
 

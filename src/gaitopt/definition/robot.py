@@ -19,7 +19,8 @@ class RobotChoice:
     Attributes:
         name: a robot of ``gaitopt.robots.ROBOTS``, or a file robot's own name.
         overrides: ``(field, value)`` pairs sorted by field, in the description's
-            units (``trunk_payload_kg``, ``leg_servo.stall_torque_nm``).
+            units (``trunk_payload_kg``, ``leg_servo.stall_torque_nm``); a file robot's
+            apply to the robot its file describes (``gaitopt.robots.own.OVERRIDE_FIELDS``).
         file: a team's robot description (TOML beside its MJCF; ``gaitopt.robots.own``),
             as the user gave its path; empty for a robot of the registry.
         sha256: the digest of that file and its model: an edited file is another
@@ -34,9 +35,7 @@ class RobotChoice:
     def description(self) -> RobotDescription:
         """The described robot. Raises ValueError for a bad name, override or file."""
         if self.file:
-            if self.overrides:
-                raise ValueError(f"robot file {self.file}: overrides are for the built-in robots")
-            return describe_file(self.file, self.sha256)
+            return describe_file(self.file, self.sha256, self.overrides)
         return describe(self.name, self.overrides)
 
     def gait_scale(self) -> GaitScale:
@@ -77,11 +76,28 @@ def robot_from_file(path: str) -> RobotChoice:
     return choice
 
 
+def robot_variant(base: RobotChoice, overrides: Mapping[str, Any]) -> RobotChoice:
+    """``base`` (a registry robot or a file robot) with ``overrides`` (field -> value)
+    over its own; checked.
+
+    Raises:
+        ValueError: an unknown field, or a value that makes no robot (one line).
+    """
+    changes = dict(base.overrides)
+    for key, value in overrides.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"{key} must be a number, got {value!r}")
+        changes[str(key)] = float(value)
+    choice = RobotChoice(base.name, tuple(sorted(changes.items())), base.file, base.sha256)
+    choice.description()
+    return choice
+
+
 def robot_from_dict(values: Mapping[str, Any]) -> RobotChoice:
     """A choice from ``{"name": ..., FIELD: value, ...}`` (a TOML table), from
-    ``{"file": PATH}`` (a team's description file), or from its stored form
-    ``{"name": ..., "overrides": [[field, value], ...]}`` (with ``file`` and ``sha256``
-    for a file robot); checked.
+    ``{"file": PATH, FIELD: value, ...}`` (a team's description file, some of its
+    numbers changed), or from its stored form ``{"name": ..., "overrides": [[field,
+    value], ...]}`` (with ``file`` and ``sha256`` for a file robot); checked.
 
     Raises:
         ValueError: an unknown robot or field, or a value that makes no robot.
@@ -92,19 +108,20 @@ def robot_from_dict(values: Mapping[str, Any]) -> RobotChoice:
             raise ValueError(f"file must be a path, got {path!r}")
         if "sha256" in values:  # a stored run's: its file must still be that robot
             extra = set(values) - {"name", "overrides", "file", "sha256"}
-            if extra or values.get("overrides"):
-                raise ValueError("a stored file robot has no overrides")
-            choice = RobotChoice(str(values.get("name", "")), (), path, str(values["sha256"]))
-            choice.description()
-            return choice
-        if set(values) - {"file"}:
-            raise ValueError("a robot file takes no other keys (its numbers are in the file)")
-        return robot_from_file(path)
+            if extra:
+                raise ValueError(f"a stored file robot has no field {sorted(extra)[0]!r}")
+            stored = RobotChoice(str(values.get("name", "")), (), path, str(values["sha256"]))
+            return robot_variant(stored, dict(_pairs(values.get("overrides", []))))
+        if "name" in values or "overrides" in values:
+            raise ValueError("a robot file's name is in the file: give file = PATH and numbers")
+        return robot_variant(
+            robot_from_file(path), {k: v for k, v in values.items() if k != "file"}
+        )
     name = values.get("name", DEFAULT_ROBOT)
     if not isinstance(name, str):
         raise ValueError(f"name must be a string, got {name!r}")
     if "overrides" in values:
-        pairs = [(str(k), v) for k, v in values["overrides"]]
+        pairs = _pairs(values["overrides"])
         if set(values) - {"name", "overrides"}:
             raise ValueError("give overrides as fields, or as 'overrides', not both")
     else:
@@ -115,3 +132,11 @@ def robot_from_dict(values: Mapping[str, Any]) -> RobotChoice:
     choice = RobotChoice(name, tuple(sorted((k, float(v)) for k, v in pairs)))
     choice.description()
     return choice
+
+
+def _pairs(stored: Any) -> list[tuple[str, Any]]:
+    """``[[field, value], ...]`` as pairs (ValueError if it is not that)."""
+    try:
+        return [(str(k), v) for k, v in stored]
+    except (TypeError, ValueError):
+        raise ValueError(f"overrides must be [[field, value], ...], got {stored!r}") from None

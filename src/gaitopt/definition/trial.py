@@ -102,12 +102,13 @@ class TrialDefinition:
                 check()
             except ValueError as exc:
                 out.append(f"{label}: {exc}")
-        if self.robot.file and not out:  # a family draws overrides a file robot has not
-            try:
-                for planned, _ in self.scorer.plan(self, 0):
-                    planned.robot.description()
-            except ValueError as exc:
-                out.append(f"objective {self.objective.name}: {exc}")
+        family = getattr(self.scorer, "family", None) if not out else None
+        if self.robot.file and family is not None:
+            out.append(
+                f"objective {self.objective.name}: family {family} draws Jupp's numbers "
+                f"(servo torques and gains, payloads), not robot {self.robot.name}'s; "
+                "walk a file robot with the objective walk"
+            )
         return out
 
     def identity(self) -> dict[str, Any]:

@@ -5,7 +5,8 @@ description (a payload on the trunk, weaker servos, more gear play): :func:`desc
 turns that choice into a :class:`~gaitopt.robots.description.RobotDescription`.
 A team's own robot is a description file beside its model (:mod:`.own`), which
 :func:`describe_file` makes walkable (:mod:`.own_model`, the only module here that
-imports MuJoCo).
+imports MuJoCo); its numbers too may be overridden (:data:`.own.OVERRIDE_FIELDS`: a
+payload, the servos', gear play), on the model the file describes.
 """
 
 from __future__ import annotations
@@ -54,31 +55,46 @@ def describe(name: str = DEFAULT_ROBOT, overrides: Overrides = ()) -> RobotDescr
     return entry.build(tuple(overrides))
 
 
-_BUILT: dict[str, own_model.BuiltRobot] = {}
+_BUILT: dict[tuple[str, Overrides], own_model.BuiltRobot] = {}
 
 
-def build_file(path: str, sha256: str = "") -> own_model.BuiltRobot:
-    """The walkable model of the description file ``path`` (built once per content).
+def build_file(path: str, sha256: str = "", overrides: Overrides = ()) -> own_model.BuiltRobot:
+    """The walkable model of the description file ``path`` (built once per content and
+    overrides), or of its variant ``overrides`` (:data:`.own.OVERRIDE_FIELDS`).
 
     Raises:
         RobotFileError: a bad description or model, or (``sha256`` given) a file whose
             content is no longer that digest's.
+        ValueError: a bad override (one line naming the field).
     """
     robot = own.read(path)
+    changes = own.checked_overrides(robot.name, overrides)
     if sha256 and robot.digest != sha256:
         raise own.RobotFileError(
             f"{path}: the robot description or its model changed since this run was "
             f"stored (digest {robot.digest[:12]}, the run's {sha256[:12]})"
         )
-    built = _BUILT.get(robot.digest)
+    built = _BUILT.get((robot.digest, changes))
     if built is None:
-        built = _BUILT[robot.digest] = own_model.build(robot)
+        built = _BUILT[(robot.digest, changes)] = own_model.build(robot, changes)
     return built
 
 
-def describe_file(path: str, sha256: str = "") -> RobotDescription:
-    """The team's robot of the description file ``path`` (:func:`build_file`)."""
+def file_fields(path: str, sha256: str = "") -> dict[str, float]:
+    """Every number of the file's robot an override may set, by name, with its value
+    (as :func:`gaitopt.robots.jupp.overridable_fields` for Jupp): no payload, the
+    servos' numbers (the file's, or Jupp's scaled), no gear play."""
     built = build_file(path, sha256)
+    out = {own.PAYLOAD_FIELD: 0.0}
+    for servo, numbers in (("leg_servo", built.leg_servo), ("arm_servo", built.arm_servo)):
+        out.update({f"{servo}.{k}": v for k, v in numbers.items()})
+    return {k: out[k] for k in own.OVERRIDE_FIELDS}
+
+
+def describe_file(path: str, sha256: str = "", overrides: Overrides = ()) -> RobotDescription:
+    """The team's robot of the description file ``path``, or its variant ``overrides``
+    (:func:`build_file`)."""
+    built = build_file(path, sha256, overrides)
     return RobotDescription(
         name=built.file.name,
         mjcf=lambda steps_per_tick: own_model.xml_for(built, steps_per_tick),
@@ -95,10 +111,18 @@ def describe_file(path: str, sha256: str = "") -> RobotDescription:
         control_rate_hz=own_model.CONTROL_RATE_HZ,
         leg_length_m=built.leg_length_m,
         mass_kg=built.mass_kg,
-        key=(("sha256", built.file.digest),),
+        key=(("sha256", built.file.digest), *built.overrides),
         hip_half_width_m=built.hip_half_width_m,
         servo_map=built.servo_map,
     )
 
 
-__all__ = ["DEFAULT_ROBOT", "ROBOTS", "RobotDescription", "build_file", "describe", "describe_file"]
+__all__ = [
+    "DEFAULT_ROBOT",
+    "ROBOTS",
+    "RobotDescription",
+    "build_file",
+    "describe",
+    "describe_file",
+    "file_fields",
+]

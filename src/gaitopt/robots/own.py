@@ -68,6 +68,17 @@ SERVO_FIELDS = (
 """What a ``[servo]`` or ``[arm_servo]`` table may set (``gaitopt.robots.jupp.ServoSpec``'s
 numbers, without the backlash)."""
 
+PAYLOAD_FIELD = "trunk_payload_kg"
+BACKLASH_FIELD = "backlash_rad"
+OVERRIDE_SERVOS = ("leg_servo", "arm_servo")
+OVERRIDE_FIELDS = (
+    PAYLOAD_FIELD,
+    *(f"{servo}.{name}" for servo in OVERRIDE_SERVOS for name in (*SERVO_FIELDS, BACKLASH_FIELD)),
+)
+"""What an override of a file robot may set, named as Jupp's (``gaitopt.robots.jupp``):
+a payload on the trunk (kg), and the leg servos' (the trunk's too) and arm servos'
+numbers, their gear play (``leg_servo.backlash_rad``, none in the file) among them."""
+
 _TABLES = {"robot", "feet", "servo", "arm_servo", "joints"}
 _ROBOT_KEYS = {"name", "model", "trunk_body", "imu_site", "gyro_range_radps"}
 
@@ -291,3 +302,29 @@ def read(path: Path | str) -> RobotFile:
         ),
         digest=digest_of(path, model_path),
     )
+
+
+def checked_overrides(name: str, overrides: Any) -> tuple[tuple[str, float], ...]:
+    """``overrides`` (``(field, value)`` pairs of :data:`OVERRIDE_FIELDS`) sorted by field.
+
+    Raises:
+        ValueError: an unknown field, or a value that is not a finite number >= 0 (a
+            servo's torque, speed and gain above 0); one line naming the field.
+    """
+    out: dict[str, float] = {}
+    for field, value in overrides:
+        if field not in OVERRIDE_FIELDS:
+            raise ValueError(
+                f"robot {name} has no field {field!r}; known: {', '.join(OVERRIDE_FIELDS)}"
+            )
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"robot field {field} must be a number, got {value!r}")
+        if not math.isfinite(value) or value < 0:
+            raise ValueError(f"robot field {field} must be a finite number >= 0, got {value!r}")
+        if field.split(".")[-1] in ("stall_torque_nm", "no_load_speed_radps", "kp_nm_per_rad"):
+            if value <= 0:
+                raise ValueError(f"robot field {field} must be above 0")
+        if field in out:
+            raise ValueError(f"robot field {field} given twice")
+        out[field] = float(value)
+    return tuple(sorted(out.items()))

@@ -16,6 +16,11 @@ and the model lacks:
 - under each sole geom (declared, or each leg's lowest geom), two heel force sensors
   at the heel's corners and a site at the sole's centre.
 
+A robot variant (``overrides``, :data:`gaitopt.robots.own.OVERRIDE_FIELDS`) changes
+the servos' numbers, adds a payload on the trunk (a body welded to it at the trunk's
+centre of mass, touching nothing) and gives the servos gear play (a passive hinge
+on the servo's axis right after its joint, free within +- half the play, as Jupp's).
+
 Leg lengths (hip pitch axis to knee axis to ankle pitch axis), the hips' distance
 and the mass come from the compiled model at the engine's zero pose (every role
 joint at its offset), which must be the robot standing straight with its soles flat.
@@ -30,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitopt.physics import PHYSICS_STEPS_PER_TICK
-from gaitopt.robots.own import SIDES, RobotFile, RobotFileError
+from gaitopt.robots.own import BACKLASH_FIELD, PAYLOAD_FIELD, SIDES, RobotFile, RobotFileError
 
 CONTROL_RATE_HZ = 83.0
 """The gait engine's rate, as on Jupp."""
@@ -58,6 +63,8 @@ JUPP_ARM_SERVO = {
 GYRO = "gaitopt_gyro"
 FLOOR = "gaitopt_floor"
 ROOT = "gaitopt_root"
+PAYLOAD = "gaitopt_payload"
+PLAY_SUFFIX = "_gaitopt_play"
 
 
 @dataclass(frozen=True)
@@ -101,7 +108,9 @@ class BuiltRobot:
         imu_body: the body the gyro's site is on.
         mass_kg: the whole robot.
         added: what gaitopt added to the model, in words.
-        leg_servo, arm_servo: the servo numbers used (explicit or scaled).
+        leg_servo, arm_servo: the servo numbers used (explicit or scaled, then the
+            overrides), the gear play ``backlash_rad`` among them (0: none).
+        overrides: the variant's ``(field, value)`` pairs (empty: the file's robot).
     """
 
     file: RobotFile
@@ -118,6 +127,7 @@ class BuiltRobot:
     added: tuple[str, ...]
     leg_servo: dict[str, float]
     arm_servo: dict[str, float]
+    overrides: tuple[tuple[str, float], ...] = ()
 
     @property
     def leg_length_m(self) -> float:
@@ -144,21 +154,82 @@ def _compile(mujoco, spec, robot: RobotFile, what: str):  # type: ignore[no-unty
         raise _fail(robot, f"{what} does not compile: {_first_line(exc)}") from None
 
 
-def _servo_numbers(robot: RobotFile, mass_kg: float, leg_m: float) -> tuple[dict, dict]:
-    """The leg and arm servos: the file's numbers, the rest Jupp's scaled.
+def _servo_numbers(
+    robot: RobotFile, mass_kg: float, leg_m: float, overrides: dict[str, float]
+) -> tuple[dict, dict]:
+    """The leg and arm servos: the file's numbers, the rest Jupp's scaled, then the
+    variant's ``overrides`` (``leg_servo.FIELD``); no gear play unless they give it.
 
     Torques, gains, inertias and frictions scale with mass times leg length (the
     gravity torque at the hip); the no-load speed inversely with the time scale.
+    ``mass_kg``: the robot without a payload.
     """
     torque = (mass_kg * leg_m) / (JUPP_MASS_KG * JUPP_LEG_LENGTH_M)
     time = math.sqrt(leg_m / JUPP_LEG_LENGTH_M)
 
-    def scaled(base: dict[str, float], given: tuple[tuple[str, float], ...]) -> dict[str, float]:
+    def scaled(
+        servo: str, base: dict[str, float], given: tuple[tuple[str, float], ...]
+    ) -> dict[str, float]:
         out = {k: v / time if k == "no_load_speed_radps" else v * torque for k, v in base.items()}
         out.update(dict(given))
+        out[BACKLASH_FIELD] = 0.0
+        prefix = f"{servo}."
+        out.update({k[len(prefix) :]: v for k, v in overrides.items() if k.startswith(prefix)})
         return out
 
-    return scaled(JUPP_LEG_SERVO, robot.leg_servo), scaled(JUPP_ARM_SERVO, robot.arm_servo)
+    return (
+        scaled("leg_servo", JUPP_LEG_SERVO, robot.leg_servo),
+        scaled("arm_servo", JUPP_ARM_SERVO, robot.arm_servo),
+    )
+
+
+def _add_payload(mujoco, spec, model, robot: RobotFile, mass_kg: float) -> None:  # type: ignore[no-untyped-def]
+    """``mass_kg`` on the trunk: a body welded to it at the trunk's centre of mass, a small
+    box that touches nothing (a body of its own: a trunk with an explicit inertial
+    would ignore a geom's mass)."""
+    trunk = model.body(robot.trunk_body)
+    body = spec.body(robot.trunk_body).add_body(name=PAYLOAD, pos=trunk.ipos.tolist())
+    geom = body.add_geom(name=PAYLOAD, type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.03, 0.04, 0.01])
+    geom.mass = mass_kg
+    geom.contype = geom.conaffinity = 0
+    geom.rgba = [0.8, 0.5, 0.1, 1]
+
+
+def _with_play(xml: str, play: dict[str, float], spec) -> str:  # type: ignore[no-untyped-def]
+    """The MJCF ``xml`` with a passive hinge right after each joint of ``play`` (joint
+    name -> total play, rad) on the same axis and anchor, limited to +- half the play
+    (Jupp's gear play: ``gaitopt.robots.jupp``)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(xml)
+    for parent in root.iter("body"):
+        children = list(parent)
+        for i in reversed(range(len(children))):
+            child = children[i]
+            name = child.get("name", "")
+            if child.tag != "joint" or play.get(name, 0.0) <= 0.0:
+                continue
+            joint, half = spec.joint(name), 0.5 * play[name]
+            attributes = {
+                "name": f"{name}{PLAY_SUFFIX}",
+                "type": "hinge",
+                "pos": _f(*joint.pos),
+                "axis": _f(*joint.axis),
+                "limited": "true",
+                "range": _f(-half, half),
+                "armature": "0.0002",
+                "damping": "0.002",
+                "frictionloss": "0",
+                "stiffness": "0",
+                "ref": "0",
+                "springref": "0",
+            }
+            parent.insert(i + 1, ET.Element("joint", attributes))
+    return ET.tostring(root, encoding="unicode")
+
+
+def _f(*values: float) -> str:
+    return " ".join(f"{float(v):.9g}" for v in values)
 
 
 def _name_everything(spec) -> None:  # type: ignore[no-untyped-def]
@@ -400,8 +471,10 @@ def _set_options(mujoco, spec, steps_per_tick: int) -> None:  # type: ignore[no-
     o.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
 
 
-def build(robot: RobotFile) -> BuiltRobot:
-    """The walkable model of ``robot`` (see the module docstring).
+def build(robot: RobotFile, overrides: tuple[tuple[str, float], ...] = ()) -> BuiltRobot:
+    """The walkable model of ``robot``, or of its variant ``overrides`` (checked
+    ``(field, value)`` pairs of :data:`gaitopt.robots.own.OVERRIDE_FIELDS`; see the
+    module docstring).
 
     Raises:
         RobotFileError: a model that does not compile, a joint it lacks or of the
@@ -409,6 +482,8 @@ def build(robot: RobotFile) -> BuiltRobot:
             geom it lacks; one line.
     """
     import mujoco
+
+    changes = dict(overrides)
 
     try:
         spec = mujoco.MjSpec.from_file(str(robot.model_path))
@@ -439,6 +514,12 @@ def build(robot: RobotFile) -> BuiltRobot:
     )
     _set_options(mujoco, spec, PHYSICS_STEPS_PER_TICK)
     model = _compile(mujoco, spec, robot, "the model with its floor and gyro")
+    own_mass = float(np.sum(model.body_mass))
+    payload = changes.get(PAYLOAD_FIELD, 0.0)
+    if payload > 0.0:
+        _add_payload(mujoco, spec, model, robot, payload)
+        added.append(f"a payload of {payload:g} kg on the trunk")
+        model = _compile(mujoco, spec, robot, "the model with its payload")
     data = _engine_zero(mujoco, model, robot)
     legs = {side: _leg(mujoco, model, data, robot, side) for side in SIDES}
     if legs["left"].sole_geom == legs["right"].sole_geom:
@@ -453,7 +534,7 @@ def build(robot: RobotFile) -> BuiltRobot:
             robot,
             f"the legs are {leg_m * 1000:.1f} mm long: the hip, knee and ankle joints sit together",
         )
-    leg_servo, arm_servo = _servo_numbers(robot, mass, leg_m)
+    leg_servo, arm_servo = _servo_numbers(robot, own_mass, leg_m, changes)
     names, servo_map = [], []
     for j in robot.joints:
         name = f"gaitopt_{j.role}"
@@ -477,9 +558,21 @@ def build(robot: RobotFile) -> BuiltRobot:
         added.append(f"servos holding the joints without a role at zero ({', '.join(held)})")
     added.append(f"{len(robot.joints)} position servos on the joints with a role")
     _compile(mujoco, spec, robot, "the walkable model")
+    xml = spec.to_xml()
+    play = {
+        j.joint: (arm_servo if _is_arm(j.role) else leg_servo)[BACKLASH_FIELD] for j in robot.joints
+    }
+    if any(v > 0.0 for v in play.values()):
+        xml = _with_play(xml, play, spec)
+        added.append("gear play: a passive hinge after each joint with a role")
+        try:
+            mujoco.MjModel.from_xml_string(xml)
+        except Exception as exc:
+            why = _first_line(exc)
+            raise _fail(robot, f"the model with gear play does not compile: {why}") from None
     return BuiltRobot(
         file=robot,
-        xml=spec.to_xml(),
+        xml=xml,
         actuator_names=tuple(names),
         servo_map=tuple(servo_map),
         legs=legs,
@@ -492,17 +585,18 @@ def build(robot: RobotFile) -> BuiltRobot:
         added=tuple(added),
         leg_servo=leg_servo,
         arm_servo=arm_servo,
+        overrides=tuple(overrides),
     )
 
 
-_XML: dict[tuple[str, int], str] = {}
+_XML: dict[tuple[str, tuple[tuple[str, float], ...], int], str] = {}
 
 
 def xml_for(built: BuiltRobot, steps_per_tick: int) -> str:
     """The walkable model's MJCF with the timestep of ``steps_per_tick`` steps per tick."""
     if steps_per_tick == PHYSICS_STEPS_PER_TICK:
         return built.xml
-    key = (built.file.digest, steps_per_tick)
+    key = (built.file.digest, built.overrides, steps_per_tick)
     text = _XML.get(key)
     if text is None:
         import mujoco
