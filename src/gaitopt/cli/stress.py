@@ -4,6 +4,7 @@
     gaitopt stress --set psi=1.8 --set a_swing=0.12  # ... against the hand-tuned gait
     gaitopt stress --run race-cma --db study.sqlite  # each episode's recommendation
     gaitopt stress --gaits gaits.json --family family.toml --seeds 20 --json
+    gaitopt stress --robot kid.toml                  # a team's robot (docs/own-robot.md)
 
 Every gait walks every condition with the same seeds (a paired comparison). Per
 condition: falls with Wilson's 95 % interval and the median average speed.
@@ -58,6 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="FILE.toml",
         help="conditions of your own (default: the built-in ladder, docs/robustness.md)",
     )
+    options.add_robot(p)
     options.add_seed_range(p, count=20, per="gait and condition", same="gait")
     options.add_d_exp(p)
     options.add_step_feedback(p)
@@ -84,6 +86,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def stress_command(args: argparse.Namespace) -> int:
+    from gaitopt.cli.own_robot import robot_of
     from gaitopt.definition.trial import TrialDefinition
     from gaitopt.outputs import OutputError, check_file
     from gaitopt.stress import conditions as cond
@@ -92,18 +95,22 @@ def stress_command(args: argparse.Namespace) -> int:
 
     if (args.episode is not None or args.at is not None) and not args.run:
         return fail("--episode and --at choose among the episodes of --run NAME")
+    robot = robot_of(args)  # Jupp without --robot
     try:
-        gaits = [] if args.no_hand_tuned else [sources.hand_tuned()]
+        gaits = [] if args.no_hand_tuned else [sources.hand_tuned(robot=robot)]
         if args.set:
-            gaits.append(sources.hand_tuned(sources.parse_assignments(args.set)))
+            values = sources.parse_assignments(args.set, robot)
+            gaits.append(sources.hand_tuned(values, robot))
         if args.gaits is not None:
-            gaits += sources.from_json_file(args.gaits)
+            gaits += sources.from_json_file(args.gaits, robot)
         for run in args.run:
-            gaits += sources.recommended(args.db, run, episode=args.episode, at=args.at)
+            gaits += sources.recommended(
+                args.db, run, episode=args.episode, at=args.at, robot=robot
+            )
         if not gaits:
             return fail("--no-hand-tuned leaves no gait: give --set, --gaits or --run")
         sources.check_count(gaits)
-        family = cond.load_family(args.family) if args.family else cond.default_ladder()
+        family = cond.load_family(args.family, robot) if args.family else cond.default_ladder(robot)
         if args.plot is not None:
             check_file(args.plot, option="--plot", suffixes=(".png", ".svg", ".pdf"))
             _check_plotting()
@@ -133,6 +140,7 @@ def stress_command(args: argparse.Namespace) -> int:
 
         draw(cells, family, args.plot)
     result = {
+        "robot": robot.as_dict(),
         "seeds": [seeds.start, seeds.stop - 1],
         "d_exp_m": args.d_exp,
         "step_feedback": args.step_feedback,
@@ -148,9 +156,10 @@ def stress_command(args: argparse.Namespace) -> int:
         print(json.dumps(result, indent=2))
         return 0
     reference = None if args.no_hand_tuned else sources.HAND_TUNED
+    on = f" on robot {robot.name} ({robot.file})" if robot.file else ""
     print(
         f"{len(gaits)} gaits x {len(family)} conditions x {len(seeds)} seeds "
-        f"({seeds.start}..{seeds.stop - 1}), {args.d_exp:g} m walks; "
+        f"({seeds.start}..{seeds.stop - 1}){on}, {args.d_exp:g} m walks; "
         "falls with Wilson's 95 % interval, median average speed"
         + (" (x: against the hand-tuned gait)" if reference else "")
     )

@@ -1,10 +1,12 @@
 """The conditions a stress test walks a gait in: robot variants and worlds.
 
-A :class:`Condition` is a robot (Jupp with some numbers changed) in a world (the
-disturbance sizes). :func:`default_ladder` is the ladder ``gaitopt stress`` walks
-without a family file: the fitness's own trial, stronger pushes, and the robot
-variants a team's real robot differs by. A family file declares conditions of its
-own, listed or sampled::
+A :class:`Condition` is a robot (Jupp, or a team's robot of a description file, with
+some numbers changed) in a world (the disturbance sizes). :func:`default_ladder` is
+the ladder ``gaitopt stress`` walks without a family file: the fitness's own trial,
+stronger pushes, and the robot variants a team's real robot differs by (on a file
+robot: the same, in proportion to its own mass and servos). A family file declares
+conditions of its own, listed or sampled (its robot numbers are those of the robot
+the stress test walks: ``gaitopt stress --robot FILE``)::
 
     [[condition]]                       # one condition, as written
     name = "robot B"
@@ -33,7 +35,7 @@ import numpy as np
 
 from gaitopt import inputs
 from gaitopt.definition import world as worlds
-from gaitopt.definition.robot import RobotChoice, robot_from_dict
+from gaitopt.definition.robot import NOMINAL, RobotChoice, robot_from_dict, robot_variant
 from gaitopt.definition.trial import TrialDefinition
 
 FITNESS_PUSH_N = worlds.NOMINAL.push_force_max_n
@@ -44,6 +46,11 @@ WEAK_LEG_STALL_NM = 1.6
 """Leg servos 20 % weaker than Jupp's 2.0 N m."""
 SOFT_LEG_KP = 24.0
 """Leg servos' position loop 20 % softer than Jupp's 30 N m / rad."""
+PAYLOAD_KG = 0.1
+"""On the trunk: 4.4 % of Jupp's 2.27 kg (a file robot's: the same share of its mass)."""
+WEAKER = 0.8
+SOFTER = 0.8
+"""A file robot's variants: leg servos 20 % weaker and softer than its own."""
 
 
 class FamilyError(ValueError):
@@ -56,7 +63,7 @@ class Condition:
 
     Attributes:
         name: e.g. ``pushes 2x``, ``robot B``.
-        robot: the robot choice (Jupp with overrides).
+        robot: the robot choice (Jupp or a file robot, with overrides).
         world: the disturbance sizes.
         push_factor: the pushes' size against the fitness's (for the plot's x axis).
     """
@@ -98,18 +105,47 @@ ROBOT_B = _jupp(
 20 % weaker and 20 % softer, 2 degrees of gear play (Jupp's: 1 degree)."""
 
 
-def default_ladder() -> tuple[Condition, ...]:
-    """The conditions ``gaitopt stress`` walks without ``--family``."""
+def default_ladder(robot: RobotChoice = NOMINAL) -> tuple[Condition, ...]:
+    """The conditions ``gaitopt stress`` walks without ``--family``, on ``robot``.
+
+    On Jupp the variants are Jupp's overrides (:data:`ROBOT_B`); on a file robot the
+    payload is the same share of its mass (0.1 kg of Jupp's 2.27), its leg servos are
+    20 % weaker and softer than its own (the file's numbers, or Jupp's scaled), and
+    its gear play is 2 degrees (a file robot has none).
+
+    Raises:
+        ValueError: a robot that cannot be built.
+    """
+    if not robot.file:
+        payload, weak, b = (
+            _jupp(trunk_payload_kg=PAYLOAD_KG),
+            _jupp(**{"leg_servo.stall_torque_nm": WEAK_LEG_STALL_NM}),
+            ROBOT_B,
+        )
+        play = _jupp(**{"leg_servo.backlash_rad": GEAR_PLAY_2_DEG_RAD})
+        kg = PAYLOAD_KG
+    else:
+        from gaitopt.robots import describe, file_fields
+
+        own = file_fields(robot.file, robot.sha256)
+        kg = float(f"{PAYLOAD_KG * robot.description().mass_kg / describe().mass_kg:.2g}")
+        weaker = {"leg_servo.stall_torque_nm": WEAKER * own["leg_servo.stall_torque_nm"]}
+        softer = {"leg_servo.kp_nm_per_rad": SOFTER * own["leg_servo.kp_nm_per_rad"]}
+        gear = {"leg_servo.backlash_rad": GEAR_PLAY_2_DEG_RAD}
+        payload = robot_variant(robot, {"trunk_payload_kg": kg})
+        weak = robot_variant(robot, weaker)
+        play = robot_variant(robot, gear)
+        b = robot_variant(robot, {"trunk_payload_kg": kg, **weaker, **softer, **gear})
     return (
-        Condition("model"),
-        Condition("pushes 2x", world=_pushes(2.0)),
-        Condition("pushes 3.3x", world=_pushes(10.0 / 3.0)),
-        Condition("payload 0.1 kg", _jupp(trunk_payload_kg=0.1)),
-        Condition("servos 20% weaker", _jupp(**{"leg_servo.stall_torque_nm": WEAK_LEG_STALL_NM})),
-        Condition("gear play 2 deg", _jupp(**{"leg_servo.backlash_rad": GEAR_PLAY_2_DEG_RAD})),
-        Condition("friction 0.5", world=replace(worlds.NOMINAL, friction_range=(0.5, 0.5))),
-        Condition("robot B", ROBOT_B),
-        Condition("robot B, pushes 2x", ROBOT_B, _pushes(2.0)),
+        Condition("model", robot),
+        Condition("pushes 2x", robot, _pushes(2.0)),
+        Condition("pushes 3.3x", robot, _pushes(10.0 / 3.0)),
+        Condition(f"payload {kg:g} kg", payload),
+        Condition("servos 20% weaker", weak),
+        Condition("gear play 2 deg", play),
+        Condition("friction 0.5", robot, replace(worlds.NOMINAL, friction_range=(0.5, 0.5))),
+        Condition("robot B", b),
+        Condition("robot B, pushes 2x", b, _pushes(2.0)),
     )
 
 
@@ -119,17 +155,21 @@ _SAMPLED_KEYS = {"name", "samples", "robot", "world"}
 MAX_CONDITIONS = 200
 
 
-def load_family(path: Path | str) -> tuple[Condition, ...]:
-    """The conditions of a family file. Raises FamilyError (one line, names the field)."""
+def load_family(path: Path | str, robot: RobotChoice = NOMINAL) -> tuple[Condition, ...]:
+    """The conditions of a family file on ``robot`` (Jupp, or a file robot whose numbers
+    its robot tables change). Raises FamilyError (one line, names the field)."""
     try:
         data = inputs.read_toml(path, "family file")
     except ValueError as exc:
         raise FamilyError(str(exc)) from None
-    return parse_family(data, str(path))
+    return parse_family(data, str(path), robot)
 
 
-def parse_family(data: Mapping[str, Any], source: str) -> tuple[Condition, ...]:
-    """Conditions from a parsed family file (``source`` names it in messages)."""
+def parse_family(
+    data: Mapping[str, Any], source: str, robot: RobotChoice = NOMINAL
+) -> tuple[Condition, ...]:
+    """Conditions from a parsed family file (``source`` names it in messages) on
+    ``robot``."""
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
         raise FamilyError(f"{source}: unknown field {unknown[0]!r}; known: {sorted(_TOP_KEYS)}")
@@ -141,7 +181,7 @@ def parse_family(data: Mapping[str, Any], source: str) -> tuple[Condition, ...]:
     for i, table in enumerate(_tables(data, "condition", source)):
         where = f"{source}: condition {table.get('name', f'#{i + 1}')!r}"
         _known(table, _CONDITION_KEYS, where)
-        out.append(_condition(_name(table, where), table, where))
+        out.append(_condition(_name(table, where), table, where, robot))
     for i, table in enumerate(_tables(data, "sampled", source)):
         where = f"{source}: sampled {table.get('name', f'#{i + 1}')!r}"
         _known(table, _SAMPLED_KEYS, where)
@@ -153,7 +193,7 @@ def parse_family(data: Mapping[str, Any], source: str) -> tuple[Condition, ...]:
             drawn = {
                 key: _draw(table.get(key, {}), f"{where}: {key}", rng) for key in ("robot", "world")
             }
-            out.append(_condition(f"{name} {k + 1}", drawn, where))
+            out.append(_condition(f"{name} {k + 1}", drawn, where, robot))
     if not out:
         raise FamilyError(f"{source}: declares no [[condition]] or [[sampled]] table")
     if len(out) > MAX_CONDITIONS:
@@ -185,13 +225,24 @@ def _name(table: Mapping[str, Any], where: str) -> str:
     return name
 
 
-def _condition(name: str, table: Mapping[str, Any], where: str) -> Condition:
+def _condition(
+    name: str, table: Mapping[str, Any], where: str, base: RobotChoice = NOMINAL
+) -> Condition:
     robot, world = table.get("robot", {}), table.get("world", {})
     for key, value in (("robot", robot), ("world", world)):
         if not isinstance(value, Mapping):
             raise FamilyError(f"{where}: {key}: expected a table")
     try:
-        choice = robot_from_dict({"name": "jupp", **robot})
+        if base.file:
+            named = sorted(set(robot) & {"name", "file", "overrides"})
+            if named:
+                raise ValueError(
+                    f"{named[0]!r}: the conditions walk robot {base.name} (--robot); "
+                    "give only the numbers that differ"
+                )
+            choice = robot_variant(base, robot)
+        else:
+            choice = robot_from_dict({"name": "jupp", **robot})
     except ValueError as exc:
         raise FamilyError(f"{where}: robot: {exc}") from None
     try:

@@ -1,7 +1,10 @@
 """Where the gaits of a stress test come from: the hand-tuned gait changed by ``--set``,
 a JSON file of named gaits, and the recommendations of stored runs.
 
-Every gait is checked (names, units, ranges of Table I) before anything walks.
+Every gait is checked (names, units, ranges of Table I, or of the stress test's robot:
+its scaled ranges) before anything walks. On a file robot the hand-tuned gait is
+Jupp's scaled to it (:func:`gaitopt.params.scaled_defaults`), and a stored run's gaits
+must be that robot's.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from typing import Any
 
 from gaitopt import inputs
 from gaitopt import params as gait_params
+from gaitopt.definition.robot import NOMINAL, RobotChoice
 from gaitopt.numbering import shown
 from gaitopt.stress.walks import Gait
 
@@ -24,27 +28,30 @@ class GaitSourceError(ValueError):
     """A gait that cannot be walked; the message says which and why."""
 
 
-def parse_assignments(items: Sequence[str]) -> dict[str, float]:
-    """``--set`` values by parameter name (:func:`gaitopt.params.parse_assignments`);
-    a bad one is a :class:`GaitSourceError`."""
+def parse_assignments(items: Sequence[str], robot: RobotChoice = NOMINAL) -> dict[str, float]:
+    """``--set`` values by parameter name (:func:`gaitopt.params.parse_assignments`),
+    in ``robot``'s ranges; a bad one is a :class:`GaitSourceError`."""
     try:
-        return gait_params.parse_assignments(items)
+        return gait_params.parse_assignments(items, robot.parameters())
     except ValueError as err:
         raise GaitSourceError(str(err)) from None
 
 
-def hand_tuned(assignments: Mapping[str, float] | None = None) -> Gait:
-    """The hand-tuned gait, or it with ``assignments`` (physical values by name)."""
+def hand_tuned(
+    assignments: Mapping[str, float] | None = None, robot: RobotChoice = NOMINAL
+) -> Gait:
+    """The hand-tuned gait of ``robot`` (Jupp's, scaled to a file robot), or it with
+    ``assignments`` (physical values by name)."""
     if not assignments:
-        return Gait(HAND_TUNED, gait_params.DEFAULTS)
-    params = _checked(dict(assignments), "--set")
+        return Gait(HAND_TUNED, gait_params.scaled_defaults(robot.gait_scale()))
+    params = _checked(dict(assignments), "--set", robot)
     text = ",".join(f"{k}={v:g}" for k, v in assignments.items())
     return Gait(f"{HAND_TUNED} with {text}", params)
 
 
-def from_json_file(path: Path | str) -> list[Gait]:
-    """Named gaits from ``{"NAME": {"psi": 1.8, ...}, ...}`` (physical units; parameters
-    left out keep their hand-tuned values)."""
+def from_json_file(path: Path | str, robot: RobotChoice = NOMINAL) -> list[Gait]:
+    """Named gaits from ``{"NAME": {"psi": 1.8, ...}, ...}`` (physical units, in
+    ``robot``'s ranges; parameters left out keep its hand-tuned values)."""
     path = Path(path)
     try:
         data = inputs.read_json(path, "file of gaits")
@@ -56,11 +63,13 @@ def from_json_file(path: Path | str) -> list[Gait]:
     for name, values in data.items():
         if not isinstance(values, dict):
             raise GaitSourceError(f"{path}: gait {name!r}: expected an object of parameters")
-        gaits.append(Gait(str(name), _checked(values, f"{path}: gait {name!r}")))
+        gaits.append(Gait(str(name), _checked(values, f"{path}: gait {name!r}", robot)))
     return gaits
 
 
-def _checked(values: Mapping[str, Any], where: str) -> gait_params.GaitParams:
+def _checked(
+    values: Mapping[str, Any], where: str, robot: RobotChoice = NOMINAL
+) -> gait_params.GaitParams:
     for key, value in values.items():
         if (
             isinstance(value, bool)
@@ -68,23 +77,33 @@ def _checked(values: Mapping[str, Any], where: str) -> gait_params.GaitParams:
             or not math.isfinite(value)
         ):
             raise GaitSourceError(f"{where}: {key} must be a finite number, got {value!r}")
+    table = robot.parameters()
     try:
-        params = gait_params.with_overrides(gait_params.DEFAULTS, dict(values))
-        params.validate()
+        start = gait_params.scaled_defaults(robot.gait_scale())
+        params = gait_params.with_overrides(start, dict(values), table)
+        params.validate(table)
     except (KeyError, ValueError) as exc:
         raise GaitSourceError(f"{where}: {exc.args[0] if exc.args else exc}") from None
     return params
 
 
 def recommended(
-    db: Path | str, run: str, *, episode: int | None = None, at: int | None = None
+    db: Path | str,
+    run: str,
+    *,
+    episode: int | None = None,
+    at: int | None = None,
+    robot: RobotChoice = NOMINAL,
 ) -> list[Gait]:
     """The optimiser's own recommendation of each finished episode of ``run`` (or of
     episode ``episode``, numbered from 1), after ``at`` trials (default: its budget).
+    The run must have walked ``robot`` (a file robot: its file's digest; its variants
+    too), whose ranges its gaits are in.
 
     Raises:
         GaitSourceError: no such database or run, a run that has no gaits (a synthetic
-            problem, a reference, a robot run), an episode not finished, a bad ``at``.
+            problem, a reference, a robot run), a run of another robot, an episode not
+            finished, a bad ``at``.
     """
     from gaitopt.experiments import config as cfg
     from gaitopt.experiments import reevaluate
@@ -100,6 +119,7 @@ def recommended(
             info = infos[run]
             if info.identity.get("problem") is not None:
                 raise GaitSourceError(f"run {run!r} is a synthetic problem, not a gait")
+            _check_robot(run, info.identity, robot)
             target = reevaluate.target(store, info)
             if target is None:
                 raise GaitSourceError(reevaluate.left_out(info).replace("; left out", ""))
@@ -133,6 +153,33 @@ def recommended(
             )
         )
     return gaits
+
+
+def _check_robot(run: str, identity: Mapping[str, Any], robot: RobotChoice) -> None:
+    """A run's gaits walk the stress test's robot only if the run walked it (the same
+    registry robot, or a file of the same content; overrides aside)."""
+    stored = (identity.get("trial") or {}).get("robot") or {}
+    name, file = str(stored.get("name", "jupp")), str(stored.get("file", ""))
+    digest = str(stored.get("sha256", ""))
+    if file and robot.file:
+        if digest == robot.sha256:
+            return
+        why = f"its file {file} as it was then (digest {digest[:12]}, now {robot.sha256[:12]})"
+    elif not file and not robot.file and name == robot.name:
+        return
+    else:
+        why = f"robot {name}" + (f" ({file})" if file else "")
+    hint = (
+        "stress it on the file it ran with"
+        if file and robot.file
+        else f"give --robot {file}"
+        if file
+        else "leave --robot out"
+    )
+    raise GaitSourceError(
+        f"run {run!r} walked {why}, not robot {robot.name}"
+        f"{f' ({robot.file})' if robot.file else ''}: its gaits are that robot's; {hint}"
+    )
 
 
 def check_count(gaits: Sequence[Gait]) -> None:
