@@ -377,8 +377,28 @@ class ParameterRow:
     searched: bool
 
 
+def gait_scale(identity: dict[str, Any]) -> gait_params.GaitScale | None:
+    """How the gait's ranges of a run's robot differ from Table I's (None: they do not;
+    Jupp as built, a synthetic problem), as the run's objective scaled them.
+
+    Raises:
+        ValueError: a robot that cannot be built (a file robot's file gone or edited
+            since the run was stored); one line.
+    """
+    from gaitopt.definition.robot import robot_from_dict
+
+    if identity.get("problem") is not None:
+        return None
+    stored = (identity.get("trial") or {}).get("robot")
+    if not stored:
+        return None  # stored before a trial named its robot: Jupp as built
+    scale = robot_from_dict(stored).gait_scale()
+    return None if scale.is_reference else scale
+
+
 def base_gait(identity: dict[str, Any]) -> gait_params.GaitParams:
-    """The gait a run starts from: the hand-tuned one with the configuration's ``base``.
+    """The gait a run starts from: the hand-tuned one (scaled to the run's robot) with
+    the configuration's ``base`` (as ``gaitopt.experiments.objectives.base_gait``).
 
     A run of a declared space of Table I's parameters starts from the hand-tuned gait
     with the declared defaults and fixed values.
@@ -387,14 +407,20 @@ def base_gait(identity: dict[str, Any]) -> gait_params.GaitParams:
         space = space_from_json(identity["space"])
         defaults = {p.name: p.default if p.searched else p.fixed for p in space.parameters}
         return gait_params.DEFAULTS.replace(**defaults)
-    return gait_params.with_overrides(gait_params.DEFAULTS, dict(identity.get("base") or []))
+    scale = gait_scale(identity)
+    return gait_params.with_overrides(
+        gait_params.scaled_defaults(scale),
+        dict(identity.get("base") or []),
+        gait_params.scaled_parameters(scale),
+    )
 
 
 def parameter_table(identity: dict[str, Any], final: dict[str, float]) -> list[ParameterRow]:
     """Table II for a run: every parameter's range, start and final value (physical units).
 
     The searched parameters come first, in the set's order, then the fixed ones. A
-    declared space gives its own parameters, ranges and defaults (its names as symbols).
+    declared space gives its own parameters, ranges and defaults (its names as symbols);
+    a run on a robot other than Jupp its robot's scaled ranges.
     """
     if identity.get("space") is not None:
         space = space_from_json(identity["space"])
@@ -412,11 +438,12 @@ def parameter_table(identity: dict[str, Any], final: dict[str, float]) -> list[P
             for p in space.parameters
         ]
     start = base_gait(identity)
+    table = {p.name: p for p in gait_params.scaled_parameters(gait_scale(identity))}
     searched = list(identity.get("parameter_set") or [])
     names = searched + [p.name for p in gait_params.TABLE_I if p.name not in searched]
     rows = []
     for name in names:
-        p = gait_params.PARAMETER_BY_NAME[name]
+        p = table[name]
         rows.append(
             ParameterRow(
                 name,
@@ -577,6 +604,8 @@ def _physical(identity: dict[str, Any], x: Sequence[float]) -> dict[str, float]:
         if space.not_walkable() is not None:
             return values.as_dict()
         return space.gait(values, base_gait(identity)).as_dict()
-    pset = gait_params.ParameterSet("searched", tuple(identity["parameter_set"]))
+    pset = gait_params.ParameterSet(
+        "searched", tuple(identity["parameter_set"]), gait_scale(identity)
+    )
     unit = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
     return pset.to_physical(unit, base_gait(identity)).as_dict()

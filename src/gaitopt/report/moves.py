@@ -66,7 +66,8 @@ def run_moves(identity: Mapping[str, Any], best_x: Sequence[Sequence[float]]) ->
     if not measurable(identity):
         raise ValueError("a synthetic problem or a declared space has no Table I box")
     names = tuple(identity["parameter_set"])
-    start = gait_params.ParameterSet("run", names).to_unit(rdata.base_gait(dict(identity)))
+    scale = rdata.gait_scale(dict(identity))  # a robot's own ranges, as its run searched them
+    start = gait_params.ParameterSet("run", names, scale).to_unit(rdata.base_gait(dict(identity)))
     x = np.asarray(best_x, dtype=float).reshape(-1, len(names))
     return [Move(name, tuple(float(d) for d in x[:, k] - start[k])) for k, name in enumerate(names)]
 

@@ -51,9 +51,19 @@ def best_section(
             "<h2>Best gait</h2><p>No re-evaluated individual of the simulated robot yet.</p>",
             None,
         )
-    gait = rdata.stored_gait(store, best.name)
+    try:
+        gait = rdata.stored_gait(store, best.name)
+        trial_settings = gait.trial_settings()
+    except ValueError as exc:  # its robot's file gone or edited since the run was stored
+        progress(f"{experiment.name}: the best gait is not replayed: {exc}")
+        return (
+            f"<h2>Best gait</h2><p>Of <b>{h.esc(best.label)}</b> (<code>{h.esc(best.name)}"
+            f"</code>): not replayed, filmed or tabled, as its robot cannot be built: "
+            f"{h.esc(str(exc))}. With the robot's file as the run had it, the next report "
+            "shows it.</p>",
+            None,
+        )
     params = GaitParams(**gait.params)
-    trial_settings = gait.trial_settings()
     progress(f"{experiment.name}: replaying the best gait's stored trial")
     replayed = run_trial(params, trial_settings, gait.seed).fitness
     if replayed == gait.stored_fitness:
@@ -265,9 +275,17 @@ def _parameter_section(gait: rdata.StoredGait, identity: dict[str, Any]) -> str:
                 "searched" if row.searched else "fixed",
             ]
         )
+    robot = (identity.get("trial") or {}).get("robot") or {}
+    scaled = (
+        f"; ranges and hand-tuned gait scaled to robot {h.esc(str(robot.get('name')))} "
+        "(docs/own-robot.md)"
+        if identity.get("space") is None and rdata.gait_scale(identity) is not None
+        else ""
+    )
     return (
         "<h3>Table II: parameter values before and after optimisation</h3>"
         + h.table(["parameter", "name", "range", "initial value", "final value", ""], rows, left=2)
         + '<p class="note">Physical units (rad, s, Hz); initial: the start gait of the run '
-        "(hand-tuned, with the configuration's base values); final: the best individual.</p>"
+        "(hand-tuned, with the configuration's base values); final: the best individual"
+        f"{scaled}.</p>"
     )
