@@ -195,14 +195,17 @@ def _add_payload(mujoco, spec, model, robot: RobotFile, mass_kg: float) -> None:
     geom.rgba = [0.8, 0.5, 0.1, 1]
 
 
-def _with_play(xml: str, play: dict[str, float], spec) -> str:  # type: ignore[no-untyped-def]
+def _with_play(xml: str, play: dict[str, float], spec) -> tuple[str, int]:  # type: ignore[no-untyped-def]
     """The MJCF ``xml`` with a passive hinge right after each joint of ``play`` (joint
     name -> total play, rad) on the same axis and anchor, limited to +- half the play
-    (Jupp's gear play: ``gaitopt.robots.jupp``)."""
+    (Jupp's gear play: ``gaitopt.robots.jupp``), and how many it added."""
     import xml.etree.ElementTree as ET
 
     root = ET.fromstring(xml)
-    for parent in root.iter("body"):
+    added = 0
+    for parent in root.iter():
+        if parent.tag not in ("body", "frame"):
+            continue
         children = list(parent)
         for i in reversed(range(len(children))):
             child = children[i]
@@ -225,7 +228,8 @@ def _with_play(xml: str, play: dict[str, float], spec) -> str:  # type: ignore[n
                 "springref": "0",
             }
             parent.insert(i + 1, ET.Element("joint", attributes))
-    return ET.tostring(root, encoding="unicode")
+            added += 1
+    return ET.tostring(root, encoding="unicode"), added
 
 
 def _f(*values: float) -> str:
@@ -562,8 +566,11 @@ def build(robot: RobotFile, overrides: tuple[tuple[str, float], ...] = ()) -> Bu
     play = {
         j.joint: (arm_servo if _is_arm(j.role) else leg_servo)[BACKLASH_FIELD] for j in robot.joints
     }
-    if any(v > 0.0 for v in play.values()):
-        xml = _with_play(xml, play, spec)
+    wanted = sum(v > 0.0 for v in play.values())
+    if wanted:
+        xml, placed = _with_play(xml, play, spec)
+        if placed != wanted:
+            raise _fail(robot, f"gear play: {wanted - placed} joints with a role not found")
         added.append("gear play: a passive hinge after each joint with a role")
         try:
             mujoco.MjModel.from_xml_string(xml)
