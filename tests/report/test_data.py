@@ -90,9 +90,9 @@ def test_figures_are_drawn_from_the_store(experiment, tmp_path):
     need_module("matplotlib")
     from PIL import Image
 
-    from gaitopt.report import figures, phase
+    from gaitopt.report import box_figure, figures, phase
 
-    box = figures.box_plot(experiment, tmp_path / "box.png")
+    box = box_figure.box_plot(experiment, tmp_path / "box.png")
     evo = figures.evolution_plot(experiment.runs[0], tmp_path / "evo.png")
     run = experiment.runs[0]
     params = GaitParams(**run.result.best.params)

@@ -185,7 +185,7 @@ def test_the_box_plot_draws_with_falls_and_many_values(base_run, tmp_path):
     need_module("matplotlib")
     from PIL import Image
 
-    from gaitopt.report.figures import box_plot
+    from gaitopt.report.box_figure import box_plot
 
     rng = np.random.default_rng(10)
     values = around(rng, np.linspace(1.32, 1.44, 10), size=20)

@@ -1,9 +1,9 @@
 """The paper's figures as PNG files, each drawn from stored or simulated trials.
 
-- :func:`box_plot`: Fig. 2 / Fig. 3 / Sec. VIII-C, one box per configuration over
-  its E*K*R re-evaluated fitness values, notched (median +- 1.57 IQR / sqrt n, as
-  ``gaitopt.experiments.protocol.summarize``) only where the notch lies inside the
-  box (:func:`notch_fits`); drawn by :mod:`gaitopt.report.box_figure`.
+- Fig. 2 / Fig. 3 / Sec. VIII-C's box plots are :mod:`gaitopt.report.box_figure`'s;
+  here what they share with the other figures: episode colours and
+  :func:`notch_fits` (a notch, median +- 1.57 IQR / sqrt n as
+  ``gaitopt.experiments.protocol.summarize``, is drawn only where it lies inside the box).
 - :func:`evolution_plot`: Fig. 5, the fitness of every trial of a run's episodes,
   falls marked, with the running best and the re-evaluated best, on a y range that
   can be shared by all runs of an experiment (:func:`fitness_limits`).
@@ -25,7 +25,6 @@ import numpy as np
 
 from gaitopt.params import PARAMETERS
 from gaitopt.report.data import (
-    Experiment,
     RunData,
     episode_best_individual,
     running_best,
@@ -120,13 +119,6 @@ and up to 16 never share a colour."""
 def episode_colour(episode: int) -> str:
     """The colour of a stored episode index, the same in every figure."""
     return EPISODE_COLOURS[episode % len(EPISODE_COLOURS)]
-
-
-def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = None) -> Path:
-    """Fig. 2 / Fig. 3 / Sec. VIII-C's box plots: :func:`gaitopt.report.box_figure.box_plot`."""
-    from gaitopt.report.box_figure import box_plot as draw
-
-    return draw(experiment, path, title=title)
 
 
 def fitness_limits(runs: Sequence[RunData]) -> tuple[float, float]:

@@ -59,7 +59,7 @@ def write_page(
     progress: Progress = lambda _message: None,
 ) -> Page:
     """Draw everything of one experiment and write ``OUT/<name>.html``."""
-    from gaitopt.report import figures
+    from gaitopt.report import box_figure, figures
 
     slug = h.slug(experiment.name)
     folder = out_dir / slug
@@ -68,7 +68,7 @@ def write_page(
     box_path = folder / "boxplot.png"
     if any(r.reeval_fitness for r in experiment.runs):
         progress(f"{experiment.name}: box plots")
-        box = figures.box_plot(experiment, box_path)
+        box = box_figure.box_plot(experiment, box_path)
         images.append(box)
         box_html = h.img(
             box, "box plots of the re-evaluated fitness", settings.embed, out_dir, scale=0.5
