@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import json
 import math
 
 import numpy as np
@@ -230,3 +232,29 @@ def test_it_says_which_iteration_and_what_its_trials_are_for(cliff8):
     assert opt.stage().endswith(
         f"the last step moved the policy {last['step']:.4f} (eta {last['eta']:.2f})"
     )
+
+
+@pytest.mark.parametrize("preset", ["pgrl", "pgrl2"])
+def test_its_own_output_is_the_policy_after_the_step_its_trials_decide(preset):
+    opt = PGRL(4, budget=500, seed=3, x0=np.full(4, 0.4), settings=PRESETS[preset])
+    rng = np.random.default_rng(0)
+    fitness = lambda x: -float(np.sum((x - 0.6) ** 2)) + float(rng.normal(0, 0.01))  # noqa: E731
+    assert np.array_equal(opt.own_recommendation().x, np.full(4, 0.4))
+    steps = 0
+    while steps < 3:
+        requests = opt.ask(1000)
+        for r in requests[:-1]:
+            opt.tell(r.id, fitness(r.x))
+        # a batch told but for one trial: the policy, unmoved
+        assert np.array_equal(opt.own_recommendation().x, opt.x_pi)
+        opt.tell(requests[-1].id, fitness(requests[-1].x))
+        before = json.dumps(opt.state_dict())
+        own = opt.own_recommendation()
+        assert json.dumps(opt.state_dict()) == before  # read, not stepped
+        ahead = copy.deepcopy(opt)
+        ahead.ask(1)  # what the next ask does: steps where the iteration's tests are done
+        np.testing.assert_array_equal(own.x, ahead.x_pi)
+        steps += ahead.iteration > opt.iteration
+    assert not np.array_equal(own.x, np.full(4, 0.4))
+    mean, n = opt.archive.stats(own.x)
+    assert own.n_samples == n and (n == 0 or own.mean_value == mean)

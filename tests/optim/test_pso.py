@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -175,3 +177,58 @@ def test_a_spread_at_its_default_is_not_part_of_a_runs_identity():
     assert "start_spread" not in identity_settings(PRESETS["pso1"])
     seeded = identity_settings(PSOSettings(start_spread=0.05))
     assert seeded["start_spread"] == 0.05
+
+
+def _noisy(seed):
+    rng = np.random.default_rng(seed)
+    return lambda x: -float(np.sum((x - 0.3) ** 2)) + float(rng.normal(0.0, 0.05))
+
+
+def test_its_own_output_is_the_global_best_the_next_ask_forms_without_changing_the_state():
+    opt = PSO(3, seed=4, settings=PSOSettings(J=5, tau=0.0))
+    fitness = _noisy(0)
+    for _ in range(3):
+        _one_iteration(opt, fitness)
+    before = json.dumps(opt.state_dict())
+    own = opt.own_recommendation()
+    assert json.dumps(opt.state_dict()) == before  # read, not digested
+    opt.ask(1)  # digests the generation
+    g = opt.g_index
+    np.testing.assert_array_equal(own.x, opt.p[g])
+    assert (own.mean_value, own.n_samples) == (opt.p_val[g], opt.p_n[g])
+
+
+def test_its_own_output_keeps_the_best_global_best_across_restarts():
+    # tau huge: every generation restarts the swarm, forgetting its bests
+    opt = PSO(2, seed=2, settings=PSOSettings(J=4, tau=1e9))
+    fitness = _noisy(1)
+    best = -np.inf
+    for _ in range(4):
+        requests = opt.ask(10_000)
+        values = [fitness(r.x) for r in requests]
+        for r, v in zip(requests, values, strict=True):
+            opt.tell(r.id, v)
+        best = max(best, max(np.mean(values[i : i + 3]) for i in range(0, len(values), 3)))
+    [first] = opt.ask(1)  # the fourth generation digested, the swarm restarted
+    assert opt.restarts == 4 and np.all(np.isinf(opt.p_val))
+    own = opt.own_recommendation()
+    assert own.mean_value == pytest.approx(best) and own.n_samples == 3
+    # a partly told generation does not count; the record survives a state round trip
+    opt.tell(first.id, 10.0)
+    assert opt.own_recommendation().mean_value == pytest.approx(best)
+    again = PSO(2, seed=0, settings=opt.settings)
+    again.load_state_dict(json.loads(json.dumps(opt.state_dict())))
+    assert again.own_recommendation().mean_value == pytest.approx(best)
+
+
+def test_a_state_stored_before_the_record_gives_the_current_swarms_global_best():
+    opt = PSO(2, seed=3, settings=PSOSettings(J=3, tau=0.0))
+    fitness = _noisy(2)
+    for _ in range(2):
+        _one_iteration(opt, fitness)
+    opt.ask(1)
+    state = opt.state_dict()
+    del state["algo"]["record"]
+    again = PSO(2, seed=0, settings=opt.settings)
+    again.load_state_dict(state)
+    assert again.own_recommendation().mean_value == opt.p_val[opt.g_index]

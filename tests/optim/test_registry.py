@@ -68,3 +68,18 @@ def test_pgrl_starts_from_x0():
     np.testing.assert_array_equal(opt.x_pi, x0)
     x0[0] = 0.5  # the optimiser holds its own copy
     assert opt.x_pi[0] == 0.1
+
+
+@pytest.mark.parametrize("method", registry.methods())
+def test_a_method_has_its_own_output_exactly_where_it_is_not_its_recommendation(method):
+    from gaitopt.optim.base import own_recommendation
+    from gaitopt.optim.peers import MissingExtraError
+
+    try:
+        opt = registry.create(method, n_dims=3, budget=30, seed=1, x0=np.full(3, 0.5))
+    except MissingExtraError:
+        pytest.skip(f"{method}: its extra is not installed")
+    assert hasattr(opt, "own_recommendation") == (not registry.own_is_recommend(method))
+    assert method in registry.OWN_RULES
+    if registry.own_is_recommend(method):
+        assert own_recommendation(opt).x.tolist() == opt.recommend().x.tolist()

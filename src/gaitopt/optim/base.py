@@ -10,6 +10,9 @@ An optimiser searches the unit box [0, 1]^N and *maximises* a noisy fitness.
   must be told (in any order) before the next ``ask``.
 - ``recommend()`` returns the optimiser's current best vector, with the mean fitness
   and the number of samples that mean rests on.
+- ``own_recommendation()`` (optional): what the algorithm itself hands over where that
+  is not ``recommend()`` (PGRL: its current policy; PSO: its global best);
+  :func:`own_recommendation` falls back to ``recommend()``.
 - ``state_dict()`` / ``load_state_dict()`` save and restore the exact state
   (JSON-serialisable; the random generator's state included).
 
@@ -91,6 +94,15 @@ class Optimizer(Protocol):
     def stage(self) -> str | None:
         """Where the search stands, in words (None: nothing to add to the counts)."""
         ...
+
+
+def own_recommendation(optimizer: Optimizer) -> Recommendation:
+    """The optimiser's output as its own algorithm defines it: its
+    ``own_recommendation()`` where it has one (PGRL: the current policy, PSO: the
+    swarm's global best), else ``recommend()`` (random search, race-cma and the peers,
+    whose recommendation is already their own rule)."""
+    own = getattr(optimizer, "own_recommendation", None)
+    return own() if callable(own) else optimizer.recommend()
 
 
 # --------------------------------------------------------------------------- helpers

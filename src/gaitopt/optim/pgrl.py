@@ -38,6 +38,7 @@ Decisions on what the paper leaves open (also in ``docs/optimizers.md``):
 - **Empty groups**: a dimension where any of the three groups is empty is not moved.
 - **Recommendation**: the vector of best mean among those with at least three
   trials (policies with their z_pi samples, and test policies sampled three times).
+  Its own output (:meth:`PGRL.own_recommendation`) is the current policy.
 """
 
 from __future__ import annotations
@@ -48,7 +49,12 @@ from typing import Any, Literal
 
 import numpy as np
 
-from gaitopt.optim.base import BatchOptimizer, check_positive_int, check_unit_vector
+from gaitopt.optim.base import (
+    BatchOptimizer,
+    Recommendation,
+    check_positive_int,
+    check_unit_vector,
+)
 
 EtaUnit = Literal["eps", "eps-diagonal", "box", "diagonal"]
 ETA_UNITS: tuple[str, ...] = ("eps", "eps-diagonal", "box", "diagonal")
@@ -280,13 +286,45 @@ class PGRL(BatchOptimizer):
                 more = True
         return more
 
-    def _update_policy(self) -> None:
+    def _step(self) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """The step the finished test policies decide, without taking it: (new x_pi of
+        shape (N,), the adjustment a of shape (N,), eta, step length)."""
         st = self.settings
         means = self._t_sum / self._t_n
         a = pgrl_adjustment(self.offsets, means)
         eta = step_size(self.n_told, eta_max=st.eta_max, eta_min=st.eta_min, g=st.g, S=self.budget)
         length = step_length(eta, unit=st.eta_unit, eps=st.eps, n_dims=self.n_dims)
-        self.x_pi = pgrl_step(self.x_pi, a, length)
+        return pgrl_step(self.x_pi, a, length), a, eta, length
+
+    def _tests_finished(self) -> bool:
+        """Whether every trial of the iteration's test policies is told and none needs
+        another sample: the next ask steps the policy."""
+        if self.phase != "tests" or self._queue or self._pending or not len(self._t_n):
+            return False
+        if np.any(self._t_n == 0):
+            return False
+        if not self.settings.sequential_sampling:
+            return True
+        st = self.settings
+        return not any(
+            needs_another_sample(
+                self._t_sum[i] / self._t_n[i], int(self._t_n[i]), self.z_pi, nu=st.nu, M=st.M
+            )
+            for i in range(st.B)
+        )
+
+    def own_recommendation(self) -> Recommendation:
+        """PGRL's own output (Kohl and Stone): the current policy x_pi, the vector it
+        steps from, after the step its told trials already decide (where the iteration's
+        test policies are all told, the step the next ask would take; the state is not
+        changed). Its mean and count are those of the trials of that very vector (NaN and
+        0 for a policy not sampled yet: plain PGRL never samples it)."""
+        x = self._step()[0] if self._tests_finished() else self.x_pi.copy()
+        mean, n = self.archive.stats(x)
+        return Recommendation(x, mean, n)
+
+    def _update_policy(self) -> None:
+        self.x_pi, a, eta, length = self._step()
         self.history.append(
             {
                 "iteration": self.iteration,

@@ -9,7 +9,8 @@ One iteration:
 2. Convergence test: ``q = sum_i |x^i - p^g|`` (Euclidean norm) over the evaluated
    positions; ``q < tau`` restarts with a fresh uniform swarm (positions U[0, 1]^N,
    zero velocities, bests forgotten). The best vector ever seen stays the
-   episode's record (:meth:`PSO.recommend`).
+   episode's record (:meth:`PSO.recommend`); the best global best the swarm ever held
+   is PSO's own output (:meth:`PSO.own_recommendation`).
 3. Otherwise ``v <- w v + c1 chi1 (p^i - x) + c2 chi2 (p^g - x)`` with chi1, chi2
    drawn U[0, 1] per particle and per dimension, ``x <- x + v``.
 
@@ -38,6 +39,7 @@ from gaitopt.optim.base import (
     IDENTITY,
     OMIT_DEFAULT,
     BatchOptimizer,
+    Recommendation,
     check_positive_int,
     check_unit_vector,
 )
@@ -170,6 +172,8 @@ class PSO(BatchOptimizer):
         self.started = False
         self.restarts = 0
         self.iteration = 0
+        #: the best global best held so far, across restarts: (x (N,), mean, samples).
+        self.record: tuple[np.ndarray, float, int] | None = None
 
     @property
     def g_index(self) -> int:
@@ -199,6 +203,7 @@ class PSO(BatchOptimizer):
             self.p_val[better] = means[better]
             self.p_n[better] = self._n[better]
             p_g = self.p[self.g_index]
+            self._keep_record()
             self.iteration += 1
             if swarm_spread(self.x, p_g) < st.tau:
                 self.restarts += 1
@@ -214,6 +219,36 @@ class PSO(BatchOptimizer):
         self._n = np.zeros(st.J, dtype=int)
         for i in range(st.J):
             self._want(self.x[i], i, st.samples_per_vector)
+
+    def _keep_record(self) -> None:
+        """Keep the swarm's global best as the record where its mean is strictly higher."""
+        g = self.g_index
+        if math.isfinite(self.p_val[g]) and (self.record is None or self.p_val[g] > self.record[1]):
+            self.record = (self.p[g].copy(), float(self.p_val[g]), int(self.p_n[g]))
+
+    def own_recommendation(self) -> Recommendation:
+        """PSO's own output: the global best p^g, the best personal best by the mean of
+        the trials it was judged on (not merged with other trials of the same vector),
+        over every swarm since the start (a restart forgets the bests; the record stays).
+        A generation whose trials are all told counts, as the next ask would count it;
+        one partly told does not (its means are not formed yet). The state is not
+        changed. Before any generation is told: the first particle, (NaN, 0)."""
+        best = self.record
+        st = self.settings
+        full = self._n >= st.samples_per_vector
+        if self.started and not self._pending and not self._queue and np.any(full):
+            means = np.where(full, self._sum / np.maximum(self._n, 1), -np.inf)
+            better = means > self.p_val
+            p_val = np.where(better, means, self.p_val)
+            g = int(np.argmax(p_val))
+            if math.isfinite(p_val[g]) and (best is None or p_val[g] > best[1]):
+                x = self.x[g] if better[g] else self.p[g]
+                n = self._n[g] if better[g] else self.p_n[g]
+                best = (x.copy(), float(p_val[g]), int(n))
+        if best is None:
+            x = self.x[0].copy() if self.started else np.full(self.n_dims, 0.5)
+            return Recommendation(x, math.nan, 0)
+        return Recommendation(best[0].copy(), best[1], best[2])
 
     def stage(self) -> str:
         """The generation, the swarm and its restarts, in words."""
@@ -244,6 +279,9 @@ class PSO(BatchOptimizer):
             "started": self.started,
             "restarts": self.restarts,
             "iteration": self.iteration,
+            "record": None
+            if self.record is None
+            else [self.record[0].tolist(), self.record[1], self.record[2]],
         }
 
     def _load_algo_state(self, state: dict[str, Any]) -> None:
@@ -260,3 +298,11 @@ class PSO(BatchOptimizer):
         self.started = bool(state["started"])
         self.restarts = int(state["restarts"])
         self.iteration = int(state["iteration"])
+        record = state.get("record")  # absent in the states of runs stored before it
+        self.record = (
+            None
+            if record is None
+            else (np.asarray(record[0], dtype=float), float(record[1]), int(record[2]))
+        )
+        if record is None and "record" not in state and np.any(np.isfinite(self.p_val)):
+            self._keep_record()  # the best of the current swarm: all such a state holds

@@ -124,6 +124,30 @@ _METHODS: dict[str, _Method] = {
 }
 
 
+OWN_RULES: dict[str, str] = {
+    "pgrl": "its current policy x_pi (the vector it steps from)",
+    "pso": "its global best p^g (the best personal best by its 3-trial mean, across restarts)",
+    "race-cma": "its raced incumbent (the best fall-aware estimate among the race's survivors)",
+    "random": "the best 3-trial mean of its vectors",
+    "cmaes": "pycma's distribution mean (xfavorite)",
+    "optuna-tpe": "Optuna's best trial (by its 3-trial mean)",
+    "optuna-gp": "Optuna's best trial (by its 3-trial mean)",
+    "nevergrad": "Nevergrad's provide_recommendation()",
+}
+"""Each method's own recommendation, in words: what its algorithm hands over
+(:func:`gaitopt.optim.base.own_recommendation`)."""
+
+OWN_NOT_RECOMMEND = ("pgrl", "pso")
+"""The methods whose own output is not their ``recommend()`` (which, for them, is the
+best 3-trial mean of every vector they tried): they have ``own_recommendation()``."""
+
+
+def own_is_recommend(method: str) -> bool:
+    """Whether ``method``'s own output is its ``recommend()`` (so that a re-evaluation of
+    its recommendation is one of its own output). Unknown names: False."""
+    return method in _METHODS and method not in OWN_NOT_RECOMMEND
+
+
 def methods() -> list[str]:
     """The method names :func:`create` knows."""
     return list(_METHODS)
