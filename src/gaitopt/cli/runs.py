@@ -93,7 +93,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "times with fresh seeds of their own. At the budget the K best are the protocol's "
         "own, already re-evaluated, and only reported. Stored in --db (table "
         "extra_reevals); running it again resumes it. Ends with a table per run: kind, n, "
-        "episodes, median and quartiles. Hand-tuned references and robot runs are left out.",
+        "episodes, median and quartiles. Hand-tuned references and robot runs are left out. "
+        "--kind own: each method's own output instead (PGRL its current policy, PSO its "
+        "global best; for the others it is their recommendation, whose rows it reads); "
+        "--kind common: the vector of highest shrunken mean among the first n trials, the "
+        "same rule for every method.",
     )
     options.add_db(p)
     options.add_run_selection(p, examples="fig3, pgrl2")
@@ -106,7 +110,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="budgets n to read off, each at most the run's trials per episode "
         "(default: that budget only), e.g. --at 200 1000",
     )
+    p.add_argument(
+        "--kind",
+        nargs="+",
+        choices=reevaluate.KINDS,
+        default=None,
+        metavar="KIND",
+        help="what to re-evaluate: recommended, top-k, own, common "
+        f"(default: {' '.join(reevaluate.DEFAULT_KINDS)})",
+    )
     options.add_reevals(p, of="each chosen vector", default="the run's R")
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="choose the vectors and say how many trials would run, per run and kind; "
+        "run nothing, store nothing",
+    )
     options.add_workers_or_scheduler(p)
     options.add_json(p, "the table")
     options.add_quiet(p)
@@ -266,7 +285,11 @@ def reevaluate_command(args: argparse.Namespace) -> int:
         if not args.quiet:
             for note in notes or ():
                 print(f"gaitopt: {note}", file=sys.stderr)
-        planned = reevaluate.plan(store, targets, at, reevals=args.reevals)
+        kinds = reevaluate.check_kinds(args.kind)
+        planned = reevaluate.plan(store, targets, at, reevals=args.reevals, kinds=kinds)
+        if args.dry_run:
+            print(_dry_run(store, targets, at, planned, args.reevals, kinds))
+            return 0
     executor = make_executor(workers=args.workers, scheduler=args.scheduler)
     try:
         store = open_store(args.db, create=False)
@@ -278,16 +301,59 @@ def reevaluate_command(args: argparse.Namespace) -> int:
         try:
             with store.exclusive():
                 reevaluate.Reevaluator(
-                    store, executor, targets, at, planned, reevals=args.reevals, listener=progress
+                    store,
+                    executor,
+                    targets,
+                    at,
+                    planned,
+                    reevals=args.reevals,
+                    listener=progress,
+                    kinds=kinds,
                 ).run()
         finally:
             executor.close()
             if progress is not None:
                 progress.finish()
-        rows = reevaluate.rows(store, targets, at)
+        rows = reevaluate.rows(store, targets, at, kinds)
     if args.json:
         print(json.dumps({"db": str(args.db), "rows": [r.as_dict() for r in rows]}, indent=2))
         return 0
     print(reevaluation_table(rows))
     print(REEVALUATION_NOTE)
     return 0
+
+
+def _dry_run(
+    store: Any,
+    targets: list[reevaluate.Target],
+    at: dict[str, tuple[int, ...]],
+    planned: list[tuple[int, reevaluate.Choice]],
+    reevals: int | None,
+    kinds: tuple[str, ...],
+) -> str:
+    """``reevaluate --dry-run``: per run and kind, the trials that would run, and their
+    core-hours at the mean wall time of the run's search trials."""
+    todo, stored = reevaluate.tasks(store, targets, at, planned, reevals=reevals, kinds=kinds)
+    counts: dict[tuple[int, str], int] = {}
+    for i, choice, _rep in todo:
+        counts[(i, choice.kind)] = counts.get((i, choice.kind), 0) + 1
+    table: list[tuple[str, ...]] = [("run", "kind", "n", "trials", "core-hours")]
+    total_h = 0.0
+    for (i, kind), count in sorted(counts.items()):
+        t = targets[i]
+        durations = [
+            r.duration_s for e in t.episodes for r in store.search_trials(t.run, e).values()
+        ]
+        hours = count * (sum(durations) / len(durations) if durations else 0.0) / 3600
+        total_h += hours
+        n = ", ".join(str(n) for n in at[t.run])
+        if kind == reevaluate.RECOMMENDED and kind not in kinds:
+            kind = f"{reevaluate.OWN} (its recommendation)"
+        table.append((t.run, kind, n, str(count), f"{hours:.3g}"))
+    lines = [status.format_table(table)] if counts else []
+    lines.append(
+        f"would run {counted(len(todo), 'trial')} (about {total_h:.3g} core-hours at the "
+        f"runs' mean search-trial time); {counted(stored, 'trial')} already stored; "
+        "nothing run (--dry-run)"
+    )
+    return "\n".join(lines)

@@ -16,6 +16,16 @@ read off the same runs. For every finished episode and every n of ``--at``:
 - ``top-k``: the protocol's K best (``protocol.top_individuals``) among the episode's
   first n search trials. At n = budget these are the protocol's own individuals,
   already re-evaluated: they are read from the store, not run again.
+- ``own``: the method's own output after its first n trials, as its algorithm defines
+  it (``optim.base.own_recommendation``: PGRL its current policy, PSO its global best),
+  rebuilt by the same replay. For the methods whose own output is their
+  ``recommend()`` (race-cma, random search, the peers: ``registry.own_is_recommend``)
+  it is the ``recommended`` choice itself: its re-evaluations are those rows, run
+  where missing, not a second set.
+- ``common``: one way of choosing applied to every method alike, on the episode's
+  first n search trials only: the vector of highest shrunken mean
+  (``protocol.shrunken_best``). It spends no trial of its own: the search's trials
+  are all it reads.
 
 Each chosen vector is re-evaluated R times with seeds of their own stream
 (``seeds.extra_reeval_seed``), on the executors of ``gaitopt experiment``; every
@@ -47,15 +57,19 @@ from gaitopt.experiments.engine import (
 )
 from gaitopt.experiments.executors import Executor, TaskResult
 from gaitopt.experiments.objectives import make_objective
-from gaitopt.experiments.protocol import Summary, summarize, top_individuals
+from gaitopt.experiments.protocol import Summary, shrunken_best, summarize, top_individuals
 from gaitopt.experiments.records import ExtraReeval, RunInfo, TrialRecord
 from gaitopt.experiments.schema import counts_as_fall
 from gaitopt.experiments.store import Store
 from gaitopt.numbering import shown
-from gaitopt.optim.base import Optimizer
+from gaitopt.optim.base import Optimizer, own_recommendation
 
-RECOMMENDED, TOP_K = seeds.EXTRA_KINDS
+RECOMMENDED, TOP_K, OWN, COMMON = seeds.EXTRA_KINDS
 KINDS = seeds.EXTRA_KINDS
+DEFAULT_KINDS = (RECOMMENDED, TOP_K)
+"""What ``gaitopt reevaluate`` re-evaluates without ``--kind``."""
+REPLAYED = (RECOMMENDED, OWN)
+"""The kinds chosen by replaying the optimiser (the others read the stored trials)."""
 PHASE = "extra"
 """The phase of the records handed to a :class:`Listener` (neither search nor reeval)."""
 
@@ -69,9 +83,9 @@ class Choice:
     """A vector chosen from an episode for re-evaluation.
 
     Attributes:
-        kind: ``recommended`` or ``top-k``.
+        kind: one of :data:`KINDS`.
         at_trials: n, the search trials the chooser may use.
-        episode, rank: where it comes from (rank 0 for the recommendation).
+        episode, rank: where it comes from (rank 0 but for ``top-k``).
         x: the normalised vector, shape (N,).
         mean: the chooser's own estimate of its fitness (None: none).
         samples: the trials that estimate rests on.
@@ -155,17 +169,22 @@ def recommendations(
     *,
     factory: OptimizerFactory = registry_optimizer,
     where: str = "",
+    kind: str = RECOMMENDED,
 ) -> dict[int, Choice]:
-    """The recommendation after each n of ``at`` trials of one finished episode.
+    """The recommendation (``kind`` ``recommended``) or the method's own output
+    (``own``) after each n of ``at`` trials of one finished episode.
 
     For each n a fresh optimiser of the episode (its seed, as the engine builds it) is
-    told the first n stored trials (:func:`replay`) and asked ``recommend()``. The
-    whole episode is always replayed too: its recommendation must be the stored
-    ``best_x``, the check that the replay is the run's.
+    told the first n stored trials (:func:`replay`) and asked ``recommend()`` (or
+    :func:`~gaitopt.optim.base.own_recommendation`). The whole episode is always
+    replayed too: its recommendation must be the stored ``best_x``, the check that the
+    replay is the run's.
 
     Raises:
         ReplayError: the replay differs from the stored run.
     """
+    if kind not in REPLAYED:
+        raise ValueError(f"kind must be one of {REPLAYED}, got {kind!r}")
     budget = config.budget_trials
     where = where or f"episode {shown(episode)}"
     out: dict[int, Choice] = {}
@@ -173,15 +192,17 @@ def recommendations(
         optimizer = factory(config, episode)
         replay(optimizer, trials, budget=budget, stop=n, where=where)
         rec = optimizer.recommend()
-        x = tuple(float(v) for v in rec.x)
-        if n == budget and (best_x is None or not same_request(best_x, x)):
+        if n == budget and (best_x is None or not same_request(best_x, rec.x)):
             raise ReplayError(
                 f"{where}: the replayed optimiser recommends another vector than the "
                 "stored best_x (its code changed since the run); nothing stored"
             )
+        if kind == OWN:
+            rec = own_recommendation(optimizer)
+        x = tuple(float(v) for v in rec.x)
         mean, std_error = float(rec.mean_value), float(rec.std_error)
         out[n] = Choice(
-            RECOMMENDED,
+            kind,
             n,
             episode,
             0,
@@ -202,6 +223,41 @@ def top_choices(
         Choice(TOP_K, n, episode, ind.rank, ind.x, ind.episode_mean, ind.episode_samples)
         for ind in top_individuals(episode, first, top_k)
     ]
+
+
+def common_choice(episode: int, trials: Mapping[int, TrialRecord], n: int) -> Choice | None:
+    """The common rule's pick among the first ``n`` search trials of an episode
+    (:func:`~gaitopt.experiments.protocol.shrunken_best`), with its shrunken mean as the
+    chooser's estimate; None without trials."""
+    picked = shrunken_best(t for i, t in trials.items() if i < n)
+    if picked is None:
+        return None
+    c = picked.candidate
+    return Choice(COMMON, n, episode, 0, c.x, picked.shrunken_mean, c.n_samples)
+
+
+def stored_kind(method: str, kind: str) -> str:
+    """The kind whose rows hold ``kind`` for a run of ``method``: ``recommended`` for
+    ``own`` where the method's own output is its ``recommend()``, else ``kind``."""
+    from gaitopt.optim import registry
+
+    if kind == OWN and registry.own_is_recommend(method):
+        return RECOMMENDED
+    return kind
+
+
+def check_kinds(kinds: Sequence[str] | None) -> tuple[str, ...]:
+    """``kinds`` in the order of :data:`KINDS`, each once (default: :data:`DEFAULT_KINDS`).
+
+    Raises:
+        ReevaluateError: an unknown kind.
+    """
+    if not kinds:
+        return DEFAULT_KINDS
+    for kind in kinds:
+        if kind not in KINDS:
+            raise ReevaluateError(f"--kind {kind!r}: give one of {', '.join(KINDS)}")
+    return tuple(k for k in KINDS if k in kinds)
 
 
 # --- what to run -------------------------------------------------------------------------
@@ -289,47 +345,63 @@ def choices(
     *,
     factory: OptimizerFactory = registry_optimizer,
     skip: set[tuple[str, int, int]] | None = None,
+    kinds: Sequence[str] = DEFAULT_KINDS,
 ) -> list[Choice]:
-    """Every vector of ``t`` to re-evaluate for the n of ``at``: the recommendations, and
-    the K best for n < budget (the protocol's own at the budget are not run again).
+    """Every vector of ``t`` to re-evaluate for the n of ``at`` and each of ``kinds``:
+    the recommendations, the K best for n < budget (the protocol's own at the budget
+    are not run again), the own outputs (``recommended`` choices where they are the
+    method's own: :func:`stored_kind`) and the common rule's picks.
 
     ``skip``: (kind, n, episode) whose re-evaluations are all stored; not chosen again.
     """
     config, skip = t.plan.config, skip or set()
     budget, top_k = config.budget_trials, config.protocol.top_k
+    method = config.optimizer.method
+    kinds = list(dict.fromkeys(stored_kind(method, k) for k in kinds))
     out: list[Choice] = []
     for episode in t.episodes:
-        want_rec = [n for n in at if (RECOMMENDED, n, episode) not in skip]
-        want_top = [n for n in at if n < budget and (TOP_K, n, episode) not in skip]
-        if not want_rec and not want_top:
+        want = {
+            kind: [
+                n for n in at if (kind, n, episode) not in skip and (kind != TOP_K or n < budget)
+            ]
+            for kind in kinds
+        }
+        if not any(want.values()):
             continue
         trials = store.search_trials(t.run, episode)
-        if want_rec:
-            best = store.episode_best(t.run, episode)
-            where = f"run {t.run!r}, episode {shown(episode)}"
-            found = recommendations(
-                config,
-                episode,
-                trials,
-                None if best is None else best[0],
-                want_rec,
-                factory=factory,
-                where=where,
-            )
-            out += [found[n] for n in want_rec]
-        for n in want_top:
-            out += top_choices(episode, trials, n, top_k)
+        best = store.episode_best(t.run, episode) if any(want.get(k) for k in REPLAYED) else None
+        for kind in kinds:
+            if not want[kind]:
+                continue
+            if kind in REPLAYED:
+                found = recommendations(
+                    config,
+                    episode,
+                    trials,
+                    None if best is None else best[0],
+                    want[kind],
+                    factory=factory,
+                    where=f"run {t.run!r}, episode {shown(episode)}",
+                    kind=kind,
+                )
+                out += [found[n] for n in want[kind]]
+            elif kind == TOP_K:
+                for n in want[kind]:
+                    out += top_choices(episode, trials, n, top_k)
+            else:
+                out += [c for n in want[kind] if (c := common_choice(episode, trials, n))]
     return out
 
 
 def _recommended_done(
     stored: set[tuple[str, int, int, int, int]], reevals: int
 ) -> set[tuple[str, int, int]]:
-    """(``recommended``, n, episode) whose R re-evaluations are all stored: their
-    optimiser need not be replayed again. (The K best are cheap to choose again.)"""
+    """(kind, n, episode) of the one-vector kinds (``recommended``, ``own``,
+    ``common``) whose R re-evaluations are all stored: their optimiser need not be
+    replayed again, nor their trials read. (The K best are cheap to choose again.)"""
     counts: dict[tuple[str, int, int], int] = {}
     for kind, n, episode, _rank, rep in stored:
-        if kind == RECOMMENDED and rep < reevals:
+        if kind != TOP_K and rep < reevals:
             counts[(kind, n, episode)] = counts.get((kind, n, episode), 0) + 1
     return {group for group, count in counts.items() if count >= reevals}
 
@@ -344,10 +416,11 @@ def plan(
     *,
     reevals: int | None = None,
     factory: OptimizerFactory = registry_optimizer,
+    kinds: Sequence[str] = DEFAULT_KINDS,
 ) -> list[tuple[int, Choice]]:
-    """Every vector to re-evaluate, (target index, choice), chosen on ``store`` (which may
-    be opened read-only): all of them but the recommendations whose R re-evaluations
-    are all stored, whose optimiser is not replayed again.
+    """Every vector of ``kinds`` to re-evaluate, (target index, choice), chosen on
+    ``store`` (which may be opened read-only): all of them but the one-vector choices
+    whose R re-evaluations are all stored, whose optimiser is not replayed again.
 
     Raises:
         ReplayError: an episode's replay differs from the stored run.
@@ -356,8 +429,39 @@ def plan(
     for i, t in enumerate(targets):
         stored = {r.key for r in store.extra_reevals(t.run)}
         done = _recommended_done(stored, reevals or t.plan.config.protocol.reevals)
-        out += [(i, c) for c in choices(store, t, at[t.run], factory=factory, skip=done)]
+        found = choices(store, t, at[t.run], factory=factory, skip=done, kinds=kinds)
+        out += [(i, c) for c in found]
     return out
+
+
+def missing_trials(
+    store: Store, info: RunInfo, kind: str, at: Sequence[int], reevals: int | None = None
+) -> int:
+    """How many trials ``gaitopt reevaluate --kind KIND --at ...`` would run for the run
+    ``info``, counted from the stored rows without choosing anything (no replay): R per
+    finished episode and n at most the budget (K*R for ``top-k`` below the budget, none
+    at it), less those stored. 0 for runs :func:`target` leaves out."""
+    ident = info.identity
+    method = ident.get("optimizer", {}).get("method")
+    budget = int(ident.get("budget_trials") or 0)
+    if method == cfg.REFERENCE_METHOD or cfg.LAB_KEY in ident or not budget:
+        return 0
+    protocol = ident.get("protocol", {})
+    r = int(reevals or protocol.get("reevals", 1))
+    k = int(protocol.get("top_k", 1)) if kind == TOP_K else 1
+    kind = stored_kind(str(method), kind)
+    status = store.episode_status(info.name)
+    done = [e for e in range(info.episodes_planned) if status.get(e) == "done"]
+    stored = {row.key for row in store.extra_reevals(info.name, kind)}
+    count = 0
+    for n in at:
+        if n > budget or (kind == TOP_K and n == budget):
+            continue
+        for episode in done:
+            count += sum(
+                (kind, n, episode, rank, rep) not in stored for rank in range(k) for rep in range(r)
+            )
+    return count
 
 
 class Reevaluator:
@@ -372,6 +476,7 @@ class Reevaluator:
         reevals: R (default: each run's protocol R).
         listener: progress reports (``started``, ``trial``).
         window: tasks handed to the executor ahead of the results, per worker.
+        kinds: the kinds asked for, for the count of stored trials (default: all).
     """
 
     def __init__(
@@ -385,7 +490,9 @@ class Reevaluator:
         reevals: int | None = None,
         listener: Listener | None = None,
         window: int = 4,
+        kinds: Sequence[str] = KINDS,
     ) -> None:
+        self.kinds = tuple(kinds)
         self.store = store
         self.executor = executor
         self.targets = list(targets)
@@ -400,24 +507,10 @@ class Reevaluator:
         return self.reevals or t.plan.config.protocol.reevals
 
     def tasks(self) -> tuple[list[tuple[int, Choice, int]], int]:
-        """The trials not stored, (target index, choice, repetition), and how many of the
-        runs' re-evaluations at their n are stored."""
-        stored = {
-            i: {r.key for r in self.store.extra_reevals(t.run)} for i, t in enumerate(self.targets)
-        }
-        todo = [
-            (i, c, rep)
-            for i, c in self.planned
-            for rep in range(self.repetitions(self.targets[i]))
-            if (c.kind, c.at_trials, c.episode, c.rank, rep) not in stored[i]
-        ]
-        count = sum(
-            1
-            for i, t in enumerate(self.targets)
-            for k in stored[i]
-            if k[1] in self.at[t.run] and k[4] < self.repetitions(t)
+        """The trials not stored, and how many are (:func:`tasks`)."""
+        return tasks(
+            self.store, self.targets, self.at, self.planned, reevals=self.reevals, kinds=self.kinds
         )
-        return todo, count
 
     def run(self) -> int:
         """Run every missing trial; returns how many were run. Raises what a trial raises."""
@@ -484,6 +577,38 @@ class Reevaluator:
         self.listener.trial(plan, record)
 
 
+def tasks(
+    store: Store,
+    targets: Sequence[Target],
+    at: Mapping[str, Sequence[int]],
+    planned: Sequence[tuple[int, Choice]],
+    *,
+    reevals: int | None = None,
+    kinds: Sequence[str] = KINDS,
+) -> tuple[list[tuple[int, Choice, int]], int]:
+    """The trials of ``planned`` not stored, (target index, choice, repetition), and how
+    many of the runs' re-evaluations of ``kinds`` at their n are stored."""
+
+    def repetitions(t: Target) -> int:
+        return reevals or t.plan.config.protocol.reevals
+
+    stored = {i: {r.key for r in store.extra_reevals(t.run)} for i, t in enumerate(targets)}
+    todo = [
+        (i, c, rep)
+        for i, c in planned
+        for rep in range(repetitions(targets[i]))
+        if (c.kind, c.at_trials, c.episode, c.rank, rep) not in stored[i]
+    ]
+    wanted = [{stored_kind(t.plan.config.optimizer.method, k) for k in kinds} for t in targets]
+    count = sum(
+        1
+        for i, t in enumerate(targets)
+        for k in stored[i]
+        if k[0] in wanted[i] and k[1] in at[t.run] and k[4] < repetitions(t)
+    )
+    return todo, count
+
+
 def _seed(config: cfg.Configuration, choice: Choice, rep: int) -> int:
     return seeds.extra_reeval_seed(
         config.seed, config.name, choice.kind, choice.at_trials, choice.episode, choice.rank, rep
@@ -511,12 +636,14 @@ class Reevaluated:
 def reevaluated(store: Store, run: str, kind: str, at_trials: int) -> list[Reevaluated]:
     """The re-evaluations of ``kind`` after ``at_trials`` trials of ``run``, by episode,
     rank and repetition: the protocol's own for top-k at the run's budget, the
-    ``extra_reevals`` table's otherwise."""
+    ``extra_reevals`` table's otherwise (for ``own``, the ``recommended`` rows where the
+    method's own output is its recommendation: :func:`stored_kind`)."""
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     identity = store.run_identity(run)
     if identity is None:
         raise ValueError(f"no run called {run!r}")
+    kind = stored_kind(str(identity.get("optimizer", {}).get("method")), kind)
     if kind == TOP_K and at_trials == identity.get("budget_trials"):
         fitness = store.reeval_fitness(run)
         falls = store.reeval_falls(run)
@@ -569,11 +696,17 @@ class Row:
         }
 
 
-def rows(store: Store, targets: Sequence[Target], at: Mapping[str, Sequence[int]]) -> list[Row]:
-    """Per run, kind and n: episodes with values, the values' summary, mean and falls."""
+def rows(
+    store: Store,
+    targets: Sequence[Target],
+    at: Mapping[str, Sequence[int]],
+    kinds: Sequence[str] = DEFAULT_KINDS,
+) -> list[Row]:
+    """Per run, kind of ``kinds`` and n: episodes with values, the values' summary, mean
+    and falls."""
     out = []
     for t in targets:
-        for kind in KINDS:
+        for kind in kinds:
             for n in at[t.run]:
                 values = reevaluated(store, t.run, kind, n)
                 episodes = len({v.episode for v in values})

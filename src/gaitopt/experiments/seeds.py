@@ -34,8 +34,9 @@ EXTRA_STREAM = 3
 """Stream of the extra re-evaluations after a run (``gaitopt reevaluate``)."""
 START_STREAM = 4
 """Stream of the start gait's trials that ``gaitopt optimize`` compares its result with."""
-EXTRA_KINDS = ("recommended", "top-k")
-"""What ``gaitopt reevaluate`` re-evaluates; the position is the kind's index in a seed."""
+EXTRA_KINDS = ("recommended", "top-k", "own", "common")
+"""What ``gaitopt reevaluate`` re-evaluates; the position is the kind's index in a seed
+(new kinds are appended, so the seeds of the others stay)."""
 
 
 @functools.lru_cache(maxsize=1024)

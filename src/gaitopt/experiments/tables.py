@@ -59,8 +59,11 @@ def summary_table(rows: list[tuple[str, Summary | None, float | None, float | No
 REEVALUATION_NOTE = (
     "recommended: the optimiser's recommendation after n trials, re-evaluated R times per "
     "episode; top-k: the K best by mean fitness of the first n trials, R times each (at "
-    "the budget: the protocol's own); median and mean of the values, falls among them "
-    "(the mean counts every fall: what a gait does when walked again)"
+    "the budget: the protocol's own); own: the method's own output after n trials (PGRL "
+    "its policy, PSO its global best; the others' is their recommendation); common: the "
+    "vector of highest shrunken mean among the first n trials, the same rule for every "
+    "method; median and mean of the values, falls among them (the mean counts every "
+    "fall: what a gait does when walked again)"
 )
 
 
