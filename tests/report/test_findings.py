@@ -201,7 +201,7 @@ def test_the_command_prints_a_row_per_finding_and_the_runs(tiny_db, capsys):
     assert main(["findings", "--db", str(tiny_db)]) == 0
     out = capsys.readouterr().out
     # the tiny experiment is no group of the paper's
-    assert "no runs of fig2, fig3, params, peers, confirm stored yet" in out
+    assert "no runs of fig2, fig3, params, peers, confirm, fair stored yet" in out
     assert main(["findings", "--db", str(tiny_db), "--group", "fig4"]) == 2
     assert "--group 'fig4'" in capsys.readouterr().err
 
@@ -283,10 +283,13 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     capsys.readouterr()
     assert main(["findings", "--db", str(db)]) == 0
     out = capsys.readouterr().out
-    table = out.split("## Which method should a team use")[1].split("## The runs")[0]
+    table = out.split("## Which method should a team use")[1].split("### Each method")[0]
     rows = [line for line in table.splitlines() if line.startswith("| 2")]
-    # two methods x three readings x two budgets, each reading and budget with one leader
-    assert len(rows) == 12 and sum("**leader**" in row for row in rows) == 6
+    # two methods x three readings x two budgets, each reading and budget with one leader;
+    # and random search by its own rule, which is its recommendation (PSO's is not stored)
+    assert len(rows) == 14 and sum("**leader**" in row for row in rows) == 8
+    own = [r for r in rows if "| its own rule |" in r]
+    assert len(own) == 2 and all("| random |" in r for r in own)
     with open_store(db, read_only=True) as store:
         rec = reevaluate.reevaluated(store, "pso2", "recommended", 200)
         top = reevaluate.reevaluated(store, "pso2", "top-k", 240)
@@ -454,3 +457,53 @@ def test_the_params_table_is_one_line_while_no_set_has_values(base_run):
     section = section.split("## The runs")[0]
     assert section.startswith("Nothing to read yet: no run of params has finished an episode")
     assert "P1+a" not in section and "|" not in section
+
+
+def test_the_teams_table_shows_each_method_by_its_own_rule_and_by_the_common_rule(tmp_path, capsys):
+    from gaitopt.cli import main
+    from gaitopt.experiments import reevaluate
+
+    db = run_group(tmp_path, "peers", PEERS_TOML)
+    config = tmp_path / "peers.toml"
+    at = ["--at", "200", "240"]
+    base = ["reevaluate", "--db", str(db), "--group", str(config), *at, "--quiet"]
+    assert main(base) == 0  # recommended and top-k: the fair rules are still missing
+    out = findings_of(db, capsys)
+    note = out.split("Not yet re-evaluated, so missing from the tables above:")[1]
+    note = note.split("\n## ")[0]
+    with open_store(db, read_only=True) as store:
+        infos = store.runs()
+        own = sum(reevaluate.missing_trials(store, i, "own", [200, 240]) for i in infos)
+        common = sum(reevaluate.missing_trials(store, i, "common", [200, 240]) for i in infos)
+    # PSO's own output is not its recommendation: 3 episodes x 2 budgets x R = 2
+    assert (own, common) == (12, 24)
+    assert f"its own rule (peers): {own} re-evaluations missing" in note
+    assert f"the common rule (peers): {common} re-evaluations missing" in note
+    assert "`gaitopt reevaluate --group peers --kind own --at 200 240`" in note
+    assert "`gaitopt reevaluate --group peers --kind common --at 200 240`" in note
+    assert "recommendation" not in note and "K best" not in note  # those are all stored
+    assert main([*base, "--kind", "own", "common"]) == 0
+    out = findings_of(db, capsys)
+    assert "Not yet re-evaluated" not in out
+    rules = out.split("### Each method by its own rule and by one rule for all")[1]
+    rules = rules.split("\n\n")[1].splitlines()
+    assert rules[0] == "| budget | method | its recommendation | its own rule | the common rule |"
+    assert len(rules) == 2 + 2 * 2  # a row per budget and method
+    with open_store(db, read_only=True) as store:
+        for run in ("pso2", "random"):
+            for n in (200, 240):
+                values = {
+                    kind: team.episode_values(kind, reevaluate.reevaluated(store, run, kind, n))
+                    for kind in team.RULES
+                }
+                [row] = [r for r in rules if r.startswith(f"| {n} | {run} |")]
+                cells = row.split(" | ")[2:]
+                for kind, cell in zip(team.RULES, cells, strict=True):
+                    assert cell.startswith(f"{np.median(values[kind]):.3f} ["), (run, kind)
+                if run == "random":  # its own rule is its recommendation: the same walks
+                    assert values["own"] == values["recommended"]
+    assert team.RULES_NOTE in out
+    table = out.split("## Which method should a team use")[1].split("### Each method")[0]
+    for kind in ("its own rule", "the common rule"):
+        mine = [r for r in table.splitlines() if f"| {kind} |" in r]
+        assert len(mine) == 4 and sum("**leader**" in r for r in mine) == 2

@@ -152,3 +152,55 @@ def test_the_k_best_are_read_by_the_median_and_by_the_mean_with_their_falls():
     )
     assert "the protocol's K best (median)" in table and "the protocol's K best (mean)" in table
     assert table.count("| 8 of 20 |") == 2  # the falls beside each reading
+
+
+def test_the_rules_table_puts_each_methods_rules_side_by_side_with_the_tests():
+    values = np.linspace(1.0, 1.09, E)
+
+    def entry(run, kind, shift, at=200, falls=0):
+        return team.TeamEntry(run, kind, at, tuple(values + shift), "fig2", falls, 10 * E)
+
+    rec = [entry("pgrl", "recommended", 0.0), entry("pso1", "recommended", 0.5)]
+    assert team.rules_table(rec) == ""  # neither fair rule has values yet
+    own = [entry("pgrl", "own", 0.5, falls=3), entry("pso1", "own", 0.0)]
+    common = [entry("pgrl", "common", 0.2)]
+    top = [entry("pgrl", "top-k", 0.9)]  # not a rule of one gait: not a column
+    lines = team.rules_table(rec + own + common + top).splitlines()
+    assert lines[0] == "| budget | method | its recommendation | its own rule | the common rule |"
+    assert len(lines) == 4
+    pgrl, pso = lines[2], lines[3]
+    [versus] = [t for t in team.team_tests(rec) if t.test is not None]
+    assert pgrl == (
+        f"| 200 | pgrl | {np.median(values):.3f} [0 of {10 * E} fell] (behind, p "
+        f"{stats.format_p(versus.test.p_holm)}) | {np.median(values) + 0.5:.3f} [3 of "
+        f"{10 * E} fell] **leader** | {np.median(values) + 0.2:.3f} [0 of {10 * E} fell] "
+        "**leader** |"
+    )
+    assert pso.endswith("| – |")  # no common rule stored for PSO
+
+
+def test_the_missing_note_names_the_command_and_its_cost():
+    note = team.missing_note(
+        [("fig2", "own", (200, 1000), 1000, 0.178), ("peers", "own", (200, 1000), 0, 0.0)]
+    )
+    assert note.splitlines()[2] == (
+        "- its own rule (fig2): 1000 re-evaluations missing, about 0.18 core-hours at the "
+        "runs' mean re-evaluation time: `gaitopt reevaluate --group fig2 --kind own --at "
+        "200 1000` (with this page's --db; `--dry-run` first says the same)"
+    )
+    assert len(note.splitlines()) == 3  # nothing missing for the peers: no line
+    assert team.missing_note([("fig2", "common", (200,), 0, 0.0)]) == ""
+
+
+def test_the_fair_rules_are_read_as_the_mean_of_their_walks():
+    from gaitopt.experiments.reevaluate import Reevaluated
+
+    rows = [
+        Reevaluated(e, 0, r, (0.0,), 1.0 + e + 0.1 * r, False, 1.2)
+        for e in range(2)
+        for r in range(2)
+    ]
+    for kind in ("own", "common"):
+        [entry] = team.entries_of(kind, rows, run="r", at_trials=200, group="fig2", method="pgrl")
+        assert entry.values == pytest.approx((1.05, 2.05)) and entry.kind == kind
+    assert (team.chosen_by("own"), team.chosen_by("common")) == ("its own rule", "the common rule")

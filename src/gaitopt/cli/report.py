@@ -160,6 +160,7 @@ def findings_command(args: argparse.Namespace) -> int:
             everything = rdata.load_experiments(store)
             progress("reading the re-evaluations (the team's tables)")
             team = _team_entries(store, everything)
+            team_missing = _team_missing(store, everything)
             confirming = _team_entries(store, everything, (confirm.GROUP, fair.GROUP), early=())
             extra = _extra_costs(store, everything)
             moved = {
@@ -216,7 +217,8 @@ def findings_command(args: argparse.Namespace) -> int:
             + calibration.NOTE
         )
     team = team if args.group is None else ()
-    print(findings.page(experiments, wanted, team, extra, sections))
+    missing = teams.missing_note(team_missing) if args.group is None else ""
+    print(findings.page(experiments, wanted, team, extra, sections, missing))
     return 0
 
 
@@ -228,6 +230,33 @@ def _extra_costs(store: Any, experiments: list[Any]) -> dict[str, tuple[int, flo
             rows = store.extra_reevals(run.name)
             if rows:
                 out[run.name] = (len(rows), sum(r.duration_s for r in rows))
+    return out
+
+
+def _team_missing(
+    store: Any, experiments: list[Any]
+) -> list[tuple[str, str, tuple[int, ...], int, float]]:
+    """Per team group and kind of re-evaluation: (group, kind, the n of its command, the
+    trials not stored, their core-hours at each run's mean re-evaluation time), counted
+    from the stored rows (:func:`gaitopt.experiments.reevaluate.missing_trials`)."""
+    from gaitopt.experiments import reevaluate
+    from gaitopt.report import team as teams
+
+    infos = {i.name: i for i in store.runs()}
+    out = []
+    for e in experiments:
+        if e.name not in teams.TEAM_GROUPS:
+            continue
+        runs = [infos[r.name] for r in e.runs if r.name in infos]
+        budgets = {int(i.identity.get("budget_trials") or 0) for i in runs} - {0}
+        at = tuple(sorted({*teams.TEAM_AT_TRIALS, *budgets}))
+        for kind in reevaluate.KINDS:
+            trials, seconds = 0, 0.0
+            for info in runs:
+                n = reevaluate.missing_trials(store, info, kind, at)
+                trials += n
+                seconds += n * reevaluate.trial_seconds(store, info.name) if n else 0.0
+            out.append((e.name, kind, at, trials, seconds / 3600))
     return out
 
 

@@ -332,7 +332,8 @@ def _dry_run(
     kinds: tuple[str, ...],
 ) -> str:
     """``reevaluate --dry-run``: per run and kind, the trials that would run, and their
-    core-hours at the mean wall time of the run's search trials."""
+    core-hours at the mean wall time of the run's re-evaluations
+    (:func:`~gaitopt.experiments.reevaluate.trial_seconds`)."""
     todo, stored = reevaluate.tasks(store, targets, at, planned, reevals=reevals, kinds=kinds)
     counts: dict[tuple[int, str], int] = {}
     for i, choice, _rep in todo:
@@ -341,10 +342,7 @@ def _dry_run(
     total_h = 0.0
     for (i, kind), count in sorted(counts.items()):
         t = targets[i]
-        durations = [
-            r.duration_s for e in t.episodes for r in store.search_trials(t.run, e).values()
-        ]
-        hours = count * (sum(durations) / len(durations) if durations else 0.0) / 3600
+        hours = count * reevaluate.trial_seconds(store, t.run) / 3600
         total_h += hours
         n = ", ".join(str(n) for n in at[t.run])
         if kind == reevaluate.RECOMMENDED and kind not in kinds:
@@ -353,7 +351,7 @@ def _dry_run(
     lines = [status.format_table(table)] if counts else []
     lines.append(
         f"would run {counted(len(todo), 'trial')} (about {total_h:.3g} core-hours at the "
-        f"runs' mean search-trial time); {counted(stored, 'trial')} already stored; "
+        f"runs' mean re-evaluation time); {counted(stored, 'trial')} already stored; "
         "nothing run (--dry-run)"
     )
     return "\n".join(lines)

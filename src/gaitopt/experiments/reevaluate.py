@@ -434,6 +434,20 @@ def plan(
     return out
 
 
+def trial_seconds(store: Store, run: str) -> float:
+    """What one re-evaluation of ``run`` will take, in seconds of one worker: the mean
+    wall time of its extra re-evaluations so far, else of its protocol's (walks of its
+    best gaits, as these are), else of its search trials; 0 without any."""
+    extra = store.extra_reevals(run)
+    if extra:
+        return sum(r.duration_s for r in extra) / len(extra)
+    for phase in ("reeval", "search"):
+        seconds = store.mean_duration_s(run, phase)
+        if seconds is not None:
+            return seconds
+    return 0.0
+
+
 def missing_trials(
     store: Store, info: RunInfo, kind: str, at: Sequence[int], reevals: int | None = None
 ) -> int:

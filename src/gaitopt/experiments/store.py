@@ -435,6 +435,14 @@ class Store:
             for i, x, p, s, o, d, w in rows
         }
 
+    def mean_duration_s(self, run: str, phase: str) -> float | None:
+        """The mean wall time of ``run``'s stored trials of ``phase`` (``search`` or
+        ``reeval``, the protocol's re-evaluations), in seconds; None without any."""
+        row = self._conn.execute(
+            "SELECT AVG(duration_s) FROM trials WHERE run=? AND phase=?", (run, phase)
+        ).fetchone()
+        return None if row is None or row[0] is None else float(row[0])
+
     def reeval_fitness(self, run: str) -> dict[tuple[int, int], float]:
         """Fitness of the stored re-evaluations by (individual, repetition)."""
         return {

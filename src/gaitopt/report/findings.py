@@ -568,11 +568,13 @@ def page(
     team: Sequence[teams.TeamEntry] = (),
     extra: Mapping[str, tuple[int, float]] | None = None,
     sections: Sequence[str] = (),
+    team_missing: str = "",
 ) -> str:
     """What ``gaitopt findings`` prints: the findings table, the families, the team's
-    table (where ``team`` has entries), Sec. VIII-C's table, ``sections`` (markdown,
-    each with its heading) and the runs (``extra``: see
-    :func:`gaitopt.report.costs.costs_table`)."""
+    table (where ``team`` has entries) with each method by its own rule and by the
+    common rule, ``team_missing`` (:func:`gaitopt.report.team.missing_note`), Sec.
+    VIII-C's table, ``sections`` (markdown, each with its heading) and the runs
+    (``extra``: see :func:`gaitopt.report.costs.costs_table`)."""
     results = evaluate(findings, runs_by_group(experiments))
     parts = ["## Findings\n\n" + markdown_table(results), tally(results), family_note(results)]
     same = equivalence_table(results)
@@ -592,12 +594,22 @@ def page(
             + "\n\n"
             + teams.READING_NOTE
         )
+        rules = teams.rules_table(team)
+        if rules:
+            parts.append(
+                "### Each method by its own rule and by one rule for all\n\n"
+                + rules
+                + "\n\n"
+                + teams.RULES_NOTE
+            )
         own = teams.own_table(team)
         if own:
             parts.append(
                 f"### gaitopt's own method ({teams.OWN_METHOD}) against the best of the others\n\n"
                 + own
             )
+    if team_missing:
+        parts.append(team_missing)
     params = next((e for e in experiments if e.name == PARAMS_GROUP), None)
     if params is not None and any(r.configuration == PARAMS_REFERENCE for r in params.runs):
         reference, rows = against_reference(params)

@@ -9,7 +9,17 @@ at the runs' own budget and at 200 trials (``gaitopt reevaluate --at 200 1000``)
 - ``recommended``: the optimiser's recommendation, re-evaluated R times; one value per
   episode, the mean of its R;
 - ``top-k``: the protocol's K best, one value per episode, the median of its K*R;
-- ``top-k-mean``: the same K*R re-evaluations, one value per episode, their mean.
+- ``top-k-mean``: the same K*R re-evaluations, one value per episode, their mean;
+- ``own``: each method's own output as its algorithm defines it (PGRL its current
+  policy, PSO its global best; for the others their recommendation), the mean of its
+  R re-evaluations;
+- ``common``: one rule for every method, the vector of highest shrunken mean among its
+  search trials (``protocol.shrunken_best``), the mean of its R re-evaluations.
+
+``recommended`` mixes rules (race-cma's raced incumbent against the best 3-trial mean
+of PGRL's, PSO's and random search's archives, a pick that favours lucky vectors);
+``own`` and ``common`` are the two fair readings: each method as it is meant to be
+used, and every method chosen from alike (:data:`RULES_NOTE`, :func:`rules_table`).
 
 Both readings of the K best stand beside their falls, because they answer different
 questions: the median of an episode's K*R walks does not move while fewer than half
@@ -61,8 +71,35 @@ RECOMMENDED, TOP_K, TOP_K_MEAN = "recommended", "top-k", "top-k-mean"
 """The team's ways of reading a run: its recommendation (the mean of its R walks), the
 protocol's K best by the median of their K*R walks, and the same by their mean."""
 
-READINGS: dict[str, tuple[str, ...]] = {RECOMMENDED: (RECOMMENDED,), TOP_K: (TOP_K, TOP_K_MEAN)}
+OWN, COMMON = "own", "common"
+"""The two fair ways: each method's own output, and the common rule (the mean of R)."""
+
+ONE_VECTOR = (RECOMMENDED, OWN, COMMON)
+"""The readings of one vector per episode (its value: the mean of its R walks)."""
+
+READINGS: dict[str, tuple[str, ...]] = {
+    RECOMMENDED: (RECOMMENDED,),
+    TOP_K: (TOP_K, TOP_K_MEAN),
+    OWN: (OWN,),
+    COMMON: (COMMON,),
+}
 """For each kind of stored re-evaluation (``gaitopt reevaluate``), the readings of it."""
+
+RULES_NOTE = (
+    "Two fair ways of choosing each method's gait, beside its recommendation (whose rule "
+    "differs: race-cma's raced incumbent, the best 3-trial mean of every vector PGRL, PSO "
+    "and random search tried, a pick that favours lucky vectors). *Its own rule*: what "
+    "the method's algorithm hands over, PGRL its current policy, PSO its global best, "
+    "random search, race-cma and the peers their recommendation (the same gait, so the "
+    "same values). *The common rule*: for every method alike, among the vectors of its "
+    "search trials the one of highest shrunken mean, each vector's mean pulled towards "
+    "the episode's mean of means by as much as its count of trials and the episode's "
+    "noise say it may be luck (the normal-normal model's estimate; noise pooled within "
+    "vectors, spread between them by moments). It spends no trial: it reads only the "
+    "search's own, so every method keeps its budget. Each is re-evaluated R times, the "
+    "episode's value the mean of them."
+)
+"""What the own and the common rule are (the findings page's note)."""
 
 READING_NOTE = (
     "The K best are read two ways, each beside the falls among their re-evaluations: "
@@ -75,10 +112,14 @@ READING_NOTE = (
 
 
 def chosen_by(kind: str) -> str:
-    """How the table names a reading: ``its recommendation``, ``the protocol's K best
-    (median)`` or ``(mean)``."""
+    """How the table names a reading: ``its recommendation``, ``its own rule``, ``the
+    common rule``, ``the protocol's K best (median)`` or ``(mean)``."""
     if kind == RECOMMENDED:
         return "its recommendation"
+    if kind == OWN:
+        return "its own rule"
+    if kind == COMMON:
+        return "the common rule"
     return f"the protocol's K best ({'mean' if kind == TOP_K_MEAN else 'median'})"
 
 
@@ -115,11 +156,11 @@ class TeamEntry:
 def episode_values(kind: str, reevaluated: Sequence[Reevaluated]) -> tuple[float, ...]:
     """One value per episode from ``gaitopt.experiments.reevaluate.reevaluated``'s rows.
 
-    ``recommended``: the mean of the episode's R re-evaluations of its one vector;
-    ``top-k``: the median of its K*R (as :func:`gaitopt.report.data.episode_medians`);
-    ``top-k-mean``: the mean of its K*R.
+    ``recommended``, ``own``, ``common``: the mean of the episode's R re-evaluations of
+    its one vector; ``top-k``: the median of its K*R (as
+    :func:`gaitopt.report.data.episode_medians`); ``top-k-mean``: the mean of its K*R.
     """
-    if kind not in (RECOMMENDED, TOP_K, TOP_K_MEAN):
+    if kind not in (*ONE_VECTOR, TOP_K, TOP_K_MEAN):
         raise ValueError(f"unknown reading {kind!r}")
     by_episode: dict[int, list[float]] = {}
     for r in reevaluated:
@@ -323,3 +364,63 @@ def team_table(entries: Sequence[TeamEntry]) -> str:
             f"{'–' if e.optimism is None else f'{e.optimism:+.3f}'} | {versus} |"
         )
     return "\n".join(lines)
+
+
+RULES = (RECOMMENDED, OWN, COMMON)
+"""The columns of :func:`rules_table`: the recommendation, then the two fair rules."""
+
+
+def rules_table(entries: Sequence[TeamEntry]) -> str:
+    """Per budget and method: the median episode value [falls] of its gait chosen by each
+    of :data:`RULES`, and whether the episode-level test (:func:`team_tests`, Holm over
+    the methods at that budget and rule) puts it behind that rule's leader (markdown);
+    empty where neither fair rule has values."""
+    if not any(e.kind in (OWN, COMMON) for e in entries):
+        return ""
+    tests = {
+        (t.entry.run, t.entry.kind, t.entry.at_trials): t
+        for t in team_tests([e for e in entries if e.kind in RULES])
+    }
+    found = {(e.run, e.kind, e.at_trials): e for e in entries if e.kind in RULES}
+    header = " | ".join(chosen_by(k) for k in RULES)
+    lines = [
+        f"| budget | method | {header} |",
+        "|---|---|" + "---|" * len(RULES),
+    ]
+    keys = dict.fromkeys((e.at_trials, e.run) for e in entries if e.kind in RULES)
+    for at, run in sorted(keys, key=lambda k: k[0]):
+        cells = []
+        for kind in RULES:
+            e = found.get((run, kind, at))
+            if e is None:
+                cells.append("–")
+                continue
+            t = tests.get((run, kind, at))
+            mark = ""
+            if t is not None and t.test is None:
+                mark = " **leader**"
+            elif t is not None and t.test is not None and t.test.p_holm < ALPHA:
+                mark = f" (behind, p {format_p(t.test.p_holm)})"
+            cells.append(f"{e.median:.3f} [{e.falls} of {e.reevals} fell]{mark}")
+        lines.append(f"| {at} | {run} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def missing_note(missing: Sequence[tuple[str, str, tuple[int, ...], int, float]]) -> str:
+    """A markdown list: for each (group, kind, budgets n, trials, core-hours) whose
+    re-evaluations are not all stored, the command that makes them and what it costs
+    (counted from the stored rows, as ``gaitopt reevaluate --dry-run`` would); empty
+    where nothing is missing."""
+    lines = []
+    for group, kind, at, trials, hours in missing:
+        if trials <= 0:
+            continue
+        lines.append(
+            f"- {chosen_by(kind)} ({group}): {trials} re-evaluations missing, about "
+            f"{hours:.2g} core-hours at the runs' mean re-evaluation time: `gaitopt reevaluate "
+            f"--group {group} --kind {kind} --at {' '.join(map(str, at))}` (with this "
+            "page's --db; `--dry-run` first says the same)"
+        )
+    if not lines:
+        return ""
+    return "Not yet re-evaluated, so missing from the tables above:\n\n" + "\n".join(lines)
