@@ -283,13 +283,12 @@ def test_the_teams_table_reads_the_recommendations_at_200_and_at_the_budget(tmp_
     capsys.readouterr()
     assert main(["findings", "--db", str(db)]) == 0
     out = capsys.readouterr().out
-    table = out.split("## Which method should a team use")[1].split("### Each method")[0]
+    table = out.split("## Which method should a team use")[1].split("Not yet re-evaluated")[0]
     rows = [line for line in table.splitlines() if line.startswith("| 2")]
     # two methods x three readings x two budgets, each reading and budget with one leader;
-    # and random search by its own rule, which is its recommendation (PSO's is not stored)
-    assert len(rows) == 14 and sum("**leader**" in row for row in rows) == 8
-    own = [r for r in rows if "| its own rule |" in r]
-    assert len(own) == 2 and all("| random |" in r for r in own)
+    # random search's own rule is its recommendation, but PSO's is not stored: no own rule
+    assert len(rows) == 12 and sum("**leader**" in row for row in rows) == 6
+    assert "| its own rule |" not in out and "### Each method" not in out
     with open_store(db, read_only=True) as store:
         rec = reevaluate.reevaluated(store, "pso2", "recommended", 200)
         top = reevaluate.reevaluated(store, "pso2", "top-k", 240)

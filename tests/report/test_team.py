@@ -204,3 +204,25 @@ def test_the_fair_rules_are_read_as_the_mean_of_their_walks():
         [entry] = team.entries_of(kind, rows, run="r", at_trials=200, group="fig2", method="pgrl")
         assert entry.values == pytest.approx((1.05, 2.05)) and entry.kind == kind
     assert (team.chosen_by("own"), team.chosen_by("common")) == ("its own rule", "the common rule")
+
+
+def test_a_fair_rule_is_shown_for_every_method_or_for_none():
+    values = tuple(np.linspace(1.0, 1.09, E))
+
+    def entry(run, kind, at):
+        return team.TeamEntry(run, kind, at, values, "fig2")
+
+    entries = [
+        entry("pgrl", "recommended", 200),
+        entry("race-cma", "recommended", 200),
+        entry("race-cma", "own", 200),  # its own rule is its recommendation: always there
+        entry("pgrl", "recommended", 1000),
+        entry("pgrl", "own", 1000),
+        entry("pgrl", "common", 200),
+        entry("race-cma", "common", 200),
+    ]
+    kept = team.complete_rules(entries)
+    # own at 200 lacks PGRL's: left out; own at 1000 and common at 200 are complete
+    assert [(e.run, e.kind, e.at_trials) for e in kept] == [
+        (e.run, e.kind, e.at_trials) for e in entries if (e.kind, e.at_trials) != ("own", 200)
+    ]

@@ -161,7 +161,13 @@ def findings_command(args: argparse.Namespace) -> int:
             progress("reading the re-evaluations (the team's tables)")
             team = _team_entries(store, everything)
             team_missing = _team_missing(store, everything)
-            confirming = _team_entries(store, everything, (confirm.GROUP, fair.GROUP), early=())
+            confirming = _team_entries(
+                store,
+                everything,
+                (confirm.GROUP, fair.GROUP),
+                early=(),
+                kinds=(teams.RECOMMENDED, teams.TOP_K),
+            )
             extra = _extra_costs(store, everything)
             moved = {
                 run.configuration: moves.run_moves(
@@ -216,7 +222,7 @@ def findings_command(args: argparse.Namespace) -> int:
             + "\n\n"
             + calibration.NOTE
         )
-    team = team if args.group is None else ()
+    team = teams.complete_rules(team) if args.group is None else ()
     missing = teams.missing_note(team_missing) if args.group is None else ""
     print(findings.page(experiments, wanted, team, extra, sections, missing))
     return 0

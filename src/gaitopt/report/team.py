@@ -366,6 +366,21 @@ def team_table(entries: Sequence[TeamEntry]) -> str:
     return "\n".join(lines)
 
 
+def complete_rules(entries: Sequence[TeamEntry]) -> list[TeamEntry]:
+    """``entries`` less the own and common readings at a budget where some method with a
+    recommendation there has none of that reading: a fair rule compares every method or
+    none (race-cma's own rule is its recommendation, so it is never missing, while
+    PGRL's and PSO's need re-evaluations of their own; :func:`missing_note` says which)."""
+    drop = set()
+    for kind in (OWN, COMMON):
+        for at in {e.at_trials for e in entries}:
+            want = {e.run for e in entries if (e.kind, e.at_trials) == (RECOMMENDED, at)}
+            have = {e.run for e in entries if (e.kind, e.at_trials) == (kind, at)}
+            if want - have:
+                drop.add((kind, at))
+    return [e for e in entries if (e.kind, e.at_trials) not in drop]
+
+
 RULES = (RECOMMENDED, OWN, COMMON)
 """The columns of :func:`rules_table`: the recommendation, then the two fair rules."""
 
