@@ -95,7 +95,8 @@ RULES_NOTE = (
     "search trials the one of highest shrunken mean, each vector's mean pulled towards "
     "the episode's mean of means by as much as its count of trials and the episode's "
     "noise say it may be luck (the normal-normal model's estimate; noise pooled within "
-    "vectors, spread between them by moments). It spends no trial: it reads only the "
+    "vectors, spread between them by moments; for a method that walks each vector once, "
+    "as TBPSA, its single best trial). It spends no trial: it reads only the "
     "search's own, so every method keeps its budget. Each is re-evaluated R times, the "
     "episode's value the mean of them."
 )
