@@ -22,15 +22,28 @@ that gives a standard error, how often the noise-free value lies within 1.96 of 
     python bench/optimizers_synthetic.py --shard 1/2 --out runs/b.jsonl --skip runs/a.jsonl &
 
 splits the runs over two processes (the i-th run, in the order configuration,
-problem, seed, goes to shard i mod 2), each skipping the runs already in either
+dimension, problem, seed, goes to shard i mod 2), each skipping the runs already in either
 file: one core each, evenly loaded whatever each problem costs. Each prints its
 shard's table; ``--table`` on both files gives the whole one.
+
+    python bench/optimizers_synthetic.py --dim 4 8 16 --problems cliff-ellipse --out runs/h.jsonl
+    python bench/optimizers_synthetic.py --table runs/h.jsonl --versus race-cma \
+      --peers cmaes optuna-tpe
+
+runs every configuration at each ``--dim`` (order: configuration, dimension,
+problem, seed), and prints one table per dimension and trial budget; ``--versus``
+adds, per problem, NAME against the peer of highest median (from ``--peers``,
+default every other configuration): the two medians, P(NAME > peer), and a
+two-sided Mann-Whitney U test over the seeds (exact where nothing ties and the
+seeds are at most 20 a side, the normal approximation otherwise). A ``--table``
+file may be xz-compressed (``.xz``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import lzma
 import sys
 import time
 from collections.abc import Callable
@@ -40,6 +53,7 @@ import numpy as np
 
 from gaitopt.optim.evaluate import optimize_problem
 from gaitopt.optim.problems import problem_names
+from gaitopt.report import stats
 
 DEFAULT_CONFIGS = [
     "random",
@@ -221,6 +235,84 @@ def format_calibration_table(records: list[dict], problems: list[str] | None = N
     return problem_table(records, calibration_cell, problems, configs)
 
 
+ALPHA = 0.05
+"""Two-sided level of :func:`format_versus_table`'s verdicts."""
+
+
+def versus_row(
+    records: list[dict], name: str, peers: list[str] | None, problem: str
+) -> list[str] | None:
+    """One problem's row of :func:`format_versus_table` (None where ``name`` or every
+    peer lacks runs of it): the problem, ``name``'s median [25 %, 75 %], the best peer
+    (highest median, then highest mean) and its median, P(name > peer), the two-sided
+    U test's p with "exact" or "normal", and the verdict (ahead / behind where
+    p < :data:`ALPHA`, level otherwise)."""
+    by_config: dict[str, list[float]] = {}
+    for r in records:
+        if r["problem"] == problem:
+            by_config.setdefault(r["config"], []).append(r["best_value"])
+    mine = by_config.pop(name, None)
+    others = {c: v for c, v in by_config.items() if peers is None or c in peers}
+    if not mine or not others:
+        return None
+    best = max(others, key=lambda c: (float(np.median(others[c])), float(np.mean(others[c]))))
+    test = stats.mann_whitney_u(mine, others[best], name_a=name, name_b=best, exact=True)
+    pooled = [*mine, *others[best]]
+    exact = len(set(pooled)) == len(pooled) and test.n_a * test.n_b <= stats.EXACT_MAX_PAIRS
+    if test.p_value >= ALPHA:
+        verdict = "level"
+    else:
+        verdict = "ahead" if test.p_a_beats_b > 0.5 else "behind"
+    q25, q50, q75 = np.percentile(mine, [25, 50, 75])
+    return [
+        problem,
+        f"{q50:.3g} [{q25:.3g}, {q75:.3g}]",
+        f"{best} {float(np.median(others[best])):.3g}",
+        f"{test.p_a_beats_b:.2f}",
+        f"{stats.format_p(test.p_value)} ({'exact' if exact else 'normal'})",
+        verdict,
+    ]
+
+
+def format_versus_table(
+    records: list[dict],
+    name: str,
+    peers: list[str] | None = None,
+    problems: list[str] | None = None,
+) -> str:
+    """``name`` against the best of ``peers`` (default: every other configuration in
+    ``records``, of one dimension and trial budget), a row per problem
+    (:func:`versus_row`); the best peer is picked by median on each problem, so a
+    different one may lead each row."""
+    problems = problems or list(dict.fromkeys(r["problem"] for r in records))
+    lines = [
+        f"| problem | {name} | best peer, median | P({name} > peer) | p | {name} is |",
+        "|---|---|---|---|---|---|",
+    ]
+    for problem in problems:
+        row = versus_row(records, name, peers, problem)
+        if row is not None:
+            lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def read_records(path: Path) -> list[dict]:
+    """The JSON-line records of ``path`` (xz-compressed where it ends in ``.xz``)."""
+    text = lzma.open(path, "rt").read() if path.suffix == ".xz" else path.read_text()
+    return [json.loads(line) for line in text.splitlines()]
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1, for ``--dim``."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
 def stored_runs(path: Path, *, repair: bool = True) -> dict[tuple[str, str, int, int, int], dict]:
     """The runs already in the JSON lines of ``path`` by (config, problem, dim, trials,
     seed); {} if it does not exist. A run is a pure function of these, so a bench
@@ -261,7 +353,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--problems", nargs="+", default=None, help="default: all")
     ap.add_argument("--configs", nargs="+", default=DEFAULT_CONFIGS)
-    ap.add_argument("--dim", type=int, default=8)
+    ap.add_argument(
+        "--dim", type=positive_int, nargs="+", default=[8], help="one or more dimensions N"
+    )
     ap.add_argument("--trials", type=int, default=1000)
     ap.add_argument("--seeds", type=int, default=20, help="how many seeds")
     ap.add_argument(
@@ -284,18 +378,43 @@ def main(argv: list[str] | None = None) -> int:
         type=shard,
         default=(0, 1),
         metavar="I/N",
-        help="run only the i-th runs with i mod N = I (order: configuration, problem, seed)",
+        help="run only the i-th runs with i mod N = I (order: configuration, dim, problem, seed)",
     )
     ap.add_argument(
-        "--table", type=Path, nargs="+", help="only print the tables of these JSON-line files"
+        "--table",
+        type=Path,
+        nargs="+",
+        help="only print the tables of these JSON-line files (.xz: compressed)",
+    )
+    ap.add_argument(
+        "--versus",
+        metavar="NAME",
+        help="with --table: NAME against the best peer on each problem (a U test over the seeds)",
+    )
+    ap.add_argument(
+        "--peers",
+        nargs="+",
+        metavar="CONFIG",
+        help="with --versus: the configurations it is compared with (default: every other)",
     )
     args = ap.parse_args(argv)
 
     if args.table:
-        records = [json.loads(line) for f in args.table for line in f.read_text().splitlines()]
-        for trials in sorted({r["trials"] for r in records}):
-            of_budget = [r for r in records if r["trials"] == trials]
+        for f in args.table:
+            if not f.exists():
+                print(f"error: no such file: {f}", file=sys.stderr)
+                return 2
+        records = [r for f in args.table for r in read_records(f)]
+        if args.versus and args.versus not in {r["config"] for r in records}:
+            print(f"error: --versus {args.versus}: no runs of it in the files", file=sys.stderr)
+            return 2
+        groups = sorted({(r["dim"], r["trials"]) for r in records})
+        for dim, trials in groups:
+            of_budget = [r for r in records if r["trials"] == trials and r["dim"] == dim]
             print(format_table(of_budget, args.problems))
+            if args.versus:
+                print(f"\n{args.versus} against the best peer, N = {dim}, {trials} trials:\n")
+                print(format_versus_table(of_budget, args.versus, args.peers, args.problems))
             print(f"\nEstimate minus noise-free value of the recommendation, {trials} trials:\n")
             print(format_trust_table(of_budget, args.problems))
             if all("top_k_values" in r for r in of_budget):
@@ -322,48 +441,54 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out.open("a") if args.out else None
     mine, of = args.shard
     index = -1
-    for config in args.configs:
+    runs = [
+        (config, dim, problem)
+        for config in args.configs
+        for dim in args.dim
+        for problem in problems
+    ]
+    for config, dim, problem in runs:
         method, preset, settings = parse_config(config)
-        for problem in problems:
-            values = []
-            for seed in range(args.first_seed, args.first_seed + args.seeds):
-                index += 1
-                if index % of != mine:
-                    continue
-                key = (config, problem, args.dim, args.trials, seed)
-                if key in done:  # run before into --out: read back, not run again
-                    records.append(done[key])
-                    values.append(done[key]["best_value"])
-                    continue
-                res = optimize_problem(
-                    problem,
-                    n_dims=args.dim,
-                    method=method,
-                    trials=args.trials,
-                    seed=seed,
-                    preset=preset,
-                    **settings,
-                )
-                assert res["trials"] == args.trials, res
-                values.append(res["best_value"])
-                records.append({"config": config, **res})
-                if out:
-                    out.write(json.dumps(records[-1]) + "\n")
-                    out.flush()
-                print(
-                    f"#   {time.strftime('%H:%M:%S')} {config} {problem} seed {seed}: "
-                    f"{res['best_value']:.4g} in {res['seconds']:.0f} s",
-                    file=sys.stderr,
-                    flush=True,
-                )
-            if values:  # none where the shard holds none of this problem's seeds
-                print(
-                    f"# {time.strftime('%H:%M:%S')} {config} {problem}: "
-                    f"median {np.median(values):.4g}",
-                    file=sys.stderr,
-                    flush=True,
-                )
-    print(format_table(records, problems))
+        values = []
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
+            index += 1
+            if index % of != mine:
+                continue
+            key = (config, problem, dim, args.trials, seed)
+            if key in done:  # run before into --out: read back, not run again
+                records.append(done[key])
+                values.append(done[key]["best_value"])
+                continue
+            res = optimize_problem(
+                problem,
+                n_dims=dim,
+                method=method,
+                trials=args.trials,
+                seed=seed,
+                preset=preset,
+                **settings,
+            )
+            assert res["trials"] == args.trials, res
+            values.append(res["best_value"])
+            records.append({"config": config, **res})
+            if out:
+                out.write(json.dumps(records[-1]) + "\n")
+                out.flush()
+            print(
+                f"#   {time.strftime('%H:%M:%S')} {config} {problem} N {dim} seed {seed}: "
+                f"{res['best_value']:.4g} in {res['seconds']:.0f} s",
+                file=sys.stderr,
+                flush=True,
+            )
+        if values:  # none where the shard holds none of this problem's seeds
+            print(
+                f"# {time.strftime('%H:%M:%S')} {config} {problem} N {dim}: "
+                f"median {np.median(values):.4g}",
+                file=sys.stderr,
+                flush=True,
+            )
+    for dim in args.dim:
+        print(format_table([r for r in records if r["dim"] == dim], problems))
     return 0
 
 

@@ -201,3 +201,81 @@ def test_a_bad_shard_is_a_usage_error(capsys):
         else:
             raise AssertionError(f"--shard {bad} was accepted")
     assert "expected" in capsys.readouterr().err
+
+
+def test_several_dimensions_run_in_one_bench_and_get_a_table_each(tmp_path, capsys):
+    import lzma
+
+    bench = _synthetic_bench()
+    out = tmp_path / "dims.jsonl"
+    argv = ["--configs", "random", "--problems", "sphere", "--trials", "20", "--seeds", "2"]
+    assert bench.main([*argv, "--dim", "2", "3", "--out", str(out)]) == 0
+    assert [(r["dim"], r["seed"], len(r["best_x"])) for r in _records(out)] == [
+        (2, 0, 2),
+        (2, 1, 2),
+        (3, 0, 3),
+        (3, 1, 3),
+    ]
+    # one dimension alone gives the same runs as in the bench of two
+    alone = tmp_path / "alone.jsonl"
+    assert bench.main([*argv, "--dim", "3", "--out", str(alone)]) == 0
+    assert [r["best_value"] for r in _records(alone)] == [
+        r["best_value"] for r in _records(out)[2:]
+    ]
+    packed = tmp_path / "dims.jsonl.xz"
+    packed.write_bytes(lzma.compress(out.read_bytes()))
+    capsys.readouterr()
+    assert bench.main(["--table", str(packed)]) == 0
+    heads = [line for line in capsys.readouterr().out.splitlines() if line.startswith("N = ")]
+    assert [h.split(",")[0] for h in heads] == ["N = 2", "N = 3"]
+
+
+def _run(config, problem, value, seed=0):
+    return {"config": config, "problem": problem, "best_value": float(value), "seed": seed}
+
+
+def test_the_versus_row_tests_against_the_peer_of_highest_median():
+    bench = _synthetic_bench()
+    records = (
+        [_run("mine", "p", 10 + i + 0.1) for i in range(10)]
+        + [_run("weak", "p", i) for i in range(10)]
+        + [_run("strong", "p", 5 + i + 0.2) for i in range(10)]
+    )
+    problem, mine, best, p_beats, p, verdict = bench.versus_row(records, "mine", None, "p")
+    assert best == "strong 9.7"  # not "weak": the peer of highest median
+    # mine beats strong in all pairs but those with strong's 5 highest above mine's lowest
+    assert p_beats == f"{1 - 15 / 100:.2f}" and p.endswith("(exact)") and verdict == "ahead"
+    # told to compare with the weak one only
+    assert bench.versus_row(records, "mine", ["weak"], "p")[2] == "weak 4.5"
+    # a tie in the values: the normal approximation; and the other way round
+    behind = [_run("mine", "q", 1.0) for _ in range(10)] + [
+        _run("weak", "q", 2.0 + i) for i in range(10)
+    ]
+    row = bench.versus_row(behind, "mine", None, "q")
+    assert row[4].endswith("(normal)") and row[5] == "behind"
+    level = [_run("mine", "r", i) for i in range(5)] + [
+        _run("weak", "r", i + 0.5) for i in range(5)
+    ]
+    assert bench.versus_row(level, "mine", None, "r")[5] == "level"
+    assert bench.versus_row(level, "mine", ["nobody"], "r") is None
+    table = bench.format_versus_table(records + behind, "mine")
+    assert [line.split(" | ")[0] for line in table.splitlines()[2:]] == ["| p", "| q"]
+
+
+def test_bad_dimensions_and_unknown_versus_names_are_usage_errors(tmp_path, capsys):
+    bench = _synthetic_bench()
+    for bad in ("0", "x"):
+        try:
+            bench.main(["--dim", bad])
+        except SystemExit as stop:
+            assert stop.code == 2
+        else:
+            raise AssertionError(f"--dim {bad} was accepted")
+    assert "expected an integer >= 1" in capsys.readouterr().err
+    out = tmp_path / "r.jsonl"
+    argv = ["--configs", "random", "--problems", "sphere", "--trials", "20", "--seeds", "1"]
+    assert bench.main([*argv, "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert bench.main(["--table", str(out), "--versus", "race-cma"]) == 2
+    assert "no runs of it" in capsys.readouterr().err
+    assert bench.main(["--table", str(tmp_path / "missing.jsonl")]) == 2
