@@ -31,11 +31,12 @@ shard's table; ``--table`` on both files gives the whole one.
       --peers cmaes optuna-tpe
 
 runs every configuration at each ``--dim`` (order: configuration, dimension,
-problem, seed), and prints one table per dimension and trial budget; ``--versus``
-adds, per problem, NAME against the peer of highest median (from ``--peers``,
-default every other configuration): the two medians, P(NAME > peer), and a
-two-sided Mann-Whitney U test over the seeds (exact where nothing ties and the
-seeds are at most 20 a side, the normal approximation otherwise). A ``--table``
+problem, seed), and prints one table per dimension and trial budget; with
+``--versus`` it prints instead one table of NAME against the peer of highest median
+(from ``--peers``, default every other configuration) on each problem, dimension
+and budget: the two medians, P(NAME > peer), and a two-sided Mann-Whitney U test
+over the seeds (exact where nothing ties and the seeds are at most 20 a side, the
+normal approximation otherwise). A ``--table``
 file may be xz-compressed (``.xz``).
 """
 
@@ -281,18 +282,20 @@ def format_versus_table(
     problems: list[str] | None = None,
 ) -> str:
     """``name`` against the best of ``peers`` (default: every other configuration in
-    ``records``, of one dimension and trial budget), a row per problem
-    (:func:`versus_row`); the best peer is picked by median on each problem, so a
-    different one may lead each row."""
+    ``records``): a row per trial budget, dimension and problem (:func:`versus_row`,
+    in that order); the best peer is picked by median in each row, so a different
+    one may lead each."""
     problems = problems or list(dict.fromkeys(r["problem"] for r in records))
     lines = [
-        f"| problem | {name} | best peer, median | P({name} > peer) | p | {name} is |",
-        "|---|---|---|---|---|---|",
+        f"| trials | N | problem | {name} | best peer, median | P({name} > peer) | p | {name} is |",
+        "|---" * 8 + "|",
     ]
-    for problem in problems:
-        row = versus_row(records, name, peers, problem)
-        if row is not None:
-            lines.append("| " + " | ".join(row) + " |")
+    for trials, dim in sorted({(r["trials"], r["dim"]) for r in records}):
+        group = [r for r in records if r["trials"] == trials and r["dim"] == dim]
+        for problem in problems:
+            row = versus_row(group, name, peers, problem)
+            if row is not None:
+                lines.append(f"| {trials} | {dim} | " + " | ".join(row) + " |")
     return "\n".join(lines)
 
 
@@ -389,7 +392,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--versus",
         metavar="NAME",
-        help="with --table: NAME against the best peer on each problem (a U test over the seeds)",
+        help="with --table: only NAME against the best peer on each problem (U tests)",
     )
     ap.add_argument(
         "--peers",
@@ -408,24 +411,34 @@ def main(argv: list[str] | None = None) -> int:
         if args.versus and args.versus not in {r["config"] for r in records}:
             print(f"error: --versus {args.versus}: no runs of it in the files", file=sys.stderr)
             return 2
+        if args.versus:
+            seeds = sorted({r["seed"] for r in records})
+            print(
+                f"{args.versus} against the best peer by median, seeds {seeds[0]}..{seeds[-1]} "
+                f"({len(seeds)}): median [25 %, 75 %] of the noise-free value of the "
+                "recommendation, two-sided U test over the seeds\n"
+            )
+            print(format_versus_table(records, args.versus, args.peers, args.problems))
+            return 0
         groups = sorted({(r["dim"], r["trials"]) for r in records})
         for dim, trials in groups:
             of_budget = [r for r in records if r["trials"] == trials and r["dim"] == dim]
             print(format_table(of_budget, args.problems))
-            if args.versus:
-                print(f"\n{args.versus} against the best peer, N = {dim}, {trials} trials:\n")
-                print(format_versus_table(of_budget, args.versus, args.peers, args.problems))
-            print(f"\nEstimate minus noise-free value of the recommendation, {trials} trials:\n")
+            print(
+                f"\nEstimate minus noise-free value of the recommendation, N = {dim}, {trials} "
+                "trials:\n"
+            )
             print(format_trust_table(of_budget, args.problems))
             if all("top_k_values" in r for r in of_budget):
                 print(
-                    f"\nRecommendation / the paper's protocol's top 10 by mean, {trials} trials:\n"
+                    "\nRecommendation / the paper's protocol's top 10 by mean, "
+                    f"N = {dim}, {trials} trials:\n"
                 )
                 print(format_protocol_table(of_budget, args.problems))
             if any(r.get("std_error") is not None for r in of_budget):
                 print(
                     "\nNoise-free value within the estimate +- 1.96 standard errors (of the "
-                    f"seeds), and the median z, {trials} trials:\n"
+                    f"seeds), and the median z, N = {dim}, {trials} trials:\n"
                 )
                 print(format_calibration_table(of_budget, args.problems))
             print()

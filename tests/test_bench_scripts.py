@@ -231,7 +231,14 @@ def test_several_dimensions_run_in_one_bench_and_get_a_table_each(tmp_path, caps
 
 
 def _run(config, problem, value, seed=0):
-    return {"config": config, "problem": problem, "best_value": float(value), "seed": seed}
+    return {
+        "config": config,
+        "problem": problem,
+        "best_value": float(value),
+        "seed": seed,
+        "trials": 200,
+        "dim": 4,
+    }
 
 
 def test_the_versus_row_tests_against_the_peer_of_highest_median():
@@ -258,8 +265,10 @@ def test_the_versus_row_tests_against_the_peer_of_highest_median():
     ]
     assert bench.versus_row(level, "mine", None, "r")[5] == "level"
     assert bench.versus_row(level, "mine", ["nobody"], "r") is None
-    table = bench.format_versus_table(records + behind, "mine")
-    assert [line.split(" | ")[0] for line in table.splitlines()[2:]] == ["| p", "| q"]
+    at_8 = [{**r, "dim": 8} for r in records]
+    table = bench.format_versus_table(records + behind + at_8, "mine")
+    rows = [line.split(" | ")[:3] for line in table.splitlines()[2:]]
+    assert rows == [["| 200", "4", "p"], ["| 200", "4", "q"], ["| 200", "8", "p"]]
 
 
 def test_bad_dimensions_and_unknown_versus_names_are_usage_errors(tmp_path, capsys):
