@@ -244,7 +244,8 @@ def versus_row(
     records: list[dict], name: str, peers: list[str] | None, problem: str
 ) -> list[str] | None:
     """One problem's row of :func:`format_versus_table` (None where ``name`` or every
-    peer lacks runs of it): the problem, ``name``'s median [25 %, 75 %], the best peer
+    peer lacks runs of it): the problem, the noise-free value of its start vector,
+    ``name``'s median [25 %, 75 %], the best peer
     (highest median, then highest mean) and its median, P(name > peer), the two-sided
     U test's p with "exact" or "normal", and the verdict (ahead / behind where
     p < :data:`ALPHA`, level otherwise)."""
@@ -265,8 +266,10 @@ def versus_row(
     else:
         verdict = "ahead" if test.p_a_beats_b > 0.5 else "behind"
     q25, q50, q75 = np.percentile(mine, [25, 50, 75])
+    start = next((r.get("start_value") for r in records if r["problem"] == problem), None)
     return [
         problem,
+        "-" if start is None else f"{start:.3g}",
         f"{q50:.3g} [{q25:.3g}, {q75:.3g}]",
         f"{best} {float(np.median(others[best])):.3g}",
         f"{test.p_a_beats_b:.2f}",
@@ -287,8 +290,9 @@ def format_versus_table(
     one may lead each."""
     problems = problems or list(dict.fromkeys(r["problem"] for r in records))
     lines = [
-        f"| trials | N | problem | {name} | best peer, median | P({name} > peer) | p | {name} is |",
-        "|---" * 8 + "|",
+        f"| trials | N | problem | start | {name} | best peer, median | P({name} > peer) "
+        f"| p | {name} is |",
+        "|---" * 9 + "|",
     ]
     for trials, dim in sorted({(r["trials"], r["dim"]) for r in records}):
         group = [r for r in records if r["trials"] == trials and r["dim"] == dim]
@@ -408,9 +412,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"error: no such file: {f}", file=sys.stderr)
                 return 2
         records = [r for f in args.table for r in read_records(f)]
-        if args.versus and args.versus not in {r["config"] for r in records}:
-            print(f"error: --versus {args.versus}: no runs of it in the files", file=sys.stderr)
-            return 2
+        configs = {r["config"] for r in records}
+        for name in [args.versus, *(args.peers or [])] if args.versus else []:
+            if name not in configs:
+                print(f"error: {name}: no runs of it in the files", file=sys.stderr)
+                return 2
         if args.versus:
             seeds = sorted({r["seed"] for r in records})
             print(

@@ -248,22 +248,23 @@ def test_the_versus_row_tests_against_the_peer_of_highest_median():
         + [_run("weak", "p", i) for i in range(10)]
         + [_run("strong", "p", 5 + i + 0.2) for i in range(10)]
     )
-    problem, mine, best, p_beats, p, verdict = bench.versus_row(records, "mine", None, "p")
+    problem, start, mine, best, p_beats, p, verdict = bench.versus_row(records, "mine", None, "p")
+    assert start == "-"  # the records give none
     assert best == "strong 9.7"  # not "weak": the peer of highest median
     # mine beats strong in all pairs but those with strong's 5 highest above mine's lowest
     assert p_beats == f"{1 - 15 / 100:.2f}" and p.endswith("(exact)") and verdict == "ahead"
     # told to compare with the weak one only
-    assert bench.versus_row(records, "mine", ["weak"], "p")[2] == "weak 4.5"
+    assert bench.versus_row(records, "mine", ["weak"], "p")[3] == "weak 4.5"
     # a tie in the values: the normal approximation; and the other way round
     behind = [_run("mine", "q", 1.0) for _ in range(10)] + [
         _run("weak", "q", 2.0 + i) for i in range(10)
     ]
     row = bench.versus_row(behind, "mine", None, "q")
-    assert row[4].endswith("(normal)") and row[5] == "behind"
+    assert row[5].endswith("(normal)") and row[6] == "behind"
     level = [_run("mine", "r", i) for i in range(5)] + [
         _run("weak", "r", i + 0.5) for i in range(5)
     ]
-    assert bench.versus_row(level, "mine", None, "r")[5] == "level"
+    assert bench.versus_row(level, "mine", None, "r")[6] == "level"
     assert bench.versus_row(level, "mine", ["nobody"], "r") is None
     at_8 = [{**r, "dim": 8} for r in records]
     table = bench.format_versus_table(records + behind + at_8, "mine")
@@ -286,5 +287,7 @@ def test_bad_dimensions_and_unknown_versus_names_are_usage_errors(tmp_path, caps
     assert bench.main([*argv, "--out", str(out)]) == 0
     capsys.readouterr()
     assert bench.main(["--table", str(out), "--versus", "race-cma"]) == 2
-    assert "no runs of it" in capsys.readouterr().err
+    assert "race-cma: no runs of it" in capsys.readouterr().err
+    assert bench.main(["--table", str(out), "--versus", "random", "--peers", "cmaes"]) == 2
+    assert "cmaes: no runs of it" in capsys.readouterr().err
     assert bench.main(["--table", str(tmp_path / "missing.jsonl")]) == 2
