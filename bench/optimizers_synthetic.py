@@ -14,21 +14,21 @@ first row with the noise-free value of the start vector.
     python bench/optimizers_synthetic.py --table runs/a.jsonl runs/b.jsonl
 
 prints the same table from the JSON lines of earlier runs (one table per trial
-budget found in them) without running anything, with the tables of how far each
-recommendation's own estimate lies from its noise-free value, and, for an optimiser
-that gives a standard error, how often the noise-free value lies within 1.96 of them.
+budget and dimension found in them) without running anything, with the tables of
+how far each recommendation's own estimate lies from its noise-free value, and, for
+an optimiser that gives a standard error, how often the noise-free value lies
+within 1.96 of them.
 
     python bench/optimizers_synthetic.py --shard 0/2 --out runs/a.jsonl --skip runs/b.jsonl &
     python bench/optimizers_synthetic.py --shard 1/2 --out runs/b.jsonl --skip runs/a.jsonl &
 
 splits the runs over two processes (the i-th run, in the order configuration,
-dimension, problem, seed, goes to shard i mod 2), each skipping the runs already in either
-file: one core each, evenly loaded whatever each problem costs. Each prints its
-shard's table; ``--table`` on both files gives the whole one.
+dimension, problem, seed, goes to shard i mod 2), each skipping the runs already in
+either file: one core each, evenly loaded whatever each problem costs. Each prints
+its shard's table; ``--table`` on both files gives the whole one.
 
     python bench/optimizers_synthetic.py --dim 4 8 16 --problems cliff-ellipse --out runs/h.jsonl
-    python bench/optimizers_synthetic.py --table runs/h.jsonl --versus race-cma \
-      --peers cmaes optuna-tpe
+    python bench/optimizers_synthetic.py --table runs/h.jsonl --versus race-cma --peers cmaes
 
 runs every configuration at each ``--dim`` (order: configuration, dimension,
 problem, seed), and prints one table per dimension and trial budget; with
@@ -36,8 +36,8 @@ problem, seed), and prints one table per dimension and trial budget; with
 (from ``--peers``, default every other configuration) on each problem, dimension
 and budget: the two medians, P(NAME > peer), and a two-sided Mann-Whitney U test
 over the seeds (exact where nothing ties and the seeds are at most 20 a side, the
-normal approximation otherwise). A ``--table``
-file may be xz-compressed (``.xz``).
+normal approximation otherwise). A ``--table`` file may be xz-compressed
+(``.xz``).
 """
 
 from __future__ import annotations
