@@ -53,7 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.optim.evaluate import optimize_problem
-from gaitopt.optim.problems import problem_names
+from gaitopt.optim.problems import HELD_OUT, problem_names
 from gaitopt.report import stats
 
 DEFAULT_CONFIGS = [
@@ -358,7 +358,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--problems", nargs="+", default=None, help="default: all")
+    ap.add_argument(
+        "--problems",
+        nargs="+",
+        default=None,
+        help="default: all but the held-out suite (never for tuning: name them to run them)",
+    )
     ap.add_argument("--configs", nargs="+", default=DEFAULT_CONFIGS)
     ap.add_argument(
         "--dim", type=positive_int, nargs="+", default=[8], help="one or more dimensions N"
@@ -450,7 +455,7 @@ def main(argv: list[str] | None = None) -> int:
             print()
         return 0
 
-    problems = args.problems or problem_names()
+    problems = args.problems or [p for p in problem_names() if p not in HELD_OUT]
     records = []
     done = {}
     for other in args.skip:

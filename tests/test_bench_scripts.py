@@ -291,3 +291,19 @@ def test_bad_dimensions_and_unknown_versus_names_are_usage_errors(tmp_path, caps
     assert bench.main(["--table", str(out), "--versus", "random", "--peers", "cmaes"]) == 2
     assert "cmaes: no runs of it" in capsys.readouterr().err
     assert bench.main(["--table", str(tmp_path / "missing.jsonl")]) == 2
+
+
+def test_the_held_out_problems_run_only_when_named(tmp_path, capsys):
+    from gaitopt.optim.problems import HELD_OUT, problem_names
+
+    bench = _synthetic_bench()
+    out = tmp_path / "default.jsonl"
+    assert (
+        bench.main(["--configs", "random", "--trials", "6", "--seeds", "1", "--out", str(out)]) == 0
+    )
+    ran = [r["problem"] for r in _records(out)]
+    assert ran == [p for p in problem_names() if p not in HELD_OUT] and HELD_OUT
+    named = tmp_path / "named.jsonl"
+    argv = ["--configs", "random", "--trials", "6", "--seeds", "1", "--out", str(named)]
+    assert bench.main([*argv, "--problems", *HELD_OUT]) == 0
+    assert [r["problem"] for r in _records(named)] == list(HELD_OUT)
