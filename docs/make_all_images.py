@@ -171,6 +171,9 @@ JOBS = (
         _study_images(),
         (MUJOCO, MATPLOTLIB),
     ),
+    # A figure docs/make_reproduction.py draws beside the box plots (such as the page's
+    # opening "at a glance" figure) is one more Image in the study job above, with the
+    # archives it reads as its data (and its drawing code in that job's code).
     # The reproduction page's first screen: docs/reproduction.md rendered to HTML.
     # Its data are the page and the images its first screen shows (add the page's
     # opening figure there once it has one).
