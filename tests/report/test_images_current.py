@@ -137,3 +137,24 @@ def test_a_frozen_image_needs_only_its_own_record(repo):
     assert make.problems(frozen, root) == []
     with pytest.raises(ValueError, match="not redrawn"):
         make.chosen(["fig2-5x200-boxplot.png"])
+
+
+def test_a_name_that_is_no_job_or_image_is_refused(capsys):
+    make = _make()
+    with pytest.raises(ValueError, match="no job or image 'nope'"):
+        make.chosen(["nope"])
+    assert [job.name for job in make.chosen(["report-page.png", "study"])] == [
+        "report-page",
+        "study",
+    ]
+    assert load_script("docs/make_images.py").main(["nope.png"]) == 2
+    assert "unknown image nope.png" in capsys.readouterr().out
+
+
+def test_a_missing_package_program_or_folder_is_found():
+    make = _make()
+    assert make.Need("module", "no_such_module_for_gaitopt", "").missing()
+    assert make.Need("program", "no-such-program-for-gaitopt", "").missing()
+    assert make.Need("path", "docs/no-such-folder", "").missing()
+    assert not make.Need("path", "docs/data/study", "").missing()
+    assert not make.Need("module", "json", "").missing()
