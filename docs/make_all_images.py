@@ -1,6 +1,6 @@
 """Redraw the committed images under docs/img/ and record what drew each one.
 
-    python docs/make_all_images.py                   # every image (minutes to tens of them)
+    python docs/make_all_images.py                   # every image (about 15 min on two cores)
     python docs/make_all_images.py --only film-still study   # jobs (or image paths) by name
     python docs/make_all_images.py --list            # the jobs, their images, current or not
     python docs/make_all_images.py --check           # exit 1 if an image is not current
