@@ -5,9 +5,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 # `make run` needs the core and the simulated robot (sim: MuJoCo); the tests also
 # exercise the optional extras (Dask, Parquet export, the peer optimisers, the report's
-# figures and video, the field server and its page in a browser).
+# figures and video, the field server and its page in a browser, the docs' images).
 RUN_EXTRAS ?= sim
-TEST_EXTRAS ?= dev,sim,dask,parquet,peers,plot,report,field,browser
+TEST_EXTRAS ?= dev,sim,dask,parquet,peers,plot,report,field,browser,docs
 
 .PHONY: run test lint install clean
 

@@ -182,7 +182,7 @@ JOBS = (
         ("docs/make_images.py", "reproduction-page.png"),
         (),
         (Image("reproduction-page.png", ("docs/reproduction.md",)),),
-        (Need("module", "markdown", "pip install markdown"), PILLOW, CHROMIUM),
+        (Need("module", "markdown", "pip install -e '.[docs]'"), PILLOW, CHROMIUM),
     ),
     Job(
         "field-page",
