@@ -292,6 +292,26 @@ file = "{tmp_path / BIG.name}"
     assert "robot kid-big (file " in capsys.readouterr().out
 
 
+def test_robot_on_a_shipped_configuration_is_another_run_of_that_robot(tmp_path, capsys):
+    """``--robot FILE`` puts the robot into the configuration's trial: the run is named
+    for it, stores the file's digest, and leaves the configuration's Jupp run alone."""
+    from gaitopt.experiments.opening import open_store
+
+    shutil.copy(BIG.with_suffix(".xml"), tmp_path)
+    shutil.copy(BIG, tmp_path)
+    db = tmp_path / "opt.sqlite"
+    argv = ["optimize", "--trials", "2", "--db", str(db), "--workers", "1", "--quiet"]
+    assert main([*argv, "--robot", str(tmp_path / BIG.name)]) == 0
+    with open_store(db, read_only=True) as store:
+        names = [r.name for r in store.runs()]
+        assert names == ["pgrl2[budget_trials=2,robot=kid-big]"]
+        robot = store.run_identity(names[0])["trial"]["robot"]
+    assert robot["name"] == "kid-big" and robot["sha256"] == read(tmp_path / BIG.name).digest
+    capsys.readouterr()
+    assert main(["status", "--db", str(db)]) == 0
+    assert "robot kid-big (file " in capsys.readouterr().out
+
+
 # --- bad input: one line, exit 2, nothing written -----------------------------------
 
 
