@@ -201,7 +201,7 @@ def test_the_command_prints_a_row_per_finding_and_the_runs(tiny_db, capsys):
     assert main(["findings", "--db", str(tiny_db)]) == 0
     out = capsys.readouterr().out
     # the tiny experiment is no group of the paper's
-    assert "no runs of fig2, fig3, params, peers, confirm stored yet" in out
+    assert "no runs of fig2, fig3, params, peers, confirm, fair stored yet" in out
     assert main(["findings", "--db", str(tiny_db), "--group", "fig4"]) == 2
     assert "--group 'fig4'" in capsys.readouterr().err
 
@@ -211,9 +211,15 @@ def test_the_table_has_a_row_per_finding(base_run):
     runs = fig3_runs(base_run, rng, np.linspace(1.2, 1.3, E), np.linspace(0.8, 0.9, E))
     results = findings.evaluate(findings.PAPER_FINDINGS, runs)
     table = findings.markdown_table(results)
-    rows = [line for line in table.splitlines() if line.startswith("| ") and "paper" not in line]
-    assert [row.split("|")[1].strip() for row in rows] == [f.key for f in findings.PAPER_FINDINGS]
-    assert "**reproduced**" in rows[[f.key for f in findings.PAPER_FINDINGS].index("B1")]
+    verdicts, notes, numbers = table.split("\n\n")
+    keys = [f.key for f in findings.PAPER_FINDINGS]
+    for part in (verdicts, numbers):
+        rows = part.splitlines()[2:]  # below the header and its rule
+        assert [row.split("|")[1].strip() for row in rows] == keys
+    assert "**reproduced**" in verdicts.splitlines()[2 + keys.index("B1")]
+    # the notes say what qualifies a verdict, one line per finding that has one
+    assert all(line.startswith("- ") for line in notes.splitlines())
+    assert "- A9: pso1: no run (gaitopt experiment fig2)." in notes  # fig3 only here
 
 
 FIG3_TOML = """
@@ -239,13 +245,13 @@ def test_the_command_tests_the_stored_runs_of_a_papers_group(tmp_path, capsys):
     a, b = experiment.run("pgrl-pr"), experiment.run("pgrl-nopr")
     test = stats.mann_whitney_u(data.episode_medians(a), data.episode_medians(b), exact=True)
     table, sizes = out.split("### How many episodes each comparison would need")
-    [row] = [line for line in table.splitlines() if line.startswith("| B1 ")]
+    [verdict, row] = [line for line in table.splitlines() if line.startswith("| B1 ")]
     assert f"{a.result.summary.median:.3f} [{a.result.summary.q1:.3f}" in row
     [size] = [line for line in sizes.splitlines() if line.startswith("| B1 ")]
     assert f"| {stats.episodes_for_power(test.p_a_beats_b)} |" in size
-    assert f"3/3 ep.: {test.median_a:.3f} / {test.median_b:.3f}" in row
+    assert f"| 3/3 | {test.median_a:.3f} / {test.median_b:.3f} |" in row
     # three episodes each cannot reach 0.05 (2 / C(6, 3) = 0.1): never reproduced
-    assert "**not reproduced**" in row
+    assert "**not reproduced**" in verdict
     assert "| B4 " in out and "no run" in out  # the configurations this file lacks
     [total] = [line for line in out.splitlines() if line.startswith("| fig3 | **all**")]
     assert f"| {a.n_search + len(a.reevals) + b.n_search + len(b.reevals)} |" in total

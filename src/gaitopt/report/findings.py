@@ -295,33 +295,63 @@ def format_side(s: Side | None) -> str:
     )
 
 
+def format_quartiles(s: Side | None) -> str:
+    """``median [q1, q3]`` of one side's re-evaluations (``–`` without values)."""
+    if s is None or s.summary is None:
+        return "–"
+    m = s.summary
+    return f"{m.median:.3f} [{m.q1:.3f}, {m.q3:.3f}]"
+
+
+def result_note(r: Result) -> str:
+    """What qualifies ``r``'s verdict, in one sentence (empty where nothing does); for a
+    best individual's claim, with our best individual's value."""
+    if r.finding.claim == "best-about" and r.a.best_mean is not None:
+        best = f"{r.a.configuration}'s best individual {costs.format_number(r.a.best_mean)}"
+        return f"{best}: {r.note}" if r.note else best
+    return r.note
+
+
 def markdown_table(results: Sequence[Result]) -> str:
-    """The page's table: a row per finding (markdown)."""
+    """The page's findings: a table of verdicts (the claim, A, B, verdict), the notes that
+    qualify them, and a table of the numbers (both tests), each one row per finding
+    (markdown). Narrow on purpose: each cell holds a name or a number, the words go
+    into the notes."""
     lines = [
-        "| | paper (section) | A: median [quartiles] (notch), best individual | "
-        "B: the same | episodes: medians A / B, P(A > B), p, p (Holm) | "
-        "pooled: P(A > B), p (Holm) | verdict |",
-        "|---|---|---|---|---|---|---|",
+        "| | the paper says | A | B | verdict |",
+        "|---|---|---|---|---|",
     ]
     for r in results:
         f = r.finding
-        if r.episodes is not None:
-            e = r.episodes
-            ep = (
-                f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-                f"P(A>B) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}, Holm {format_p(e.p_holm)}"
-            )
-        else:
-            ep = "–"
-        pooled = (
-            "–"
-            if r.pooled is None
-            else f"P(A>B) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
+        b = r.b.configuration if r.b is not None else "–"
+        lines.append(f"| {f.key} | {f.statement} | {r.a.configuration} | {b} | **{r.verdict}** |")
+    notes = [(r.finding.key, result_note(r)) for r in results]
+    if any(note for _, note in notes):
+        lines.append("")
+        lines += [f"- {key}: {note}." for key, note in notes if note]
+    lines += [
+        "",
+        "| | A: median [quartiles] | B: the same | episodes | episodes: medians A / B "
+        "| P(A > B) | p | p (Holm) | pooled: P(A > B) | p (Holm) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        e, q = r.episodes, r.pooled
+        ep = (
+            ["–"] * 5
+            if e is None
+            else [
+                f"{e.n_a}/{e.n_b}",
+                f"{e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.p_a_beats_b:.2f}",
+                format_p(e.p_value),
+                format_p(e.p_holm),
+            ]
         )
-        word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
+        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
+        b = "" if r.b is None else format_quartiles(r.b)
         lines.append(
-            f"| {f.key} | {f.statement} ({f.section}) | {format_side(r.a)} | {format_side(r.b)} | "
-            f"{ep} | {pooled} | {word} |"
+            "| " + " | ".join([r.finding.key, format_quartiles(r.a), b, *ep, *pooled]) + " |"
         )
     return "\n".join(lines)
 

@@ -31,6 +31,7 @@ class Finding:
             re-evaluated mean of about ``value``.
         a, b: configuration names (``b`` empty for ``best-about``).
         value: the paper's figure for ``best-about``.
+        short: the claim in a few words, for a one-line table row (:attr:`label`).
     """
 
     key: str
@@ -41,6 +42,12 @@ class Finding:
     a: str
     b: str = ""
     value: float = math.nan
+    short: str = ""
+
+    @property
+    def label(self) -> str:
+        """:attr:`short`, or the whole :attr:`statement` where there is none."""
+        return self.short or self.statement
 
     @property
     def is_comparison(self) -> bool:
@@ -57,6 +64,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
             "ahead",
             name,
             "random",
+            short=f"{label} ahead of random search",
         )
         for i, (name, label) in enumerate(
             (
@@ -69,8 +77,26 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
             start=1,
         )
     ),
-    Finding("A6", "VIII-A", "fig2", "PGRL 2 outperforms PGRL 1", "ahead", "pgrl2", "pgrl1"),
-    Finding("A7", "VIII-A", "fig2", "PSO 2 performs better than PSO 1", "ahead", "pso2", "pso1"),
+    Finding(
+        "A6",
+        "VIII-A",
+        "fig2",
+        "PGRL 2 outperforms PGRL 1",
+        "ahead",
+        "pgrl2",
+        "pgrl1",
+        short="PGRL 2 ahead of PGRL 1",
+    ),
+    Finding(
+        "A7",
+        "VIII-A",
+        "fig2",
+        "PSO 2 performs better than PSO 1",
+        "ahead",
+        "pso2",
+        "pso1",
+        short="PSO 2 ahead of PSO 1",
+    ),
     Finding(
         "A8",
         "VIII-A",
@@ -79,6 +105,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "not-behind",
         "pgrl2",
         "pso2",
+        short="PGRL 2 nearly as good as PSO 2",
     ),
     Finding(
         "A9",
@@ -88,6 +115,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "best-about",
         "pso1",
         value=1.61,
+        short="PSO 1's best individual about 1.61",
     ),
     Finding(
         "A10",
@@ -97,6 +125,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "best-about",
         "pso2",
         value=1.60,
+        short="PSO 2's best individual about 1.6",
     ),
     *(
         Finding(
@@ -107,6 +136,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
             "ahead",
             f"{stem}-pr",
             f"{stem}-nopr",
+            short=f"phase resetting helps ({label})",
         )
         for i, (stem, label) in enumerate(
             (("pgrl", "plain PGRL"), ("pgrl-ss", "with SS"), ("pgrl-ss-as", "with SS and AS")),
@@ -121,6 +151,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-pr",
         "pgrl-pr",
+        short="sequential sampling helps (with PR)",
     ),
     Finding(
         "B5",
@@ -130,6 +161,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-nopr",
         "pgrl-nopr",
+        short="sequential sampling helps (without PR)",
     ),
     Finding(
         "B6",
@@ -139,6 +171,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-as-pr",
         "pgrl-ss-pr",
+        short="adaptive step size helps SS (with PR)",
     ),
     Finding(
         "B7",
@@ -148,6 +181,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-as-nopr",
         "pgrl-ss-nopr",
+        short="adaptive step size helps SS (without PR)",
     ),
     Finding(
         "C1",
@@ -157,6 +191,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "P1+a_footpitch",
         "P1",
+        short="adding a_FootPitch helps",
     ),
     Finding(
         "C2",
@@ -166,6 +201,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "P1+lambda_footswing",
         "P1",
+        short="adding lambda_FootSwing helps",
     ),
     Finding(
         "C3",
@@ -175,6 +211,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "no-difference",
         "P1-t_trans",
         "P1",
+        short="T_Trans not relevant",
     ),
 )
 """Every finding of Sec. VIII the page gives a verdict on, in the paper's order."""
