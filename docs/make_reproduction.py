@@ -1,14 +1,17 @@
 """Write the generated parts of docs/reproduction.md from the committed study data.
 
-    python docs/make_reproduction.py           # the page's tables, and its box plots
+    python docs/make_reproduction.py           # the page's tables, its picture and box plots
     python docs/make_reproduction.py --check   # exit 1 if the page differs from the data
     python docs/make_reproduction.py --db /work/runs/study.sqlite   # from a live store
 
 What it runs, as a user would, on a fresh store that imports every archive in
 docs/data/study/ (or on ``--db``): ``gaitopt status`` and ``gaitopt findings``, whose
 outputs replace the page's blocks between ``<!-- generated: NAME -->`` and
-``<!-- end: NAME -->``, and (unless ``--check`` or ``--no-images``) ``gaitopt report
---no-video`` into docs/img/study/, keeping its box plots.
+``<!-- end: NAME -->``; the block ``glance`` (the short verdict table under the page's
+first picture) is :func:`gaitopt.report.glance.markdown_table` of the same findings.
+Unless ``--check``, it draws that picture (:func:`gaitopt.report.glance.draw`) into
+docs/img/study/at-a-glance.png, and unless ``--no-images`` too it runs ``gaitopt
+report --no-video`` into docs/img/study/, keeping its box plots.
 So every number on the page comes from the committed data by a command of the
 repository; tests/report/test_reproduction_page.py checks that the page is current.
 """
@@ -28,6 +31,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "reproduction.md"
 DATA = ROOT / "docs" / "data" / "study"
 IMAGES = ROOT / "docs" / "img" / "study"
+GLANCE = IMAGES / "at-a-glance.png"
 
 
 def gaitopt(*args: str) -> str:
@@ -50,12 +54,26 @@ def restored_store(folder: Path) -> Path:
     return db
 
 
+def glances(db: Path) -> list:
+    """:func:`gaitopt.report.glance.rows` of the paper's findings on the store ``db``."""
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.report import data, findings, glance
+
+    with open_store(db, read_only=True) as store:
+        experiments = data.load_experiments(store)
+    results = findings.evaluate(findings.PAPER_FINDINGS, findings.runs_by_group(experiments))
+    return glance.rows(results)
+
+
 def blocks(db: Path) -> dict[str, str]:
     """The page's generated blocks, by name, from the store ``db``."""
+    from gaitopt.report import glance
+
     status = gaitopt("status", "--db", str(db)).splitlines()
     if status and status[0].endswith(":"):
         status = status[1:]  # the line naming the (temporary) database
     return {
+        "glance": glance.markdown_table(glances(db)),
         "status": "```\n" + "\n".join(status) + "\n```",
         "findings": gaitopt("findings", "--db", str(db)).strip(),
     }
@@ -86,7 +104,8 @@ BOX_PLOT = "boxplot.png"
 
 
 def images(db: Path, work: Path) -> None:
-    """The report's box plot of every experiment in ``db``, into docs/img/study/GROUP/."""
+    """The report's box plot of every experiment in ``db``, into docs/img/study/GROUP/
+    (the folder is emptied first; the at-a-glance picture is drawn again after)."""
     out = work / "report"
     gaitopt("report", "--db", str(db), "--out", str(out), "--no-video", "--link", "--quiet")
     if IMAGES.exists():
@@ -101,7 +120,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--db", type=Path, help="a store to read instead of the archives")
     parser.add_argument("--check", action="store_true", help="only compare; exit 1 if stale")
-    parser.add_argument("--no-images", action="store_true", help="leave docs/img/study alone")
+    parser.add_argument(
+        "--no-images",
+        action="store_true",
+        help="leave the box plots in docs/img/study alone (the at-a-glance picture is drawn)",
+    )
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         db = args.db or restored_store(Path(folder))
@@ -118,6 +141,9 @@ def main() -> int:
         if not args.no_images:
             images(db, Path(folder))
             print(f"wrote {IMAGES}")
+        from gaitopt.report import glance
+
+        print(f"wrote {glance.draw(glances(db), GLANCE)}")
     return 0
 
 
