@@ -120,7 +120,7 @@ def test_findings_answers_the_questions_once_the_recommendations_are_re_evaluate
         )
     assert len(own) == len(other) == 3
     q1, q3 = np.percentile(own, [25, 75])
-    assert f"{D2.own}: {np.median(own):.3f} [{q1:.3f}, {q3:.3f}], 3 ep." in d2
+    assert f"| {np.median(own):.3f} [{q1:.3f}, {q3:.3f}], 3 ep., falls " in d2
     expected = confirm.answer(
         D2,
         [entry(D2.own, own, 200), entry(D2.other, other, 200)],

@@ -151,12 +151,12 @@ def answers(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]
     return [answer(q, entries, episodes) for q in QUESTIONS]
 
 
-def _side(name: str, entry: TeamEntry | None) -> str:
+def _side(entry: TeamEntry | None) -> str:
     if entry is None or not entry.values:
-        return f"{name}: –"
+        return "–"
     q1, q3 = np.percentile(entry.values, [25, 75])
     return (
-        f"{name}: {entry.median:.3f} [{q1:.3f}, {q3:.3f}], {len(entry.values)} ep., "
+        f"{entry.median:.3f} [{q1:.3f}, {q3:.3f}], {len(entry.values)} ep., "
         f"falls {entry.falls} of {entry.reevals}"
     )
 
@@ -173,8 +173,9 @@ def table(rows: Sequence[Answer]) -> str:
         test = "–" if r.test is None else f"{r.test.p_a_beats_b:.2f}, {format_p(r.test.p_value)}"
         word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
         lines.append(
-            f"| {q.key} | {q.statement} ({q.planned_episodes} episodes each) | "
-            f"{_side(q.own, r.own)} | {_side(q.other, r.other)} | {test} | {word} |"
+            f"| {q.key} | {q.statement} ({q.planned_episodes} episodes each: {q.own} "
+            f"against {q.other}) | "
+            f"{_side(r.own)} | {_side(r.other)} | {test} | {word} |"
         )
     return "\n".join(lines)
 

@@ -282,19 +282,6 @@ def runs_by_group(experiments: Sequence[rdata.Experiment]) -> dict[str, dict[str
 # --- the page's table -------------------------------------------------------------------------
 
 
-def format_side(s: Side | None) -> str:
-    """``median [q1, q3] (notch lo-hi), best b`` of one side."""
-    if s is None:
-        return ""
-    if s.summary is None:
-        return f"{s.configuration}: –"
-    m = s.summary
-    return (
-        f"{s.configuration}: {m.median:.3f} [{m.q1:.3f}, {m.q3:.3f}] "
-        f"(notch {m.notch_low:.3f}–{m.notch_high:.3f}), best {costs.format_number(s.best_mean)}"
-    )
-
-
 def format_quartiles(s: Side | None) -> str:
     """``median [q1, q3]`` of one side's re-evaluations (``–`` without values)."""
     if s is None or s.summary is None:
@@ -549,38 +536,42 @@ def against_reference(
             word = f"{'ahead of' if found == 'A ahead' else 'behind'} {reference}"
         else:
             word = f"level with {reference}"
-            note = note.replace("A ahead", name).replace("B ahead", f"{reference} ahead")
+            note = note.replace("A ahead", f"{name} ahead").replace("B ahead", f"{reference} ahead")
         rows.append(Against(a, episodes, pooled, word, note))
     return ref, rows
 
 
 def against_table(reference: Side, rows: Sequence[Against]) -> str:
-    """The rows of :func:`against_reference` as markdown, then a line on the family."""
+    """The rows of :func:`against_reference` as markdown (a name or a number per cell;
+    what qualifies a reading in notes under it), then a line on the family."""
     ref = reference.configuration
     lines = [
-        f"| configuration | median [quartiles] (notch), best individual | episodes: medians "
-        f"A / {reference.configuration}, P(A > {reference.configuration}), p, p (Holm) | "
-        f"pooled: P(A > {reference.configuration}), p (Holm) | reading |",
-        "|---|---|---|---|---|",
-        f"| {reference.configuration} (reference) | {format_side(reference)} | | | |",
+        f"| configuration | median [quartiles] | episodes | episodes: medians A / {ref} "
+        f"| P(A > {ref}) | p | p (Holm) | pooled: P(A > {ref}) | p (Holm) | reading |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+        f"| {ref} (reference) | {format_quartiles(reference)} | | | | | | | | |",
     ]
+    notes = []
     for r in rows:
-        e = r.episodes
+        e, q = r.episodes, r.pooled
         ep = (
-            "–"
+            ["–"] * 5
             if e is None
-            else f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-            f"P(A>{ref}) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}, Holm {format_p(e.p_holm)}"
+            else [
+                f"{e.n_a}/{e.n_b}",
+                f"{e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.p_a_beats_b:.2f}",
+                format_p(e.p_value),
+                format_p(e.p_holm),
+            ]
         )
-        pooled = (
-            "–"
-            if r.pooled is None
-            else f"P(A>{ref}) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
-        )
-        word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
-        lines.append(
-            f"| {r.side.configuration} | {format_side(r.side)} | {ep} | {pooled} | {word} |"
-        )
+        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
+        cells = [r.side.configuration, format_quartiles(r.side), *ep, *pooled, f"**{r.reading}**"]
+        lines.append("| " + " | ".join(cells) + " |")
+        if r.note:
+            notes.append(f"- {r.side.configuration}: {r.note}.")
+    if notes:
+        lines += ["", *notes]
     lines.append(
         f"\nHolm over this table's {len(rows)} comparisons (stricter than the findings' "
         "family, so a finding above can be reproduced where its row here reads level); the "

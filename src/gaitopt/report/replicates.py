@@ -24,7 +24,7 @@ from typing import Any
 
 from gaitopt.report import data as rdata
 from gaitopt.report import stats
-from gaitopt.report.findings import Side, format_side, is_complete, missing_note, side
+from gaitopt.report.findings import Side, format_quartiles, is_complete, missing_note, side
 from gaitopt.report.stats import ALPHA, format_p
 
 HEADING = "One configuration run twice (a control)"
@@ -125,24 +125,37 @@ NOTE = (
 
 
 def table(rows: Sequence[Replicate]) -> str:
-    """The pairs as markdown, then :data:`NOTE`."""
+    """The pairs as markdown (a name or a number per cell; what keeps a pair from a
+    reading in notes under it), then :data:`NOTE`."""
     lines = [
-        "| A (group) | B (group) | A: median [quartiles] (notch), best individual | "
-        "B: the same | episodes: medians A / B, P(A > B), p | pooled: P(A > B), p | reading |",
-        "|---|---|---|---|---|---|---|",
+        "| A (group) | B (group) | A: median [quartiles] | B: the same | episodes "
+        "| episodes: medians A / B | P(A > B) | p | pooled: P(A > B) | p | reading |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    notes = []
     for r in rows:
         e, q = r.episodes, r.pooled
         ep = (
-            "–"
+            ["–"] * 4
             if e is None
-            else f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-            f"P(A>B) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}"
+            else [
+                f"{e.n_a}/{e.n_b}",
+                f"{e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.p_a_beats_b:.2f}",
+                format_p(e.p_value),
+            ]
         )
-        pooled = "–" if q is None else f"P(A>B) {q.p_a_beats_b:.3f}, p {format_p(q.p_value)}"
-        word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
-        lines.append(
-            f"| {r.a.configuration} ({r.group_a}) | {r.b.configuration} ({r.group_b}) | "
-            f"{format_side(r.a)} | {format_side(r.b)} | {ep} | {pooled} | {word} |"
-        )
-    return "\n".join(lines) + "\n\n" + NOTE
+        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_value)]
+        cells = [
+            f"{r.a.configuration} ({r.group_a})",
+            f"{r.b.configuration} ({r.group_b})",
+            format_quartiles(r.a),
+            format_quartiles(r.b),
+            *ep,
+            *pooled,
+            f"**{r.reading}**",
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+        if r.note:
+            notes.append(f"- {r.a.configuration} and {r.b.configuration}: {r.note}.")
+    return "\n".join(lines) + "\n\n" + ("\n".join(notes) + "\n\n" if notes else "") + NOTE
