@@ -30,7 +30,8 @@ def test_a_comparison_shows_its_shift_with_the_exact_interval_and_the_holm_p():
     # the 95 % interval is wider than the 90 % one the equivalence test reads
     _, low90, high90 = equivalence.shift_interval(a, b)
     assert low < low90 and high > high90
-    assert glance.ours(g) == f"{shift:+.3f} [{low:+.3f}, {high:+.3f}], p 0.5"
+    assert glance.ours(g) == f"{shift:+.2f} [{low:+.2f}, {high:+.2f}]"
+    assert glance.ours(g, with_p=True) == f"{shift:+.2f} [{low:+.2f}, {high:+.2f}], p 0.5"
 
 
 def test_a_best_individual_is_ours_minus_the_papers_figure_without_an_interval():
@@ -38,7 +39,7 @@ def test_a_best_individual_is_ours_minus_the_papers_figure_without_an_interval()
     r = findings.Result(f, _side("pso1", best=1.497), None, None, None, None, "not reproduced", "")
     g = glance.glance(r)
     assert g.kind == "best" and math.isclose(g.estimate, 1.497 - 1.61)
-    assert math.isnan(g.low) and glance.ours(g) == "best 1.497 (paper 1.61)"
+    assert math.isnan(g.low) and glance.ours(g) == "best 1.50 (paper 1.61)"
 
 
 def test_a_finding_without_values_shows_nothing_yet():
@@ -61,6 +62,6 @@ def test_the_table_is_one_short_line_per_finding(tmp_path):
     for line, r in zip(table[2:], results, strict=True):
         cells = line.split(" | ")
         assert len(cells) == 4 and cells[0] == f"| {r.finding.key}"
-        assert cells[1] == r.finding.label and len(cells[1]) <= 40  # one line on a laptop
+        assert cells[1] == r.finding.label and len(cells[1]) <= 35  # one line on a laptop
     png = glance.draw(rows, tmp_path / "glance.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

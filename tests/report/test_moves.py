@@ -70,6 +70,15 @@ def test_the_table_has_a_column_per_searched_parameter_in_table_one_order():
     assert header == "| configuration | episodes | ψ | a_Swing | a_Arms |"
     assert first == "| P1+a_arms | 2 | -0.10 [-0.10, -0.10] |  | +0.20 [+0.15, +0.25] |"
     assert second == "| P1-psi | 2 |  | +0.20 [+0.20, +0.20] |  |"
+    # at most per_table columns a table, a row per run in each
+    first_table, second_table, note = moves.table(
+        {"P1-psi": [moves.Move("a_swing", (0.2,)), moves.Move("a_arms", (0.1,))]}, per_table=1
+    ).split("\n\n")
+    assert first_table.splitlines()[0] == "| configuration | episodes | a_Swing |"
+    assert second_table.splitlines()[2] == "| P1-psi | 1 | +0.10 [+0.10, +0.10] |"
+    assert note.startswith("Each episode's best individual")
+    with pytest.raises(ValueError, match="per_table"):
+        moves.table({}, per_table=0)
 
 
 PARAMS_TOML = """
@@ -93,7 +102,9 @@ def test_findings_shows_each_params_runs_moves_from_its_stored_best(tmp_path, ca
     db = run_group(tmp_path, "params", PARAMS_TOML)
     out = findings_of(db, capsys)
     section = out.split("## Sec. VIII-C: where the search moved each parameter")[1]
-    lines = section.strip().splitlines()
+    # the table (of its tables) that has a_Arms's column
+    [arms_table] = [t for t in section.strip().split("\n\n") if "| a_Arms |" in t]
+    lines = arms_table.splitlines()
     header = [c.strip() for c in lines[0].split("|")]
     [row] = [line for line in lines if line.startswith("| P1+a_arms |")]
     cells = [c.strip() for c in row.split("|")]

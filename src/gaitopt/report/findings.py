@@ -364,7 +364,7 @@ def equivalence_table(results: Sequence[Result]) -> str:
     if not tested:
         return ""
     lines = [
-        "| | paper | test | shift A - B (Hodges-Lehmann) [90 % interval] | p: A + m above B, "
+        "| | the paper says | test | shift A - B [90 % interval] | p: A + m above B, "
         "B + m above A | p (Holm) | margin m | smallest margin shown | verdict |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -372,7 +372,7 @@ def equivalence_table(results: Sequence[Result]) -> str:
         q = r.equivalence
         test = "non-inferiority (lower test)" if q.one_sided else "TOST (both tests)"
         lines.append(
-            f"| {r.finding.key} | {r.finding.statement} | {test} | {q.shift:+.3f} "
+            f"| {r.finding.key} | {r.finding.label} | {test} | {q.shift:+.3f} "
             f"[{q.low:+.3f}, {q.high:+.3f}] | {format_p(q.p_lower)}, {format_p(q.p_upper)} | "
             f"{format_p(q.p_holm)} | {q.margin:g} | {q.smallest_margin:.3f} | {r.verdict} |"
         )
@@ -409,7 +409,7 @@ def power_table(results: Sequence[Result], power: float = POWER) -> str:
     if not tested:
         return ""
     lines = [
-        f"| | paper | episodes so far | P(A > B) of the episode values | episodes per "
+        f"| | the paper says | episodes | P(A > B) of the episode values | episodes per "
         f"configuration for power {power} at {ALPHA} (two-sided, unadjusted) | verdict |",
         "|---|---|---|---|---|---|",
     ]
@@ -417,7 +417,7 @@ def power_table(results: Sequence[Result], power: float = POWER) -> str:
         e = r.episodes
         need = stats.episodes_for_power(e.p_a_beats_b, power=power)
         lines.append(
-            f"| {r.finding.key} | {r.finding.statement} | {e.n_a}/{e.n_b} | "
+            f"| {r.finding.key} | {r.finding.label} | {e.n_a}/{e.n_b} | "
             f"{e.p_a_beats_b:.2f} | {'– (no effect measured)' if need is None else need} | "
             f"{r.verdict} |"
         )
@@ -448,9 +448,13 @@ def family_note(results: Sequence[Result]) -> str:
             continue
         floor = min(r.smallest_p or 1.0 for r in tested)
         family = sum(r.finding.is_comparison for r in results if r.finding.group == group)
+        waiting = (
+            ""
+            if len(tested) == family
+            else f" ({len(tested)} with values; the others count with p = 1)"
+        )
         lines.append(
-            f"- {group}: Holm over its {family} comparisons ({len(tested)} with values so "
-            "far; the others count with p = 1); the smallest exact two-sided "
+            f"- {group}: Holm over its {family} comparisons{waiting}; the smallest exact two-sided "
             f"p of {tested[0].episodes.n_a} against {tested[0].episodes.n_b} episodes is "
             f"{floor:.2g} before adjustment."
         )

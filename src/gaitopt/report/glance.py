@@ -87,23 +87,25 @@ def rows(results: Sequence[Result], level: float = LEVEL) -> list[Glance]:
     return [glance(r, level) for r in results]
 
 
-def ours(g: Glance) -> str:
-    """What we measured, in a few words (the table's cell)."""
+def ours(g: Glance, with_p: bool = False) -> str:
+    """What we measured, in a few words (the table's cell), to 0.01 in fitness (0.5 cm/s):
+    the shift with its interval (``with_p``: and the Holm-adjusted p), or the best
+    individual with the paper's figure."""
     if g.kind == "best":
-        return f"best {g.ours:.3f} (paper {g.paper:.2f})"
+        return f"best {g.ours:.2f} (paper {g.paper:.2f})"
     if g.kind == "none":
         return "–"
-    interval = "" if math.isnan(g.low) else f" [{g.low:+.3f}, {g.high:+.3f}]"
-    return f"{g.estimate:+.3f}{interval}, p {format_p(g.p_holm)}"
+    interval = "" if math.isnan(g.low) else f" [{g.low:+.2f}, {g.high:+.2f}]"
+    p = f", p {format_p(g.p_holm)}" if with_p else ""
+    return f"{g.estimate:+.2f}{interval}{p}"
 
 
 def markdown_table(glances: Sequence[Glance]) -> str:
-    """The short verdict table: finding, the paper's claim, ours, verdict (markdown)."""
-    lines = [
-        "| | the paper says | ours: A - B [95 % interval], p | verdict |",
-        "|---|---|---|---|",
-    ]
-    lines += [f"| {g.key} | {g.label} | {ours(g)} | **{g.verdict}** |" for g in glances]
+    """The short verdict table: finding, the paper's claim, ours (the shift A - B with
+    its interval), verdict (markdown). Short enough for one line a row on a laptop; the
+    p values are in the findings' own tables."""
+    lines = ["| | the paper says | ours: A - B | verdict |", "|---|---|---|---|"]
+    lines += [f"| {g.key} | {g.label} | {ours(g)} | {g.verdict} |" for g in glances]
     return "\n".join(lines)
 
 

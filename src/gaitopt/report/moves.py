@@ -78,31 +78,42 @@ def best_of_each_episode(individuals: Sequence[Any]) -> list[tuple[float, ...]]:
     return [first[e] for e in sorted(first)]
 
 
-def table(moves_by_run: Mapping[str, Sequence[Move]]) -> str:
+PER_TABLE = 5
+"""The most parameter columns :func:`table` puts in one table (so that it fits a page)."""
+
+
+def table(moves_by_run: Mapping[str, Sequence[Move]], per_table: int = PER_TABLE) -> str:
     """A row per run, a column per parameter any of them searched (Table I's order):
     the median move over the episodes and its quartiles; empty where a run does not
-    search the parameter. Then a line on how to read it."""
+    search the parameter. The columns come in tables of at most ``per_table``, one
+    after the other, each with a row per run. Then a line on how to read them."""
+    if per_table < 1:
+        raise ValueError(f"per_table must be at least 1, got {per_table}")
     searched = {m.parameter for moves in moves_by_run.values() for m in moves}
     columns = [p for p in gait_params.PARAMETERS if p.name in searched]
-    lines = [
-        "| configuration | episodes | " + " | ".join(p.symbol for p in columns) + " |",
-        "|---|---|" + "---|" * len(columns),
-    ]
-    for run, moves in moves_by_run.items():
-        by_name = {m.parameter: m for m in moves}
-        n = len(moves[0].deltas) if moves else 0
-        cells = []
-        for p in columns:
-            m = by_name.get(p.name)
-            if m is None:
-                cells.append("")
-                continue
-            q1, q3 = m.quartiles
-            cells.append(f"{m.median:+.2f} [{q1:+.2f}, {q3:+.2f}]")
-        lines.append(f"| {run} | {n} | " + " | ".join(cells) + " |")
-    lines.append(
-        "\nEach episode's best individual (rank 1 of its K) minus the start (the hand-tuned "
+    tables = []
+    for start in range(0, len(columns), per_table):
+        chunk = columns[start : start + per_table]
+        lines = [
+            "| configuration | episodes | " + " | ".join(p.symbol for p in chunk) + " |",
+            "|---|---|" + "---|" * len(chunk),
+        ]
+        for run, moves in moves_by_run.items():
+            by_name = {m.parameter: m for m in moves}
+            n = len(moves[0].deltas) if moves else 0
+            cells = []
+            for p in chunk:
+                m = by_name.get(p.name)
+                if m is None:
+                    cells.append("")
+                    continue
+                q1, q3 = m.quartiles
+                cells.append(f"{m.median:+.2f} [{q1:+.2f}, {q3:+.2f}]")
+            lines.append(f"| {run} | {n} | " + " | ".join(cells) + " |")
+        tables.append("\n".join(lines))
+    tables.append(
+        "Each episode's best individual (rank 1 of its K) minus the start (the hand-tuned "
         "gait), in fractions of the parameter's range in Table I; median [quartiles] over "
         "the episodes. Quartiles on one side of 0: the episodes move it the same way."
     )
-    return "\n".join(lines)
+    return "\n\n".join(tables)

@@ -115,7 +115,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "best-about",
         "pso1",
         value=1.61,
-        short="PSO 1's best individual about 1.61",
+        short="PSO 1's best about 1.61",
     ),
     Finding(
         "A10",
@@ -125,7 +125,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "best-about",
         "pso2",
         value=1.60,
-        short="PSO 2's best individual about 1.6",
+        short="PSO 2's best about 1.6",
     ),
     *(
         Finding(
@@ -136,10 +136,14 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
             "ahead",
             f"{stem}-pr",
             f"{stem}-nopr",
-            short=f"phase resetting helps ({label})",
+            short=f"phase resetting helps ({brief})",
         )
-        for i, (stem, label) in enumerate(
-            (("pgrl", "plain PGRL"), ("pgrl-ss", "with SS"), ("pgrl-ss-as", "with SS and AS")),
+        for i, (stem, label, brief) in enumerate(
+            (
+                ("pgrl", "plain PGRL", "plain PGRL"),
+                ("pgrl-ss", "with SS", "with SS"),
+                ("pgrl-ss-as", "with SS and AS", "SS + AS"),
+            ),
             start=1,
         )
     ),
@@ -161,7 +165,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-nopr",
         "pgrl-nopr",
-        short="sequential sampling helps (without PR)",
+        short="sequential sampling helps (no PR)",
     ),
     Finding(
         "B6",
@@ -171,7 +175,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-as-pr",
         "pgrl-ss-pr",
-        short="adaptive step size helps SS (with PR)",
+        short="adaptive step helps SS (with PR)",
     ),
     Finding(
         "B7",
@@ -181,7 +185,7 @@ PAPER_FINDINGS: tuple[Finding, ...] = (
         "ahead",
         "pgrl-ss-as-nopr",
         "pgrl-ss-nopr",
-        short="adaptive step size helps SS (without PR)",
+        short="adaptive step helps SS (no PR)",
     ),
     Finding(
         "C1",
