@@ -249,7 +249,7 @@ def test_the_command_tests_the_stored_runs_of_a_papers_group(tmp_path, capsys):
     assert f"{a.result.summary.median:.3f} [{a.result.summary.q1:.3f}" in row
     [size] = [line for line in sizes.splitlines() if line.startswith("| B1 ")]
     assert f"| {stats.episodes_for_power(test.p_a_beats_b)} |" in size
-    assert f"| 3/3 | {test.median_a:.3f} / {test.median_b:.3f} |" in row
+    assert f"| 3/3, {test.median_a:.3f} / {test.median_b:.3f} |" in row
     # three episodes each cannot reach 0.05 (2 / C(6, 3) = 0.1): never reproduced
     assert "**not reproduced**" in verdict
     assert "| B4 " in out and "no run" in out  # the configurations this file lacks

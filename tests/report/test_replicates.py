@@ -106,6 +106,6 @@ def test_findings_prints_the_control_when_two_groups_share_a_configuration(tmp_p
         runs = {r.name: r for e in data.load_experiments(store) for r in e.runs}
     a, b = runs["random"], runs["random-again"]
     test = stats.mann_whitney_u(data.episode_medians(a), data.episode_medians(b), exact=True)
-    assert f"| 2/2 | {test.median_a:.3f} / {test.median_b:.3f} |" in row
+    assert f"| 2/2, {test.median_a:.3f} / {test.median_b:.3f} |" in row
     # two searches, new seeds: their re-evaluations differ
     assert a.reeval_fitness != b.reeval_fitness

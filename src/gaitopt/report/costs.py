@@ -113,8 +113,8 @@ def costs_table(
     tail = " gaitopt reevaluate: trials, core-hours |" if extra else ""
     lines = [
         "| group | configuration | episodes | trials | falls in the re-evaluations "
-        "| core-hours | wall (h) | best individual: mean fitness | its speed (cm/s) |" + tail,
-        "|---|---|---|---|---|---|---|---|---|" + ("---|" if extra else ""),
+        "| core-hours, wall (h) | best individual: mean fitness, speed (cm/s) |" + tail,
+        "|---|---|---|---|---|---|---|" + ("---|" if extra else ""),
     ]
 
     def extra_cell(n: int, seconds: float) -> str:
@@ -124,8 +124,8 @@ def costs_table(
         episodes = "no search" if c.reference else f"{c.episodes_done}/{c.episodes_planned}"
         lines.append(
             f"| {c.group} | {c.configuration} | {episodes} | "
-            f"{c.trials} | {c.reeval_falls} of {c.reevals} | {c.core_hours:.2f} | "
-            f"{c.busy_h:.2f} | {format_number(c.best_mean)} | "
+            f"{c.trials} | {c.reeval_falls} of {c.reevals} | {c.core_hours:.2f}, "
+            f"{c.busy_h:.2f} | {format_number(c.best_mean)}, "
             f"{format_number(c.best_speed_cmps, 1)} |"
             + (extra_cell(*extra.get(c.run, (0, 0.0))) if extra else "")
         )
@@ -135,7 +135,7 @@ def costs_table(
         added = [extra.get(c.run, (0, 0.0)) for c in mine]
         lines.append(
             f"| {e.name} | **all** | | {sum(c.trials for c in mine)} | | "
-            f"{sum(c.core_hours for c in mine):.2f} | {busy:.2f} | | |"
+            f"{sum(c.core_hours for c in mine):.2f}, {busy:.2f} | |"
             + (extra_cell(sum(n for n, _ in added), sum(t for _, t in added)) if extra else "")
         )
     return "\n".join(lines)

@@ -318,18 +318,17 @@ def markdown_table(results: Sequence[Result]) -> str:
         lines += [f"- {key}: {note}." for key, note in notes if note]
     lines += [
         "",
-        "| | A: median [quartiles] | B: the same | episodes | episodes: medians A / B "
+        "| | A: median [quartiles] | B: the same | episodes: n, medians A / B "
         "| P(A > B) | p | p (Holm) | pooled: P(A > B) | p (Holm) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         e, q = r.episodes, r.pooled
         ep = (
-            ["–"] * 5
+            ["–"] * 4
             if e is None
             else [
-                f"{e.n_a}/{e.n_b}",
-                f"{e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
                 f"{e.p_a_beats_b:.2f}",
                 format_p(e.p_value),
                 format_p(e.p_holm),
@@ -550,20 +549,19 @@ def against_table(reference: Side, rows: Sequence[Against]) -> str:
     what qualifies a reading in notes under it), then a line on the family."""
     ref = reference.configuration
     lines = [
-        f"| configuration | median [quartiles] | episodes | episodes: medians A / {ref} "
+        f"| configuration | median [quartiles] | episodes: n, medians A / {ref} "
         f"| P(A > {ref}) | p | p (Holm) | pooled: P(A > {ref}) | p (Holm) | reading |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-        f"| {ref} (reference) | {format_quartiles(reference)} | | | | | | | | |",
+        "|---|---|---|---|---|---|---|---|---|",
+        f"| {ref} (reference) | {format_quartiles(reference)} | | | | | | | |",
     ]
     notes = []
     for r in rows:
         e, q = r.episodes, r.pooled
         ep = (
-            ["–"] * 5
+            ["–"] * 4
             if e is None
             else [
-                f"{e.n_a}/{e.n_b}",
-                f"{e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
                 f"{e.p_a_beats_b:.2f}",
                 format_p(e.p_value),
                 format_p(e.p_holm),

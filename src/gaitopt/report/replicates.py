@@ -128,19 +128,18 @@ def table(rows: Sequence[Replicate]) -> str:
     """The pairs as markdown (a name or a number per cell; what keeps a pair from a
     reading in notes under it), then :data:`NOTE`."""
     lines = [
-        "| A (group) | B (group) | A: median [quartiles] | B: the same | episodes "
-        "| episodes: medians A / B | P(A > B) | p | pooled: P(A > B) | p | reading |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| A (group) | B (group) | A: median [quartiles] | B: the same "
+        "| episodes: n, medians A / B | P(A > B) | p | pooled: P(A > B) | p | reading |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     notes = []
     for r in rows:
         e, q = r.episodes, r.pooled
         ep = (
-            ["–"] * 4
+            ["–"] * 3
             if e is None
             else [
-                f"{e.n_a}/{e.n_b}",
-                f"{e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
                 f"{e.p_a_beats_b:.2f}",
                 format_p(e.p_value),
             ]
