@@ -37,7 +37,7 @@ def test_the_pages_generated_blocks_are_what_the_committed_archives_give(restore
 
 
 def test_every_run_of_the_study_is_finished_at_the_papers_size(restored):
-    # issue 12: every run of its four groups finished at E = 10 episodes of 1000 trials
+    # every run of its four groups finished at E = 10 episodes of 1000 trials
     # (race-cma-200: 200), K = R = 10, its E x K x R re-evaluations stored
     from gaitopt.experiments.opening import open_store
     from gaitopt.report import data
@@ -66,3 +66,41 @@ def test_fill_replaces_only_the_named_blocks():
     assert make.fill(page, {"x": "new"}) == page.replace("old", "new")
     with pytest.raises(ValueError, match="no block for z"):
         make.fill(page, {"z": "new"})
+
+
+def _outside_sec9(page: str) -> str:
+    """The page without its Sec. IX section (edited with the stand-in runs)."""
+    head, _, rest = page.partition("## Sec. IX:")
+    _, _, tail = rest.partition("\n## ")
+    return head + tail
+
+
+def test_the_page_opens_with_the_study_at_a_glance_and_defines_its_terms():
+    make = _make_reproduction()
+    page = make.PAGE.read_text()
+    first_heading = page.index("\n## ")
+    first_image = page.index("![")
+    assert first_image < first_heading  # the picture before any section
+    assert page[first_image:].split("(", 1)[1].startswith("img/study/at-a-glance.png)")
+    assert make.GLANCE.is_file() and make.GLANCE.read_bytes()[:4] == b"\x89PNG"
+    # then the verdict table, then the terms, before the first section
+    glance = page.index("<!-- generated: glance -->")
+    terms = page.index("**Terms**")
+    assert first_image < glance < terms < first_heading
+    defined = page[terms:first_heading]
+    for term in ("Episode", "Re-evaluation", "Episode as the unit", "Pooled", "Verdicts"):
+        assert f"- **{term}**" in defined, term
+    # the words the summary uses are not used before they are defined
+    before = page[:terms].split("<!-- end: glance -->")[1]
+    for word in ("pooled", "episode as the unit", "told its budget", "`confirm`"):
+        assert word not in before.lower(), word
+
+
+def test_the_page_names_no_dates_of_work_and_no_table_is_too_wide():
+    import re
+
+    page = _outside_sec9(_make_reproduction().PAGE.read_text())
+    assert not re.search(r"\b20\d\d-\d\d-\d\d\b", page)
+    assert not re.search(r"\bUTC\b|working session|\bsitting\b|[Ii]ssue \d", page)
+    widest = max(line.count("|") - 1 for line in page.splitlines() if line.startswith("|"))
+    assert widest <= 10  # more columns than that scroll sideways on a laptop
