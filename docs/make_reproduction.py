@@ -26,6 +26,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "reproduction.md"
@@ -54,8 +55,9 @@ def restored_store(folder: Path) -> Path:
     return db
 
 
-def glances(db: Path) -> list:
-    """:func:`gaitopt.report.glance.rows` of the paper's findings on the store ``db``."""
+def glances(db: Path) -> list[Any]:
+    """:func:`gaitopt.report.glance.rows` of the paper's findings on the store ``db``
+    (a :class:`gaitopt.report.glance.Glance` per finding, in the paper's order)."""
     from gaitopt.experiments.opening import open_store
     from gaitopt.report import data, findings, glance
 
