@@ -286,46 +286,62 @@ def runs_by_group(experiments: Sequence[rdata.Experiment]) -> dict[str, dict[str
 # --- the page's table -------------------------------------------------------------------------
 
 
-def format_side(s: Side | None) -> str:
-    """``median [q1, q3] (notch lo-hi), best b`` of one side."""
-    if s is None:
-        return ""
-    if s.summary is None:
-        return f"{s.configuration}: –"
+def format_quartiles(s: Side | None) -> str:
+    """``median [q1, q3]`` of one side's re-evaluations (``–`` without values)."""
+    if s is None or s.summary is None:
+        return "–"
     m = s.summary
-    return (
-        f"{s.configuration}: {m.median:.3f} [{m.q1:.3f}, {m.q3:.3f}] "
-        f"(notch {m.notch_low:.3f}–{m.notch_high:.3f}), best {costs.format_number(s.best_mean)}"
-    )
+    return f"{m.median:.3f} [{m.q1:.3f}, {m.q3:.3f}]"
+
+
+def result_note(r: Result) -> str:
+    """What qualifies ``r``'s verdict, in one sentence (empty where nothing does); for a
+    best individual's claim, with our best individual's value."""
+    if r.finding.claim == "best-about" and r.a.best_mean is not None:
+        best = f"{r.a.configuration}'s best individual {costs.format_number(r.a.best_mean)}"
+        return f"{best}: {r.note}" if r.note else best
+    return r.note
 
 
 def markdown_table(results: Sequence[Result]) -> str:
-    """The page's table: a row per finding (markdown)."""
+    """The page's findings: a table of verdicts (the claim, A, B, verdict), the notes that
+    qualify them, and a table of the numbers (both tests), each one row per finding
+    (markdown). Narrow on purpose: each cell holds a name or a number, the words go
+    into the notes."""
     lines = [
-        "| | paper (section) | A: median [quartiles] (notch), best individual | "
-        "B: the same | episodes: medians A / B, P(A > B), p, p (Holm) | "
-        "pooled: P(A > B), p (Holm) | verdict |",
-        "|---|---|---|---|---|---|---|",
+        "| | the paper says | A | B | verdict |",
+        "|---|---|---|---|---|",
     ]
     for r in results:
         f = r.finding
-        if r.episodes is not None:
-            e = r.episodes
-            ep = (
-                f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-                f"P(A>B) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}, Holm {format_p(e.p_holm)}"
-            )
-        else:
-            ep = "–"
-        pooled = (
-            "–"
-            if r.pooled is None
-            else f"P(A>B) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
+        b = r.b.configuration if r.b is not None else "–"
+        lines.append(f"| {f.key} | {f.statement} | {r.a.configuration} | {b} | **{r.verdict}** |")
+    notes = [(r.finding.key, result_note(r)) for r in results]
+    if any(note for _, note in notes):
+        lines.append("")
+        lines += [f"- {key}: {note}." for key, note in notes if note]
+    lines += [
+        "",
+        "| | A: median [quartiles] | B: the same | episodes: n, medians A / B "
+        "| P(A > B) | p | p (Holm) | pooled: P(A > B) | p (Holm) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        e, q = r.episodes, r.pooled
+        ep = (
+            ["–"] * 4
+            if e is None
+            else [
+                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.p_a_beats_b:.2f}",
+                format_p(e.p_value),
+                format_p(e.p_holm),
+            ]
         )
-        word = f"**{r.verdict}**" + (f" ({r.note})" if r.note else "")
+        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
+        b = "" if r.b is None else format_quartiles(r.b)
         lines.append(
-            f"| {f.key} | {f.statement} ({f.section}) | {format_side(r.a)} | {format_side(r.b)} | "
-            f"{ep} | {pooled} | {word} |"
+            "| " + " | ".join([r.finding.key, format_quartiles(r.a), b, *ep, *pooled]) + " |"
         )
     return "\n".join(lines)
 
@@ -351,7 +367,7 @@ def equivalence_table(results: Sequence[Result]) -> str:
     if not tested:
         return ""
     lines = [
-        "| | paper | test | shift A - B (Hodges-Lehmann) [90 % interval] | p: A + m above B, "
+        "| | the paper says | test | shift A - B [90 % interval] | p: A + m above B, "
         "B + m above A | p (Holm) | margin m | smallest margin shown | verdict |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -359,7 +375,7 @@ def equivalence_table(results: Sequence[Result]) -> str:
         q = r.equivalence
         test = "non-inferiority (lower test)" if q.one_sided else "TOST (both tests)"
         lines.append(
-            f"| {r.finding.key} | {r.finding.statement} | {test} | {q.shift:+.3f} "
+            f"| {r.finding.key} | {r.finding.label} | {test} | {q.shift:+.3f} "
             f"[{q.low:+.3f}, {q.high:+.3f}] | {format_p(q.p_lower)}, {format_p(q.p_upper)} | "
             f"{format_p(q.p_holm)} | {q.margin:g} | {q.smallest_margin:.3f} | {r.verdict} |"
         )
@@ -396,7 +412,7 @@ def power_table(results: Sequence[Result], power: float = POWER) -> str:
     if not tested:
         return ""
     lines = [
-        f"| | paper | episodes so far | P(A > B) of the episode values | episodes per "
+        f"| | the paper says | episodes | P(A > B) of the episode values | episodes per "
         f"configuration for power {power} at {ALPHA} (two-sided, unadjusted) | verdict |",
         "|---|---|---|---|---|---|",
     ]
@@ -404,7 +420,7 @@ def power_table(results: Sequence[Result], power: float = POWER) -> str:
         e = r.episodes
         need = stats.episodes_for_power(e.p_a_beats_b, power=power)
         lines.append(
-            f"| {r.finding.key} | {r.finding.statement} | {e.n_a}/{e.n_b} | "
+            f"| {r.finding.key} | {r.finding.label} | {e.n_a}/{e.n_b} | "
             f"{e.p_a_beats_b:.2f} | {'– (no effect measured)' if need is None else need} | "
             f"{r.verdict} |"
         )
@@ -435,9 +451,13 @@ def family_note(results: Sequence[Result]) -> str:
             continue
         floor = min(r.smallest_p or 1.0 for r in tested)
         family = sum(r.finding.is_comparison for r in results if r.finding.group == group)
+        waiting = (
+            ""
+            if len(tested) == family
+            else f" ({len(tested)} with values; the others count with p = 1)"
+        )
         lines.append(
-            f"- {group}: Holm over its {family} comparisons ({len(tested)} with values so "
-            "far; the others count with p = 1); the smallest exact two-sided "
+            f"- {group}: Holm over its {family} comparisons{waiting}; the smallest exact two-sided "
             f"p of {tested[0].episodes.n_a} against {tested[0].episodes.n_b} episodes is "
             f"{floor:.2g} before adjustment."
         )
@@ -523,38 +543,41 @@ def against_reference(
             word = f"{'ahead of' if found == 'A ahead' else 'behind'} {reference}"
         else:
             word = f"level with {reference}"
-            note = note.replace("A ahead", name).replace("B ahead", f"{reference} ahead")
+            note = note.replace("A ahead", f"{name} ahead").replace("B ahead", f"{reference} ahead")
         rows.append(Against(a, episodes, pooled, word, note))
     return ref, rows
 
 
 def against_table(reference: Side, rows: Sequence[Against]) -> str:
-    """The rows of :func:`against_reference` as markdown, then a line on the family."""
+    """The rows of :func:`against_reference` as markdown (a name or a number per cell;
+    what qualifies a reading in notes under it), then a line on the family."""
     ref = reference.configuration
     lines = [
-        f"| configuration | median [quartiles] (notch), best individual | episodes: medians "
-        f"A / {reference.configuration}, P(A > {reference.configuration}), p, p (Holm) | "
-        f"pooled: P(A > {reference.configuration}), p (Holm) | reading |",
-        "|---|---|---|---|---|",
-        f"| {reference.configuration} (reference) | {format_side(reference)} | | | |",
+        f"| configuration | median [quartiles] | episodes: n, medians A / {ref} "
+        f"| P(A > {ref}) | p | p (Holm) | pooled: P(A > {ref}) | p (Holm) | reading |",
+        "|---|---|---|---|---|---|---|---|---|",
+        f"| {ref} (reference) | {format_quartiles(reference)} | | | | | | | |",
     ]
+    notes = []
     for r in rows:
-        e = r.episodes
+        e, q = r.episodes, r.pooled
         ep = (
-            "–"
+            ["–"] * 4
             if e is None
-            else f"{e.n_a}/{e.n_b} ep.: {e.median_a:.3f} / {e.median_b:.3f}, "
-            f"P(A>{ref}) {e.p_a_beats_b:.2f}, p {format_p(e.p_value)}, Holm {format_p(e.p_holm)}"
+            else [
+                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
+                f"{e.p_a_beats_b:.2f}",
+                format_p(e.p_value),
+                format_p(e.p_holm),
+            ]
         )
-        pooled = (
-            "–"
-            if r.pooled is None
-            else f"P(A>{ref}) {r.pooled.p_a_beats_b:.3f}, Holm {format_p(r.pooled.p_holm)}"
-        )
-        word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
-        lines.append(
-            f"| {r.side.configuration} | {format_side(r.side)} | {ep} | {pooled} | {word} |"
-        )
+        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
+        cells = [r.side.configuration, format_quartiles(r.side), *ep, *pooled, f"**{r.reading}**"]
+        lines.append("| " + " | ".join(cells) + " |")
+        if r.note:
+            notes.append(f"- {r.side.configuration}: {r.note}.")
+    if notes:
+        lines += ["", *notes]
     lines.append(
         f"\nHolm over this table's {len(rows)} comparisons (stricter than the findings' "
         "family, so a finding above can be reproduced where its row here reads level); the "
