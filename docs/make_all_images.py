@@ -105,19 +105,22 @@ OPENGL = Need("module", "OpenGL", REPORT_EXTRA)
 CHROMIUM = Need("program", "chromium", SYSTEM)
 FILM = (MUJOCO, MATPLOTLIB, PILLOW, FFMPEG, OPENGL)
 
-FILM_CODE = tuple(
-    REPORT + name
-    for name in (
-        "video.py",
-        "filmer.py",
-        "film_model.py",
-        "film_settings.py",
-        "film_view.py",
-        "overlay.py",
-    )
+FILM_CODE = (
+    *(
+        REPORT + name
+        for name in (
+            "video.py",
+            "filmer.py",
+            "film_model.py",
+            "film_settings.py",
+            "film_view.py",
+            "overlay.py",
+        )
+    ),
+    "src/gaitopt/cli/walk.py",
 )
-"""The film: the filmed trial (video.py), its frames (filmer.py, film_*.py) and the
-text drawn over them (overlay.py)."""
+"""The film: the filmed trial (video.py), its frames (filmer.py, film_*.py), the
+text drawn over them (overlay.py) and the title ``gaitopt walk`` gives it (cli/walk.py)."""
 BOX_PLOT_CODE = tuple(REPORT + name for name in ("box_figure.py", "figures.py", "labels.py"))
 """The report's box plot: box_figure.py draws it with figures.py's helpers and
 labels.py's names of the configurations."""
@@ -164,24 +167,27 @@ JOBS = (
         (Image("report-page-full.png", ("docs/data/study/fig2.jsonl.xz",)),),
         (MUJOCO, MATPLOTLIB, PILLOW, CHROMIUM),
     ),
+    # docs/make_reproduction.py draws the box plots and the page's opening figure (the
+    # study at a glance, report/glance.py, from every archive's findings).
     Job(
         "study",
         ("docs/make_reproduction.py",),
-        BOX_PLOT_CODE,
-        _study_images(),
+        (*BOX_PLOT_CODE, REPORT + "glance.py"),
+        (*_study_images(), Image("study/at-a-glance.png", ("docs/data/study/*.jsonl.xz",))),
         (MUJOCO, MATPLOTLIB),
     ),
-    # A figure docs/make_reproduction.py draws beside the box plots (such as the page's
-    # opening "at a glance" figure) is one more Image in the study job above, with the
-    # archives it reads as its data (and its drawing code in that job's code).
-    # The reproduction page's first screen: docs/reproduction.md rendered to HTML.
-    # Its data are the page and the images its first screen shows (add the page's
-    # opening figure there once it has one).
+    # The reproduction page's first screen: docs/reproduction.md rendered to HTML, with
+    # the opening figure its first screen shows.
     Job(
         "reproduction-page",
         ("docs/make_images.py", "reproduction-page.png"),
         (),
-        (Image("reproduction-page.png", ("docs/reproduction.md",)),),
+        (
+            Image(
+                "reproduction-page.png",
+                ("docs/reproduction.md", "docs/img/study/at-a-glance.png"),
+            ),
+        ),
         (Need("module", "markdown", "pip install -e '.[docs]'"), PILLOW, CHROMIUM),
     ),
     Job(

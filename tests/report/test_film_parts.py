@@ -114,6 +114,24 @@ def test_walk_title_names_what_set_changed():
     assert "physics timestep 2.008 ms" in finer
 
 
+def test_walk_title_of_a_file_robot_names_its_scaled_gait_not_every_scaled_value():
+    from pathlib import Path
+
+    from gaitopt.cli.walk import walk_title
+    from gaitopt.definition.robot import robot_from_file
+    from gaitopt.params import scaled_defaults, with_overrides
+
+    robot = robot_from_file(
+        str(Path(__file__).resolve().parents[2] / "examples" / "robots" / "kid_big.toml")
+    )
+    start = scaled_defaults(robot.description().gait_scale())
+    settings = TrialDefinition(robot=robot)
+    title = walk_title(start, settings, 0)
+    assert title == "gaitopt walk: hand-tuned gait scaled to kid-big, seed 0"
+    changed = with_overrides(start, {"a_arms": 0.1}, robot.description().parameters())
+    assert "scaled to kid-big with a_arms=0.1," in walk_title(changed, settings, 0)
+
+
 def test_notches_only_inside_the_box_and_one_fig5_axis():
     pytest.importorskip("matplotlib")
     from gaitopt.report import figures

@@ -217,17 +217,22 @@ def walk_title(params: Any, settings: Any, seed: int) -> str:
     """The film's title for ``gaitopt walk``: the gait as changed by ``--set`` and the
     switches that differ from a default trial, and the seed."""
     from gaitopt.definition.trial import TrialDefinition
-    from gaitopt.params import DEFAULTS
+    from gaitopt.params import scaled_defaults
 
     default = TrialDefinition()
     robot = settings.robot.description()
+    scale = robot.gait_scale()
+    start = scaled_defaults(scale)  # Jupp's hand-tuned gait, or that gait scaled to the robot
     steps = settings.physics_steps_per_tick
     changed = [
         f"{name}={value:g}"
         for name, value in params.as_dict().items()
-        if value != getattr(DEFAULTS, name)
+        if value != getattr(start, name)
     ]
-    gait = "hand-tuned gait" + (" with " + ", ".join(changed) if changed else "")
+    hand_tuned = (
+        "hand-tuned gait" if scale.is_reference else f"hand-tuned gait scaled to {robot.name}"
+    )
+    gait = hand_tuned + (" with " + ", ".join(changed) if changed else "")
     switches = [
         text
         for text, on in (

@@ -204,12 +204,12 @@ def box_plot(experiment: Experiment, path: Path | str, *, title: str | None = No
         _short_counts(ax, boxes)
     else:
         ax.set_ylabel("fitness f(d, v) of the re-evaluations")
-    if layout.legend:
-        ax.legend(
+    if layout.legend:  # beside the axes, where it covers no box and no dot
+        fig.legend(
             handles=[Patch(facecolor=c, alpha=0.75, label=LEGEND[c]) for c in layout.legend],
             fontsize=7,
-            loc="upper left",
-            framealpha=0.9,
+            loc="outside right lower",
+            frameon=False,
         )
     if layout.episode_key:
         handles = [
