@@ -151,7 +151,9 @@ def answers(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]
     return [answer(q, entries, episodes) for q in QUESTIONS]
 
 
-def _side(entry: TeamEntry | None) -> str:
+def side(entry: TeamEntry | None) -> str:
+    """One side of a comparison: the median of its episode values [quartiles], its
+    episodes and its falls among its re-evaluations; a dash without values."""
     if entry is None or not entry.values:
         return "–"
     q1, q3 = np.percentile(entry.values, [25, 75])
@@ -175,7 +177,7 @@ def table(rows: Sequence[Answer]) -> str:
         lines.append(
             f"| {q.key} | {q.statement} ({q.planned_episodes} episodes each: {q.own} "
             f"against {q.other}) | "
-            f"{_side(r.own)} | {_side(r.other)} | {test} | {word} |"
+            f"{side(r.own)} | {side(r.other)} | {test} | {word} |"
         )
     return "\n".join(lines)
 

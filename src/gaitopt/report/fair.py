@@ -36,9 +36,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
-from gaitopt.report import stats
+from gaitopt.report import confirm, stats
 from gaitopt.report.stats import ALPHA, format_p
 from gaitopt.report.team import RECOMMENDED, TeamEntry
 
@@ -155,13 +153,7 @@ def overall(rows: Sequence[Pair]) -> str:
 
 
 def _side(name: str, entry: TeamEntry | None) -> str:
-    if entry is None or not entry.values:
-        return f"{name}: –"
-    q1, q3 = np.percentile(entry.values, [25, 75])
-    return (
-        f"{name}: {entry.median:.3f} [{q1:.3f}, {q3:.3f}], {len(entry.values)} ep., "
-        f"falls {entry.falls} of {entry.reevals}"
-    )
+    return f"{name}: {confirm.side(entry)}"
 
 
 def table(rows: Sequence[Pair]) -> str:

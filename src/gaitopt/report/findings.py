@@ -327,18 +327,7 @@ def markdown_table(results: Sequence[Result]) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
-        e, q = r.episodes, r.pooled
-        ep = (
-            ["–"] * 4
-            if e is None
-            else [
-                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
-                f"{e.p_a_beats_b:.2f}",
-                format_p(e.p_value),
-                format_p(e.p_holm),
-            ]
-        )
-        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
+        ep, pooled = _test_cells(r.episodes, r.pooled)
         b = "" if r.b is None else format_quartiles(r.b)
         lines.append(
             "| " + " | ".join([r.finding.key, format_quartiles(r.a), b, *ep, *pooled]) + " |"
@@ -560,18 +549,7 @@ def against_table(reference: Side, rows: Sequence[Against]) -> str:
     ]
     notes = []
     for r in rows:
-        e, q = r.episodes, r.pooled
-        ep = (
-            ["–"] * 4
-            if e is None
-            else [
-                f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
-                f"{e.p_a_beats_b:.2f}",
-                format_p(e.p_value),
-                format_p(e.p_holm),
-            ]
-        )
-        pooled = ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
+        ep, pooled = _test_cells(r.episodes, r.pooled)
         cells = [r.side.configuration, format_quartiles(r.side), *ep, *pooled, f"**{r.reading}**"]
         lines.append("| " + " | ".join(cells) + " |")
         if r.note:
@@ -652,3 +630,22 @@ def page(
     parts += sections
     parts.append("## The runs\n\n" + costs.costs_table(experiments, extra))
     return "\n\n".join(parts)
+
+
+def _test_cells(
+    episodes: stats.UTest | None, pooled: stats.UTest | None
+) -> tuple[list[str], list[str]]:
+    """A comparison's cells: the episode-level test (episodes, medians, P(A > B), p,
+    p Holm) and the pooled one (P(A > B), p Holm); dashes where a test is missing."""
+    e, q = episodes, pooled
+    ep = (
+        ["–"] * 4
+        if e is None
+        else [
+            f"{e.n_a}/{e.n_b}, {e.median_a:.3f} / {e.median_b:.3f}",
+            f"{e.p_a_beats_b:.2f}",
+            format_p(e.p_value),
+            format_p(e.p_holm),
+        ]
+    )
+    return ep, ["–"] * 2 if q is None else [f"{q.p_a_beats_b:.3f}", format_p(q.p_holm)]
