@@ -34,14 +34,20 @@ def test_every_job_that_draws_names_a_script_of_docs_and_files_that_exist():
 
 
 def test_the_study_box_plots_are_declared_per_archive_with_the_box_plot_code():
+    """One box plot per archive, reading that archive; the opening figure reads them
+    all; the job's code holds what draws both."""
     make = _make()
     study = next(job for job in make.JOBS if job.name == "study")
     archives = sorted(make.STUDY.glob("*.jsonl.xz"))
     assert archives
-    assert [image.data for image in study.images] == [
+    boxes = [image for image in study.images if image.path.endswith("/boxplot.png")]
+    assert [image.data for image in boxes] == [
         (a.relative_to(make.ROOT).as_posix(),) for a in archives
     ]
-    assert "src/gaitopt/report/box_figure.py" in study.code
+    [glance] = [image for image in study.images if image not in boxes]
+    assert glance.path == "study/at-a-glance.png"
+    assert glance.data == ("docs/data/study/*.jsonl.xz",)
+    assert {"src/gaitopt/report/box_figure.py", "src/gaitopt/report/glance.py"} <= set(study.code)
 
 
 # The check itself, on a small repository of its own: it must fail where it should.
