@@ -132,13 +132,21 @@ opening answer (page_answer.py), the runs table (page_results.py); below them th
 plot (BOX_PLOT_CODE)."""
 
 
+STUDY_COMPARED_WITH = {"tuning": ("peers", "confirm")}
+"""Groups whose box plot shows runs of other groups beside their own (make_reproduction's
+COMPARED_WITH): those groups' archives are its data too."""
+
+
 def _study_images() -> tuple[Image, ...]:
     """One box plot per archive of docs/data/study/ (the report names its folder after
-    the experiment, which is the archive's name)."""
-    return tuple(
-        Image(f"study/{a.name.removesuffix('.jsonl.xz')}/boxplot.png", (_rel(a),))
-        for a in sorted(STUDY.glob("*.jsonl.xz"))
-    )
+    the experiment, which is the archive's name), reading that archive and those of
+    :data:`STUDY_COMPARED_WITH`."""
+    images = []
+    for archive in sorted(STUDY.glob("*.jsonl.xz")):
+        group = archive.name.removesuffix(".jsonl.xz")
+        others = (_rel(STUDY / f"{g}.jsonl.xz") for g in STUDY_COMPARED_WITH.get(group, ()))
+        images.append(Image(f"study/{group}/boxplot.png", (_rel(archive), *others)))
+    return tuple(images)
 
 
 def _rel(path: Path) -> str:

@@ -105,9 +105,20 @@ BOX_PLOT = "boxplot.png"
 """The report's figure the page shows (its Fig. 5s and Fig. 1 stay in ``gaitopt report``)."""
 
 
+COMPARED_WITH = {
+    "tuning": (
+        ("peers", "race-cma", "race-cma, σ0 = 0.05 (peers)"),
+        ("confirm", "confirm-race-cma", "race-cma, σ0 = 0.05 (confirm)"),
+    )
+}
+"""Groups whose question is a comparison with runs of other groups: (group,
+configuration, label) of each run its box plot shows after the group's own."""
+
+
 def images(db: Path, work: Path) -> None:
     """The report's box plot of every experiment in ``db``, into docs/img/study/GROUP/
-    (the folder is emptied first; the at-a-glance picture is drawn again after)."""
+    (the folder is emptied first; the at-a-glance picture is drawn again after); a
+    group of :data:`COMPARED_WITH` is drawn with the runs it is compared with."""
     out = work / "report"
     gaitopt("report", "--db", str(db), "--out", str(out), "--no-video", "--link", "--quiet")
     if IMAGES.exists():
@@ -116,6 +127,31 @@ def images(db: Path, work: Path) -> None:
         target = IMAGES / png.parent.name / png.name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(png, target)
+    for group in COMPARED_WITH:
+        comparison_plot(db, group)
+
+
+def comparison_plot(db: Path, group: str) -> Path | None:
+    """``group``'s box plot with the runs :data:`COMPARED_WITH` names beside its own, into
+    docs/img/study/GROUP/boxplot.png; None where the store lacks the group."""
+    import dataclasses
+
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.report import box_figure, data
+
+    with open_store(db, read_only=True) as store:
+        experiments = {e.name: e for e in data.load_experiments(store)}
+    if group not in experiments:
+        return None
+    own = experiments[group]
+    others = [
+        dataclasses.replace(run, label=label)
+        for name, configuration, label in COMPARED_WITH[group]
+        for run in experiments[name].runs
+        if run.configuration == configuration
+    ]
+    compared = dataclasses.replace(own, runs=(*own.runs, *others))
+    return box_figure.box_plot(compared, IMAGES / group / BOX_PLOT)
 
 
 def main() -> int:

@@ -41,9 +41,14 @@ def test_the_study_box_plots_are_declared_per_archive_with_the_box_plot_code():
     archives = sorted(make.STUDY.glob("*.jsonl.xz"))
     assert archives
     boxes = [image for image in study.images if image.path.endswith("/boxplot.png")]
-    assert [image.data for image in boxes] == [
-        (a.relative_to(make.ROOT).as_posix(),) for a in archives
+    assert [image.data[0] for image in boxes] == [
+        a.relative_to(make.ROOT).as_posix() for a in archives
     ]
+    compared = load_script("docs/make_reproduction.py").COMPARED_WITH
+    for image in boxes:
+        group = image.path.split("/")[1]
+        others = tuple(f"docs/data/study/{g}.jsonl.xz" for g, _, _ in compared.get(group, ()))
+        assert image.data[1:] == others, image.path
     [glance] = [image for image in study.images if image not in boxes]
     assert glance.path == "study/at-a-glance.png"
     assert glance.data == ("docs/data/study/*.jsonl.xz",)
