@@ -32,6 +32,10 @@ Each chosen vector is re-evaluated R times with seeds of their own stream
 trial is a row of the store's ``extra_reevals`` table, committed as it finishes, so
 an interrupted command loses only the trials in flight and resumes where it stopped.
 Nothing of the run itself (its trials, episodes, identity) is touched.
+
+The module is over 600 lines because it is one concept, the re-evaluation of a
+stored run: the four kinds share the replay that rebuilds the optimiser, the seeds,
+the plan of what is missing and the rows it stores and reads back.
 """
 
 from __future__ import annotations

@@ -31,7 +31,7 @@ The findings themselves are data, in :mod:`gaitopt.report.paper_findings`. Nothi
 here reads a database or draws: the functions take
 :class:`gaitopt.report.data.RunData`; ``gaitopt findings`` (cli) reads the store.
 
-The module is a little over 600 lines because it is one concept, the verdict: the
+The module is over 600 lines because it is one concept, the verdict: the
 three kinds of claim share the family, the Holm adjustment and the wording of a
 verdict, and each kind is a short function.
 """
