@@ -102,6 +102,17 @@ def test_video_settings_refuse_what_cannot_be_filmed():
     assert "fixed azimuth" in video.VideoSettings(follow_heading=False).view
 
 
+def test_a_label_the_frames_edge_would_cut_is_not_within_it():
+    from gaitopt.report.film_view import within_frame
+
+    assert within_frame((10, 10, 100, 30), 480, 270)
+    assert within_frame((0, 0, 480, 270), 480, 270)
+    assert not within_frame((440, 100, 500, 120), 480, 270)  # past the right edge
+    assert not within_frame((-5, 100, 40, 120), 480, 270)
+    assert not within_frame((10, -3, 40, 10), 480, 270)
+    assert not within_frame((10, 260, 40, 280), 480, 270)
+
+
 def test_walk_title_names_what_set_changed():
     from gaitopt.cli.walk import walk_title
     from gaitopt.params import DEFAULTS, with_overrides

@@ -93,6 +93,11 @@ def overlap(a: Box, b: Box) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
+def within_frame(box: Box, width_px: int, height_px: int) -> bool:
+    """Whether ``box`` (x0, y0, x1, y1 in pixels) lies whole inside a frame of that size."""
+    return box[0] >= 0 and box[1] >= 0 and box[2] <= width_px and box[3] <= height_px
+
+
 def inside(point: tuple[float, float], box: Box, margin_px: float = 0.0) -> bool:
     """Whether a pixel lies within ``box`` grown by ``margin_px``."""
     x, y = point

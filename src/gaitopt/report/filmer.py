@@ -13,7 +13,7 @@ import numpy as np
 
 from gaitopt.report.film_model import FilmModel, offscreen_renderer, segment_geom
 from gaitopt.report.film_settings import Still, VideoSettings
-from gaitopt.report.film_view import Box, CameraView, overlap, union
+from gaitopt.report.film_view import Box, CameraView, overlap, union, within_frame
 from gaitopt.report.overlay import Card, Overlay, contact_state, outcome_lines
 
 _SOLE_LIT = (1.0, 0.85, 0.1, 1.0)
@@ -357,7 +357,8 @@ class Filmer:
         """The rings' labels and the trunk's path (the rings are in the film's model).
 
         A label whose text would lie on a box of ``keep_clear`` (the robot's on screen,
-        the end card's) is left out: MuJoCo draws labels over everything."""
+        the end card's) is left out: MuJoCo draws labels over everything; so is one
+        the frame's edge would cut ("fi" of "finish")."""
         mujoco = self.mujoco
         film = self.film
         start = self.start_xy
@@ -375,7 +376,9 @@ class Filmer:
             pos = start + radius * np.array([math.cos(angle), math.sin(angle)])
             [[x, y]], _ = view.project(np.array([[pos[0], pos[1], film.floor_z(pos)]]))
             label = (x - size, y - 1.5 * size, x + 0.6 * size * len(text) + size, y + size)
-            if any(overlap(label, box) for box in keep_clear):
+            if any(overlap(label, box) for box in keep_clear) or not within_frame(
+                label, self.video.width_px, self.video.height_px
+            ):
                 continue
             geom = self._add(scene)
             if geom is None:
