@@ -2,7 +2,7 @@
 
     python docs/make_reproduction.py           # the page's tables, its picture and box plots
     python docs/make_reproduction.py --check   # exit 1 if the page differs from the data
-    python docs/make_reproduction.py --db /work/runs/study.sqlite   # from a live store
+    python docs/make_reproduction.py --db ../runs/study.sqlite     # from a live store
 
 What it runs, as a user would, on a fresh store that imports every archive in
 docs/data/study/ (or on ``--db``): ``gaitopt status`` and ``gaitopt findings``, whose

@@ -9,7 +9,7 @@
 #    one per core, each taking every other run (--shard) and appending every finished
 #    one to its file in docs/data/bench/, skipping the runs already in either file.
 #
-#     scripts/after-study.sh [DB]      # default DB: /work/runs/study.sqlite; resumable
+#     scripts/after-study.sh [DB]      # default DB: ../runs/study.sqlite; resumable
 #
 # Both resume where they stopped, on any machine that has the committed files (a fresh
 # DB is first filled from docs/data/study/*.jsonl.xz, as scripts/study.sh does). Before
@@ -23,7 +23,7 @@
 #     nohup scripts/after-study.sh > after-study.log 2>&1 &
 set -euo pipefail
 cd "$(dirname "$0")/.."
-DB=${1:-/work/runs/study.sqlite}
+DB=${1:-../runs/study.sqlite}
 PYTHON=${PYTHON:-.venv/bin/python}
 GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
 WORKERS=${WORKERS:-2}

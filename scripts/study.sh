@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's study at its size (issue 12, docs/reproduction.md), resumable.
 #
-#     scripts/study.sh [DB]        # default DB: /work/runs/study.sqlite
+#     scripts/study.sh [DB]        # default DB: ../runs/study.sqlite
 #
 # Runs, one after the other, each resuming what DB already holds:
 #   fig3, fig2, peers (gaitopt experiment GROUP), then gaitopt reevaluate of fig2 and
@@ -13,7 +13,7 @@
 # for every group that ran, then python docs/make_reproduction.py.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-DB=${1:-/work/runs/study.sqlite}
+DB=${1:-../runs/study.sqlite}
 GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
 WORKERS=${WORKERS:-2}
 run() { echo "[study] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
