@@ -312,6 +312,15 @@ def test_robot_on_a_shipped_configuration_is_another_run_of_that_robot(tmp_path,
     assert "robot kid-big (file " in capsys.readouterr().out
 
 
+def test_ablation_robot_walks_the_file_robot_and_says_so(capsys):
+    assert main(["ablation", "--robot", str(BIG), "--seeds", "1", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("robot kid-big, seeds 0..0")
+    assert main(["ablation", "--seeds", "1", "--workers", "1"]) == 0
+    jupp = capsys.readouterr().out
+    assert jupp.startswith("seeds 0..0") and jupp.splitlines()[3:] != out.splitlines()[3:]
+
+
 # --- bad input: one line, exit 2, nothing written -----------------------------------
 
 

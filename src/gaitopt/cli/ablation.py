@@ -62,8 +62,9 @@ def ablation_command(args: argparse.Namespace) -> int:
     else:
         robot = choice.description()
         timestep_ms = 1000 * robot.physics_timestep_s(args.physics_steps_per_tick)
+        on = "" if choice == TrialDefinition().robot else f"robot {robot.name}, "
         print(
-            f"seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on, "
+            f"{on}seeds {seeds.start}..{seeds.stop - 1}, d_exp 4.5 m, disturbances on, "
             f"physics timestep {timestep_ms:.3f} ms"
         )
         print(format_table(summaries))
