@@ -25,6 +25,11 @@ Leg lengths (hip pitch axis to knee axis to ankle pitch axis), the hips' distanc
 and the mass come from the compiled model at the engine's zero pose (every role
 joint at its offset), which must be the robot standing straight with its soles flat.
 Errors are :class:`~gaitopt.robots.own.RobotFileError`, one line each.
+
+The module is a little over 600 lines because it is one concept, the compiled model
+of a description: every addition and a variant's changes are edits of the same model
+spec, in an order that matters (a variant's gear play rewrites the finished model's
+text, after the servos are added), each a short function.
 """
 
 from __future__ import annotations
