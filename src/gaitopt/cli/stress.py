@@ -5,6 +5,7 @@
     gaitopt stress --run race-cma --db study.sqlite  # each episode's recommendation
     gaitopt stress --gaits gaits.json --family family.toml --seeds 20 --json
     gaitopt stress --robot kid.toml                  # a team's robot (docs/own-robot.md)
+    gaitopt stress --run race-cma --journal walks.jsonl --out cells.json  # resumable
 
 Every gait walks every condition with the same seeds (a paired comparison). Per
 condition: falls with Wilson's 95 % interval and the median average speed.
@@ -13,6 +14,7 @@ condition: falls with Wilson's 95 % interval and the median average speed.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from collections.abc import Callable
@@ -72,6 +74,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="also write the cells as JSON to this file (as --json prints them)",
     )
     p.add_argument(
+        "--journal",
+        type=Path,
+        metavar="FILE.jsonl",
+        help="keep every walk in this file as it finishes; the same command again with "
+        "the same journal walks only what is missing (a long stress test resumes)",
+    )
+    p.add_argument(
         "--plot",
         type=Path,
         metavar="FILE.png",
@@ -91,6 +100,7 @@ def stress_command(args: argparse.Namespace) -> int:
     from gaitopt.outputs import OutputError, check_file
     from gaitopt.stress import conditions as cond
     from gaitopt.stress import gaits as sources
+    from gaitopt.stress.journal import Journal, JournalError
     from gaitopt.stress.walks import stress, table
 
     if (args.episode is not None or args.at is not None) and not args.run:
@@ -124,17 +134,28 @@ def stress_command(args: argparse.Namespace) -> int:
     base = TrialDefinition(d_exp_m=args.d_exp, step_feedback=args.step_feedback)
     total = len(gaits) * len(family) * len(seeds)
     progress = _progress(total, sys.stderr.isatty()) if not args.json else None
-    try:
-        if args.workers > 1:
-            from concurrent.futures import ProcessPoolExecutor
+    with contextlib.ExitStack() as stack:
+        try:
+            store = stack.enter_context(Journal(args.journal)) if args.journal else None
+        except JournalError as exc:
+            return fail(str(exc))
+        try:
+            executor = None
+            if args.workers > 1:
+                from concurrent.futures import ProcessPoolExecutor
 
-            with ProcessPoolExecutor(max_workers=args.workers) as pool:
-                cells = stress(gaits, family, seeds, base=base, executor=pool, progress=progress)
-        else:
-            cells = stress(gaits, family, seeds, base=base, progress=progress)
-    except KeyboardInterrupt:
-        print("\ngaitopt: interrupted; nothing was written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+                executor = stack.enter_context(ProcessPoolExecutor(max_workers=args.workers))
+            cells = stress(
+                gaits, family, seeds, base=base, executor=executor, progress=progress, store=store
+            )
+        except KeyboardInterrupt:
+            kept = (
+                f"the walks done are kept in {args.journal}: run the same command to go on"
+                if args.journal
+                else "nothing was written"
+            )
+            print(f"\ngaitopt: interrupted; {kept}", file=sys.stderr)
+            return EXIT_INTERRUPTED
     if args.plot is not None:
         from gaitopt.report.stress_plot import draw
 

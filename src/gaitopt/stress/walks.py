@@ -8,10 +8,13 @@ test is reproducible whatever the number of workers.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, MutableMapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -117,6 +120,24 @@ class Cell:
         }
 
 
+class WalkStore(Protocol):
+    """Walks kept across stress tests by key (:class:`gaitopt.stress.journal.Journal`)."""
+
+    walks: MutableMapping[str, Walk]
+
+    def add(self, key: str, walk: Walk) -> None: ...
+
+
+def walk_key(params: GaitParams, definition: TrialDefinition, seed: int) -> str:
+    """The SHA-256 (hex) of one walk's inputs: every parameter, the definition, the seed."""
+    text = json.dumps(
+        {"params": params.as_dict(), "definition": definition.identity(), "seed": int(seed)},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def _walk(task: tuple[GaitParams, TrialDefinition, int]) -> Walk:
     from gaitopt.sim.trial import run_trial
 
@@ -134,6 +155,7 @@ def stress(
     base: TrialDefinition = TrialDefinition(),
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
+    store: WalkStore | None = None,
 ) -> list[Cell]:
     """Walk every gait in every condition with every seed.
 
@@ -143,7 +165,10 @@ def stress(
         seeds: the walks' seeds, the same for every gait and condition.
         base: the trial apart from robot and world (distance, limits, objective).
         executor: where the walks run (None: here, one after the other).
-        progress: called as ``progress(done, total)`` after each walk.
+        progress: called as ``progress(done, total)`` after each walk (walks the
+            store already held count as done from the start).
+        store: walks of earlier stress tests by :func:`walk_key`; only the others
+            walk, and each is added to it as it finishes.
 
     Returns:
         One cell per (condition, gait), conditions outer, in the given orders.
@@ -154,12 +179,23 @@ def stress(
         for gait in gaits
         for seed in seeds
     ]
+    keys = [walk_key(*task) for task in tasks]
+    known: MutableMapping[str, Walk] = store.walks if store is not None else {}
+    todo = [k for k, key in enumerate(keys) if key not in known]
+    done = len(tasks) - len(todo)
+    if progress is not None and done:
+        progress(done, len(tasks))
     mapper = executor.map if executor is not None else map
-    walks: list[Walk] = []
-    for walk in mapper(_walk, tasks, **({"chunksize": 4} if executor is not None else {})):
-        walks.append(walk)
+    by_key = dict(known)
+    new = mapper(_walk, [tasks[k] for k in todo], **({"chunksize": 4} if executor else {}))
+    for k, walk in zip(todo, new, strict=True):
+        by_key[keys[k]] = walk
+        if store is not None:
+            store.add(keys[k], walk)
+        done += 1
         if progress is not None:
-            progress(len(walks), len(tasks))
+            progress(done, len(tasks))
+    walks = [by_key[key] for key in keys]
     cells = []
     n = len(seeds)
     k = 0
