@@ -544,13 +544,50 @@ def test_the_optimisation_check_keeps_to_300_trials_and_a_good_file(tmp_path, ca
     assert "no such robot description" in capsys.readouterr().err
 
 
-def test_a_robust_objective_on_a_file_robot_is_a_problem_of_the_definition():
+def test_the_robust_objective_draws_a_file_robot_in_proportion_to_it():
+    from gaitopt.definition.family import CARRY_OVER, proportions
     from gaitopt.definition.objective import ObjectiveSpec
+    from gaitopt.robots import file_fields
+    from gaitopt.robots.jupp import overridable_fields
 
     choice = robot_from_file(str(BIG))
     robust = TrialDefinition(robot=choice, objective=ObjectiveSpec("robust"))
-    assert any("draws Jupp's numbers" in p for p in robust.problems()), robust.problems()
-    assert TrialDefinition(robot=choice).problems() == []
+    assert robust.problems() == []
+    own, jupp = file_fields(choice.file, choice.sha256), overridable_fields()
+    share = proportions(choice.file, choice.sha256)
+    mass = choice.description().mass_kg / describe().mass_kg
+    assert share["trunk_payload_kg"] == pytest.approx(mass) and mass > 2  # kid-big: 5.35 kg
+    stall = "leg_servo.stall_torque_nm"
+    assert share[stall] == pytest.approx(own[stall] / jupp[stall])
+    assert "leg_servo.backlash_rad" not in share  # an angle: as written
+    drawn = [robust.scorer.plan(robust, seed)[0][0] for seed in range(30)]
+    for d in drawn:
+        assert (d.robot.file, d.robot.sha256) == (choice.file, choice.sha256)
+        values = dict(d.robot.overrides)
+        for field, low, high in CARRY_OVER.robot:
+            k = share.get(field, 1.0)
+            assert low * k <= values[field] <= high * k, field
+    payloads = [dict(d.robot.overrides)["trunk_payload_kg"] for d in drawn]
+    assert max(payloads) > 0.12  # beyond Jupp's range: the robot's share of it
+    d.robot.description()  # a drawn variant builds
+
+
+def test_a_robust_walk_on_a_file_robot_walks_the_drawn_variant():
+    from gaitopt.definition.objective import NOMINAL as PAPER
+    from gaitopt.definition.objective import ObjectiveSpec
+    from gaitopt.sim.trial import run_trial
+
+    choice = robot_from_file(str(BIG))
+    robust = TrialDefinition(
+        robot=choice, objective=ObjectiveSpec("robust"), d_exp_m=0.3, time_limit_s=6.0
+    )
+    gait = gait_params.scaled_defaults(choice.gait_scale())
+    drawn, seed = robust.scorer.plan(robust, 5)[0]
+    walked = run_trial(gait, robust, 5)
+    plain = run_trial(gait, drawn.replace(objective=PAPER), seed)
+    assert walked.distance_m == plain.distance_m and walked.fitness == plain.fitness
+    nominal = run_trial(gait, robust.replace(objective=PAPER), 5)
+    assert nominal.time_s != walked.time_s or nominal.distance_m != walked.distance_m
 
 
 def test_the_film_of_a_file_robot_is_its_trial(tmp_path):

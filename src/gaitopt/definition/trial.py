@@ -102,13 +102,6 @@ class TrialDefinition:
                 check()
             except ValueError as exc:
                 out.append(f"{label}: {exc}")
-        family = getattr(self.scorer, "family", None) if not out else None
-        if self.robot.file and family is not None:
-            out.append(
-                f"objective {self.objective.name}: family {family} draws Jupp's numbers "
-                f"(servo torques and gains, payloads), not robot {self.robot.name}'s; "
-                "walk a file robot with the objective walk"
-            )
         return out
 
     def identity(self) -> dict[str, Any]:
