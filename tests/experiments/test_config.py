@@ -258,3 +258,21 @@ def test_the_robust_group_differs_from_the_study_runs_in_the_objective_only():
         a["trial"].pop("objective"), b["trial"].pop("objective")
         a.pop("name"), b.pop("name")
         assert a == b
+
+
+def test_the_kid_big_carry_over_arms_differ_in_the_objective_only(monkeypatch):
+    """The example's two arms (examples/configs): everything but the objective (and the
+    name) alike, on the team's robot, not Jupp."""
+    from tests.repo_scripts import ROOT
+
+    monkeypatch.chdir(ROOT)  # the robot's path is relative to the repository's root
+    group = cfg.load_file(ROOT / "examples" / "configs" / "kid-big-carry-over.toml")
+    arms = {c.name: c for c in group.configurations}
+    assert set(arms) == {"kid-race-cma", "kid-race-cma-robust"}
+    paper, robust = arms["kid-race-cma"], arms["kid-race-cma-robust"]
+    assert paper.trial.objective.name == "walk" and robust.trial.objective.name == "robust"
+    assert robust.trial.robot.name == "kid-big" and robust.trial.problems() == []
+    a, b = paper.identity(), robust.identity()
+    a["trial"].pop("objective"), b["trial"].pop("objective")
+    a.pop("name"), b.pop("name")
+    assert a == b
