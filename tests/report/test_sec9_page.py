@@ -98,3 +98,21 @@ def test_the_reproduction_page_is_current_with_the_committed_stand_in_runs():
 def test_the_page_has_the_block():
     text = Path(_make().PAGE).read_text(encoding="utf-8")
     assert "<!-- generated: sec9 -->" in text and "<!-- end: sec9 -->" in text
+
+
+def test_the_model_start_gait_is_the_one_its_rule_chooses_from_the_study(tmp_path, capsys):
+    """scripts/sec9/*-from-model.toml start from the gait scripts/sec9_start.py chooses
+    (the study's race-cma recommendation of highest re-evaluated mean), every digit."""
+    import tomllib
+
+    from tests.repo_scripts import ROOT
+
+    start = load_script("scripts/sec9_start.py")
+    rows, params = start.choose(ROOT / "docs/data/study/peers.jsonl.xz", "race-cma")
+    assert len(rows) == 10 and max(rows, key=lambda r: r[1])[0] == 6  # episode 7
+    for name in ("real-from-model.toml", "real-race-cma-from-model.toml"):
+        config = tomllib.loads((ROOT / "scripts/sec9" / name).read_text())
+        assert config["configuration"][0]["base"] == params, name
+    assert start.main([str(tmp_path / "none.jsonl.xz"), "race-cma"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sec9_start: ") and len(err.strip().splitlines()) == 1

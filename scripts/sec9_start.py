@@ -1,0 +1,90 @@
+"""The start gait of a Sec. IX run from the model: chosen by a rule, from an archive.
+
+    python scripts/sec9_start.py docs/data/study/peers.jsonl.xz race-cma
+    python scripts/sec9_start.py docs/data/robust/robust.jsonl.xz race-cma-robust
+
+The rule (fixed before any stand-in trial, scripts/sec9/*-from-model.toml): the
+recommendation after the run's whole budget of the episode whose re-evaluation on the
+model (``gaitopt reevaluate``'s ``recommended`` kind) had the highest mean; the gait a
+team would take from the model. The archive is imported into a temporary database
+(the committed file is not touched). Prints each episode's mean and falls, then the
+chosen gait as a configuration's ``[configuration.base]`` table, every parameter in
+physical units (the gait's parameters outside the run's set are the hand-tuned ones).
+Exit code 2 with one line for an archive or run that cannot give it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+from gaitopt.experiments import archive
+from gaitopt.experiments import config as cfg
+from gaitopt.experiments.objectives import make_objective
+from gaitopt.experiments.opening import open_store
+from gaitopt.experiments.reevaluate import RECOMMENDED, reevaluated
+from gaitopt.numbering import shown
+
+
+def choose(path: Path, run: str) -> tuple[list[tuple[int, float, int, int]], dict[str, float]]:
+    """(per episode: (episode from 0, mean, falls, walks), the chosen gait in physical
+    units).
+
+    Raises:
+        ValueError: an archive that does not import, an unknown run, or a run without
+            re-evaluated recommendations at its budget.
+    """
+    with tempfile.TemporaryDirectory() as tmp, open_store(Path(tmp) / "a.sqlite") as store:
+        archive.import_into(store, archive.read(path), str(path))
+        identity = store.run_identity(run)
+        if identity is None:
+            known = ", ".join(sorted(r.name for r in store.runs()))
+            raise ValueError(f"{path}: no run {run!r}; it holds {known}")
+        budget = int(identity["budget_trials"])
+        walks = reevaluated(store, run, RECOMMENDED, budget)
+    if not walks:
+        raise ValueError(
+            f"{path}: run {run!r} has no re-evaluated recommendation after {budget} "
+            f"trials (gaitopt reevaluate --run {run} --at {budget})"
+        )
+    by_episode: dict[int, list] = {}
+    for w in walks:
+        by_episode.setdefault(w.episode, []).append(w)
+    rows = [
+        (e, statistics.fmean(w.fitness for w in ws), sum(w.fell for w in ws), len(ws))
+        for e, ws in sorted(by_episode.items())
+    ]
+    best = max(rows, key=lambda r: (r[1], -r[0]))[0]
+    x = by_episode[best][0].x
+    objective = make_objective(cfg.from_identity(identity))
+    params = objective.physical(x)
+    if params is None:
+        raise ValueError(f"{path}: run {run!r} is a synthetic problem, not a gait")
+    return rows, params
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("archive", type=Path, help="a gaitopt export archive (.jsonl.xz)")
+    parser.add_argument("run", help="the run whose recommendation to take, e.g. race-cma")
+    args = parser.parse_args(argv)
+    try:
+        rows, params = choose(args.archive, args.run)
+    except (ValueError, OSError, archive.ArchiveError) as exc:
+        print(f"sec9_start: {exc}", file=sys.stderr)
+        return 2
+    best = max(rows, key=lambda r: (r[1], -r[0]))
+    for episode, mean, falls, n in rows:
+        mark = "  <- chosen" if episode == best[0] else ""
+        print(f"# episode {shown(episode)}: mean {mean:.3f} over {n} walks, {falls} fell{mark}")
+    print("[configuration.base]")
+    for name, value in params.items():
+        print(f"{name} = {value!r}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
