@@ -41,7 +41,9 @@ GOAL_CONDITIONS = (
     "robot B",
 )
 """The goal's family: each difference up to its bound, and robot B (all but the pushes
-at once). Pushes 3.3x and robot B with pushes 2x lie beyond it."""
+at once). Pushes 3.3x and robot B with pushes 2x lie beyond it. On a team's robot the
+payload is the same share of its mass, and its condition is named for it
+(``payload 0.24 kg`` on kid-big): :func:`in_goal`."""
 NOMINAL_RATIO = 1.6
 """The goal: on the model, at least 1.6 times the hand-tuned gait's speed."""
 CONDITION_RATIO = 1.4
@@ -50,8 +52,15 @@ PAIRS = (
     ("race-cma-robust", "race-cma"),
     ("race-cma-robust-step", "race-cma"),
     ("pgrl2-robust", "pgrl2"),
+    ("kid-race-cma-robust", "kid-race-cma"),
 )
 """Robust objective against the paper's objective, same method: the group's tests."""
+
+
+def in_goal(condition: str) -> bool:
+    """Whether a ladder's condition is one of the goal's family (:data:`GOAL_CONDITIONS`,
+    a payload of any size: the ladder's, in proportion to the robot)."""
+    return condition in GOAL_CONDITIONS or re.fullmatch(r"payload [\d.]+ kg", condition) is not None
 
 
 def _group(gait: str) -> str:
@@ -121,7 +130,7 @@ def meets_goal(cells: dict[str, dict], reference: dict[str, dict]) -> dict[str, 
     speed = (
         cells[NOMINAL]["median_speed_mps"] >= NOMINAL_RATIO * reference[NOMINAL]["median_speed_mps"]
     )
-    family = [c for c in GOAL_CONDITIONS if c in cells]
+    family = [c for c in cells if in_goal(c)]
     falls = all(cells[c]["falls"] <= SAFE_FALLS for c in family)
     each = all(
         cells[c]["median_speed_mps"] >= CONDITION_RATIO * reference[c]["median_speed_mps"]
@@ -151,7 +160,7 @@ def goal_table(result: dict) -> str:
         lines.append(f"| {run} | {n} | " + " | ".join(f"{k}/{n}" for k in counts) + " |")
     lines.append("")
     lines.append(
-        f"The goal's family: {', '.join(GOAL_CONDITIONS)}. "
+        f"The goal's family: {', '.join(c for c in runs[HAND_TUNED][HAND_TUNED] if in_goal(c))}. "
         "Episode-level tests (exact U where nothing ties, two-sided), robust objective "
         "against the paper's:"
     )

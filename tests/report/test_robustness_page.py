@@ -98,3 +98,16 @@ def test_the_goal_table_counts_episodes_and_tests_robust_against_paper_runs():
     # 5 against 5 values all below, 2 / C(10, 5)
     assert f"| 2 against 56 | 0.00 | {2 / 252:.2g} |" in test
     assert "| 17.0 against 20.0 |" in test
+
+
+def test_a_team_robots_payload_is_in_the_goals_family_whatever_its_size():
+    make = _make()
+    assert make.in_goal("payload 0.1 kg") and make.in_goal("payload 0.24 kg")
+    assert not make.in_goal("pushes 3.3x") and not make.in_goal("robot B, pushes 2x")
+    reference = {c["condition"]: c for c in _ladder("hand-tuned", 0, 0.10)}
+    good = {c["condition"]: c for c in _ladder("g", 0, 0.17)}
+    for cells in (reference, good):  # kid-big's ladder names its payload for its mass
+        cells["payload 0.24 kg"] = {**cells.pop("payload 0.1 kg"), "condition": "payload 0.24 kg"}
+    assert make.meets_goal(good, reference)["all"]
+    good["payload 0.24 kg"] = _cell("g", "payload 0.24 kg", 5, 0.17)
+    assert not make.meets_goal(good, reference)["falls"]
