@@ -7,6 +7,7 @@
 #   sec9-race-cma-200-S          real-race-cma (hand-tuned start)        200  S = 1..3
 #   sec9-pgrl2-S                 real (PGRL 2, hand-tuned start)        1000  S = 1
 #   sec9-model-race-cma-200-S    scripts/sec9/real-race-cma-from-model   200  S = 1..3
+#   sec9-robust-race-cma-200-S   scripts/sec9/real-race-cma-from-robust  200  S = 1..3
 #   sec9-race-cma-1000-S         real-race-cma                          1000  S = 1
 #   sec9-model-pgrl2-S           scripts/sec9/real-from-model           1000  S = 1
 #   sec9-model-race-cma-1000-S   scripts/sec9/real-race-cma-from-model  1000  S = 1
@@ -14,6 +15,13 @@
 #
 #     scripts/sec9.sh DB            # resumable: run it again after a stop, on any machine
 #     scripts/sec9.sh DB --export   # write each run's archive now (do it before a stop)
+#
+# The robust runs start from the group robust's race-cma gait (docs/robustness.md),
+# chosen by the rule of the model's gait, fixed before either group's first trial: the
+# race-cma-robust recommendation after 1000 trials of the episode whose re-evaluation
+# had the highest mean. Their configuration is written by scripts/sec9_start.py from
+# docs/data/robust/robust.jsonl.xz when that archive holds the re-evaluations; until
+# then they are skipped (commit the file once written).
 #
 # A DB that does not exist yet is first filled from docs/data/sec9/*.jsonl.xz. Every
 # run's archive is written to docs/data/sec9/RUN.jsonl.xz when it finishes; commit them.
@@ -24,7 +32,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 DB=${1:?usage: scripts/sec9.sh DB [--export]}
 GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
+PYTHON=${PYTHON:-$(dirname "$GAITOPT")/python}
 OUT=docs/data/sec9
+ROBUST_START=scripts/sec9/real-race-cma-from-robust.toml
 source scripts/study-lib.sh
 require_pinned_mujoco
 mkdir -p "$OUT" "$(dirname "$DB")"
@@ -40,6 +50,7 @@ PLAN+=("sec9-pgrl2-1 real 1000 1")
 for s in 1 2 3; do
     PLAN+=("sec9-model-race-cma-200-$s scripts/sec9/real-race-cma-from-model.toml 200 $s")
 done
+for s in 1 2 3; do PLAN+=("sec9-robust-race-cma-200-$s $ROBUST_START 200 $s"); done
 for s in 1 2 3; do
     [ "$s" = 1 ] || PLAN+=("sec9-pgrl2-$s real 1000 $s")
     PLAN+=("sec9-race-cma-1000-$s real-race-cma 1000 $s")
@@ -59,8 +70,21 @@ if [ "${2:-}" = "--export" ]; then
     exit 0
 fi
 
+robust_start() {
+    [ -e "$ROBUST_START" ] && return 0
+    "$PYTHON" scripts/sec9_start.py docs/data/robust/robust.jsonl.xz race-cma-robust \
+        --like scripts/sec9/real-race-cma-from-model.toml --name real-race-cma-from-robust \
+        > "$ROBUST_START.tmp" 2> /dev/null && mv "$ROBUST_START.tmp" "$ROBUST_START" && return 0
+    rm -f "$ROBUST_START.tmp"
+    return 1
+}
+
 for entry in "${PLAN[@]}"; do
     read -r name config trials seed <<< "$entry"
+    if [ "$config" = "$ROBUST_START" ] && ! robust_start; then
+        echo "[sec9] $name: the group robust has no re-evaluated race-cma-robust gait yet; skipped"
+        continue
+    fi
     echo "[sec9] $(date -u +%FT%TZ) $name: $config, $trials trials, seed $seed"
     nice -n 10 "$GAITOPT" robot start "$name" --config "$config" --trials "$trials" \
         --seed "$seed" --db "$DB" > /dev/null

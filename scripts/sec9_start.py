@@ -1,7 +1,8 @@
 """The start gait of a Sec. IX run from the model: chosen by a rule, from an archive.
 
     python scripts/sec9_start.py docs/data/study/peers.jsonl.xz race-cma
-    python scripts/sec9_start.py docs/data/robust/robust.jsonl.xz race-cma-robust
+    python scripts/sec9_start.py docs/data/robust/robust.jsonl.xz race-cma-robust \
+        --like scripts/sec9/real-race-cma-from-model.toml --name real-race-cma-from-robust
 
 The rule (fixed before any stand-in trial, scripts/sec9/*-from-model.toml): the
 recommendation after the run's whole budget of the episode whose re-evaluation on the
@@ -10,15 +11,19 @@ team would take from the model. The archive is imported into a temporary databas
 (the committed file is not touched). Prints each episode's mean and falls, then the
 chosen gait as a configuration's ``[configuration.base]`` table, every parameter in
 physical units (the gait's parameters outside the run's set are the hand-tuned ones).
-Exit code 2 with one line for an archive or run that cannot give it.
+With ``--like TEMPLATE --name NAME`` it prints instead a whole configuration file: the
+template's (a Sec. IX configuration of scripts/sec9/) with that name and this gait as
+its base. Exit code 2 with one line for an archive or run that cannot give it.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 from gaitopt.experiments import archive
@@ -66,14 +71,60 @@ def choose(path: Path, run: str) -> tuple[list[tuple[int, float, int, int]], dic
     return rows, params
 
 
+def _toml_value(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise ValueError(f"cannot write {value!r} as TOML")
+
+
+def configuration(template: Path, name: str, source: str, params: dict[str, float]) -> str:
+    """The configuration file of ``template`` (one ``[[configuration]]``) renamed
+    ``name``, its base the gait ``params``, its description naming ``source``."""
+    data = tomllib.loads(template.read_text(encoding="utf-8"))
+    (config,) = data["configuration"]
+    config = {k: v for k, v in config.items() if k != "base"}
+    config["name"] = name
+    config["description"] = f"{config['description'].rsplit(' from ', 1)[0]} from {source}"
+    lines = [
+        f"# Written by scripts/sec9_start.py on the template {template.name}: the gait is",
+        f"# {source} chosen by its rule (the recommendation after the run's budget of",
+        "# the episode whose re-evaluation had the highest mean).",
+        f"description = {_toml_value(f'Sec. IX from {source}')}",
+        "",
+        "[[configuration]]",
+        *(f"{k} = {_toml_value(v)}" for k, v in config.items()),
+        "",
+        "[configuration.base]",
+        *(f"{k} = {v!r}" for k, v in params.items()),
+    ]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("archive", type=Path, help="a gaitopt export archive (.jsonl.xz)")
     parser.add_argument("run", help="the run whose recommendation to take, e.g. race-cma")
+    parser.add_argument("--like", type=Path, help="print a configuration like this one")
+    parser.add_argument("--name", help="with --like: the configuration's name")
     args = parser.parse_args(argv)
+    if (args.like is None) != (args.name is None):
+        print("sec9_start: --like and --name go together", file=sys.stderr)
+        return 2
     try:
         rows, params = choose(args.archive, args.run)
-    except (ValueError, OSError, archive.ArchiveError) as exc:
+        if args.like is not None:
+            source = f"the {args.run} gait of {args.archive.name}"
+            print(configuration(args.like, args.name, source, params), end="")
+            return 0
+    except (ValueError, OSError, KeyError, tomllib.TOMLDecodeError, archive.ArchiveError) as exc:
         print(f"sec9_start: {exc}", file=sys.stderr)
         return 2
     best = max(rows, key=lambda r: (r[1], -r[0]))

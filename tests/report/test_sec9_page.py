@@ -113,6 +113,15 @@ def test_the_model_start_gait_is_the_one_its_rule_chooses_from_the_study(tmp_pat
     for name in ("real-from-model.toml", "real-race-cma-from-model.toml"):
         config = tomllib.loads((ROOT / "scripts/sec9" / name).read_text())
         assert config["configuration"][0]["base"] == params, name
+    # --like writes a configuration that is the template's but for its name and base
+    from gaitopt.experiments import config as cfg
+
+    template = ROOT / "scripts/sec9/real-race-cma-from-model.toml"
+    written = tmp_path / "again.toml"
+    written.write_text(start.configuration(template, "again", "the race-cma gait", params))
+    (a,), (b,) = cfg.load_file(written).configurations, cfg.load_file(template).configurations
+    ia, ib = a.identity(), b.identity()
+    assert ia.pop("name") == "again" and ia == {k: v for k, v in ib.items() if k != "name"}
     assert start.main([str(tmp_path / "none.jsonl.xz"), "race-cma"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("sec9_start: ") and len(err.strip().splitlines()) == 1
