@@ -216,3 +216,35 @@ def test_a_stored_runs_recommendations_are_walked_by_episode(tmp_path, capsys):
     assert main(args) == 0
     cells = json.loads(capsys.readouterr().out)["cells"]
     assert {c["gait"] for c in cells} == {"hand-tuned", "tiny e1"}
+
+
+def test_an_episode_still_running_gives_its_recommendation_after_the_trials_it_has(tmp_path):
+    """--at N takes every episode that has got to trial N, finished or not: its
+    recommendation after N trials is what it would be in a finished episode."""
+    import sqlite3
+
+    from gaitopt.stress.gaits import recommended
+
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(
+        RUN_TOML.replace("budget_trials = 3", "budget_trials = 5").replace(
+            '{ method = "random" }', '{ method = "random", settings = { batch = 1 } }'
+        )
+    )
+    db = tmp_path / "tiny.sqlite"
+    assert main(["experiment", str(toml), "--db", str(db), "--workers", "1", "--quiet"]) == 0
+    finished = {g.name: g for g in recommended(db, "tiny", at=2)}
+    # episode 2 as a run stopped after its third trial leaves it: not finished
+    conn = sqlite3.connect(db)
+    with conn:
+        conn.execute("DELETE FROM trials WHERE run='tiny' AND episode=1 AND trial_index>=3")
+        conn.execute("UPDATE episodes SET status='running' WHERE run='tiny' AND episode=1")
+    conn.close()
+    assert [g.name for g in recommended(db, "tiny")] == ["tiny e1"]  # the budget: finished only
+    running = {g.name: g for g in recommended(db, "tiny", at=2)}
+    assert running == finished  # e2 after 2 trials: the same gait as before the cut
+    assert [g.name for g in recommended(db, "tiny", at=3, episode=2)] == ["tiny e2 @3"]
+    with pytest.raises(GaitSourceError, match="episode 2 has not got to trial 4"):
+        recommended(db, "tiny", at=4, episode=2)
+    with pytest.raises(GaitSourceError, match="no finished episode 2"):
+        recommended(db, "tiny", episode=2)

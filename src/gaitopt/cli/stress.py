@@ -52,7 +52,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--at",
         type=ranged(limits.TRIALS),
         metavar="N",
-        help="with --run: the recommendation after N trials (default: the budget)",
+        help="with --run: the recommendation after N trials (default: the budget), of "
+        "every episode that has got so far, finished or still running",
     )
     options.add_db(p, of=" of --run")
     p.add_argument(

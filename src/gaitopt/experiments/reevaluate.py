@@ -174,15 +174,17 @@ def recommendations(
     factory: OptimizerFactory = registry_optimizer,
     where: str = "",
     kind: str = RECOMMENDED,
+    whole: bool = True,
 ) -> dict[int, Choice]:
     """The recommendation (``kind`` ``recommended``) or the method's own output
     (``own``) after each n of ``at`` trials of one finished episode.
 
     For each n a fresh optimiser of the episode (its seed, as the engine builds it) is
     told the first n stored trials (:func:`replay`) and asked ``recommend()`` (or
-    :func:`~gaitopt.optim.base.own_recommendation`). The whole episode is always
-    replayed too: its recommendation must be the stored ``best_x``, the check that the
-    replay is the run's.
+    :func:`~gaitopt.optim.base.own_recommendation`). The whole episode is replayed too
+    (``whole``; False for an episode still running): its recommendation must be the
+    stored ``best_x``, the check that the replay is the run's (the replay checks every
+    vector the optimiser asks against the stored trial's in any case).
 
     Raises:
         ReplayError: the replay differs from the stored run.
@@ -192,7 +194,7 @@ def recommendations(
     budget = config.budget_trials
     where = where or f"episode {shown(episode)}"
     out: dict[int, Choice] = {}
-    for n in sorted({*at, budget}):
+    for n in sorted({*at, budget} if whole else set(at)):
         optimizer = factory(config, episode)
         replay(optimizer, trials, budget=budget, stop=n, where=where)
         rec = optimizer.recommend()
@@ -350,6 +352,7 @@ def choices(
     factory: OptimizerFactory = registry_optimizer,
     skip: set[tuple[str, int, int]] | None = None,
     kinds: Sequence[str] = DEFAULT_KINDS,
+    whole: bool = True,
 ) -> list[Choice]:
     """Every vector of ``t`` to re-evaluate for the n of ``at`` and each of ``kinds``:
     the recommendations, the K best for n < budget (the protocol's own at the budget
@@ -357,6 +360,8 @@ def choices(
     method's own: :func:`stored_kind`) and the common rule's picks.
 
     ``skip``: (kind, n, episode) whose re-evaluations are all stored; not chosen again.
+    ``whole``: replay each whole episode as a check (:func:`recommendations`); False for
+    episodes still running.
     """
     config, skip = t.plan.config, skip or set()
     budget, top_k = config.budget_trials, config.protocol.top_k
@@ -387,6 +392,7 @@ def choices(
                     factory=factory,
                     where=f"run {t.run!r}, episode {shown(episode)}",
                     kind=kind,
+                    whole=whole,
                 )
                 out += [found[n] for n in want[kind]]
             elif kind == TOP_K:

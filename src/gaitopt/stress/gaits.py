@@ -103,7 +103,7 @@ def recommended(
     Raises:
         GaitSourceError: no such database or run, a run that has no gaits (a synthetic
             problem, a reference, a robot run), a run of another robot, an episode not
-            finished, a bad ``at``.
+            finished (with ``at`` below the budget: not yet at trial ``at``), a bad ``at``.
     """
     from gaitopt.experiments import config as cfg
     from gaitopt.experiments import reevaluate
@@ -124,21 +124,39 @@ def recommended(
             if target is None:
                 raise GaitSourceError(reevaluate.left_out(info).replace("; left out", ""))
             episodes = target.episodes
-            if episode is not None:
+            budget = target.plan.config.budget_trials
+            n = budget if at is None else at
+            if not 1 <= n <= budget:
+                raise GaitSourceError(f"--at {n}: run {run!r} has {budget} trials per episode")
+            running: tuple[int, ...] = ()
+            if n < budget:  # an episode still running has its recommendation after n, too
+                episodes, running = _reached(
+                    store, run, info.episodes_planned, n, episodes, episode
+                )
+            elif episode is not None:
                 if episode - 1 not in episodes:
                     done = ", ".join(str(shown(e)) for e in episodes) or "none"
                     raise GaitSourceError(
                         f"run {run!r} has no finished episode {episode}; finished: {done}"
                     )
                 episodes = (episode - 1,)
-            budget = target.plan.config.budget_trials
-            n = budget if at is None else at
-            if not 1 <= n <= budget:
-                raise GaitSourceError(f"--at {n}: run {run!r} has {budget} trials per episode")
             one = reevaluate.Target(target.plan, tuple(episodes), ())
             picks = [
                 c for c in reevaluate.choices(store, one, [n]) if c.kind == reevaluate.RECOMMENDED
             ]
+            for e in running:
+                try:
+                    found = reevaluate.choices(
+                        store, reevaluate.Target(target.plan, (e,)), [n], whole=False
+                    )
+                except reevaluate.ReplayError:  # the batch of its trial n is not all stored
+                    if episode is None:
+                        continue
+                    raise GaitSourceError(
+                        f"run {run!r}: episode {episode} has not got to the end of the batch "
+                        f"its trial {n} belongs to yet"
+                    ) from None
+                picks += [c for c in found if c.kind == reevaluate.RECOMMENDED]
     except (StoreError, cfg.ConfigError, reevaluate.ReplayError) as exc:
         raise GaitSourceError(str(exc)) from None
     suffix = "" if n == budget else f" @{n}"
@@ -153,6 +171,25 @@ def recommended(
             )
         )
     return gaits
+
+
+def _reached(
+    store: Any, run: str, planned: int, n: int, done: Sequence[int], episode: int | None
+) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(finished, still running) episodes (from 0) of ``run`` whose first ``n`` search
+    trials are all stored; with ``episode`` (from 1) that one only, refused if it has
+    not got so far. (A running episode's recommendation after ``n`` needs the whole
+    batch of its trial ``n`` too: the caller's replay checks that.)"""
+    wanted = range(planned) if episode is None else (episode - 1,)
+    finished, running = [], []
+    for e in wanted:
+        if e in done:
+            finished.append(e)
+        elif all(i in (trials := store.search_trials(run, e)) for i in range(n)) and trials:
+            running.append(e)
+    if episode is not None and not finished and not running:
+        raise GaitSourceError(f"run {run!r}: episode {episode} has not got to trial {n} yet")
+    return tuple(finished), tuple(running)
 
 
 def _check_robot(run: str, identity: Mapping[str, Any], robot: RobotChoice) -> None:
