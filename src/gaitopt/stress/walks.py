@@ -8,8 +8,6 @@ test is reproducible whatever the number of workers.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from collections.abc import Callable, MutableMapping, Sequence
 from concurrent.futures import Executor
@@ -129,13 +127,12 @@ class WalkStore(Protocol):
 
 
 def walk_key(params: GaitParams, definition: TrialDefinition, seed: int) -> str:
-    """The SHA-256 (hex) of one walk's inputs: every parameter, the definition, the seed."""
-    text = json.dumps(
-        {"params": params.as_dict(), "definition": definition.identity(), "seed": int(seed)},
-        sort_keys=True,
-        separators=(",", ":"),
-    )
-    return hashlib.sha256(text.encode()).hexdigest()
+    """The SHA-256 (hex) of one walk's inputs: every parameter, the definition, the seed
+    (hashed as the store hashes a run's identity)."""
+    from gaitopt.experiments.archive import identity_hash
+
+    inputs = {"params": params.as_dict(), "definition": definition.identity(), "seed": int(seed)}
+    return identity_hash(inputs)
 
 
 def _walk(task: tuple[GaitParams, TrialDefinition, int]) -> Walk:
@@ -186,16 +183,16 @@ def stress(
     if progress is not None and done:
         progress(done, len(tasks))
     mapper = executor.map if executor is not None else map
-    by_key = dict(known)
     new = mapper(_walk, [tasks[k] for k in todo], **({"chunksize": 4} if executor else {}))
     for k, walk in zip(todo, new, strict=True):
-        by_key[keys[k]] = walk
         if store is not None:
-            store.add(keys[k], walk)
+            store.add(keys[k], walk)  # into store.walks, which is `known`
+        else:
+            known[keys[k]] = walk
         done += 1
         if progress is not None:
             progress(done, len(tasks))
-    walks = [by_key[key] for key in keys]
+    walks = [known[key] for key in keys]
     cells = []
     n = len(seeds)
     k = 0
