@@ -13,7 +13,7 @@
 #    robust against paper objective, into docs/data/robust/stress-{1000,200}.json; each
 #    walk is kept in a journal beside DB (DB.stress-N.jsonl), so a stopped stress test
 #    goes on where it stopped.
-# Before a session ends, commit what the group has stored (the runs' archive and the
+# Before you stop it (or the machine goes), commit what the group has stored (the runs' archive and the
 # stress journals, compressed, in docs/data/robust/):
 #     scripts/robust.sh DB --export
 # To keep later commits from changing the code of a run under way, start it from a
