@@ -40,7 +40,8 @@ def choose(path: Path, run: str) -> tuple[list[tuple[int, float, int, int]], dic
 
     Raises:
         ValueError: an archive that does not import, an unknown run, or a run without
-            re-evaluated recommendations at its budget.
+            re-evaluated recommendations at its budget for every planned episode
+            (R walks each, the run's protocol).
     """
     with tempfile.TemporaryDirectory() as tmp, open_store(Path(tmp) / "a.sqlite") as store:
         archive.import_into(store, archive.read(path), str(path))
@@ -49,15 +50,21 @@ def choose(path: Path, run: str) -> tuple[list[tuple[int, float, int, int]], dic
             known = ", ".join(sorted(r.name for r in store.runs()))
             raise ValueError(f"{path}: no run {run!r}; it holds {known}")
         budget = int(identity["budget_trials"])
+        (info,) = (r for r in store.runs() if r.name == run)
         walks = reevaluated(store, run, RECOMMENDED, budget)
-    if not walks:
-        raise ValueError(
-            f"{path}: run {run!r} has no re-evaluated recommendation after {budget} "
-            f"trials (gaitopt reevaluate --run {run} --at {budget})"
-        )
     by_episode: dict[int, list] = {}
     for w in walks:
         by_episode.setdefault(w.episode, []).append(w)
+    # The rule compares every episode: a run whose re-evaluation is still under way
+    # (some episodes, or some walks of one, missing) cannot give its gait yet.
+    reevals = int(identity["protocol"]["reevals"])
+    complete = sum(len(by_episode.get(e, ())) >= reevals for e in range(info.episodes_planned))
+    if complete < info.episodes_planned:
+        raise ValueError(
+            f"{path}: run {run!r} has {complete} of {info.episodes_planned} episodes' "
+            f"recommendations after {budget} trials re-evaluated {reevals} times "
+            f"(gaitopt reevaluate --run {run} --at {budget})"
+        )
     rows = [
         (e, statistics.fmean(w.fitness for w in ws), sum(w.fell for w in ws), len(ws))
         for e, ws in sorted(by_episode.items())

@@ -125,3 +125,34 @@ def test_the_model_start_gait_is_the_one_its_rule_chooses_from_the_study(tmp_pat
     assert start.main([str(tmp_path / "none.jsonl.xz"), "race-cma"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("sec9_start: ") and len(err.strip().splitlines()) == 1
+
+
+def test_the_start_gait_waits_for_every_episodes_re_evaluation(monkeypatch, capsys):
+    """The rule compares every episode of the run: with one episode's re-evaluation
+    missing, or one walk of one, sec9_start refuses (one line, exit 2) instead of
+    choosing among the episodes it has (sec9.sh then skips the runs from that gait)."""
+    from tests.repo_scripts import ROOT
+
+    start = load_script("scripts/sec9_start.py")
+    whole = start.reevaluated
+    archive = ROOT / "docs/data/study/peers.jsonl.xz"
+    no_last_episode, one_walk_short = (
+        lambda w: w.episode == 9,
+        lambda w: w.episode == 0 and w.repetition == 0,
+    )
+    monkeypatch.setattr(
+        start, "reevaluated", lambda *a: [w for w in whole(*a) if not no_last_episode(w)]
+    )
+    try:
+        start.choose(archive, "race-cma")
+    except ValueError as exc:
+        assert "9 of 10 episodes" in str(exc)
+    else:
+        raise AssertionError("a run with an episode not re-evaluated gave a gait")
+    monkeypatch.setattr(
+        start, "reevaluated", lambda *a: [w for w in whole(*a) if not one_walk_short(w)]
+    )
+    assert start.main([str(archive), "race-cma"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sec9_start: ") and "9 of 10 episodes" in err
+    assert len(err.strip().splitlines()) == 1
