@@ -248,3 +248,14 @@ def test_an_episode_still_running_gives_its_recommendation_after_the_trials_it_h
         recommended(db, "tiny", at=4, episode=2)
     with pytest.raises(GaitSourceError, match="no finished episode 2"):
         recommended(db, "tiny", episode=2)
+    # a running episode whose replay differs (not only a batch not yet stored) is an
+    # error, not an episode left out without a word
+    conn = sqlite3.connect(db)
+    where = "run='tiny' AND phase='search' AND episode=1 AND trial_index=0"
+    with conn:
+        (x,) = conn.execute(f"SELECT x FROM trials WHERE {where}").fetchone()
+        moved = [min(1.0, v + 0.1) if i == 0 else v for i, v in enumerate(json.loads(x))]
+        conn.execute(f"UPDATE trials SET x = ? WHERE {where}", (json.dumps(moved),))
+    conn.close()
+    with pytest.raises(GaitSourceError, match="another vector"):
+        recommended(db, "tiny", at=2)

@@ -42,6 +42,11 @@ class ReplayError(RuntimeError):
     """Stored trials do not match what the optimiser asks for now."""
 
 
+class TrialNotStored(ReplayError):
+    """A replay needs a search trial the store does not hold (yet): an episode still
+    running whose batch is not all stored, or a store cut short."""
+
+
 REPLAY_TOLERANCE = 1e-9
 """How far (max norm, in the unit cube) a replayed ask may lie from the stored trial.
 

@@ -55,6 +55,7 @@ from gaitopt.experiments.engine import (
     ReplayError,
     RunPlan,
     TrialError,
+    TrialNotStored,
     registry_optimizer,
     resolved_settings,
     same_request,
@@ -140,7 +141,8 @@ def replay(
     a run of ``stop`` trials would have been told them.
 
     Raises:
-        ReplayError: a trial is missing, or the optimiser asks another vector.
+        ReplayError: the optimiser asks another vector (TrialNotStored: a trial is
+            missing).
     """
     told = 0
     while told < stop:
@@ -152,7 +154,7 @@ def replay(
         for i, request in enumerate(requests):
             stored = trials.get(told + i)
             if stored is None:
-                raise ReplayError(f"{where}: search trial {shown(told + i)} is not stored")
+                raise TrialNotStored(f"{where}: search trial {shown(told + i)} is not stored")
             if not same_request(stored.x, request.x):
                 raise ReplayError(
                     f"{where}, trial {shown(told + i)}: the optimiser now asks for another "

@@ -149,7 +149,7 @@ def recommended(
                     found = reevaluate.choices(
                         store, reevaluate.Target(target.plan, (e,)), [n], whole=False
                     )
-                except reevaluate.ReplayError:  # the batch of its trial n is not all stored
+                except reevaluate.TrialNotStored:  # the batch of its trial n is not all stored
                     if episode is None:
                         continue
                     raise GaitSourceError(
