@@ -229,6 +229,13 @@ JOBS = (
         (Need("path", "docs/data/sec9", "its archives come from scripts/sec9.sh"), MATPLOTLIB),
     ),
     Job(
+        "robustness",
+        ("docs/make_robustness.py", "--figure"),
+        (),  # the script draws the figure itself (its draw_group())
+        (Image("robust-group.png", ("docs/data/robust/stress-*.json",)),),
+        (MATPLOTLIB,),
+    ),
+    Job(
         "experiments-5x200",
         (),
         (),

@@ -2,6 +2,7 @@
 
     python docs/make_robustness.py           # the page's tables from docs/data/robust/*.json
     python docs/make_robustness.py --check   # exit 1 if the page differs from the data
+    python docs/make_robustness.py --figure  # docs/img/robust-group.png as well
 
 Each ``docs/data/robust/NAME.json`` is what ``gaitopt stress --out`` wrote; its table
 replaces the page's block between ``<!-- generated: NAME -->`` and ``<!-- end: NAME
@@ -11,7 +12,9 @@ the median of their speed as a multiple of the hand-tuned gait's in the same
 condition. A block between ``<!-- goal: NAME -->`` and ``<!-- end goal: NAME -->``
 gets the goal's verdict per run and the episode-level tests of the robust runs against
 the runs with the paper's objective (:func:`goal_table`).
-tests/report/test_robustness_page.py checks that the page is current.
+tests/report/test_robustness_page.py checks that the page is current. ``--figure``
+draws the group's trade-off (:func:`draw_group`) from stress-200.json and
+stress-1000.json (docs/make_all_images.py runs it as the job ``robustness``).
 """
 
 from __future__ import annotations
@@ -27,6 +30,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "robustness.md"
 DATA = ROOT / "docs" / "data" / "robust"
+FIGURE = ROOT / "docs" / "img" / "robust-group.png"
+GROUP_READINGS = {"stress-200": "after 200 trials", "stress-1000": "after 1000 trials"}
+"""The group robust's stress results, one panel each in the figure (those that exist)."""
 HAND_TUNED = "hand-tuned"
 SAFE_FALLS = 2
 """The goal's bound: at most 2 falls in 20 walks."""
@@ -221,10 +227,76 @@ def render(page: str) -> str:
     return page
 
 
+def trade_off(result: dict) -> dict[str, list[tuple[int, float]]]:
+    """Per run (the hand-tuned gait under its own name): for each episode's gait, (falls
+    summed over the ladder, speed on the model as a multiple of the hand-tuned gait's)."""
+    runs = _episodes(result)
+    reference = runs[HAND_TUNED][HAND_TUNED][NOMINAL]["median_speed_mps"]
+    return {
+        run: [
+            (
+                sum(c["falls"] for c in cells.values()),
+                cells[NOMINAL]["median_speed_mps"] / reference,
+            )
+            for cells in episodes.values()
+        ]
+        for run, episodes in runs.items()
+    }
+
+
+def draw_group(results: dict[str, dict], path: Path) -> None:
+    """One panel per stress result (title: its name): every episode's gait as a dot at
+    (falls summed over the ladder, speed on the model over the hand-tuned gait's), a
+    colour per run, the hand-tuned gait a star; the goal's 1.6x as a dashed line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gaitopt.outputs import atomic_write
+    from gaitopt.report.stress_plot import COLOURS
+
+    fig, axes = plt.subplots(
+        1, len(results), figsize=(5.5 * len(results), 4.5), sharex=True, sharey=True
+    )
+    axes = [axes] if len(results) == 1 else list(axes)
+    colours: dict[str, str] = {}
+    for ax, (name, result) in zip(axes, results.items(), strict=True):
+        points = trade_off(result)
+        walks = len(result["conditions"]) * result["cells"][0]["walks"]
+        for run, values in points.items():
+            base = run.split(" @")[0]
+            xs, ys = zip(*values, strict=True)
+            if run == HAND_TUNED:
+                ax.scatter(xs, ys, marker="*", s=160, color="black", zorder=3, label=run)
+                continue
+            colour = colours.setdefault(base, COLOURS[len(colours) % len(COLOURS)])
+            ax.scatter(xs, ys, s=22, color=colour, alpha=0.8, label=base)
+        ax.axhline(NOMINAL_RATIO, color="grey", linestyle="--", linewidth=1)
+        ax.set_title(f"{name}: every episode's recommendation", fontsize=10)
+        ax.set_xlabel(f"falls over the ladder (of {walks} walks)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("speed on the model / hand-tuned gait's")
+    axes[0].legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    with atomic_write(path) as tmp:
+        fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
+    parser.add_argument("--figure", action="store_true", help=f"draw {FIGURE.name} too")
     args = parser.parse_args()
+    if args.figure:
+        results = {
+            title: json.loads((DATA / f"{name}.json").read_text(encoding="utf-8"))
+            for name, title in GROUP_READINGS.items()
+            if (DATA / f"{name}.json").exists()
+        }
+        if results:
+            draw_group(results, FIGURE)
     page = PAGE.read_text(encoding="utf-8")
     new = render(page)
     if args.check:
