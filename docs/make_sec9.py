@@ -66,6 +66,11 @@ CONFIGURATIONS = (
     ("race-cma, 200 trials, from the model's race-cma gait", "sec9-model-race-cma-200-"),
     ("race-cma, 1000 trials, from the model's race-cma gait", "sec9-model-race-cma-1000-"),
     ("race-cma, 200 trials, from the group robust's race-cma gait", "sec9-robust-race-cma-200-"),
+    ("PGRL 2, 1000 trials, from the group robust's race-cma gait", "sec9-robust-pgrl2-"),
+    (
+        "race-cma, 1000 trials, from the group robust's race-cma gait",
+        "sec9-robust-race-cma-1000-",
+    ),
 )
 
 

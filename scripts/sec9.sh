@@ -11,7 +11,9 @@
 #   sec9-race-cma-1000-S         real-race-cma                          1000  S = 1
 #   sec9-model-pgrl2-S           scripts/sec9/real-from-model           1000  S = 1
 #   sec9-model-race-cma-1000-S   scripts/sec9/real-race-cma-from-model  1000  S = 1
-#   ... then S = 2 and 3 of the 1000-trial runs.
+#   ... then S = 2 and 3 of the 1000-trial runs; then, from the robust gait,
+#   sec9-robust-pgrl2-S          scripts/sec9/real-from-robust          1000  S = 1..3
+#   sec9-robust-race-cma-1000-S  scripts/sec9/real-race-cma-from-robust 1000  S = 1..3
 #
 #     scripts/sec9.sh DB            # resumable: run it again after a stop, on any machine
 #     scripts/sec9.sh DB --export   # write each run's archive now (do it before a stop)
@@ -19,9 +21,11 @@
 # The robust runs start from the group robust's race-cma gait (docs/robustness.md),
 # chosen by the rule of the model's gait, fixed before either group's first trial: the
 # race-cma-robust recommendation after 1000 trials of the episode whose re-evaluation
-# had the highest mean. Their configuration is written by scripts/sec9_start.py from
-# docs/data/robust/robust.jsonl.xz when that archive holds the re-evaluations; until
-# then they are skipped (commit the file once written).
+# had the highest mean. Their configurations (real-race-cma-from-robust,
+# real-from-robust) are written by scripts/sec9_start.py from
+# docs/data/robust/robust.jsonl.xz when that archive holds every episode's
+# re-evaluations, on the templates of the runs from the model's gait; until then they
+# are skipped (commit the files once written).
 #
 # A DB that does not exist yet is first filled from docs/data/sec9/*.jsonl.xz. Every
 # run's archive is written to docs/data/sec9/RUN.jsonl.xz when it finishes; commit them.
@@ -35,6 +39,7 @@ GAITOPT=${GAITOPT:-.venv/bin/gaitopt}
 PYTHON=${PYTHON:-$(dirname "$GAITOPT")/python}
 OUT=docs/data/sec9
 ROBUST_START=scripts/sec9/real-race-cma-from-robust.toml
+ROBUST_PGRL=scripts/sec9/real-from-robust.toml
 source scripts/study-lib.sh
 require_pinned_mujoco
 mkdir -p "$OUT" "$(dirname "$DB")"
@@ -57,6 +62,10 @@ for s in 1 2 3; do
     PLAN+=("sec9-model-pgrl2-$s scripts/sec9/real-from-model.toml 1000 $s")
     PLAN+=("sec9-model-race-cma-1000-$s scripts/sec9/real-race-cma-from-model.toml 1000 $s")
 done
+for s in 1 2 3; do
+    PLAN+=("sec9-robust-pgrl2-$s $ROBUST_PGRL 1000 $s")
+    PLAN+=("sec9-robust-race-cma-1000-$s $ROBUST_START 1000 $s")
+done
 
 export_run() { "$GAITOPT" export --db "$DB" --run "$1" --out "$OUT/$1.jsonl.xz" > /dev/null; }
 
@@ -70,18 +79,20 @@ if [ "${2:-}" = "--export" ]; then
     exit 0
 fi
 
-robust_start() {
-    [ -e "$ROBUST_START" ] && return 0
+robust_start() {  # robust_start CONFIG: write scripts/sec9/NAME-from-robust.toml if missing
+    local config=$1 name
+    [ -e "$config" ] && return 0
+    name=$(basename "$config" .toml)
     "$PYTHON" scripts/sec9_start.py docs/data/robust/robust.jsonl.xz race-cma-robust \
-        --like scripts/sec9/real-race-cma-from-model.toml --name real-race-cma-from-robust \
-        > "$ROBUST_START.tmp" 2> /dev/null && mv "$ROBUST_START.tmp" "$ROBUST_START" && return 0
-    rm -f "$ROBUST_START.tmp"
+        --like "scripts/sec9/${name%-from-robust}-from-model.toml" --name "$name" \
+        > "$config.tmp" 2> /dev/null && mv "$config.tmp" "$config" && return 0
+    rm -f "$config.tmp"
     return 1
 }
 
 for entry in "${PLAN[@]}"; do
     read -r name config trials seed <<< "$entry"
-    if [ "$config" = "$ROBUST_START" ] && ! robust_start; then
+    if [[ "$config" == *-from-robust.toml ]] && ! robust_start "$config"; then
         echo "[sec9] $name: the group robust has no re-evaluated race-cma-robust gait yet; skipped"
         continue
     fi

@@ -159,18 +159,19 @@ def test_the_start_gait_waits_for_every_episodes_re_evaluation(monkeypatch, caps
 
 
 def test_the_robust_start_gait_is_the_one_its_rule_chooses_from_the_group_robust():
-    """scripts/sec9/real-race-cma-from-robust.toml is what sec9.sh writes from the
-    committed archive of the group robust: sec9_start's file, every digit."""
+    """scripts/sec9/*-from-robust.toml are what sec9.sh writes from the committed
+    archive of the group robust: sec9_start's files, every digit."""
     from tests.repo_scripts import ROOT
 
     start = load_script("scripts/sec9_start.py")
     archive = ROOT / "docs/data/robust/robust.jsonl.xz"
     rows, params = start.choose(archive, "race-cma-robust")
     assert len(rows) == 10 and all(n == 10 for *_, n in rows)
-    written = start.configuration(
-        ROOT / "scripts/sec9/real-race-cma-from-model.toml",
-        "real-race-cma-from-robust",
-        f"the race-cma-robust gait of {archive.name}",
-        params,
-    )
-    assert (ROOT / "scripts/sec9/real-race-cma-from-robust.toml").read_text() == written
+    for name in ("real-race-cma-from-robust", "real-from-robust"):
+        written = start.configuration(
+            ROOT / f"scripts/sec9/{name.removesuffix('-from-robust')}-from-model.toml",
+            name,
+            f"the race-cma-robust gait of {archive.name}",
+            params,
+        )
+        assert (ROOT / f"scripts/sec9/{name}.toml").read_text() == written, name
