@@ -45,7 +45,7 @@ if [ ! -e "$DB" ]; then
         "$GAITOPT" import docs/data/robust/robust.jsonl.xz --db "$DB"
     fi
 fi
-run() { echo "[robust] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
+run() { echo "[robust] $(date -u +%FT%TZ) gaitopt $*" >&2; nice -n 10 "$GAITOPT" "$@"; }
 run experiment robust --workers "$WORKERS" --db "$DB"
 run reevaluate --group robust --at 200 1000 --workers "$WORKERS" --db "$DB"
 mkdir -p "$OUT"
