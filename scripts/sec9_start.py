@@ -45,12 +45,12 @@ def choose(path: Path, run: str) -> tuple[list[tuple[int, float, int, int]], dic
     """
     with tempfile.TemporaryDirectory() as tmp, open_store(Path(tmp) / "a.sqlite") as store:
         archive.import_into(store, archive.read(path), str(path))
-        identity = store.run_identity(run)
-        if identity is None:
-            known = ", ".join(sorted(r.name for r in store.runs()))
-            raise ValueError(f"{path}: no run {run!r}; it holds {known}")
+        infos = {r.name: r for r in store.runs()}
+        if run not in infos:
+            raise ValueError(f"{path}: no run {run!r}; it holds {', '.join(sorted(infos))}")
+        info = infos[run]
+        identity = info.identity
         budget = int(identity["budget_trials"])
-        (info,) = (r for r in store.runs() if r.name == run)
         walks = reevaluated(store, run, RECOMMENDED, budget)
     by_episode: dict[int, list] = {}
     for w in walks:
