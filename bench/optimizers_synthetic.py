@@ -53,7 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.optim.evaluate import optimize_problem
-from gaitopt.optim.problems import HELD_OUT, problem_names
+from gaitopt.optim.problems import HELD_OUT, SECOND_HELD_OUT, problem_names
 from gaitopt.report import stats
 
 DEFAULT_CONFIGS = [
@@ -455,7 +455,8 @@ def main(argv: list[str] | None = None) -> int:
             print()
         return 0
 
-    problems = args.problems or [p for p in problem_names() if p not in HELD_OUT]
+    held_out = {*HELD_OUT, *SECOND_HELD_OUT}
+    problems = args.problems or [p for p in problem_names() if p not in held_out]
     records = []
     done = {}
     for other in args.skip:

@@ -103,9 +103,60 @@ def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
 
 
 def test_the_held_out_problems_are_known_by_name():
-    from gaitopt.optim.problems import HELD_OUT
+    from gaitopt.optim.problems import HELD_OUT, SECOND_HELD_OUT
 
     assert set(HELD_OUT) <= set(problem_names())
-    assert problem_names()[-len(HELD_OUT) :] == list(HELD_OUT)
+    names = [n for n in problem_names() if n in HELD_OUT or n not in SECOND_HELD_OUT]
+    assert names[-len(HELD_OUT) :] == list(HELD_OUT)
     with pytest.raises(ValueError, match="cliff-ellipse"):
         make_problem("no-such-problem", 4)
+
+
+def test_skewed_noise_has_mean_zero_and_a_long_lower_tail():
+    prob = make_problem("cliff-skewed", 8)
+    rng = np.random.default_rng(7)
+    x = prob.x_init  # stable: every trial walks
+    noise = np.array([prob(x, rng) for _ in range(20000)]) - prob.value(x)
+    assert abs(noise.mean()) < 0.005
+    assert noise.std() == pytest.approx(prob.noise_sd, rel=0.05)
+    # skewness -2 / sqrt(k) = -4: the median lies above the mean, the far tail below
+    assert np.median(noise) > 0.03
+    assert np.mean(noise < -3 * prob.noise_sd) > 5 * np.mean(noise > 3 * prob.noise_sd)
+
+
+def test_speed_noise_grows_with_the_speed():
+    prob = make_problem("cliff-speed-noise", 8)
+    rng = np.random.default_rng(8)
+    slow = prob.x_init
+    fast = prob.x_init + 0.35 * prob.direction  # inside the stable ball, nearer the peak
+    assert prob._parts(fast)[0] < 0.01 and prob._parts(fast)[1] > prob._parts(slow)[1] + 0.3
+    sd_slow = np.std([prob(slow, rng) for _ in range(4000)])
+    sd_fast = np.std([prob(fast, rng) for _ in range(4000)])
+    assert sd_fast > sd_slow * 1.4
+
+
+def test_the_near_cliff_has_its_fast_gaits_close_to_the_start():
+    prob = make_problem("cliff-near", 8)
+    best_t = max(
+        np.linspace(0, 0.5, 101), key=lambda t: prob.value(prob.x_init + t * prob.direction)
+    )
+    assert 0.1 < best_t < prob.radius
+    assert prob._parts(prob.x_init + 0.3 * prob.direction)[0] > 0.95  # 0.3 out: falls
+
+
+def test_the_ridge_peaks_at_its_centre_and_never_falls():
+    prob = make_problem("ridge-noisy", 8)
+    assert prob.value(prob.optimum) == pytest.approx(2.25)
+    rng = np.random.default_rng(9)
+    xs = rng.uniform(0, 1, (200, 8))
+    assert all(prob(x, rng) > 1.0 for x in xs)
+    assert all(prob.value(x) < 2.25 for x in xs)
+    assert np.linalg.norm(prob.optimum - prob.x_init) == pytest.approx(prob.centre_distance)
+
+
+def test_the_second_held_out_suite_is_known_by_name_and_last():
+    from gaitopt.optim.problems import SECOND_HELD_OUT
+
+    assert problem_names()[-len(SECOND_HELD_OUT) :] == list(SECOND_HELD_OUT)
+    for name in SECOND_HELD_OUT:
+        assert make_problem(name, 4).n_dims == 4

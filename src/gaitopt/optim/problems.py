@@ -214,12 +214,20 @@ class ShapedCliff(Cliff):
         tail_df: > 0: a walking trial's noise is Student t with this many degrees of
             freedom, scaled by ``noise_sd`` (heavy tails; 2: infinite variance, mean 0,
             so the noise-free value is unchanged); 0: Gaussian.
+        skew_shape: > 0: a walking trial's noise is ``noise_sd (k - G) / sqrt(k)``,
+            G ~ Gamma(k, 1) with k = ``skew_shape``: mean 0, sd ``noise_sd``, skewness
+            ``-2 / sqrt(k)`` (most walks a little above the mean, a few far below it,
+            as a gait that now and then stumbles); 0: symmetric noise.
+        noise_per_speed: a walking trial's noise sd is ``noise_sd + noise_per_speed *
+            speed(x)`` (faster gaits vary more); 0: the same everywhere.
     """
 
     axes_ratio: float = 1.0
     second_basin: bool = False
     basin_distance: float = 0.45
     tail_df: float = 0.0
+    skew_shape: float = 0.0
+    noise_per_speed: float = 0.0
 
     name = "shaped-cliff"
 
@@ -264,8 +272,50 @@ class ShapedCliff(Cliff):
         p_fall, speed, reach = self._parts(x)
         if rng.random() < p_fall:
             return speed * reach * float(rng.random())
-        noise = rng.standard_t(self.tail_df) if self.tail_df > 0 else rng.standard_normal()
-        return 1.0 + speed + self.noise_sd * float(noise)
+        if self.tail_df > 0:
+            noise = float(rng.standard_t(self.tail_df))
+        elif self.skew_shape > 0:
+            k = self.skew_shape
+            noise = (k - float(rng.gamma(k))) / math.sqrt(k)
+        else:
+            noise = float(rng.standard_normal())
+        sd = self.noise_sd + self.noise_per_speed * speed
+        return 1.0 + speed + sd * noise
+
+
+@dataclass(frozen=True)
+class Ridge(Problem):
+    """A smooth, fall-free, ill-conditioned bump: ``1.25 + exp(-q(x) / 2)``.
+
+    ``q(x) = sum_i ((Q^T (x - c))_i / a_i)^2`` with Q a fixed rotation and semi-axes
+    a_i from ``axis_long`` down to ``axis_long / axes_ratio`` (geometric); the centre
+    c lies ``centre_distance`` from ``x_init`` along a fixed unit direction. No trial
+    falls (a value below 1 would take Gaussian noise of 5 sd), so a fall model has
+    nothing to model. Maximum 2.25 at c.
+    """
+
+    noise_sd: float = 0.05
+    axis_long: float = 0.5
+    axes_ratio: float = 5.0
+    centre_distance: float = 0.3
+
+    name = "ridge"
+
+    @property
+    def x_init(self) -> np.ndarray:
+        return 0.5 + 0.08 * _pattern(self.n_dims, 0.7)
+
+    @property
+    def optimum(self) -> np.ndarray:
+        d = _pattern(self.n_dims, 5.3)
+        return self.x_init + self.centre_distance * d / np.linalg.norm(d)
+
+    def value(self, x: np.ndarray) -> float:
+        x = _check_x(x, self.n_dims)
+        n = self.n_dims
+        axes = self.axis_long * self.axes_ratio ** (-np.arange(n) / max(1, n - 1))
+        u = (_rotation(n).T @ (x - self.optimum)) / axes
+        return 1.25 + math.exp(-0.5 * float(u @ u))
 
 
 HELD_OUT: dict[str, dict[str, object]] = {
@@ -276,6 +326,19 @@ HELD_OUT: dict[str, dict[str, object]] = {
 """The held-out suite (:class:`ShapedCliff`'s settings by name): problems added after
 race-cma's design, never used to tune it; docs/optimizers-measured.md, "On problems it
 was not tuned on"."""
+
+SECOND_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-skewed": (ShapedCliff, {"skew_shape": 0.25, "noise_sd": 0.1}),
+    "cliff-speed-noise": (ShapedCliff, {"noise_sd": 0.02, "noise_per_speed": 0.1}),
+    "cliff-near": (ShapedCliff, {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25}),
+    "ridge-noisy": (Ridge, {}),
+}
+"""The second held-out suite, (class, settings) by name: added, with the test it is
+read by, after race-cma's successor was designed on the first held-out suite and
+before the successor was run on these; docs/optimizers-measured.md, "A second held-out
+suite". Skewed walking noise (its median is not its mean), noise that grows with the
+speed, a small stable region with the fast gaits near the start (where large steps
+cost), and a smooth problem without falls."""
 
 
 #: name -> (class, noise_sd); noise levels are about a tenth of the value range
@@ -293,14 +356,17 @@ _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
 
 
 def problem_names() -> list[str]:
-    """The names :func:`make_problem` knows (the held-out suite last)."""
-    return [*_PROBLEMS, *HELD_OUT]
+    """The names :func:`make_problem` knows (the two held-out suites last)."""
+    return [*_PROBLEMS, *HELD_OUT, *SECOND_HELD_OUT]
 
 
 def make_problem(name: str, n_dims: int) -> Problem:
     """The synthetic problem ``name`` in ``n_dims`` dimensions. Unknown name -> ValueError."""
     if name in HELD_OUT:
         return ShapedCliff(n_dims, **HELD_OUT[name])  # type: ignore[arg-type]
+    if name in SECOND_HELD_OUT:
+        cls2, settings = SECOND_HELD_OUT[name]
+        return cls2(n_dims, **settings)  # type: ignore[arg-type]
     if name not in _PROBLEMS:
         raise ValueError(f"unknown problem {name!r}; known: {', '.join(problem_names())}")
     cls, noise_sd = _PROBLEMS[name]
