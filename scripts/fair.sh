@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The group fair (docs/reproduction.md, "Equal footing at 200 trials"): every paper
 # method from the hand-tuned gait against race-cma, 7 x 10 episodes x 200 trials and
-# their K x R re-evaluations, then each recommendation re-evaluated R = 10 times:
+# their K x R re-evaluations, then each recommendation re-evaluated R = 10 times, and
+# each method's own output and the common rule's gait as often:
 #
 #     scripts/fair.sh DB            # resumable: run it again after a stop, on any machine
 #     scripts/fair.sh DB --export   # write what the group has stored (do it before a stop)
@@ -25,6 +26,8 @@ require_pinned_mujoco
 finished() {  # every search trial, its K x R and every recommendation's R walks stored
     "$GAITOPT" experiment fair --dry-run --db "$DB" 2>/dev/null | grep -q "^left: 0 trials" &&
         "$GAITOPT" reevaluate --group fair --dry-run --db "$DB" 2>/dev/null |
+        grep -q "^would run 0 trials" &&
+        "$GAITOPT" reevaluate --group fair --kind own common --dry-run --db "$DB" 2>/dev/null |
         grep -q "^would run 0 trials"
 }
 export_group() {
@@ -49,5 +52,6 @@ fi
 run() { echo "[fair] $(date -u +%FT%TZ) gaitopt $*"; nice -n 10 "$GAITOPT" "$@"; }
 run experiment fair --workers "$WORKERS" --db "$DB"
 run reevaluate --group fair --workers "$WORKERS" --db "$DB"
+run reevaluate --group fair --kind own common --workers "$WORKERS" --db "$DB"
 export_group
 echo "[fair] $(date -u +%FT%TZ) done"

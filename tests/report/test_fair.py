@@ -131,7 +131,23 @@ def test_findings_reads_the_group_and_a_seeded_swarm_starts_at_the_start(tmp_pat
     config = str(tmp_path / "fair.toml")
     assert main(["reevaluate", "--db", str(db), "--group", config, "--quiet"]) == 0
     section = findings_of(db, capsys).split(f"## {fair.HEADING}")[1].split("## The runs")[0]
-    [f4] = [line for line in section.splitlines() if line.startswith("| F4 |")]
+    registered, *others = section.split("Gait chosen by ")
+    [f4] = [line for line in registered.splitlines() if line.startswith("| F4 |")]
     assert "fair-pso1: " in f4 and "2 ep." in f4
     assert "the protocol's K best (mean)" in section  # the readings beside the test
     assert "Overall: **no verdict yet**." in section  # four of the six have no run
+    # race-cma's own output is its recommendation, so the own reading waits for PSO's
+    [own] = [o for o in others if o.startswith("its own rule")]
+    [f4] = [line for line in own.splitlines() if line.startswith("| F4 |")]
+    assert "fair-pso1: 0/2 gaits by its own rule re-evaluated" in f4
+    assert "--kind own" in f4
+    kinds = ["--kind", "own", "common"]
+    assert main(["reevaluate", "--db", str(db), "--group", config, *kinds, "--quiet"]) == 0
+    section = findings_of(db, capsys).split(f"## {fair.HEADING}")[1].split("## The runs")[0]
+    _, *others = section.split("Gait chosen by ")
+    assert [o.split(":")[0] for o in others] == ["its own rule", "the common rule"]
+    for reading in others:
+        [f4] = [line for line in reading.splitlines() if line.startswith("| F4 |")]
+        assert "fair-pso1: " in f4 and "2 ep." in f4 and "re-evaluated" not in f4
+    rows = [line for line in section.splitlines() if line.startswith("| 200 | fair-pso1 |")]
+    assert any("its own rule" in r for r in rows) and any("the common rule" in r for r in rows)

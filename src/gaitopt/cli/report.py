@@ -166,7 +166,7 @@ def findings_command(args: argparse.Namespace) -> int:
                 everything,
                 (confirm.GROUP, fair.GROUP),
                 early=(),
-                kinds=(teams.RECOMMENDED, teams.TOP_K),
+                kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
             extra = _extra_costs(store, everything)
             moved = {

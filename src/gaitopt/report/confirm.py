@@ -204,7 +204,12 @@ def readings_table(entries: Sequence[TeamEntry], group: str = GROUP) -> str:
         "| mean of episode values | falls in the re-evaluations |",
         "|---|---|---|---|---|---|---|",
     ]
-    order = {kind: i for i, kind in enumerate((teams.RECOMMENDED, teams.TOP_K, teams.TOP_K_MEAN))}
+    order = {
+        kind: i
+        for i, kind in enumerate(
+            (teams.RECOMMENDED, teams.OWN, teams.COMMON, teams.TOP_K, teams.TOP_K_MEAN)
+        )
+    }
     for e in sorted(mine, key=lambda e: (e.at_trials, e.run, order.get(e.kind, 9))):
         q1, q3 = np.percentile(e.values, [25, 75])
         lines.append(

@@ -38,7 +38,8 @@ from dataclasses import dataclass
 
 from gaitopt.report import confirm, stats
 from gaitopt.report.stats import ALPHA, format_p
-from gaitopt.report.team import RECOMMENDED, TeamEntry
+from gaitopt.report.team import COMMON, RECOMMENDED, TeamEntry, chosen_by
+from gaitopt.report.team import OWN as OWN_RULE
 
 GROUP = "fair"
 """The group of the runs (src/gaitopt/experiments/configs/fair.toml)."""
@@ -87,7 +88,12 @@ class Pair:
     note: str
 
 
-def _waiting(name: str, entry: TeamEntry | None, episodes: Mapping[str, tuple[int, int]]) -> str:
+def _waiting(
+    name: str,
+    entry: TeamEntry | None,
+    episodes: Mapping[str, tuple[int, int]],
+    kind: str = RECOMMENDED,
+) -> str:
     if name not in episodes:
         return f"{name}: no run (gaitopt experiment {GROUP})"
     done, planned = episodes[name]
@@ -95,23 +101,30 @@ def _waiting(name: str, entry: TeamEntry | None, episodes: Mapping[str, tuple[in
         return f"{name}: {done}/{planned} episodes"
     got = 0 if entry is None else len(entry.values)
     if got < done:
+        what = "recommendations" if kind == RECOMMENDED else f"gaits by {chosen_by(kind)}"
+        flag = "" if kind == RECOMMENDED else f" --kind {kind}"
         return (
-            f"{name}: {got}/{done} recommendations re-evaluated "
-            f"(gaitopt reevaluate --group {GROUP})"
+            f"{name}: {got}/{done} {what} re-evaluated (gaitopt reevaluate --group {GROUP}{flag})"
         )
     return ""
 
 
-def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> list[Pair]:
+def pairs(
+    entries: Sequence[TeamEntry],
+    episodes: Mapping[str, tuple[int, int]],
+    kind: str = RECOMMENDED,
+) -> list[Pair]:
     """Every pair of :data:`OTHERS`, tested and read (see the module's rule).
 
     ``episodes``: per configuration, (episodes finished, episodes planned) of its run;
-    one without a run is missing from it.
+    one without a run is missing from it. ``kind``: how each episode's gait is chosen
+    (the pre-registered test's is ``recommended``; ``own`` and ``common`` read the same
+    episodes by each method's own output and by one rule for all, the same test).
     """
     found = {
         e.run: e
         for e in entries
-        if e.group == GROUP and e.kind == RECOMMENDED and e.at_trials == AT_TRIALS
+        if e.group == GROUP and e.kind == kind and e.at_trials == AT_TRIALS
     }
     own = found.get(OWN)
     raw: dict[str, stats.UTest] = {}
@@ -127,7 +140,11 @@ def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]])
     for (key, name), p in zip(OTHERS, adjusted, strict=True):
         theirs = found.get(name)
         test = stats.with_holm(raw[name], p) if name in raw else None
-        notes = [w for w in (_waiting(OWN, own, episodes), _waiting(name, theirs, episodes)) if w]
+        notes = [
+            w
+            for w in (_waiting(OWN, own, episodes, kind), _waiting(name, theirs, episodes, kind))
+            if w
+        ]
         if notes or test is None:
             out.append(Pair(key, name, own, theirs, test, "no verdict yet", "; ".join(notes)))
             continue
@@ -192,11 +209,33 @@ HEADING = "Equal footing at 200 trials (group fair)"
 """The page's heading of the group's section."""
 
 
+OTHER_RULES_NOTE = (
+    "The same episodes and the same test (Holm over six per table), each episode's gait "
+    "chosen another way: by each method's own output (PGRL its policy, PSO its swarm's "
+    "best; race-cma's and random search's own output is their recommendation) and by the "
+    "common rule (for every method alike, the vector of highest shrunken mean among its "
+    "200 trials). Not part of the pre-registered test: shown so that the answer does not "
+    "rest on one way of picking the gait."
+)
+
+
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
-    """The page's section: heading, :func:`table`, :data:`NOTE`, and every run's
-    readings (its recommendation, its K best by the median and by the mean, falls)."""
+    """The page's section: heading, :func:`table`, :data:`NOTE`, the same test under
+    each method's own output and under the common rule (where re-evaluated), and every
+    run's readings (its recommendation, own and common output, its K best by the
+    median and by the mean, falls)."""
     from gaitopt.report import confirm
 
-    readings = confirm.readings_table([e for e in entries if e.group == GROUP], group=GROUP)
-    parts = [f"## {HEADING}", table(pairs(entries, episodes)), NOTE, readings]
+    mine = [e for e in entries if e.group == GROUP]
+    readings = confirm.readings_table(mine, group=GROUP)
+    parts = [f"## {HEADING}", table(pairs(entries, episodes)), NOTE]
+    others = [
+        (kind, table(pairs(entries, episodes, kind)))
+        for kind in (OWN_RULE, COMMON)
+        if any(e.kind == kind for e in mine)
+    ]
+    if others:
+        parts.append(OTHER_RULES_NOTE)
+        parts += [f"Gait chosen by {chosen_by(kind)}:\n\n{t}" for kind, t in others]
+    parts.append(readings)
     return "\n\n".join(p for p in parts if p)
