@@ -26,6 +26,7 @@ OURS = [
     ("race-cma", "race-cma"),
     ("race-cma", "race-cma-plain"),
     ("race-cma", "race-cma-norace"),
+    ("race-cma", "race-cma2"),
 ]
 
 

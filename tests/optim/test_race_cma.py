@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitopt.optim import fall_model, registry
+from gaitopt.optim import fall_model, race_cma, registry
 from gaitopt.optim.base import run
 from gaitopt.optim.problems import make_problem
 from gaitopt.optim.race_cma import RaceCMA, RaceCMASettings, reflect
@@ -179,6 +179,11 @@ def test_bad_settings_are_refused():
         {"race_fraction": 1.0},
         {"fall_below": float("nan")},
         {"popsize": 1},
+        {"first_step": 0.0},
+        {"first_step": float("inf")},
+        {"mean_rate": 0.0},
+        {"mean_rate": 1.5},
+        {"fall_model_radial": "yes"},
     ):
         with pytest.raises(ValueError):
             RaceCMASettings(**bad)
@@ -217,3 +222,85 @@ def test_top_by_mean_makes_the_protocols_choice():
     ]
     expected = [tuple(c.x) for c in candidates(records)[:5]]
     assert [tuple(x) for x in top_by_mean(trials, 5)] == expected
+
+
+# --- the successor's settings (race-cma2) ------------------------------------------------
+
+
+def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_were(cliff8, drive):
+    from dataclasses import asdict
+
+    from gaitopt.optim.base import identity_settings
+
+    before = {
+        "sigma0", "popsize", "race_fraction", "race_size", "fall_below", "sigma_max",
+        "restart_sigma", "fall_window_generations",
+    }  # fmt: skip
+    assert set(identity_settings(RaceCMASettings())) == before
+    successor = race_cma.PRESETS["race-cma2"]
+    assert set(identity_settings(successor)) == before | {
+        "first_step", "mean_rate", "fall_model_radial",
+    }  # fmt: skip
+    # a state saved before the fields existed still loads into race-cma
+    opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
+    drive(opt, cliff8, 20)
+    state = json.loads(json.dumps(opt.state_dict()))
+    for key in ("first_step", "mean_rate", "fall_model_radial"):
+        del state["algo"]["settings"][key]
+    again = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
+    again.load_state_dict(state)
+    assert asdict(again.settings) == asdict(RaceCMASettings())
+    with pytest.raises(ValueError, match="settings"):
+        RaceCMA(8, budget=100, seed=0, settings=successor).load_state_dict(state)
+
+
+@pytest.mark.parametrize("n_dims", [4, 16])
+def test_first_step_gives_the_same_reach_in_every_dimension(n_dims):
+    st = RaceCMASettings(first_step=0.2)
+    opt = RaceCMA(n_dims, budget=100, seed=0, settings=st)
+    assert opt.dist.sigma == pytest.approx(0.2 / math.sqrt(n_dims))
+    assert RaceCMA(n_dims, budget=100, seed=0).dist.sigma == 0.05  # sigma0 without it
+
+
+def test_mean_rate_moves_the_mean_that_share_of_the_step():
+    from gaitopt.optim.race_cma import Distribution, cma_params
+
+    rng = np.random.default_rng(4)
+    xs = rng.uniform(0.3, 0.7, (8, 5))
+    values = rng.standard_normal(8)
+    moved = []
+    for rate in (1.0, 0.5):
+        d = Distribution.start(np.full(5, 0.5), 0.1)
+        d.update(xs, values, cma_params(5, 8), sigma_max=0.5, mean_rate=rate)
+        moved.append(d.m - 0.5)
+    np.testing.assert_allclose(moved[1], 0.5 * moved[0])
+    assert np.linalg.norm(moved[0]) > 0.01
+
+
+def test_the_radial_fall_model_sees_falls_all_around_the_mean():
+    """Walks near the mean, falls at a distance in every direction: the linear model
+    cannot tell a far candidate from a near one, the radial one can."""
+    rng = np.random.default_rng(6)
+    n = 6
+    z = rng.standard_normal((60, n)) * 1.5
+    fell = (np.linalg.norm(z, axis=1) > 1.5 * math.sqrt(n)).astype(float)
+    near, far = np.zeros((1, n)), np.full((1, n), 2.5)
+    found = {}
+    for radial in (False, True):
+        opt = RaceCMA(n, budget=100, seed=0, settings=RaceCMASettings(fall_model_radial=radial))
+        coef = fall_model.fit_fall_logit(opt._fall_features(z), fell)
+        p = [
+            float(fall_model.fall_probability(coef, opt._fall_features(c))[0]) for c in (near, far)
+        ]
+        found[radial] = p
+    assert 0.3 < found[False][0] and abs(found[False][1] - found[False][0]) < 0.5
+    assert found[True][0] < 0.1 and found[True][1] > 0.9
+
+
+def test_the_successor_improves_on_the_start_of_a_held_out_problem(cliff8):
+    prob = make_problem("cliff-two-basins", 4)
+    opt = registry.create(
+        "race-cma", n_dims=4, budget=300, seed=1, x0=prob.x_init, preset="race-cma2"
+    )
+    rec = run(opt, prob, 300, noise_seed=1).recommendation
+    assert prob.value(rec.x) > prob.value(prob.x_init) + 0.1

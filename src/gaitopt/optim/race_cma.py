@@ -28,13 +28,15 @@ with its standard error and fall probability.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
 from gaitopt.optim import fall_model
 from gaitopt.optim.base import (
+    IDENTITY,
+    OMIT_DEFAULT,
     BatchOptimizer,
     Recommendation,
     check_positive_int,
@@ -54,6 +56,19 @@ class RaceCMASettings:
     sigma_max: upper bound on sigma (units of the box).
     restart_sigma: restart when sigma * max(D) falls below it.
     fall_window_generations: generations of candidates the fall model is fitted to.
+    first_step: None, or the expected length (units of the box) of the first
+        generation's steps: sigma0 = first_step / sqrt(N) (replaces ``sigma0``), the
+        same reach in every dimension.
+    mean_rate: c_m, the share of CMA-ES's step the mean takes (1: CMA-ES's own);
+        below 1 the candidates are drawn wider than the mean moves, so that their
+        differences stand out of the noise while the mean averages over more
+        generations.
+    fall_model_radial: the fall model has, beside its linear term, a term in the
+        squared distance from the mean (falls all around a mean that sits inside a
+        stable region, not only in one direction).
+
+    The last three are left out of a run's identity at their defaults (runs stored
+    before they existed keep theirs).
     """
 
     sigma0: float = 0.05
@@ -64,6 +79,9 @@ class RaceCMASettings:
     sigma_max: float = 0.5
     restart_sigma: float = 1e-3
     fall_window_generations: int = 3
+    first_step: float | None = field(default=None, metadata={IDENTITY: OMIT_DEFAULT})
+    mean_rate: float = field(default=1.0, metadata={IDENTITY: OMIT_DEFAULT})
+    fall_model_radial: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -88,10 +106,32 @@ class RaceCMASettings:
             isinstance(fb, bool) or not isinstance(fb, int | float) or not math.isfinite(fb)
         ):
             raise ValueError(f"fall_below must be a finite number or None, got {fb!r}")
+        fs = self.first_step
+        if fs is not None and (
+            isinstance(fs, bool)
+            or not isinstance(fs, int | float)
+            or not math.isfinite(fs)
+            or fs <= 0
+        ):
+            raise ValueError(f"first_step must be a finite number > 0 or None, got {fs!r}")
+        mr = self.mean_rate
+        if isinstance(mr, bool) or not isinstance(mr, int | float) or not 0.0 < mr <= 1.0:
+            raise ValueError(f"mean_rate must be a number in (0, 1], got {mr!r}")
+        if not isinstance(self.fall_model_radial, bool):
+            raise ValueError(
+                f"fall_model_radial must be true or false, got {self.fall_model_radial!r}"
+            )
+
+    def initial_sigma(self, n_dims: int) -> float:
+        """The step size a (re)start begins with in ``n_dims`` dimensions."""
+        if self.first_step is None:
+            return self.sigma0
+        return self.first_step / math.sqrt(n_dims)
 
 
 PRESETS: dict[str, RaceCMASettings] = {
     "race-cma": RaceCMASettings(),
+    "race-cma2": RaceCMASettings(first_step=0.2, mean_rate=0.7, fall_model_radial=True),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
 }
@@ -176,7 +216,14 @@ class Distribution:
         z = rng.standard_normal((lam, self.m.size))
         return reflect(self.m + self.sigma * z @ root)
 
-    def update(self, xs: np.ndarray, values: np.ndarray, p: CMAParams, sigma_max: float) -> None:
+    def update(
+        self,
+        xs: np.ndarray,
+        values: np.ndarray,
+        p: CMAParams,
+        sigma_max: float,
+        mean_rate: float = 1.0,
+    ) -> None:
         """One CMA-ES generation from candidates ``xs`` (lambda, N) and their ``values``.
 
         Higher is better. The steps are taken from the reflected candidates, so a
@@ -188,7 +235,7 @@ class Distribution:
         y_w = p.weights @ y
         B, D = self.factor()
         c_inv_sqrt_y = B @ ((B.T @ y_w) / D)
-        self.m = self.m + self.sigma * y_w
+        self.m = self.m + mean_rate * self.sigma * y_w
         self.p_sigma = (1.0 - p.c_sigma) * self.p_sigma + math.sqrt(
             p.c_sigma * (2.0 - p.c_sigma) * p.mu_eff
         ) * c_inv_sqrt_y
@@ -268,7 +315,7 @@ class RaceCMA(BatchOptimizer):
         self.x0 = x0 if x0 is not None else np.full(self.n_dims, 0.5)
         default_lam = 4 + int(3 * math.log(self.n_dims))
         self.lam = max(2, self.settings.popsize or default_lam)
-        self.dist = Distribution.start(self.x0, self.settings.sigma0)
+        self.dist = Distribution.start(self.x0, self.settings.initial_sigma(self.n_dims))
         self.restarts = 0
         self.tracked_x: list[np.ndarray] = []
         self.tracked_values: list[list[float]] = []
@@ -356,15 +403,31 @@ class RaceCMA(BatchOptimizer):
         mu_w = float(ys[fell == 0].mean())
         mu_f = float(ys[fell == 1].mean())
         scale = self.dist.sigma
-        coef = fall_model.fit_fall_logit((xs - self.dist.m) / scale, fell)
-        p = fall_model.fall_probability(coef, (self.candidates - self.dist.m) / scale)
+        features = self._fall_features
+        coef = fall_model.fit_fall_logit(features((xs - self.dist.m) / scale), fell)
+        p = fall_model.fall_probability(coef, features((self.candidates - self.dist.m) / scale))
         walked = values >= fb
         return np.where(walked, (1 - p) * values + p * mu_f, (1 - p) * mu_w + p * values)
+
+    def _fall_features(self, z: np.ndarray) -> np.ndarray:
+        """The fall model's inputs from positions ``z`` (n, N) in sigma units: ``z``
+        itself, and with ``fall_model_radial`` also the standardised squared distance
+        from the mean, (|z|^2 - N) / sqrt(2 N), so that falls all around the mean (a
+        stable region the mean sits inside) need not be read as falls in one direction."""
+        if not self.settings.fall_model_radial:
+            return z
+        n = z.shape[1]
+        r2 = (np.sum(z**2, axis=1, keepdims=True) - n) / math.sqrt(2.0 * n)
+        return np.hstack([z, r2])
 
     def _finish_generation(self) -> None:
         values = self.utilities(np.asarray(self.candidate_values, dtype=float))
         self.dist.update(
-            self.candidates, values, cma_params(self.n_dims, self.lam), self.settings.sigma_max
+            self.candidates,
+            values,
+            cma_params(self.n_dims, self.lam),
+            self.settings.sigma_max,
+            self.settings.mean_rate,
         )
         self.candidates = np.zeros((0, self.n_dims))
         self.candidate_values = []
@@ -376,7 +439,7 @@ class RaceCMA(BatchOptimizer):
         m = self.recommend().x
         self.restarts += 1
         self.lam *= 2
-        self.dist = Distribution.start(m, self.settings.sigma0)
+        self.dist = Distribution.start(m, self.settings.initial_sigma(self.n_dims))
         self.mean_ids = []
 
     def _tail_average(self) -> np.ndarray:
@@ -508,7 +571,7 @@ class RaceCMA(BatchOptimizer):
 
     def _load_algo_state(self, s: dict[str, Any]) -> None:
         settings = dict(s["settings"])
-        if settings != asdict(self.settings):
+        if RaceCMASettings(**settings) != self.settings:  # a state from before a field
             raise ValueError(
                 f"state has settings {settings}, optimiser has {asdict(self.settings)}"
             )
