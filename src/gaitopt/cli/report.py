@@ -144,7 +144,7 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.experiments.engine import ReplayError
     from gaitopt.experiments.opening import open_store
     from gaitopt.experiments.store import StoreError
-    from gaitopt.report import calibration, confirm, fair, findings, moves, replicates
+    from gaitopt.report import calibration, confirm, fair, findings, moves, replicates, successor
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams
 
@@ -164,7 +164,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = _team_entries(
                 store,
                 everything,
-                (confirm.GROUP, fair.GROUP),
+                (confirm.GROUP, fair.GROUP, successor.GROUP),
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -185,7 +185,11 @@ def findings_command(args: argparse.Namespace) -> int:
     except (StoreError, ReplayError, ConfigError) as exc:
         return fail(str(exc))
     progress("testing the findings")
-    groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, confirm.GROUP, fair.GROUP]
+    groups = (
+        chosen
+        if args.group
+        else [*known, *teams.TEAM_GROUPS, confirm.GROUP, fair.GROUP, successor.GROUP]
+    )
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
         print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")
@@ -215,6 +219,14 @@ def findings_command(args: argparse.Namespace) -> int:
     }
     if fairs:
         sections.append(fair.section(confirming, fairs))
+    successors = {
+        r.name: (r.episodes_done, r.episodes_planned)
+        for e in experiments
+        if e.name == successor.GROUP
+        for r in e.runs
+    }
+    if successors:
+        sections.append(successor.section(confirming, {**fairs, **successors}))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

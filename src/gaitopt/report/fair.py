@@ -77,6 +77,7 @@ class Pair:
         reading: ``race-cma ahead``, ``race-cma behind``, ``level`` or
             ``no verdict yet``.
         note: why there is no verdict yet.
+        own_name: the own configuration.
     """
 
     key: str
@@ -86,6 +87,7 @@ class Pair:
     test: stats.UTest | None
     reading: str
     note: str
+    own_name: str = OWN
 
 
 def _waiting(
@@ -93,9 +95,10 @@ def _waiting(
     entry: TeamEntry | None,
     episodes: Mapping[str, tuple[int, int]],
     kind: str = RECOMMENDED,
+    group: str = GROUP,
 ) -> str:
     if name not in episodes:
-        return f"{name}: no run (gaitopt experiment {GROUP})"
+        return f"{name}: no run (gaitopt experiment {group})"
     done, planned = episodes[name]
     if done < planned:
         return f"{name}: {done}/{planned} episodes"
@@ -104,9 +107,71 @@ def _waiting(
         what = "recommendations" if kind == RECOMMENDED else f"gaits by {chosen_by(kind)}"
         flag = "" if kind == RECOMMENDED else f" --kind {kind}"
         return (
-            f"{name}: {got}/{done} {what} re-evaluated (gaitopt reevaluate --group {GROUP}{flag})"
+            f"{name}: {got}/{done} {what} re-evaluated (gaitopt reevaluate --group {group}{flag})"
         )
     return ""
+
+
+def compare(
+    own: tuple[str, str],
+    others: Sequence[tuple[str, str, str]],
+    entries: Sequence[TeamEntry],
+    episodes: Mapping[str, tuple[int, int]],
+    *,
+    kind: str = RECOMMENDED,
+    label: str = "race-cma",
+) -> list[Pair]:
+    """One configuration against others, each pair tested and read by the module's rule
+    (two-sided exact U tests, Holm over all of ``others``, tested or not).
+
+    ``own``: (group, configuration); ``others``: (key, group, configuration) each;
+    ``episodes``: per configuration, (episodes finished, planned) of its run; ``label``:
+    the own method's name in the readings (``label ahead``, ``label behind``).
+    """
+
+    def entry(group: str, name: str) -> TeamEntry | None:
+        for e in entries:
+            if (e.group, e.run, e.kind, e.at_trials) == (group, name, kind, AT_TRIALS):
+                return e
+        return None
+
+    own_group, own_name = own
+    mine = entry(own_group, own_name)
+    raw: dict[str, stats.UTest] = {}
+    for _, group, name in others:
+        theirs = entry(group, name)
+        if (
+            mine is not None
+            and theirs is not None
+            and min(len(mine.values), len(theirs.values)) >= 2
+        ):
+            raw[name] = stats.mann_whitney_u(
+                mine.values, theirs.values, name_a=own_name, name_b=name, exact=True
+            )
+    # the family is all of them, tested or not: one still waiting counts with p = 1
+    adjusted = stats.holm([raw[n].p_value if n in raw else 1.0 for _, _, n in others])
+    out = []
+    for (key, group, name), p in zip(others, adjusted, strict=True):
+        theirs = entry(group, name)
+        test = stats.with_holm(raw[name], p) if name in raw else None
+        notes = [
+            w
+            for w in (
+                _waiting(own_name, mine, episodes, kind, own_group),
+                _waiting(name, theirs, episodes, kind, group),
+            )
+            if w
+        ]
+        if notes or test is None:
+            note = "; ".join(notes)
+            out.append(Pair(key, name, mine, theirs, test, "no verdict yet", note, own_name))
+            continue
+        if test.p_holm >= ALPHA:
+            reading = "level"
+        else:
+            reading = f"{label} ahead" if test.p_a_beats_b > 0.5 else f"{label} behind"
+        out.append(Pair(key, name, mine, theirs, test, reading, "", own_name))
+    return out
 
 
 def pairs(
@@ -121,39 +186,8 @@ def pairs(
     (the pre-registered test's is ``recommended``; ``own`` and ``common`` read the same
     episodes by each method's own output and by one rule for all, the same test).
     """
-    found = {
-        e.run: e
-        for e in entries
-        if e.group == GROUP and e.kind == kind and e.at_trials == AT_TRIALS
-    }
-    own = found.get(OWN)
-    raw: dict[str, stats.UTest] = {}
-    for _, name in OTHERS:
-        theirs = found.get(name)
-        if own is not None and theirs is not None and min(len(own.values), len(theirs.values)) >= 2:
-            raw[name] = stats.mann_whitney_u(
-                own.values, theirs.values, name_a=OWN, name_b=name, exact=True
-            )
-    # the family is all six, tested or not: one still waiting counts with p = 1
-    adjusted = stats.holm([raw[n].p_value if n in raw else 1.0 for _, n in OTHERS])
-    out = []
-    for (key, name), p in zip(OTHERS, adjusted, strict=True):
-        theirs = found.get(name)
-        test = stats.with_holm(raw[name], p) if name in raw else None
-        notes = [
-            w
-            for w in (_waiting(OWN, own, episodes, kind), _waiting(name, theirs, episodes, kind))
-            if w
-        ]
-        if notes or test is None:
-            out.append(Pair(key, name, own, theirs, test, "no verdict yet", "; ".join(notes)))
-            continue
-        if test.p_holm >= ALPHA:
-            reading = "level"
-        else:
-            reading = "race-cma ahead" if test.p_a_beats_b > 0.5 else "race-cma behind"
-        out.append(Pair(key, name, own, theirs, test, reading, ""))
-    return out
+    others = [(key, GROUP, name) for key, name in OTHERS]
+    return compare((GROUP, OWN), others, entries, episodes, kind=kind)
 
 
 def overall(rows: Sequence[Pair]) -> str:
@@ -173,11 +207,17 @@ def _side(name: str, entry: TeamEntry | None) -> str:
     return f"{name}: {confirm.side(entry)}"
 
 
-def table(rows: Sequence[Pair]) -> str:
-    """The pairs as markdown, then the overall verdict."""
+def table(
+    rows: Sequence[Pair],
+    label: str = "race-cma",
+    other: str = "paper method",
+    family: str = "six",
+    verdict: bool = True,
+) -> str:
+    """The pairs as markdown, then (``verdict``) the overall verdict."""
     lines = [
-        "| | race-cma: median of episode values [quartiles] | paper method: the same "
-        "| P(race-cma > it), p, p (Holm over six) | reading |",
+        f"| | {label}: median of episode values [quartiles] | {other}: the same "
+        f"| P({label} > it), p, p (Holm over {family}) | reading |",
         "|---|---|---|---|---|",
     ]
     for r in rows:
@@ -189,9 +229,11 @@ def table(rows: Sequence[Pair]) -> str:
         )
         word = f"**{r.reading}**" + (f" ({r.note})" if r.note else "")
         lines.append(
-            f"| {r.key} | {_side(OWN, r.own)} | {_side(r.other, r.theirs)} | {test} | {word} |"
+            f"| {r.key} | {_side(r.own_name, r.own)} | {_side(r.other, r.theirs)} | {test} "
+            f"| {word} |"
         )
-    lines.append(f"\nOverall: **{overall(rows)}**.")
+    if verdict:
+        lines.append(f"\nOverall: **{overall(rows)}**.")
     return "\n".join(lines)
 
 

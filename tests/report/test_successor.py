@@ -1,0 +1,107 @@
+"""race-cma2 on the gait (group successor): its pre-registered test and its group."""
+
+from __future__ import annotations
+
+from gaitopt.experiments import config as cfg
+from gaitopt.report import fair, stats, successor, team
+
+HIGH = tuple(1.40 + 0.005 * i for i in range(10))
+LOW = tuple(1.20 + 0.005 * i for i in range(10))
+MIXED = tuple(1.38 + 0.01 * i for i in range(10))  # overlaps HIGH
+
+
+def entry(run, values, group):
+    return team.TeamEntry(run, "recommended", 200, values, group=group, falls=1, reevals=100)
+
+
+def finished():
+    names = (successor.OWN, fair.OWN, *(n for _, n in fair.OTHERS))
+    return {name: (10, 10) for name in names}
+
+
+def test_ahead_of_race_cma_and_the_paper_methods_leads_with_holm_over_seven():
+    entries = [
+        entry(successor.OWN, HIGH, successor.GROUP),
+        entry(fair.OWN, LOW, fair.GROUP),
+        *(entry(name, LOW, fair.GROUP) for _, name in fair.OTHERS),
+    ]
+    rows = successor.pairs(entries, finished())
+    assert [r.key for r in rows] == [f"S{i}" for i in range(1, 8)]
+    assert [r.reading for r in rows] == ["race-cma2 ahead"] * 7
+    raw = stats.mann_whitney_u(HIGH, LOW, exact=True).p_value
+    assert rows[-1].test.p_holm == min(1.0, 7 * raw)  # ties: every raw p the same
+    assert successor.overall(rows) == "race-cma2 leads"
+
+
+def test_level_with_race_cma_is_said_apart_and_one_paper_method_ahead_puts_it_behind():
+    entries = [
+        entry(successor.OWN, MIXED, successor.GROUP),
+        entry(fair.OWN, HIGH, fair.GROUP),
+        entry("fair-pgrl", tuple(v + 0.4 for v in HIGH), fair.GROUP),
+        *(entry(name, LOW, fair.GROUP) for _, name in fair.OTHERS[1:]),
+    ]
+    rows = successor.pairs(entries, finished())
+    s1 = rows[0]
+    assert s1.other == fair.OWN and s1.reading == "level"
+    assert rows[1].reading == "race-cma2 behind"
+    assert successor.overall(rows) == "race-cma2 behind"
+    text = successor.section(entries, finished())
+    assert "Against race-cma (S1): **level**." in text
+    assert "Against the paper methods (S2 to S7): **race-cma2 behind**." in text
+    assert "| S1 | successor-race-cma2: " in text and "p (Holm over seven)" in text
+
+
+def test_without_the_fair_group_there_is_no_verdict_and_it_says_what_to_run():
+    entries = [entry(successor.OWN, HIGH, successor.GROUP)]
+    rows = successor.pairs(entries, {successor.OWN: (10, 10)})
+    assert {r.reading for r in rows} == {"no verdict yet"}
+    assert "fair-race-cma: no run (gaitopt experiment fair)" in rows[0].note
+    assert successor.overall(rows) == "no verdict yet"
+    waiting = successor.pairs(entries, {successor.OWN: (10, 10), fair.OWN: (4, 10)})
+    assert "fair-race-cma: 4/10 episodes" in waiting[0].note
+
+
+def test_the_group_runs_race_cma2_under_the_fair_groups_conditions():
+    groups = cfg.builtin_groups()
+    [run] = groups[successor.GROUP].configurations
+    fair_race_cma = next(c for c in groups[fair.GROUP].configurations if c.name == fair.OWN)
+    assert run.name == successor.OWN
+    assert run.optimizer.method == "race-cma" and run.optimizer.preset == "race-cma2"
+    for field in ("parameter_set", "start", "trial", "protocol", "budget_trials"):
+        assert getattr(run, field) == getattr(fair_race_cma, field), field
+
+
+def test_findings_prints_the_section_from_both_groups(tmp_path, capsys):
+    from gaitopt.cli import main
+    from tests.report.helpers import findings_of, run_group
+
+    common = """
+[defaults]
+budget_trials = 200
+start = "hand-tuned"
+problem = { name = "cliff", n_dims = 3 }
+protocol = { episodes = 2, top_k = 2, reevals = 2 }
+"""
+    db = run_group(
+        tmp_path,
+        successor.GROUP,
+        f'description = "s"\n{common}[[configuration]]\nname = "{successor.OWN}"\n'
+        'optimizer = { method = "race-cma", preset = "race-cma2" }\n',
+    )
+    section = findings_of(db, capsys).split(f"## {successor.HEADING}")[1]
+    assert "Against the paper methods (S2 to S7): **no verdict yet**." in section
+    assert "fair-race-cma: no run (gaitopt experiment fair)" in section
+    run_group(
+        tmp_path,
+        fair.GROUP,
+        f'description = "f"\n{common}[[configuration]]\nname = "{fair.OWN}"\n'
+        'optimizer = { method = "race-cma" }\n',
+        db=db,
+    )
+    for group in (successor.GROUP, fair.GROUP):
+        config = str(tmp_path / f"{group}.toml")
+        assert main(["reevaluate", "--db", str(db), "--group", config, "--quiet"]) == 0
+    section = findings_of(db, capsys).split(f"## {successor.HEADING}")[1].split("\n## ")[0]
+    [s1] = [line for line in section.splitlines() if line.startswith("| S1 |")]
+    assert "successor-race-cma2: " in s1 and "fair-race-cma: " in s1 and "2 ep." in s1
+    assert "no verdict yet" not in s1
