@@ -51,6 +51,7 @@ PAPER_LABELS: dict[str, str] = {
     "fair-pso1": "PSO 1",
     "fair-pso2": "PSO 2",
     "fair-random": "Random",
+    "successor-race-cma2": "race-cma2",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
