@@ -52,6 +52,7 @@ PAPER_LABELS: dict[str, str] = {
     "fair-pso2": "PSO 2",
     "fair-random": "Random",
     "successor-race-cma2": "race-cma2",
+    "successor-race-cma2-1000": "race-cma2, 1000 trials",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
