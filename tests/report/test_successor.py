@@ -105,3 +105,28 @@ protocol = { episodes = 2, top_k = 2, reevals = 2 }
     [s1] = [line for line in section.splitlines() if line.startswith("| S1 |")]
     assert "successor-race-cma2: " in s1 and "fair-race-cma: " in s1 and "2 ep." in s1
     assert "no verdict yet" not in s1
+
+
+def test_at_1000_it_is_read_against_the_team_tables_ten_with_holm_over_ten():
+    q = successor.AT_1000
+    entries = [
+        team.TeamEntry(q.own, "recommended", 1000, HIGH, group=q.group, falls=0, reevals=100),
+        *(
+            team.TeamEntry(name, "recommended", 1000, LOW, group=group, falls=0, reevals=100)
+            for _, group, name in q.others
+        ),
+        # a reading at another budget is not this question's
+        team.TeamEntry("race-cma", "recommended", 200, HIGH, group="peers", falls=0, reevals=100),
+    ]
+    episodes = {name: (10, 10) for name in (q.own, *(n for _, _, n in q.others))}
+    rows = successor.pairs(entries, episodes, q)
+    assert [r.key for r in rows] == [f"T{i}" for i in range(1, 11)]
+    assert {r.reading for r in rows} == {"race-cma2 ahead"}
+    raw = stats.mann_whitney_u(HIGH, LOW, exact=True).p_value
+    assert rows[0].test.p_holm == min(1.0, 10 * raw)
+    assert successor.overall(rows, q) == "race-cma2 leads"
+    text = successor.section(entries, episodes)
+    assert "### At 1000 trials (group successor-1000)" in text
+    assert "### At 200 trials" not in text  # no run of the 200-trial group
+    assert "Against race-cma (T1): **race-cma2 ahead**." in text
+    assert "p (Holm over ten)" in text

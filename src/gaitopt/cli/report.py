@@ -164,7 +164,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = _team_entries(
                 store,
                 everything,
-                (confirm.GROUP, fair.GROUP, successor.GROUP),
+                (confirm.GROUP, fair.GROUP, *successor.GROUPS),
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -188,7 +188,7 @@ def findings_command(args: argparse.Namespace) -> int:
     groups = (
         chosen
         if args.group
-        else [*known, *teams.TEAM_GROUPS, confirm.GROUP, fair.GROUP, successor.GROUP]
+        else [*known, *teams.TEAM_GROUPS, confirm.GROUP, fair.GROUP, *successor.GROUPS]
     )
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
@@ -219,14 +219,9 @@ def findings_command(args: argparse.Namespace) -> int:
     }
     if fairs:
         sections.append(fair.section(confirming, fairs))
-    successors = {
-        r.name: (r.episodes_done, r.episodes_planned)
-        for e in experiments
-        if e.name == successor.GROUP
-        for r in e.runs
-    }
-    if successors:
-        sections.append(successor.section(confirming, {**fairs, **successors}))
+    if any(e.name in successor.GROUPS for e in experiments):
+        every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
+        sections.append(successor.section([*team, *confirming], every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

@@ -120,18 +120,20 @@ def compare(
     *,
     kind: str = RECOMMENDED,
     label: str = "race-cma",
+    at_trials: int = AT_TRIALS,
 ) -> list[Pair]:
     """One configuration against others, each pair tested and read by the module's rule
     (two-sided exact U tests, Holm over all of ``others``, tested or not).
 
     ``own``: (group, configuration); ``others``: (key, group, configuration) each;
     ``episodes``: per configuration, (episodes finished, planned) of its run; ``label``:
-    the own method's name in the readings (``label ahead``, ``label behind``).
+    the own method's name in the readings (``label ahead``, ``label behind``);
+    ``at_trials``: the budget the episode values are read at.
     """
 
     def entry(group: str, name: str) -> TeamEntry | None:
         for e in entries:
-            if (e.group, e.run, e.kind, e.at_trials) == (group, name, kind, AT_TRIALS):
+            if (e.group, e.run, e.kind, e.at_trials) == (group, name, kind, at_trials):
                 return e
         return None
 
