@@ -34,6 +34,22 @@ def _pattern(n: int, phase: float) -> np.ndarray:
     return np.cos(phase + 2.3 * np.arange(n))
 
 
+def _unit_pattern(n: int, phase: float) -> np.ndarray:
+    """:func:`_pattern` scaled to unit length: a fixed direction in R^n."""
+    d = _pattern(n, phase)
+    return d / np.linalg.norm(d)
+
+
+def _start_near_centre(n: int) -> np.ndarray:
+    """The start vector of the cliff-like problems: near the box's centre, not on it."""
+    return 0.5 + 0.08 * _pattern(n, 0.7)
+
+
+def _geometric_axes(longest: float, ratio: float, n: int) -> np.ndarray:
+    """Semi-axes from ``longest`` down to ``longest / ratio`` in geometric steps, (n,)."""
+    return longest * ratio ** (-np.arange(n) / max(1, n - 1))
+
+
 def _check_x(x: np.ndarray, n_dims: int) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.shape != (n_dims,):
@@ -158,12 +174,11 @@ class Cliff(Problem):
 
     @property
     def x_init(self) -> np.ndarray:
-        return 0.5 + 0.08 * _pattern(self.n_dims, 0.7)
+        return _start_near_centre(self.n_dims)
 
     @property
     def direction(self) -> np.ndarray:
-        d = _pattern(self.n_dims, 2.9)
-        return d / np.linalg.norm(d)
+        return _unit_pattern(self.n_dims, 2.9)
 
     def _parts(self, x: np.ndarray) -> tuple[float, float, float]:
         """(fall probability, speed in [0, 1], reach in (0, 1]) at x."""
@@ -233,8 +248,7 @@ class ShapedCliff(Cliff):
 
     @property
     def basin_direction(self) -> np.ndarray:
-        d = _pattern(self.n_dims, 4.1)
-        return d / np.linalg.norm(d)
+        return _unit_pattern(self.n_dims, 4.1)
 
     @property
     def peak(self) -> np.ndarray:
@@ -251,7 +265,7 @@ class ShapedCliff(Cliff):
         dx = x - self.x_init
         if self.axes_ratio != 1.0:
             n = self.n_dims
-            axes = self.radius * self.axes_ratio ** (-np.arange(n) / max(1, n - 1))
+            axes = _geometric_axes(self.radius, self.axes_ratio, n)
             return self.radius * float(np.linalg.norm((_rotation(n).T @ dx) / axes))
         r = float(np.linalg.norm(dx))
         if self.second_basin:
@@ -303,7 +317,7 @@ class Ridge(Problem):
 
     @property
     def x_init(self) -> np.ndarray:
-        return 0.5 + 0.08 * _pattern(self.n_dims, 0.7)
+        return _start_near_centre(self.n_dims)
 
     @property
     def optimum(self) -> np.ndarray:
@@ -313,7 +327,7 @@ class Ridge(Problem):
     def value(self, x: np.ndarray) -> float:
         x = _check_x(x, self.n_dims)
         n = self.n_dims
-        axes = self.axis_long * self.axes_ratio ** (-np.arange(n) / max(1, n - 1))
+        axes = _geometric_axes(self.axis_long, self.axes_ratio, n)
         u = (_rotation(n).T @ (x - self.optimum)) / axes
         return 1.25 + math.exp(-0.5 * float(u @ u))
 
