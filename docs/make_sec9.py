@@ -71,6 +71,7 @@ CONFIGURATIONS = (
         "race-cma, 1000 trials, from the group robust's race-cma gait",
         "sec9-robust-race-cma-1000-",
     ),
+    ("race-cma2, 200 trials, from the hand-tuned gait", "sec9-race-cma2-200-"),
 )
 
 

@@ -14,6 +14,7 @@
 #   ... then S = 2 and 3 of the 1000-trial runs; then, from the robust gait,
 #   sec9-robust-pgrl2-S          scripts/sec9/real-from-robust          1000  S = 1..3
 #   sec9-robust-race-cma-1000-S  scripts/sec9/real-race-cma-from-robust 1000  S = 1..3
+#   sec9-race-cma2-200-S         scripts/sec9/real-race-cma2 (race-cma2)  200  S = 1..3
 #
 #     scripts/sec9.sh DB            # resumable: run it again after a stop, on any machine
 #     scripts/sec9.sh DB --export   # write each run's archive now (do it before a stop)
@@ -66,6 +67,7 @@ for s in 1 2 3; do
     PLAN+=("sec9-robust-pgrl2-$s $ROBUST_PGRL 1000 $s")
     PLAN+=("sec9-robust-race-cma-1000-$s $ROBUST_START 1000 $s")
 done
+for s in 1 2 3; do PLAN+=("sec9-race-cma2-200-$s scripts/sec9/real-race-cma2.toml 200 $s"); done
 
 export_run() { "$GAITOPT" export --db "$DB" --run "$1" --out "$OUT/$1.jsonl.xz" > /dev/null; }
 
