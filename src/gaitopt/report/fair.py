@@ -192,16 +192,16 @@ def pairs(
     return compare((GROUP, OWN), others, entries, episodes, kind=kind)
 
 
-def overall(rows: Sequence[Pair]) -> str:
-    """The group's verdict from its pairs: ``race-cma leads``, ``race-cma behind``,
-    ``not shown to lead`` or ``no verdict yet``."""
+def overall(rows: Sequence[Pair], label: str = "race-cma") -> str:
+    """The verdict from the pairs: ``LABEL leads`` (ahead of all), ``LABEL behind``
+    (behind any), ``not shown to lead`` or ``no verdict yet``."""
     readings = [r.reading for r in rows]
     if not readings or "no verdict yet" in readings:
         return "no verdict yet"
-    if "race-cma behind" in readings:
-        return "race-cma behind"
-    if all(r == "race-cma ahead" for r in readings):
-        return "race-cma leads"
+    if f"{label} behind" in readings:
+        return f"{label} behind"
+    if all(r == f"{label} ahead" for r in readings):
+        return f"{label} leads"
     return "not shown to lead"
 
 

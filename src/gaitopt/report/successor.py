@@ -129,14 +129,7 @@ def pairs(
 def overall(rows: Sequence[fair.Pair], question: Question = AT_200) -> str:
     """Against every method but race-cma: ``race-cma2 leads``, ``race-cma2 behind``,
     ``not shown to lead`` or ``no verdict yet``."""
-    readings = [r.reading for r in rows if r.other != question.race_cma]
-    if not readings or "no verdict yet" in readings:
-        return "no verdict yet"
-    if f"{LABEL} behind" in readings:
-        return f"{LABEL} behind"
-    if all(r == f"{LABEL} ahead" for r in readings):
-        return f"{LABEL} leads"
-    return "not shown to lead"
+    return fair.overall([r for r in rows if r.other != question.race_cma], LABEL)
 
 
 def _part(
