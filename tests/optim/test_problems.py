@@ -103,11 +103,10 @@ def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
 
 
 def test_the_held_out_problems_are_known_by_name():
-    from gaitopt.optim.problems import HELD_OUT, SECOND_HELD_OUT
+    from gaitopt.optim.problems import HELD_OUT, SECOND_HELD_OUT, THIRD_HELD_OUT
 
-    assert set(HELD_OUT) <= set(problem_names())
-    names = [n for n in problem_names() if n in HELD_OUT or n not in SECOND_HELD_OUT]
-    assert names[-len(HELD_OUT) :] == list(HELD_OUT)
+    suites = [*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT]
+    assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
     with pytest.raises(ValueError, match="cliff-ellipse"):
         make_problem("no-such-problem", 4)
 
@@ -154,9 +153,55 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
     assert np.linalg.norm(prob.optimum - prob.x_init) == pytest.approx(prob.centre_distance)
 
 
-def test_the_second_held_out_suite_is_known_by_name_and_last():
-    from gaitopt.optim.problems import SECOND_HELD_OUT
+def test_the_later_held_out_suites_are_made_by_name():
+    from gaitopt.optim.problems import SECOND_HELD_OUT, THIRD_HELD_OUT
 
-    assert problem_names()[-len(SECOND_HELD_OUT) :] == list(SECOND_HELD_OUT)
-    for name in SECOND_HELD_OUT:
-        assert make_problem(name, 4).n_dims == 4
+    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT):
+        for name, (cls, settings) in suite.items():
+            prob = make_problem(name, 4)
+            assert type(prob) is cls and prob.n_dims == 4
+            assert all(getattr(prob, k) == v for k, v in settings.items())
+
+
+def test_stumbles_fall_even_at_the_start_and_lower_its_value():
+    prob = make_problem("cliff-stumbles", 8)
+    sure = Cliff(8)  # the same cliff without stumbles
+    rng = np.random.default_rng(10)
+    x = prob.x_init  # deep inside the stable ball
+    falls = np.mean([prob(x, rng) < 1.0 for _ in range(8000)])
+    assert falls == pytest.approx(prob.stumble_rate, abs=0.015)
+    assert sure._parts(x)[0] < 1e-6
+    assert prob.value(x) < sure.value(x) - 0.1
+
+
+def test_the_far_cliff_puts_its_best_gaits_far_from_the_start():
+    prob = make_problem("cliff-far", 8)
+    ts = np.linspace(0, 1.0, 201)
+    best_t = max(ts, key=lambda t: prob.value(np.clip(prob.x_init + t * prob.direction, 0, 1)))
+    assert best_t > 0.5  # ten steps of race-cma's first 0.05 from the start
+    assert prob.value(prob.x_init + best_t * prob.direction) > prob.value(prob.x_init) + 0.4
+
+
+def test_inactive_coordinates_change_nothing():
+    prob = make_problem("cliff-few-active", 8)
+    assert prob.active.tolist() == [True] * 4 + [False] * 4
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        x = rng.uniform(0, 1, 8)
+        y = x.copy()
+        y[4:] = rng.uniform(0, 1, 4)
+        assert prob.value(x) == prob.value(y)
+    assert np.all(prob.direction[4:] == 0) and np.all(prob.peak[4:] == prob.x_init[4:])
+    # and with no inactive share the problem is Cliff's, bit for bit
+    x = rng.uniform(0, 1, 8)
+    assert make_problem("cliff-ellipse", 8).inactive_share == 0
+    assert type(prob)(8).value(x) == Cliff(8).value(x)
+
+
+def test_the_loud_ridge_has_twice_the_noise_and_the_same_bump():
+    loud, quiet = make_problem("ridge-loud", 8), make_problem("ridge-noisy", 8)
+    assert loud.noise_sd == pytest.approx(2 * quiet.noise_sd)
+    x = loud.x_init
+    assert loud.value(x) == quiet.value(x)
+    rng = np.random.default_rng(12)
+    assert np.std([loud(x, rng) for _ in range(4000)]) == pytest.approx(0.1, rel=0.06)

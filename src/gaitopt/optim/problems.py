@@ -235,6 +235,12 @@ class ShapedCliff(Cliff):
             as a gait that now and then stumbles); 0: symmetric noise.
         noise_per_speed: a walking trial's noise sd is ``noise_sd + noise_per_speed *
             speed(x)`` (faster gaits vary more); 0: the same everywhere.
+        stumble_rate: the probability that a trial falls wherever it is, even deep
+            inside the stable region (a robot that now and then trips):
+            p_fall = s + (1 - s) p_edge(x); 0: falls only near and beyond the edge.
+        inactive_share: the share of the coordinates (the last floor(share N)) that
+            change nothing (parameters of a gait that do not matter); the stable
+            region, the speed and its peak live in the others; 0: all matter.
     """
 
     axes_ratio: float = 1.0
@@ -243,12 +249,28 @@ class ShapedCliff(Cliff):
     tail_df: float = 0.0
     skew_shape: float = 0.0
     noise_per_speed: float = 0.0
+    stumble_rate: float = 0.0
+    inactive_share: float = 0.0
 
     name = "shaped-cliff"
 
     @property
+    def active(self) -> np.ndarray:
+        """Which coordinates matter, (N,) bool: all but the last floor(share N)."""
+        n_off = min(self.n_dims - 1, math.floor(self.inactive_share * self.n_dims))
+        return np.arange(self.n_dims) < self.n_dims - n_off
+
+    def _masked_unit(self, phase: float) -> np.ndarray:
+        d = _pattern(self.n_dims, phase) * self.active
+        return d / np.linalg.norm(d)
+
+    @property
+    def direction(self) -> np.ndarray:
+        return self._masked_unit(2.9)
+
+    @property
     def basin_direction(self) -> np.ndarray:
-        return _unit_pattern(self.n_dims, 4.1)
+        return self._masked_unit(4.1)
 
     @property
     def peak(self) -> np.ndarray:
@@ -274,11 +296,12 @@ class ShapedCliff(Cliff):
         return r
 
     def _parts(self, x: np.ndarray) -> tuple[float, float, float]:
-        x = _check_x(x, self.n_dims)
+        x = np.where(self.active, _check_x(x, self.n_dims), self.x_init)
         r = self.distance(x)
         speed = math.exp(-float(np.sum((x - self.peak) ** 2)) / (2.0 * self.speed_width**2))
         z = (r - self.radius) / self.edge
-        p_fall = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
+        p_edge = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
+        p_fall = self.stumble_rate + (1.0 - self.stumble_rate) * p_edge
         reach = math.exp(-max(0.0, r - self.radius) / self.reach_length)
         return p_fall, speed, reach
 
@@ -354,6 +377,19 @@ suite". Skewed walking noise (its median is not its mean), noise that grows with
 speed, a small stable region with the fast gaits near the start (where large steps
 cost), and a smooth problem without falls."""
 
+THIRD_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-stumbles": (ShapedCliff, {"stumble_rate": 0.15}),
+    "cliff-far": (ShapedCliff, {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6}),
+    "cliff-few-active": (ShapedCliff, {"inactive_share": 0.5}),
+    "ridge-loud": (Ridge, {"noise_sd": 0.1}),
+}
+"""The third held-out suite, (class, settings) by name: added, with the test it is read
+by, after the second suite had been seen and before any method changed after it was run
+on these; docs/optimizers-measured.md, "A third held-out suite". Falls anywhere (15 %
+of trials trip, even at the start), a large stable region with the fast gaits far from
+the start (where small steps cost), half of the coordinates doing nothing, and the
+smooth ridge with twice the noise."""
+
 
 #: name -> (class, noise_sd); noise levels are about a tenth of the value range
 #: near the start vector.
@@ -370,17 +406,18 @@ _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
 
 
 def problem_names() -> list[str]:
-    """The names :func:`make_problem` knows (the two held-out suites last)."""
-    return [*_PROBLEMS, *HELD_OUT, *SECOND_HELD_OUT]
+    """The names :func:`make_problem` knows (the three held-out suites last, in order)."""
+    return [*_PROBLEMS, *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT]
 
 
 def make_problem(name: str, n_dims: int) -> Problem:
     """The synthetic problem ``name`` in ``n_dims`` dimensions. Unknown name -> ValueError."""
     if name in HELD_OUT:
         return ShapedCliff(n_dims, **HELD_OUT[name])  # type: ignore[arg-type]
-    if name in SECOND_HELD_OUT:
-        cls2, settings = SECOND_HELD_OUT[name]
-        return cls2(n_dims, **settings)  # type: ignore[arg-type]
+    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT):
+        if name in suite:
+            cls2, settings = suite[name]
+            return cls2(n_dims, **settings)  # type: ignore[arg-type]
     if name not in _PROBLEMS:
         raise ValueError(f"unknown problem {name!r}; known: {', '.join(problem_names())}")
     cls, noise_sd = _PROBLEMS[name]
