@@ -53,7 +53,13 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.optim.evaluate import optimize_problem
-from gaitopt.optim.problems import HELD_OUT, SECOND_HELD_OUT, THIRD_HELD_OUT, problem_names
+from gaitopt.optim.problems import (
+    FOURTH_HELD_OUT,
+    HELD_OUT,
+    SECOND_HELD_OUT,
+    THIRD_HELD_OUT,
+    problem_names,
+)
 from gaitopt.report import stats
 
 DEFAULT_CONFIGS = [
@@ -362,7 +368,7 @@ def main(argv: list[str] | None = None) -> int:
         "--problems",
         nargs="+",
         default=None,
-        help="default: all but the three held-out suites (never for tuning: name them to run them)",
+        help="default: all but the four held-out suites (never for tuning: name them to run them)",
     )
     ap.add_argument("--configs", nargs="+", default=DEFAULT_CONFIGS)
     ap.add_argument(
@@ -455,7 +461,7 @@ def main(argv: list[str] | None = None) -> int:
             print()
         return 0
 
-    held_out = {*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT}
+    held_out = {*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT}
     problems = args.problems or [p for p in problem_names() if p not in held_out]
     records = []
     done = {}

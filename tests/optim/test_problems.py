@@ -7,7 +7,7 @@ import pickle
 import numpy as np
 import pytest
 
-from gaitopt.optim.problems import Cliff, make_problem, problem_names
+from gaitopt.optim.problems import Cliff, ShapedCliff, make_problem, problem_names
 
 
 def test_known_optima():
@@ -103,9 +103,14 @@ def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
 
 
 def test_the_held_out_problems_are_known_by_name():
-    from gaitopt.optim.problems import HELD_OUT, SECOND_HELD_OUT, THIRD_HELD_OUT
+    from gaitopt.optim.problems import (
+        FOURTH_HELD_OUT,
+        HELD_OUT,
+        SECOND_HELD_OUT,
+        THIRD_HELD_OUT,
+    )
 
-    suites = [*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT]
+    suites = [*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT]
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
     with pytest.raises(ValueError, match="cliff-ellipse"):
         make_problem("no-such-problem", 4)
@@ -154,9 +159,9 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 
 
 def test_the_later_held_out_suites_are_made_by_name():
-    from gaitopt.optim.problems import SECOND_HELD_OUT, THIRD_HELD_OUT
+    from gaitopt.optim.problems import FOURTH_HELD_OUT, SECOND_HELD_OUT, THIRD_HELD_OUT
 
-    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT):
+    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT, FOURTH_HELD_OUT):
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
             assert type(prob) is cls and prob.n_dims == 4
@@ -205,3 +210,52 @@ def test_the_loud_ridge_has_twice_the_noise_and_the_same_bump():
     assert loud.value(x) == quiet.value(x)
     rng = np.random.default_rng(12)
     assert np.std([loud(x, rng) for _ in range(4000)]) == pytest.approx(0.1, rel=0.06)
+
+
+def _best_along_direction(prob) -> tuple[float, float]:
+    """(t, value) of the best noise-free value on the ray x_init + t direction, t in [0, 1]."""
+    ts = np.linspace(0, 1.0, 201)
+    values = [prob.value(np.clip(prob.x_init + t * prob.direction, 0, 1)) for t in ts]
+    return float(ts[int(np.argmax(values))]), max(values)
+
+
+def test_the_narrow_peak_lies_at_the_edge_and_is_narrow():
+    prob = make_problem("cliff-narrow", 8)
+    t, best = _best_along_direction(prob)
+    assert 0.3 < t < prob.radius and best > prob.value(prob.x_init) + 0.6
+    aside = prob.x_init + t * prob.direction + 0.25 * _unit_perpendicular(prob)
+    assert prob.value(aside) < best - 0.3  # a quarter off the ray loses most of the speed
+
+
+def _unit_perpendicular(prob) -> np.ndarray:
+    d = prob.basin_direction - (prob.basin_direction @ prob.direction) * prob.direction
+    return d / np.linalg.norm(d)
+
+
+def test_the_soft_edge_spreads_the_falls_over_a_wide_band():
+    soft, sharp = make_problem("cliff-soft-edge", 8), Cliff(8)
+    inside = soft.x_init + 0.35 * soft.direction  # 0.15 inside the edge
+    assert sharp._parts(inside)[0] < 0.01
+    assert 0.1 < soft._parts(inside)[0] < 0.3
+    t, _ = _best_along_direction(soft)
+    assert t < soft.radius - 0.1  # the best gaits keep away from the edge
+
+
+def test_the_wall_start_lies_near_the_lower_walls():
+    prob = make_problem("cliff-wall", 8)
+    assert prob.x_init.min() < 0.12 and prob.x_init.max() < 0.3
+    assert prob.value(prob.x_init) == pytest.approx(Cliff(8).value(Cliff(8).x_init))
+    rng = np.random.default_rng(14)
+    steps = prob.x_init + 0.1 * rng.standard_normal((2000, 8))  # steps of sd 0.1
+    assert np.mean(np.any(steps < 0, axis=1)) > 0.3  # a third of them cross a wall
+
+
+def test_stepped_speed_is_flat_between_its_levels():
+    prob = make_problem("cliff-steps", 8)
+    exact = ShapedCliff(8)  # the same cliff, exact speed
+    rng = np.random.default_rng(13)
+    for _ in range(50):
+        x = np.clip(prob.x_init + rng.uniform(-0.2, 0.2, 8), 0, 1)
+        speed, exact_speed = prob._parts(x)[1], exact._parts(x)[1]
+        assert speed * prob.speed_levels == pytest.approx(round(speed * prob.speed_levels))
+        assert exact_speed - 1 / prob.speed_levels < speed <= exact_speed

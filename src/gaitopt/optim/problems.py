@@ -241,6 +241,12 @@ class ShapedCliff(Cliff):
         inactive_share: the share of the coordinates (the last floor(share N)) that
             change nothing (parameters of a gait that do not matter); the stable
             region, the speed and its peak live in the others; 0: all matter.
+        start_shift: the start vector (and the stable region about it) moved by
+            ``-start_shift`` in every coordinate, towards the box's lower walls, so
+            that steps reach the walls; 0: near the box's centre.
+        speed_levels: > 0: the speed is measured in steps of ``1 / speed_levels``
+            (floor), as a coarse timer would: flat terraces with noise on them; 0: the
+            exact speed.
     """
 
     axes_ratio: float = 1.0
@@ -251,8 +257,14 @@ class ShapedCliff(Cliff):
     noise_per_speed: float = 0.0
     stumble_rate: float = 0.0
     inactive_share: float = 0.0
+    start_shift: float = 0.0
+    speed_levels: int = 0
 
     name = "shaped-cliff"
+
+    @property
+    def x_init(self) -> np.ndarray:
+        return _start_near_centre(self.n_dims) - self.start_shift
 
     @property
     def active(self) -> np.ndarray:
@@ -299,6 +311,8 @@ class ShapedCliff(Cliff):
         x = np.where(self.active, _check_x(x, self.n_dims), self.x_init)
         r = self.distance(x)
         speed = math.exp(-float(np.sum((x - self.peak) ** 2)) / (2.0 * self.speed_width**2))
+        if self.speed_levels:
+            speed = math.floor(self.speed_levels * speed) / self.speed_levels
         z = (r - self.radius) / self.edge
         p_edge = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
         p_fall = self.stumble_rate + (1.0 - self.stumble_rate) * p_edge
@@ -390,6 +404,19 @@ of trials trip, even at the start), a large stable region with the fast gaits fa
 the start (where small steps cost), half of the coordinates doing nothing, and the
 smooth ridge with twice the noise."""
 
+FOURTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-narrow": (ShapedCliff, {"peak_distance": 0.5, "speed_width": 0.25}),
+    "cliff-soft-edge": (ShapedCliff, {"edge": 0.08}),
+    "cliff-wall": (ShapedCliff, {"start_shift": 0.32}),
+    "cliff-steps": (ShapedCliff, {"speed_levels": 8}),
+}
+"""The fourth held-out suite, (class, settings) by name: added, with the test it is read
+by, after the third suite had been seen and before any method changed after it was run
+on these; docs/optimizers-measured.md, "A fourth held-out suite". A narrow speed peak
+at the stable edge, an edge across which falls grow slowly (speed traded against
+falls), a start near the box's walls, and a speed measured in coarse steps (flat
+terraces)."""
+
 
 #: name -> (class, noise_sd); noise levels are about a tenth of the value range
 #: near the start vector.
@@ -406,15 +433,15 @@ _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
 
 
 def problem_names() -> list[str]:
-    """The names :func:`make_problem` knows (the three held-out suites last, in order)."""
-    return [*_PROBLEMS, *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT]
+    """The names :func:`make_problem` knows (the four held-out suites last, in order)."""
+    return [*_PROBLEMS, *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT]
 
 
 def make_problem(name: str, n_dims: int) -> Problem:
     """The synthetic problem ``name`` in ``n_dims`` dimensions. Unknown name -> ValueError."""
     if name in HELD_OUT:
         return ShapedCliff(n_dims, **HELD_OUT[name])  # type: ignore[arg-type]
-    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT):
+    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT, FOURTH_HELD_OUT):
         if name in suite:
             cls2, settings = suite[name]
             return cls2(n_dims, **settings)  # type: ignore[arg-type]
