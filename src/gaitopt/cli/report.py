@@ -144,7 +144,16 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.experiments.engine import ReplayError
     from gaitopt.experiments.opening import open_store
     from gaitopt.experiments.store import StoreError
-    from gaitopt.report import calibration, confirm, fair, findings, moves, replicates, successor
+    from gaitopt.report import (
+        ablation,
+        calibration,
+        confirm,
+        fair,
+        findings,
+        moves,
+        replicates,
+        successor,
+    )
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams
 
@@ -164,7 +173,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = _team_entries(
                 store,
                 everything,
-                (confirm.GROUP, fair.GROUP, *successor.GROUPS),
+                (confirm.GROUP, fair.GROUP, *successor.GROUPS, ablation.GROUP),
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -188,7 +197,14 @@ def findings_command(args: argparse.Namespace) -> int:
     groups = (
         chosen
         if args.group
-        else [*known, *teams.TEAM_GROUPS, confirm.GROUP, fair.GROUP, *successor.GROUPS]
+        else [
+            *known,
+            *teams.TEAM_GROUPS,
+            confirm.GROUP,
+            fair.GROUP,
+            *successor.GROUPS,
+            ablation.GROUP,
+        ]
     )
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
@@ -222,6 +238,9 @@ def findings_command(args: argparse.Namespace) -> int:
     if any(e.name in successor.GROUPS for e in experiments):
         every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
         sections.append(successor.section([*team, *confirming], every))
+    if any(e.name == ablation.GROUP for e in experiments):
+        every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
+        sections.append(ablation.section(confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

@@ -53,6 +53,10 @@ PAPER_LABELS: dict[str, str] = {
     "fair-random": "Random",
     "successor-race-cma2": "race-cma2",
     "successor-race-cma2-1000": "race-cma2, 1000 trials",
+    # successor-ablation.toml: race-cma2 with one change taken out
+    "ablation-no-first-step": "race-cma2 without its first step",
+    "ablation-no-mean-rate": "race-cma2 without its mean rate",
+    "ablation-no-radial": "race-cma2 without its radial term",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",

@@ -1,0 +1,110 @@
+"""race-cma2 with one change taken out (group successor-ablation): its pre-registered test."""
+
+from __future__ import annotations
+
+from gaitopt.experiments import config as cfg
+from gaitopt.optim.race_cma import PRESETS, RaceCMASettings
+from gaitopt.report import ablation, stats, successor, team
+
+HIGH = tuple(1.40 + 0.005 * i for i in range(10))
+LOW = tuple(1.20 + 0.005 * i for i in range(10))
+MIXED = tuple(1.38 + 0.01 * i for i in range(10))  # overlaps HIGH
+
+
+def entry(run, values, group):
+    return team.TeamEntry(run, "recommended", 200, values, group=group, falls=1, reevals=100)
+
+
+def finished():
+    return {name: (10, 10) for name in (successor.OWN, *(n for _, n, _ in ablation.VARIANTS))}
+
+
+def test_a_variant_behind_race_cma2_shows_its_missing_change_matters_holm_over_three():
+    entries = [
+        entry(successor.OWN, HIGH, successor.GROUP),
+        entry("ablation-no-first-step", LOW, ablation.GROUP),
+        entry("ablation-no-mean-rate", MIXED, ablation.GROUP),
+        entry("ablation-no-radial", tuple(v + 0.4 for v in HIGH), ablation.GROUP),
+    ]
+    rows = ablation.pairs(entries, finished())
+    assert [r.key for r in rows] == ["A1", "A2", "A3"]
+    assert [r.reading for r in rows] == ["race-cma2 ahead", "level", "race-cma2 behind"]
+    raw = stats.mann_whitney_u(HIGH, LOW, exact=True).p_value
+    assert rows[0].test.p_holm == min(1.0, 3 * raw)  # A1 and A3 tie for the smallest p
+    said = ablation.mattering(rows)
+    assert said == (
+        "shown to matter: the first step 0.2 / sqrt(N); "
+        "the gait is better without: the fall model's radial term"
+    )
+    text = ablation.section(entries, finished())
+    assert f"## {ablation.HEADING}" in text and "p (Holm over three)" in text
+    assert f"**{said}**." in text
+
+
+def test_all_level_says_no_change_shown_and_a_missing_run_gives_no_verdict():
+    entries = [
+        entry(successor.OWN, MIXED, successor.GROUP),
+        *(entry(name, HIGH, ablation.GROUP) for _, name, _ in ablation.VARIANTS),
+    ]
+    rows = ablation.pairs(entries, finished())
+    assert {r.reading for r in rows} == {"level"}
+    assert ablation.mattering(rows) == "no change shown to matter on its own"
+    waiting = ablation.pairs(entries[:-1], finished())
+    assert ablation.mattering(waiting).startswith("no verdict yet")
+
+
+def test_each_variant_is_race_cma2_with_exactly_one_change_taken_out():
+    groups = cfg.builtin_groups()
+    runs = {c.name: c for c in groups[ablation.GROUP].configurations}
+    [own] = groups[successor.GROUP].configurations
+    assert list(runs) == [name for _, name, _ in ablation.VARIANTS]
+    full = PRESETS["race-cma2"]
+    base = RaceCMASettings()
+    changes = {"first_step", "mean_rate", "fall_model_radial"}
+    assert {k for k in changes if getattr(full, k) != getattr(base, k)} == changes
+    for (_, name, _), taken_out in zip(
+        ablation.VARIANTS, ("first_step", "mean_rate", "fall_model_radial"), strict=True
+    ):
+        run = runs[name]
+        assert run.optimizer.method == "race-cma" and run.optimizer.preset is None
+        settings = RaceCMASettings(**dict(run.optimizer.settings))
+        differs = {k for k in changes if getattr(settings, k) != getattr(full, k)}
+        assert differs == {taken_out}, name
+        assert getattr(settings, taken_out) == getattr(base, taken_out)
+        for field in ("parameter_set", "start", "trial", "protocol", "budget_trials"):
+            assert getattr(run, field) == getattr(own, field), (name, field)
+
+
+def test_findings_prints_the_section(tmp_path, capsys):
+    from gaitopt.cli import main
+    from tests.report.helpers import findings_of, run_group
+
+    common = """
+[defaults]
+budget_trials = 200
+start = "hand-tuned"
+problem = { name = "cliff", n_dims = 3 }
+protocol = { episodes = 2, top_k = 2, reevals = 2 }
+"""
+    db = run_group(
+        tmp_path,
+        ablation.GROUP,
+        f'description = "a"\n{common}[[configuration]]\nname = "ablation-no-radial"\n'
+        'optimizer = { method = "race-cma", settings = { first_step = 0.2, mean_rate = 0.7 } }\n',
+    )
+    section = findings_of(db, capsys).split(f"## {ablation.HEADING}")[1]
+    assert "**no verdict yet" in section
+    run_group(
+        tmp_path,
+        successor.GROUP,
+        f'description = "s"\n{common}[[configuration]]\nname = "{successor.OWN}"\n'
+        'optimizer = { method = "race-cma", preset = "race-cma2" }\n',
+        db=db,
+    )
+    for group in (ablation.GROUP, successor.GROUP):
+        config = str(tmp_path / f"{group}.toml")
+        assert main(["reevaluate", "--db", str(db), "--group", config, "--quiet"]) == 0
+    section = findings_of(db, capsys).split(f"## {ablation.HEADING}")[1].split("\n## ")[0]
+    [a3] = [line for line in section.splitlines() if line.startswith("| A3 |")]
+    assert "successor-race-cma2: " in a3 and "ablation-no-radial: " in a3 and "2 ep." in a3
+    assert "no verdict yet" not in a3
