@@ -24,6 +24,13 @@ Definitions (fixed before the first stand-in trial):
   top speed; "-" if no trial does;
 - falls spent: recorded trials that ended in a fall (up to the trial where +60 % was
   reached, and over the whole run).
+
+race-cma2 against race-cma (fixed before their 4th to 10th repeats): the gains in top
+speed of the finished runs of ``sec9-race-cma2-200-`` against those of
+``sec9-race-cma-200-`` (200 trials each from the hand-tuned gait, 10 repeats each),
+two-sided exact Mann-Whitney U test, alpha 0.05: *race-cma2 ahead*, *race-cma2 behind*
+or *level* (no difference found, not equivalence); the falls spent over the whole runs
+are shown beside it, not tested.
 """
 
 from __future__ import annotations
@@ -73,6 +80,16 @@ CONFIGURATIONS = (
     ),
     ("race-cma2, 200 trials, from the hand-tuned gait", "sec9-race-cma2-200-"),
 )
+
+
+COMPARISON = (
+    ("race-cma2", "sec9-race-cma2-200-"),
+    ("race-cma", "sec9-race-cma-200-"),
+)
+"""(name, run name prefix) of the two configurations the page tests against each other."""
+COMPARISON_REPEATS = 10
+"""The repeats each side is planned to have; the verdict waits for all of them."""
+ALPHA = 0.05
 
 
 @dataclass(frozen=True)
@@ -267,12 +284,15 @@ def table(runs: list[Run], walks: dict) -> str:
     )
     lines = [head, "|---" * 7 + "|"]
     summary = []
+    compared_gains: dict[str, list[float]] = {}
+    compared_falls: dict[str, list[int]] = {}
     for label, prefix in CONFIGURATIONS:
         group = sorted((r for r in runs if r.name.startswith(prefix)), key=lambda r: r.name)
         if not group:
             continue
         lines.append(f"| **{label}** | | | | | | |")
         gains = []
+        run_falls = []  # falls spent over each run that has a gain, in the same order
         for r in group:
             s = speeds(walks[gait_key(r.start, r.d_exp_m)])
             e = speeds(walks[gait_key(r.end, r.d_exp_m)]) if r.finished else None
@@ -281,6 +301,7 @@ def table(runs: list[Run], walks: dict) -> str:
             if e is not None and e.top_mps and s.top_mps:
                 gain = e.top_mps / s.top_mps - 1
                 gains.append(gain)
+                run_falls.append(falls_until(r.trials, None))
             state = "" if r.finished else " (running)"
             lines.append(
                 "| "
@@ -302,6 +323,10 @@ def table(runs: list[Run], walks: dict) -> str:
             )
         if gains:
             summary.append((label, statistics.median(gains), len(gains), len(group)))
+        for name, side_prefix in COMPARISON:
+            if side_prefix == prefix:
+                compared_gains[name] = gains
+                compared_falls[name] = run_falls
     paper_gain = PAPER["top_end_mps"] / PAPER["top_start_mps"] - 1
     lines.append("")
     lines.append(
@@ -313,7 +338,41 @@ def table(runs: list[Run], walks: dict) -> str:
         lines.append(
             f"- {label}: median gain {100 * gain:+.0f} % over {n} finished run(s) of {total}."
         )
+    lines.append("")
+    lines.append(comparison(compared_gains, compared_falls))
     return "\n".join(lines)
+
+
+def comparison(gains: dict[str, list[float]], falls: dict[str, list[int]]) -> str:
+    """The test of :data:`COMPARISON` as a sentence: the two sides' median gains and
+    falls, P(first > second), the exact U test's p and the reading (or what it waits
+    for). ``gains`` and ``falls``: per side's name, one value per finished run."""
+    from gaitopt.report.stats import format_p, mann_whitney_u
+
+    (a, _), (b, _) = COMPARISON
+    if any(len(gains.get(name, [])) < COMPARISON_REPEATS for name in (a, b)):
+        have = ", ".join(f"{name} {len(gains.get(name, []))}" for name in (a, b))
+        return (
+            f"**{a} against {b}** (200 trials from the hand-tuned gait, gains in top "
+            f"speed, exact U test): waiting for {COMPARISON_REPEATS} finished runs a "
+            f"side ({have})."
+        )
+    t = mann_whitney_u(gains[a], gains[b], name_a=a, name_b=b, exact=True)
+    if t.p_value >= ALPHA:
+        reading = "level (no difference found, not equivalence)"
+    else:
+        reading = f"{a} ahead" if t.p_a_beats_b > 0.5 else f"{a} behind"
+    side = {
+        name: f"{100 * statistics.median(gains[name]):+.0f} % "
+        f"(falls spent {statistics.median(falls[name]):.0f})"
+        for name in (a, b)
+    }
+    return (
+        f"**{a} against {b}** (200 trials from the hand-tuned gait, {COMPARISON_REPEATS} "
+        f"runs each; median gain in top speed, median falls spent): {a} {side[a]}, "
+        f"{b} {side[b]}; P({a} > {b}) = {t.p_a_beats_b:.2f}, two-sided exact "
+        f"Mann-Whitney U p = {format_p(t.p_value)}: **{reading}**."
+    )
 
 
 def plot(runs: list[Run], path: Path) -> None:
