@@ -4,15 +4,9 @@ from __future__ import annotations
 
 from gaitopt.experiments import config as cfg
 from gaitopt.optim.race_cma import PRESETS, RaceCMASettings
-from gaitopt.report import ablation, stats, successor, team
-
-HIGH = tuple(1.40 + 0.005 * i for i in range(10))
-LOW = tuple(1.20 + 0.005 * i for i in range(10))
-MIXED = tuple(1.38 + 0.01 * i for i in range(10))  # overlaps HIGH
-
-
-def entry(run, values, group):
-    return team.TeamEntry(run, "recommended", 200, values, group=group, falls=1, reevals=100)
+from gaitopt.report import ablation, stats, successor
+from tests.report.helpers import HIGH, LOW, MIXED
+from tests.report.helpers import episode_entry as entry
 
 
 def finished():
@@ -76,34 +70,15 @@ def test_each_variant_is_race_cma2_with_exactly_one_change_taken_out():
 
 
 def test_findings_prints_the_section(tmp_path, capsys):
-    from gaitopt.cli import main
-    from tests.report.helpers import findings_of, run_group
+    from tests.report.helpers import findings_of, one_run_group, reevaluate, run_group
 
-    common = """
-[defaults]
-budget_trials = 200
-start = "hand-tuned"
-problem = { name = "cliff", n_dims = 3 }
-protocol = { episodes = 2, top_k = 2, reevals = 2 }
-"""
-    db = run_group(
-        tmp_path,
-        ablation.GROUP,
-        f'description = "a"\n{common}[[configuration]]\nname = "ablation-no-radial"\n'
-        'optimizer = { method = "race-cma", settings = { first_step = 0.2, mean_rate = 0.7 } }\n',
-    )
+    variant = '{ method = "race-cma", settings = { first_step = 0.2, mean_rate = 0.7 } }'
+    db = run_group(tmp_path, ablation.GROUP, one_run_group("a", "ablation-no-radial", variant))
     section = findings_of(db, capsys).split(f"## {ablation.HEADING}")[1]
     assert "**no verdict yet" in section
-    run_group(
-        tmp_path,
-        successor.GROUP,
-        f'description = "s"\n{common}[[configuration]]\nname = "{successor.OWN}"\n'
-        'optimizer = { method = "race-cma", preset = "race-cma2" }\n',
-        db=db,
-    )
-    for group in (ablation.GROUP, successor.GROUP):
-        config = str(tmp_path / f"{group}.toml")
-        assert main(["reevaluate", "--db", str(db), "--group", config, "--quiet"]) == 0
+    own = '{ method = "race-cma", preset = "race-cma2" }'
+    run_group(tmp_path, successor.GROUP, one_run_group("s", successor.OWN, own), db=db)
+    reevaluate(tmp_path, db, ablation.GROUP, successor.GROUP)
     section = findings_of(db, capsys).split(f"## {ablation.HEADING}")[1].split("\n## ")[0]
     [a3] = [line for line in section.splitlines() if line.startswith("| A3 |")]
     assert "successor-race-cma2: " in a3 and "ablation-no-radial: " in a3 and "2 ep." in a3

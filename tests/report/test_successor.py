@@ -4,14 +4,8 @@ from __future__ import annotations
 
 from gaitopt.experiments import config as cfg
 from gaitopt.report import fair, stats, successor, team
-
-HIGH = tuple(1.40 + 0.005 * i for i in range(10))
-LOW = tuple(1.20 + 0.005 * i for i in range(10))
-MIXED = tuple(1.38 + 0.01 * i for i in range(10))  # overlaps HIGH
-
-
-def entry(run, values, group):
-    return team.TeamEntry(run, "recommended", 200, values, group=group, falls=1, reevals=100)
+from tests.report.helpers import HIGH, LOW, MIXED
+from tests.report.helpers import episode_entry as entry
 
 
 def finished():
@@ -72,35 +66,16 @@ def test_the_group_runs_race_cma2_under_the_fair_groups_conditions():
 
 
 def test_findings_prints_the_section_from_both_groups(tmp_path, capsys):
-    from gaitopt.cli import main
-    from tests.report.helpers import findings_of, run_group
+    from tests.report.helpers import findings_of, one_run_group, reevaluate, run_group
 
-    common = """
-[defaults]
-budget_trials = 200
-start = "hand-tuned"
-problem = { name = "cliff", n_dims = 3 }
-protocol = { episodes = 2, top_k = 2, reevals = 2 }
-"""
-    db = run_group(
-        tmp_path,
-        successor.GROUP,
-        f'description = "s"\n{common}[[configuration]]\nname = "{successor.OWN}"\n'
-        'optimizer = { method = "race-cma", preset = "race-cma2" }\n',
-    )
+    own = '{ method = "race-cma", preset = "race-cma2" }'
+    db = run_group(tmp_path, successor.GROUP, one_run_group("s", successor.OWN, own))
     section = findings_of(db, capsys).split(f"## {successor.HEADING}")[1]
     assert "Against the paper methods (S2 to S7): **no verdict yet**." in section
     assert "fair-race-cma: no run (gaitopt experiment fair)" in section
-    run_group(
-        tmp_path,
-        fair.GROUP,
-        f'description = "f"\n{common}[[configuration]]\nname = "{fair.OWN}"\n'
-        'optimizer = { method = "race-cma" }\n',
-        db=db,
-    )
-    for group in (successor.GROUP, fair.GROUP):
-        config = str(tmp_path / f"{group}.toml")
-        assert main(["reevaluate", "--db", str(db), "--group", config, "--quiet"]) == 0
+    race_cma = '{ method = "race-cma" }'
+    run_group(tmp_path, fair.GROUP, one_run_group("f", fair.OWN, race_cma), db=db)
+    reevaluate(tmp_path, db, successor.GROUP, fair.GROUP)
     section = findings_of(db, capsys).split(f"## {successor.HEADING}")[1].split("\n## ")[0]
     [s1] = [line for line in section.splitlines() if line.startswith("| S1 |")]
     assert "successor-race-cma2: " in s1 and "fair-race-cma: " in s1 and "2 ep." in s1
