@@ -276,6 +276,12 @@ def _cm(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.1f}"
 
 
+def run_order(run: Run) -> tuple[str, int]:
+    """Runs of a configuration by repeat: ``...-2`` before ``...-10``."""
+    head, _, repeat = run.name.rpartition("-")
+    return (head, int(repeat)) if repeat.isdigit() else (run.name, 0)
+
+
 def table(runs: list[Run], walks: dict) -> str:
     """The Markdown table of every run, grouped by configuration, and its summary."""
     head = (
@@ -287,7 +293,7 @@ def table(runs: list[Run], walks: dict) -> str:
     compared_gains: dict[str, list[float]] = {}
     compared_falls: dict[str, list[int]] = {}
     for label, prefix in CONFIGURATIONS:
-        group = sorted((r for r in runs if r.name.startswith(prefix)), key=lambda r: r.name)
+        group = sorted((r for r in runs if r.name.startswith(prefix)), key=run_order)
         if not group:
             continue
         lines.append(f"| **{label}** | | | | | | |")
@@ -387,9 +393,9 @@ def plot(runs: list[Run], path: Path) -> None:
     cols = 2
     rows = max(1, (len(groups) + cols - 1) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(11, 3.2 * rows), sharey=True, squeeze=False)
-    colours = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
+    colours = tuple(plt.get_cmap("tab10").colors)  # ten repeats, ten colours
     for ax, (label, group) in zip(axes.flat, groups, strict=False):
-        for i, r in enumerate(sorted(group, key=lambda r: r.name)):
+        for i, r in enumerate(sorted(group, key=run_order)):
             done = [t for t in r.trials if t.reached]
             ax.scatter(
                 [t.index for t in done],
@@ -401,7 +407,13 @@ def plot(runs: list[Run], path: Path) -> None:
         ax.set_title(label, fontsize=9)
         ax.set_xlabel("trial")
         ax.set_ylabel("fitness (reached 3 m)")
-        ax.legend(fontsize=7, markerscale=3, title="repeat", title_fontsize=7)
+        ax.legend(
+            fontsize=6 if len(group) > 5 else 7,
+            markerscale=3,
+            title="repeat",
+            title_fontsize=7,
+            ncol=2 if len(group) > 5 else 1,
+        )
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(groups) :]:
         ax.set_visible(False)
