@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from gaitopt.experiments import config as cfg
 from gaitopt.optim.race_cma import PRESETS, RaceCMASettings
-from gaitopt.report import ablation, stats, successor
+from gaitopt.report import ablation, fair, stats, successor
 from tests.report.helpers import HIGH, LOW, MIXED
 from tests.report.helpers import episode_entry as entry
 
@@ -83,3 +83,42 @@ def test_findings_prints_the_section(tmp_path, capsys):
     [a3] = [line for line in section.splitlines() if line.startswith("| A3 |")]
     assert "successor-race-cma2: " in a3 and "ablation-no-radial: " in a3 and "2 ep." in a3
     assert "no verdict yet" not in a3
+
+
+def test_the_first_step_alone_is_read_against_race_cma2_and_race_cma_with_holm_over_two():
+    episodes = {name: (10, 10) for name in (ablation.FIRST_STEP, successor.OWN, fair.OWN)}
+    entries = [
+        entry(ablation.FIRST_STEP, MIXED, ablation.FIRST_STEP_GROUP),
+        entry(successor.OWN, HIGH, successor.GROUP),
+        entry(fair.OWN, LOW, fair.GROUP),
+    ]
+    rows = ablation.first_step_pairs(entries, episodes)
+    assert [(r.key, r.other, r.reading) for r in rows] == [
+        ("F1", successor.OWN, "level"),
+        ("F2", fair.OWN, "the first step alone ahead"),
+    ]
+    raw = stats.mann_whitney_u(MIXED, LOW, exact=True).p_value
+    assert rows[1].test.p_holm == min(1.0, 2 * raw)  # the smaller p of two, times two
+    assert ablation.first_step_verdict(rows).startswith("the first step alone gives race-cma2's")
+    behind = [entry(ablation.FIRST_STEP, LOW, ablation.FIRST_STEP_GROUP), *entries[1:]]
+    rows = ablation.first_step_pairs(behind, episodes)
+    assert ablation.first_step_verdict(rows) == (
+        "not shown to give race-cma2's gait: behind race-cma2, level with race-cma"
+    )
+    text = ablation.section(entries, {**episodes, **finished()})
+    assert f"### The first step alone (group {ablation.FIRST_STEP_GROUP})" in text
+    assert "p (Holm over two)" in text
+    assert "### The first step alone" not in ablation.section(entries, finished())
+    waiting = ablation.first_step_pairs(entries[:2], episodes)
+    assert ablation.first_step_verdict(waiting).startswith("no verdict yet")
+
+
+def test_the_first_step_group_is_race_cma_with_race_cma2s_first_step_only():
+    groups = cfg.builtin_groups()
+    [run] = groups[ablation.FIRST_STEP_GROUP].configurations
+    [own] = groups[successor.GROUP].configurations
+    assert run.name == ablation.FIRST_STEP and run.optimizer.preset is None
+    settings = RaceCMASettings(**dict(run.optimizer.settings))
+    assert settings == RaceCMASettings(first_step=PRESETS["race-cma2"].first_step)
+    for field in ("parameter_set", "start", "trial", "protocol", "budget_trials"):
+        assert getattr(run, field) == getattr(own, field), field

@@ -173,7 +173,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = _team_entries(
                 store,
                 everything,
-                (confirm.GROUP, fair.GROUP, *successor.GROUPS, ablation.GROUP),
+                (confirm.GROUP, fair.GROUP, *successor.GROUPS, *ablation.GROUPS),
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -203,7 +203,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirm.GROUP,
             fair.GROUP,
             *successor.GROUPS,
-            ablation.GROUP,
+            *ablation.GROUPS,
         ]
     )
     experiments = [e for e in everything if e.name in groups]
@@ -238,7 +238,7 @@ def findings_command(args: argparse.Namespace) -> int:
     if any(e.name in successor.GROUPS for e in experiments):
         every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
         sections.append(successor.section([*team, *confirming], every))
-    if any(e.name == ablation.GROUP for e in experiments):
+    if any(e.name in ablation.GROUPS for e in experiments):
         every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
         sections.append(ablation.section(confirming, every))
     if calibrated:

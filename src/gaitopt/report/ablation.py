@@ -17,6 +17,13 @@ The test, fixed with the configuration before its first trial:
 - per variant: *race-cma2 ahead* (the change the variant lacks matters for the gait),
   *race-cma2 behind* (the gait is better without it) or *level* (not shown to matter,
   which is not: shown not to matter).
+
+The group ``successor-first-step`` (successor-first-step.toml, fixed after that
+result and before its own first trial) runs race-cma with race-cma2's first step
+alone under the same conditions: two-sided exact U tests of its 10 episode values
+against race-cma2's (group successor, F1) and race-cma's (group fair, F2), Holm over
+the two; level with race-cma2 and ahead of race-cma: the first step alone gives
+race-cma2's gait.
 """
 
 from __future__ import annotations
@@ -35,6 +42,14 @@ VARIANTS: tuple[tuple[str, str, str], ...] = (
     ("A3", "ablation-no-radial", "the fall model's radial term"),
 )
 """(key, configuration, the change it lacks) of each variant, the page's order."""
+
+FIRST_STEP_GROUP = "successor-first-step"
+"""The group of race-cma with race-cma2's first step alone."""
+FIRST_STEP = "first-step-only"
+FIRST_STEP_LABEL = "the first step alone"
+"""Its configuration and its name in the readings."""
+GROUPS = (GROUP, FIRST_STEP_GROUP)
+"""The groups this module reads."""
 
 HEADING = "Which of race-cma2's changes makes its gait (group successor-ablation)"
 """The page's heading of the group's section."""
@@ -81,10 +96,58 @@ def mattering(rows: Sequence[fair.Pair]) -> str:
     return "; ".join(parts)
 
 
+FIRST_STEP_NOTE = (
+    "Asked before its runs (new seeds), after the variants' result: race-cma with "
+    "race-cma2's first step 0.2 / sqrt(N) alone, told 200 trials from the hand-tuned "
+    "gait, 10 episodes, against race-cma2 (group successor, F1) and race-cma (group "
+    f"fair, F2); exact U tests as above, Holm over the two, at {fair.ALPHA}."
+)
+
+
+def first_step_pairs(
+    entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
+) -> list[fair.Pair]:
+    """The first step alone against race-cma2 (F1) and race-cma (F2), tested and read."""
+    return fair.compare(
+        (FIRST_STEP_GROUP, FIRST_STEP),
+        [("F1", successor.GROUP, successor.OWN), ("F2", fair.GROUP, fair.OWN)],
+        entries,
+        episodes,
+        label=FIRST_STEP_LABEL,
+        at_trials=successor.AT_200.at_trials,
+    )
+
+
+def first_step_verdict(rows: Sequence[fair.Pair]) -> str:
+    """In words: whether the first step alone gives race-cma2's gait (level with
+    race-cma2 and ahead of race-cma), and if not, what the two tests say."""
+    if any(r.test is None for r in rows):
+        return "no verdict yet (a run is not all in)"
+    by_key = {r.key: r.reading for r in rows}
+    ahead, behind = f"{FIRST_STEP_LABEL} ahead", f"{FIRST_STEP_LABEL} behind"
+    if by_key["F1"] == "level" and by_key["F2"] == ahead:
+        return "the first step alone gives race-cma2's gait (level with it, ahead of race-cma)"
+    against_2 = {"level": "level with", ahead: "ahead of", behind: "behind"}[by_key["F1"]]
+    against_1 = {"level": "level with", ahead: "ahead of", behind: "behind"}[by_key["F2"]]
+    return f"not shown to give race-cma2's gait: {against_2} race-cma2, {against_1} race-cma"
+
+
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
-    """The page's section: heading, the three pairs, what they show, :data:`NOTE`."""
+    """The page's section: heading, the three pairs, what they show, :data:`NOTE`; then,
+    once the group successor-first-step has a run, its two pairs and verdict."""
     rows = pairs(entries, episodes)
     body = fair.table(
         rows, label=successor.LABEL, other="the variant", family="three", verdict=False
     )
-    return "\n\n".join([f"## {HEADING}", body, f"**{mattering(rows)}**.", NOTE])
+    parts = [f"## {HEADING}", body, f"**{mattering(rows)}**.", NOTE]
+    if FIRST_STEP in episodes:
+        alone = first_step_pairs(entries, episodes)
+        parts += [
+            f"### The first step alone (group {FIRST_STEP_GROUP})",
+            fair.table(
+                alone, label=FIRST_STEP_LABEL, other="the other", family="two", verdict=False
+            ),
+            f"**{first_step_verdict(alone)}**.",
+            FIRST_STEP_NOTE,
+        ]
+    return "\n\n".join(parts)

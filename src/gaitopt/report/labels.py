@@ -57,6 +57,7 @@ PAPER_LABELS: dict[str, str] = {
     "ablation-no-first-step": "race-cma2 without its first step",
     "ablation-no-mean-rate": "race-cma2 without its mean rate",
     "ablation-no-radial": "race-cma2 without its radial term",
+    "first-step-only": "race-cma with race-cma2's first step",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
