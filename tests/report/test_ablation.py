@@ -45,6 +45,10 @@ def test_all_level_says_no_change_shown_and_a_missing_run_gives_no_verdict():
     assert ablation.mattering(rows) == "no change shown to matter on its own"
     waiting = ablation.pairs(entries[:-1], finished())
     assert ablation.mattering(waiting).startswith("no verdict yet")
+    # every test computable, but one variant's run has not finished its episodes
+    unfinished = ablation.pairs(entries, {**finished(), "ablation-no-radial": (4, 10)})
+    assert unfinished[-1].test is not None
+    assert ablation.mattering(unfinished).startswith("no verdict yet")
 
 
 def test_each_variant_is_race_cma2_with_exactly_one_change_taken_out():
@@ -111,6 +115,8 @@ def test_the_first_step_alone_is_read_against_race_cma2_and_race_cma_with_holm_o
     assert "### The first step alone" not in ablation.section(entries, finished())
     waiting = ablation.first_step_pairs(entries[:2], episodes)
     assert ablation.first_step_verdict(waiting).startswith("no verdict yet")
+    unfinished = ablation.first_step_pairs(entries, {**episodes, ablation.FIRST_STEP: (6, 10)})
+    assert ablation.first_step_verdict(unfinished).startswith("no verdict yet")
 
 
 def test_the_first_step_group_is_race_cma_with_race_cma2s_first_step_only():

@@ -83,8 +83,7 @@ def mattering(rows: Sequence[fair.Pair]) -> str:
     lacks = {name: change for _, name, change in VARIANTS}
     ahead = [lacks[r.other] for r in rows if r.reading == f"{successor.LABEL} ahead"]
     behind = [lacks[r.other] for r in rows if r.reading == f"{successor.LABEL} behind"]
-    waiting = [r for r in rows if r.test is None]
-    if waiting:
+    if any(r.reading == "no verdict yet" for r in rows):
         return "no verdict yet (a variant's runs are not all in)"
     parts = []
     if ahead:
@@ -121,7 +120,7 @@ def first_step_pairs(
 def first_step_verdict(rows: Sequence[fair.Pair]) -> str:
     """In words: whether the first step alone gives race-cma2's gait (level with
     race-cma2 and ahead of race-cma), and if not, what the two tests say."""
-    if any(r.test is None for r in rows):
+    if any(r.reading == "no verdict yet" for r in rows):
         return "no verdict yet (a run is not all in)"
     by_key = {r.key: r.reading for r in rows}
     ahead, behind = f"{FIRST_STEP_LABEL} ahead", f"{FIRST_STEP_LABEL} behind"
