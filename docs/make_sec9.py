@@ -25,12 +25,16 @@ Definitions (fixed before the first stand-in trial):
 - falls spent: recorded trials that ended in a fall (up to the trial where +60 % was
   reached, and over the whole run).
 
-race-cma2 against race-cma (fixed before their 4th to 10th repeats): the gains in top
-speed of the finished runs of ``sec9-race-cma2-200-`` against those of
-``sec9-race-cma-200-`` (200 trials each from the hand-tuned gait, 10 repeats each),
-two-sided exact Mann-Whitney U test, alpha 0.05: *race-cma2 ahead*, *race-cma2 behind*
-or *level* (no difference found, not equivalence); the falls spent over the whole runs
-are shown beside it, not tested.
+The page's tests (:data:`COMPARISONS`), each fixed before the repeats it needed: the
+gains in top speed of one configuration's 10 finished runs against another's 10,
+two-sided exact Mann-Whitney U test, alpha 0.05 each (two separate questions, no
+correction between them): *A ahead*, *A behind* or *level* (no difference found, not
+equivalence); the falls spent over the whole runs are shown beside it, not tested.
+
+- race-cma2 against race-cma, 200 trials each from the hand-tuned gait (fixed before
+  their repeats 4 to 10);
+- race-cma's 200 trials against the paper's PGRL 2 for 1000, from the hand-tuned gait
+  (fixed before PGRL 2's repeats 4 to 10).
 """
 
 from __future__ import annotations
@@ -82,11 +86,34 @@ CONFIGURATIONS = (
 )
 
 
-COMPARISON = (
-    ("race-cma2", "sec9-race-cma2-200-"),
-    ("race-cma", "sec9-race-cma-200-"),
+@dataclass(frozen=True)
+class Comparison:
+    """One of the page's tests: configuration A's gains against B's."""
+
+    a: str
+    a_prefix: str
+    b: str
+    b_prefix: str
+    setting: str
+    """In words, what both sides ran (trials, start)."""
+
+
+COMPARISONS = (
+    Comparison(
+        "race-cma2",
+        "sec9-race-cma2-200-",
+        "race-cma",
+        "sec9-race-cma-200-",
+        "200 trials each from the hand-tuned gait",
+    ),
+    Comparison(
+        "race-cma (200 trials)",
+        "sec9-race-cma-200-",
+        "PGRL 2 (1000 trials)",
+        "sec9-pgrl2-",
+        "from the hand-tuned gait",
+    ),
 )
-"""(name, run name prefix) of the two configurations the page tests against each other."""
 COMPARISON_REPEATS = 10
 """The repeats each side is planned to have; the verdict waits for all of them."""
 ALPHA = 0.05
@@ -290,7 +317,7 @@ def table(runs: list[Run], walks: dict) -> str:
     )
     lines = [head, "|---" * 7 + "|"]
     summary = []
-    compared_gains: dict[str, list[float]] = {}
+    compared_gains: dict[str, list[float]] = {}  # by run name prefix
     compared_falls: dict[str, list[int]] = {}
     for label, prefix in CONFIGURATIONS:
         group = sorted((r for r in runs if r.name.startswith(prefix)), key=run_order)
@@ -329,10 +356,8 @@ def table(runs: list[Run], walks: dict) -> str:
             )
         if gains:
             summary.append((label, statistics.median(gains), len(gains), len(group)))
-        for name, side_prefix in COMPARISON:
-            if side_prefix == prefix:
-                compared_gains[name] = gains
-                compared_falls[name] = run_falls
+        compared_gains[prefix] = gains
+        compared_falls[prefix] = run_falls
     paper_gain = PAPER["top_end_mps"] / PAPER["top_start_mps"] - 1
     lines.append("")
     lines.append(
@@ -345,39 +370,38 @@ def table(runs: list[Run], walks: dict) -> str:
             f"- {label}: median gain {100 * gain:+.0f} % over {n} finished run(s) of {total}."
         )
     lines.append("")
-    lines.append(comparison(compared_gains, compared_falls))
+    for c in COMPARISONS:
+        lines.append(comparison(c, compared_gains, compared_falls))
     return "\n".join(lines)
 
 
-def comparison(gains: dict[str, list[float]], falls: dict[str, list[int]]) -> str:
-    """The test of :data:`COMPARISON` as a sentence: the two sides' median gains and
-    falls, P(first > second), the exact U test's p and the reading (or what it waits
-    for). ``gains`` and ``falls``: per side's name, one value per finished run."""
+def comparison(c: Comparison, gains: dict[str, list[float]], falls: dict[str, list[int]]) -> str:
+    """The test ``c`` as a sentence: the two sides' median gains and falls spent,
+    P(A > B), the exact U test's p and the reading (or what it waits for). ``gains`` and
+    ``falls``: per run name prefix, one value per finished run."""
     from gaitopt.report.stats import format_p, mann_whitney_u
 
-    (a, _), (b, _) = COMPARISON
-    if any(len(gains.get(name, [])) < COMPARISON_REPEATS for name in (a, b)):
-        have = ", ".join(f"{name} {len(gains.get(name, []))}" for name in (a, b))
+    a, b = gains.get(c.a_prefix, []), gains.get(c.b_prefix, [])
+    head = f"- **{c.a} against {c.b}** ({c.setting}, gains in top speed, exact U test)"
+    if min(len(a), len(b)) < COMPARISON_REPEATS:
         return (
-            f"**{a} against {b}** (200 trials from the hand-tuned gait, gains in top "
-            f"speed, exact U test): waiting for {COMPARISON_REPEATS} finished runs a "
-            f"side ({have})."
+            f"{head}: waiting for {COMPARISON_REPEATS} finished runs a side "
+            f"({c.a} {len(a)}, {c.b} {len(b)})."
         )
-    t = mann_whitney_u(gains[a], gains[b], name_a=a, name_b=b, exact=True)
+    t = mann_whitney_u(a, b, name_a=c.a, name_b=c.b, exact=True)
     if t.p_value >= ALPHA:
         reading = "level (no difference found, not equivalence)"
     else:
-        reading = f"{a} ahead" if t.p_a_beats_b > 0.5 else f"{a} behind"
-    side = {
-        name: f"{100 * statistics.median(gains[name]):+.0f} % "
-        f"(falls spent {statistics.median(falls[name]):.0f})"
-        for name in (a, b)
-    }
+        reading = f"{c.a} ahead" if t.p_a_beats_b > 0.5 else f"{c.a} behind"
+
+    def side(name: str, prefix: str) -> str:
+        median_gain = 100 * statistics.median(gains[prefix])
+        return f"{name} {median_gain:+.0f} % (falls spent {statistics.median(falls[prefix]):.0f})"
+
     return (
-        f"**{a} against {b}** (200 trials from the hand-tuned gait, {COMPARISON_REPEATS} "
-        f"runs each; median gain in top speed, median falls spent): {a} {side[a]}, "
-        f"{b} {side[b]}; P({a} > {b}) = {t.p_a_beats_b:.2f}, two-sided exact "
-        f"Mann-Whitney U p = {format_p(t.p_value)}: **{reading}**."
+        f"{head}, {COMPARISON_REPEATS} runs each, median gain and median falls spent: "
+        f"{side(c.a, c.a_prefix)}, {side(c.b, c.b_prefix)}; P({c.a} > {c.b}) = "
+        f"{t.p_a_beats_b:.2f}, p = {format_p(t.p_value)}: **{reading}**."
     )
 
 

@@ -17,6 +17,8 @@
 #   sec9-race-cma2-200-S         scripts/sec9/real-race-cma2 (race-cma2)  200  S = 1..3
 #   sec9-race-cma-200-S, sec9-race-cma2-200-S, in turn                    200  S = 4..10
 #     (docs/make_sec9.py tests race-cma2's gains against race-cma's over the 10 of each)
+#   sec9-pgrl2-S                 real (PGRL 2, hand-tuned start)        1000  S = 4..10
+#     (docs/make_sec9.py tests race-cma's 200-trial gains against these 10)
 #
 #     scripts/sec9.sh DB            # resumable: run it again after a stop, on any machine
 #     scripts/sec9.sh DB --export   # write each run's archive now (do it before a stop)
@@ -73,6 +75,9 @@ for s in 1 2 3; do PLAN+=("sec9-race-cma2-200-$s scripts/sec9/real-race-cma2.tom
 for s in 4 5 6 7 8 9 10; do  # repeats for the page's test of race-cma2 against race-cma
     PLAN+=("sec9-race-cma-200-$s real-race-cma 200 $s")
     PLAN+=("sec9-race-cma2-200-$s scripts/sec9/real-race-cma2.toml 200 $s")
+done
+for s in 4 5 6 7 8 9 10; do  # repeats for the page's test of race-cma against PGRL 2
+    PLAN+=("sec9-pgrl2-$s real 1000 $s")
 done
 
 export_run() { "$GAITOPT" export --db "$DB" --run "$1" --out "$OUT/$1.jsonl.xz" > /dev/null; }

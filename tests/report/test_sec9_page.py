@@ -177,21 +177,27 @@ def test_the_robust_start_gait_is_the_one_its_rule_chooses_from_the_group_robust
         assert (ROOT / f"scripts/sec9/{name}.toml").read_text() == written, name
 
 
-def test_race_cma2_against_race_cma_waits_for_ten_runs_a_side_then_reads_the_exact_u_test():
+def test_each_comparison_waits_for_ten_runs_a_side_then_reads_the_exact_u_test():
     from gaitopt.report.stats import mann_whitney_u
 
     make = _make()
-    (a, _), (b, _) = make.COMPARISON
+    c = make.COMPARISONS[0]
+    assert (c.a, c.b) == ("race-cma2", "race-cma")
     low = [0.00 + 0.01 * i for i in range(10)]
     high = [0.30 + 0.01 * i for i in range(10)]
-    falls = {a: [20] * 10, b: [30] * 10}
-    waiting = make.comparison({a: low[:3], b: high}, falls)
+    falls = {c.a_prefix: [20] * 10, c.b_prefix: [30] * 10}
+    waiting = make.comparison(c, {c.a_prefix: low[:3], c.b_prefix: high}, falls)
     assert "waiting for 10 finished runs a side (race-cma2 3, race-cma 10)" in waiting
-    behind = make.comparison({a: low, b: high}, falls)
+    behind = make.comparison(c, {c.a_prefix: low, c.b_prefix: high}, falls)
     p = mann_whitney_u(low, high, exact=True).p_value
     assert p < 0.05 and "**race-cma2 behind**" in behind
     assert "P(race-cma2 > race-cma) = 0.00" in behind
     assert "race-cma2 +4 % (falls spent 20), race-cma +34 % (falls spent 30)" in behind
-    assert "**race-cma2 ahead**" in make.comparison({a: high, b: low}, falls)
+    assert "**race-cma2 ahead**" in make.comparison(c, {c.a_prefix: high, c.b_prefix: low}, falls)
     mixed = [v + 0.005 for v in low]  # interleaved with low: no difference
-    assert "**level (no difference found" in make.comparison({a: mixed, b: low}, falls)
+    level = make.comparison(c, {c.a_prefix: mixed, c.b_prefix: low}, falls)
+    assert "**level (no difference found" in level
+    # the second question reads other runs: PGRL 2's 1000 trials
+    second = make.COMPARISONS[1]
+    assert second.a_prefix == c.b_prefix and second.b_prefix == "sec9-pgrl2-"
+    assert "(race-cma (200 trials) 0, PGRL 2 (1000 trials) 0)" in make.comparison(second, {}, {})
