@@ -235,11 +235,12 @@ def findings_command(args: argparse.Namespace) -> int:
     }
     if fairs:
         sections.append(fair.section(confirming, fairs))
+    # (episodes done, planned) of every run: the successor and ablation groups read
+    # runs of other groups too
+    every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
     if any(e.name in successor.GROUPS for e in experiments):
-        every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
         sections.append(successor.section([*team, *confirming], every))
     if any(e.name in ablation.GROUPS for e in experiments):
-        every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
         sections.append(ablation.section(confirming, every))
     if calibrated:
         sections.append(

@@ -126,9 +126,11 @@ def first_step_verdict(rows: Sequence[fair.Pair]) -> str:
     ahead, behind = f"{FIRST_STEP_LABEL} ahead", f"{FIRST_STEP_LABEL} behind"
     if by_key["F1"] == "level" and by_key["F2"] == ahead:
         return "the first step alone gives race-cma2's gait (level with it, ahead of race-cma)"
-    against_2 = {"level": "level with", ahead: "ahead of", behind: "behind"}[by_key["F1"]]
-    against_1 = {"level": "level with", ahead: "ahead of", behind: "behind"}[by_key["F2"]]
-    return f"not shown to give race-cma2's gait: {against_2} race-cma2, {against_1} race-cma"
+    relation = {"level": "level with", ahead: "ahead of", behind: "behind"}
+    return (
+        f"not shown to give race-cma2's gait: {relation[by_key['F1']]} race-cma2, "
+        f"{relation[by_key['F2']]} race-cma"
+    )
 
 
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
