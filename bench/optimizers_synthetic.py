@@ -1,4 +1,4 @@
-"""The table of issue 3: median noise-free value of each optimiser's recommendation.
+"""The synthetic table: median noise-free value of each optimiser's recommendation.
 
 Every configuration runs ``--trials`` trials on each synthetic problem for
 ``--seeds`` seeds from ``--first-seed`` (default 0 .. 19; tuning used 100 ..), in
@@ -53,13 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.optim.evaluate import optimize_problem
-from gaitopt.optim.problems import (
-    FOURTH_HELD_OUT,
-    HELD_OUT,
-    SECOND_HELD_OUT,
-    THIRD_HELD_OUT,
-    problem_names,
-)
+from gaitopt.optim.problems import held_out_names, problem_names
 from gaitopt.report import stats
 
 DEFAULT_CONFIGS = [
@@ -461,7 +455,7 @@ def main(argv: list[str] | None = None) -> int:
             print()
         return 0
 
-    held_out = {*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT}
+    held_out = set(held_out_names())
     problems = args.problems or [p for p in problem_names() if p not in held_out]
     records = []
     done = {}

@@ -294,13 +294,7 @@ def test_bad_dimensions_and_unknown_versus_names_are_usage_errors(tmp_path, caps
 
 
 def test_the_held_out_problems_run_only_when_named(tmp_path, capsys):
-    from gaitopt.optim.problems import (
-        FOURTH_HELD_OUT,
-        HELD_OUT,
-        SECOND_HELD_OUT,
-        THIRD_HELD_OUT,
-        problem_names,
-    )
+    from gaitopt.optim.problems import HELD_OUT, held_out_names, problem_names
 
     bench = _synthetic_bench()
     out = tmp_path / "default.jsonl"
@@ -308,7 +302,7 @@ def test_the_held_out_problems_run_only_when_named(tmp_path, capsys):
         bench.main(["--configs", "random", "--trials", "6", "--seeds", "1", "--out", str(out)]) == 0
     )
     ran = [r["problem"] for r in _records(out)]
-    held_out = {*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT}
+    held_out = set(held_out_names())
     assert ran == [p for p in problem_names() if p not in held_out] and HELD_OUT
     assert not held_out & set(ran)
     named = tmp_path / "named.jsonl"

@@ -104,13 +104,16 @@ def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
 
 def test_the_held_out_problems_are_known_by_name():
     from gaitopt.optim.problems import (
+        FIFTH_HELD_OUT,
         FOURTH_HELD_OUT,
         HELD_OUT,
         SECOND_HELD_OUT,
         THIRD_HELD_OUT,
+        held_out_names,
     )
 
-    suites = [*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT]
+    suites = [*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT]
+    assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
     with pytest.raises(ValueError, match="cliff-ellipse"):
         make_problem("no-such-problem", 4)
@@ -159,9 +162,10 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 
 
 def test_the_later_held_out_suites_are_made_by_name():
-    from gaitopt.optim.problems import FOURTH_HELD_OUT, SECOND_HELD_OUT, THIRD_HELD_OUT
+    from gaitopt.optim.problems import LATER_HELD_OUT
 
-    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT, FOURTH_HELD_OUT):
+    assert len(LATER_HELD_OUT) == 4
+    for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
             assert type(prob) is cls and prob.n_dims == 4
@@ -259,3 +263,60 @@ def test_stepped_speed_is_flat_between_its_levels():
         speed, exact_speed = prob._parts(x)[1], exact._parts(x)[1]
         assert speed * prob.speed_levels == pytest.approx(round(speed * prob.speed_levels))
         assert exact_speed - 1 / prob.speed_levels < speed <= exact_speed
+
+
+def test_the_loud_cliff_has_three_times_the_noise_and_the_same_value():
+    loud, quiet = make_problem("cliff-loud", 8), Cliff(8)
+    x = loud.x_init + 0.3 * loud.direction  # inside the stable ball
+    assert loud.value(x) == quiet.value(x)
+    rng = np.random.default_rng(15)
+    sd = np.std([loud(x, rng) for _ in range(4000)])
+    assert sd == pytest.approx(3 * quiet.noise_sd, rel=0.06)
+
+
+def test_the_edge_start_falls_in_a_third_of_its_trials_and_the_centre_does_not():
+    prob = make_problem("cliff-start-edge", 8)
+    assert np.linalg.norm(prob.x_init - prob.centre) == pytest.approx(prob.start_offset)
+    assert abs(prob.offset_direction @ prob.direction) < 1e-12  # aside, not towards the peak
+    rng = np.random.default_rng(16)
+    falls = np.mean([prob(prob.x_init, rng) < 1.0 for _ in range(4000)])
+    assert 0.25 < falls < 0.42
+    assert prob._parts(prob.centre)[0] < 1e-6
+    # the region and the peak are Cliff's: the best gait is where Cliff's is
+    cliff = Cliff(8)
+    best = cliff.x_init + 0.4 * cliff.direction
+    assert prob.value(best) == pytest.approx(cliff.value(best))
+    assert prob.value(best) > prob.value(prob.x_init) + 0.5
+
+
+def test_the_scaled_cliff_squeezes_its_later_coordinates():
+    prob = make_problem("cliff-scaled", 8)
+    assert prob.sensitivities[0] == 1.0 and prob.sensitivities[-1] == pytest.approx(4.0)
+    assert np.all(np.diff(prob.sensitivities) > 0)
+    assert prob.value(prob.x_init) == Cliff(8).value(Cliff(8).x_init)
+
+    def stable_reach(axis: int) -> float:
+        """How far the start may move along one coordinate before it falls half the time."""
+        e = np.eye(8)[axis]
+        ts = np.linspace(0, 0.6, 601)
+        return float(ts[np.argmax([prob._parts(prob.x_init + t * e)[0] > 0.5 for t in ts])])
+
+    assert stable_reach(0) == pytest.approx(4 * stable_reach(7), abs=0.004)
+    assert stable_reach(0) == pytest.approx(prob.radius, abs=0.002)
+
+
+def test_the_inner_peak_lies_well_inside_the_stable_region():
+    prob = make_problem("cliff-inner-peak", 8)
+    t, best = _best_along_direction(prob)
+    assert t < prob.radius - 0.15 and prob._parts(prob.x_init + t * prob.direction)[0] < 0.01
+    assert best > prob.value(prob.x_init) + 0.3
+    edge = prob.x_init + (prob.radius - 0.03) * prob.direction
+    assert prob.value(edge) < best - 0.15  # nothing to gain near the edge
+
+
+def test_the_fifth_suites_fields_change_nothing_at_their_defaults():
+    rng = np.random.default_rng(17)
+    for _ in range(20):
+        x = rng.uniform(0, 1, 8)
+        assert ShapedCliff(8, start_offset=0.0, sensitivity_ratio=1.0).value(x) == Cliff(8).value(x)
+    assert np.array_equal(ShapedCliff(8).x_init, Cliff(8).x_init)

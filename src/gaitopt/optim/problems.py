@@ -158,7 +158,8 @@ class Cliff(Problem):
         noise_sd: Gaussian noise of a walking trial.
         radius: R, radius of the stable ball around ``x_init``.
         edge: width of the fall-probability transition at the ball's edge.
-        peak_distance: distance of the speed peak from ``x_init``, beyond R.
+        peak_distance: distance of the speed peak from ``x_init`` (beyond R: the
+            fastest gaits fall).
         speed_width: width of the Gaussian speed profile.
         reach_length: how fast the reach of a falling trial shrinks outside R.
     """
@@ -247,6 +248,15 @@ class ShapedCliff(Cliff):
         speed_levels: > 0: the speed is measured in steps of ``1 / speed_levels``
             (floor), as a coarse timer would: flat terraces with noise on them; 0: the
             exact speed.
+        start_offset: the start vector moved this far (box units) from the stable
+            region's centre, at right angles to the speed peak's direction, the region
+            and the peak staying where they are: at ``radius`` the start gait falls in
+            half of its trials (a hand-tuned gait on the edge of what the robot can
+            do); 0: the start is the centre.
+        sensitivity_ratio: > 1: coordinate i acts ``sensitivity_ratio ** (i / (N - 1))``
+            times as strongly as the first (the whole landscape squeezed along the
+            later coordinates: parameters whose ranges are not equally sensitive); 1:
+            every coordinate alike.
     """
 
     axes_ratio: float = 1.0
@@ -259,12 +269,37 @@ class ShapedCliff(Cliff):
     inactive_share: float = 0.0
     start_shift: float = 0.0
     speed_levels: int = 0
+    start_offset: float = 0.0
+    sensitivity_ratio: float = 1.0
 
     name = "shaped-cliff"
 
     @property
-    def x_init(self) -> np.ndarray:
+    def centre(self) -> np.ndarray:
+        """The stable region's centre, (N,): the start unless ``start_offset`` moves it."""
         return _start_near_centre(self.n_dims) - self.start_shift
+
+    @property
+    def x_init(self) -> np.ndarray:
+        if self.start_offset == 0.0:
+            return self.centre
+        return self.centre + self.start_offset * self.offset_direction
+
+    @property
+    def offset_direction(self) -> np.ndarray:
+        """The unit vector (N,) along which ``start_offset`` moves the start: at right
+        angles to ``direction``."""
+        d = _pattern(self.n_dims, 5.3) * self.active
+        d = d - (d @ self.direction) * self.direction
+        return d / np.linalg.norm(d)
+
+    @property
+    def sensitivities(self) -> np.ndarray:
+        """How strongly each coordinate acts, (N,): 1 up to ``sensitivity_ratio``."""
+        n = self.n_dims
+        if n == 1:
+            return np.ones(1)
+        return self.sensitivity_ratio ** (np.arange(n) / (n - 1))
 
     @property
     def active(self) -> np.ndarray:
@@ -286,29 +321,37 @@ class ShapedCliff(Cliff):
 
     @property
     def peak(self) -> np.ndarray:
-        """The speed peak: beyond the stable edge along ``direction`` (or beyond the
-        second basin's far side)."""
+        """The speed peak: ``peak_distance`` from the centre along ``direction`` (or
+        beyond the second basin's far side); with ``sensitivity_ratio`` in the squeezed
+        coordinates of :meth:`_squeezed`."""
         if self.second_basin:
-            centre = self.x_init + self.basin_distance * self.basin_direction
+            centre = self.centre + self.basin_distance * self.basin_direction
             return centre + (self.radius + 0.25) * self.basin_direction
-        return self.x_init + self.peak_distance * self.direction
+        return self.centre + self.peak_distance * self.direction
+
+    def _squeezed(self, x: np.ndarray) -> np.ndarray:
+        """``x`` (N,) in the coordinates where the landscape is defined: the centre plus
+        the offset from it times :attr:`sensitivities`."""
+        if self.sensitivity_ratio == 1.0:
+            return x
+        return self.centre + (x - self.centre) * self.sensitivities
 
     def distance(self, x: np.ndarray) -> float:
-        """The effective distance from the stable region's centre, in box units: the
-        region is ``distance < radius``."""
-        dx = x - self.x_init
+        """The effective distance from the stable region's centre, in box units (of the
+        squeezed coordinates): the region is ``distance < radius``."""
+        dx = x - self.centre
         if self.axes_ratio != 1.0:
             n = self.n_dims
             axes = _geometric_axes(self.radius, self.axes_ratio, n)
             return self.radius * float(np.linalg.norm((_rotation(n).T @ dx) / axes))
         r = float(np.linalg.norm(dx))
         if self.second_basin:
-            centre = self.x_init + self.basin_distance * self.basin_direction
+            centre = self.centre + self.basin_distance * self.basin_direction
             r = min(r, float(np.linalg.norm(x - centre)))
         return r
 
     def _parts(self, x: np.ndarray) -> tuple[float, float, float]:
-        x = np.where(self.active, _check_x(x, self.n_dims), self.x_init)
+        x = self._squeezed(np.where(self.active, _check_x(x, self.n_dims), self.centre))
         r = self.distance(x)
         speed = math.exp(-float(np.sum((x - self.peak) ** 2)) / (2.0 * self.speed_width**2))
         if self.speed_levels:
@@ -417,6 +460,34 @@ at the stable edge, an edge across which falls grow slowly (speed traded against
 falls), a start near the box's walls, and a speed measured in coarse steps (flat
 terraces)."""
 
+FIFTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-loud": (ShapedCliff, {"noise_sd": 0.15}),
+    "cliff-start-edge": (ShapedCliff, {"start_offset": 0.48}),
+    "cliff-scaled": (ShapedCliff, {"sensitivity_ratio": 4.0}),
+    "cliff-inner-peak": (ShapedCliff, {"peak_distance": 0.3, "speed_width": 0.3}),
+}
+"""The fifth held-out suite, (class, settings) by name: added, with the test it is read
+by, after the fourth suite had been seen and a successor of race-cma2 designed on the
+first four, before that successor was run on these; docs/optimizers-measured.md, "A
+fifth held-out suite". The cliff with three times the walking noise, a start on the
+stable edge (the start gait falls in a third of its trials), coordinates four times as
+sensitive at one end as at the other, and the fastest gait well inside the stable
+region (nothing to gain at the edge)."""
+
+LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
+    SECOND_HELD_OUT,
+    THIRD_HELD_OUT,
+    FOURTH_HELD_OUT,
+    FIFTH_HELD_OUT,
+)
+"""The held-out suites after the first, in the order they were added."""
+
+
+def held_out_names() -> list[str]:
+    """The problems of every held-out suite, in order (the bench runs them only when
+    named)."""
+    return [*HELD_OUT, *(name for suite in LATER_HELD_OUT for name in suite)]
+
 
 #: name -> (class, noise_sd); noise levels are about a tenth of the value range
 #: near the start vector.
@@ -433,15 +504,15 @@ _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
 
 
 def problem_names() -> list[str]:
-    """The names :func:`make_problem` knows (the four held-out suites last, in order)."""
-    return [*_PROBLEMS, *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT]
+    """The names :func:`make_problem` knows (the held-out suites last, in order)."""
+    return [*_PROBLEMS, *held_out_names()]
 
 
 def make_problem(name: str, n_dims: int) -> Problem:
     """The synthetic problem ``name`` in ``n_dims`` dimensions. Unknown name -> ValueError."""
     if name in HELD_OUT:
         return ShapedCliff(n_dims, **HELD_OUT[name])  # type: ignore[arg-type]
-    for suite in (SECOND_HELD_OUT, THIRD_HELD_OUT, FOURTH_HELD_OUT):
+    for suite in LATER_HELD_OUT:
         if name in suite:
             cls2, settings = suite[name]
             return cls2(n_dims, **settings)  # type: ignore[arg-type]
