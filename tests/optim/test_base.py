@@ -27,6 +27,7 @@ OURS = [
     ("race-cma", "race-cma-plain"),
     ("race-cma", "race-cma-norace"),
     ("race-cma", "race-cma2"),
+    ("race-cma", "race-cma3"),
 ]
 
 

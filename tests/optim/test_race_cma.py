@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -241,11 +242,14 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     assert set(identity_settings(successor)) == before | {
         "first_step", "mean_rate", "fall_model_radial",
     }  # fmt: skip
+    assert set(identity_settings(race_cma.PRESETS["race-cma3"])) == before | {
+        "first_step", "mean_rate", "fall_model_radial", "mirrored",
+    }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
     opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     drive(opt, cliff8, 20)
     state = json.loads(json.dumps(opt.state_dict()))
-    for key in ("first_step", "mean_rate", "fall_model_radial"):
+    for key in ("first_step", "mean_rate", "fall_model_radial", "mirrored"):
         del state["algo"]["settings"][key]
     again = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     again.load_state_dict(state)
@@ -304,3 +308,64 @@ def test_the_successor_improves_on_the_start_of_a_held_out_problem(cliff8):
     )
     rec = run(opt, prob, 300, noise_seed=1).recommendation
     assert prob.value(rec.x) > prob.value(prob.x_init) + 0.1
+
+
+# --- mirrored sampling with pairwise selection (race-cma3) -------------------------------
+
+
+@pytest.mark.parametrize("lam", [8, 9])
+def test_mirrored_normals_come_in_opposite_pairs(lam):
+    z = race_cma.mirrored_normals(np.random.default_rng(3), lam, 5)
+    half = lam // 2
+    assert z.shape == (lam, 5)
+    np.testing.assert_array_equal(z[half : 2 * half], -z[:half])
+    if lam % 2:
+        assert not np.allclose(np.abs(z[-1]), np.abs(z[:half]), atol=1e-3)  # drawn alone
+
+
+def test_pairwise_selection_keeps_only_the_better_of_each_pair():
+    values = np.array([3.0, 1.0, 2.0, 5.0, 0.0, 2.0, 7.0])  # pairs (0, 3), (1, 4), (2, 5)
+    out = race_cma.pairwise_selectable(values)
+    assert out.tolist() == [-np.inf, 1.0, 2.0, 5.0, -np.inf, -np.inf, 7.0]
+    # each pair has exactly one selectable member, the unpaired last one is kept
+    assert np.isfinite(out).sum() == 4
+
+
+def _log_sigma_drift(pairwise: bool, lam: int = 10, n: int = 8, generations: int = 400) -> float:
+    """Mean change of ln sigma per generation when the values are pure noise."""
+    from gaitopt.optim.race_cma import Distribution, cma_params
+
+    rng = np.random.default_rng(21)
+    d = Distribution.start(np.full(n, 0.5), 0.01)
+    p = cma_params(n, lam)
+    for _ in range(generations):
+        xs = d.sample(rng, lam, mirrored=True)
+        values = rng.standard_normal(lam)
+        if pairwise:
+            values = race_cma.pairwise_selectable(values)
+        d.update(xs, values, p, sigma_max=0.5)
+    return math.log(d.sigma / 0.01) / generations
+
+
+def test_pairwise_selection_keeps_the_step_size_unbiased_under_pure_noise():
+    """Without a signal the step size should neither grow nor shrink on average; two
+    selected mirrors cancel in the mean, shorten the path and shrink it."""
+    assert abs(_log_sigma_drift(pairwise=True)) < 0.01
+    assert _log_sigma_drift(pairwise=False) < -0.02
+
+
+def test_the_mirrored_preset_changes_only_the_sampling(cliff8, drive):
+    plain = RaceCMA(8, budget=60, seed=2, x0=cliff8.x_init, settings=race_cma.PRESETS["race-cma2"])
+    mirrored = RaceCMA(
+        8, budget=60, seed=2, x0=cliff8.x_init, settings=race_cma.PRESETS["race-cma3"]
+    )
+    assert replace(race_cma.PRESETS["race-cma3"], mirrored=False) == race_cma.PRESETS["race-cma2"]
+    first = [r.x for r in mirrored.ask(mirrored.lam + 1)][1:]  # the mean, then lambda
+    m = mirrored.dist.m
+    half = mirrored.lam // 2
+    np.testing.assert_allclose(
+        np.asarray(first[:half]) - m, -(np.asarray(first[half : 2 * half]) - m), atol=1e-12
+    )
+    assert plain.lam == mirrored.lam
+    with pytest.raises(ValueError, match="mirrored must be true or false"):
+        RaceCMASettings(mirrored=1)

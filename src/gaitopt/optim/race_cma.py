@@ -11,6 +11,7 @@ Search (generation g, population lambda, one batch of lambda + 1 trials)::
     m   evaluated once, first (the incumbent's track record; trial 1 is x0)
     y_k = B D z_k,  z_k ~ N(0, I)             k = 1 .. lambda
     x_k = reflect(m + sigma y_k) into [0, 1]^N, one trial each
+          (``mirrored``: in pairs y_k, -y_k, the better of each pair selectable)
     rank the x_k by their trial's expected fitness under a logistic fall model;
     CMA-ES update of m, sigma, C (Hansen 2016)
     restart (population x 2, from the recommendation) when sigma collapses
@@ -66,8 +67,17 @@ class RaceCMASettings:
     fall_model_radial: the fall model has, beside its linear term, a term in the
         squared distance from the mean (falls all around a mean that sits inside a
         stable region, not only in one direction).
+    mirrored: the candidates come in mirrored pairs m + sigma y, m - sigma y (an odd
+        lambda's last one alone), and only the better of a pair may be selected
+        (pairwise selection; Brockhoff et al. 2010, Auger, Brockhoff and Hansen
+        2011). The two of a pair lie equally far from the mean, so their comparison
+        sees only the slope along their step: what they share (the curvature, the
+        fall model's radial term) cancels, where independent candidates are ranked
+        partly by how far each happened to go. Pairwise selection keeps the step
+        size unbiased: two selected mirrors would cancel in the mean and shorten the
+        evolution path.
 
-    The last three are left out of a run's identity at their defaults (runs stored
+    The last four are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
     """
 
@@ -82,6 +92,7 @@ class RaceCMASettings:
     first_step: float | None = field(default=None, metadata={IDENTITY: OMIT_DEFAULT})
     mean_rate: float = field(default=1.0, metadata={IDENTITY: OMIT_DEFAULT})
     fall_model_radial: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
+    mirrored: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -117,10 +128,9 @@ class RaceCMASettings:
         mr = self.mean_rate
         if isinstance(mr, bool) or not isinstance(mr, int | float) or not 0.0 < mr <= 1.0:
             raise ValueError(f"mean_rate must be a number in (0, 1], got {mr!r}")
-        if not isinstance(self.fall_model_radial, bool):
-            raise ValueError(
-                f"fall_model_radial must be true or false, got {self.fall_model_radial!r}"
-            )
+        for name in ("fall_model_radial", "mirrored"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
 
     def initial_sigma(self, n_dims: int) -> float:
         """The step size a (re)start begins with in ``n_dims`` dimensions."""
@@ -132,6 +142,9 @@ class RaceCMASettings:
 PRESETS: dict[str, RaceCMASettings] = {
     "race-cma": RaceCMASettings(),
     "race-cma2": RaceCMASettings(first_step=0.2, mean_rate=0.7, fall_model_radial=True),
+    "race-cma3": RaceCMASettings(
+        first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True
+    ),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
 }
@@ -172,6 +185,27 @@ def cma_params(n: int, lam: int) -> CMAParams:
     return CMAParams(lam, mu, w, mu_eff, c_sigma, d_sigma, c_c, c_1, c_mu, chi_n)
 
 
+def mirrored_normals(rng: np.random.Generator, lam: int, n: int) -> np.ndarray:
+    """``lam`` standard normal vectors (lam, n) in mirrored pairs: row k + lam // 2 is
+    minus row k (k < lam // 2); an odd ``lam``'s last row is drawn alone."""
+    half = lam // 2
+    z = rng.standard_normal((half + lam % 2, n))
+    return np.vstack([z[:half], -z[:half], z[half:]])
+
+
+def pairwise_selectable(values: np.ndarray) -> np.ndarray:
+    """``values`` (lam,) of candidates drawn by :func:`mirrored_normals`, with the worse
+    of each mirrored pair set to -inf (never among the mu = lam // 2 selected); a tie
+    keeps the first. An odd lambda's unpaired last candidate is kept."""
+    half = values.size // 2
+    out = np.asarray(values, dtype=float).copy()
+    a, b = out[:half], out[half : 2 * half]
+    first_better = a >= b
+    out[:half] = np.where(first_better, a, -np.inf)
+    out[half : 2 * half] = np.where(first_better, -np.inf, b)
+    return out
+
+
 def reflect(x: np.ndarray) -> np.ndarray:
     """Fold any real vector into [0, 1]^N by mirroring at the walls (period 2)."""
     t = np.mod(x, 2.0)
@@ -200,8 +234,9 @@ class Distribution:
         eigval, B = np.linalg.eigh(C)
         return B, np.sqrt(np.maximum(eigval, 1e-20))
 
-    def sample(self, rng: np.random.Generator, lam: int) -> np.ndarray:
-        """lambda candidates, shape (lambda, N), reflected into the box.
+    def sample(self, rng: np.random.Generator, lam: int, *, mirrored: bool = False) -> np.ndarray:
+        """lambda candidates, shape (lambda, N), reflected into the box; ``mirrored``: in
+        the pairs of :func:`mirrored_normals`.
 
         x_k = m + sigma C^(1/2) z_k with the symmetric root C^(1/2) = B diag(D) B^T,
         not B D z_k: after the first generations C (a rank-mu update of I) has equal
@@ -213,7 +248,10 @@ class Distribution:
         """
         B, D = self.factor()
         root = (B * D) @ B.T  # symmetric: C^(1/2)
-        z = rng.standard_normal((lam, self.m.size))
+        if mirrored:
+            z = mirrored_normals(rng, lam, self.m.size)
+        else:
+            z = rng.standard_normal((lam, self.m.size))
         return reflect(self.m + self.sigma * z @ root)
 
     def update(
@@ -379,7 +417,7 @@ class RaceCMA(BatchOptimizer):
         mean_id = self._track(self.dist.m)
         self.mean_ids.append(mean_id)
         self._want(self.tracked_x[mean_id], ["t", mean_id])
-        self.candidates = self.dist.sample(self.rng, self.lam)
+        self.candidates = self.dist.sample(self.rng, self.lam, mirrored=self.settings.mirrored)
         self.candidate_values = [None] * self.lam
         for k, x in enumerate(self.candidates):
             self._want(x, ["c", k])
@@ -422,6 +460,8 @@ class RaceCMA(BatchOptimizer):
 
     def _finish_generation(self) -> None:
         values = self.utilities(np.asarray(self.candidate_values, dtype=float))
+        if self.settings.mirrored:
+            values = pairwise_selectable(values)
         self.dist.update(
             self.candidates,
             values,
