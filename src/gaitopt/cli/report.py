@@ -150,6 +150,7 @@ def findings_command(args: argparse.Namespace) -> int:
         confirm,
         fair,
         findings,
+        mirrored,
         moves,
         replicates,
         successor,
@@ -173,7 +174,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = _team_entries(
                 store,
                 everything,
-                (confirm.GROUP, fair.GROUP, *successor.GROUPS, *ablation.GROUPS),
+                (confirm.GROUP, fair.GROUP, *successor.GROUPS, *ablation.GROUPS, *mirrored.GROUPS),
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -204,6 +205,7 @@ def findings_command(args: argparse.Namespace) -> int:
             fair.GROUP,
             *successor.GROUPS,
             *ablation.GROUPS,
+            *mirrored.GROUPS,
         ]
     )
     experiments = [e for e in everything if e.name in groups]
@@ -242,6 +244,8 @@ def findings_command(args: argparse.Namespace) -> int:
         sections.append(successor.section([*team, *confirming], every))
     if any(e.name in ablation.GROUPS for e in experiments):
         sections.append(ablation.section(confirming, every))
+    if any(e.name in mirrored.GROUPS for e in experiments):
+        sections.append(mirrored.section(confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

@@ -58,6 +58,8 @@ PAPER_LABELS: dict[str, str] = {
     "ablation-no-mean-rate": "race-cma2 without its mean rate",
     "ablation-no-radial": "race-cma2 without its radial term",
     "first-step-only": "race-cma with race-cma2's first step",
+    # successor-mirrored.toml: race-cma2 with mirrored candidates
+    "successor-race-cma3": "race-cma3",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",

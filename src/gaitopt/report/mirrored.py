@@ -1,0 +1,84 @@
+"""race-cma3 on the gait: does race-cma2 with mirrored candidates hand over a better gait?
+
+race-cma3 (:data:`gaitopt.optim.race_cma.PRESETS`) is race-cma2 with its candidates
+drawn in mirrored pairs and only the better of each pair selectable. It was designed
+on the first four held-out synthetic suites and read on a fifth
+(docs/optimizers-measured.md). The group ``successor-mirrored``
+(src/gaitopt/experiments/configs/successor-mirrored.toml) runs it under the
+``successor`` group's conditions (200 trials from the hand-tuned gait, 10 episodes,
+new seeds).
+
+The test, fixed with the configuration before its first trial:
+
+- the value of an episode: the mean of the R = 10 re-evaluations of its
+  recommendation at 200 trials (``gaitopt reevaluate --group successor-mirrored``);
+- two-sided exact Mann-Whitney U tests of race-cma3's 10 episode values against
+  race-cma2's 10 (group successor, M1) and race-cma's 10 (group fair, M2), Holm over
+  the two, at :data:`gaitopt.report.stats.ALPHA`;
+- the verdict is M1's: *race-cma3 ahead* (the mirrored candidates give a better
+  gait), *race-cma3 behind* (race-cma2's gait is better) or *level* (not shown to
+  differ, which is not: shown equal); M2 places it against the default.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from gaitopt.report import fair, successor
+from gaitopt.report.team import TeamEntry
+
+GROUP = "successor-mirrored"
+"""The group of race-cma3 on the gait."""
+OWN = "successor-race-cma3"
+LABEL = "race-cma3"
+"""Its configuration and its name in the readings."""
+GROUPS = (GROUP,)
+"""The groups this module reads."""
+
+HEADING = "race-cma3 on the gait (group successor-mirrored)"
+"""The page's heading of the group's section."""
+
+NOTE = (
+    "Asked before its runs (new seeds): race-cma3 (race-cma2 with mirrored candidates and "
+    "pairwise selection), told 200 trials from the hand-tuned gait, 10 episodes, against "
+    "race-cma2 (group successor, M1) and race-cma (group fair, M2). Two-sided exact "
+    "Mann-Whitney U tests of the episode values (the mean of the R re-evaluations of each "
+    f"episode's recommendation), Holm over the two, at {fair.ALPHA}. Level: not shown to "
+    "differ, not shown equal."
+)
+
+
+def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> list[fair.Pair]:
+    """race-cma3 against race-cma2 (M1) and race-cma (M2), tested and read; ``episodes``
+    as in :func:`gaitopt.report.fair.pairs` (every group's runs)."""
+    return fair.compare(
+        (GROUP, OWN),
+        [("M1", successor.GROUP, successor.OWN), ("M2", fair.GROUP, fair.OWN)],
+        entries,
+        episodes,
+        label=LABEL,
+        at_trials=successor.AT_200.at_trials,
+    )
+
+
+def verdict(rows: Sequence[fair.Pair]) -> str:
+    """In words: M1's reading (what the mirrored candidates do to race-cma2's gait), and
+    where M2 puts race-cma3 against race-cma."""
+    if any(r.reading == "no verdict yet" for r in rows):
+        return "no verdict yet (a run is not all in)"
+    by_key = {r.key: r.reading for r in rows}
+    ahead, behind = f"{LABEL} ahead", f"{LABEL} behind"
+    against_race_cma = {"level": "level with", ahead: "ahead of", behind: "behind"}[by_key["M2"]]
+    first = {
+        ahead: "the mirrored candidates give a better gait than race-cma2's",
+        behind: "race-cma2's gait is better than race-cma3's",
+        "level": "not shown to differ from race-cma2's gait",
+    }[by_key["M1"]]
+    return f"{first}; {against_race_cma} race-cma"
+
+
+def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
+    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`."""
+    rows = pairs(entries, episodes)
+    body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
+    return "\n\n".join([f"## {HEADING}", body, f"**{verdict(rows)}**.", NOTE])
