@@ -3,7 +3,7 @@
     python bench/cost_before_after.py [--old 9e8b32d] [--new . [COMMIT ...]] [--repeats 7]
         [--batch 10] [--json]
 
-Checks ``--old`` (default ``9e8b32d``: the code when issue 11 was filed, the 2.008 ms
+Checks ``--old`` (default ``9e8b32d``: the code before the 3.012 ms model, with the 2.008 ms
 model and the trial loop as they were) out into a temporary ``git worktree``
 (removed afterwards); the new code is this checkout's ``src/`` as it is on disk
 (``--new .``, the default) or commits checked out the same way (``--new 1a2b3c4 .``

@@ -1,4 +1,4 @@
-"""The trial loop before and after issue 7's optimisation, timed against each other.
+"""The trial loop before and after its optimisation, timed against each other.
 
     python bench/loop_before_after.py [--sim-seconds 10] [--repeats 7] [--json]
 

@@ -4,7 +4,7 @@
 
 - "islands on": MuJoCo's constraint islands, which the shipped model switches off
   (the robot is one island; trials are bit-identical either way, a test checks it):
-  the model before issue 7's change, for the before/after figure.
+  the model before the loop's optimisation, for the before/after figure.
 - "no dry friction": every servo joint's ``frictionloss`` set to 0 (gearbox dry
   friction, 0.02 N m legs and trunk, 0.01 N m arms: docs/robot.md). Each is one
   more constraint row the solver has to settle every step, and walking makes those

@@ -2,7 +2,7 @@
 
     nice python bench/optuna_gp_ask.py [--at 100 500 1000] [--asks 3] [--threads 1]
 
-Does Optuna's GP sampler belong in the ``peers`` group (issue 12)? Only if its cost
+Does Optuna's GP sampler belong in the ``peers`` group? Only if its cost
 per ask stays small against a trial's. The engine asks in the driver process; with
 one sample per Optuna trial a 1000-trial episode makes 1000 asks.
 

@@ -5,7 +5,7 @@
 
 The control tick stays 1/83 s; a candidate takes fewer physics steps per tick
 (``TrialDefinition.physics_steps_per_tick``: 4 = 3.012 ms, 3 = 4.016 ms, 2 = 6.024 ms)
-against the reference's 6 (2.008 ms, the model before issue 11). Measured:
+against the reference's 6 (2.008 ms, the model before the 3.012 ms one). Measured:
 
 - ``landscape``: 200 gaits of P1 of three kinds (80 uniform in the box, 80 near the
   hand-tuned gait with 3 % of each range as standard deviation, 40 best trials of
@@ -62,7 +62,7 @@ SEARCH_KEEP = 20
 NO_TILT = dataclasses.replace(World(), floor_tilt_max_rad=0.0)
 """Every disturbance but the floor tilt, which the 6-step reference model cannot have.
 
-The 6-step model is kept as runs before issue 11 stored it, whose floor tilt MuJoCo
+The 6-step model is kept as runs made before the 3.012 ms model stored it, whose floor tilt MuJoCo
 ignored (``gaitopt.sim.disturbances.apply_to_model``); so every model is compared
 without it. The tilt's draw still consumes the generator, so the other disturbances
 of a seed are the same as with it (and as when this comparison was first run, before

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# What waits for the study's cores (issue 16, docs/optimizers.md "Still to do"), in turn:
+# What waits for the study's cores (docs/optimizers.md), in turn:
 # 1. The group confirm (race-cma against the best paper method on episodes of its own,
 #    docs/optimizers.md "Is race-cma's lead real?") in the study's database, then the
 #    re-evaluation of every recommendation: 9 to 12 core-hours by its dry runs. First,
-#    because it answers issue 16's question on the gait.
+#    because it answers on the gait whether race-cma's lead is real.
 # 2. Optuna's GP sampler at 1000 trials on the seven synthetic problems other than the
 #    cliff, 20 seeds each: about 140 runs of one to four minutes each; two processes,
 #    one per core, each taking every other run (--shard) and appending every finished

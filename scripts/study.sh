@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The paper's study at its size (issue 12, docs/reproduction.md), resumable.
+# The paper's study at its size (docs/reproduction.md), resumable.
 #
 #     scripts/study.sh [DB]        # default DB: ../runs/study.sqlite
 #

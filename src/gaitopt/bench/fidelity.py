@@ -129,7 +129,7 @@ def agreement(
 
 
 def is_faithful(candidate: Agreement, noise_floor: Agreement, alpha: float = 0.05) -> bool:
-    """The issue's test: a candidate model keeps the landscape the optimisers see.
+    """The test of a faster model: a candidate model keeps the landscape the optimisers see.
 
     Its same-seed agreement with the reference is better than the reference's with
     itself across seeds (both correlations), its falls and time-outs do not differ
