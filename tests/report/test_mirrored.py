@@ -47,9 +47,7 @@ def test_the_verdict_follows_m1_and_waits_for_every_run():
     behind = [entry(mirrored.OWN, LOW, mirrored.GROUP), *ahead[1:]]
     behind[1] = entry(successor.OWN, HIGH, successor.GROUP)
     rows = mirrored.pairs(behind, finished())
-    assert (
-        mirrored.verdict(rows) == "race-cma2's gait is better than race-cma3's; behind race-cma"
-    )
+    assert mirrored.verdict(rows) == "race-cma2's gait is better than race-cma3's; behind race-cma"
     assert mirrored.verdict(mirrored.pairs(ahead[:2], finished())).startswith("no verdict yet")
     unfinished = mirrored.pairs(ahead, {**finished(), mirrored.OWN: (6, 10)})
     assert mirrored.verdict(unfinished).startswith("no verdict yet")
