@@ -79,3 +79,51 @@ def test_findings_prints_the_section(tmp_path, capsys):
     [m1] = [line for line in section.splitlines() if line.startswith("| M1 |")]
     assert "successor-race-cma3: " in m1 and "successor-race-cma2: " in m1 and "2 ep." in m1
     assert "no verdict yet" not in m1
+
+
+def confirm_finished():
+    return {mirrored.CONFIRM_OWN: (20, 20), mirrored.CONFIRM_OTHER: (20, 20)}
+
+
+def twenty(values):
+    """Twenty episode values: ``values`` and the same 0.001 higher."""
+    return (*values, *(v + 0.001 for v in values))
+
+
+def test_the_confirm_group_reads_race_cma3_against_race_cma2_with_one_test():
+    entries = [
+        entry(mirrored.CONFIRM_OWN, twenty(LOW), mirrored.CONFIRM_GROUP),
+        entry(mirrored.CONFIRM_OTHER, twenty(HIGH), mirrored.CONFIRM_GROUP),
+    ]
+    [row] = mirrored.confirm_pairs(entries, confirm_finished())
+    assert (row.key, row.other, row.reading) == ("C1", mirrored.CONFIRM_OTHER, "race-cma3 behind")
+    raw = stats.mann_whitney_u(twenty(LOW), twenty(HIGH), exact=True).p_value
+    assert row.test.p_holm == raw  # one test: nothing to adjust
+    assert mirrored.confirm_verdict([row]).startswith("the mirrored candidates cost on the gait")
+    level = [entries[0], entry(mirrored.CONFIRM_OTHER, twenty(LOW), mirrored.CONFIRM_GROUP)]
+    assert mirrored.confirm_verdict(mirrored.confirm_pairs(level, confirm_finished())) == (
+        "no difference found between race-cma3's and race-cma2's gaits"
+    )
+    waiting = mirrored.confirm_pairs(entries, {**confirm_finished(), mirrored.CONFIRM_OWN: (9, 20)})
+    assert mirrored.confirm_verdict(waiting).startswith("no verdict yet")
+    # the page: the confirm group's part alone when only its runs are stored
+    text = mirrored.section(entries, confirm_finished())
+    assert f"### On episodes of their own (group {mirrored.CONFIRM_GROUP})" in text
+    assert "| M1 |" not in text and "| C1 |" in text
+    both = mirrored.section(entries, {**confirm_finished(), **finished()})
+    assert both.index("| M1 |") < both.index("| C1 |")
+
+
+def test_the_confirm_group_runs_both_presets_under_the_successor_conditions():
+    groups = cfg.builtin_groups()
+    runs = {c.name: c for c in groups[mirrored.CONFIRM_GROUP].configurations}
+    [own] = groups[successor.GROUP].configurations
+    assert list(runs) == [mirrored.CONFIRM_OWN, mirrored.CONFIRM_OTHER]
+    assert runs[mirrored.CONFIRM_OWN].optimizer.preset == "race-cma3"
+    assert runs[mirrored.CONFIRM_OTHER].optimizer.preset == own.optimizer.preset == "race-cma2"
+    for run in runs.values():
+        assert run.optimizer.method == "race-cma" and not run.optimizer.settings
+        assert run.protocol.episodes == 20
+        assert replace(run.protocol, episodes=own.protocol.episodes) == own.protocol
+        for field in ("parameter_set", "start", "trial", "budget_trials"):
+            assert getattr(run, field) == getattr(own, field), field

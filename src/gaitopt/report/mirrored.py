@@ -18,6 +18,11 @@ The test, fixed with the configuration before its first trial:
 - the verdict is M1's: *race-cma3 ahead* (the mirrored candidates give a better
   gait), *race-cma3 behind* (race-cma2's gait is better) or *level* (not shown to
   differ, which is not: shown equal); M2 places it against the default.
+
+The group ``confirm-mirrored`` (confirm-mirrored.toml, fixed after that result and
+before its own first trial) asks M1 again on episodes of its own, both presets side
+by side, 20 episodes each: one two-sided exact U test (C1), alpha as above; race-cma3
+behind: the mirrored candidates cost on the gait.
 """
 
 from __future__ import annotations
@@ -32,7 +37,11 @@ GROUP = "successor-mirrored"
 OWN = "successor-race-cma3"
 LABEL = "race-cma3"
 """Its configuration and its name in the readings."""
-GROUPS = (GROUP,)
+CONFIRM_GROUP = "confirm-mirrored"
+CONFIRM_OWN = "confirm-race-cma3-200"
+CONFIRM_OTHER = "confirm-race-cma2-200"
+"""The group that asks M1 again, and its two configurations."""
+GROUPS = (GROUP, CONFIRM_GROUP)
 """The groups this module reads."""
 
 HEADING = "race-cma3 on the gait (group successor-mirrored)"
@@ -77,8 +86,52 @@ def verdict(rows: Sequence[fair.Pair]) -> str:
     return f"{first}; {against_race_cma} race-cma"
 
 
+CONFIRM_NOTE = (
+    "Asked before its runs (new seeds), after M1's result: race-cma3 and race-cma2 side by "
+    "side under the same conditions, 20 episodes each; one two-sided exact Mann-Whitney U "
+    f"test of their episode values, at {fair.ALPHA}."
+)
+
+
+def confirm_pairs(
+    entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
+) -> list[fair.Pair]:
+    """race-cma3 against race-cma2 on the confirm group's episodes (C1), tested and read."""
+    return fair.compare(
+        (CONFIRM_GROUP, CONFIRM_OWN),
+        [("C1", CONFIRM_GROUP, CONFIRM_OTHER)],
+        entries,
+        episodes,
+        label=LABEL,
+        at_trials=successor.AT_200.at_trials,
+    )
+
+
+def confirm_verdict(rows: Sequence[fair.Pair]) -> str:
+    """In words: whether the mirrored candidates cost on the gait (C1's reading)."""
+    [row] = rows
+    return {
+        "no verdict yet": "no verdict yet (a run is not all in)",
+        f"{LABEL} behind": "the mirrored candidates cost on the gait: race-cma2's gait is better",
+        f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
+        "level": "no difference found between race-cma3's and race-cma2's gaits",
+    }[row.reading]
+
+
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
-    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`."""
-    rows = pairs(entries, episodes)
-    body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
-    return "\n\n".join([f"## {HEADING}", body, f"**{verdict(rows)}**.", NOTE])
+    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`; then, once
+    the group confirm-mirrored has a run, its pair and verdict."""
+    parts = [f"## {HEADING}"]
+    if OWN in episodes:
+        rows = pairs(entries, episodes)
+        body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
+        parts += [body, f"**{verdict(rows)}**.", NOTE]
+    if CONFIRM_OWN in episodes or CONFIRM_OTHER in episodes:
+        again = confirm_pairs(entries, episodes)
+        parts += [
+            f"### On episodes of their own (group {CONFIRM_GROUP})",
+            fair.table(again, label=LABEL, other="race-cma2", family="one", verdict=False),
+            f"**{confirm_verdict(again)}**.",
+            CONFIRM_NOTE,
+        ]
+    return "\n\n".join(parts)
