@@ -180,8 +180,12 @@ JOBS = (
     Job(
         "study",
         ("docs/make_reproduction.py",),
-        (*BOX_PLOT_CODE, REPORT + "glance.py"),
-        (*_study_images(), Image("study/at-a-glance.png", ("docs/data/study/*.jsonl.xz",))),
+        (*BOX_PLOT_CODE, REPORT + "glance.py", REPORT + "episodes_figure.py"),
+        (
+            *_study_images(),
+            Image("study/at-a-glance.png", ("docs/data/study/*.jsonl.xz",)),
+            Image("study/recommended-200.png", ("docs/data/study/*.jsonl.xz",)),
+        ),
         (MUJOCO, MATPLOTLIB),
     ),
     # The reproduction page's first screen: docs/reproduction.md rendered to HTML, with

@@ -11,7 +11,9 @@ outputs replace the page's blocks between ``<!-- generated: NAME -->`` and
 first picture) is :func:`gaitopt.report.glance.markdown_table` of the same findings.
 Unless ``--check``, it draws that picture (:func:`gaitopt.report.glance.draw`) into
 docs/img/study/at-a-glance.png, and unless ``--no-images`` too it runs ``gaitopt
-report --no-video`` into docs/img/study/, keeping its box plots.
+report --no-video`` into docs/img/study/, keeping its box plots, and draws the
+tested statistic of every 200-trial run from the hand-tuned gait
+(:mod:`gaitopt.report.episodes_figure`) into docs/img/study/recommended-200.png.
 So every number on the page comes from the committed data by a command of the
 repository; tests/report/test_reproduction_page.py checks that the page is current.
 """
@@ -129,6 +131,29 @@ def images(db: Path, work: Path) -> None:
         shutil.copyfile(png, target)
     for group in COMPARED_WITH:
         comparison_plot(db, group)
+    recommended_plot(db)
+
+
+RECOMMENDED_200 = IMAGES / "recommended-200.png"
+"""The tested statistic of every 200-trial run from the hand-tuned gait, one figure."""
+
+
+def recommended_plot(db: Path) -> Path | None:
+    """:func:`gaitopt.report.episodes_figure.draw` of the store ``db`` into
+    :data:`RECOMMENDED_200`; None where the store holds none of its runs."""
+    from gaitopt.experiments.opening import open_store
+    from gaitopt.report import data, episodes_figure
+    from gaitopt.report import team as teams
+
+    with open_store(db, read_only=True) as store:
+        experiments = data.load_experiments(store)
+        groups = tuple(e.name for e in experiments)
+        entries = teams.stored_entries(
+            store, experiments, groups, early=(), kinds=(teams.RECOMMENDED,)
+        )
+    if not episodes_figure.layout(entries):
+        return None
+    return episodes_figure.draw(entries, RECOMMENDED_200)
 
 
 def comparison_plot(db: Path, group: str) -> Path | None:

@@ -34,8 +34,8 @@ def test_every_job_that_draws_names_a_script_of_docs_and_files_that_exist():
 
 
 def test_the_study_box_plots_are_declared_per_archive_with_the_box_plot_code():
-    """One box plot per archive, reading that archive; the opening figure reads them
-    all; the job's code holds what draws both."""
+    """One box plot per archive, reading that archive; the opening figure and the figure
+    of the 200-trial recommendations read them all; the job's code holds what draws them."""
     make = _make()
     study = next(job for job in make.JOBS if job.name == "study")
     archives = sorted(make.STUDY.glob("*.jsonl.xz"))
@@ -49,10 +49,15 @@ def test_the_study_box_plots_are_declared_per_archive_with_the_box_plot_code():
         group = image.path.split("/")[1]
         others = tuple(f"docs/data/study/{g}.jsonl.xz" for g, _, _ in compared.get(group, ()))
         assert image.data[1:] == others, image.path
-    [glance] = [image for image in study.images if image not in boxes]
+    glance, recommended = [image for image in study.images if image not in boxes]
     assert glance.path == "study/at-a-glance.png"
-    assert glance.data == ("docs/data/study/*.jsonl.xz",)
-    assert {"src/gaitopt/report/box_figure.py", "src/gaitopt/report/glance.py"} <= set(study.code)
+    assert recommended.path == "study/recommended-200.png"
+    assert glance.data == recommended.data == ("docs/data/study/*.jsonl.xz",)
+    assert {
+        "src/gaitopt/report/box_figure.py",
+        "src/gaitopt/report/glance.py",
+        "src/gaitopt/report/episodes_figure.py",
+    } <= set(study.code)
 
 
 # The check itself, on a small repository of its own: it must fail where it should.

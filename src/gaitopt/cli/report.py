@@ -169,9 +169,9 @@ def findings_command(args: argparse.Namespace) -> int:
             progress(f"reading the trials of {counted(len(store.runs()), 'run')}")
             everything = rdata.load_experiments(store)
             progress("reading the re-evaluations (the team's tables)")
-            team = _team_entries(store, everything)
+            team = teams.stored_entries(store, everything)
             team_missing = _team_missing(store, everything)
-            confirming = _team_entries(
+            confirming = teams.stored_entries(
                 store,
                 everything,
                 (confirm.GROUP, fair.GROUP, *successor.GROUPS, *ablation.GROUPS, *mirrored.GROUPS),
@@ -295,45 +295,3 @@ def _team_missing(
                 seconds += n * reevaluate.trial_seconds(store, info.name) if n else 0.0
             out.append((e.name, kind, at, trials, seconds / 3600))
     return out
-
-
-def _team_entries(
-    store: Any,
-    experiments: list[Any],
-    groups: tuple[str, ...] | None = None,
-    early: tuple[int, ...] | None = None,
-    kinds: tuple[str, ...] | None = None,
-) -> list[Any]:
-    """Each method of ``groups`` (default: the team's) at the budgets ``early``
-    (default: the team's 200 trials) and at its own budget, each way of choosing its
-    gait in ``kinds`` (default: both), where ``gaitopt reevaluate`` (or the protocol)
-    stored them."""
-    from gaitopt.experiments import reevaluate
-    from gaitopt.report import team as teams
-
-    groups = teams.TEAM_GROUPS if groups is None else groups
-    early = teams.TEAM_AT_TRIALS if early is None else early
-    kinds = reevaluate.KINDS if kinds is None else kinds
-    entries = []
-    for kind in kinds:
-        for at_own_budget in (False, True):
-            for e in experiments:
-                if e.name not in groups:
-                    continue
-                for run in e.runs:
-                    budget = int(run.identity.get("budget_trials", 0))
-                    if run.identity["optimizer"]["method"] == "reference" or not budget:
-                        continue
-                    for n in (budget,) if at_own_budget else early:
-                        if n >= budget and not at_own_budget:
-                            continue
-                        rows = reevaluate.reevaluated(store, run.name, kind, n)
-                        entries += teams.entries_of(
-                            kind,
-                            rows,
-                            run=run.name,
-                            at_trials=n,
-                            group=e.name,
-                            method=run.identity["optimizer"]["method"],
-                        )
-    return entries

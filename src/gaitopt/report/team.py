@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -440,3 +440,44 @@ def missing_note(missing: Sequence[tuple[str, str, tuple[int, ...], int, float]]
     if not lines:
         return ""
     return "Not yet re-evaluated, so missing from the tables above:\n\n" + "\n".join(lines)
+
+
+def stored_entries(
+    store: Any,
+    experiments: list[Any],
+    groups: tuple[str, ...] | None = None,
+    early: tuple[int, ...] | None = None,
+    kinds: tuple[str, ...] | None = None,
+) -> list[TeamEntry]:
+    """Each method of ``groups`` (default: the team's) at the budgets ``early``
+    (default: the team's 200 trials) and at its own budget, each way of choosing its
+    gait in ``kinds`` (default: both), where ``gaitopt reevaluate`` (or the protocol)
+    stored them."""
+    from gaitopt.experiments import reevaluate
+
+    groups = TEAM_GROUPS if groups is None else groups
+    early = TEAM_AT_TRIALS if early is None else early
+    kinds = reevaluate.KINDS if kinds is None else kinds
+    entries = []
+    for kind in kinds:
+        for at_own_budget in (False, True):
+            for e in experiments:
+                if e.name not in groups:
+                    continue
+                for run in e.runs:
+                    budget = int(run.identity.get("budget_trials", 0))
+                    if run.identity["optimizer"]["method"] == "reference" or not budget:
+                        continue
+                    for n in (budget,) if at_own_budget else early:
+                        if n >= budget and not at_own_budget:
+                            continue
+                        rows = reevaluate.reevaluated(store, run.name, kind, n)
+                        entries += entries_of(
+                            kind,
+                            rows,
+                            run=run.name,
+                            at_trials=n,
+                            group=e.name,
+                            method=run.identity["optimizer"]["method"],
+                        )
+    return entries
