@@ -61,8 +61,8 @@ PAPER_LABELS: dict[str, str] = {
     # successor-mirrored.toml: race-cma2 with mirrored candidates
     "successor-race-cma3": "race-cma3",
     # confirm-mirrored.toml: race-cma3 and race-cma2 side by side, 20 episodes each
-    "confirm-race-cma3-200": "race-cma3, 200 trials",
-    "confirm-race-cma2-200": "race-cma2, 200 trials",
+    "confirm-race-cma3-200": "race-cma3 (confirm-mirrored)",
+    "confirm-race-cma2-200": "race-cma2 (confirm-mirrored)",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
