@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import pickle
 
 import numpy as np
@@ -20,13 +21,24 @@ def test_known_optima():
     assert p.value(p.optimum) == 1.0
 
 
+def _spread_floor(prob, x) -> float:
+    """A lower bound on the sd of one trial at ``x`` that 4000 samples may not show: for a
+    cliff, the part the walk-or-fall draw alone gives (law of total variance),
+    sqrt(p (1 - p)) |mean walk - mean fall|; a walk one time in a million moves the mean
+    without ever being drawn. 0 for the other problems."""
+    if not isinstance(prob, Cliff):
+        return 0.0
+    p, speed, reach = prob._parts(x)
+    return math.sqrt(p * (1.0 - p)) * abs(1.0 + speed - 0.5 * speed * reach)
+
+
 @pytest.mark.parametrize("name", problem_names())
 def test_noisy_mean_is_noise_free_value(name):
     prob = make_problem(name, 8)
     rng = np.random.default_rng(0)
     for x in (prob.x_init, rng.uniform(size=8)):
         samples = np.array([prob(x, rng) for _ in range(4000)])
-        sd = max(samples.std(), 1e-12)
+        sd = max(samples.std(), _spread_floor(prob, x), 1e-12)
         assert abs(samples.mean() - prob.value(x)) < 4 * sd / np.sqrt(4000) + 1e-12
     assert pickle.loads(pickle.dumps(prob)) == prob
 
@@ -108,11 +120,15 @@ def test_the_held_out_problems_are_known_by_name():
         FOURTH_HELD_OUT,
         HELD_OUT,
         SECOND_HELD_OUT,
+        SIXTH_HELD_OUT,
         THIRD_HELD_OUT,
         held_out_names,
     )
 
-    suites = [*HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT]
+    suites = [
+        *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
+        *SIXTH_HELD_OUT,
+    ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
     with pytest.raises(ValueError, match="cliff-ellipse"):
@@ -164,7 +180,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 4
+    assert len(LATER_HELD_OUT) == 5
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -320,3 +336,41 @@ def test_the_fifth_suites_fields_change_nothing_at_their_defaults():
         x = rng.uniform(0, 1, 8)
         assert ShapedCliff(8, start_offset=0.0, sensitivity_ratio=1.0).value(x) == Cliff(8).value(x)
     assert np.array_equal(ShapedCliff(8).x_init, Cliff(8).x_init)
+
+
+def test_the_decoy_is_a_lower_local_optimum_near_the_start():
+    prob = make_problem("cliff-decoy", 8)
+    decoy = prob.value(prob.decoy)
+    assert np.linalg.norm(prob.decoy - prob.x_init) == pytest.approx(prob.decoy_distance)
+    assert decoy > prob.value(prob.x_init) + 0.25
+    rng = np.random.default_rng(18)
+    for _ in range(50):  # every small step from the decoy is downhill
+        step = rng.standard_normal(8)
+        assert prob.value(prob.decoy + 0.03 * step / np.linalg.norm(step)) < decoy
+    _, best = _best_along_direction(prob)
+    assert best > decoy + 0.05  # the best gaits lie elsewhere
+    assert ShapedCliff(8).value(prob.decoy) < decoy - 0.2  # without the decoy: no bump
+
+
+def test_the_sixth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    far, stumbles = make_problem("cliff-far", 8), make_problem("cliff-stumbles", 8)
+    both = make_problem("cliff-far-stumbles", 8)
+    assert (both.radius, both.peak_distance, both.speed_width) == (
+        far.radius, far.peak_distance, far.speed_width,
+    )  # fmt: skip
+    assert 0 < both.stumble_rate < stumbles.stumble_rate
+    rng = np.random.default_rng(19)
+    falls = np.mean([both(both.x_init, rng) < 1.0 for _ in range(4000)])
+    assert falls == pytest.approx(both.stumble_rate, abs=0.015)
+    soft = make_problem("cliff-scaled-soft", 8)
+    assert soft.edge == make_problem("cliff-soft-edge", 8).edge and soft.sensitivity_ratio == 3.0
+    edge = make_problem("cliff-edge-loud", 8)
+    falls = np.mean([edge(edge.x_init, rng) < 1.0 for _ in range(4000)])
+    assert 0.1 < falls < 0.25 and edge.noise_sd == 2 * Cliff(8).noise_sd
+
+
+def test_the_decoy_changes_nothing_at_its_default():
+    rng = np.random.default_rng(20)
+    for _ in range(20):
+        x = rng.uniform(0, 1, 8)
+        assert ShapedCliff(8, decoy_height=0.0).value(x) == Cliff(8).value(x)

@@ -257,6 +257,11 @@ class ShapedCliff(Cliff):
             times as strongly as the first (the whole landscape squeezed along the
             later coordinates: parameters whose ranges are not equally sensitive); 1:
             every coordinate alike.
+        decoy_height: > 0: a second, lower speed bump of this height (of the main
+            peak's 1), width ``decoy_width``, ``decoy_distance`` from the centre at right
+            angles to the peak's direction: a local optimum near the start (a change
+            of the gait that helps a little and leads away from the best); 0: none.
+        decoy_distance, decoy_width: where the decoy lies and how wide it is (box units).
     """
 
     axes_ratio: float = 1.0
@@ -271,6 +276,9 @@ class ShapedCliff(Cliff):
     speed_levels: int = 0
     start_offset: float = 0.0
     sensitivity_ratio: float = 1.0
+    decoy_height: float = 0.0
+    decoy_distance: float = 0.2
+    decoy_width: float = 0.15
 
     name = "shaped-cliff"
 
@@ -292,6 +300,14 @@ class ShapedCliff(Cliff):
         d = _pattern(self.n_dims, 5.3) * self.active
         d = d - (d @ self.direction) * self.direction
         return d / np.linalg.norm(d)
+
+    @property
+    def decoy(self) -> np.ndarray:
+        """The decoy bump's centre, (N,): ``decoy_distance`` from the centre, at right
+        angles to ``direction``."""
+        d = _pattern(self.n_dims, 6.7) * self.active
+        d = d - (d @ self.direction) * self.direction
+        return self.centre + self.decoy_distance * d / np.linalg.norm(d)
 
     @property
     def sensitivities(self) -> np.ndarray:
@@ -354,6 +370,9 @@ class ShapedCliff(Cliff):
         x = self._squeezed(np.where(self.active, _check_x(x, self.n_dims), self.centre))
         r = self.distance(x)
         speed = math.exp(-float(np.sum((x - self.peak) ** 2)) / (2.0 * self.speed_width**2))
+        if self.decoy_height:
+            bump = math.exp(-float(np.sum((x - self.decoy) ** 2)) / (2.0 * self.decoy_width**2))
+            speed = max(speed, self.decoy_height * bump)
         if self.speed_levels:
             speed = math.floor(self.speed_levels * speed) / self.speed_levels
         z = (r - self.radius) / self.edge
@@ -474,11 +493,29 @@ stable edge (the start gait falls in a third of its trials), coordinates four ti
 sensitive at one end as at the other, and the fastest gait well inside the stable
 region (nothing to gain at the edge)."""
 
+SIXTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-decoy": (ShapedCliff, {"decoy_height": 0.65}),
+    "cliff-far-stumbles": (
+        ShapedCliff,
+        {"stumble_rate": 0.1, "radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6},
+    ),
+    "cliff-scaled-soft": (ShapedCliff, {"sensitivity_ratio": 3.0, "edge": 0.08}),
+    "cliff-edge-loud": (ShapedCliff, {"start_offset": 0.45, "noise_sd": 0.1}),
+}
+"""The sixth held-out suite, (class, settings) by name: added, with the test it is read
+by, after the fifth suite had been read and before race-cma3 (fixed before the fifth)
+or any later method was run on these; docs/optimizers-measured.md, "A sixth held-out
+suite". A lower speed bump near the start, away from the best gaits (a local
+optimum), and three problems with two of the earlier suites' difficulties at once, as
+a real robot has them: random stumbles on the way to a far optimum, unequal
+sensitivities with a soft edge, a start on the edge with twice the noise."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
     FOURTH_HELD_OUT,
     FIFTH_HELD_OUT,
+    SIXTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
