@@ -109,6 +109,7 @@ def test_the_confirm_group_reads_race_cma3_against_race_cma2_with_one_test():
     # the page: the confirm group's part alone when only its runs are stored
     text = mirrored.section(entries, confirm_finished())
     assert f"### On episodes of their own (group {mirrored.CONFIRM_GROUP})" in text
+    assert "p (one test: not adjusted)" in text and "Holm over one" not in text
     assert "| M1 |" not in text and "| C1 |" in text
     both = mirrored.section(entries, {**confirm_finished(), **finished()})
     assert both.index("| M1 |") < both.index("| C1 |")

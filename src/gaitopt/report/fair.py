@@ -216,10 +216,12 @@ def table(
     family: str = "six",
     verdict: bool = True,
 ) -> str:
-    """The pairs as markdown, then (``verdict``) the overall verdict."""
+    """The pairs as markdown, then (``verdict``) the overall verdict. ``family`` names
+    how many tests Holm adjusts over ("one": a single test, nothing to adjust)."""
+    adjusted = "p (one test: not adjusted)" if family == "one" else f"p (Holm over {family})"
     lines = [
         f"| | {label}: median of episode values [quartiles] | {other}: the same "
-        f"| P({label} > it), p, p (Holm over {family}) | reading |",
+        f"| P({label} > it), p, {adjusted} | reading |",
         "|---|---|---|---|---|",
     ]
     for r in rows:
