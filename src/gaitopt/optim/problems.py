@@ -297,17 +297,13 @@ class ShapedCliff(Cliff):
     def offset_direction(self) -> np.ndarray:
         """The unit vector (N,) along which ``start_offset`` moves the start: at right
         angles to ``direction``."""
-        d = _pattern(self.n_dims, 5.3) * self.active
-        d = d - (d @ self.direction) * self.direction
-        return d / np.linalg.norm(d)
+        return self._unit_across(5.3)
 
     @property
     def decoy(self) -> np.ndarray:
         """The decoy bump's centre, (N,): ``decoy_distance`` from the centre, at right
         angles to ``direction``."""
-        d = _pattern(self.n_dims, 6.7) * self.active
-        d = d - (d @ self.direction) * self.direction
-        return self.centre + self.decoy_distance * d / np.linalg.norm(d)
+        return self.centre + self.decoy_distance * self._unit_across(6.7)
 
     @property
     def sensitivities(self) -> np.ndarray:
@@ -325,6 +321,13 @@ class ShapedCliff(Cliff):
 
     def _masked_unit(self, phase: float) -> np.ndarray:
         d = _pattern(self.n_dims, phase) * self.active
+        return d / np.linalg.norm(d)
+
+    def _unit_across(self, phase: float) -> np.ndarray:
+        """A fixed unit vector (N,) of the active coordinates at right angles to
+        ``direction``."""
+        d = _pattern(self.n_dims, phase) * self.active
+        d = d - (d @ self.direction) * self.direction
         return d / np.linalg.norm(d)
 
     @property

@@ -123,14 +123,10 @@ def first_step_verdict(rows: Sequence[fair.Pair]) -> str:
     if any(r.reading == "no verdict yet" for r in rows):
         return "no verdict yet (a run is not all in)"
     by_key = {r.key: r.reading for r in rows}
-    ahead, behind = f"{FIRST_STEP_LABEL} ahead", f"{FIRST_STEP_LABEL} behind"
-    if by_key["F1"] == "level" and by_key["F2"] == ahead:
+    if by_key["F1"] == "level" and by_key["F2"] == f"{FIRST_STEP_LABEL} ahead":
         return "the first step alone gives race-cma2's gait (level with it, ahead of race-cma)"
-    relation = {"level": "level with", ahead: "ahead of", behind: "behind"}
-    return (
-        f"not shown to give race-cma2's gait: {relation[by_key['F1']]} race-cma2, "
-        f"{relation[by_key['F2']]} race-cma"
-    )
+    f1, f2 = (fair.relation(by_key[k], FIRST_STEP_LABEL) for k in ("F1", "F2"))
+    return f"not shown to give race-cma2's gait: {f1} race-cma2, {f2} race-cma"
 
 
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:

@@ -192,6 +192,14 @@ def pairs(
     return compare((GROUP, OWN), others, entries, episodes, kind=kind)
 
 
+def relation(reading: str, label: str) -> str:
+    """A pair's reading as the relation of ``label`` to the other: ``level with``,
+    ``ahead of`` or ``behind`` (for ``level``, ``LABEL ahead``, ``LABEL behind``)."""
+    return {"level": "level with", f"{label} ahead": "ahead of", f"{label} behind": "behind"}[
+        reading
+    ]
+
+
 def overall(rows: Sequence[Pair], label: str = "race-cma") -> str:
     """The verdict from the pairs: ``LABEL leads`` (ahead of all), ``LABEL behind``
     (behind any), ``not shown to lead`` or ``no verdict yet``."""

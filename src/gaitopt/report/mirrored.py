@@ -76,14 +76,12 @@ def verdict(rows: Sequence[fair.Pair]) -> str:
     if any(r.reading == "no verdict yet" for r in rows):
         return "no verdict yet (a run is not all in)"
     by_key = {r.key: r.reading for r in rows}
-    ahead, behind = f"{LABEL} ahead", f"{LABEL} behind"
-    against_race_cma = {"level": "level with", ahead: "ahead of", behind: "behind"}[by_key["M2"]]
     first = {
-        ahead: "the mirrored candidates give a better gait than race-cma2's",
-        behind: "race-cma2's gait is better than race-cma3's",
+        f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
+        f"{LABEL} behind": "race-cma2's gait is better than race-cma3's",
         "level": "not shown to differ from race-cma2's gait",
     }[by_key["M1"]]
-    return f"{first}; {against_race_cma} race-cma"
+    return f"{first}; {fair.relation(by_key['M2'], LABEL)} race-cma"
 
 
 CONFIRM_NOTE = (
