@@ -120,6 +120,7 @@ def test_the_held_out_problems_are_known_by_name():
         FOURTH_HELD_OUT,
         HELD_OUT,
         SECOND_HELD_OUT,
+        SEVENTH_HELD_OUT,
         SIXTH_HELD_OUT,
         THIRD_HELD_OUT,
         held_out_names,
@@ -127,7 +128,7 @@ def test_the_held_out_problems_are_known_by_name():
 
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
-        *SIXTH_HELD_OUT,
+        *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -180,7 +181,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 5
+    assert len(LATER_HELD_OUT) == 6
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -374,3 +375,37 @@ def test_the_decoy_changes_nothing_at_its_default():
     for _ in range(20):
         x = rng.uniform(0, 1, 8)
         assert ShapedCliff(8, decoy_height=0.0).value(x) == Cliff(8).value(x)
+
+
+def test_glitches_are_rare_lucky_outliers_counted_in_the_value():
+    prob = make_problem("cliff-glitches", 8)
+    plain = ShapedCliff(8)
+    x = prob.x_init  # stable: every trial walks
+    rng = np.random.default_rng(21)
+    trials = np.array([prob(x, rng) for _ in range(8000)])
+    walk = 1.0 + prob._parts(x)[1]
+    high = np.mean(trials > walk + 0.5 * prob.glitch_size)  # 10 sd above the walk
+    assert high == pytest.approx(prob.glitch_rate, abs=0.01)
+    assert prob.value(x) == pytest.approx(plain.value(x) + prob.glitch_rate * prob.glitch_size)
+    far = x + 0.8 * prob.direction  # almost always falls: a fall is never glitched
+    assert 0 < prob.value(far) - plain.value(far) < 0.001 * prob.glitch_rate * prob.glitch_size
+    rng = np.random.default_rng(22)
+    for _ in range(20):  # at its default, nothing changes
+        x = rng.uniform(0, 1, 8)
+        assert ShapedCliff(8, glitch_rate=0.0).value(x) == Cliff(8).value(x)
+
+
+def test_the_seventh_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def settings(name, keys):
+        prob = make_problem(name, 8)
+        return tuple(getattr(prob, k) for k in keys)
+
+    shape = ("radius", "peak_distance", "speed_width")
+    assert settings("cliff-far-loud", shape) == settings("cliff-far", shape)
+    assert make_problem("cliff-far-loud", 8).noise_sd == 2 * Cliff(8).noise_sd
+    ellipse = ("axes_ratio", "radius")
+    assert settings("cliff-ellipse-stumbles", ellipse) == settings("cliff-ellipse", ellipse)
+    assert make_problem("cliff-ellipse-stumbles", 8).stumble_rate == 0.1
+    basins = ("second_basin", "radius")
+    assert settings("cliff-basins-loud", basins) == settings("cliff-two-basins", basins)
+    assert make_problem("cliff-basins-loud", 8).noise_sd == 2 * Cliff(8).noise_sd

@@ -262,6 +262,11 @@ class ShapedCliff(Cliff):
             angles to the peak's direction: a local optimum near the start (a change
             of the gait that helps a little and leads away from the best); 0: none.
         decoy_distance, decoy_width: where the decoy lies and how wide it is (box units).
+        glitch_rate: the probability that a walking trial reads ``glitch_size`` too
+            high (a timer or a distance mis-measured in the gait's favour: rare lucky
+            outliers, which a single trial cannot tell from a fast gait); the
+            noise-free value, the expected trial, includes them; 0: none.
+        glitch_size: how much too high a glitched trial reads.
     """
 
     axes_ratio: float = 1.0
@@ -279,6 +284,8 @@ class ShapedCliff(Cliff):
     decoy_height: float = 0.0
     decoy_distance: float = 0.2
     decoy_width: float = 0.15
+    glitch_rate: float = 0.0
+    glitch_size: float = 0.5
 
     name = "shaped-cliff"
 
@@ -396,7 +403,16 @@ class ShapedCliff(Cliff):
         else:
             noise = float(rng.standard_normal())
         sd = self.noise_sd + self.noise_per_speed * speed
-        return 1.0 + speed + sd * noise
+        walk = 1.0 + speed + sd * noise
+        if self.glitch_rate and rng.random() < self.glitch_rate:
+            walk += self.glitch_size
+        return walk
+
+    def value(self, x: np.ndarray) -> float:
+        v = super().value(x)
+        if self.glitch_rate:
+            v += (1.0 - self._parts(x)[0]) * self.glitch_rate * self.glitch_size
+        return v
 
 
 @dataclass(frozen=True)
@@ -513,12 +529,32 @@ optimum), and three problems with two of the earlier suites' difficulties at onc
 a real robot has them: random stumbles on the way to a far optimum, unequal
 sensitivities with a soft edge, a start on the edge with twice the noise."""
 
+SEVENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-glitches": (ShapedCliff, {"glitch_rate": 0.05}),
+    "cliff-far-loud": (
+        ShapedCliff,
+        {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6, "noise_sd": 0.1},
+    ),
+    "cliff-ellipse-stumbles": (
+        ShapedCliff,
+        {"axes_ratio": 4.0, "radius": 0.35, "stumble_rate": 0.1},
+    ),
+    "cliff-basins-loud": (ShapedCliff, {"second_basin": True, "radius": 0.3, "noise_sd": 0.1}),
+}
+"""The seventh held-out suite, (class, settings) by name: added, with the test it is
+read by, after the sixth suite had been read and before any method designed after it
+was run on these; docs/optimizers-measured.md, "A seventh held-out suite". Rare lucky
+outliers (one walk in twenty reads 0.5 too high), and three problems with two earlier
+difficulties at once: twice the noise on the way to a far optimum, stumbles in a long
+thin stable region, twice the noise in the two-basin region."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
     FOURTH_HELD_OUT,
     FIFTH_HELD_OUT,
     SIXTH_HELD_OUT,
+    SEVENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
