@@ -245,12 +245,17 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     assert set(identity_settings(race_cma.PRESETS["race-cma3"])) == before | {
         "first_step", "mean_rate", "fall_model_radial", "mirrored",
     }  # fmt: skip
+    assert set(identity_settings(race_cma.PRESETS["race-cma4"])) == before | {
+        "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
+    }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
     opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     drive(opt, cliff8, 20)
     state = json.loads(json.dumps(opt.state_dict()))
-    for key in ("first_step", "mean_rate", "fall_model_radial", "mirrored"):
+    for key in ("first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size"):
         del state["algo"]["settings"][key]
+    for key in ("last_step", "tpa_s"):  # the distribution's two-point fields, too
+        del state["algo"]["dist"][key]
     again = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     again.load_state_dict(state)
     assert asdict(again.settings) == asdict(RaceCMASettings())
@@ -369,3 +374,71 @@ def test_the_mirrored_preset_changes_only_the_sampling(cliff8, drive):
     assert plain.lam == mirrored.lam
     with pytest.raises(ValueError, match="mirrored must be true or false"):
         RaceCMASettings(mirrored=1)
+
+
+# --- two-point step-size adaptation (race-cma4) ------------------------------------------
+
+
+def test_the_rank_difference_of_a_worked_example():
+    values = np.array([0.5, 3.0, 1.0, 2.0, 0.0])  # ahead = row 1 (best), behind = row 4
+    assert race_cma.tpa_rank_difference(values, 1, 4) == 1.0  # best and worst
+    assert race_cma.tpa_rank_difference(values, 4, 1) == -1.0
+    # ahead = row 2 (3rd of 5: two above it), behind = row 0 (4th: three above it)
+    assert race_cma.tpa_rank_difference(values, 2, 0) == pytest.approx((3 - 2) / 4)
+    assert race_cma.tpa_rank_difference(np.ones(5), 0, 3) == 0.0  # a tie tells nothing
+
+
+def test_the_two_point_pair_lies_along_the_direction_ahead_and_behind():
+    z = race_cma.mirrored_normals(np.random.default_rng(4), 8, 5)
+    direction = np.array([1.0, 2.0, 0.0, -1.0, 0.5])
+    out = race_cma.tpa_pair(z, direction, 4)
+    assert np.linalg.norm(out[0]) == pytest.approx(np.linalg.norm(z[0]))  # length kept
+    unit = direction / np.linalg.norm(direction)
+    np.testing.assert_allclose(out[0] / np.linalg.norm(out[0]), unit)
+    np.testing.assert_array_equal(out[4], -out[0])
+    rest = [1, 2, 3, 5, 6, 7]
+    np.testing.assert_array_equal(out[rest], z[rest])
+
+
+def _log_sigma_change(values_of, n: int = 8, lam: int = 10, generations: int = 300) -> float:
+    """Mean change of ln sigma per generation under two-point adaptation, with the
+    candidates' values ``values_of(xs, rng)``."""
+    from gaitopt.optim.race_cma import Distribution, cma_params
+
+    rng = np.random.default_rng(23)
+    d = Distribution.start(np.full(n, 0.5), 0.01)
+    p = cma_params(n, lam)
+    for _ in range(generations):
+        xs = d.sample(rng, lam, mirrored=True, two_point=True)
+        values = values_of(xs, rng)
+        d.update(xs, race_cma.pairwise_selectable(values), p, 0.5, two_point_values=values)
+    return math.log(d.sigma / 0.01) / generations
+
+
+def test_two_point_adaptation_does_not_drift_under_pure_noise_and_grows_on_a_slope():
+    noise = _log_sigma_change(lambda xs, rng: rng.standard_normal(len(xs)), generations=400)
+    assert abs(noise) < 0.01
+    slope = np.linspace(1.0, -0.5, 8)  # a linear function: longer steps always pay
+    growth = _log_sigma_change(lambda xs, rng: (xs - 0.5) @ slope, generations=20)
+    assert growth > 0.1  # sigma grows about e^(1 / sqrt(8)) a generation, until sigma_max
+
+
+def test_the_two_point_pair_follows_the_means_last_step(cliff8, drive):
+    settings = race_cma.PRESETS["race-cma4"]
+    assert replace(settings, step_size="csa") == race_cma.PRESETS["race-cma3"]
+    opt = RaceCMA(8, budget=200, seed=5, x0=cliff8.x_init, settings=settings)
+    csa = RaceCMA(8, budget=200, seed=5, x0=cliff8.x_init, settings=race_cma.PRESETS["race-cma3"])
+    generation = opt.lam + 1  # the mean, then lambda candidates
+    assert drive(opt, cliff8, generation) == drive(csa, cliff8, generation)  # no pair yet
+    asked = [r.x for r in opt.ask(generation)][1:]  # ends the first generation
+    csa.ask(generation)
+    sigma0 = settings.initial_sigma(8)
+    assert opt.dist.sigma == sigma0 != csa.dist.sigma  # no pair, no comparison: kept
+    m, step = opt.dist.m, opt.dist.last_step
+    np.testing.assert_allclose(m, csa.dist.m)  # the same mean step
+    ahead, behind = asked[0] - m, asked[opt.lam // 2] - m
+    cos = ahead @ step / (np.linalg.norm(ahead) * np.linalg.norm(step))
+    assert cos == pytest.approx(1.0)  # ahead along the mean's last step
+    np.testing.assert_allclose(behind, -ahead, atol=1e-12)
+    with pytest.raises(ValueError, match="step_size must be one of csa, tpa"):
+        RaceCMASettings(step_size="path")

@@ -44,6 +44,9 @@ from gaitopt.optim.base import (
     check_unit_vector,
 )
 
+STEP_SIZE_RULES = ("csa", "tpa")
+"""The step-size rules :class:`RaceCMASettings` knows (``step_size``)."""
+
 
 @dataclass(frozen=True)
 class RaceCMASettings:
@@ -76,8 +79,18 @@ class RaceCMASettings:
         partly by how far each happened to go. Pairwise selection keeps the step
         size unbiased: two selected mirrors would cancel in the mean and shorten the
         evolution path.
+    step_size: how sigma adapts: ``"csa"``, CMA-ES's cumulative step-size adaptation
+        (the length of the evolution path), or ``"tpa"``, two-point adaptation
+        (Hansen 2008; Hansen, Atamna and Auger 2014): from the second generation on,
+        the first mirrored pair lies along the mean's last step, ahead and behind,
+        and sigma grows while the point ahead ranks better than the point behind
+        (the search travels in a line: longer steps pay) and shrinks while it ranks
+        worse (the mean overshoots). It reads one comparison a generation, where CSA
+        reads the sum of all the selected steps, which noise in the ranking
+        shortens; under pure noise the comparison is a coin toss and sigma does not
+        drift.
 
-    The last four are left out of a run's identity at their defaults (runs stored
+    The last five are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
     """
 
@@ -93,6 +106,7 @@ class RaceCMASettings:
     mean_rate: float = field(default=1.0, metadata={IDENTITY: OMIT_DEFAULT})
     fall_model_radial: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
     mirrored: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
+    step_size: str = field(default="csa", metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -131,6 +145,10 @@ class RaceCMASettings:
         for name in ("fall_model_radial", "mirrored"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        if self.step_size not in STEP_SIZE_RULES:
+            raise ValueError(
+                f"step_size must be one of {', '.join(STEP_SIZE_RULES)}, got {self.step_size!r}"
+            )
 
     def initial_sigma(self, n_dims: int) -> float:
         """The step size a (re)start begins with in ``n_dims`` dimensions."""
@@ -144,6 +162,9 @@ PRESETS: dict[str, RaceCMASettings] = {
     "race-cma2": RaceCMASettings(first_step=0.2, mean_rate=0.7, fall_model_radial=True),
     "race-cma3": RaceCMASettings(
         first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True
+    ),
+    "race-cma4": RaceCMASettings(
+        first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True, step_size="tpa"
     ),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
@@ -206,6 +227,37 @@ def pairwise_selectable(values: np.ndarray) -> np.ndarray:
     return out
 
 
+TPA_SMOOTHING = 0.3
+"""c_s of two-point adaptation: the weight of the newest comparison in ``s``."""
+
+
+def tpa_damping(n: int) -> float:
+    """d_s of two-point adaptation in ``n`` dimensions: sigma changes by exp(s / d_s)
+    a generation, at most e^(1 / sqrt(N)) (Hansen, Atamna and Auger 2014: sqrt(N))."""
+    return math.sqrt(n)
+
+
+def tpa_rank_difference(values: np.ndarray, ahead: int, behind: int) -> float:
+    """How much better the point ``ahead`` (along the mean's last step) ranks than the
+    point ``behind`` among ``values`` (lam,), higher better: (rank of behind - rank of
+    ahead) / (lam - 1), in [-1, 1]; 1: ahead best and behind worst."""
+    v = np.asarray(values, dtype=float)
+    better_than_behind = int(np.sum(v > v[behind]))
+    better_than_ahead = int(np.sum(v > v[ahead]))
+    return (better_than_behind - better_than_ahead) / (v.size - 1)
+
+
+def tpa_pair(z: np.ndarray, direction: np.ndarray, half: int) -> np.ndarray:
+    """``z`` (lam, N) of :func:`mirrored_normals` with its first pair (rows 0 and
+    ``half``) turned along ``direction`` (N,), ahead and behind, keeping row 0's length
+    (the pair as long as a random one)."""
+    out = z.copy()
+    u = direction / np.linalg.norm(direction)
+    out[0] = float(np.linalg.norm(z[0])) * u
+    out[half] = -out[0]
+    return out
+
+
 def reflect(x: np.ndarray) -> np.ndarray:
     """Fold any real vector into [0, 1]^N by mirroring at the walls (period 2)."""
     t = np.mod(x, 2.0)
@@ -222,6 +274,8 @@ class Distribution:
     p_sigma: np.ndarray
     p_c: np.ndarray
     generation: int = 0
+    last_step: np.ndarray | None = None  # (N,): the mean's last move, box units
+    tpa_s: float = 0.0  # two-point adaptation's smoothed rank difference
 
     @classmethod
     def start(cls, m: np.ndarray, sigma: float) -> Distribution:
@@ -234,9 +288,17 @@ class Distribution:
         eigval, B = np.linalg.eigh(C)
         return B, np.sqrt(np.maximum(eigval, 1e-20))
 
-    def sample(self, rng: np.random.Generator, lam: int, *, mirrored: bool = False) -> np.ndarray:
+    def sample(
+        self,
+        rng: np.random.Generator,
+        lam: int,
+        *,
+        mirrored: bool = False,
+        two_point: bool = False,
+    ) -> np.ndarray:
         """lambda candidates, shape (lambda, N), reflected into the box; ``mirrored``: in
-        the pairs of :func:`mirrored_normals`.
+        the pairs of :func:`mirrored_normals`; ``two_point`` (after the mean's first step):
+        rows 0 and lambda // 2 along that step, ahead and behind (:func:`tpa_pair`).
 
         x_k = m + sigma C^(1/2) z_k with the symmetric root C^(1/2) = B diag(D) B^T,
         not B D z_k: after the first generations C (a rank-mu update of I) has equal
@@ -252,7 +314,14 @@ class Distribution:
             z = mirrored_normals(rng, lam, self.m.size)
         else:
             z = rng.standard_normal((lam, self.m.size))
+        if two_point and self.has_two_point_pair(lam):
+            z = tpa_pair(z, B @ ((B.T @ self.last_step) / D), lam // 2)  # C^(-1/2) step
         return reflect(self.m + self.sigma * z @ root)
+
+    def has_two_point_pair(self, lam: int) -> bool:
+        """Whether a generation of ``lam`` has the two-point pair: after a first step
+        of the mean (a step of length 0 gives no direction), ``lam`` >= 2."""
+        return lam >= 2 and self.last_step is not None and bool(np.any(self.last_step != 0.0))
 
     def update(
         self,
@@ -261,19 +330,25 @@ class Distribution:
         p: CMAParams,
         sigma_max: float,
         mean_rate: float = 1.0,
+        two_point_values: np.ndarray | None = None,
     ) -> None:
         """One CMA-ES generation from candidates ``xs`` (lambda, N) and their ``values``.
 
         Higher is better. The steps are taken from the reflected candidates, so a
         wall shortens them (the distribution learns where the box ends).
+        ``two_point_values`` (lambda,): sigma adapts by two-point adaptation from
+        these values of a generation sampled with ``two_point`` (its pair rows 0 and
+        lambda // 2), not by CSA; it stays as it is in a generation without the pair.
         """
+        had_pair = self.has_two_point_pair(p.lam)
         n = self.m.size
         order = np.argsort(-values, kind="stable")[: p.mu]
         y = (xs[order] - self.m) / self.sigma  # (mu, N)
         y_w = p.weights @ y
         B, D = self.factor()
         c_inv_sqrt_y = B @ ((B.T @ y_w) / D)
-        self.m = self.m + mean_rate * self.sigma * y_w
+        step = mean_rate * self.sigma * y_w
+        self.m = self.m + step
         self.p_sigma = (1.0 - p.c_sigma) * self.p_sigma + math.sqrt(
             p.c_sigma * (2.0 - p.c_sigma) * p.mu_eff
         ) * c_inv_sqrt_y
@@ -293,9 +368,16 @@ class Distribution:
             + p.c_1 * np.outer(self.p_c, self.p_c)
             + p.c_mu * rank_mu
         )
-        self.sigma = min(
-            sigma_max, self.sigma * math.exp(p.c_sigma / p.d_sigma * (norm_ps / p.chi_n - 1.0))
-        )
+        if two_point_values is None:
+            log_change = p.c_sigma / p.d_sigma * (norm_ps / p.chi_n - 1.0)
+        elif had_pair:
+            z = tpa_rank_difference(two_point_values, 0, p.lam // 2)
+            self.tpa_s = (1.0 - TPA_SMOOTHING) * self.tpa_s + TPA_SMOOTHING * z
+            log_change = self.tpa_s / tpa_damping(n)
+        else:
+            log_change = 0.0
+        self.last_step = step
+        self.sigma = min(sigma_max, self.sigma * math.exp(log_change))
 
     def spread(self) -> float:
         """sigma * max(D): the largest standard deviation of the search distribution."""
@@ -309,6 +391,8 @@ class Distribution:
             "p_sigma": self.p_sigma.tolist(),
             "p_c": self.p_c.tolist(),
             "generation": self.generation,
+            "last_step": None if self.last_step is None else self.last_step.tolist(),
+            "tpa_s": self.tpa_s,
         }
 
     @classmethod
@@ -320,6 +404,8 @@ class Distribution:
             np.asarray(s["p_sigma"], dtype=float),
             np.asarray(s["p_c"], dtype=float),
             int(s["generation"]),
+            None if s.get("last_step") is None else np.asarray(s["last_step"], dtype=float),
+            float(s.get("tpa_s", 0.0)),
         )
 
 
@@ -417,7 +503,12 @@ class RaceCMA(BatchOptimizer):
         mean_id = self._track(self.dist.m)
         self.mean_ids.append(mean_id)
         self._want(self.tracked_x[mean_id], ["t", mean_id])
-        self.candidates = self.dist.sample(self.rng, self.lam, mirrored=self.settings.mirrored)
+        self.candidates = self.dist.sample(
+            self.rng,
+            self.lam,
+            mirrored=self.settings.mirrored,
+            two_point=self.settings.step_size == "tpa",
+        )
         self.candidate_values = [None] * self.lam
         for k, x in enumerate(self.candidates):
             self._want(x, ["c", k])
@@ -459,15 +550,15 @@ class RaceCMA(BatchOptimizer):
         return np.hstack([z, r2])
 
     def _finish_generation(self) -> None:
-        values = self.utilities(np.asarray(self.candidate_values, dtype=float))
-        if self.settings.mirrored:
-            values = pairwise_selectable(values)
+        utilities = self.utilities(np.asarray(self.candidate_values, dtype=float))
+        values = pairwise_selectable(utilities) if self.settings.mirrored else utilities
         self.dist.update(
             self.candidates,
             values,
             cma_params(self.n_dims, self.lam),
             self.settings.sigma_max,
             self.settings.mean_rate,
+            two_point_values=utilities if self.settings.step_size == "tpa" else None,
         )
         self.candidates = np.zeros((0, self.n_dims))
         self.candidate_values = []
