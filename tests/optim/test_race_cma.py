@@ -245,7 +245,8 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     assert set(identity_settings(race_cma.PRESETS["race-cma3"])) == before | {
         "first_step", "mean_rate", "fall_model_radial", "mirrored",
     }  # fmt: skip
-    assert set(identity_settings(race_cma.PRESETS["race-cma4"])) == before | {
+    two_point = replace(race_cma.PRESETS["race-cma3"], step_size="tpa")
+    assert set(identity_settings(two_point)) == before | {
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
     }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
@@ -376,7 +377,7 @@ def test_the_mirrored_preset_changes_only_the_sampling(cliff8, drive):
         RaceCMASettings(mirrored=1)
 
 
-# --- two-point step-size adaptation (race-cma4) ------------------------------------------
+# --- two-point step-size adaptation (step_size="tpa") ------------------------------------------
 
 
 def test_the_rank_difference_of_a_worked_example():
@@ -424,8 +425,7 @@ def test_two_point_adaptation_does_not_drift_under_pure_noise_and_grows_on_a_slo
 
 
 def test_the_two_point_pair_follows_the_means_last_step(cliff8, drive):
-    settings = race_cma.PRESETS["race-cma4"]
-    assert replace(settings, step_size="csa") == race_cma.PRESETS["race-cma3"]
+    settings = replace(race_cma.PRESETS["race-cma3"], step_size="tpa")
     opt = RaceCMA(8, budget=200, seed=5, x0=cliff8.x_init, settings=settings)
     csa = RaceCMA(8, budget=200, seed=5, x0=cliff8.x_init, settings=race_cma.PRESETS["race-cma3"])
     generation = opt.lam + 1  # the mean, then lambda candidates

@@ -163,9 +163,6 @@ PRESETS: dict[str, RaceCMASettings] = {
     "race-cma3": RaceCMASettings(
         first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True
     ),
-    "race-cma4": RaceCMASettings(
-        first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True, step_size="tpa"
-    ),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
 }

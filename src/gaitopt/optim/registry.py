@@ -10,8 +10,7 @@ pgrl       pgrl (plain Kohl & Stone), pgrl-ss, pgrl-as, pgrl-ss-as, pgrl1,
 pso        pso1, pso2 (default)
 race-cma   race-cma (default), race-cma-plain (no fall model), race-cma-norace,
            race-cma2 (the successor: wider first step, slower mean, radial falls),
-           race-cma3 (race-cma2 with mirrored candidates),
-           race-cma4 (race-cma3 with two-point step-size adaptation)
+           race-cma3 (race-cma2 with mirrored candidates)
 random     -
 cmaes      - (peers extra)
 optuna-tpe - (peers extra)
