@@ -116,6 +116,7 @@ def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
 
 def test_the_held_out_problems_are_known_by_name():
     from gaitopt.optim.problems import (
+        EIGHTH_HELD_OUT,
         FIFTH_HELD_OUT,
         FOURTH_HELD_OUT,
         HELD_OUT,
@@ -128,7 +129,7 @@ def test_the_held_out_problems_are_known_by_name():
 
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
-        *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT,
+        *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -181,7 +182,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 6
+    assert len(LATER_HELD_OUT) == 7
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -409,3 +410,32 @@ def test_the_seventh_suites_pairs_of_difficulties_are_the_earlier_problems_setti
     basins = ("second_basin", "radius")
     assert settings("cliff-basins-loud", basins) == settings("cliff-two-basins", basins)
     assert make_problem("cliff-basins-loud", 8).noise_sd == 2 * Cliff(8).noise_sd
+
+
+def test_the_neck_between_the_basins_falls_on_the_way_to_the_fast_gaits():
+    prob = make_problem("cliff-basins-neck", 8)
+    ts = np.linspace(0.0, 1.0, 201)
+    way = [prob.value(prob.x_init + t * prob.basin_direction) for t in ts]
+    best = int(np.argmax(way))
+    assert way[best] > prob.value(prob.x_init) + 0.5  # the fast gaits beyond the neck
+    assert min(way[:best]) < 1.0  # through the neck, more falls than walks
+    wide = make_problem("cliff-two-basins", 8)  # the first suite's basins overlap widely
+    wide_way = [wide.value(wide.x_init + t * wide.basin_direction) for t in ts]
+    assert min(wide_way[: int(np.argmax(wide_way))]) > 1.0
+
+
+def test_the_far_ridge_has_its_top_further_from_the_start():
+    far, near = make_problem("ridge-far", 8), make_problem("ridge-noisy", 8)
+    assert np.linalg.norm(far.optimum - far.x_init) > np.linalg.norm(near.optimum - near.x_init)
+    assert far.value(far.optimum) == near.value(near.optimum)
+    assert far.value(far.x_init) < near.value(near.x_init) - 0.05
+
+
+def test_the_eighth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    shape = ("radius", "peak_distance", "speed_width")
+    near, both = make_problem("cliff-near", 8), make_problem("cliff-near-stumbles", 8)
+    assert tuple(getattr(both, k) for k in shape) == tuple(getattr(near, k) for k in shape)
+    assert both.stumble_rate == 0.1
+    mixed = make_problem("cliff-glitches-stumbles", 8)
+    assert mixed.glitch_rate == make_problem("cliff-glitches", 8).glitch_rate
+    assert mixed.stumble_rate == 0.1

@@ -548,6 +548,26 @@ outliers (one walk in twenty reads 0.5 too high), and three problems with two ea
 difficulties at once: twice the noise on the way to a far optimum, stumbles in a long
 thin stable region, twice the noise in the two-basin region."""
 
+EIGHTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-basins-neck": (
+        ShapedCliff,
+        {"second_basin": True, "radius": 0.3, "basin_distance": 0.55},
+    ),
+    "ridge-far": (Ridge, {"centre_distance": 0.35}),
+    "cliff-near-stumbles": (
+        ShapedCliff,
+        {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25, "stumble_rate": 0.1},
+    ),
+    "cliff-glitches-stumbles": (ShapedCliff, {"glitch_rate": 0.05, "stumble_rate": 0.1}),
+}
+"""The eighth held-out suite, (class, settings) by name: added, with the test it is read
+by, after the seventh suite had been read and before any method designed after it was
+run on these; docs/optimizers-measured.md, "An eighth held-out suite". Two stable
+regions joined by a narrow neck (the way to the fast gaits passes through falls), the
+smooth ridge with its top further from the start, and two problems with two earlier
+difficulties at once: stumbles where the fast gaits lie near the start in a small
+stable region, stumbles with lucky outliers."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -555,6 +575,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     FIFTH_HELD_OUT,
     SIXTH_HELD_OUT,
     SEVENTH_HELD_OUT,
+    EIGHTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
