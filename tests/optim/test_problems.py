@@ -418,7 +418,7 @@ def test_the_neck_between_the_basins_falls_on_the_way_to_the_fast_gaits():
     way = [prob.value(prob.x_init + t * prob.basin_direction) for t in ts]
     best = int(np.argmax(way))
     assert way[best] > prob.value(prob.x_init) + 0.5  # the fast gaits beyond the neck
-    assert min(way[:best]) < 1.0  # through the neck, more falls than walks
+    assert min(way[:best]) < 1.0  # through the neck, where about a third of trials fall
     wide = make_problem("cliff-two-basins", 8)  # the first suite's basins overlap widely
     wide_way = [wide.value(wide.x_init + t * wide.basin_direction) for t in ts]
     assert min(wide_way[: int(np.argmax(wide_way))]) > 1.0
