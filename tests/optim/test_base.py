@@ -28,12 +28,18 @@ OURS = [
     ("race-cma", "race-cma-norace"),
     ("race-cma", "race-cma2"),
     ("race-cma", "race-cma3"),
+    ("race-cma", "race-cma3 step_size=tpa"),  # a preset and settings over it
 ]
 
 
 def make(method, preset, seed=0, budget=1000, n_dims=8):
+    """``preset`` may name settings after it: ``"PRESET KEY=VALUE ..."`` (string values)."""
     x0 = make_problem("cliff", n_dims).x_init
-    return registry.create(method, n_dims=n_dims, budget=budget, seed=seed, x0=x0, preset=preset)
+    name, *pairs = (preset or "").split() or [None]
+    settings = dict(pair.split("=", 1) for pair in pairs)
+    return registry.create(
+        method, n_dims=n_dims, budget=budget, seed=seed, x0=x0, preset=name, **settings
+    )
 
 
 @pytest.mark.parametrize(("method", "preset"), OURS)

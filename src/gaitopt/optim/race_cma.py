@@ -88,7 +88,9 @@ class RaceCMASettings:
         worse (the mean overshoots). It reads one comparison a generation, where CSA
         reads the sum of all the selected steps, which noise in the ranking
         shortens; under pure noise the comparison is a coin toss and sigma does not
-        drift.
+        drift. Measured on race-cma3 it costs (docs/optimizers-measured.md, "What was
+        tried after the sixth suite"): under noise the mean's first steps point
+        mostly sideways, so the pair has no line to follow.
 
     The last five are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
