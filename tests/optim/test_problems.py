@@ -120,6 +120,7 @@ def test_the_held_out_problems_are_known_by_name():
         FIFTH_HELD_OUT,
         FOURTH_HELD_OUT,
         HELD_OUT,
+        NINTH_HELD_OUT,
         SECOND_HELD_OUT,
         SEVENTH_HELD_OUT,
         SIXTH_HELD_OUT,
@@ -129,7 +130,7 @@ def test_the_held_out_problems_are_known_by_name():
 
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
-        *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT,
+        *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -182,7 +183,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 7
+    assert len(LATER_HELD_OUT) == 8
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -439,3 +440,21 @@ def test_the_eighth_suites_pairs_of_difficulties_are_the_earlier_problems_settin
     mixed = make_problem("cliff-glitches-stumbles", 8)
     assert mixed.glitch_rate == make_problem("cliff-glitches", 8).glitch_rate
     assert mixed.stumble_rate == 0.1
+
+
+def test_the_ninth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def same(name, earlier, keys):
+        a, b = make_problem(name, 8), make_problem(earlier, 8)
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    assert same("cliff-soft-stumbles", "cliff-soft-edge", ["edge"])
+    assert make_problem("cliff-soft-stumbles", 8).stumble_rate == 0.1
+    assert same("cliff-narrow-loud", "cliff-narrow", ["peak_distance", "speed_width"])
+    assert make_problem("cliff-narrow-loud", 8).noise_sd == 2 * Cliff(8).noise_sd
+    assert same("cliff-wall-skewed", "cliff-wall", ["start_shift"])
+    assert same("cliff-wall-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert same("cliff-decoy-far", "cliff-decoy", ["decoy_height", "decoy_distance"])
+    assert same("cliff-decoy-far", "cliff-far", ["radius", "peak_distance", "speed_width"])
+    prob = make_problem("cliff-decoy-far", 8)
+    _, best = _best_along_direction(prob)
+    assert prob.value(prob.x_init) < prob.value(prob.decoy) < best  # a local optimum

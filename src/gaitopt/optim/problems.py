@@ -568,6 +568,29 @@ smooth ridge with its top further from the start, and two problems with two earl
 difficulties at once: stumbles where the fast gaits lie near the start in a small
 stable region, stumbles with lucky outliers."""
 
+NINTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-soft-stumbles": (ShapedCliff, {"edge": 0.08, "stumble_rate": 0.1}),
+    "cliff-narrow-loud": (
+        ShapedCliff,
+        {"peak_distance": 0.5, "speed_width": 0.25, "noise_sd": 0.1},
+    ),
+    "cliff-wall-skewed": (
+        ShapedCliff,
+        {"start_shift": 0.32, "skew_shape": 0.25, "noise_sd": 0.1},
+    ),
+    "cliff-decoy-far": (
+        ShapedCliff,
+        {"decoy_height": 0.65, "radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6},
+    ),
+}
+"""The ninth held-out suite, (class, settings) by name: added, with the test it is read
+by, after the eighth suite had been read and a successor of race-cma3 designed on the
+first four, before that successor was run on these; docs/optimizers-measured.md, "A
+ninth held-out suite". Four problems with two earlier difficulties at once: stumbles
+across a soft edge, twice the noise at a narrow peak on the edge, skewed noise with
+the start near the box's walls, a lower speed bump near the start on the way to a far
+optimum."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -576,6 +599,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     SIXTH_HELD_OUT,
     SEVENTH_HELD_OUT,
     EIGHTH_HELD_OUT,
+    NINTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
