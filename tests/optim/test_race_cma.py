@@ -249,11 +249,17 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     assert set(identity_settings(two_point)) == before | {
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
     }  # fmt: skip
+    assert set(identity_settings(race_cma.PRESETS["race-cma4"])) == before | {
+        "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
+    }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
     opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     drive(opt, cliff8, 20)
     state = json.loads(json.dumps(opt.state_dict()))
-    for key in ("first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size"):
+    for key in (
+        "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
+        "fall_lookahead",
+    ):  # fmt: skip
         del state["algo"]["settings"][key]
     for key in ("last_step", "tpa_s"):  # the distribution's two-point fields, too
         del state["algo"]["dist"][key]
@@ -442,3 +448,41 @@ def test_the_two_point_pair_follows_the_means_last_step(cliff8, drive):
     np.testing.assert_allclose(behind, -ahead, atol=1e-12)
     with pytest.raises(ValueError, match="step_size must be one of csa, tpa"):
         RaceCMASettings(step_size="path")
+
+
+# --- the fall model read nearer the mean early in the search (race-cma4) ----------------
+
+
+def test_the_lookahead_rises_from_its_start_to_the_candidate_by_the_race():
+    assert race_cma.fall_lookahead(0.5, 0.0) == 0.5
+    assert race_cma.fall_lookahead(0.5, 0.5) == pytest.approx(0.5 + 0.5 * 0.25)
+    assert race_cma.fall_lookahead(0.5, 1.0) == 1.0
+    assert race_cma.fall_lookahead(0.5, 3.0) == 1.0  # past the search (a caller asking more)
+    assert race_cma.fall_lookahead(1.0, 0.3) == 1.0  # the default: at the candidate
+    with pytest.raises(ValueError, match="fall_lookahead must be a number in"):
+        RaceCMASettings(fall_lookahead=0.0)
+
+
+def _far_walker_utility(settings, progress_trials):
+    """The utility of a walking candidate far out where the window's falls lie, after
+    ``progress_trials`` trials of a 200-trial run; (walker, near walker) utilities."""
+    opt = RaceCMA(2, budget=200, seed=0, x0=np.full(2, 0.5), settings=settings)
+    rng = np.random.default_rng(1)
+    m, sigma = opt.dist.m, opt.dist.sigma
+    # falls beyond +2 sigma along the first coordinate, walks inside
+    xs = m + sigma * rng.uniform(-3, 3, (60, 2))
+    opt.recent = [(x, 0.3 if (x - m)[0] / sigma > 2 else 1.5) for x in xs]
+    opt.candidates = np.array([m + sigma * np.array([2.8, 0.0]), m + sigma * np.array([0.5, 0])])
+    opt.n_told = progress_trials
+    return opt.utilities(np.array([1.6, 1.5]))
+
+
+def test_early_in_the_search_a_far_walker_is_penalised_less_and_at_the_race_as_before():
+    early = _far_walker_utility(race_cma.PRESETS["race-cma4"], 0)
+    at_candidate = _far_walker_utility(race_cma.PRESETS["race-cma3"], 0)
+    assert early[0] > at_candidate[0] + 0.05  # read at 1.4 sigma, not 2.8: less fall risk
+    late = _far_walker_utility(race_cma.PRESETS["race-cma4"], 160)  # the race begins
+    np.testing.assert_allclose(late, _far_walker_utility(race_cma.PRESETS["race-cma3"], 160))
+    assert (
+        replace(race_cma.PRESETS["race-cma4"], fall_lookahead=1.0) == race_cma.PRESETS["race-cma3"]
+    )

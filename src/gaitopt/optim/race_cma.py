@@ -91,8 +91,19 @@ class RaceCMASettings:
         drift. Measured on race-cma3 it costs (docs/optimizers-measured.md, "What was
         tried after the sixth suite"): under noise the mean's first steps point
         mostly sideways, so the pair has no line to follow.
+    fall_lookahead: where the fall model reads a candidate's fall probability at the
+        start of the search, as a share l of the candidate's offset from the mean
+        (m + l (x - m)); l rises to 1 by the race as the square of the share of the
+        search done (:func:`fall_lookahead`). A candidate lies further out than the
+        mean will step (the mean moves a fraction of the candidates' spread), so its
+        own fall risk overstates the risk of the direction it points in: read at the
+        candidate (1) the fall model holds the mean back while it travels, and a
+        stumble anywhere makes every far candidate look risky. Late in the search, as
+        the mean settles next to the edge, the reading moves out to the candidate
+        itself, which keeps the mean off the edge. 1: read at the candidate
+        throughout.
 
-    The last five are left out of a run's identity at their defaults (runs stored
+    The last six are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
     """
 
@@ -109,6 +120,7 @@ class RaceCMASettings:
     fall_model_radial: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
     mirrored: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
     step_size: str = field(default="csa", metadata={IDENTITY: OMIT_DEFAULT})
+    fall_lookahead: float = field(default=1.0, metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -147,6 +159,9 @@ class RaceCMASettings:
         for name in ("fall_model_radial", "mirrored"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        la = self.fall_lookahead
+        if isinstance(la, bool) or not isinstance(la, int | float) or not 0.0 < la <= 1.0:
+            raise ValueError(f"fall_lookahead must be a number in (0, 1], got {la!r}")
         if self.step_size not in STEP_SIZE_RULES:
             raise ValueError(
                 f"step_size must be one of {', '.join(STEP_SIZE_RULES)}, got {self.step_size!r}"
@@ -164,6 +179,9 @@ PRESETS: dict[str, RaceCMASettings] = {
     "race-cma2": RaceCMASettings(first_step=0.2, mean_rate=0.7, fall_model_radial=True),
     "race-cma3": RaceCMASettings(
         first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True
+    ),
+    "race-cma4": RaceCMASettings(
+        first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True, fall_lookahead=0.5
     ),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
@@ -224,6 +242,15 @@ def pairwise_selectable(values: np.ndarray) -> np.ndarray:
     out[:half] = np.where(first_better, a, -np.inf)
     out[half : 2 * half] = np.where(first_better, -np.inf, b)
     return out
+
+
+def fall_lookahead(start: float, progress: float) -> float:
+    """The share l of a candidate's offset from the mean at which the fall model reads
+    its fall probability: ``start`` at ``progress`` 0 (the search's first trial), 1 at
+    ``progress`` 1 (the race), l = start + (1 - start) progress^2 between; progress is
+    clipped to [0, 1]."""
+    t = min(1.0, max(0.0, progress))
+    return start + (1.0 - start) * t * t
 
 
 TPA_SMOOTHING = 0.3
@@ -518,7 +545,8 @@ class RaceCMA(BatchOptimizer):
         Without a fall model (or before the window holds walks and falls) the trial
         itself. Otherwise a logistic fall model p(x) is fitted to the recent
         trials and, with mu_W, mu_F the window's mean walk and fall,
-        u = (1 - p) y + p mu_F for a walk, u = (1 - p) mu_W + p y for a fall.
+        u = (1 - p) y + p mu_F for a walk, u = (1 - p) mu_W + p y for a fall, p read at
+        m + l (x - m) (``fall_lookahead``: l = 1 at the candidate itself).
         """
         fb = self.settings.fall_below
         if fb is None or not self.recent:
@@ -533,9 +561,17 @@ class RaceCMA(BatchOptimizer):
         scale = self.dist.sigma
         features = self._fall_features
         coef = fall_model.fit_fall_logit(features((xs - self.dist.m) / scale), fell)
-        p = fall_model.fall_probability(coef, features((self.candidates - self.dist.m) / scale))
+        la = fall_lookahead(self.settings.fall_lookahead, self._search_progress())
+        p = fall_model.fall_probability(
+            coef, features(la * (self.candidates - self.dist.m) / scale)
+        )
         walked = values >= fb
         return np.where(walked, (1 - p) * values + p * mu_f, (1 - p) * mu_w + p * values)
+
+    def _search_progress(self) -> float:
+        """The share of the search's trials (the budget less the race's) told so far."""
+        race_total = int(round(self.settings.race_fraction * self.budget))
+        return self.n_told / max(1, self.budget - race_total)
 
     def _fall_features(self, z: np.ndarray) -> np.ndarray:
         """The fall model's inputs from positions ``z`` (n, N) in sigma units: ``z``

@@ -10,7 +10,8 @@ pgrl       pgrl (plain Kohl & Stone), pgrl-ss, pgrl-as, pgrl-ss-as, pgrl1,
 pso        pso1, pso2 (default)
 race-cma   race-cma (default), race-cma-plain (no fall model), race-cma-norace,
            race-cma2 (the successor: wider first step, slower mean, radial falls),
-           race-cma3 (race-cma2 with mirrored candidates)
+           race-cma3 (race-cma2 with mirrored candidates),
+           race-cma4 (race-cma3 with the fall model read nearer the mean early)
 random     -
 cmaes      - (peers extra)
 optuna-tpe - (peers extra)
