@@ -25,6 +25,7 @@ def test_builtin_groups_are_the_papers():
         "successor-first-step",
         "successor-mirrored",
         "confirm-mirrored",
+        "successor-lookahead",
     }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]

@@ -150,6 +150,7 @@ def findings_command(args: argparse.Namespace) -> int:
         confirm,
         fair,
         findings,
+        lookahead,
         mirrored,
         moves,
         replicates,
@@ -174,7 +175,14 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = teams.stored_entries(
                 store,
                 everything,
-                (confirm.GROUP, fair.GROUP, *successor.GROUPS, *ablation.GROUPS, *mirrored.GROUPS),
+                (
+                    confirm.GROUP,
+                    fair.GROUP,
+                    *successor.GROUPS,
+                    *ablation.GROUPS,
+                    *mirrored.GROUPS,
+                    *lookahead.GROUPS,
+                ),
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -206,6 +214,7 @@ def findings_command(args: argparse.Namespace) -> int:
             *successor.GROUPS,
             *ablation.GROUPS,
             *mirrored.GROUPS,
+            *lookahead.GROUPS,
         ]
     )
     experiments = [e for e in everything if e.name in groups]
@@ -246,6 +255,8 @@ def findings_command(args: argparse.Namespace) -> int:
         sections.append(ablation.section(confirming, every))
     if any(e.name in mirrored.GROUPS for e in experiments):
         sections.append(mirrored.section(confirming, every))
+    if any(e.name in lookahead.GROUPS for e in experiments):
+        sections.append(lookahead.section(confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

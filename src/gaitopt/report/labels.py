@@ -63,6 +63,8 @@ PAPER_LABELS: dict[str, str] = {
     # confirm-mirrored.toml: race-cma3 and race-cma2 side by side, 20 episodes each
     "confirm-race-cma3-200": "race-cma3 (confirm-mirrored)",
     "confirm-race-cma2-200": "race-cma2 (confirm-mirrored)",
+    # successor-lookahead.toml: race-cma3 with the fall model read nearer the mean early
+    "lookahead-race-cma4": "race-cma4",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",

@@ -1,0 +1,90 @@
+"""race-cma4 on the gait: does reading the fall model nearer the mean hand over a
+better gait?
+
+race-cma4 (:data:`gaitopt.optim.race_cma.PRESETS`) is race-cma3 with its fall model
+reading a candidate's fall probability at half its offset from the mean early in the
+search, out to the candidate by the race. It was designed on the first four held-out
+synthetic suites (docs/optimizers-measured.md). The group ``successor-lookahead``
+(src/gaitopt/experiments/configs/successor-lookahead.toml) runs it under the
+``confirm-mirrored`` group's conditions (200 trials from the hand-tuned gait, new
+seeds), 20 episodes.
+
+The test, fixed with the configuration before its first trial:
+
+- the value of an episode: the mean of the R = 10 re-evaluations of its
+  recommendation at 200 trials (``gaitopt reevaluate --group successor-lookahead``);
+- two-sided exact Mann-Whitney U tests of race-cma4's 20 episode values against
+  race-cma2's 20 (group confirm-mirrored, L1) and race-cma3's 20 (the same group, L2),
+  Holm over the two, at :data:`gaitopt.report.stats.ALPHA`;
+- the verdict is L1's: *race-cma4 ahead* (a better gait than race-cma2's, the
+  successor for gaits), *race-cma4 behind* (race-cma2's gait is better) or *level*
+  (not shown to differ, which is not: shown equal); L2 places it against race-cma3,
+  whose design it changes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from gaitopt.report import fair, mirrored, successor
+from gaitopt.report.team import TeamEntry
+
+GROUP = "successor-lookahead"
+"""The group of race-cma4 on the gait."""
+OWN = "lookahead-race-cma4"
+LABEL = "race-cma4"
+"""Its configuration and its name in the readings."""
+GROUPS = (GROUP,)
+"""The groups this module reads (besides confirm-mirrored's runs)."""
+
+HEADING = "race-cma4 on the gait (group successor-lookahead)"
+"""The page's heading of the group's section."""
+
+NOTE = (
+    "Asked before its runs (new seeds): race-cma4 (race-cma3 with the fall model read "
+    "nearer the mean early in the search), told 200 trials from the hand-tuned gait, 20 "
+    "episodes, against race-cma2 (L1) and race-cma3 (L2) of the group confirm-mirrored "
+    "(20 episodes each, the same conditions). Two-sided exact Mann-Whitney U tests of the "
+    "episode values (the mean of the R re-evaluations of each episode's recommendation), "
+    f"Holm over the two, at {fair.ALPHA}. Level: not shown to differ, not shown equal."
+)
+
+
+def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> list[fair.Pair]:
+    """race-cma4 against race-cma2 (L1) and race-cma3 (L2), tested and read; ``episodes``
+    as in :func:`gaitopt.report.fair.pairs` (every group's runs)."""
+    return fair.compare(
+        (GROUP, OWN),
+        [
+            ("L1", mirrored.CONFIRM_GROUP, mirrored.CONFIRM_OTHER),
+            ("L2", mirrored.CONFIRM_GROUP, mirrored.CONFIRM_OWN),
+        ],
+        entries,
+        episodes,
+        label=LABEL,
+        at_trials=successor.AT_200.at_trials,
+    )
+
+
+def verdict(rows: Sequence[fair.Pair]) -> str:
+    """In words: L1's reading (race-cma4's gait against race-cma2's), and where L2 puts
+    race-cma4 against race-cma3."""
+    if any(r.reading == "no verdict yet" for r in rows):
+        return "no verdict yet (a run is not all in)"
+    by_key = {r.key: r.reading for r in rows}
+    first = {
+        f"{LABEL} ahead": "race-cma4 gives a better gait than race-cma2's",
+        f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
+        "level": "not shown to differ from race-cma2's gait",
+    }[by_key["L1"]]
+    return f"{first}; {fair.relation(by_key['L2'], LABEL)} race-cma3"
+
+
+def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
+    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`."""
+    parts = [f"## {HEADING}"]
+    if OWN in episodes:
+        rows = pairs(entries, episodes)
+        body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
+        parts += [body, f"**{verdict(rows)}**.", NOTE]
+    return "\n\n".join(parts)
