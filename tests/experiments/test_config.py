@@ -26,6 +26,7 @@ def test_builtin_groups_are_the_papers():
         "successor-mirrored",
         "confirm-mirrored",
         "successor-lookahead",
+        "confirm-lookahead",
     }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]

@@ -93,3 +93,52 @@ def test_findings_prints_the_section(tmp_path, capsys):
     [l1] = [line for line in section.splitlines() if line.startswith("| L1 |")]
     assert "lookahead-race-cma4: " in l1 and "confirm-race-cma2-200: " in l1 and "2 ep." in l1
     assert "no verdict yet" not in l1
+
+
+def thirty(values):
+    """Thirty episode values: ``values`` and the same 0.001 and 0.002 higher."""
+    return (*values, *(v + 0.001 for v in values), *(v + 0.002 for v in values))
+
+
+def confirm_finished():
+    return {lookahead.CONFIRM_OWN: (30, 30), lookahead.CONFIRM_OTHER: (30, 30)}
+
+
+def test_the_confirm_group_reads_race_cma4_against_race_cma2_with_one_test():
+    entries = [
+        entry(lookahead.CONFIRM_OWN, thirty(HIGH), lookahead.CONFIRM_GROUP),
+        entry(lookahead.CONFIRM_OTHER, thirty(LOW), lookahead.CONFIRM_GROUP),
+    ]
+    [row] = lookahead.confirm_pairs(entries, confirm_finished())
+    assert (row.key, row.other, row.reading) == ("K1", lookahead.CONFIRM_OTHER, "race-cma4 ahead")
+    raw = stats.mann_whitney_u(thirty(HIGH), thirty(LOW), exact=True).p_value
+    assert row.test.p_holm == raw  # one test: nothing to adjust
+    assert lookahead.confirm_verdict([row]).startswith("confirmed")
+    level = [entries[0], entry(lookahead.CONFIRM_OTHER, thirty(HIGH), lookahead.CONFIRM_GROUP)]
+    assert lookahead.confirm_verdict(lookahead.confirm_pairs(level, confirm_finished())) == (
+        "race-cma4's lead over race-cma2 is not confirmed"
+    )
+    waiting = lookahead.confirm_pairs(
+        entries, {**confirm_finished(), lookahead.CONFIRM_OWN: (9, 30)}
+    )
+    assert lookahead.confirm_verdict(waiting).startswith("no verdict yet")
+    text = lookahead.section(entries, confirm_finished())
+    assert f"### On episodes of their own (group {lookahead.CONFIRM_GROUP})" in text
+    assert "p (one test: not adjusted)" in text and "| L1 |" not in text and "| K1 |" in text
+    both = lookahead.section(entries, {**confirm_finished(), **finished()})
+    assert both.index("| L1 |") < both.index("| K1 |")
+
+
+def test_the_confirm_group_runs_both_presets_under_the_same_conditions():
+    groups = cfg.builtin_groups()
+    runs = {c.name: c for c in groups[lookahead.CONFIRM_GROUP].configurations}
+    [first] = groups[lookahead.GROUP].configurations
+    assert list(runs) == [lookahead.CONFIRM_OWN, lookahead.CONFIRM_OTHER]
+    assert runs[lookahead.CONFIRM_OWN].optimizer.preset == "race-cma4"
+    assert runs[lookahead.CONFIRM_OTHER].optimizer.preset == "race-cma2"
+    for run in runs.values():
+        assert run.optimizer.method == "race-cma" and not run.optimizer.settings
+        assert run.protocol.episodes == 30
+        assert replace(run.protocol, episodes=first.protocol.episodes) == first.protocol
+        for field in ("parameter_set", "start", "trial", "budget_trials"):
+            assert getattr(run, field) == getattr(first, field), field

@@ -65,6 +65,9 @@ PAPER_LABELS: dict[str, str] = {
     "confirm-race-cma2-200": "race-cma2 (confirm-mirrored)",
     # successor-lookahead.toml: race-cma3 with the fall model read nearer the mean early
     "lookahead-race-cma4": "race-cma4",
+    # confirm-lookahead.toml: race-cma4 and race-cma2 side by side, 30 episodes each
+    "confirm-race-cma4-200": "race-cma4 (confirm-lookahead)",
+    "confirm-lookahead-race-cma2-200": "race-cma2 (confirm-lookahead)",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",

@@ -20,6 +20,11 @@ The test, fixed with the configuration before its first trial:
   successor for gaits), *race-cma4 behind* (race-cma2's gait is better) or *level*
   (not shown to differ, which is not: shown equal); L2 places it against race-cma3,
   whose design it changes.
+
+The group ``confirm-lookahead`` (confirm-lookahead.toml, fixed after that result and
+before its own first trial) asks L1 again on episodes of its own, race-cma4 and
+race-cma2 side by side, 30 episodes each: one two-sided exact U test (K1), alpha as
+above; race-cma4 ahead: its lead over race-cma2 is confirmed.
 """
 
 from __future__ import annotations
@@ -34,7 +39,11 @@ GROUP = "successor-lookahead"
 OWN = "lookahead-race-cma4"
 LABEL = "race-cma4"
 """Its configuration and its name in the readings."""
-GROUPS = (GROUP,)
+CONFIRM_GROUP = "confirm-lookahead"
+CONFIRM_OWN = "confirm-race-cma4-200"
+CONFIRM_OTHER = "confirm-lookahead-race-cma2-200"
+"""The group that asks L1 again, and its two configurations."""
+GROUPS = (GROUP, CONFIRM_GROUP)
 """The groups this module reads (besides confirm-mirrored's runs)."""
 
 HEADING = "race-cma4 on the gait (group successor-lookahead)"
@@ -80,11 +89,52 @@ def verdict(rows: Sequence[fair.Pair]) -> str:
     return f"{first}; {fair.relation(by_key['L2'], LABEL)} race-cma3"
 
 
+CONFIRM_NOTE = (
+    "Asked before its runs (new seeds), after L1's result: race-cma4 and race-cma2 side by "
+    "side under the same conditions, 30 episodes each; one two-sided exact Mann-Whitney U "
+    f"test of their episode values, at {fair.ALPHA}."
+)
+
+
+def confirm_pairs(
+    entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
+) -> list[fair.Pair]:
+    """race-cma4 against race-cma2 on the confirm group's episodes (K1), tested and read."""
+    return fair.compare(
+        (CONFIRM_GROUP, CONFIRM_OWN),
+        [("K1", CONFIRM_GROUP, CONFIRM_OTHER)],
+        entries,
+        episodes,
+        label=LABEL,
+        at_trials=successor.AT_200.at_trials,
+    )
+
+
+def confirm_verdict(rows: Sequence[fair.Pair]) -> str:
+    """In words: whether race-cma4's lead over race-cma2 holds (K1's reading)."""
+    [row] = rows
+    return {
+        "no verdict yet": "no verdict yet (a run is not all in)",
+        f"{LABEL} ahead": "confirmed: race-cma4 gives a better gait than race-cma2's",
+        f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
+        "level": "race-cma4's lead over race-cma2 is not confirmed",
+    }[row.reading]
+
+
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
-    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`."""
+    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`; then, once
+    the group confirm-lookahead has a run, its pair and verdict."""
     parts = [f"## {HEADING}"]
     if OWN in episodes:
         rows = pairs(entries, episodes)
         body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
         parts += [body, f"**{verdict(rows)}**.", NOTE]
+    if CONFIRM_OWN in episodes or CONFIRM_OTHER in episodes:
+        again = confirm_pairs(entries, episodes)
+        parts += [
+            f"### On episodes of their own (group {CONFIRM_GROUP})",
+            fair.table(again, label=LABEL, other="race-cma2", family="one", verdict=False),
+            f"**{confirm_verdict(again)}**.",
+            CONFIRM_NOTE,
+        ]
     return "\n\n".join(parts)
