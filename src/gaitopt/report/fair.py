@@ -273,6 +273,62 @@ OTHER_RULES_NOTE = (
 )
 
 
+@dataclass(frozen=True)
+class Reread:
+    """A first read asked again on episodes of its own, fixed before their first trial:
+    ``own`` and ``other``, two configurations of ``group`` run side by side, one
+    two-sided exact U test (``key``) of their episode values at ``at_trials``.
+
+    ``readings`` says each reading (``"<label> ahead"``, ``"<label> behind"``,
+    ``"level"``) in words; ``note`` is the page's sentence on how it was asked.
+    """
+
+    key: str
+    group: str
+    own: str
+    other: str
+    label: str
+    other_label: str
+    readings: Mapping[str, str]
+    note: str
+    at_trials: int
+
+    def pairs(
+        self, entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
+    ) -> list[Pair]:
+        """The one pair, tested and read (as :func:`compare`)."""
+        return compare(
+            (self.group, self.own),
+            [(self.key, self.group, self.other)],
+            entries,
+            episodes,
+            label=self.label,
+            at_trials=self.at_trials,
+        )
+
+    def verdict(self, rows: Sequence[Pair]) -> str:
+        """The reading of the one pair in words."""
+        [row] = rows
+        if row.reading == "no verdict yet":
+            return "no verdict yet (a run is not all in)"
+        return self.readings[row.reading]
+
+    def part(
+        self, entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
+    ) -> list[str]:
+        """The page's subsection (heading, table, verdict, note), once a run is stored;
+        nothing before."""
+        if self.own not in episodes and self.other not in episodes:
+            return []
+        rows = self.pairs(entries, episodes)
+        return [
+            f"### On episodes of their own (group {self.group})",
+            table(rows, label=self.label, other=self.other_label, family="one", verdict=False),
+            f"**{self.verdict(rows)}**.",
+            self.note,
+        ]
+
+
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
     """The page's section: heading, :func:`table`, :data:`NOTE`, the same test under
     each method's own output and under the common rule (where re-evaluated), and every

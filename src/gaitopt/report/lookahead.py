@@ -89,36 +89,28 @@ def verdict(rows: Sequence[fair.Pair]) -> str:
     return f"{first}; {fair.relation(by_key['L2'], LABEL)} race-cma3"
 
 
-CONFIRM_NOTE = (
-    "Asked before its runs (new seeds), after L1's result: race-cma4 and race-cma2 side by "
-    "side under the same conditions, 30 episodes each; one two-sided exact Mann-Whitney U "
-    f"test of their episode values, at {fair.ALPHA}."
-)
-
-
-def confirm_pairs(
-    entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
-) -> list[fair.Pair]:
-    """race-cma4 against race-cma2 on the confirm group's episodes (K1), tested and read."""
-    return fair.compare(
-        (CONFIRM_GROUP, CONFIRM_OWN),
-        [("K1", CONFIRM_GROUP, CONFIRM_OTHER)],
-        entries,
-        episodes,
-        label=LABEL,
-        at_trials=successor.AT_200.at_trials,
-    )
-
-
-def confirm_verdict(rows: Sequence[fair.Pair]) -> str:
-    """In words: whether race-cma4's lead over race-cma2 holds (K1's reading)."""
-    [row] = rows
-    return {
-        "no verdict yet": "no verdict yet (a run is not all in)",
+CONFIRM = fair.Reread(
+    key="K1",
+    group=CONFIRM_GROUP,
+    own=CONFIRM_OWN,
+    other=CONFIRM_OTHER,
+    label=LABEL,
+    other_label="race-cma2",
+    readings={
         f"{LABEL} ahead": "confirmed: race-cma4 gives a better gait than race-cma2's",
         f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
         "level": "race-cma4's lead over race-cma2 is not confirmed",
-    }[row.reading]
+    },
+    note=(
+        "Asked before its runs (new seeds), after L1's result: race-cma4 and race-cma2 side "
+        "by side under the same conditions, 30 episodes each; one two-sided exact "
+        f"Mann-Whitney U test of their episode values, at {fair.ALPHA}."
+    ),
+    at_trials=successor.AT_200.at_trials,
+)
+"""K1: L1 asked again (group confirm-lookahead)."""
+confirm_pairs = CONFIRM.pairs
+confirm_verdict = CONFIRM.verdict
 
 
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
@@ -129,12 +121,5 @@ def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]
         rows = pairs(entries, episodes)
         body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
         parts += [body, f"**{verdict(rows)}**.", NOTE]
-    if CONFIRM_OWN in episodes or CONFIRM_OTHER in episodes:
-        again = confirm_pairs(entries, episodes)
-        parts += [
-            f"### On episodes of their own (group {CONFIRM_GROUP})",
-            fair.table(again, label=LABEL, other="race-cma2", family="one", verdict=False),
-            f"**{confirm_verdict(again)}**.",
-            CONFIRM_NOTE,
-        ]
+    parts += CONFIRM.part(entries, episodes)
     return "\n\n".join(parts)

@@ -84,36 +84,28 @@ def verdict(rows: Sequence[fair.Pair]) -> str:
     return f"{first}; {fair.relation(by_key['M2'], LABEL)} race-cma"
 
 
-CONFIRM_NOTE = (
-    "Asked before its runs (new seeds), after M1's result: race-cma3 and race-cma2 side by "
-    "side under the same conditions, 20 episodes each; one two-sided exact Mann-Whitney U "
-    f"test of their episode values, at {fair.ALPHA}."
-)
-
-
-def confirm_pairs(
-    entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
-) -> list[fair.Pair]:
-    """race-cma3 against race-cma2 on the confirm group's episodes (C1), tested and read."""
-    return fair.compare(
-        (CONFIRM_GROUP, CONFIRM_OWN),
-        [("C1", CONFIRM_GROUP, CONFIRM_OTHER)],
-        entries,
-        episodes,
-        label=LABEL,
-        at_trials=successor.AT_200.at_trials,
-    )
-
-
-def confirm_verdict(rows: Sequence[fair.Pair]) -> str:
-    """In words: whether the mirrored candidates cost on the gait (C1's reading)."""
-    [row] = rows
-    return {
-        "no verdict yet": "no verdict yet (a run is not all in)",
+CONFIRM = fair.Reread(
+    key="C1",
+    group=CONFIRM_GROUP,
+    own=CONFIRM_OWN,
+    other=CONFIRM_OTHER,
+    label=LABEL,
+    other_label="race-cma2",
+    readings={
         f"{LABEL} behind": "the mirrored candidates cost on the gait: race-cma2's gait is better",
         f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
         "level": "no difference found between race-cma3's and race-cma2's gaits",
-    }[row.reading]
+    },
+    note=(
+        "Asked before its runs (new seeds), after M1's result: race-cma3 and race-cma2 side "
+        "by side under the same conditions, 20 episodes each; one two-sided exact "
+        f"Mann-Whitney U test of their episode values, at {fair.ALPHA}."
+    ),
+    at_trials=successor.AT_200.at_trials,
+)
+"""C1: M1 asked again (group confirm-mirrored)."""
+confirm_pairs = CONFIRM.pairs
+confirm_verdict = CONFIRM.verdict
 
 
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
@@ -124,12 +116,5 @@ def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]
         rows = pairs(entries, episodes)
         body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
         parts += [body, f"**{verdict(rows)}**.", NOTE]
-    if CONFIRM_OWN in episodes or CONFIRM_OTHER in episodes:
-        again = confirm_pairs(entries, episodes)
-        parts += [
-            f"### On episodes of their own (group {CONFIRM_GROUP})",
-            fair.table(again, label=LABEL, other="race-cma2", family="one", verdict=False),
-            f"**{confirm_verdict(again)}**.",
-            CONFIRM_NOTE,
-        ]
+    parts += CONFIRM.part(entries, episodes)
     return "\n\n".join(parts)
