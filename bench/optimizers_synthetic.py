@@ -52,8 +52,9 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitopt.optim import registry
 from gaitopt.optim.evaluate import optimize_problem
-from gaitopt.optim.problems import held_out_names, problem_names
+from gaitopt.optim.problems import held_out_names, make_problem, problem_names
 from gaitopt.report import stats
 
 DEFAULT_CONFIGS = [
@@ -457,6 +458,18 @@ def main(argv: list[str] | None = None) -> int:
 
     held_out = set(held_out_names())
     problems = args.problems or [p for p in problem_names() if p not in held_out]
+    problem = None
+    try:  # every name and setting checked before the first run, not an hour into it
+        for problem in problems:
+            make_problem(problem, 2)
+        problem = None
+        for config in args.configs:
+            method, preset, settings = parse_config(config)
+            registry.create(method, n_dims=2, budget=10, seed=0, preset=preset, **settings)
+    except (ValueError, TypeError) as exc:
+        where = f"--problems {problem}" if problem else f"--configs {config}"
+        print(f"error: {where}: {exc}", file=sys.stderr)
+        return 2
     records = []
     done = {}
     for other in args.skip:

@@ -291,6 +291,15 @@ def test_bad_dimensions_and_unknown_versus_names_are_usage_errors(tmp_path, caps
     assert bench.main(["--table", str(out), "--versus", "random", "--peers", "cmaes"]) == 2
     assert "cmaes: no runs of it" in capsys.readouterr().err
     assert bench.main(["--table", str(tmp_path / "missing.jsonl")]) == 2
+    # names and settings are checked before the first run (settings' values are JSON)
+    assert bench.main(["--configs", "race-cma:race-cma3,fall_below=None"]) == 2
+    assert "--configs race-cma:race-cma3,fall_below=None: fall_below must be" in (
+        capsys.readouterr().err
+    )
+    assert bench.main(["--configs", "no-such-method", "--problems", "sphere"]) == 2
+    assert "--configs no-such-method: " in capsys.readouterr().err
+    assert bench.main(["--problems", "no-such-problem"]) == 2
+    assert "--problems no-such-problem: unknown problem" in capsys.readouterr().err
 
 
 def test_the_held_out_problems_run_only_when_named(tmp_path, capsys):
