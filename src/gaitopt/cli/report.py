@@ -160,6 +160,16 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.report import team as teams
 
     known = list(dict.fromkeys(f.group for f in findings.PAPER_FINDINGS))
+    # the groups read by their episodes' recommendations (confirm, fair and the
+    # successors' pre-registered groups), in the order their sections print
+    tested = (
+        confirm.GROUP,
+        fair.GROUP,
+        *successor.GROUPS,
+        *ablation.GROUPS,
+        *mirrored.GROUPS,
+        *lookahead.GROUPS,
+    )
     chosen = args.group or known
     unknown = [g for g in chosen if g not in known]
     if unknown:
@@ -175,14 +185,7 @@ def findings_command(args: argparse.Namespace) -> int:
             confirming = teams.stored_entries(
                 store,
                 everything,
-                (
-                    confirm.GROUP,
-                    fair.GROUP,
-                    *successor.GROUPS,
-                    *ablation.GROUPS,
-                    *mirrored.GROUPS,
-                    *lookahead.GROUPS,
-                ),
+                tested,
                 early=(),
                 kinds=(teams.RECOMMENDED, teams.TOP_K, teams.OWN, teams.COMMON),
             )
@@ -203,20 +206,7 @@ def findings_command(args: argparse.Namespace) -> int:
     except (StoreError, ReplayError, ConfigError) as exc:
         return fail(str(exc))
     progress("testing the findings")
-    groups = (
-        chosen
-        if args.group
-        else [
-            *known,
-            *teams.TEAM_GROUPS,
-            confirm.GROUP,
-            fair.GROUP,
-            *successor.GROUPS,
-            *ablation.GROUPS,
-            *mirrored.GROUPS,
-            *lookahead.GROUPS,
-        ]
-    )
+    groups = chosen if args.group else [*known, *teams.TEAM_GROUPS, *tested]
     experiments = [e for e in everything if e.name in groups]
     if not experiments:
         print(f"{args.db}: no runs of {', '.join(dict.fromkeys(groups))} stored yet")

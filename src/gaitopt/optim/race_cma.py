@@ -516,7 +516,7 @@ class RaceCMA(BatchOptimizer):
         if self.phase == "search" and self.candidate_values:
             self._finish_generation()
         left = self.budget - self.n_told
-        race_total = int(round(self.settings.race_fraction * self.budget))
+        race_total = self._race_trials()
         if self.phase == "search" and (race_total == 0 or left >= race_total + self.lam + 1):
             self._start_generation()
             return
@@ -570,8 +570,11 @@ class RaceCMA(BatchOptimizer):
 
     def _search_progress(self) -> float:
         """The share of the search's trials (the budget less the race's) told so far."""
-        race_total = int(round(self.settings.race_fraction * self.budget))
-        return self.n_told / max(1, self.budget - race_total)
+        return self.n_told / max(1, self.budget - self._race_trials())
+
+    def _race_trials(self) -> int:
+        """The trials the budget sets aside for the final race (0: no race)."""
+        return int(round(self.settings.race_fraction * self.budget))
 
     def _fall_features(self, z: np.ndarray) -> np.ndarray:
         """The fall model's inputs from positions ``z`` (n, N) in sigma units: ``z``
@@ -677,7 +680,7 @@ class RaceCMA(BatchOptimizer):
         The search runs whole generations of lambda + 1 trials while the trials left
         hold another generation and the race; the race takes all the rest.
         """
-        race = int(round(self.settings.race_fraction * self.budget))
+        race = self._race_trials()
         if race == 0:
             return None
         if self.phase == "race":
