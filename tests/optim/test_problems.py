@@ -124,6 +124,7 @@ def test_the_held_out_problems_are_known_by_name():
         SECOND_HELD_OUT,
         SEVENTH_HELD_OUT,
         SIXTH_HELD_OUT,
+        TENTH_HELD_OUT,
         THIRD_HELD_OUT,
         held_out_names,
     )
@@ -131,6 +132,7 @@ def test_the_held_out_problems_are_known_by_name():
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
+        *TENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -183,7 +185,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 8
+    assert len(LATER_HELD_OUT) == 9
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -458,3 +460,38 @@ def test_the_ninth_suites_pairs_of_difficulties_are_the_earlier_problems_setting
     prob = make_problem("cliff-decoy-far", 8)
     _, best = _best_along_direction(prob)
     assert prob.value(prob.x_init) < prob.value(prob.decoy) < best  # a local optimum
+
+
+def test_risky_speed_trips_fast_gaits_more_and_moves_the_best_gait_inwards():
+    prob = make_problem("cliff-risky-speed", 8)
+    plain = Cliff(8)
+    inside = prob.x_init + 0.25 * prob.direction  # stable for the plain cliff
+    assert plain._parts(inside)[0] < 1e-3
+    rng = np.random.default_rng(23)
+    for x in (prob.x_init, inside):  # trips where the plain cliff never falls
+        speed = prob._parts(x)[1]
+        falls = np.mean([prob(x, rng) < 1.0 for _ in range(8000)])
+        assert falls == pytest.approx(prob.stumble_at_peak * speed**2, abs=0.015)
+    assert prob._parts(inside)[0] > prob._parts(prob.x_init)[0] + 0.1  # faster: riskier
+    t_risky, best_risky = _best_along_direction(prob)
+    t_plain, _ = _best_along_direction(plain)
+    assert t_risky < t_plain - 0.05  # the best gait in expectation is a slower one
+    plain_best = prob.value(prob.x_init + t_plain * prob.direction)
+    assert plain_best < best_risky - 0.02  # and the plain cliff's best costs here
+    rng = np.random.default_rng(24)
+    for _ in range(20):  # at its default, nothing changes
+        x = rng.uniform(0, 1, 8)
+        assert ShapedCliff(8, stumble_at_peak=0.0).value(x) == Cliff(8).value(x)
+
+
+def test_the_tenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def same(name, earlier, keys):
+        a, b = make_problem(name, 8), make_problem(earlier, 8)
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    assert same("cliff-far-tail", "cliff-far", ["radius", "peak_distance", "speed_width"])
+    assert same("cliff-far-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
+    assert same("cliff-scaled-stumbles", "cliff-scaled", ["sensitivity_ratio"])
+    assert same("cliff-edge-stumbles", "cliff-start-edge", ["start_offset"])
+    for name in ("cliff-scaled-stumbles", "cliff-edge-stumbles"):
+        assert make_problem(name, 8).stumble_rate == 0.1

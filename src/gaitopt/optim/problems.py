@@ -193,14 +193,19 @@ class Cliff(Problem):
         return p_fall, speed, reach
 
     def value(self, x: np.ndarray) -> float:
-        p_fall, speed, reach = self._parts(x)
-        return (1.0 - p_fall) * (1.0 + speed) + p_fall * speed * reach * 0.5
+        return _expected_trial(*self._parts(x))
 
     def __call__(self, x: np.ndarray, rng: np.random.Generator) -> float:
         p_fall, speed, reach = self._parts(x)
         if rng.random() < p_fall:
             return speed * reach * float(rng.random())
         return 1.0 + speed + self.noise_sd * float(rng.standard_normal())
+
+
+def _expected_trial(p_fall: float, speed: float, reach: float) -> float:
+    """The expected trial of a cliff problem at a point with these parts: a walk's
+    1 + speed, a fall's speed * reach * U(0, 1) (mean half of it)."""
+    return (1.0 - p_fall) * (1.0 + speed) + p_fall * speed * reach * 0.5
 
 
 def _rotation(n: int) -> np.ndarray:
@@ -267,6 +272,12 @@ class ShapedCliff(Cliff):
             outliers, which a single trial cannot tell from a fast gait); the
             noise-free value, the expected trial, includes them; 0: none.
         glitch_size: how much too high a glitched trial reads.
+        stumble_at_peak: > 0: beside ``stumble_rate``, a trial trips wherever it is with
+            this probability times the square of its speed (of the peak's 1): the
+            faster the gait, the more often it falls, inside the stable region too (a
+            fast gait that is also a risky one), so that the best gait in expectation
+            is slower than the fastest stable one; 0: stumbles do not depend on the
+            speed.
     """
 
     axes_ratio: float = 1.0
@@ -286,6 +297,7 @@ class ShapedCliff(Cliff):
     decoy_width: float = 0.15
     glitch_rate: float = 0.0
     glitch_size: float = 0.5
+    stumble_at_peak: float = 0.0
 
     name = "shaped-cliff"
 
@@ -387,7 +399,10 @@ class ShapedCliff(Cliff):
             speed = math.floor(self.speed_levels * speed) / self.speed_levels
         z = (r - self.radius) / self.edge
         p_edge = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
-        p_fall = self.stumble_rate + (1.0 - self.stumble_rate) * p_edge
+        stumble = self.stumble_rate
+        if self.stumble_at_peak:
+            stumble = min(1.0, stumble + self.stumble_at_peak * speed * speed)
+        p_fall = stumble + (1.0 - stumble) * p_edge
         reach = math.exp(-max(0.0, r - self.radius) / self.reach_length)
         return p_fall, speed, reach
 
@@ -409,9 +424,10 @@ class ShapedCliff(Cliff):
         return walk
 
     def value(self, x: np.ndarray) -> float:
-        v = super().value(x)
+        p_fall, speed, reach = self._parts(x)
+        v = _expected_trial(p_fall, speed, reach)
         if self.glitch_rate:
-            v += (1.0 - self._parts(x)[0]) * self.glitch_rate * self.glitch_size
+            v += (1.0 - p_fall) * self.glitch_rate * self.glitch_size
         return v
 
 
@@ -591,6 +607,23 @@ across a soft edge, twice the noise at a narrow peak on the edge, skewed noise w
 the start near the box's walls, a lower speed bump near the start on the way to a far
 optimum."""
 
+TENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-risky-speed": (ShapedCliff, {"stumble_at_peak": 0.5}),
+    "cliff-far-tail": (
+        ShapedCliff,
+        {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6, "tail_df": 2.0, "noise_sd": 0.1},
+    ),
+    "cliff-scaled-stumbles": (ShapedCliff, {"sensitivity_ratio": 4.0, "stumble_rate": 0.1}),
+    "cliff-edge-stumbles": (ShapedCliff, {"start_offset": 0.48, "stumble_rate": 0.1}),
+}
+"""The tenth held-out suite, (class, settings) by name: added, with the test it is read
+by, after the ninth suite had been read and before any method was run on these;
+docs/optimizers-measured.md, "A tenth held-out suite". Falls that grow with the speed
+everywhere (the best gait in expectation is slower than the fastest stable one), and
+three problems with two earlier difficulties at once: heavy-tailed noise on the way
+to a far optimum, stumbles with coordinates of unequal sensitivity, stumbles with the
+start on the stable edge."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -600,6 +633,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     SEVENTH_HELD_OUT,
     EIGHTH_HELD_OUT,
     NINTH_HELD_OUT,
+    TENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
