@@ -1,5 +1,5 @@
-"""The scripts' own logic (not their timings): bench/optimizers_synthetic.py and the
-study's shell helpers (scripts/study-lib.sh)."""
+"""The scripts' own logic (not their timings): bench/optimizers_synthetic.py,
+bench/tbpsa_recipe.py and the study's shell helpers (scripts/study-lib.sh)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,9 @@ import json
 import os
 import subprocess
 from pathlib import Path
+
+import numpy as np
+import pytest
 
 from tests.repo_scripts import ROOT, load_script
 
@@ -318,3 +321,41 @@ def test_the_held_out_problems_run_only_when_named(tmp_path, capsys):
     argv = ["--configs", "random", "--trials", "6", "--seeds", "1", "--out", str(named)]
     assert bench.main([*argv, "--problems", *HELD_OUT]) == 0
     assert [r["problem"] for r in _records(named)] == list(HELD_OUT)
+
+
+def test_the_tbpsa_recipe_walks_whole_generations_and_replays_from_its_seed():
+    recipe_bench = load_script("bench/tbpsa_recipe.py")
+    from gaitopt.optim.problems import make_problem
+
+    class Counting:
+        def __init__(self, prob):
+            self.prob, self.calls = prob, 0
+            self.n_dims, self.x_init, self.value = prob.n_dims, prob.x_init, prob.value
+
+        def __call__(self, x, rng):
+            assert np.all((0.0 <= x) & (x <= 1.0))  # reflected into the box
+            self.calls += 1
+            return self.prob(x, rng)
+
+    sphere = make_problem("sphere", 4)
+    for name, recipe in recipe_bench.RECIPES.items():
+        counting = Counting(sphere)
+        value = recipe_bench.run_recipe(recipe, counting, trials=50, seed=3)
+        lam = max(4, round(recipe.popsize_per_dim * 4))
+        assert counting.calls == 50 // lam * lam, name  # whole generations, within budget
+        assert value == recipe_bench.run_recipe(recipe, sphere, trials=50, seed=3), name
+        assert value > sphere.value(sphere.x_init), name  # a noise-free bowl: it climbs
+    tbpsa_like = recipe_bench.RECIPES["tbpsa-like"]
+    runs = [recipe_bench.run_recipe(tbpsa_like, sphere, trials=50, seed=s) for s in (3, 4)]
+    assert runs[0] != runs[1]  # the seed draws the search's own steps
+
+
+def test_the_tbpsa_recipe_refuses_an_unknown_problem(capsys):
+    recipe_bench = load_script("bench/tbpsa_recipe.py")
+    with pytest.raises(SystemExit) as stop:
+        recipe_bench.main(["--problems", "no-such:8"])
+    assert stop.value.code == 2
+    assert "unknown problem 'no-such'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        recipe_bench.main(["--problems", "cliff:1"])
+    assert "N >= 2" in capsys.readouterr().err
