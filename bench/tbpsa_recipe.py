@@ -30,6 +30,7 @@ import numpy as np
 from gaitopt.optim.base import trial_seed
 from gaitopt.optim.evaluate import optimize_problem
 from gaitopt.optim.problems import Problem, make_problem, problem_names
+from gaitopt.optim.race_cma import reflect
 
 
 @dataclass(frozen=True)
@@ -61,12 +62,6 @@ RECIPES: dict[str, Recipe] = {
     "best half": Recipe(parent_share=0.5),
     "race-cma4's first step": Recipe(sigma0_per_range=None),
 }
-
-
-def reflect(x: np.ndarray) -> np.ndarray:
-    """Fold any real array into [0, 1] by mirroring at the walls (period 2)."""
-    t = np.mod(x, 2.0)
-    return np.where(t > 1.0, 2.0 - t, t)
 
 
 def run_recipe(recipe: Recipe, prob: Problem, *, trials: int, seed: int) -> float:
