@@ -120,9 +120,9 @@ def first_step_pairs(
 def first_step_verdict(rows: Sequence[fair.Pair]) -> str:
     """In words: whether the first step alone gives race-cma2's gait (level with
     race-cma2 and ahead of race-cma), and if not, what the two tests say."""
-    if any(r.reading == "no verdict yet" for r in rows):
-        return "no verdict yet (a run is not all in)"
-    by_key = {r.key: r.reading for r in rows}
+    by_key = fair.readings_by_key(rows)
+    if by_key is None:
+        return fair.NOT_ALL_IN
     if by_key["F1"] == "level" and by_key["F2"] == f"{FIRST_STEP_LABEL} ahead":
         return "the first step alone gives race-cma2's gait (level with it, ahead of race-cma)"
     f1, f2 = (fair.relation(by_key[k], FIRST_STEP_LABEL) for k in ("F1", "F2"))

@@ -200,6 +200,35 @@ def relation(reading: str, label: str) -> str:
     ]
 
 
+NOT_ALL_IN = "no verdict yet (a run is not all in)"
+"""A verdict in words while a run of its pairs is not all in."""
+
+
+def readings_by_key(rows: Sequence[Pair]) -> dict[str, str] | None:
+    """Each pair's reading by its key; None while any pair has no verdict yet."""
+    if any(r.reading == "no verdict yet" for r in rows):
+        return None
+    return {r.key: r.reading for r in rows}
+
+
+def first_then_relation(
+    rows: Sequence[Pair],
+    *,
+    label: str,
+    first: str,
+    readings: Mapping[str, str],
+    second: str,
+    second_other: str,
+) -> str:
+    """In words: pair ``first``'s reading (by ``readings``), then where pair ``second``
+    puts ``label`` against ``second_other`` (:func:`relation`); :data:`NOT_ALL_IN`
+    while a run is not all in."""
+    by_key = readings_by_key(rows)
+    if by_key is None:
+        return NOT_ALL_IN
+    return f"{readings[by_key[first]]}; {relation(by_key[second], label)} {second_other}"
+
+
 def overall(rows: Sequence[Pair], label: str = "race-cma") -> str:
     """The verdict from the pairs: ``LABEL leads`` (ahead of all), ``LABEL behind``
     (behind any), ``not shown to lead`` or ``no verdict yet``."""
@@ -310,7 +339,7 @@ class Reread:
         """The reading of the one pair in words."""
         [row] = rows
         if row.reading == "no verdict yet":
-            return "no verdict yet (a run is not all in)"
+            return NOT_ALL_IN
         return self.readings[row.reading]
 
     def part(

@@ -78,15 +78,18 @@ def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]])
 def verdict(rows: Sequence[fair.Pair]) -> str:
     """In words: L1's reading (race-cma4's gait against race-cma2's), and where L2 puts
     race-cma4 against race-cma3."""
-    if any(r.reading == "no verdict yet" for r in rows):
-        return "no verdict yet (a run is not all in)"
-    by_key = {r.key: r.reading for r in rows}
-    first = {
-        f"{LABEL} ahead": "race-cma4 gives a better gait than race-cma2's",
-        f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
-        "level": "not shown to differ from race-cma2's gait",
-    }[by_key["L1"]]
-    return f"{first}; {fair.relation(by_key['L2'], LABEL)} race-cma3"
+    return fair.first_then_relation(
+        rows,
+        label=LABEL,
+        first="L1",
+        readings={
+            f"{LABEL} ahead": "race-cma4 gives a better gait than race-cma2's",
+            f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
+            "level": "not shown to differ from race-cma2's gait",
+        },
+        second="L2",
+        second_other="race-cma3",
+    )
 
 
 CONFIRM = fair.Reread(

@@ -73,15 +73,18 @@ def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]])
 def verdict(rows: Sequence[fair.Pair]) -> str:
     """In words: M1's reading (what the mirrored candidates do to race-cma2's gait), and
     where M2 puts race-cma3 against race-cma."""
-    if any(r.reading == "no verdict yet" for r in rows):
-        return "no verdict yet (a run is not all in)"
-    by_key = {r.key: r.reading for r in rows}
-    first = {
-        f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
-        f"{LABEL} behind": "race-cma2's gait is better than race-cma3's",
-        "level": "not shown to differ from race-cma2's gait",
-    }[by_key["M1"]]
-    return f"{first}; {fair.relation(by_key['M2'], LABEL)} race-cma"
+    return fair.first_then_relation(
+        rows,
+        label=LABEL,
+        first="M1",
+        readings={
+            f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
+            f"{LABEL} behind": "race-cma2's gait is better than race-cma3's",
+            "level": "not shown to differ from race-cma2's gait",
+        },
+        second="M2",
+        second_other="race-cma",
+    )
 
 
 CONFIRM = fair.Reread(
