@@ -29,8 +29,10 @@ install: $(VENV)/.installed-run
 run: $(VENV)/.installed-run
 	$(BIN)/gaitopt optimize --trials 60
 
+# The test files spread over every core, a file to one process (its module fixtures
+# built once); plain `pytest` runs them in one process.
 test: $(VENV)/.installed-test
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests bench
