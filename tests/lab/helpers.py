@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import random
 import sqlite3
 from pathlib import Path
 
@@ -50,3 +51,41 @@ def dump(db: Path) -> list[str]:
     """Every row of every table, as SQL (the database's content, not its bytes)."""
     with sqlite3.connect(db) as conn:
         return list(conn.iterdump())
+
+
+class KillTimes:
+    """When the kill -9 tests kill a command: at a random share of a command's time.
+
+    A command's time is measured once, but on a shared machine it varies with the load
+    (tests running beside it): a kill that comes after the command has ended missed it,
+    so the next command is killed too, sooner (the time estimate shrinks by
+    ``shrink``), until one lands. ``due`` says whether the next command is killed.
+    """
+
+    def __init__(
+        self, rng: random.Random, command_s: float, share: tuple[float, float], shrink: float = 0.7
+    ) -> None:
+        self.rng = rng
+        self.command_s = command_s
+        self.share = share
+        self.shrink = shrink
+        self.due = False
+        self.kills = 0
+        self.landed = 0
+
+    def delay_s(self) -> float:
+        """Seconds after its start to kill the next command."""
+        return self.rng.uniform(*self.share) * self.command_s
+
+    def record(self, killed_at_s: float | None, rc: int | None) -> None:
+        """What came of a command run with ``killed_at_s`` (None: not to be killed):
+        ``rc`` None if the kill landed."""
+        if killed_at_s is None:
+            return
+        self.kills += 1
+        if rc is None:
+            self.landed += 1
+            self.due = False
+        else:
+            self.command_s *= self.shrink
+            self.due = True

@@ -18,7 +18,7 @@ from gaitopt.cli import main
 from gaitopt.experiments.opening import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.track import format_csv
-from tests.lab.helpers import D_EXP_M, TRIALS, dump, simulate_to_csv, stored_trials
+from tests.lab.helpers import D_EXP_M, TRIALS, KillTimes, dump, simulate_to_csv, stored_trials
 
 
 def robot(*argv: str | Path) -> int:
@@ -323,7 +323,7 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
     rng = random.Random(6)
     request_file = tmp_path / "next.json"
     args = ["--db", str(db)]
-    kills = landed = stored_then_killed = 0
+    stored_then_killed = 0
 
     # a command's time, measured here: kills fall from its first third (Python's
     # imports) to its end (where it works on the database)
@@ -334,13 +334,14 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
         assert _cli(status, tmp_path, None) == 0
         timings.append(time.monotonic() - t0)
     typical_s = min(timings)
+    times = KillTimes(rng, typical_s, (0.3, 1.0))
 
     def maybe_killed(argv: list[str]) -> int | None:
-        nonlocal kills, landed
-        delay = rng.uniform(0.3, 1.0) * typical_s if rng.random() < 0.45 else None
+        """About half the commands are killed (and the next one after a kill that came
+        too late)."""
+        delay = times.delay_s() if rng.random() < 0.45 or times.due else None
         rc = _cli(argv, tmp_path, delay)
-        kills += delay is not None
-        landed += rc is None
+        times.record(delay, rc)
         return rc
 
     while (
@@ -370,10 +371,12 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
 
     assert stored_trials(db, "jupp") == stored_trials(reference, "jupp")
     assert len(stored_trials(db, "jupp")) == TRIALS
-    assert landed >= 3, f"only {landed} of {kills} kills landed while a command ran"
+    assert times.landed >= 3, (
+        f"only {times.landed} of {times.kills} kills landed while a command ran"
+    )
     print(
-        f"{kills} kills, {landed} while a command ran, {stored_then_killed} of them a record "
-        f"after its commit; a command takes {typical_s:.2f} s"
+        f"{times.kills} kills, {times.landed} while a command ran, {stored_then_killed} of "
+        f"them a record after its commit; a command takes {typical_s:.2f} s"
     )
     assert _cli(["robot", "next", "jupp", *args], tmp_path, None) == 0  # finished, still fine
 

@@ -34,7 +34,7 @@ from tests.lab.declared import (
     walk,
     write_space,
 )
-from tests.lab.helpers import dump, stored_trials
+from tests.lab.helpers import KillTimes, dump, stored_trials
 
 REPO = Path(__file__).resolve().parents[2]
 DRIVER = "tests.lab.declared:Engine"
@@ -197,18 +197,17 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
         assert _cli(status, tmp_path, None) == 0
         timings.append(time.monotonic() - t0)
     typical_s = min(timings)
-    kills = landed = 0
-
+    times = KillTimes(rng, typical_s, (0.2, 0.9))
     commands = 0
 
     def maybe_killed(argv: list[str]) -> int | None:
-        """Every other command is killed, at a random moment of its run."""
-        nonlocal commands, kills, landed
+        """Every other command is killed, at a random moment of its run (and the next
+        one too after a kill that came too late)."""
+        nonlocal commands
         commands += 1
-        delay = rng.uniform(0.2, 0.9) * typical_s if commands % 2 else None
+        delay = times.delay_s() if commands % 2 or times.due else None
         rc = _cli(argv, tmp_path, delay)
-        kills += delay is not None
-        landed += rc is None
+        times.record(delay, rc)
         return rc
 
     while maybe_killed(["robot", "start", "quintic", *args, "--config", str(config)]) is None:
@@ -239,8 +238,13 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
     with sqlite3.connect(db) as conn:  # one request per trial, never two
         issued = conn.execute("SELECT trial_index FROM lab_issued ORDER BY trial_index").fetchall()
     assert [i for (i,) in issued] == list(range(trials))
-    assert landed >= 3, f"only {landed} of {kills} kills landed while a command ran"
-    print(f"{kills} kills, {landed} while a command ran; a command takes {typical_s:.2f} s")
+    assert times.landed >= 3, (
+        f"only {times.landed} of {times.kills} kills landed while a command ran"
+    )
+    print(
+        f"{times.kills} kills, {times.landed} while a command ran; a command takes "
+        f"{typical_s:.2f} s"
+    )
     assert _cli(["robot", "next", "quintic", *args], tmp_path, None) == 0  # finished, fine
 
 
