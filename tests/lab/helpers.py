@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import random
+import signal
 import sqlite3
+import subprocess
+import sys
 from pathlib import Path
 
 from gaitopt.definition.trial import TrialDefinition
@@ -14,6 +18,9 @@ from gaitopt.lab.track import write_csv
 
 TRIALS = 6
 D_EXP_M = 0.5
+REPO = Path(__file__).resolve().parents[2]
+LAST_STDERR = "last-command-stderr.txt"
+"""What the last command of :func:`cli_killed_after` wrote on stderr, in its folder."""
 
 
 def real_robot_trial_settings() -> TrialDefinition:
@@ -89,3 +96,26 @@ class KillTimes:
         else:
             self.command_s *= self.shrink
             self.due = True
+
+
+def cli_killed_after(args: list[str], cwd: Path, kill_after_s: float | None) -> int | None:
+    """The real CLI in a process of its own, in ``cwd``, killed by SIGKILL after
+    ``kill_after_s`` seconds (None: never). Returns its exit code, or None if it was
+    killed before it ended; its stderr goes to ``cwd / LAST_STDERR`` (for failures)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "src"), str(REPO)])}
+    with open(cwd / LAST_STDERR, "wb") as stderr:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "gaitopt.cli", *args],
+            cwd=cwd,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+        )
+    if kill_after_s is None:
+        return proc.wait(timeout=60)
+    try:
+        return proc.wait(timeout=kill_after_s)
+    except subprocess.TimeoutExpired:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        return None

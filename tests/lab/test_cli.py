@@ -3,11 +3,8 @@
 from __future__ import annotations
 
 import json
-import os
 import random
-import signal
 import struct
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -18,7 +15,15 @@ from gaitopt.cli import main
 from gaitopt.experiments.opening import open_store
 from gaitopt.lab import journal
 from gaitopt.lab.track import format_csv
-from tests.lab.helpers import D_EXP_M, TRIALS, KillTimes, dump, simulate_to_csv, stored_trials
+from tests.lab.helpers import (
+    D_EXP_M,
+    TRIALS,
+    KillTimes,
+    cli_killed_after,
+    dump,
+    simulate_to_csv,
+    stored_trials,
+)
 
 
 def robot(*argv: str | Path) -> int:
@@ -284,29 +289,6 @@ def test_robot_status_without_matplotlib_says_so_and_writes_no_plot(tmp_path, ca
 # --- kill -9 --------------------------------------------------------------------------
 
 
-def _cli(args: list[str], cwd: Path, kill_after_s: float | None) -> int | None:
-    """Run the real CLI; kill it with SIGKILL after ``kill_after_s`` (None: never).
-
-    Returns its exit code, or None if it was killed before it ended.
-    """
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gaitopt.cli", *args],
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    if kill_after_s is None:
-        return proc.wait(timeout=60)
-    try:
-        return proc.wait(timeout=kill_after_s)
-    except subprocess.TimeoutExpired:
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
-        return None
-
-
 def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothing(tmp_path, capsys):
     """The operator's commands, killed at random moments, end with the uninterrupted trials.
 
@@ -331,7 +313,7 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
     for _ in range(2):  # the shorter of two: a kill too late would miss the command
         t0 = time.monotonic()
         status = ["robot", "status", "jupp", "--db", str(reference), "--no-plot"]
-        assert _cli(status, tmp_path, None) == 0
+        assert cli_killed_after(status, tmp_path, None) == 0
         timings.append(time.monotonic() - t0)
     typical_s = min(timings)
     times = KillTimes(rng, typical_s, (0.3, 1.0))
@@ -340,7 +322,7 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
         """About half the commands are killed (and the next one after a kill that came
         too late)."""
         delay = times.delay_s() if rng.random() < 0.45 or times.due else None
-        rc = _cli(argv, tmp_path, delay)
+        rc = cli_killed_after(argv, tmp_path, delay)
         times.record(delay, rc)
         return rc
 
@@ -378,7 +360,8 @@ def test_kill_9_at_random_points_of_an_operator_session_loses_and_repeats_nothin
         f"{times.kills} kills, {times.landed} while a command ran, {stored_then_killed} of "
         f"them a record after its commit; a command takes {typical_s:.2f} s"
     )
-    assert _cli(["robot", "next", "jupp", *args], tmp_path, None) == 0  # finished, still fine
+    # finished, still fine
+    assert cli_killed_after(["robot", "next", "jupp", *args], tmp_path, None) == 0
 
 
 def test_robot_status_says_how_sure_race_cma_is_and_pgrl_gives_no_error(tmp_path, capsys):

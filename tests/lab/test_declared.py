@@ -10,12 +10,8 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import random
-import signal
 import sqlite3
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -34,9 +30,8 @@ from tests.lab.declared import (
     walk,
     write_space,
 )
-from tests.lab.helpers import KillTimes, dump, stored_trials
+from tests.lab.helpers import LAST_STDERR, KillTimes, cli_killed_after, dump, stored_trials
 
-REPO = Path(__file__).resolve().parents[2]
 DRIVER = "tests.lab.declared:Engine"
 
 
@@ -150,30 +145,6 @@ def test_a_changed_space_and_the_simulated_driver_are_refused(tmp_path, capsys):
 # --- kill -9 --------------------------------------------------------------------------
 
 
-LAST_STDERR = "last-command-stderr.txt"
-
-
-def _cli(args: list[str], cwd: Path, kill_after_s: float | None) -> int | None:
-    """The real CLI in a process of its own, killed by SIGKILL after ``kill_after_s``."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "src"), str(REPO)])}
-    with open(cwd / LAST_STDERR, "wb") as stderr:  # what the last command said, for failures
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "gaitopt.cli", *args],
-            cwd=cwd,
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=stderr,
-        )
-    if kill_after_s is None:
-        return proc.wait(timeout=60)
-    try:
-        return proc.wait(timeout=kill_after_s)
-    except subprocess.TimeoutExpired:
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
-        return None
-
-
 def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp_path, capsys):
     """Operator steps and program-mode runs, mixed and killed at random moments.
 
@@ -194,7 +165,7 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
     for _ in range(2):
         t0 = time.monotonic()
         status = ["robot", "status", "quintic", "--db", str(reference), "--no-plot"]
-        assert _cli(status, tmp_path, None) == 0
+        assert cli_killed_after(status, tmp_path, None) == 0
         timings.append(time.monotonic() - t0)
     typical_s = min(timings)
     times = KillTimes(rng, typical_s, (0.2, 0.9))
@@ -206,7 +177,7 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
         nonlocal commands
         commands += 1
         delay = times.delay_s() if commands % 2 or times.due else None
-        rc = _cli(argv, tmp_path, delay)
+        rc = cli_killed_after(argv, tmp_path, delay)
         times.record(delay, rc)
         return rc
 
@@ -245,7 +216,8 @@ def test_kill_9_at_random_points_of_a_declared_run_loses_and_repeats_nothing(tmp
         f"{times.kills} kills, {times.landed} while a command ran; a command takes "
         f"{typical_s:.2f} s"
     )
-    assert _cli(["robot", "next", "quintic", *args], tmp_path, None) == 0  # finished, fine
+    # finished, fine
+    assert cli_killed_after(["robot", "next", "quintic", *args], tmp_path, None) == 0
 
 
 # --- a run stored before spaces could be declared -------------------------------------
