@@ -358,6 +358,64 @@ class Reread:
         ]
 
 
+@dataclass(frozen=True)
+class TwoPairRead:
+    """A group on the gait read by two pairs, then asked again: configuration ``own`` of
+    ``group`` against ``first`` and ``second`` (each ``(key, group, configuration)``),
+    two-sided exact U tests, Holm over the two, at ``at_trials``; the verdict is the
+    first pair's (``readings``, as :class:`Reread`'s), and the second places ``label``
+    against ``second_other``. ``confirm`` asks the first again on episodes of its own.
+    """
+
+    heading: str
+    group: str
+    own: str
+    label: str
+    first: tuple[str, str, str]
+    second: tuple[str, str, str]
+    second_other: str
+    readings: Mapping[str, str]
+    note: str
+    confirm: Reread
+    at_trials: int
+
+    def pairs(
+        self, entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]
+    ) -> list[Pair]:
+        """The two pairs, tested and read; ``episodes`` as in :func:`pairs` (every
+        group's runs)."""
+        return compare(
+            (self.group, self.own),
+            [self.first, self.second],
+            entries,
+            episodes,
+            label=self.label,
+            at_trials=self.at_trials,
+        )
+
+    def verdict(self, rows: Sequence[Pair]) -> str:
+        """In words: the first pair's reading, then where the second puts ``label``."""
+        return first_then_relation(
+            rows,
+            label=self.label,
+            first=self.first[0],
+            readings=self.readings,
+            second=self.second[0],
+            second_other=self.second_other,
+        )
+
+    def section(self, entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
+        """The page's section: heading, the two pairs, the verdict, the note; then, once
+        the confirming group has a run, its pair and verdict."""
+        parts = [f"## {self.heading}"]
+        if self.own in episodes:
+            rows = self.pairs(entries, episodes)
+            body = table(rows, label=self.label, other="the other", family="two", verdict=False)
+            parts += [body, f"**{self.verdict(rows)}**.", self.note]
+        parts += self.confirm.part(entries, episodes)
+        return "\n\n".join(parts)
+
+
 def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
     """The page's section: heading, :func:`table`, :data:`NOTE`, the same test under
     each method's own output and under the common rule (where re-evaluated), and every

@@ -29,10 +29,7 @@ above; race-cma4 ahead: its lead over race-cma2 is confirmed.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-
 from gaitopt.report import fair, mirrored, successor
-from gaitopt.report.team import TeamEntry
 
 GROUP = "successor-lookahead"
 """The group of race-cma4 on the gait."""
@@ -59,39 +56,6 @@ NOTE = (
 )
 
 
-def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> list[fair.Pair]:
-    """race-cma4 against race-cma2 (L1) and race-cma3 (L2), tested and read; ``episodes``
-    as in :func:`gaitopt.report.fair.pairs` (every group's runs)."""
-    return fair.compare(
-        (GROUP, OWN),
-        [
-            ("L1", mirrored.CONFIRM_GROUP, mirrored.CONFIRM_OTHER),
-            ("L2", mirrored.CONFIRM_GROUP, mirrored.CONFIRM_OWN),
-        ],
-        entries,
-        episodes,
-        label=LABEL,
-        at_trials=successor.AT_200.at_trials,
-    )
-
-
-def verdict(rows: Sequence[fair.Pair]) -> str:
-    """In words: L1's reading (race-cma4's gait against race-cma2's), and where L2 puts
-    race-cma4 against race-cma3."""
-    return fair.first_then_relation(
-        rows,
-        label=LABEL,
-        first="L1",
-        readings={
-            f"{LABEL} ahead": "race-cma4 gives a better gait than race-cma2's",
-            f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
-            "level": "not shown to differ from race-cma2's gait",
-        },
-        second="L2",
-        second_other="race-cma3",
-    )
-
-
 CONFIRM = fair.Reread(
     key="K1",
     group=CONFIRM_GROUP,
@@ -112,17 +76,28 @@ CONFIRM = fair.Reread(
     at_trials=successor.AT_200.at_trials,
 )
 """K1: L1 asked again (group confirm-lookahead)."""
+
+READ = fair.TwoPairRead(
+    heading=HEADING,
+    group=GROUP,
+    own=OWN,
+    label=LABEL,
+    first=("L1", mirrored.CONFIRM_GROUP, mirrored.CONFIRM_OTHER),
+    second=("L2", mirrored.CONFIRM_GROUP, mirrored.CONFIRM_OWN),
+    second_other="race-cma3",
+    readings={
+        f"{LABEL} ahead": "race-cma4 gives a better gait than race-cma2's",
+        f"{LABEL} behind": "race-cma2's gait is better than race-cma4's",
+        "level": "not shown to differ from race-cma2's gait",
+    },
+    note=NOTE,
+    confirm=CONFIRM,
+    at_trials=successor.AT_200.at_trials,
+)
+"""race-cma4 against race-cma2 (L1) and race-cma3 (L2) of the group confirm-mirrored; the
+verdict is L1's reading, L2 places race-cma4 against race-cma3."""
+pairs = READ.pairs
+verdict = READ.verdict
+section = READ.section
 confirm_pairs = CONFIRM.pairs
 confirm_verdict = CONFIRM.verdict
-
-
-def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
-    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`; then, once
-    the group confirm-lookahead has a run, its pair and verdict."""
-    parts = [f"## {HEADING}"]
-    if OWN in episodes:
-        rows = pairs(entries, episodes)
-        body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
-        parts += [body, f"**{verdict(rows)}**.", NOTE]
-    parts += CONFIRM.part(entries, episodes)
-    return "\n\n".join(parts)

@@ -27,10 +27,7 @@ behind: the mirrored candidates cost on the gait.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-
 from gaitopt.report import fair, successor
-from gaitopt.report.team import TeamEntry
 
 GROUP = "successor-mirrored"
 """The group of race-cma3 on the gait."""
@@ -57,36 +54,6 @@ NOTE = (
 )
 
 
-def pairs(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> list[fair.Pair]:
-    """race-cma3 against race-cma2 (M1) and race-cma (M2), tested and read; ``episodes``
-    as in :func:`gaitopt.report.fair.pairs` (every group's runs)."""
-    return fair.compare(
-        (GROUP, OWN),
-        [("M1", successor.GROUP, successor.OWN), ("M2", fair.GROUP, fair.OWN)],
-        entries,
-        episodes,
-        label=LABEL,
-        at_trials=successor.AT_200.at_trials,
-    )
-
-
-def verdict(rows: Sequence[fair.Pair]) -> str:
-    """In words: M1's reading (what the mirrored candidates do to race-cma2's gait), and
-    where M2 puts race-cma3 against race-cma."""
-    return fair.first_then_relation(
-        rows,
-        label=LABEL,
-        first="M1",
-        readings={
-            f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
-            f"{LABEL} behind": "race-cma2's gait is better than race-cma3's",
-            "level": "not shown to differ from race-cma2's gait",
-        },
-        second="M2",
-        second_other="race-cma",
-    )
-
-
 CONFIRM = fair.Reread(
     key="C1",
     group=CONFIRM_GROUP,
@@ -107,17 +74,28 @@ CONFIRM = fair.Reread(
     at_trials=successor.AT_200.at_trials,
 )
 """C1: M1 asked again (group confirm-mirrored)."""
+
+READ = fair.TwoPairRead(
+    heading=HEADING,
+    group=GROUP,
+    own=OWN,
+    label=LABEL,
+    first=("M1", successor.GROUP, successor.OWN),
+    second=("M2", fair.GROUP, fair.OWN),
+    second_other="race-cma",
+    readings={
+        f"{LABEL} ahead": "the mirrored candidates give a better gait than race-cma2's",
+        f"{LABEL} behind": "race-cma2's gait is better than race-cma3's",
+        "level": "not shown to differ from race-cma2's gait",
+    },
+    note=NOTE,
+    confirm=CONFIRM,
+    at_trials=successor.AT_200.at_trials,
+)
+"""race-cma3 against race-cma2 (M1) and race-cma (M2); the verdict is M1's reading (what
+the mirrored candidates do to race-cma2's gait), M2 places race-cma3 against race-cma."""
+pairs = READ.pairs
+verdict = READ.verdict
+section = READ.section
 confirm_pairs = CONFIRM.pairs
 confirm_verdict = CONFIRM.verdict
-
-
-def section(entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
-    """The page's section: heading, the two pairs, the verdict, :data:`NOTE`; then, once
-    the group confirm-mirrored has a run, its pair and verdict."""
-    parts = [f"## {HEADING}"]
-    if OWN in episodes:
-        rows = pairs(entries, episodes)
-        body = fair.table(rows, label=LABEL, other="the other", family="two", verdict=False)
-        parts += [body, f"**{verdict(rows)}**.", NOTE]
-    parts += CONFIRM.part(entries, episodes)
-    return "\n\n".join(parts)
