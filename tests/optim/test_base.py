@@ -29,6 +29,7 @@ OURS = [
     ("race-cma", "race-cma2"),
     ("race-cma", "race-cma3"),
     ("race-cma", "race-cma4"),
+    ("race-cma", "race-cma5"),
     ("race-cma", "race-cma3 step_size=tpa"),  # a preset and settings over it
 ]
 

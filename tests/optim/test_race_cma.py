@@ -252,15 +252,21 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     assert set(identity_settings(race_cma.PRESETS["race-cma4"])) == before | {
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
     }  # fmt: skip
+    assert set(identity_settings(race_cma.PRESETS["race-cma5"])) == before | {
+        "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
+        "wide_first_step",
+    }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
     opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     drive(opt, cliff8, 20)
     state = json.loads(json.dumps(opt.state_dict()))
     for key in (
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
-        "fall_lookahead",
+        "fall_lookahead", "wide_first_step", "narrow_within_generations",
+        "narrow_at_fall_excess",
     ):  # fmt: skip
         del state["algo"]["settings"][key]
+    del state["algo"]["wide"]
     for key in ("last_step", "tpa_s"):  # the distribution's two-point fields, too
         del state["algo"]["dist"][key]
     again = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
@@ -486,3 +492,88 @@ def test_early_in_the_search_a_far_walker_is_penalised_less_and_at_the_race_as_b
     assert (
         replace(race_cma.PRESETS["race-cma4"], fall_lookahead=1.0) == race_cma.PRESETS["race-cma3"]
     )
+
+
+# --- a wide first step, narrowed where the candidates fall (race-cma5) ------------------
+
+
+def _generations(settings, values, n=1, n_dims=8):
+    """A 200-trial race-cma run through ``n`` generations; ``values(k, x, is_mean)`` is
+    trial k's value."""
+    opt = RaceCMA(n_dims, budget=200, seed=0, x0=np.full(n_dims, 0.5), settings=settings)
+    k = 0
+    for _ in range(n):
+        requests = opt.ask(1000)
+        for i, r in enumerate(requests):
+            opt.tell(r.id, values(k, r.x, i == 0))
+            k += 1
+    opt.ask(1000)  # the next generation: the last one is finished
+    return opt
+
+
+def _as_wide_without_narrowing(settings):
+    """The same search begun at the wide step as its usual first step (never narrows)."""
+    return replace(settings, first_step=settings.wide_first_step, wide_first_step=None)
+
+
+def test_the_step_narrows_when_the_wide_candidates_fall_and_the_mean_walks():
+    wide = race_cma.PRESETS["race-cma5"]
+    assert wide.wide_first_step == 0.3 and wide.first_step == 0.2
+    assert replace(wide, wide_first_step=None) == race_cma.PRESETS["race-cma4"]
+    start = RaceCMA(8, budget=200, seed=0, x0=np.full(8, 0.5), settings=wide)
+    assert start.dist.sigma == pytest.approx(0.3 / math.sqrt(8)) and start.wide
+
+    def edge(k, x, is_mean):  # the mean walks, every candidate falls
+        return 1.5 + 0.01 * k if is_mean else 0.3 + 0.001 * k
+
+    narrowed = _generations(wide, edge)
+    twin = _generations(_as_wide_without_narrowing(wide), edge)
+    assert not narrowed.wide
+    assert narrowed.dist.sigma == pytest.approx(twin.dist.sigma * 0.2 / 0.3)
+    np.testing.assert_array_equal(narrowed.dist.m, twin.dist.m)  # only the step changes
+
+
+def test_falls_anywhere_keep_the_wide_step_and_it_is_asked_only_early():
+    wide = race_cma.PRESETS["race-cma5"]
+
+    def anywhere(k, x, is_mean):  # half the trials fall, the mean's as often
+        if is_mean:  # the mean: the first of each generation of 1 + 10 trials
+            falls = (k // 11) % 2 == 0
+        else:
+            falls = k % 2 == 1
+        return 0.3 if falls else 1.5 + 0.01 * float(np.sum(x))
+
+    for values, generations in ((anywhere, 3), (lambda k, x, m: 1.5 + float(np.sum(x)), 8)):
+        kept = _generations(wide, values, generations)
+        twin = _generations(_as_wide_without_narrowing(wide), values, generations)
+        assert kept.dist.sigma == pytest.approx(twin.dist.sigma)
+    assert kept.wide is False  # past the first six generations: no longer asked
+
+    # a generation of falling candidates after the sixth narrows nothing
+    def late_edge(k, x, is_mean):
+        return 0.3 if (k > 80 and not is_mean) else 1.5 + 0.001 * k
+
+    late = _generations(wide, late_edge, 9)
+    late_twin = _generations(_as_wide_without_narrowing(wide), late_edge, 9)
+    assert late.dist.sigma == pytest.approx(late_twin.dist.sigma)
+
+
+def test_the_wide_start_is_checked_and_resumes_where_it_stood(cliff8, drive):
+    for bad in (0.0, -0.1, math.nan, True):
+        with pytest.raises(ValueError, match="wide_first_step must be"):
+            RaceCMASettings(wide_first_step=bad)
+    with pytest.raises(ValueError, match="narrow_at_fall_excess must be"):
+        RaceCMASettings(narrow_at_fall_excess=0.0)
+    with pytest.raises(ValueError, match="narrow_within_generations"):
+        RaceCMASettings(narrow_within_generations=0)
+    settings = race_cma.PRESETS["race-cma5"]
+    opt = RaceCMA(8, budget=200, seed=3, x0=cliff8.x_init, settings=settings)
+    drive(opt, cliff8, 25)
+    assert opt.wide  # cliff's start is inside the stable region: no narrowing yet
+    state = json.loads(json.dumps(opt.state_dict()))
+    again = RaceCMA(8, budget=200, seed=3, x0=cliff8.x_init, settings=settings)
+    again.load_state_dict(state)
+    assert again.wide and again.dist.sigma == opt.dist.sigma
+    drive(opt, cliff8, 60)
+    drive(again, cliff8, 60)
+    np.testing.assert_array_equal(opt.recommend().x, again.recommend().x)

@@ -102,8 +102,19 @@ class RaceCMASettings:
         the mean settles next to the edge, the reading moves out to the candidate
         itself, which keeps the mean off the edge. 1: read at the candidate
         throughout.
+    wide_first_step: None, or the expected length (units of the box) of the steps the
+        search begins with, wider than ``first_step`` (or ``sigma0``), to which the
+        step narrows once (sigma scaled by their ratio) when in one of the first
+        ``narrow_within_generations`` generations the candidates fall clearly more
+        often than the mean: the share of the generation's candidates below
+        ``fall_below`` exceeds the share of the mean's trials so far (this restart's)
+        by at least ``narrow_at_fall_excess``. A start far from the best gaits gets the
+        longer steps its differences need under noise; a start near the edge, where
+        wide candidates fall and the mean does not, the short ones. Falls anywhere
+        (stumbles, the start itself on the edge) fall the mean as often, and keep the
+        wide step. Without a fall model (``fall_below`` None) the step never narrows.
 
-    The last six are left out of a run's identity at their defaults (runs stored
+    The last nine are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
     """
 
@@ -121,6 +132,9 @@ class RaceCMASettings:
     mirrored: bool = field(default=False, metadata={IDENTITY: OMIT_DEFAULT})
     step_size: str = field(default="csa", metadata={IDENTITY: OMIT_DEFAULT})
     fall_lookahead: float = field(default=1.0, metadata={IDENTITY: OMIT_DEFAULT})
+    wide_first_step: float | None = field(default=None, metadata={IDENTITY: OMIT_DEFAULT})
+    narrow_within_generations: int = field(default=6, metadata={IDENTITY: OMIT_DEFAULT})
+    narrow_at_fall_excess: float = field(default=0.25, metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -162,16 +176,35 @@ class RaceCMASettings:
         la = self.fall_lookahead
         if isinstance(la, bool) or not isinstance(la, int | float) or not 0.0 < la <= 1.0:
             raise ValueError(f"fall_lookahead must be a number in (0, 1], got {la!r}")
+        ws = self.wide_first_step
+        if ws is not None and (
+            isinstance(ws, bool)
+            or not isinstance(ws, int | float)
+            or not math.isfinite(ws)
+            or ws <= 0
+        ):
+            raise ValueError(f"wide_first_step must be a finite number > 0 or None, got {ws!r}")
+        check_positive_int(self.narrow_within_generations, "narrow_within_generations")
+        ex = self.narrow_at_fall_excess
+        if isinstance(ex, bool) or not isinstance(ex, int | float) or not 0.0 < ex <= 1.0:
+            raise ValueError(f"narrow_at_fall_excess must be a number in (0, 1], got {ex!r}")
         if self.step_size not in STEP_SIZE_RULES:
             raise ValueError(
                 f"step_size must be one of {', '.join(STEP_SIZE_RULES)}, got {self.step_size!r}"
             )
 
     def initial_sigma(self, n_dims: int) -> float:
-        """The step size a (re)start begins with in ``n_dims`` dimensions."""
+        """The step size a restart begins with in ``n_dims`` dimensions (and the first
+        start without ``wide_first_step``), the one a wide start narrows to."""
         if self.first_step is None:
             return self.sigma0
         return self.first_step / math.sqrt(n_dims)
+
+    def wide_sigma(self, n_dims: int) -> float | None:
+        """The step size the search begins with from ``wide_first_step``; None without."""
+        if self.wide_first_step is None:
+            return None
+        return self.wide_first_step / math.sqrt(n_dims)
 
 
 PRESETS: dict[str, RaceCMASettings] = {
@@ -182,6 +215,14 @@ PRESETS: dict[str, RaceCMASettings] = {
     ),
     "race-cma4": RaceCMASettings(
         first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True, fall_lookahead=0.5
+    ),
+    "race-cma5": RaceCMASettings(
+        first_step=0.2,
+        mean_rate=0.7,
+        fall_model_radial=True,
+        mirrored=True,
+        fall_lookahead=0.5,
+        wide_first_step=0.3,
     ),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
@@ -465,7 +506,10 @@ class RaceCMA(BatchOptimizer):
         self.x0 = x0 if x0 is not None else np.full(self.n_dims, 0.5)
         default_lam = 4 + int(3 * math.log(self.n_dims))
         self.lam = max(2, self.settings.popsize or default_lam)
-        self.dist = Distribution.start(self.x0, self.settings.initial_sigma(self.n_dims))
+        wide = self.settings.wide_sigma(self.n_dims)
+        start_sigma = self.settings.initial_sigma(self.n_dims) if wide is None else wide
+        self.dist = Distribution.start(self.x0, start_sigma)
+        self.wide = wide is not None  # the search still steps wide (``wide_first_step``)
         self.restarts = 0
         self.tracked_x: list[np.ndarray] = []
         self.tracked_values: list[list[float]] = []
@@ -598,14 +642,35 @@ class RaceCMA(BatchOptimizer):
             self.settings.mean_rate,
             two_point_values=utilities if self.settings.step_size == "tpa" else None,
         )
+        if self.wide:
+            self._narrow_if_candidates_fall()
         self.candidates = np.zeros((0, self.n_dims))
         self.candidate_values = []
         if self.dist.spread() < self.settings.restart_sigma:
             self._restart()
 
+    def _narrow_if_candidates_fall(self) -> None:
+        """After a generation of the wide start: narrow the step to the usual first
+        step's scale (once) if the candidates fell clearly more often than the mean
+        (:class:`RaceCMASettings`, ``wide_first_step``); stop asking after the first
+        ``narrow_within_generations`` generations."""
+        fb = self.settings.fall_below
+        if fb is None or self.dist.generation > self.settings.narrow_within_generations:
+            self.wide = False
+            return
+        mean_trials = [v for i in self.mean_ids for v in self.tracked_values[i]]
+        mean_share = float(np.mean(np.asarray(mean_trials) < fb)) if mean_trials else 0.0
+        candidate_share = float(np.mean(np.asarray(self.candidate_values, dtype=float) < fb))
+        if candidate_share - mean_share >= self.settings.narrow_at_fall_excess:
+            wide = self.settings.wide_sigma(self.n_dims)
+            self.dist.sigma *= self.settings.initial_sigma(self.n_dims) / wide
+            self.wide = False
+
     def _restart(self) -> None:
-        """IPOP: double the population, start again from the best estimate."""
+        """IPOP: double the population, start again from the best estimate (with the
+        usual first step, not the wide one)."""
         m = self.recommend().x
+        self.wide = False
         self.restarts += 1
         self.lam *= 2
         self.dist = Distribution.start(m, self.settings.initial_sigma(self.n_dims))
@@ -723,6 +788,7 @@ class RaceCMA(BatchOptimizer):
             "x0": self.x0.tolist(),
             "lam": self.lam,
             "dist": self.dist.to_json(),
+            "wide": self.wide,
             "restarts": self.restarts,
             "tracked_x": [x.tolist() for x in self.tracked_x],
             "tracked_values": [list(v) for v in self.tracked_values],
@@ -748,6 +814,7 @@ class RaceCMA(BatchOptimizer):
         self.x0 = np.asarray(s["x0"], dtype=float)
         self.lam = int(s["lam"])
         self.dist = Distribution.from_json(s["dist"])
+        self.wide = bool(s.get("wide", False))  # states from before the wide start
         self.restarts = int(s["restarts"])
         self.tracked_x = [np.asarray(x, dtype=float) for x in s["tracked_x"]]
         self.tracked_values = [[float(v) for v in vs] for vs in s["tracked_values"]]
