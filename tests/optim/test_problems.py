@@ -117,6 +117,7 @@ def test_heavy_tailed_noise_has_far_more_outliers_than_gaussian():
 def test_the_held_out_problems_are_known_by_name():
     from gaitopt.optim.problems import (
         EIGHTH_HELD_OUT,
+        ELEVENTH_HELD_OUT,
         FIFTH_HELD_OUT,
         FOURTH_HELD_OUT,
         HELD_OUT,
@@ -132,7 +133,7 @@ def test_the_held_out_problems_are_known_by_name():
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
-        *TENTH_HELD_OUT,
+        *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -185,7 +186,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 9
+    assert len(LATER_HELD_OUT) == 10
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -495,3 +496,33 @@ def test_the_tenth_suites_pairs_of_difficulties_are_the_earlier_problems_setting
     assert same("cliff-edge-stumbles", "cliff-start-edge", ["start_offset"])
     for name in ("cliff-scaled-stumbles", "cliff-edge-stumbles"):
         assert make_problem(name, 8).stumble_rate == 0.1
+
+
+def test_the_eleventh_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def same(name, earlier, keys):
+        a, b = make_problem(name, 8), make_problem(earlier, 8)
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    far = ["radius", "peak_distance", "speed_width"]
+    assert same("cliff-far-offset", "cliff-far", far)
+    assert make_problem("cliff-far-offset", 8).start_offset == 0.6
+    assert same("cliff-far-speed-noise", "cliff-far", far)
+    assert same("cliff-far-speed-noise", "cliff-speed-noise", ["noise_sd", "noise_per_speed"])
+    assert same("cliff-near-tail", "cliff-near", far)
+    assert same("cliff-near-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
+    assert same("ridge-far-loud", "ridge-far", ["centre_distance"])
+    assert same("ridge-far-loud", "ridge-loud", ["noise_sd"])
+
+
+@pytest.mark.parametrize("n_dims", [4, 8, 16])
+def test_the_far_optimum_with_an_offset_start_falls_a_wide_step_sideways(n_dims):
+    prob = make_problem("cliff-far-offset", n_dims)
+    x = prob.x_init
+    assert prob._parts(x)[0] < 0.01  # the start walks
+    sideways = np.clip(x + 0.3 * prob.offset_direction, 0.0, 1.0)
+    assert prob._parts(sideways)[0] > 0.5  # a step of 0.3 towards the edge mostly falls
+    # the gain lies far from the start: on the region's ray along the speed's direction
+    ts = np.linspace(0.0, 1.0, 201)
+    best = max(prob.value(np.clip(prob.centre + t * prob.direction, 0, 1)) for t in ts)
+    assert best > prob.value(x) + 0.5
+    assert best == pytest.approx(max(_best_along_direction(make_problem("cliff-far", n_dims))))

@@ -624,6 +624,36 @@ three problems with two earlier difficulties at once: heavy-tailed noise on the 
 to a far optimum, stumbles with coordinates of unequal sensitivity, stumbles with the
 start on the stable edge."""
 
+ELEVENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-far-offset": (
+        ShapedCliff,
+        {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6, "start_offset": 0.6},
+    ),
+    "cliff-far-speed-noise": (
+        ShapedCliff,
+        {
+            "radius": 0.8,
+            "peak_distance": 1.1,
+            "speed_width": 0.6,
+            "noise_sd": 0.02,
+            "noise_per_speed": 0.1,
+        },
+    ),
+    "cliff-near-tail": (
+        ShapedCliff,
+        {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25, "tail_df": 2.0, "noise_sd": 0.1},
+    ),
+    "ridge-far-loud": (Ridge, {"centre_distance": 0.35, "noise_sd": 0.1}),
+}
+"""The eleventh held-out suite, (class, settings) by name: added, with the test it is
+read by, after the tenth suite had been read and a successor of race-cma4 designed on
+the first four, before that successor was run on these; docs/optimizers-measured.md,
+"An eleventh held-out suite". Four problems with two earlier difficulties at once: a
+far optimum with the start moved sideways towards the stable edge (wide steps fall on
+one side, the gain lies far along another), a far optimum under noise that grows with
+the speed, heavy-tailed noise at a small stable region near the start, and the far
+smooth ridge with twice the noise."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -634,6 +664,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     EIGHTH_HELD_OUT,
     NINTH_HELD_OUT,
     TENTH_HELD_OUT,
+    ELEVENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
