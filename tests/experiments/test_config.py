@@ -27,6 +27,7 @@ def test_builtin_groups_are_the_papers():
         "confirm-mirrored",
         "successor-lookahead",
         "confirm-lookahead",
+        "successor-wide",
     }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
@@ -49,6 +50,17 @@ def test_builtin_groups_are_the_papers():
         assert getattr(race, field) == getattr(real, field), field
     assert race.optimizer.method == "race-cma" and race.optimizer.preset is None
     assert race.budget_trials == 200
+
+
+def test_race_cma5_runs_under_the_conditions_of_the_group_it_is_read_against():
+    groups = cfg.builtin_groups()
+    [wide] = groups["successor-wide"].configurations
+    against = groups["confirm-lookahead"].configurations
+    assert {c.optimizer.preset for c in against} == {"race-cma2", "race-cma4"}
+    for field in ("budget_trials", "parameter_set", "trial", "start"):
+        assert all(getattr(wide, field) == getattr(c, field) for c in against), field
+    assert wide.optimizer.preset == "race-cma5" and wide.protocol.episodes == 20
+    assert (wide.protocol.top_k, wide.protocol.reevals) == (10, 10)
 
 
 def test_tuning_differs_from_the_peers_race_cma_in_sigma0_only():
