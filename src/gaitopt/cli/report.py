@@ -155,6 +155,7 @@ def findings_command(args: argparse.Namespace) -> int:
         moves,
         replicates,
         successor,
+        wide,
     )
     from gaitopt.report import data as rdata
     from gaitopt.report import team as teams
@@ -169,6 +170,7 @@ def findings_command(args: argparse.Namespace) -> int:
         *ablation.GROUPS,
         *mirrored.GROUPS,
         *lookahead.GROUPS,
+        *wide.GROUPS,
     )
     chosen = args.group or known
     unknown = [g for g in chosen if g not in known]
@@ -247,6 +249,8 @@ def findings_command(args: argparse.Namespace) -> int:
         sections.append(mirrored.section(confirming, every))
     if any(e.name in lookahead.GROUPS for e in experiments):
         sections.append(lookahead.section(confirming, every))
+    if any(e.name in wide.GROUPS for e in experiments):
+        sections.append(wide.section(confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

@@ -364,7 +364,8 @@ class TwoPairRead:
     ``group`` against ``first`` and ``second`` (each ``(key, group, configuration)``),
     two-sided exact U tests, Holm over the two, at ``at_trials``; the verdict is the
     first pair's (``readings``, as :class:`Reread`'s), and the second places ``label``
-    against ``second_other``. ``confirm`` asks the first again on episodes of its own.
+    against ``second_other``. ``confirm`` asks the first again on episodes of its own
+    (None: not asked again).
     """
 
     heading: str
@@ -376,7 +377,7 @@ class TwoPairRead:
     second_other: str
     readings: Mapping[str, str]
     note: str
-    confirm: Reread
+    confirm: Reread | None
     at_trials: int
 
     def pairs(
@@ -412,7 +413,8 @@ class TwoPairRead:
             rows = self.pairs(entries, episodes)
             body = table(rows, label=self.label, other="the other", family="two", verdict=False)
             parts += [body, f"**{self.verdict(rows)}**.", self.note]
-        parts += self.confirm.part(entries, episodes)
+        if self.confirm is not None:
+            parts += self.confirm.part(entries, episodes)
         return "\n\n".join(parts)
 
 

@@ -68,6 +68,8 @@ PAPER_LABELS: dict[str, str] = {
     # confirm-lookahead.toml: race-cma4 and race-cma2 side by side, 30 episodes each
     "confirm-race-cma4-200": "race-cma4 (confirm-lookahead)",
     "confirm-lookahead-race-cma2-200": "race-cma2 (confirm-lookahead)",
+    # successor-wide.toml: race-cma4 with a wide first step, narrowed where it falls
+    "wide-race-cma5": "race-cma5",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
