@@ -1,8 +1,8 @@
 """What 200 trials from the hand-tuned gait hand a team: one box per run over its episodes.
 
 The groups ``fair``, ``successor``, ``successor-ablation``, ``successor-first-step``,
-``successor-mirrored``, ``confirm-mirrored``, ``successor-lookahead`` and
-``confirm-lookahead`` all ran under one condition (P1,
+``successor-mirrored``, ``confirm-mirrored``, ``successor-lookahead``,
+``confirm-lookahead`` and ``successor-wide`` all ran under one condition (P1,
 Fig. 2's trial, the hand-tuned gait as the start, 200 trials) and were tested on one
 statistic: per episode, the mean of the R re-evaluations of the gait the method
 recommends after 200 trials (``gaitopt reevaluate``). The report's box plots
@@ -49,6 +49,7 @@ RUNS: tuple[str, ...] = (
     "lookahead-race-cma4",
     "confirm-lookahead-race-cma2-200",
     "confirm-race-cma4-200",
+    "wide-race-cma5",
 )
 """The runs drawn, in this order (the paper's methods, then race-cma and its
 successors), where the store holds them."""
