@@ -127,13 +127,14 @@ def test_the_held_out_problems_are_known_by_name():
         SIXTH_HELD_OUT,
         TENTH_HELD_OUT,
         THIRD_HELD_OUT,
+        TWELFTH_HELD_OUT,
         held_out_names,
     )
 
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
-        *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT,
+        *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -186,7 +187,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 10
+    assert len(LATER_HELD_OUT) == 11
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -526,3 +527,18 @@ def test_the_far_optimum_with_an_offset_start_falls_a_wide_step_sideways(n_dims)
     best = max(prob.value(np.clip(prob.centre + t * prob.direction, 0, 1)) for t in ts)
     assert best > prob.value(x) + 0.5
     assert best == pytest.approx(max(_best_along_direction(make_problem("cliff-far", n_dims))))
+
+
+def test_the_twelfth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def same(name, earlier, keys):
+        a, b = make_problem(name, 8), make_problem(earlier, 8)
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    far = ["radius", "peak_distance", "speed_width"]
+    for name in ("cliff-far-skewed", "cliff-far-scaled", "cliff-far-risky"):
+        assert same(name, "cliff-far", far), name
+    assert same("cliff-far-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert same("cliff-far-scaled", "cliff-scaled", ["sensitivity_ratio"])
+    assert same("cliff-far-risky", "cliff-risky-speed", ["stumble_at_peak"])
+    assert same("cliff-near-loud", "cliff-near", far)
+    assert same("cliff-near-loud", "cliff-loud", ["noise_sd"])

@@ -654,6 +654,26 @@ one side, the gain lies far along another), a far optimum under noise that grows
 the speed, heavy-tailed noise at a small stable region near the start, and the far
 smooth ridge with twice the noise."""
 
+_FAR = {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6}
+"""cliff-far's geometry: a large stable region, the fast gaits far from the start."""
+
+TWELFTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-far-skewed": (ShapedCliff, {**_FAR, "skew_shape": 0.25, "noise_sd": 0.1}),
+    "cliff-far-scaled": (ShapedCliff, {**_FAR, "sensitivity_ratio": 4.0}),
+    "cliff-near-loud": (
+        ShapedCliff,
+        {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25, "noise_sd": 0.15},
+    ),
+    "cliff-far-risky": (ShapedCliff, {**_FAR, "stumble_at_peak": 0.5}),
+}
+"""The twelfth held-out suite, (class, settings) by name: added, with the test it is
+read by, after the eleventh suite had been read, before any method was run on these
+and with no method changed since; docs/optimizers-measured.md, "A twelfth held-out
+suite". Four problems with two earlier difficulties at once: skewed noise on the way
+to a far optimum, coordinates of unequal sensitivity on the way to a far optimum,
+three times the noise at a small stable region near the start, and trips that grow
+with the speed on the way to a far optimum."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -665,6 +685,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     NINTH_HELD_OUT,
     TENTH_HELD_OUT,
     ELEVENTH_HELD_OUT,
+    TWELFTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
