@@ -159,35 +159,23 @@ class RaceCMASettings:
             isinstance(fb, bool) or not isinstance(fb, int | float) or not math.isfinite(fb)
         ):
             raise ValueError(f"fall_below must be a finite number or None, got {fb!r}")
-        fs = self.first_step
-        if fs is not None and (
-            isinstance(fs, bool)
-            or not isinstance(fs, int | float)
-            or not math.isfinite(fs)
-            or fs <= 0
-        ):
-            raise ValueError(f"first_step must be a finite number > 0 or None, got {fs!r}")
-        mr = self.mean_rate
-        if isinstance(mr, bool) or not isinstance(mr, int | float) or not 0.0 < mr <= 1.0:
-            raise ValueError(f"mean_rate must be a number in (0, 1], got {mr!r}")
+        for name in ("first_step", "wide_first_step"):
+            v = getattr(self, name)
+            if v is not None and (
+                isinstance(v, bool)
+                or not isinstance(v, int | float)
+                or not math.isfinite(v)
+                or v <= 0
+            ):
+                raise ValueError(f"{name} must be a finite number > 0 or None, got {v!r}")
+        for name in ("mean_rate", "fall_lookahead", "narrow_at_fall_excess"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 < v <= 1.0:
+                raise ValueError(f"{name} must be a number in (0, 1], got {v!r}")
         for name in ("fall_model_radial", "mirrored"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        la = self.fall_lookahead
-        if isinstance(la, bool) or not isinstance(la, int | float) or not 0.0 < la <= 1.0:
-            raise ValueError(f"fall_lookahead must be a number in (0, 1], got {la!r}")
-        ws = self.wide_first_step
-        if ws is not None and (
-            isinstance(ws, bool)
-            or not isinstance(ws, int | float)
-            or not math.isfinite(ws)
-            or ws <= 0
-        ):
-            raise ValueError(f"wide_first_step must be a finite number > 0 or None, got {ws!r}")
         check_positive_int(self.narrow_within_generations, "narrow_within_generations")
-        ex = self.narrow_at_fall_excess
-        if isinstance(ex, bool) or not isinstance(ex, int | float) or not 0.0 < ex <= 1.0:
-            raise ValueError(f"narrow_at_fall_excess must be a number in (0, 1], got {ex!r}")
         if self.step_size not in STEP_SIZE_RULES:
             raise ValueError(
                 f"step_size must be one of {', '.join(STEP_SIZE_RULES)}, got {self.step_size!r}"
