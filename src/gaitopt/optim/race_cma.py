@@ -15,6 +15,8 @@ Search (generation g, population lambda, one batch of lambda + 1 trials)::
     rank the x_k by their trial's expected fitness under a logistic fall model;
     CMA-ES update of m, sigma, C (Hansen 2016)
     restart (population x 2, from the recommendation) when sigma collapses
+    (``wide_first_step``: sigma starts wider and narrows once, early, when the
+    candidates fall clearly more often than the mean)
 
 Final race (the last ``race_fraction`` of the budget), successive halving over
 ``race_size`` candidates (the start x0, the average of the last half of the
