@@ -475,10 +475,15 @@ HELD_OUT: dict[str, dict[str, object]] = {
 race-cma's design, never used to tune it; docs/optimizers-measured.md, "On problems it
 was not tuned on"."""
 
+_NEAR = {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25}
+"""cliff-near's geometry: a small stable region, the fast gaits near the start."""
+_FAR = {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6}
+"""cliff-far's geometry: a large stable region, the fast gaits far from the start."""
+
 SECOND_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-skewed": (ShapedCliff, {"skew_shape": 0.25, "noise_sd": 0.1}),
     "cliff-speed-noise": (ShapedCliff, {"noise_sd": 0.02, "noise_per_speed": 0.1}),
-    "cliff-near": (ShapedCliff, {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25}),
+    "cliff-near": (ShapedCliff, {**_NEAR}),
     "ridge-noisy": (Ridge, {}),
 }
 """The second held-out suite, (class, settings) by name: added, with the test it is
@@ -490,7 +495,7 @@ cost), and a smooth problem without falls."""
 
 THIRD_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-stumbles": (ShapedCliff, {"stumble_rate": 0.15}),
-    "cliff-far": (ShapedCliff, {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6}),
+    "cliff-far": (ShapedCliff, {**_FAR}),
     "cliff-few-active": (ShapedCliff, {"inactive_share": 0.5}),
     "ridge-loud": (Ridge, {"noise_sd": 0.1}),
 }
@@ -532,7 +537,7 @@ SIXTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-decoy": (ShapedCliff, {"decoy_height": 0.65}),
     "cliff-far-stumbles": (
         ShapedCliff,
-        {"stumble_rate": 0.1, "radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6},
+        {"stumble_rate": 0.1, **_FAR},
     ),
     "cliff-scaled-soft": (ShapedCliff, {"sensitivity_ratio": 3.0, "edge": 0.08}),
     "cliff-edge-loud": (ShapedCliff, {"start_offset": 0.45, "noise_sd": 0.1}),
@@ -549,7 +554,7 @@ SEVENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-glitches": (ShapedCliff, {"glitch_rate": 0.05}),
     "cliff-far-loud": (
         ShapedCliff,
-        {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6, "noise_sd": 0.1},
+        {**_FAR, "noise_sd": 0.1},
     ),
     "cliff-ellipse-stumbles": (
         ShapedCliff,
@@ -572,7 +577,7 @@ EIGHTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "ridge-far": (Ridge, {"centre_distance": 0.35}),
     "cliff-near-stumbles": (
         ShapedCliff,
-        {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25, "stumble_rate": 0.1},
+        {**_NEAR, "stumble_rate": 0.1},
     ),
     "cliff-glitches-stumbles": (ShapedCliff, {"glitch_rate": 0.05, "stumble_rate": 0.1}),
 }
@@ -596,7 +601,7 @@ NINTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     ),
     "cliff-decoy-far": (
         ShapedCliff,
-        {"decoy_height": 0.65, "radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6},
+        {"decoy_height": 0.65, **_FAR},
     ),
 }
 """The ninth held-out suite, (class, settings) by name: added, with the test it is read
@@ -611,7 +616,7 @@ TENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-risky-speed": (ShapedCliff, {"stumble_at_peak": 0.5}),
     "cliff-far-tail": (
         ShapedCliff,
-        {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6, "tail_df": 2.0, "noise_sd": 0.1},
+        {**_FAR, "tail_df": 2.0, "noise_sd": 0.1},
     ),
     "cliff-scaled-stumbles": (ShapedCliff, {"sensitivity_ratio": 4.0, "stumble_rate": 0.1}),
     "cliff-edge-stumbles": (ShapedCliff, {"start_offset": 0.48, "stumble_rate": 0.1}),
@@ -627,21 +632,15 @@ start on the stable edge."""
 ELEVENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-far-offset": (
         ShapedCliff,
-        {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6, "start_offset": 0.6},
+        {**_FAR, "start_offset": 0.6},
     ),
     "cliff-far-speed-noise": (
         ShapedCliff,
-        {
-            "radius": 0.8,
-            "peak_distance": 1.1,
-            "speed_width": 0.6,
-            "noise_sd": 0.02,
-            "noise_per_speed": 0.1,
-        },
+        {**_FAR, "noise_sd": 0.02, "noise_per_speed": 0.1},
     ),
     "cliff-near-tail": (
         ShapedCliff,
-        {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25, "tail_df": 2.0, "noise_sd": 0.1},
+        {**_NEAR, "tail_df": 2.0, "noise_sd": 0.1},
     ),
     "ridge-far-loud": (Ridge, {"centre_distance": 0.35, "noise_sd": 0.1}),
 }
@@ -654,15 +653,12 @@ one side, the gain lies far along another), a far optimum under noise that grows
 the speed, heavy-tailed noise at a small stable region near the start, and the far
 smooth ridge with twice the noise."""
 
-_FAR = {"radius": 0.8, "peak_distance": 1.1, "speed_width": 0.6}
-"""cliff-far's geometry: a large stable region, the fast gaits far from the start."""
-
 TWELFTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
     "cliff-far-skewed": (ShapedCliff, {**_FAR, "skew_shape": 0.25, "noise_sd": 0.1}),
     "cliff-far-scaled": (ShapedCliff, {**_FAR, "sensitivity_ratio": 4.0}),
     "cliff-near-loud": (
         ShapedCliff,
-        {"radius": 0.2, "peak_distance": 0.3, "speed_width": 0.25, "noise_sd": 0.15},
+        {**_NEAR, "noise_sd": 0.15},
     ),
     "cliff-far-risky": (ShapedCliff, {**_FAR, "stumble_at_peak": 0.5}),
 }
