@@ -211,24 +211,6 @@ def readings_by_key(rows: Sequence[Pair]) -> dict[str, str] | None:
     return {r.key: r.reading for r in rows}
 
 
-def first_then_relation(
-    rows: Sequence[Pair],
-    *,
-    label: str,
-    first: str,
-    readings: Mapping[str, str],
-    second: str,
-    second_other: str,
-) -> str:
-    """In words: pair ``first``'s reading (by ``readings``), then where pair ``second``
-    puts ``label`` against ``second_other`` (:func:`relation`); :data:`NOT_ALL_IN`
-    while a run is not all in."""
-    by_key = readings_by_key(rows)
-    if by_key is None:
-        return NOT_ALL_IN
-    return f"{readings[by_key[first]]}; {relation(by_key[second], label)} {second_other}"
-
-
 def overall(rows: Sequence[Pair], label: str = "race-cma") -> str:
     """The verdict from the pairs: ``LABEL leads`` (ahead of all), ``LABEL behind``
     (behind any), ``not shown to lead`` or ``no verdict yet``."""
@@ -395,15 +377,14 @@ class TwoPairRead:
         )
 
     def verdict(self, rows: Sequence[Pair]) -> str:
-        """In words: the first pair's reading, then where the second puts ``label``."""
-        return first_then_relation(
-            rows,
-            label=self.label,
-            first=self.first[0],
-            readings=self.readings,
-            second=self.second[0],
-            second_other=self.second_other,
-        )
+        """In words: the first pair's reading (by ``readings``), then where the second
+        puts ``label`` against ``second_other`` (:func:`relation`); :data:`NOT_ALL_IN`
+        while a run is not all in."""
+        by_key = readings_by_key(rows)
+        if by_key is None:
+            return NOT_ALL_IN
+        second = relation(by_key[self.second[0]], self.label)
+        return f"{self.readings[by_key[self.first[0]]]}; {second} {self.second_other}"
 
     def section(self, entries: Sequence[TeamEntry], episodes: Mapping[str, tuple[int, int]]) -> str:
         """The page's section: heading, the two pairs, the verdict, the note; then, once
