@@ -64,6 +64,16 @@ MIXED = tuple(1.38 + 0.01 * i for i in range(10))
 """Ten episode values that overlap :data:`HIGH` (no difference found)."""
 
 
+def twenty(values: tuple[float, ...]) -> tuple[float, ...]:
+    """Twenty episode values: ten ``values`` and the same 0.001 higher."""
+    return (*values, *(v + 0.001 for v in values))
+
+
+def thirty(values: tuple[float, ...]) -> tuple[float, ...]:
+    """Thirty episode values: ten ``values`` and the same 0.001 and 0.002 higher."""
+    return (*values, *(v + 0.001 for v in values), *(v + 0.002 for v in values))
+
+
 def episode_entry(run: str, values: tuple[float, ...], group: str):
     """The team table's entry of ``run`` (of ``group``) whose episode values at 200
     trials are ``values``: the recommendation re-evaluated 100 times, 1 fall."""

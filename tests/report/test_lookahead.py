@@ -7,13 +7,8 @@ from dataclasses import replace
 from gaitopt.experiments import config as cfg
 from gaitopt.optim.race_cma import PRESETS
 from gaitopt.report import lookahead, mirrored, stats
-from tests.report.helpers import HIGH, LOW, MIXED
+from tests.report.helpers import HIGH, LOW, MIXED, thirty, twenty
 from tests.report.helpers import episode_entry as entry
-
-
-def twenty(values):
-    """Twenty episode values: ``values`` and the same 0.001 higher."""
-    return (*values, *(v + 0.001 for v in values))
 
 
 def finished():
@@ -93,11 +88,6 @@ def test_findings_prints_the_section(tmp_path, capsys):
     [l1] = [line for line in section.splitlines() if line.startswith("| L1 |")]
     assert "lookahead-race-cma4: " in l1 and "confirm-race-cma2-200: " in l1 and "2 ep." in l1
     assert "no verdict yet" not in l1
-
-
-def thirty(values):
-    """Thirty episode values: ``values`` and the same 0.001 and 0.002 higher."""
-    return (*values, *(v + 0.001 for v in values), *(v + 0.002 for v in values))
 
 
 def confirm_finished():

@@ -7,7 +7,7 @@ from dataclasses import replace
 from gaitopt.experiments import config as cfg
 from gaitopt.optim.race_cma import PRESETS
 from gaitopt.report import fair, mirrored, stats, successor
-from tests.report.helpers import HIGH, LOW, MIXED
+from tests.report.helpers import HIGH, LOW, MIXED, twenty
 from tests.report.helpers import episode_entry as entry
 
 
@@ -83,11 +83,6 @@ def test_findings_prints_the_section(tmp_path, capsys):
 
 def confirm_finished():
     return {mirrored.CONFIRM_OWN: (20, 20), mirrored.CONFIRM_OTHER: (20, 20)}
-
-
-def twenty(values):
-    """Twenty episode values: ``values`` and the same 0.001 higher."""
-    return (*values, *(v + 0.001 for v in values))
 
 
 def test_the_confirm_group_reads_race_cma3_against_race_cma2_with_one_test():

@@ -3,18 +3,8 @@
 from __future__ import annotations
 
 from gaitopt.report import lookahead, stats, wide
-from tests.report.helpers import HIGH, LOW, MIXED
+from tests.report.helpers import HIGH, LOW, MIXED, thirty, twenty
 from tests.report.helpers import episode_entry as entry
-
-
-def twenty(values):
-    """Twenty episode values: ``values`` and the same 0.001 higher."""
-    return (*values, *(v + 0.001 for v in values))
-
-
-def thirty(values):
-    """Thirty episode values: ``values`` and the same 0.001 and 0.002 higher."""
-    return (*values, *(v + 0.001 for v in values), *(v + 0.002 for v in values))
 
 
 def finished():
