@@ -127,6 +127,7 @@ def test_the_held_out_problems_are_known_by_name():
         SIXTH_HELD_OUT,
         TENTH_HELD_OUT,
         THIRD_HELD_OUT,
+        THIRTEENTH_HELD_OUT,
         TWELFTH_HELD_OUT,
         held_out_names,
     )
@@ -134,7 +135,7 @@ def test_the_held_out_problems_are_known_by_name():
     suites = [
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
-        *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT,
+        *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT, *THIRTEENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -187,7 +188,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 11
+    assert len(LATER_HELD_OUT) == 12
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -542,3 +543,34 @@ def test_the_twelfth_suites_pairs_of_difficulties_are_the_earlier_problems_setti
     assert same("cliff-far-risky", "cliff-risky-speed", ["stumble_at_peak"])
     assert same("cliff-near-loud", "cliff-near", far)
     assert same("cliff-near-loud", "cliff-loud", ["noise_sd"])
+
+
+def test_the_thirteenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def same(name, earlier, keys):
+        a, b = make_problem(name, 8), make_problem(earlier, 8)
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    far = ["radius", "peak_distance", "speed_width"]
+    for name in ("cliff-far-ellipse", "cliff-far-few-active"):
+        assert same(name, "cliff-far", far), name
+    assert same("cliff-far-ellipse", "cliff-ellipse", ["axes_ratio"])
+    assert same("cliff-far-few-active", "cliff-few-active", ["inactive_share"])
+    assert same("cliff-wall-stumbles", "cliff-wall", ["start_shift"])
+    assert make_problem("cliff-wall-stumbles", 8).stumble_rate == 0.1
+    assert same("cliff-decoy-loud", "cliff-decoy", ["decoy_height", "decoy_distance"])
+    assert make_problem("cliff-decoy-loud", 8).noise_sd == 0.1
+
+
+@pytest.mark.parametrize("n_dims", [4, 8, 16])
+def test_the_far_ellipse_has_its_best_gaits_at_the_thin_regions_edge(n_dims):
+    prob = make_problem("cliff-far-ellipse", n_dims)
+    far = make_problem("cliff-far", n_dims)
+    # along the speed's direction the thin region ends well before the far optimum's
+    # ball does: the ray falls where cliff-far's still walks
+    ts = np.linspace(0.0, 1.0, 201)
+    ray = [np.clip(prob.x_init + t * prob.direction, 0, 1) for t in ts]
+    last_walk = max(t for t, x in zip(ts, ray, strict=True) if prob._parts(x)[0] < 0.5)
+    last_walk_far = max(t for t, x in zip(ts, ray, strict=True) if far._parts(x)[0] < 0.5)
+    assert last_walk < last_walk_far - 0.1
+    # still something to gain inside it
+    assert max(prob.value(x) for x in ray) > prob.value(prob.x_init) + 0.1

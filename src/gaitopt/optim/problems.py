@@ -670,6 +670,21 @@ to a far optimum, coordinates of unequal sensitivity on the way to a far optimum
 three times the noise at a small stable region near the start, and trips that grow
 with the speed on the way to a far optimum."""
 
+THIRTEENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-far-ellipse": (ShapedCliff, {**_FAR, "axes_ratio": 4.0}),
+    "cliff-wall-stumbles": (ShapedCliff, {"start_shift": 0.32, "stumble_rate": 0.1}),
+    "cliff-decoy-loud": (ShapedCliff, {"decoy_height": 0.65, "noise_sd": 0.1}),
+    "cliff-far-few-active": (ShapedCliff, {**_FAR, "inactive_share": 0.5}),
+}
+"""The thirteenth held-out suite, (class, settings) by name: added, with the test it is
+read by, after the twelfth suite had been read, before any method was run on these
+and with no method changed since; docs/optimizers-measured.md, "A thirteenth held-out
+suite". Four problems with two earlier difficulties at once: the far geometry in a
+long thin stable region (the best gaits lie at its edge, nearer the start than the far
+optimum), stumbles with the start near the box's walls, twice the noise with a lower
+speed bump near the start, and half of the coordinates doing nothing on the way to a
+far optimum."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -682,6 +697,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     TENTH_HELD_OUT,
     ELEVENTH_HELD_OUT,
     TWELFTH_HELD_OUT,
+    THIRTEENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
