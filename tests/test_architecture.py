@@ -74,13 +74,14 @@ LAYERS = (
             "cputime",
             "columns",
             "inputs",
+            "names",
         ),
         "The vocabulary every layer shares: Table I's gait parameters and their search "
         "spaces, the fitness, the allowed range of every number a user gives, the "
         "physics steps per control tick, the numbering people see, atomic output "
         "files, terminal progress lines, the versions of the libraries a result "
         "depends on, the CPU clock, the columns of a stored trial, the reading of the "
-        "files a user gives.",
+        "files a user gives, the message for a name it does not know.",
     ),
     Layer(
         "robots",

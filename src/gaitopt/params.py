@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitopt.names import unknown as unknown_name
+
 
 @dataclass(frozen=True)
 class Parameter:
@@ -249,8 +251,7 @@ def lookup(name: str) -> Parameter:
     """
     canonical = _ALIASES.get(_key(name))
     if canonical is None:
-        known = ", ".join(p.name for p in PARAMETERS)
-        raise KeyError(f"unknown parameter {name!r}; known: {known}")
+        raise KeyError(unknown_name("parameter", name, (p.name for p in PARAMETERS)))
     return PARAMETER_BY_NAME[canonical]
 
 
@@ -538,4 +539,4 @@ def parameter_set(name: str) -> ParameterSet:
     for key, value in PARAMETER_SETS.items():
         if key.lower() == name.strip().lower():
             return value
-    raise KeyError(f"unknown parameter set {name!r}; known: {', '.join(PARAMETER_SETS)}")
+    raise KeyError(unknown_name("parameter set", name, PARAMETER_SETS))

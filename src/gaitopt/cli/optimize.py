@@ -25,6 +25,7 @@ from gaitopt.experiments.engine import RunPlan
 from gaitopt.experiments.objectives import base_gait
 from gaitopt.experiments.opening import open_store
 from gaitopt.experiments.tables import params_table
+from gaitopt.names import unknown as unknown_name
 from gaitopt.numbering import shown
 from gaitopt.optim import registry
 from gaitopt.optim.peers import MissingExtraError
@@ -136,7 +137,7 @@ def synthetic_command(args: argparse.Namespace) -> int:
     if args.problem is None:
         return _fail("--problem is required (optimising the simulated gait is not available yet)")
     if args.problem not in problem_names():
-        return _fail(f"unknown problem {args.problem!r}; known: {', '.join(problem_names())}")
+        return _fail(unknown_name("problem", args.problem, problem_names()))
     if args.dim < 1:
         return _fail(f"--dim must be >= 1, got {args.dim}")
     if args.trials < 1:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from gaitopt.fitness import V_MAX_MPS, fitness
+from gaitopt.names import unknown as unknown_name
 
 Scalar = bool | int | float | str
 
@@ -105,7 +106,7 @@ def _robust(settings: Mapping[str, Scalar]) -> RobustWalk:
 
     family = settings.get("family", "carry-over")
     if family not in FAMILIES:
-        raise ValueError(f"unknown family {family!r}; known: {', '.join(FAMILIES)}")
+        raise ValueError(unknown_name("family", family, FAMILIES))
     return RobustWalk(_v_max(settings), family=str(family))
 
 
@@ -142,7 +143,7 @@ class ObjectiveSpec:
         """The objective. Raises ValueError for an unknown name or a bad setting."""
         entry = OBJECTIVES.get(self.name)
         if entry is None:
-            raise ValueError(f"unknown objective {self.name!r}; known: {', '.join(OBJECTIVES)}")
+            raise ValueError(unknown_name("objective", self.name, OBJECTIVES))
         unknown = sorted(set(dict(self.settings)) - set(entry.settings))
         if unknown:
             known = ", ".join(entry.settings) or "none"

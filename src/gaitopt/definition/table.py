@@ -30,6 +30,7 @@ from gaitopt.definition import objective as objectives
 from gaitopt.definition import robot as robots
 from gaitopt.definition import world as worlds
 from gaitopt.definition.trial import PHYSICS_KEY, RANGES, SCALAR_FIELDS, TrialDefinition
+from gaitopt.names import unknown as unknown_name
 
 TABLES = ("robot", "world", "objective")
 SWITCH = "disturbances"
@@ -50,7 +51,7 @@ def definition_from_table(table: Mapping[str, Any], prefix: str = "trial") -> Tr
     for key, value in table.items():
         where = f"{prefix}.{key}"
         if key not in known:
-            raise ValueError(f"{prefix}: unknown field {key!r}; known: {', '.join(sorted(known))}")
+            raise ValueError(f"{prefix}: {unknown_name('field', key, sorted(known))}")
         if key in TABLES:
             if not isinstance(value, Mapping):
                 raise ValueError(f"{where}: expected a table")

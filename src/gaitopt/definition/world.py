@@ -31,6 +31,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from gaitopt.names import unknown as unknown_name
+
 
 @dataclass(frozen=True)
 class World:
@@ -144,7 +146,7 @@ def world_from_dict(values: Mapping[str, Any], base: World = NOMINAL) -> World:
     changes: dict[str, Any] = {}
     for key, value in values.items():
         if key not in known:
-            raise ValueError(f"unknown field {key!r}; known: {', '.join(sorted(known))}")
+            raise ValueError(unknown_name("field", key, sorted(known)))
         if key in RANGE_FIELDS:
             if (
                 not isinstance(value, list | tuple)

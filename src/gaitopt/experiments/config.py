@@ -37,6 +37,7 @@ from gaitopt.definition.trial import (
     definition_from_dict,
     upgrade_trial_identity,
 )
+from gaitopt.names import unknown as unknown_name
 from gaitopt.physics import PHYSICS_STEPS_PER_TICK
 
 if TYPE_CHECKING:
@@ -301,7 +302,7 @@ def resolve(name: str) -> Group:
             if config.name == name:
                 return Group(config.name, config.description, (config,), group.source)
     names = sorted({*groups, *(c.name for g in groups.values() for c in g.configurations)})
-    raise ConfigError(f"unknown configuration or figure {name!r}; known: {', '.join(names)}")
+    raise ConfigError(unknown_name("configuration or figure", name, names))
 
 
 MAX_CONFIG_BYTES = inputs.MAX_INPUT_BYTES
@@ -658,9 +659,7 @@ def _merge(defaults: Mapping[str, Any], entry: Mapping[str, Any]) -> dict[str, A
 def _no_unknown(table: Mapping[str, Any], known: set[str], where: str) -> None:
     unknown = sorted(set(table) - known)
     if unknown:
-        raise ConfigError(
-            f"{where}: unknown field {unknown[0]!r}; known: {', '.join(sorted(known))}"
-        )
+        raise ConfigError(f"{where}: {unknown_name('field', unknown[0], sorted(known))}")
 
 
 def _expect(value: Any, kind: type, where: str) -> None:

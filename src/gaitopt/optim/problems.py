@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitopt.names import unknown as unknown_name
+
 
 def _pattern(n: int, phase: float) -> np.ndarray:
     """A fixed, irregular vector in [-1, 1]^n (no randomness, same for every run)."""
@@ -736,7 +738,7 @@ def make_problem(name: str, n_dims: int) -> Problem:
             cls2, settings = suite[name]
             return cls2(n_dims, **settings)  # type: ignore[arg-type]
     if name not in _PROBLEMS:
-        raise ValueError(f"unknown problem {name!r}; known: {', '.join(problem_names())}")
+        raise ValueError(unknown_name("problem", name, problem_names()))
     cls, noise_sd = _PROBLEMS[name]
     if noise_sd is None:
         return cls(n_dims)

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from gaitopt.names import unknown as unknown_name
 from gaitopt.optim import peers, pgrl, pso, race_cma, random_search
 from gaitopt.optim.base import Optimizer, check_positive_int, check_unit_vector
 
@@ -176,7 +177,7 @@ def setting_names(method: str) -> list[str]:
 
 def _method(method: str) -> _Method:
     if method not in _METHODS:
-        raise ValueError(f"unknown method {method!r}; known: {', '.join(_METHODS)}")
+        raise ValueError(unknown_name("method", method, _METHODS))
     return _METHODS[method]
 
 
@@ -188,8 +189,9 @@ def make_settings(method: str, preset: str | None = None, **settings: Any) -> An
     elif preset in m.presets:
         base = m.presets[preset]
     else:
-        known = ", ".join(m.presets) if m.presets else "none"
-        raise ValueError(f"unknown preset {preset!r} for method {method!r}; known: {known}")
+        raise ValueError(
+            unknown_name("preset", preset, m.presets, suffix=f" for method {method!r}")
+        )
     known_fields = setting_names(method)
     unknown = sorted(set(settings) - set(known_fields))
     if unknown:

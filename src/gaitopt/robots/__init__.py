@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from gaitopt.names import unknown as unknown_name
 from gaitopt.robots import jupp, own, own_model
 from gaitopt.robots.description import RobotDescription
 
@@ -51,7 +52,7 @@ def describe(name: str = DEFAULT_ROBOT, overrides: Overrides = ()) -> RobotDescr
     """
     entry = ROBOTS.get(name)
     if entry is None:
-        raise ValueError(f"unknown robot {name!r}; known: {', '.join(sorted(ROBOTS))}")
+        raise ValueError(unknown_name("robot", name, sorted(ROBOTS)))
     return entry.build(tuple(overrides))
 
 

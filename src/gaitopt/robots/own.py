@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitopt import inputs
+from gaitopt.names import unknown as unknown_name
 
 SIDES = ("left", "right")
 LEG_ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
@@ -228,7 +229,7 @@ def _servo(path: Path, table: str, values: Any) -> tuple[tuple[str, float], ...]
     out = []
     for key, value in values.items():
         if key not in SERVO_FIELDS:
-            raise _fail(path, f"{table}: unknown field {key!r}; known: {', '.join(SERVO_FIELDS)}")
+            raise _fail(path, f"{table}: {unknown_name('field', key, SERVO_FIELDS)}")
         must_be_positive = key in ("stall_torque_nm", "no_load_speed_radps", "kp_nm_per_rad")
         value = _number(path, f"{table}.{key}", value, positive=must_be_positive)
         if value < 0:
@@ -261,9 +262,7 @@ def read(path: Path | str) -> RobotFile:
         raise RobotFileError(str(exc)) from None
     unknown = set(values) - _TABLES
     if unknown:
-        raise _fail(
-            path, f"unknown table {sorted(unknown)[0]!r}; known: {', '.join(sorted(_TABLES))}"
-        )
+        raise _fail(path, unknown_name("table", sorted(unknown)[0], sorted(_TABLES)))
     robot = values.get("robot")
     if not isinstance(robot, dict):
         raise _fail(path, "has no [robot] table (model = FILE, trunk_body = NAME)")
