@@ -57,3 +57,12 @@ def test_a_misspelt_preset_names_the_one_meant():
         match=r"unknown preset 'race-cma55' for method 'race-cma' \(did you mean 'race-cma5'\?\)",
     ):
         registry.make_settings("race-cma", "race-cma55")
+
+
+def test_a_misspelt_setting_names_the_one_meant_and_two_unknown_are_both_named():
+    from gaitopt.optim import registry
+
+    with pytest.raises(ValueError, match=r"unknown setting 'sigam0' .*did you mean 'sigma0'"):
+        registry.make_settings("race-cma", None, sigam0=0.1)
+    with pytest.raises(ValueError, match=r"unknown settings a, b for method 'race-cma'; known: "):
+        registry.make_settings("race-cma", None, a=1, b=2)

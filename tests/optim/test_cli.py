@@ -89,7 +89,7 @@ def test_settings_override_reach_the_optimiser(capsys):
         ),
         (["--problem", "cliff", "--dim", "x"], "expected a whole number in [1, 1000], got 'x'"),
         (["--problem", "cliff", "--set", "eta_min=nan"], "must be finite"),
-        (["--problem", "cliff", "--set", "bogus=1"], "unknown setting(s) bogus"),
+        (["--problem", "cliff", "--set", "bogus=1"], "unknown setting 'bogus'"),
         (["--problem", "cliff", "--preset", "pso1"], "unknown preset 'pso1'"),
         (["--problem", "cliff", "--set", "eta_min=0.9"], "eta_min <= eta_max"),
     ],

@@ -194,9 +194,13 @@ def make_settings(method: str, preset: str | None = None, **settings: Any) -> An
         )
     known_fields = setting_names(method)
     unknown = sorted(set(settings) - set(known_fields))
+    if len(unknown) == 1:
+        raise ValueError(
+            unknown_name("setting", unknown[0], known_fields, suffix=f" for method {method!r}")
+        )
     if unknown:
         raise ValueError(
-            f"unknown setting(s) {', '.join(unknown)} for method {method!r}; "
+            f"unknown settings {', '.join(unknown)} for method {method!r}; "
             f"known: {', '.join(known_fields)}"
         )
     return dataclasses.replace(base, **settings)
