@@ -29,7 +29,7 @@ import numpy as np
 
 from gaitopt.optim.base import trial_seed
 from gaitopt.optim.evaluate import optimize_problem
-from gaitopt.optim.problems import Problem, make_problem, problem_names
+from gaitopt.optim.problems import Problem, make_problem, parse_problem_at
 from gaitopt.optim.race_cma import reflect
 
 
@@ -99,13 +99,11 @@ def run_recipe(recipe: Recipe, prob: Problem, *, trials: int, seed: int) -> floa
 
 
 def problem_at(text: str) -> tuple[str, int]:
-    """``NAME:N`` -> (name, N), checked."""
-    name, _, dim = text.partition(":")
-    if name not in problem_names():
-        raise argparse.ArgumentTypeError(f"unknown problem {name!r}")
-    if not dim.isdigit() or int(dim) < 2:
-        raise argparse.ArgumentTypeError(f"{text!r}: give NAME:N with N >= 2")
-    return name, int(dim)
+    """``NAME:N`` -> (name, N), checked; argparse's type for ``--problems``."""
+    try:
+        return parse_problem_at(text, min_dims=2)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def main(argv: list[str] | None = None) -> int:

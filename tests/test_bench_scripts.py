@@ -1,5 +1,6 @@
 """The scripts' own logic (not their timings): bench/optimizers_synthetic.py,
-bench/tbpsa_recipe.py and the study's shell helpers (scripts/study-lib.sh)."""
+bench/tbpsa_recipe.py, bench/race_cma_reach.py and the study's shell helpers
+(scripts/study-lib.sh)."""
 
 from __future__ import annotations
 
@@ -359,3 +360,47 @@ def test_the_tbpsa_recipe_refuses_an_unknown_problem(capsys):
     with pytest.raises(SystemExit):
         recipe_bench.main(["--problems", "cliff:1"])
     assert "N >= 2" in capsys.readouterr().err
+
+
+def test_the_reach_bench_places_a_vector_along_and_beside_the_speed_direction():
+    reach_bench = load_script("bench/race_cma_reach.py")
+    from gaitopt.optim.problems import make_problem
+
+    prob = make_problem("cliff-far", 8)
+    d = prob.direction
+    across = np.zeros(8)
+    across[0] = 1.0
+    across -= (across @ d) * d  # at right angles to d
+    across /= np.linalg.norm(across)
+    along, beside = reach_bench.placement(prob, prob.x_init + 0.3 * d + 0.1 * across)
+    assert along == pytest.approx(0.3) and beside == pytest.approx(0.1)
+    assert reach_bench.placement(make_problem("sphere", 4), np.full(4, 0.5)) is None
+
+
+def test_the_reach_bench_recommends_what_the_table_does_and_never_beats_its_best_tracked():
+    reach_bench = load_script("bench/race_cma_reach.py")
+    from gaitopt.optim.evaluate import optimize_problem
+    from gaitopt.optim.problems import make_problem
+
+    prob = make_problem("cliff-stumbles", 4)
+    for seed in (0, 1, 2):
+        reach = reach_bench.race_cma_reach(prob, "race-cma5", trials=60, seed=seed)
+        table = optimize_problem(
+            "cliff-stumbles", n_dims=4, method="race-cma", preset="race-cma5", trials=60, seed=seed
+        )
+        assert reach.recommended == pytest.approx(table["best_value"])  # the same run
+        # the recommendation is one of the tracked vectors: never above the best of them
+        assert reach.recommended <= reach.best_tracked + 1e-12
+        assert reach.mean_at_race == pytest.approx(prob.value(reach.mean_at_race_x))
+        assert not np.allclose(reach.mean_at_race_x, prob.x_init)  # the search moved
+
+
+def test_the_bench_scripts_refuse_an_unknown_problem_and_name_the_one_meant(capsys):
+    reach_bench = load_script("bench/race_cma_reach.py")
+    with pytest.raises(SystemExit) as stop:
+        reach_bench.main(["--problems", "cliff-fa:8"])
+    assert stop.value.code == 2
+    assert "unknown problem 'cliff-fa' (did you mean 'cliff-far'?)" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        reach_bench.main(["--problems", "cliff:x"])
+    assert "give NAME:N with N >= 1" in capsys.readouterr().err

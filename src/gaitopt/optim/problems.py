@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitopt.names import closest
 from gaitopt.names import unknown as unknown_name
 
 
@@ -727,6 +728,21 @@ _PROBLEMS: dict[str, tuple[type[Problem], float | None]] = {
 def problem_names() -> list[str]:
     """The names :func:`make_problem` knows (the held-out suites last, in order)."""
     return [*_PROBLEMS, *held_out_names()]
+
+
+def parse_problem_at(text: str, min_dims: int = 1) -> tuple[str, int]:
+    """``NAME:N`` (a bench script's problem at a dimension) -> (NAME, N). Raises
+    ValueError naming what is wrong: an unknown NAME, or N not a whole number >=
+    ``min_dims``."""
+    name, _, dim = text.partition(":")
+    if name not in problem_names():
+        near = closest(name, problem_names())
+        raise ValueError(
+            f"unknown problem {name!r}" + (f" (did you mean {near!r}?)" if near else "")
+        )
+    if not dim.isdigit() or int(dim) < min_dims:
+        raise ValueError(f"{text!r}: give NAME:N with N >= {min_dims}")
+    return name, int(dim)
 
 
 def make_problem(name: str, n_dims: int) -> Problem:
