@@ -108,8 +108,10 @@ def test_missing_extra_names_it(monkeypatch):
 
 def test_unknown_nevergrad_optimizer():
     pytest.importorskip("nevergrad")
-    with pytest.raises(ValueError, match="unknown nevergrad optimizer"):
+    with pytest.raises(ValueError, match="unknown nevergrad optimizer 'NoSuchOpt'; known: "):
         registry.create("nevergrad", n_dims=3, budget=10, seed=0, optimizer="NoSuchOpt")
+    with pytest.raises(ValueError, match=r"'tbpsa' \(did you mean 'TBPSA'\?\)"):
+        registry.create("nevergrad", n_dims=3, budget=10, seed=0, optimizer="tbpsa")
 
 
 def test_core_import_does_not_load_peer_libraries():

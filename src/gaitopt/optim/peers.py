@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from gaitopt.names import closest
 from gaitopt.optim.base import (
     BatchOptimizer,
     Recommendation,
@@ -352,8 +353,11 @@ class Nevergrad(PeerOptimizer):
         ng = _import("nevergrad", "nevergrad")
         if self.settings.optimizer not in ng.optimizers.registry:
             known = ", ".join(sorted(ng.optimizers.registry))[:300]
+            near = closest(self.settings.optimizer, ng.optimizers.registry)
+            hint = f" (did you mean {near!r}?)" if near else ""
             raise ValueError(
-                f"unknown nevergrad optimizer {self.settings.optimizer!r}; known: {known}, ..."
+                f"unknown nevergrad optimizer {self.settings.optimizer!r}{hint}; "
+                f"known: {known}, ..."
             )
         init = self.x0 if self.x0 is not None else np.full(self.n_dims, 0.5)
         param = ng.p.Array(init=init.copy(), lower=0.0, upper=1.0)
