@@ -256,6 +256,10 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
         "wide_first_step",
     }  # fmt: skip
+    assert set(identity_settings(race_cma.PRESETS["race-cma6"])) == before | {
+        "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
+        "wide_first_step", "walls",
+    }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
     opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     drive(opt, cliff8, 20)
@@ -263,7 +267,7 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     for key in (
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
         "fall_lookahead", "wide_first_step", "narrow_within_generations",
-        "narrow_at_fall_excess",
+        "narrow_at_fall_excess", "walls",
     ):  # fmt: skip
         del state["algo"]["settings"][key]
     del state["algo"]["wide"]
@@ -577,3 +581,50 @@ def test_the_wide_start_is_checked_and_resumes_where_it_stood(cliff8, drive):
     drive(opt, cliff8, 60)
     drive(again, cliff8, 60)
     np.testing.assert_array_equal(opt.recommend().x, again.recommend().x)
+
+
+# --- candidates clipped onto the box's walls (race-cma6) -------------------------------
+
+
+def test_clipped_candidates_reach_the_wall_where_reflected_ones_stay_inside():
+    m = np.array([0.02, 0.5, 0.98])
+    dist = race_cma.Distribution.start(m, 0.1)
+    reflected = dist.sample(np.random.default_rng(0), 400)
+    clipped = dist.sample(np.random.default_rng(0), 400, walls="clip")
+    for xs in (reflected, clipped):
+        assert np.all((xs >= 0.0) & (xs <= 1.0))
+    # the same draws: inside the box both rules leave a candidate where it is
+    inside = np.all((clipped > 0.0) & (clipped < 1.0), axis=1)
+    np.testing.assert_array_equal(reflected[inside], clipped[inside])
+    # beyond a wall a clipped candidate lies on it, a reflected one never does
+    on_wall = (clipped[:, 0] == 0.0) | (clipped[:, 2] == 1.0)
+    assert on_wall.mean() > 0.3  # m is 0.2 sigma from two walls
+    assert not np.any((reflected[:, 0] == 0.0) | (reflected[:, 2] == 1.0))
+    np.testing.assert_array_equal(
+        race_cma.into_box(np.array([-0.3, 0.4, 1.2]), "clip"), [0.0, 0.4, 1.0]
+    )
+    np.testing.assert_allclose(
+        race_cma.into_box(np.array([-0.3, 0.4, 1.2]), "reflect"), [0.3, 0.4, 0.8]
+    )
+
+
+def test_the_wall_rule_is_checked_kept_by_race_cma6_and_changes_only_candidates_beyond_a_wall(
+    drive,
+):
+    with pytest.raises(ValueError, match="walls must be one of reflect, clip"):
+        RaceCMASettings(walls="wrap")
+    six, five = race_cma.PRESETS["race-cma6"], race_cma.PRESETS["race-cma5"]
+    assert replace(six, walls="reflect") == five
+    # far from every wall the two rules walk the same trials
+    centre = make_problem("cliff", 4)
+    a = RaceCMA(4, budget=60, seed=1, x0=centre.x_init, settings=six)
+    b = RaceCMA(4, budget=60, seed=1, x0=centre.x_init, settings=five)
+    drive(a, centre, 30)
+    drive(b, centre, 30)
+    np.testing.assert_array_equal(a.recommend().x, b.recommend().x)
+    # by the walls (cliff-wall's start) race-cma6's candidates reach them, race-cma5's not
+    wall = make_problem("cliff-wall", 4)
+    for settings, reaches in ((six, True), (five, False)):
+        opt = RaceCMA(4, budget=200, seed=1, x0=wall.x_init, settings=settings)
+        log = drive(opt, wall, 200)
+        assert any(min(x) == 0.0 for _, x, _ in log) is reaches

@@ -11,6 +11,7 @@ Search (generation g, population lambda, one batch of lambda + 1 trials)::
     m   evaluated once, first (the incumbent's track record; trial 1 is x0)
     y_k = B D z_k,  z_k ~ N(0, I)             k = 1 .. lambda
     x_k = reflect(m + sigma y_k) into [0, 1]^N, one trial each
+          (``walls = "clip"``: projected onto the box instead)
           (``mirrored``: in pairs y_k, -y_k, the better of each pair selectable)
     rank the x_k by their trial's expected fitness under a logistic fall model;
     CMA-ES update of m, sigma, C (Hansen 2016)
@@ -48,6 +49,10 @@ from gaitopt.optim.base import (
 
 STEP_SIZE_RULES = ("csa", "tpa")
 """The step-size rules :class:`RaceCMASettings` knows (``step_size``)."""
+
+WALL_RULES = ("reflect", "clip")
+"""How a candidate beyond the box is brought into it (``walls``): mirrored at the wall,
+or moved onto it."""
 
 
 @dataclass(frozen=True)
@@ -115,8 +120,15 @@ class RaceCMASettings:
         wide candidates fall and the mean does not, the short ones. Falls anywhere
         (stumbles, the start itself on the edge) fall the mean as often, and keep the
         wide step. Without a fall model (``fall_below`` None) the step never narrows.
+    walls: how a candidate drawn beyond the box [0, 1]^N comes into it: ``"reflect"``,
+        mirrored at the wall (:func:`reflect`), or ``"clip"``, moved onto the wall
+        (each coordinate clipped). Mirrored candidates never lie on a wall, so where
+        the best gaits lie on one (a parameter's range ends before the best value) the
+        search's mean and the vectors it recommends stay a little inside; clipped ones
+        reach it. The CMA-ES update takes its steps from the candidates as walked, so
+        either way a wall shortens them.
 
-    The last nine are left out of a run's identity at their defaults (runs stored
+    The last ten are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
     """
 
@@ -137,6 +149,7 @@ class RaceCMASettings:
     wide_first_step: float | None = field(default=None, metadata={IDENTITY: OMIT_DEFAULT})
     narrow_within_generations: int = field(default=6, metadata={IDENTITY: OMIT_DEFAULT})
     narrow_at_fall_excess: float = field(default=0.25, metadata={IDENTITY: OMIT_DEFAULT})
+    walls: str = field(default="reflect", metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -182,6 +195,8 @@ class RaceCMASettings:
             raise ValueError(
                 f"step_size must be one of {', '.join(STEP_SIZE_RULES)}, got {self.step_size!r}"
             )
+        if self.walls not in WALL_RULES:
+            raise ValueError(f"walls must be one of {', '.join(WALL_RULES)}, got {self.walls!r}")
 
     def initial_sigma(self, n_dims: int) -> float:
         """The step size a restart begins with in ``n_dims`` dimensions (and the first
@@ -213,6 +228,15 @@ PRESETS: dict[str, RaceCMASettings] = {
         mirrored=True,
         fall_lookahead=0.5,
         wide_first_step=0.3,
+    ),
+    "race-cma6": RaceCMASettings(
+        first_step=0.2,
+        mean_rate=0.7,
+        fall_model_radial=True,
+        mirrored=True,
+        fall_lookahead=0.5,
+        wide_first_step=0.3,
+        walls="clip",
     ),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
@@ -321,6 +345,14 @@ def reflect(x: np.ndarray) -> np.ndarray:
     return np.where(t > 1.0, 2.0 - t, t)
 
 
+def into_box(x: np.ndarray, walls: str) -> np.ndarray:
+    """``x`` (..., N) brought into [0, 1]^N by the rule ``walls`` (:data:`WALL_RULES`):
+    :func:`reflect`, or each coordinate clipped onto the nearest wall."""
+    if walls == "clip":
+        return np.clip(x, 0.0, 1.0)
+    return reflect(x)
+
+
 @dataclass
 class Distribution:
     """The CMA-ES state: mean m (N,), step sigma, covariance C (N, N), paths (N,)."""
@@ -352,8 +384,10 @@ class Distribution:
         *,
         mirrored: bool = False,
         two_point: bool = False,
+        walls: str = "reflect",
     ) -> np.ndarray:
-        """lambda candidates, shape (lambda, N), reflected into the box; ``mirrored``: in
+        """lambda candidates, shape (lambda, N), brought into the box by ``walls``
+        (:func:`into_box`); ``mirrored``: in
         the pairs of :func:`mirrored_normals`; ``two_point`` (after the mean's first step):
         rows 0 and lambda // 2 along that step, ahead and behind (:func:`tpa_pair`).
 
@@ -373,7 +407,7 @@ class Distribution:
             z = rng.standard_normal((lam, self.m.size))
         if two_point and self.has_two_point_pair(lam):
             z = tpa_pair(z, B @ ((B.T @ self.last_step) / D), lam // 2)  # C^(-1/2) step
-        return reflect(self.m + self.sigma * z @ root)
+        return into_box(self.m + self.sigma * z @ root, walls)
 
     def has_two_point_pair(self, lam: int) -> bool:
         """Whether a generation of ``lam`` has the two-point pair: after a first step
@@ -568,6 +602,7 @@ class RaceCMA(BatchOptimizer):
             self.lam,
             mirrored=self.settings.mirrored,
             two_point=self.settings.step_size == "tpa",
+            walls=self.settings.walls,
         )
         self.candidate_values = [None] * self.lam
         for k, x in enumerate(self.candidates):
