@@ -119,6 +119,7 @@ def test_the_held_out_problems_are_known_by_name():
         EIGHTH_HELD_OUT,
         ELEVENTH_HELD_OUT,
         FIFTH_HELD_OUT,
+        FOURTEENTH_HELD_OUT,
         FOURTH_HELD_OUT,
         HELD_OUT,
         NINTH_HELD_OUT,
@@ -136,6 +137,7 @@ def test_the_held_out_problems_are_known_by_name():
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
         *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT, *THIRTEENTH_HELD_OUT,
+        *FOURTEENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -188,7 +190,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 12
+    assert len(LATER_HELD_OUT) == 13
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -574,3 +576,31 @@ def test_the_far_ellipse_has_its_best_gaits_at_the_thin_regions_edge(n_dims):
     assert last_walk < last_walk_far - 0.1
     # still something to gain inside it
     assert max(prob.value(x) for x in ray) > prob.value(prob.x_init) + 0.1
+
+
+def test_the_fourteenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    def same(name, earlier, keys):
+        a, b = make_problem(name, 8), make_problem(earlier, 8)
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    far = ["radius", "peak_distance", "speed_width"]
+    assert same("cliff-wall-far", "cliff-far", far)
+    for name in ("cliff-wall-far", "cliff-wall-loud"):
+        assert same(name, "cliff-wall", ["start_shift"]), name
+    assert same("cliff-wall-loud", "cliff-loud", ["noise_sd"])
+    assert same("cliff-near-skewed", "cliff-near", far)
+    assert same("cliff-near-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert same("cliff-few-active-stumbles", "cliff-few-active", ["inactive_share"])
+    assert make_problem("cliff-few-active-stumbles", 8).stumble_rate == 0.1
+
+
+@pytest.mark.parametrize("n_dims", [4, 8, 16])
+def test_the_far_optimum_by_the_walls_lies_beyond_them(n_dims):
+    prob = make_problem("cliff-wall-far", n_dims)
+    peak = prob.x_init + prob.peak_distance * prob.direction
+    assert peak.min() < 0.0  # the fastest gait is outside the box
+    # so the best gaits in the box lie on a wall: clipping the ray there beats stopping short
+    ts = np.linspace(0.0, 1.0, 201)
+    ray = [np.clip(prob.x_init + t * prob.direction, 0, 1) for t in ts]
+    best = max(ray, key=prob.value)
+    assert best.min() == 0.0 and prob.value(best) > prob.value(prob.x_init) + 0.2

@@ -688,6 +688,20 @@ optimum), stumbles with the start near the box's walls, twice the noise with a l
 speed bump near the start, and half of the coordinates doing nothing on the way to a
 far optimum."""
 
+FOURTEENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-wall-far": (ShapedCliff, {**_FAR, "start_shift": 0.32}),
+    "cliff-wall-loud": (ShapedCliff, {"start_shift": 0.32, "noise_sd": 0.15}),
+    "cliff-near-skewed": (ShapedCliff, {**_NEAR, "skew_shape": 0.25, "noise_sd": 0.1}),
+    "cliff-few-active-stumbles": (ShapedCliff, {"inactive_share": 0.5, "stumble_rate": 0.1}),
+}
+"""The fourteenth held-out suite, (class, settings) by name: added, with the test it is
+read by, after the thirteenth suite had been read and a successor of race-cma5 designed
+on the first four, before that successor was run on these; docs/optimizers-measured.md,
+"A fourteenth held-out suite". Four problems with two earlier difficulties at once: the
+far geometry with the start near the box's walls (the speed peak lies beyond them),
+three times the noise with the start near the walls, skewed noise at a small stable
+region near the start, and stumbles with half of the coordinates doing nothing."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -701,6 +715,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     ELEVENTH_HELD_OUT,
     TWELFTH_HELD_OUT,
     THIRTEENTH_HELD_OUT,
+    FOURTEENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
