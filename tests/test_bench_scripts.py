@@ -1,6 +1,6 @@
 """The scripts' own logic (not their timings): bench/optimizers_synthetic.py,
-bench/tbpsa_recipe.py, bench/race_cma_reach.py and the study's shell helpers
-(scripts/study-lib.sh)."""
+bench/tbpsa_recipe.py, bench/race_cma_reach.py, bench/wall_contact.py and the study's
+shell helpers (scripts/study-lib.sh)."""
 
 from __future__ import annotations
 
@@ -404,3 +404,30 @@ def test_the_bench_scripts_refuse_an_unknown_problem_and_name_the_one_meant(caps
     with pytest.raises(SystemExit):
         reach_bench.main(["--problems", "cliff:x"])
     assert "give NAME:N with N >= 1" in capsys.readouterr().err
+
+
+def test_the_wall_contact_bench_measures_the_distance_to_the_nearest_wall():
+    wall_bench = load_script("bench/wall_contact.py")
+    xs = np.array([[0.5, 0.5], [0.01, 0.7], [0.4, 0.97], [0.0, 1.0]])
+    np.testing.assert_allclose(wall_bench.wall_distance(xs), [0.5, 0.01, 0.03, 0.0])
+
+
+def test_the_wall_contact_bench_reads_every_search_trial_and_episode_of_an_archive(capsys):
+    wall_bench = load_script("bench/wall_contact.py")
+    from gaitopt.experiments.archive import read
+
+    path = ROOT / "docs/data/study/successor-wide.jsonl.xz"
+    summary = read(path).header["summary"]["wide-race-cma5"]
+    assert wall_bench.main([str(path)]) == 0
+    row = [line for line in capsys.readouterr().out.splitlines() if "wide-race-cma5" in line]
+    cells = [c.strip() for c in row[0].strip("|").split("|")]
+    assert int(cells[1]) == summary["search_trials"]  # re-evaluations left out
+    assert int(cells[3]) == summary["episodes_done"]
+
+
+def test_the_wall_contact_bench_refuses_a_missing_archive_and_a_bad_margin(tmp_path, capsys):
+    wall_bench = load_script("bench/wall_contact.py")
+    assert wall_bench.main([str(tmp_path / "none.jsonl.xz")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert wall_bench.main([str(tmp_path / "none.jsonl.xz"), "--near", "0.7"]) == 2
+    assert "--near must lie in (0, 0.5)" in capsys.readouterr().err
