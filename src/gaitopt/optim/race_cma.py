@@ -32,7 +32,7 @@ with its standard error and fall probability.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -212,6 +212,15 @@ class RaceCMASettings:
         return self.wide_first_step / math.sqrt(n_dims)
 
 
+_RACE_CMA5 = RaceCMASettings(
+    first_step=0.2,
+    mean_rate=0.7,
+    fall_model_radial=True,
+    mirrored=True,
+    fall_lookahead=0.5,
+    wide_first_step=0.3,
+)
+
 PRESETS: dict[str, RaceCMASettings] = {
     "race-cma": RaceCMASettings(),
     "race-cma2": RaceCMASettings(first_step=0.2, mean_rate=0.7, fall_model_radial=True),
@@ -221,23 +230,8 @@ PRESETS: dict[str, RaceCMASettings] = {
     "race-cma4": RaceCMASettings(
         first_step=0.2, mean_rate=0.7, fall_model_radial=True, mirrored=True, fall_lookahead=0.5
     ),
-    "race-cma5": RaceCMASettings(
-        first_step=0.2,
-        mean_rate=0.7,
-        fall_model_radial=True,
-        mirrored=True,
-        fall_lookahead=0.5,
-        wide_first_step=0.3,
-    ),
-    "race-cma6": RaceCMASettings(
-        first_step=0.2,
-        mean_rate=0.7,
-        fall_model_radial=True,
-        mirrored=True,
-        fall_lookahead=0.5,
-        wide_first_step=0.3,
-        walls="clip",
-    ),
+    "race-cma5": _RACE_CMA5,
+    "race-cma6": replace(_RACE_CMA5, walls="clip"),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
 }
