@@ -449,19 +449,21 @@ def test_the_eighth_suites_pairs_of_difficulties_are_the_earlier_problems_settin
     assert mixed.stumble_rate == 0.1
 
 
-def test_the_ninth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
-    def same(name, earlier, keys):
-        a, b = make_problem(name, 8), make_problem(earlier, 8)
-        return all(getattr(a, k) == getattr(b, k) for k in keys)
+def _same(name, earlier, keys):
+    """Whether problem ``name`` has the settings ``keys`` of problem ``earlier`` (N = 8)."""
+    a, b = make_problem(name, 8), make_problem(earlier, 8)
+    return all(getattr(a, k) == getattr(b, k) for k in keys)
 
-    assert same("cliff-soft-stumbles", "cliff-soft-edge", ["edge"])
+
+def test_the_ninth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    assert _same("cliff-soft-stumbles", "cliff-soft-edge", ["edge"])
     assert make_problem("cliff-soft-stumbles", 8).stumble_rate == 0.1
-    assert same("cliff-narrow-loud", "cliff-narrow", ["peak_distance", "speed_width"])
+    assert _same("cliff-narrow-loud", "cliff-narrow", ["peak_distance", "speed_width"])
     assert make_problem("cliff-narrow-loud", 8).noise_sd == 2 * Cliff(8).noise_sd
-    assert same("cliff-wall-skewed", "cliff-wall", ["start_shift"])
-    assert same("cliff-wall-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
-    assert same("cliff-decoy-far", "cliff-decoy", ["decoy_height", "decoy_distance"])
-    assert same("cliff-decoy-far", "cliff-far", ["radius", "peak_distance", "speed_width"])
+    assert _same("cliff-wall-skewed", "cliff-wall", ["start_shift"])
+    assert _same("cliff-wall-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert _same("cliff-decoy-far", "cliff-decoy", ["decoy_height", "decoy_distance"])
+    assert _same("cliff-decoy-far", "cliff-far", ["radius", "peak_distance", "speed_width"])
     prob = make_problem("cliff-decoy-far", 8)
     _, best = _best_along_direction(prob)
     assert prob.value(prob.x_init) < prob.value(prob.decoy) < best  # a local optimum
@@ -490,32 +492,24 @@ def test_risky_speed_trips_fast_gaits_more_and_moves_the_best_gait_inwards():
 
 
 def test_the_tenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
-    def same(name, earlier, keys):
-        a, b = make_problem(name, 8), make_problem(earlier, 8)
-        return all(getattr(a, k) == getattr(b, k) for k in keys)
-
-    assert same("cliff-far-tail", "cliff-far", ["radius", "peak_distance", "speed_width"])
-    assert same("cliff-far-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
-    assert same("cliff-scaled-stumbles", "cliff-scaled", ["sensitivity_ratio"])
-    assert same("cliff-edge-stumbles", "cliff-start-edge", ["start_offset"])
+    assert _same("cliff-far-tail", "cliff-far", ["radius", "peak_distance", "speed_width"])
+    assert _same("cliff-far-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
+    assert _same("cliff-scaled-stumbles", "cliff-scaled", ["sensitivity_ratio"])
+    assert _same("cliff-edge-stumbles", "cliff-start-edge", ["start_offset"])
     for name in ("cliff-scaled-stumbles", "cliff-edge-stumbles"):
         assert make_problem(name, 8).stumble_rate == 0.1
 
 
 def test_the_eleventh_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
-    def same(name, earlier, keys):
-        a, b = make_problem(name, 8), make_problem(earlier, 8)
-        return all(getattr(a, k) == getattr(b, k) for k in keys)
-
     far = ["radius", "peak_distance", "speed_width"]
-    assert same("cliff-far-offset", "cliff-far", far)
+    assert _same("cliff-far-offset", "cliff-far", far)
     assert make_problem("cliff-far-offset", 8).start_offset == 0.6
-    assert same("cliff-far-speed-noise", "cliff-far", far)
-    assert same("cliff-far-speed-noise", "cliff-speed-noise", ["noise_sd", "noise_per_speed"])
-    assert same("cliff-near-tail", "cliff-near", far)
-    assert same("cliff-near-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
-    assert same("ridge-far-loud", "ridge-far", ["centre_distance"])
-    assert same("ridge-far-loud", "ridge-loud", ["noise_sd"])
+    assert _same("cliff-far-speed-noise", "cliff-far", far)
+    assert _same("cliff-far-speed-noise", "cliff-speed-noise", ["noise_sd", "noise_per_speed"])
+    assert _same("cliff-near-tail", "cliff-near", far)
+    assert _same("cliff-near-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
+    assert _same("ridge-far-loud", "ridge-far", ["centre_distance"])
+    assert _same("ridge-far-loud", "ridge-loud", ["noise_sd"])
 
 
 @pytest.mark.parametrize("n_dims", [4, 8, 16])
@@ -533,33 +527,25 @@ def test_the_far_optimum_with_an_offset_start_falls_a_wide_step_sideways(n_dims)
 
 
 def test_the_twelfth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
-    def same(name, earlier, keys):
-        a, b = make_problem(name, 8), make_problem(earlier, 8)
-        return all(getattr(a, k) == getattr(b, k) for k in keys)
-
     far = ["radius", "peak_distance", "speed_width"]
     for name in ("cliff-far-skewed", "cliff-far-scaled", "cliff-far-risky"):
-        assert same(name, "cliff-far", far), name
-    assert same("cliff-far-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
-    assert same("cliff-far-scaled", "cliff-scaled", ["sensitivity_ratio"])
-    assert same("cliff-far-risky", "cliff-risky-speed", ["stumble_at_peak"])
-    assert same("cliff-near-loud", "cliff-near", far)
-    assert same("cliff-near-loud", "cliff-loud", ["noise_sd"])
+        assert _same(name, "cliff-far", far), name
+    assert _same("cliff-far-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert _same("cliff-far-scaled", "cliff-scaled", ["sensitivity_ratio"])
+    assert _same("cliff-far-risky", "cliff-risky-speed", ["stumble_at_peak"])
+    assert _same("cliff-near-loud", "cliff-near", far)
+    assert _same("cliff-near-loud", "cliff-loud", ["noise_sd"])
 
 
 def test_the_thirteenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
-    def same(name, earlier, keys):
-        a, b = make_problem(name, 8), make_problem(earlier, 8)
-        return all(getattr(a, k) == getattr(b, k) for k in keys)
-
     far = ["radius", "peak_distance", "speed_width"]
     for name in ("cliff-far-ellipse", "cliff-far-few-active"):
-        assert same(name, "cliff-far", far), name
-    assert same("cliff-far-ellipse", "cliff-ellipse", ["axes_ratio"])
-    assert same("cliff-far-few-active", "cliff-few-active", ["inactive_share"])
-    assert same("cliff-wall-stumbles", "cliff-wall", ["start_shift"])
+        assert _same(name, "cliff-far", far), name
+    assert _same("cliff-far-ellipse", "cliff-ellipse", ["axes_ratio"])
+    assert _same("cliff-far-few-active", "cliff-few-active", ["inactive_share"])
+    assert _same("cliff-wall-stumbles", "cliff-wall", ["start_shift"])
     assert make_problem("cliff-wall-stumbles", 8).stumble_rate == 0.1
-    assert same("cliff-decoy-loud", "cliff-decoy", ["decoy_height", "decoy_distance"])
+    assert _same("cliff-decoy-loud", "cliff-decoy", ["decoy_height", "decoy_distance"])
     assert make_problem("cliff-decoy-loud", 8).noise_sd == 0.1
 
 
@@ -579,18 +565,14 @@ def test_the_far_ellipse_has_its_best_gaits_at_the_thin_regions_edge(n_dims):
 
 
 def test_the_fourteenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
-    def same(name, earlier, keys):
-        a, b = make_problem(name, 8), make_problem(earlier, 8)
-        return all(getattr(a, k) == getattr(b, k) for k in keys)
-
     far = ["radius", "peak_distance", "speed_width"]
-    assert same("cliff-wall-far", "cliff-far", far)
+    assert _same("cliff-wall-far", "cliff-far", far)
     for name in ("cliff-wall-far", "cliff-wall-loud"):
-        assert same(name, "cliff-wall", ["start_shift"]), name
-    assert same("cliff-wall-loud", "cliff-loud", ["noise_sd"])
-    assert same("cliff-near-skewed", "cliff-near", far)
-    assert same("cliff-near-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
-    assert same("cliff-few-active-stumbles", "cliff-few-active", ["inactive_share"])
+        assert _same(name, "cliff-wall", ["start_shift"]), name
+    assert _same("cliff-wall-loud", "cliff-loud", ["noise_sd"])
+    assert _same("cliff-near-skewed", "cliff-near", far)
+    assert _same("cliff-near-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert _same("cliff-few-active-stumbles", "cliff-few-active", ["inactive_share"])
     assert make_problem("cliff-few-active-stumbles", 8).stumble_rate == 0.1
 
 
