@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import lzma
 import sys
 import time
 from collections.abc import Callable
@@ -53,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitopt.optim import registry
-from gaitopt.optim.evaluate import optimize_problem
+from gaitopt.optim.evaluate import optimize_problem, read_records
 from gaitopt.optim.problems import held_out_names, make_problem, problem_names
 from gaitopt.report import stats
 
@@ -302,12 +301,6 @@ def format_versus_table(
             if row is not None:
                 lines.append(f"| {trials} | {dim} | " + " | ".join(row) + " |")
     return "\n".join(lines)
-
-
-def read_records(path: Path) -> list[dict]:
-    """The JSON-line records of ``path`` (xz-compressed where it ends in ``.xz``)."""
-    text = lzma.open(path, "rt").read() if path.suffix == ".xz" else path.read_text()
-    return [json.loads(line) for line in text.splitlines()]
 
 
 def positive_int(text: str) -> int:

@@ -431,3 +431,28 @@ def test_the_wall_contact_bench_refuses_a_missing_archive_and_a_bad_margin(tmp_p
     assert "no such file" in capsys.readouterr().err
     assert wall_bench.main([str(tmp_path / "none.jsonl.xz"), "--near", "0.7"]) == 2
     assert "--near must lie in (0, 0.5)" in capsys.readouterr().err
+
+
+def test_the_wall_contact_bench_reads_synthetic_records_per_configuration(tmp_path, capsys):
+    wall_bench = load_script("bench/wall_contact.py")
+    path = tmp_path / "runs.jsonl"
+    rows = [
+        ("a", "cliff-wall", 4, [0.0, 0.5, 0.5, 0.5]),
+        ("a", "cliff-wall", 4, [0.5, 0.02, 0.5, 0.5]),
+        ("a", "cliff-wall", 4, [0.5, 0.5, 0.96, 0.5]),
+        ("b", "cliff-wall", 4, [0.3, 0.5, 0.5, 0.5]),
+        ("a", "cliff-wall", 8, [0.5] * 8),  # another dimension: left out
+        ("a", "cliff", 4, [0.5] * 4),  # another problem: left out
+    ]
+    path.write_text(
+        "".join(
+            json.dumps({"config": c, "problem": p, "dim": n, "trials": 200, "best_x": x}) + "\n"
+            for c, p, n, x in rows
+        )
+    )
+    assert wall_bench.main([str(path), "--problem", "cliff-wall:4"]) == 0
+    out = capsys.readouterr().out
+    assert "| a | 200 | 3 | 0.0200, 0.0000 |" in out
+    assert "| b | 200 | 1 | 0.3000, 0.3000 |" in out
+    assert wall_bench.main([str(path), "--problem", "nope:4"]) == 2
+    assert "unknown problem 'nope'" in capsys.readouterr().err

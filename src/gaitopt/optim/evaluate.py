@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import json
+import lzma
 import time
 from concurrent.futures import Executor
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -79,3 +82,11 @@ def optimize_problem(
         "top_k_values": [prob.value(x) for x in top],
         "seconds": time.perf_counter() - t0,
     }
+
+
+def read_records(path: Path | str) -> list[dict[str, Any]]:
+    """The records of :func:`optimize_problem` stored one JSON object a line in ``path``
+    (the synthetic bench's ``--out``; xz-compressed where the name ends in ``.xz``)."""
+    path = Path(path)
+    text = lzma.open(path, "rt").read() if path.suffix == ".xz" else path.read_text()
+    return [json.loads(line) for line in text.splitlines()]
