@@ -28,6 +28,7 @@ def test_builtin_groups_are_the_papers():
         "successor-lookahead",
         "confirm-lookahead",
         "successor-wide",
+        "successor-clip",
     }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
@@ -61,6 +62,18 @@ def test_race_cma5_runs_under_the_conditions_of_the_group_it_is_read_against():
         assert all(getattr(wide, field) == getattr(c, field) for c in against), field
     assert wide.optimizer.preset == "race-cma5" and wide.protocol.episodes == 20
     assert (wide.protocol.top_k, wide.protocol.reevals) == (10, 10)
+
+
+def test_race_cma6_runs_under_the_conditions_of_the_runs_it_is_read_against():
+    groups = cfg.builtin_groups()
+    [clip] = groups["successor-clip"].configurations
+    [race_cma2] = groups["successor-1000"].configurations
+    [cmaes] = [c for c in groups["peers"].configurations if c.name == "cmaes"]
+    assert race_cma2.optimizer.preset == "race-cma2" and cmaes.optimizer.method == "cmaes"
+    for field in ("budget_trials", "parameter_set", "trial", "start"):
+        assert getattr(clip, field) == getattr(race_cma2, field) == getattr(cmaes, field), field
+    assert clip.optimizer.preset == "race-cma6" and clip.protocol.episodes == 20
+    assert (clip.protocol.top_k, clip.protocol.reevals) == (10, 10)
 
 
 def test_tuning_differs_from_the_peers_race_cma_in_sigma0_only():
