@@ -147,6 +147,7 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.report import (
         ablation,
         calibration,
+        clip,
         confirm,
         fair,
         findings,
@@ -171,6 +172,7 @@ def findings_command(args: argparse.Namespace) -> int:
         *mirrored.GROUPS,
         *lookahead.GROUPS,
         *wide.GROUPS,
+        *clip.GROUPS,
     )
     chosen = args.group or known
     unknown = [g for g in chosen if g not in known]
@@ -251,6 +253,8 @@ def findings_command(args: argparse.Namespace) -> int:
         sections.append(lookahead.section(confirming, every))
     if any(e.name in wide.GROUPS for e in experiments):
         sections.append(wide.section(confirming, every))
+    if any(e.name in clip.GROUPS for e in experiments):
+        sections.append(clip.section(confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

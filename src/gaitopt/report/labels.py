@@ -70,6 +70,8 @@ PAPER_LABELS: dict[str, str] = {
     "confirm-lookahead-race-cma2-200": "race-cma2 (confirm-lookahead)",
     # successor-wide.toml: race-cma4 with a wide first step, narrowed where it falls
     "wide-race-cma5": "race-cma5",
+    # successor-clip.toml: race-cma5 with candidates clipped onto the box's walls
+    "clip-race-cma6-1000": "race-cma6",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
