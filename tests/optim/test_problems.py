@@ -118,6 +118,7 @@ def test_the_held_out_problems_are_known_by_name():
     from gaitopt.optim.problems import (
         EIGHTH_HELD_OUT,
         ELEVENTH_HELD_OUT,
+        FIFTEENTH_HELD_OUT,
         FIFTH_HELD_OUT,
         FOURTEENTH_HELD_OUT,
         FOURTH_HELD_OUT,
@@ -137,7 +138,7 @@ def test_the_held_out_problems_are_known_by_name():
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
         *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT, *THIRTEENTH_HELD_OUT,
-        *FOURTEENTH_HELD_OUT,
+        *FOURTEENTH_HELD_OUT, *FIFTEENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -190,7 +191,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 13
+    assert len(LATER_HELD_OUT) == 14
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -574,6 +575,33 @@ def test_the_fourteenth_suites_pairs_of_difficulties_are_the_earlier_problems_se
     assert _same("cliff-near-skewed", "cliff-skewed", ["skew_shape", "noise_sd"])
     assert _same("cliff-few-active-stumbles", "cliff-few-active", ["inactive_share"])
     assert make_problem("cliff-few-active-stumbles", 8).stumble_rate == 0.1
+
+
+def test_the_fifteenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    far = ["radius", "peak_distance", "speed_width"]
+    assert _same("cliff-far-glitches", "cliff-far", far)
+    assert _same("cliff-far-glitches", "cliff-glitches", ["glitch_rate"])
+    noise = ["noise_sd", "noise_per_speed"]
+    assert _same("cliff-speed-noise-stumbles", "cliff-speed-noise", noise)
+    for name in ("cliff-speed-noise-stumbles", "cliff-decoy-stumbles"):
+        assert make_problem(name, 8).stumble_rate == 0.1, name
+    assert _same("cliff-loud-tail", "cliff-heavy-tail", ["tail_df"])
+    assert _same("cliff-loud-tail", "cliff-loud", ["noise_sd"])
+    assert _same("cliff-decoy-stumbles", "cliff-decoy", ["decoy_height"])
+
+
+@pytest.mark.parametrize("name", ["cliff-far-glitches", "cliff-speed-noise-stumbles"])
+@pytest.mark.parametrize("n_dims", [4, 8, 16])
+def test_the_fifteenth_suites_best_gaits_lie_away_from_the_walls(name, n_dims):
+    """Aimed where race-cma6 walks race-cma5's trials: along the speed direction the
+    best noise-free value lies well inside the box."""
+    prob = make_problem(name, n_dims)
+    ts = np.linspace(0.0, 1.5, 301)
+    inside = [t for t in ts if np.all(np.abs(prob.x_init + t * prob.direction - 0.5) < 0.5)]
+    best = max(inside, key=lambda t: prob.value(prob.x_init + t * prob.direction))
+    x = prob.x_init + best * prob.direction
+    assert min(x.min(), 1 - x.max()) > 0.05 and best < inside[-1]
+    assert prob.value(x) > prob.value(prob.x_init) + 0.2
 
 
 @pytest.mark.parametrize("n_dims", [4, 8, 16])

@@ -702,6 +702,23 @@ far geometry with the start near the box's walls (the speed peak lies beyond the
 three times the noise with the start near the walls, skewed noise at a small stable
 region near the start, and stumbles with half of the coordinates doing nothing."""
 
+FIFTEENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-far-glitches": (ShapedCliff, {**_FAR, "glitch_rate": 0.05}),
+    "cliff-speed-noise-stumbles": (
+        ShapedCliff,
+        {"noise_sd": 0.02, "noise_per_speed": 0.1, "stumble_rate": 0.1},
+    ),
+    "cliff-loud-tail": (ShapedCliff, {"tail_df": 2.0, "noise_sd": 0.15}),
+    "cliff-decoy-stumbles": (ShapedCliff, {"decoy_height": 0.65, "stumble_rate": 0.1}),
+}
+"""The fifteenth held-out suite, (class, settings) by name: added, with the test it is
+read by, after the fourteenth suite had been read and with no method changed since,
+before any method was run on these; docs/optimizers-measured.md, "A fifteenth held-out
+suite". Four problems with two earlier difficulties at once, away from the box's walls
+(where race-cma6 walks race-cma5's trials): rare lucky outliers on the way to a far
+optimum, noise that grows with the speed with stumbles, heavy-tailed noise at three times
+the cliff's level, and stumbles with a lower speed bump near the start."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -716,6 +733,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     TWELFTH_HELD_OUT,
     THIRTEENTH_HELD_OUT,
     FOURTEENTH_HELD_OUT,
+    FIFTEENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
