@@ -69,8 +69,16 @@ def test_findings_prints_the_section(tmp_path, capsys):
     assert "**no verdict yet" in section
     group = successor.AT_1000.group
     run_group(tmp_path, group, _at_1000("s", RACE_CMA2, "race-cma2"), db=db)
-    reevaluate(tmp_path, db, clip.GROUP, group)
+    cmaes = _at_1000("p", "cmaes", "race-cma").replace(
+        '{ method = "race-cma", preset = "race-cma" }', '{ method = "cmaes" }'
+    )
+    run_group(tmp_path, "peers", cmaes, db=db)
+    reevaluate(tmp_path, db, clip.GROUP, group, "peers")
     section = findings_of(db, capsys).split(f"## {clip.HEADING}")[1].split("\n## ")[0]
     [c1] = [line for line in section.splitlines() if line.startswith("| C1 |")]
     assert f"{clip.OWN}: " in c1 and f"{RACE_CMA2}: " in c1
     assert "2 ep." in c1 and "no verdict yet" not in c1
+    # CMA-ES is read from the team table's runs (the peers group at its budget)
+    [c2] = [line for line in section.splitlines() if line.startswith("| C2 |")]
+    assert "cmaes: " in c2 and "2 ep." in c2 and "no verdict yet" not in c2
+    assert "**no verdict yet" not in section

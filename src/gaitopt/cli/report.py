@@ -254,7 +254,7 @@ def findings_command(args: argparse.Namespace) -> int:
     if any(e.name in wide.GROUPS for e in experiments):
         sections.append(wide.section(confirming, every))
     if any(e.name in clip.GROUPS for e in experiments):
-        sections.append(clip.section(confirming, every))
+        sections.append(clip.section([*team, *confirming], every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"
