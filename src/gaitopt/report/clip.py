@@ -19,8 +19,8 @@ The test, fixed with the configuration before its first trial:
   over the two, at :data:`gaitopt.report.stats.ALPHA`;
 - the verdict is C1's: *race-cma6 ahead* (a better gait at 1000 trials than race-cma2's,
   the preset for gaits), *race-cma6 behind* (race-cma2's gait is better) or *level*
-  (not shown to differ, which is not: shown equal); C2 places it against CMA-ES, whose
-  walls it copies.
+  (not shown to differ, which is not: shown equal); C2 places it against CMA-ES,
+  which walks a fifth of its trials next to a wall at this budget.
 """
 
 from __future__ import annotations
