@@ -351,17 +351,6 @@ def test_the_tbpsa_recipe_walks_whole_generations_and_replays_from_its_seed():
     assert runs[0] != runs[1]  # the seed draws the search's own steps
 
 
-def test_the_tbpsa_recipe_refuses_an_unknown_problem(capsys):
-    recipe_bench = load_script("bench/tbpsa_recipe.py")
-    with pytest.raises(SystemExit) as stop:
-        recipe_bench.main(["--problems", "no-such:8"])
-    assert stop.value.code == 2
-    assert "unknown problem 'no-such'" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        recipe_bench.main(["--problems", "cliff:1"])
-    assert "N >= 2" in capsys.readouterr().err
-
-
 def test_the_reach_bench_places_a_vector_along_and_beside_the_speed_direction():
     reach_bench = load_script("bench/race_cma_reach.py")
     from gaitopt.optim.problems import make_problem
@@ -395,15 +384,30 @@ def test_the_reach_bench_recommends_what_the_table_does_and_never_beats_its_best
         assert not np.allclose(reach.mean_at_race_x, prob.x_init)  # the search moved
 
 
-def test_the_bench_scripts_refuse_an_unknown_problem_and_name_the_one_meant(capsys):
-    reach_bench = load_script("bench/race_cma_reach.py")
+@pytest.mark.parametrize(
+    ("script", "unknown", "said", "bad_n", "n_said"),
+    [
+        ("bench/tbpsa_recipe.py", "no-such:8", "unknown problem 'no-such'", "cliff:1", "N >= 2"),
+        (
+            "bench/race_cma_reach.py",
+            "cliff-fa:8",
+            "unknown problem 'cliff-fa' (did you mean 'cliff-far'?)",
+            "cliff:x",
+            "give NAME:N with N >= 1",
+        ),
+    ],
+)
+def test_the_bench_scripts_refuse_an_unknown_problem_and_a_bad_n(
+    script, unknown, said, bad_n, n_said, capsys
+):
+    bench = load_script(script)
     with pytest.raises(SystemExit) as stop:
-        reach_bench.main(["--problems", "cliff-fa:8"])
+        bench.main(["--problems", unknown])
     assert stop.value.code == 2
-    assert "unknown problem 'cliff-fa' (did you mean 'cliff-far'?)" in capsys.readouterr().err
+    assert said in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        reach_bench.main(["--problems", "cliff:x"])
-    assert "give NAME:N with N >= 1" in capsys.readouterr().err
+        bench.main(["--problems", bad_n])
+    assert n_said in capsys.readouterr().err
 
 
 def test_the_wall_contact_bench_measures_the_distance_to_the_nearest_wall():
