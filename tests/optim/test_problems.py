@@ -126,6 +126,7 @@ def test_the_held_out_problems_are_known_by_name():
         NINTH_HELD_OUT,
         SECOND_HELD_OUT,
         SEVENTH_HELD_OUT,
+        SIXTEENTH_HELD_OUT,
         SIXTH_HELD_OUT,
         TENTH_HELD_OUT,
         THIRD_HELD_OUT,
@@ -138,7 +139,7 @@ def test_the_held_out_problems_are_known_by_name():
         *HELD_OUT, *SECOND_HELD_OUT, *THIRD_HELD_OUT, *FOURTH_HELD_OUT, *FIFTH_HELD_OUT,
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
         *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT, *THIRTEENTH_HELD_OUT,
-        *FOURTEENTH_HELD_OUT, *FIFTEENTH_HELD_OUT,
+        *FOURTEENTH_HELD_OUT, *FIFTEENTH_HELD_OUT, *SIXTEENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -191,7 +192,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 14
+    assert len(LATER_HELD_OUT) == 15
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -588,6 +589,26 @@ def test_the_fifteenth_suites_pairs_of_difficulties_are_the_earlier_problems_set
     assert _same("cliff-loud-tail", "cliff-heavy-tail", ["tail_df"])
     assert _same("cliff-loud-tail", "cliff-loud", ["noise_sd"])
     assert _same("cliff-decoy-stumbles", "cliff-decoy", ["decoy_height"])
+
+
+def test_the_sixteenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    narrow = ["peak_distance", "speed_width"]
+    assert _same("cliff-narrow-stumbles", "cliff-narrow", narrow)
+    assert make_problem("cliff-narrow-stumbles", 8).stumble_rate == 0.1
+    assert _same("cliff-glitches-loud", "cliff-glitches", ["glitch_rate"])
+    assert _same("cliff-glitches-loud", "cliff-loud", ["noise_sd"])
+    assert _same("cliff-inner-tail", "cliff-inner-peak", narrow)
+    assert _same("cliff-inner-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
+    assert _same("cliff-far-soft-edge", "cliff-far", ["radius", *narrow])
+    assert _same("cliff-far-soft-edge", "cliff-soft-edge", ["edge"])
+
+
+@pytest.mark.parametrize("n_dims", [4, 8, 16])
+def test_the_inner_peak_under_heavy_tails_has_its_best_gait_inside_the_stable_region(n_dims):
+    prob = make_problem("cliff-inner-tail", n_dims)
+    t, best = _best_along_direction(prob)
+    assert t < prob.radius - 0.1 and best > prob.value(prob.x_init) + 0.2
+    assert prob._parts(np.clip(prob.x_init + t * prob.direction, 0, 1))[0] < 0.01
 
 
 @pytest.mark.parametrize("name", ["cliff-far-glitches", "cliff-speed-noise-stumbles"])

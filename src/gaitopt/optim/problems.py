@@ -719,6 +719,27 @@ suite". Four problems with two earlier difficulties at once, away from the box's
 optimum, noise that grows with the speed with stumbles, heavy-tailed noise at three times
 the cliff's level, and stumbles with a lower speed bump near the start."""
 
+SIXTEENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-narrow-stumbles": (
+        ShapedCliff,
+        {"peak_distance": 0.5, "speed_width": 0.25, "stumble_rate": 0.1},
+    ),
+    "cliff-glitches-loud": (ShapedCliff, {"glitch_rate": 0.05, "noise_sd": 0.15}),
+    "cliff-inner-tail": (
+        ShapedCliff,
+        {"peak_distance": 0.3, "speed_width": 0.3, "tail_df": 2.0, "noise_sd": 0.1},
+    ),
+    "cliff-far-soft-edge": (ShapedCliff, {**_FAR, "edge": 0.08}),
+}
+"""The sixteenth held-out suite, (class, settings) by name: added, with the test it is
+read by, after the fifteenth suite had been read and before any method designed after it
+was run on these; docs/optimizers-measured.md, "A sixteenth held-out suite". Four
+problems with two earlier difficulties at once, three of them where the choice among
+gaits found near the best ones decides (where a shorter race would cost): stumbles at a
+narrow speed peak on the stable edge, rare lucky outliers under three times the noise,
+heavy-tailed noise with the fastest gait well inside the stable region; and an edge
+across which falls grow slowly on the way to a far optimum."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -734,6 +755,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     THIRTEENTH_HELD_OUT,
     FOURTEENTH_HELD_OUT,
     FIFTEENTH_HELD_OUT,
+    SIXTEENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
