@@ -31,6 +31,7 @@ OURS = [
     ("race-cma", "race-cma4"),
     ("race-cma", "race-cma5"),
     ("race-cma", "race-cma6"),
+    ("race-cma", "race-cma7"),
     ("race-cma", "race-cma3 step_size=tpa"),  # a preset and settings over it
 ]
 

@@ -260,6 +260,10 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
         "wide_first_step", "walls",
     }  # fmt: skip
+    assert set(identity_settings(race_cma.PRESETS["race-cma7"])) == before | {
+        "first_step", "mean_rate", "fall_model_radial", "mirrored", "fall_lookahead",
+        "wide_first_step", "walls", "race_full_budget",
+    }  # fmt: skip
     # a state saved before the fields existed still loads into race-cma
     opt = RaceCMA(8, budget=100, seed=0, x0=cliff8.x_init)
     drive(opt, cliff8, 20)
@@ -267,7 +271,7 @@ def test_the_successors_settings_leave_race_cmas_identity_and_states_as_they_wer
     for key in (
         "first_step", "mean_rate", "fall_model_radial", "mirrored", "step_size",
         "fall_lookahead", "wide_first_step", "narrow_within_generations",
-        "narrow_at_fall_excess", "walls",
+        "narrow_at_fall_excess", "walls", "race_full_budget",
     ):  # fmt: skip
         del state["algo"]["settings"][key]
     del state["algo"]["wide"]
@@ -628,3 +632,46 @@ def test_the_wall_rule_is_checked_kept_by_race_cma6_and_changes_only_candidates_
         opt = RaceCMA(4, budget=200, seed=1, x0=wall.x_init, settings=settings)
         log = drive(opt, wall, 200)
         assert any(min(x) == 0.0 for _, x, _ in log) is reaches
+
+
+# --- a shorter race at a short budget (race-cma7) --------------------------------------
+
+
+def test_the_race_share_shrinks_in_proportion_below_the_full_budget():
+    assert race_cma.race_share(0.2, 200, 800) == pytest.approx(0.05)
+    assert race_cma.race_share(0.2, 400, 800) == pytest.approx(0.1)
+    assert race_cma.race_share(0.2, 800, 800) == 0.2
+    assert race_cma.race_share(0.2, 5000, 800) == 0.2  # never more than race_fraction
+    assert race_cma.race_share(0.2, 10, None) == 0.2
+    for bad in (0, -800, 1.5, True, "800"):
+        with pytest.raises(ValueError, match="race_full_budget must be an integer >= 1"):
+            RaceCMASettings(race_full_budget=bad)
+
+
+@pytest.mark.parametrize(("budget", "race_trials"), [(200, 10), (400, 40), (1000, 200)])
+def test_race_cma7_races_a_shorter_share_of_a_short_budget(cliff8, budget, race_trials):
+    seven = race_cma.PRESETS["race-cma7"]
+    assert replace(seven, race_full_budget=None) == race_cma.PRESETS["race-cma6"]
+    opt = RaceCMA(8, budget=budget, seed=2, x0=cliff8.x_init, settings=seven)
+    predicted = opt.race_begins()  # said before the first trial
+    run(opt, cliff8, budget)
+    assert opt.restarts == 0 and opt.phase == "race"
+    # the race takes its share, and what is left after the last whole generation
+    assert race_trials <= budget - opt.race_start_told < race_trials + opt.lam + 1
+    assert predicted == opt.race_start_told
+
+
+def test_race_cma7_walks_race_cma6s_trials_from_the_full_budget_on(cliff8, drive):
+    six, seven = race_cma.PRESETS["race-cma6"], race_cma.PRESETS["race-cma7"]
+    logs = []
+    for settings in (six, seven):
+        opt = RaceCMA(8, budget=800, seed=4, x0=cliff8.x_init, settings=settings)
+        logs.append(drive(opt, cliff8, 800))
+    assert logs[0] == logs[1]
+    # below it the search walks on where race-cma6 has begun its race
+    short = []
+    for settings in (six, seven):
+        opt = RaceCMA(8, budget=200, seed=4, x0=cliff8.x_init, settings=settings)
+        drive(opt, cliff8, 200)
+        short.append(opt.race_start_told)
+    assert short[1] > short[0] + 20

@@ -19,7 +19,8 @@ Search (generation g, population lambda, one batch of lambda + 1 trials)::
     (``wide_first_step``: sigma starts wider and narrows once, early, when the
     candidates fall clearly more often than the mean)
 
-Final race (the last ``race_fraction`` of the budget), successive halving over
+Final race (the last ``race_fraction`` of the budget; with ``race_full_budget``, less
+of a shorter budget), successive halving over
 ``race_size`` candidates (the start x0, the average of the last half of the
 means, the best estimated means), one batch of equal samples per round, the
 worse half dropped after each round by the fall-aware estimate
@@ -127,8 +128,14 @@ class RaceCMASettings:
         search's mean and the vectors it recommends stay a little inside; clipped ones
         reach it. The CMA-ES update takes its steps from the candidates as walked, so
         either way a wall shortens them.
+    race_full_budget: None, or the budget (trials) from which the race takes its whole
+        ``race_fraction``; below it the share shrinks in proportion, race_fraction *
+        budget / race_full_budget (:func:`race_share`). A short budget leaves the search
+        short of the best gaits, where a trial spent searching gains more than one spent
+        telling the found gaits apart; a long one lets the search settle, where the
+        choice is what is left to gain. None: ``race_fraction`` at every budget.
 
-    The last ten are left out of a run's identity at their defaults (runs stored
+    The last eleven are left out of a run's identity at their defaults (runs stored
     before they existed keep theirs).
     """
 
@@ -150,6 +157,7 @@ class RaceCMASettings:
     narrow_within_generations: int = field(default=6, metadata={IDENTITY: OMIT_DEFAULT})
     narrow_at_fall_excess: float = field(default=0.25, metadata={IDENTITY: OMIT_DEFAULT})
     walls: str = field(default="reflect", metadata={IDENTITY: OMIT_DEFAULT})
+    race_full_budget: int | None = field(default=None, metadata={IDENTITY: OMIT_DEFAULT})
 
     def __post_init__(self) -> None:
         for name in ("sigma0", "sigma_max", "restart_sigma"):
@@ -166,6 +174,8 @@ class RaceCMASettings:
         if isinstance(f, bool) or not isinstance(f, int | float) or not 0.0 <= f < 1.0:
             raise ValueError(f"race_fraction must be a number in [0, 1), got {f!r}")
         check_positive_int(self.race_size, "race_size")
+        if self.race_full_budget is not None:
+            check_positive_int(self.race_full_budget, "race_full_budget")
         check_positive_int(self.fall_window_generations, "fall_window_generations")
         if self.race_size < 2:
             raise ValueError(f"race_size must be >= 2, got {self.race_size}")
@@ -232,6 +242,7 @@ PRESETS: dict[str, RaceCMASettings] = {
     ),
     "race-cma5": _RACE_CMA5,
     "race-cma6": replace(_RACE_CMA5, walls="clip"),
+    "race-cma7": replace(_RACE_CMA5, walls="clip", race_full_budget=800),
     "race-cma-plain": RaceCMASettings(fall_below=None),
     "race-cma-norace": RaceCMASettings(race_fraction=0.0),
 }
@@ -494,6 +505,14 @@ class Distribution:
         )
 
 
+def race_share(race_fraction: float, budget: int, full_budget: int | None) -> float:
+    """The share of a ``budget`` (trials) the final race takes: ``race_fraction``, scaled
+    by budget / ``full_budget`` below ``full_budget`` (None: never scaled)."""
+    if full_budget is None:
+        return race_fraction
+    return race_fraction * min(1.0, budget / full_budget)
+
+
 def race_rounds(n_candidates: int) -> int:
     """Rounds of successive halving that bring ``n_candidates`` down to one."""
     return max(1, math.ceil(math.log2(n_candidates)))
@@ -637,7 +656,10 @@ class RaceCMA(BatchOptimizer):
 
     def _race_trials(self) -> int:
         """The trials the budget sets aside for the final race (0: no race)."""
-        return int(round(self.settings.race_fraction * self.budget))
+        st = self.settings
+        return int(
+            round(race_share(st.race_fraction, self.budget, st.race_full_budget) * self.budget)
+        )
 
     def _fall_features(self, z: np.ndarray) -> np.ndarray:
         """The fall model's inputs from positions ``z`` (n, N) in sigma units: ``z``

@@ -13,7 +13,8 @@ race-cma   race-cma (default), race-cma-plain (no fall model), race-cma-norace,
            race-cma3 (race-cma2 with mirrored candidates),
            race-cma4 (race-cma3 with the fall model read nearer the mean early),
            race-cma5 (race-cma4 with a wider first step, narrowed where it falls),
-           race-cma6 (race-cma5 with candidates clipped onto the box's walls)
+           race-cma6 (race-cma5 with candidates clipped onto the box's walls),
+           race-cma7 (race-cma6 with a shorter race below 800 trials)
 random     -
 cmaes      - (peers extra)
 optuna-tpe - (peers extra)
