@@ -29,6 +29,7 @@ def test_builtin_groups_are_the_papers():
         "confirm-lookahead",
         "successor-wide",
         "successor-clip",
+        "successor-short-race",
     }
     fig2 = [c.name for c in groups["fig2"].configurations]
     assert fig2 == ["random", "pgrl", "pgrl1", "pgrl2", "pso1", "pso2", "hand-tuned"]
@@ -74,6 +75,21 @@ def test_race_cma6_runs_under_the_conditions_of_the_runs_it_is_read_against():
         assert getattr(clip, field) == getattr(race_cma2, field) == getattr(cmaes, field), field
     assert clip.optimizer.preset == "race-cma6" and clip.protocol.episodes == 20
     assert (clip.protocol.top_k, clip.protocol.reevals) == (10, 10)
+
+
+def test_race_cma7_runs_under_the_conditions_of_the_runs_it_is_read_against():
+    groups = cfg.builtin_groups()
+    [short] = groups["successor-short-race"].configurations
+    [race_cma5] = groups["successor-wide"].configurations
+    race_cma2 = {c.name: c for c in groups["confirm-lookahead"].configurations}[
+        "confirm-lookahead-race-cma2-200"
+    ]
+    assert race_cma2.optimizer.preset == "race-cma2" and race_cma5.optimizer.preset == "race-cma5"
+    for field in ("budget_trials", "parameter_set", "trial", "start"):
+        assert getattr(short, field) == getattr(race_cma2, field) == getattr(race_cma5, field)
+    assert short.optimizer.preset == "race-cma7" and short.protocol.episodes == 20
+    assert (short.protocol.top_k, short.protocol.reevals) == (10, 10)
+    assert short.budget_trials < 800  # where its race is shorter than race-cma6's
 
 
 def test_tuning_differs_from_the_peers_race_cma_in_sigma0_only():

@@ -204,7 +204,8 @@ def test_the_command_prints_a_row_per_finding_and_the_runs(tiny_db, capsys):
     assert (
         "no runs of fig2, fig3, params, peers, confirm, fair, successor, successor-1000, "
         "successor-ablation, successor-first-step, successor-mirrored, confirm-mirrored, "
-        "successor-lookahead, confirm-lookahead, successor-wide, successor-clip stored yet" in out
+        "successor-lookahead, confirm-lookahead, successor-wide, successor-clip, "
+        "successor-short-race stored yet" in out
     )
     assert main(["findings", "--db", str(tiny_db), "--group", "fig4"]) == 2
     assert "--group 'fig4'" in capsys.readouterr().err

@@ -155,6 +155,7 @@ def findings_command(args: argparse.Namespace) -> int:
         mirrored,
         moves,
         replicates,
+        short_race,
         successor,
         wide,
     )
@@ -173,6 +174,7 @@ def findings_command(args: argparse.Namespace) -> int:
         *lookahead.GROUPS,
         *wide.GROUPS,
         *clip.GROUPS,
+        *short_race.GROUPS,
     )
     chosen = args.group or known
     unknown = [g for g in chosen if g not in known]
@@ -255,6 +257,8 @@ def findings_command(args: argparse.Namespace) -> int:
         sections.append(wide.section(confirming, every))
     if any(e.name in clip.GROUPS for e in experiments):
         sections.append(clip.section([*team, *confirming], every))
+    if any(e.name in short_race.GROUPS for e in experiments):
+        sections.append(short_race.section(confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"

@@ -72,6 +72,8 @@ PAPER_LABELS: dict[str, str] = {
     "wide-race-cma5": "race-cma5",
     # successor-clip.toml: race-cma5 with candidates clipped onto the box's walls
     "clip-race-cma6-1000": "race-cma6",
+    # successor-short-race.toml: race-cma6 with a shorter race below 800 trials
+    "short-race-cma7": "race-cma7",
     # tuning.toml, robust.toml, real-race-cma.toml
     "race-cma-sigma003": "race-cma, σ0 = 0.03",
     "race-cma-robust": "race-cma, robust",
