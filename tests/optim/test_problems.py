@@ -125,6 +125,7 @@ def test_the_held_out_problems_are_known_by_name():
         HELD_OUT,
         NINTH_HELD_OUT,
         SECOND_HELD_OUT,
+        SEVENTEENTH_HELD_OUT,
         SEVENTH_HELD_OUT,
         SIXTEENTH_HELD_OUT,
         SIXTH_HELD_OUT,
@@ -140,6 +141,7 @@ def test_the_held_out_problems_are_known_by_name():
         *SIXTH_HELD_OUT, *SEVENTH_HELD_OUT, *EIGHTH_HELD_OUT, *NINTH_HELD_OUT,
         *TENTH_HELD_OUT, *ELEVENTH_HELD_OUT, *TWELFTH_HELD_OUT, *THIRTEENTH_HELD_OUT,
         *FOURTEENTH_HELD_OUT, *FIFTEENTH_HELD_OUT, *SIXTEENTH_HELD_OUT,
+        *SEVENTEENTH_HELD_OUT,
     ]  # fmt: skip
     assert held_out_names() == suites and len(set(suites)) == len(suites)
     assert problem_names()[-len(suites) :] == suites  # the suites last, in their order
@@ -192,7 +194,7 @@ def test_the_ridge_peaks_at_its_centre_and_never_falls():
 def test_the_later_held_out_suites_are_made_by_name():
     from gaitopt.optim.problems import LATER_HELD_OUT
 
-    assert len(LATER_HELD_OUT) == 15
+    assert len(LATER_HELD_OUT) == 16
     for suite in LATER_HELD_OUT:
         for name, (cls, settings) in suite.items():
             prob = make_problem(name, 4)
@@ -601,6 +603,18 @@ def test_the_sixteenth_suites_pairs_of_difficulties_are_the_earlier_problems_set
     assert _same("cliff-inner-tail", "cliff-heavy-tail", ["tail_df", "noise_sd"])
     assert _same("cliff-far-soft-edge", "cliff-far", ["radius", *narrow])
     assert _same("cliff-far-soft-edge", "cliff-soft-edge", ["edge"])
+
+
+def test_the_seventeenth_suites_pairs_of_difficulties_are_the_earlier_problems_settings():
+    assert _same("cliff-far-louder", "cliff-far", ["radius", "peak_distance", "speed_width"])
+    assert _same("cliff-far-louder", "cliff-loud", ["noise_sd"])
+    assert _same("cliff-skewed-stumbles", "cliff-skewed", ["skew_shape", "noise_sd"])
+    assert make_problem("cliff-skewed-stumbles", 8).stumble_rate == 0.1
+    noise = ["noise_sd", "noise_per_speed"]
+    assert _same("cliff-speed-noise-glitches", "cliff-speed-noise", noise)
+    assert _same("cliff-speed-noise-glitches", "cliff-glitches", ["glitch_rate"])
+    assert _same("cliff-stumbles-loud", "cliff-stumbles", ["stumble_rate"])
+    assert _same("cliff-stumbles-loud", "ridge-loud", ["noise_sd"])
 
 
 @pytest.mark.parametrize("n_dims", [4, 8, 16])

@@ -740,6 +740,27 @@ narrow speed peak on the stable edge, rare lucky outliers under three times the 
 heavy-tailed noise with the fastest gait well inside the stable region; and an edge
 across which falls grow slowly on the way to a far optimum."""
 
+SEVENTEENTH_HELD_OUT: dict[str, tuple[type[Problem], dict[str, object]]] = {
+    "cliff-far-louder": (ShapedCliff, {**_FAR, "noise_sd": 0.15}),
+    "cliff-skewed-stumbles": (
+        ShapedCliff,
+        {"skew_shape": 0.25, "noise_sd": 0.1, "stumble_rate": 0.1},
+    ),
+    "cliff-speed-noise-glitches": (
+        ShapedCliff,
+        {"noise_sd": 0.02, "noise_per_speed": 0.1, "glitch_rate": 0.05},
+    ),
+    "cliff-stumbles-loud": (ShapedCliff, {"stumble_rate": 0.15, "noise_sd": 0.1}),
+}
+"""The seventeenth held-out suite, (class, settings) by name: added, with the test it is
+read by, after the sixteenth suite had been read and with no method changed since,
+before any method was run on these; docs/optimizers-measured.md, "A seventeenth held-out
+suite". Four problems with two earlier difficulties at once, of the kind where race-cma
+has trailed TBPSA at 200 trials (noise on the way to better gaits, which race-cma7's
+shorter race was designed for and its first blind read did not hold): three times the
+noise on the way to a far optimum, skewed noise with stumbles, noise that grows with the
+speed with rare lucky outliers, and the cliff's stumbles under twice the noise."""
+
 LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] = (
     SECOND_HELD_OUT,
     THIRD_HELD_OUT,
@@ -756,6 +777,7 @@ LATER_HELD_OUT: tuple[dict[str, tuple[type[Problem], dict[str, object]]], ...] =
     FOURTEENTH_HELD_OUT,
     FIFTEENTH_HELD_OUT,
     SIXTEENTH_HELD_OUT,
+    SEVENTEENTH_HELD_OUT,
 )
 """The held-out suites after the first, in the order they were added."""
 
