@@ -2,8 +2,9 @@
 
 The groups ``fair``, ``successor``, ``successor-ablation``, ``successor-first-step``,
 ``successor-mirrored``, ``confirm-mirrored``, ``successor-lookahead``,
-``confirm-lookahead`` and ``successor-wide`` all ran under one condition (P1,
-Fig. 2's trial, the hand-tuned gait as the start, 200 trials) and were tested on one
+``confirm-lookahead``, ``successor-wide`` and ``successor-short-race`` all ran under
+one condition (P1, Fig. 2's trial, the hand-tuned gait as the start, 200 trials) and
+were tested on one
 statistic: per episode, the mean of the R re-evaluations of the gait the method
 recommends after 200 trials (``gaitopt reevaluate``). The report's box plots
 (:mod:`gaitopt.report.box_figure`) show the paper's statistic instead (every
@@ -50,6 +51,7 @@ RUNS: tuple[str, ...] = (
     "confirm-lookahead-race-cma2-200",
     "confirm-race-cma4-200",
     "wide-race-cma5",
+    "short-race-cma7",
 )
 """The runs drawn, in this order (the paper's methods, then race-cma and its
 successors), where the store holds them."""
