@@ -163,18 +163,23 @@ def findings_command(args: argparse.Namespace) -> int:
     from gaitopt.report import team as teams
 
     known = list(dict.fromkeys(f.group for f in findings.PAPER_FINDINGS))
-    # the groups read by their episodes' recommendations (confirm, fair and the
-    # successors' pre-registered groups), in the order their sections print
+    # the successors' pre-registered reads, in the order their sections print, each with
+    # whether it reads the team table's runs too (at its budget) or the confirming
+    # groups' only
+    successor_reads = (
+        (successor, True),
+        (ablation, False),
+        (mirrored, False),
+        (lookahead, False),
+        (wide, False),
+        (clip, True),
+        (short_race, False),
+    )
+    # the groups read by their episodes' recommendations: confirm, fair, the successors'
     tested = (
         confirm.GROUP,
         fair.GROUP,
-        *successor.GROUPS,
-        *ablation.GROUPS,
-        *mirrored.GROUPS,
-        *lookahead.GROUPS,
-        *wide.GROUPS,
-        *clip.GROUPS,
-        *short_race.GROUPS,
+        *(group for read, _ in successor_reads for group in read.GROUPS),
     )
     chosen = args.group or known
     unknown = [g for g in chosen if g not in known]
@@ -245,20 +250,9 @@ def findings_command(args: argparse.Namespace) -> int:
     # (episodes done, planned) of every run: the successor and ablation groups read
     # runs of other groups too
     every = {r.name: (r.episodes_done, r.episodes_planned) for e in experiments for r in e.runs}
-    if any(e.name in successor.GROUPS for e in experiments):
-        sections.append(successor.section([*team, *confirming], every))
-    if any(e.name in ablation.GROUPS for e in experiments):
-        sections.append(ablation.section(confirming, every))
-    if any(e.name in mirrored.GROUPS for e in experiments):
-        sections.append(mirrored.section(confirming, every))
-    if any(e.name in lookahead.GROUPS for e in experiments):
-        sections.append(lookahead.section(confirming, every))
-    if any(e.name in wide.GROUPS for e in experiments):
-        sections.append(wide.section(confirming, every))
-    if any(e.name in clip.GROUPS for e in experiments):
-        sections.append(clip.section([*team, *confirming], every))
-    if any(e.name in short_race.GROUPS for e in experiments):
-        sections.append(short_race.section(confirming, every))
+    for read, reads_team in successor_reads:
+        if any(e.name in read.GROUPS for e in experiments):
+            sections.append(read.section([*team, *confirming] if reads_team else confirming, every))
     if calibrated:
         sections.append(
             f"## {calibration.HEADING}\n\n"
